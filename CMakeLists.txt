@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(pinhole VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(PINHOLE_WERROR "Treat warnings as errors (on in CI)" ON)
+option(PINHOLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(PINHOLE_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(PINHOLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the example configs live, so tests and the demo find them from any build dir.
+set(PINHOLE_SOURCE_DIR ${CMAKE_SOURCE_DIR})
+
+add_subdirectory(processing)
+add_subdirectory(drivers)
+add_subdirectory(sim)
+add_subdirectory(acquisition)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

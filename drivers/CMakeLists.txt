@@ -1,0 +1,14 @@
+# pinhole_drivers: the hardware interfaces, the driver registry, and the real drivers.
+add_library(pinhole_drivers
+  src/clock.cpp
+  src/config_node.cpp
+  src/device_error.cpp
+  src/dye.cpp
+  src/frame.cpp
+  src/registry.cpp
+  src/value_printing.cpp
+)
+target_include_directories(pinhole_drivers PUBLIC include)
+target_link_libraries(pinhole_drivers PUBLIC yaml-cpp fmt::fmt)
+# yaml-cpp 0.7's inline node code trips g++ 12's -Wdangling-pointer (a known false positive).
+set_source_files_properties(src/config_node.cpp PROPERTIES COMPILE_OPTIONS -Wno-dangling-pointer)

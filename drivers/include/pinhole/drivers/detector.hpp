@@ -1,0 +1,49 @@
+#pragma once
+// An area camera or a point-scanning detector (PMT) that delivers whole frames.
+
+#include <chrono>
+#include <ostream>
+#include <string>
+
+#include "pinhole/drivers/frame.hpp"
+
+namespace pinhole::drivers {
+
+enum class TriggerMode { FreeRun, Software };
+std::ostream& operator<<(std::ostream& os, TriggerMode mode);
+
+struct DetectorSettings {
+  Roi roi;
+  PixelFormat format = PixelFormat::Mono8;
+  // Cameras expose for exposure_us; point scanners dwell pixel_dwell_us on each pixel
+  // (0 = not a point scanner or driver default).
+  double exposure_us = 10000.0;
+  double pixel_dwell_us = 0.0;
+  // Driver-specific scale: camera gain in dB or raw, PMT voltage-like setting.
+  double gain = 0.0;
+  double offset = 0.0;  // added to every pixel, in ADC units
+  TriggerMode trigger = TriggerMode::Software;
+  bool operator==(const DetectorSettings&) const = default;
+};
+std::ostream& operator<<(std::ostream& os, const DetectorSettings& settings);
+
+class Detector {
+ public:
+  virtual ~Detector() = default;
+
+  virtual std::string name() const = 0;
+  virtual std::string driver() const = 0;
+
+  // Valid while stopped; throws DeviceError when a value is not supported.
+  virtual void configure(const DetectorSettings& settings) = 0;
+  virtual DetectorSettings settings() const = 0;
+
+  virtual void start() = 0;
+  // Starts one exposure when the trigger mode is Software; ignored in FreeRun.
+  virtual void trigger() = 0;
+  // Next complete frame of exactly the configured size; TimeoutError when none arrives.
+  virtual Frame grab(std::chrono::milliseconds timeout) = 0;
+  virtual void stop() = 0;
+};
+
+}  // namespace pinhole::drivers
