@@ -36,7 +36,10 @@ set(PINHOLE_SOURCE_DIR ${CMAKE_SOURCE_DIR})
 add_subdirectory(processing)
 add_subdirectory(drivers)
 add_subdirectory(sim)
-add_subdirectory(acquisition)
+# TEMPORARY while the storage layer lands: acquisition needs it.
+if(EXISTS ${CMAKE_SOURCE_DIR}/acquisition/storage/CMakeLists.txt AND EXISTS ${CMAKE_SOURCE_DIR}/sim/include/pinhole/sim/truth.hpp)
+  add_subdirectory(acquisition)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,7 +1,31 @@
-# pinhole_acquisition: plans, the engine, sinks, storage, and the executables.
+# pinhole_acquisition: plans, the engine, sinks, storage, reports, and the executables.
+configure_file(include/pinhole/acquisition/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/pinhole/acquisition/version.hpp @ONLY)
+
+add_subdirectory(storage)
+
 add_library(pinhole_acquisition
-  storage/placeholder.cpp
+  engine/engine.cpp
+  engine/frame_bus.cpp
+  engine/instrument.cpp
+  engine/measure_sink.cpp
+  engine/scan_runner.cpp
+  engine/stack_writer_sink.cpp
+  plan/config_kind.cpp
+  plan/scan_plan.cpp
+  report/report.cpp
 )
-target_include_directories(pinhole_acquisition PUBLIC include)
+target_include_directories(pinhole_acquisition PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_drivers pinhole_sim
-  nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt TIFF::TIFF Threads::Threads)
+  pinhole_storage nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)
+
+add_executable(pinhole
+  cli/main.cpp
+  cli/measure_command.cpp
+  cli/progress_printer.cpp
+  cli/result_table.cpp
+  cli/scan_command.cpp
+  cli/validate_command.cpp
+)
+target_link_libraries(pinhole PRIVATE pinhole_acquisition CLI11::CLI11)
+set_target_properties(pinhole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

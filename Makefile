@@ -1,0 +1,36 @@
+# The README's two commands: `make demo` and `make test`. Each installs what is
+# missing (tools/install-deps.sh), configures, builds, then runs.
+
+BUILD      ?= build
+ASAN_BUILD ?= build-asan
+JOBS       ?= $(shell nproc)
+CMAKE_ARGS ?=
+
+.PHONY: all deps build demo test test-asan clean
+
+all: build
+
+deps:
+	@tools/install-deps.sh
+
+build: deps
+	cmake -S . -B $(BUILD) -DPINHOLE_WERROR=ON $(CMAKE_ARGS)
+	cmake --build $(BUILD) -j$(JOBS)
+
+# A simulated dual-pass (2 x 70 slices) scan of the report's 15 um bead, measured
+# live; prints volume and area next to the ground truth.
+demo: build
+	$(BUILD)/bin/pinhole scan config/scans/bead-dual-pass.yaml --out out/demo
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS) --timeout 900
+
+# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-asan: deps
+	cmake -S . -B $(ASAN_BUILD) -DPINHOLE_WERROR=ON -DPINHOLE_SANITIZE=ON $(CMAKE_ARGS)
+	cmake --build $(ASAN_BUILD) -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) out

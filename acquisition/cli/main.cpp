@@ -1,0 +1,42 @@
+// pinhole: scan, measure and validate from the command line.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "commands.hpp"
+#include "pinhole/acquisition/version.hpp"
+
+int main(int argc, char** argv) {
+  // Logs go to stderr so stdout carries only results (tables, JSON).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("pinhole"));
+  spdlog::set_pattern("%^%l%$: %v");
+  spdlog::set_level(spdlog::level::warn);
+
+  CLI::App app{"pinhole: confocal z-stack acquisition with live marching-cubes measurement"};
+  app.set_version_flag("--version", std::string("pinhole ") + pinhole::acquisition::kVersion);
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "log progress details to stderr");
+
+  pinhole::cli::Action action;
+  pinhole::cli::add_scan_command(app, action);
+  pinhole::cli::add_measure_command(app, action);
+  pinhole::cli::add_validate_command(app, action);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : pinhole::cli::kExitBadInput;
+  }
+  if (verbose) spdlog::set_level(spdlog::level::info);
+  try {
+    return action();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pinhole: %s\n", e.what());
+    return pinhole::cli::kExitFailed;
+  }
+}

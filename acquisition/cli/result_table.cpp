@@ -1,0 +1,42 @@
+#include "result_table.hpp"
+
+#include <string>
+
+namespace pinhole::cli {
+
+void print_result_table(std::FILE* out, const nlohmann::json& report) {
+  const auto& objects = report.at("objects");
+  if (objects.empty()) {
+    std::fprintf(out, "no objects found (iso %s)\n", report["settings"].value("iso", nlohmann::json()).dump().c_str());
+    return;
+  }
+  const bool has_truth = report.contains("truth");
+  std::fprintf(out, "%-8s %-4s %12s %12s %12s", "channel", "obj", "volume_um3", "enclosed_um3",
+               "area_um2");
+  if (has_truth) std::fprintf(out, " %12s %9s %12s %9s  %s", "truth_V_um3", "V_err", "truth_A_um2", "A_err", "truth");
+  std::fprintf(out, "\n");
+  for (const auto& o : objects) {
+    const std::string channel = o.at("channel");
+    const int id = o.at("id");
+    std::fprintf(out, "%-8s %-4d %12.2f %12.2f %12.2f", channel.c_str(), id,
+                 o.at("volume_um3").get<double>(), o.at("enclosed_volume_um3").get<double>(),
+                 o.at("area_um2").get<double>());
+    if (has_truth) {
+      for (const auto& e : report.at("error_pct")) {
+        if (e.at("object_id") != id || e.at("channel") != channel) continue;
+        const std::string name = e.at("truth");
+        for (const auto& t : report.at("truth")) {
+          if (t.at("object").get<std::string>() + "/" + t.at("compartment").get<std::string>() != name) continue;
+          std::fprintf(out, " %12.2f %+8.3f%% %12.2f %+8.3f%%  %s", t.at("volume_um3").get<double>(),
+                       e.at("volume").get<double>(), t.at("area_um2").get<double>(),
+                       e.at("area").get<double>(), name.c_str());
+          break;
+        }
+      }
+    }
+    if (o.at("touches_border").get<bool>()) std::fprintf(out, "  (touches border)");
+    std::fprintf(out, "\n");
+  }
+}
+
+}  // namespace pinhole::cli

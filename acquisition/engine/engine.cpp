@@ -1,0 +1,166 @@
+#include "pinhole/acquisition/engine/engine.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "pinhole/drivers/device_error.hpp"
+
+namespace pinhole::acquisition {
+
+namespace {
+constexpr double kMovePollS = 0.0005;   // how often a moving stage is asked whether it stopped
+constexpr double kMoveTimeoutS = 30.0;  // a z move that takes longer than this has stalled
+constexpr int kGrabAttempts = 3;        // a frame timeout is retried (re-triggered) this often
+}  // namespace
+
+Engine::Engine(Instrument& instrument, const ScanPlan& plan) : instrument_(instrument), plan_(plan) {}
+
+int Engine::frames_planned(const ScanPlan& plan) {
+  return plan.grid.slices * static_cast<int>(plan.channels.size());
+}
+
+void Engine::move_and_settle(double z_um) {
+  drivers::Stage& stage = *instrument_.stage;
+  drivers::Clock& clock = *instrument_.clock;
+  stage.move_to(z_um);
+  const double move_start = clock.now_s();
+  while (stage.is_moving()) {
+    if (clock.now_s() - move_start > kMoveTimeoutS) {
+      stage.stop();
+      throw drivers::DeviceError(stage.name(), fmt::format("move_to({:.4f} um)", z_um),
+                                 fmt::format("still moving after {} s", kMoveTimeoutS));
+    }
+    clock.sleep_for_s(kMovePollS);
+  }
+  clock.sleep_for_s(plan_.settle.time_ms / 1000.0);
+  if (plan_.settle.tolerance_um > 0) {
+    const double wait_start = clock.now_s();
+    for (;;) {
+      const double error = std::abs(stage.position_um() - z_um);
+      if (error < plan_.settle.tolerance_um) break;
+      if ((clock.now_s() - wait_start) * 1000.0 > plan_.settle.timeout_ms) {
+        throw drivers::DeviceError(
+            stage.name(), fmt::format("settle at {:.4f} um", z_um),
+            fmt::format("read-back {:.4f} um is {:.4f} um off after {} ms (tolerance {} um)",
+                        stage.position_um(), error, plan_.settle.timeout_ms,
+                        plan_.settle.tolerance_um));
+      }
+      clock.sleep_for_s(kMovePollS);
+    }
+  }
+}
+
+void Engine::apply_channel(const ChannelPlan& channel) {
+  drivers::Detector& detector = *instrument_.detector;
+  if (detector_running_) {
+    detector.stop();
+    detector_running_ = false;
+  }
+  instrument_.light_path->configure(channel.light);
+  detector.configure(channel.detector);
+  detector.start();
+  detector_running_ = true;
+}
+
+FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass, int pass_slice,
+                         int grid_index, double z_commanded_um, double z_readback_um,
+                         EngineOutcome& outcome) {
+  drivers::Detector& detector = *instrument_.detector;
+  for (int attempt = 1;; ++attempt) {
+    try {
+      detector.trigger();
+      auto frame = std::make_shared<drivers::Frame>(
+          detector.grab(std::chrono::milliseconds(plan_.frame_timeout_ms)));
+      const drivers::Roi& roi = channel.detector.roi;
+      if (frame->width != roi.width || frame->height != roi.height ||
+          frame->format != channel.detector.format ||
+          frame->pixels.size() != frame->expected_bytes()) {
+        throw drivers::DeviceError(
+            detector.name(), "grab",
+            fmt::format("frame of {}x{} {} ({} bytes), expected {}x{} {}", frame->width,
+                        frame->height, to_string(frame->format), frame->pixels.size(), roi.width,
+                        roi.height, to_string(channel.detector.format)));
+      }
+      drivers::FrameMeta& m = frame->meta;
+      m.channel = channel.name;
+      m.channel_index = channel_index;
+      m.pass = pass;
+      m.pass_slice = pass_slice;
+      m.grid_index = grid_index;
+      m.z_commanded_um = z_commanded_um;
+      m.z_readback_um = z_readback_um;
+      m.exposure_us = channel.detector.exposure_us;
+      m.gain = channel.detector.gain;
+      m.offset = channel.detector.offset;
+      m.laser_line_nm = channel.light.laser_line_nm;
+      m.laser_power_pct = channel.light.laser_power_pct;
+      m.scan_time_s = instrument_.clock->now_s() - scan_start_s_;
+      return frame;
+    } catch (const drivers::TimeoutError& e) {
+      if (attempt >= kGrabAttempts) throw;
+      ++outcome.grab_retries;
+      spdlog::warn("{} (attempt {} of {}), retrying", e.what(), attempt, kGrabAttempts);
+    }
+  }
+}
+
+EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
+  EngineOutcome outcome;
+  outcome.frames_planned = frames_planned(plan_);
+  drivers::Clock& clock = *instrument_.clock;
+  scan_start_s_ = outcome.started_s = clock.now_s();
+  active_channel_ = -1;
+  try {
+    for (const double z : {plan_.grid.start_um, plan_.grid.stop_um()}) {
+      if (!instrument_.stage->limits().contains(z)) {
+        throw drivers::DeviceError(instrument_.stage->name(), "plan check",
+                                   fmt::format("z {} um is outside the travel {}", z,
+                                               fmt::streamed(instrument_.stage->limits())));
+      }
+    }
+    for (int pass = 0; pass < plan_.passes.count; ++pass) {
+      const std::vector<int> indices = plan_.passes.grid_indices(pass, plan_.grid.slices);
+      for (int pass_slice = 0; pass_slice < static_cast<int>(indices.size()); ++pass_slice) {
+        while (control.pause && !control.cancel) clock.sleep_for_s(0.01);
+        if (control.cancel) {
+          outcome.state = ScanState::Cancelled;
+          outcome.reason = "cancelled by request";
+          break;
+        }
+        const int g = indices[pass_slice];
+        const double z_um = plan_.grid.z_um(g);
+        move_and_settle(z_um);
+        const double z_readback = instrument_.stage->position_um();
+        for (int c = 0; c < static_cast<int>(plan_.channels.size()); ++c) {
+          if (c != active_channel_) {
+            apply_channel(plan_.channels[c]);
+            active_channel_ = c;
+          }
+          bus.publish(acquire(plan_.channels[c], c, pass, pass_slice, g, z_um, z_readback, outcome));
+          ++outcome.frames_published;
+        }
+      }
+      if (outcome.state == ScanState::Cancelled) break;
+    }
+    if (outcome.state == ScanState::Running) outcome.state = ScanState::Completed;
+  } catch (const std::exception& e) {
+    outcome.state = ScanState::Failed;
+    outcome.reason = e.what();
+    spdlog::error("scan '{}' failed: {}", plan_.name, e.what());
+  }
+  if (detector_running_) {
+    try {
+      instrument_.detector->stop();
+    } catch (const std::exception& e) {
+      spdlog::warn("stopping {} after the scan: {}", instrument_.detector->name(), e.what());
+    }
+    detector_running_ = false;
+  }
+  outcome.finished_s = clock.now_s();
+  return outcome;
+}
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,82 @@
+#include "pinhole/acquisition/engine/measure_sink.hpp"
+
+namespace pinhole::acquisition {
+
+namespace {
+processing::SliceView view_of(const drivers::Frame& frame) {
+  processing::SliceView view;
+  view.width = static_cast<int>(frame.width);
+  view.height = static_cast<int>(frame.height);
+  view.bits = frame.format == drivers::PixelFormat::Mono16 ? 16 : 8;
+  view.data = frame.pixels.data();
+  return view;
+}
+
+// Slices of pass 0: grid indices 0, n, 2n, ... for n passes.
+int coarse_slices(const ScanPlan& plan) {
+  return (plan.grid.slices + plan.passes.count - 1) / plan.passes.count;
+}
+}  // namespace
+
+processing::Grid MeasureSink::grid_of(const ScanPlan& plan, double pixel_x_um, double pixel_y_um,
+                                      int slices) {
+  const drivers::Roi& roi = plan.channels.front().detector.roi;
+  return processing::Grid{static_cast<int>(roi.width), static_cast<int>(roi.height), slices,
+                          pixel_x_um, pixel_y_um};
+}
+
+MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um,
+                         double pixel_y_um, ResultCallback on_result)
+    : channel_(plan.channels.at(channel_index).name),
+      channel_index_(channel_index),
+      pass_count_(plan.passes.count),
+      on_result_(std::move(on_result)),
+      full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices),
+            plan.channels[channel_index].measure_settings) {
+  if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
+    coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
+                             plan.channels[channel_index].measure_settings);
+  }
+}
+
+void MeasureSink::consume(const FramePtr& frame) {
+  if (frame->meta.channel_index != channel_index_) return;
+  const processing::SliceView view = view_of(*frame);
+  const auto& m = frame->meta;
+  std::optional<processing::MeasurementResult> coarse_done, final_done;
+  {
+    std::lock_guard lock(mutex_);
+    if (coarse_measurer_ && m.pass == 0) {
+      coarse_measurer_->push(m.grid_index / pass_count_, m.z_readback_um, view);
+      if (coarse_measurer_->complete()) {
+        coarse_ = coarse_measurer_->result();
+        coarse_done = coarse_;
+        coarse_measurer_.reset();  // its slices are no longer needed
+      }
+    }
+    full_.push(m.grid_index, m.z_readback_um, view);
+    if (full_.complete() && !final_) {
+      final_ = full_.result();
+      final_done = final_;
+    }
+  }
+  if (on_result_ && coarse_done) on_result_(channel_, true, *coarse_done);
+  if (on_result_ && final_done) on_result_(channel_, false, *final_done);
+}
+
+processing::MeasurementResult MeasureSink::snapshot() const {
+  std::lock_guard lock(mutex_);
+  return final_ ? *final_ : full_.snapshot();
+}
+
+std::optional<processing::MeasurementResult> MeasureSink::coarse() const {
+  std::lock_guard lock(mutex_);
+  return coarse_;
+}
+
+std::optional<processing::MeasurementResult> MeasureSink::final_result() const {
+  std::lock_guard lock(mutex_);
+  return final_;
+}
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,149 @@
+#include "pinhole/acquisition/engine/scan_runner.hpp"
+
+#include <fstream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "pinhole/acquisition/engine/measure_sink.hpp"
+#include "pinhole/acquisition/engine/stack_writer_sink.hpp"
+#include "pinhole/acquisition/report/report.hpp"
+#include "pinhole/acquisition/version.hpp"
+#include "pinhole/sim/truth.hpp"
+
+namespace pinhole::acquisition {
+
+namespace {
+
+// Turns frames into progress callbacks; cheap, so it can afford to see every frame.
+class ProgressSink final : public FrameSink {
+ public:
+  ProgressSink(const ScanPlan& plan, std::function<void(const ScanProgress&)> callback,
+               const MeasureSink* live)
+      : callback_(std::move(callback)), live_(live) {
+    progress_.frames_planned = Engine::frames_planned(plan);
+    progress_.passes = plan.passes.count;
+  }
+  std::string name() const override { return "progress"; }
+  void consume(const FramePtr& frame) override {
+    ++progress_.frames_done;
+    progress_.pass = frame->meta.pass;
+    progress_.scan_time_s = frame->meta.scan_time_s;
+    const double per_frame = progress_.scan_time_s / progress_.frames_done;
+    progress_.eta_s = per_frame * (progress_.frames_planned - progress_.frames_done);
+    if (live_) {
+      double largest = 0;
+      for (const auto& o : live_->snapshot().objects) largest = std::max(largest, o.enclosed_volume_um3);
+      progress_.live_volume_um3 = largest;
+    }
+    if (callback_) callback_(progress_);
+  }
+
+ private:
+  ScanProgress progress_;
+  std::function<void(const ScanProgress&)> callback_;
+  const MeasureSink* live_;
+};
+
+nlohmann::json counters_json(const std::vector<SinkCounters>& counters) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& c : counters) {
+    out.push_back({{"sink", c.sink},
+                   {"received", c.received},
+                   {"processed", c.processed},
+                   {"dropped", c.dropped},
+                   {"waits", c.waits},
+                   {"queue_high_water", c.queue_high_water},
+                   {"error", c.error}});
+  }
+  return out;
+}
+
+nlohmann::json result_summary(const processing::MeasurementResult& r) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : r.objects) objects.push_back(object_json("", o));
+  return {{"iso", r.iso}, {"slabs_measured", r.slabs_measured}, {"objects", objects}};
+}
+
+}  // namespace
+
+ScanResult run_scan(const ScanPlan& plan, Instrument& instrument, const ScanOptions& options,
+                    ScanControl& control) {
+  ScanResult result;
+  std::filesystem::create_directories(options.out_dir);
+  result.stack_path = options.out_dir / (plan.name + ".ome.tif");
+  result.report_path = options.out_dir / (plan.name + ".report.json");
+
+  const StackDescription stack{result.stack_path.filename(),
+                               static_cast<int>(plan.channels.front().detector.roi.width),
+                               static_cast<int>(plan.channels.front().detector.roi.height),
+                               plan.grid.slices,
+                               {instrument.pixel_um, instrument.pixel_um, plan.grid.step_um},
+                               [&] {
+                                 std::vector<std::string> names;
+                                 for (const auto& c : plan.channels) names.push_back(c.name);
+                                 return names;
+                               }()};
+
+  FrameBus bus;
+  auto writer = std::make_shared<StackWriterSink>(result.stack_path, plan, instrument.pixel_um);
+  bus.add_sink(writer, DeliveryPolicy::Lossless, 16);
+  std::vector<std::shared_ptr<MeasureSink>> measurers;
+  for (int c = 0; c < static_cast<int>(plan.channels.size()); ++c) {
+    if (!plan.channels[c].measure) continue;
+    auto sink = std::make_shared<MeasureSink>(plan, c, instrument.pixel_um, instrument.pixel_um,
+                                              options.on_measurement);
+    measurers.push_back(sink);
+    bus.add_sink(sink, DeliveryPolicy::Lossless, 16);
+  }
+  bus.add_sink(std::make_shared<ProgressSink>(plan, options.on_progress,
+                                              measurers.empty() ? nullptr : measurers.front().get()),
+               DeliveryPolicy::Lossless, 64);
+
+  Engine engine(instrument, plan);
+  bus.start();
+  result.outcome = engine.run(bus, control);
+  bus.close(result.outcome.state);
+  const auto counters = bus.counters();
+  for (const auto& c : counters) {
+    if (!c.error.empty() && result.outcome.state != ScanState::Failed) {
+      result.outcome.state = ScanState::Failed;
+      result.outcome.reason = fmt::format("sink {} failed: {}", c.sink, c.error);
+    }
+  }
+
+  std::vector<ChannelMeasurement> measured;
+  nlohmann::json coarse = nlohmann::json::object();
+  for (const auto& sink : measurers) {
+    const ChannelPlan& channel = *std::find_if(plan.channels.begin(), plan.channels.end(),
+                                               [&](const ChannelPlan& c) { return c.name == sink->channel(); });
+    measured.push_back({channel.name, channel.dye.name, channel.measure_settings, sink->snapshot()});
+    if (auto c = sink->coarse()) coarse[channel.name] = result_summary(*c);
+  }
+  const std::vector<sim::TruthRecord> truth = sim::ground_truth(*instrument.context);
+  result.report = measurement_report(stack, measured, truth);
+  result.report["scan"] = {
+      {"plan", plan.source.string()},
+      {"name", plan.name},
+      {"hardware", instrument.profile.string()},
+      {"instrument", instrument.name},
+      {"software", {{"name", "pinhole"}, {"version", kVersion}}},
+      {"state", to_string(result.outcome.state)},
+      {"reason", result.outcome.reason},
+      {"frames_planned", result.outcome.frames_planned},
+      {"frames_acquired", result.outcome.frames_published},
+      {"grab_retries", result.outcome.grab_retries},
+      {"duration_s", result.outcome.finished_s - result.outcome.started_s},
+      {"grid", {{"start_um", plan.grid.start_um}, {"step_um", plan.grid.step_um},
+                {"slices", plan.grid.slices}, {"passes", plan.passes.count}}},
+      {"planes_written", writer->planes_written()},
+      {"counters", counters_json(counters)},
+      {"coarse", coarse}};
+
+  std::ofstream out(result.report_path);
+  out << result.report.dump(2) << "\n";
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", result.report_path.string()));
+  return result;
+}
+
+}  // namespace pinhole::acquisition

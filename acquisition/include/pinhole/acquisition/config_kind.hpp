@@ -1,0 +1,21 @@
+#pragma once
+// What a YAML file under config/ is, told from its top-level keys, and its validation.
+
+#include <filesystem>
+#include <string_view>
+
+namespace pinhole::acquisition {
+
+enum class ConfigKind { ScanPlan, HardwareProfile, DyeLibrary, Specimen };
+std::string_view to_string(ConfigKind kind);
+
+// Validates the file as what it is without opening any real device: a plan is
+// checked together with its dye library and hardware profile; a hardware
+// profile has its drivers looked up, and simulated devices built (they touch
+// nothing). Throws drivers::ConfigError naming file:line:column.
+ConfigKind validate_config_file(const std::filesystem::path& path);
+
+// A hardware profile's structure and driver names, building only simulated devices.
+void validate_hardware_profile(const std::filesystem::path& path);
+
+}  // namespace pinhole::acquisition

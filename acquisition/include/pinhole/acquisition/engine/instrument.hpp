@@ -1,0 +1,38 @@
+#pragma once
+// An instrument: the devices a hardware profile names, built through the registry.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "pinhole/drivers/registry.hpp"
+
+namespace pinhole::acquisition {
+
+// Every driver pinhole ships: the simulator now, the real drivers as they land.
+drivers::Registry default_registry();
+
+struct Instrument {
+  std::string name;
+  std::string description;
+  std::filesystem::path profile;
+  // Calibrated pixel size in the sample plane (sensor pixel / magnification, or scan step).
+  double pixel_um = 0.0;
+  // Declared first so it outlives the devices built from it.
+  std::unique_ptr<drivers::DeviceContext> context;
+  std::unique_ptr<drivers::Stage> stage;
+  std::unique_ptr<drivers::Detector> detector;
+  std::unique_ptr<drivers::LightPath> light_path;
+  std::shared_ptr<drivers::Clock> clock;
+
+  Instrument() = default;
+  Instrument(Instrument&&) = default;
+  Instrument& operator=(Instrument&&) = default;
+  ~Instrument();
+};
+
+// Reads config/hardware/*.yaml and builds its devices. Throws drivers::ConfigError
+// for a bad profile and drivers::DeviceError when a device does not answer.
+Instrument open_instrument(const std::filesystem::path& profile, const drivers::Registry& registry);
+
+}  // namespace pinhole::acquisition

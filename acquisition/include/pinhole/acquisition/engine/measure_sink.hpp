@@ -1,0 +1,50 @@
+#pragma once
+// Streams one channel's frames into the marching-cubes measurer as they arrive.
+//
+// A multi-pass scan also feeds pass 0 into a second measurer on the coarse grid,
+// whose result is ready the moment pass 0 ends; the full-grid result is final
+// the moment the last frame of the channel lands.
+
+#include <functional>
+#include <mutex>
+#include <optional>
+
+#include "pinhole/acquisition/engine/frame_sink.hpp"
+#include "pinhole/acquisition/plan/scan_plan.hpp"
+#include "pinhole/processing/streaming_measurer.hpp"
+
+namespace pinhole::acquisition {
+
+class MeasureSink final : public FrameSink {
+ public:
+  using ResultCallback = std::function<void(const std::string& channel, bool coarse,
+                                            const processing::MeasurementResult&)>;
+
+  MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um, double pixel_y_um,
+              ResultCallback on_result = {});
+
+  std::string name() const override { return "measure:" + channel_; }
+  void consume(const FramePtr& frame) override;
+
+  const std::string& channel() const { return channel_; }
+  // Thread-safe views for progress and reports.
+  processing::MeasurementResult snapshot() const;
+  std::optional<processing::MeasurementResult> coarse() const;
+  std::optional<processing::MeasurementResult> final_result() const;
+
+  static processing::Grid grid_of(const ScanPlan& plan, double pixel_x_um, double pixel_y_um,
+                                  int slices);
+
+ private:
+  std::string channel_;
+  int channel_index_;
+  int pass_count_;
+  ResultCallback on_result_;
+  mutable std::mutex mutex_;
+  processing::StreamingMeasurer full_;
+  std::optional<processing::StreamingMeasurer> coarse_measurer_;
+  std::optional<processing::MeasurementResult> coarse_;
+  std::optional<processing::MeasurementResult> final_;
+};
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,47 @@
+#pragma once
+// One scan from plan to files: builds the sinks (stack writer, a measurer per
+// measured channel, progress), runs the engine, and writes the report beside
+// the stack. The CLI and the daemon both run scans through here.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pinhole/acquisition/engine/engine.hpp"
+#include "pinhole/processing/object_measurement.hpp"
+
+namespace pinhole::acquisition {
+
+struct ScanProgress {
+  int frames_done = 0;
+  int frames_planned = 0;
+  int pass = 0;
+  int passes = 1;
+  double scan_time_s = 0.0;  // instrument clock since the scan started
+  double eta_s = 0.0;
+  // Live enclosed volume of the largest object of the first measured channel, 0 if none yet.
+  double live_volume_um3 = 0.0;
+};
+
+struct ScanOptions {
+  std::filesystem::path out_dir = "out";
+  std::function<void(const ScanProgress&)> on_progress;
+  std::function<void(const std::string& channel, bool coarse,
+                     const processing::MeasurementResult& result)>
+      on_measurement;
+};
+
+struct ScanResult {
+  EngineOutcome outcome;
+  std::filesystem::path stack_path;
+  std::filesystem::path report_path;
+  nlohmann::json report;
+};
+
+ScanResult run_scan(const ScanPlan& plan, Instrument& instrument, const ScanOptions& options,
+                    ScanControl& control);
+
+}  // namespace pinhole::acquisition

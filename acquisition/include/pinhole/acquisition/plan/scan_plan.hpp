@@ -1,0 +1,73 @@
+#pragma once
+// A scan plan: which z positions, in which passes, with which channels, measured how.
+// Parsed from config/scans/*.yaml; every value is validated where it is read.
+
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "pinhole/drivers/config_node.hpp"
+#include "pinhole/drivers/detector.hpp"
+#include "pinhole/drivers/dye.hpp"
+#include "pinhole/drivers/light_path.hpp"
+#include "pinhole/processing/measure_settings.hpp"
+
+namespace pinhole::acquisition {
+
+// The merged z grid every pass contributes to, in stage coordinates (µm).
+struct ZGrid {
+  double start_um = 0.0;
+  double step_um = 0.1;
+  int slices = 1;
+  double z_um(int grid_index) const { return start_um + step_um * grid_index; }
+  double stop_um() const { return z_um(slices - 1); }
+};
+
+enum class PassDirection { Up, Alternating };
+
+// `count` interleaved passes: pass p visits grid indices p, p + count, p + 2·count, ...
+// so a dual-pass scan is two passes offset by half the pass step.
+struct PassPlan {
+  int count = 1;
+  PassDirection direction = PassDirection::Up;
+  // Grid indices of pass `pass` in the order the stage visits them.
+  std::vector<int> grid_indices(int pass, int slices) const;
+};
+
+struct SettlePlan {
+  double time_ms = 0.0;        // always waited after the move completes
+  double tolerance_um = 0.0;   // > 0: also wait until |read-back - target| < tolerance
+  double timeout_ms = 1000.0;  // for the tolerance wait
+};
+
+struct ChannelPlan {
+  std::string name;
+  drivers::Dye dye;
+  drivers::LightPathSettings light;
+  drivers::DetectorSettings detector;
+  bool measure = false;
+  processing::MeasureSettings measure_settings;
+};
+
+struct ScanPlan {
+  std::string name;
+  std::string description;
+  std::filesystem::path source;          // the plan file
+  std::filesystem::path hardware_profile;
+  std::filesystem::path dye_library;
+  ZGrid grid;
+  PassPlan passes;
+  SettlePlan settle;
+  std::vector<ChannelPlan> channels;
+  int frame_timeout_ms = 2000;
+};
+std::ostream& operator<<(std::ostream& os, const ScanPlan& plan);
+
+// Loads and validates a plan file; throws drivers::ConfigError (file:line:col: key message).
+ScanPlan load_plan(const std::filesystem::path& path);
+// The same from an already parsed document (the dye library path is resolved from it).
+ScanPlan parse_plan(const drivers::ConfigNode& root);
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,51 @@
+#pragma once
+// The measurement report: one JSON schema shared by `pinhole scan` (NAME.report.json
+// beside the stack) and `pinhole measure --json`. docs/report-schema.md documents it.
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pinhole/processing/measure_settings.hpp"
+#include "pinhole/processing/object_measurement.hpp"
+#include "pinhole/sim/truth.hpp"
+
+namespace pinhole::acquisition {
+
+inline constexpr const char* kReportSchema = "pinhole.report/1";
+
+struct StackDescription {
+  std::filesystem::path path;
+  int size_x = 0, size_y = 0, size_z = 0;
+  std::array<double, 3> voxel_um{};
+  std::vector<std::string> channels;
+};
+
+// One measured channel: its name, dye (for matching ground truth) and result.
+struct ChannelMeasurement {
+  std::string channel;
+  std::string dye;
+  processing::MeasureSettings settings;
+  processing::MeasurementResult result;
+};
+
+// The schema's common part: stack, settings, objects, and when truth is given,
+// truth and error_pct. The scan report adds its `scan` section on top.
+nlohmann::json measurement_report(const StackDescription& stack,
+                                  const std::vector<ChannelMeasurement>& channels,
+                                  const std::vector<sim::TruthRecord>& truth);
+
+nlohmann::json object_json(const std::string& channel, const processing::ObjectMeasurement& o);
+
+// For each object, the truth record of the same dye with the nearest centroid
+// (any record when none has the dye); nullptr when there is no truth.
+const sim::TruthRecord* matching_truth(const processing::ObjectMeasurement& object,
+                                       const std::string& dye,
+                                       const std::vector<sim::TruthRecord>& truth);
+
+double error_pct(double measured, double truth);
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,76 @@
+#include "pinhole/acquisition/config_kind.hpp"
+
+#include <fmt/format.h>
+
+#include "pinhole/acquisition/engine/instrument.hpp"
+#include "pinhole/acquisition/plan/scan_plan.hpp"
+#include "pinhole/drivers/dye.hpp"
+
+namespace pinhole::acquisition {
+
+std::string_view to_string(ConfigKind kind) {
+  switch (kind) {
+    case ConfigKind::ScanPlan: return "scan plan";
+    case ConfigKind::HardwareProfile: return "hardware profile";
+    case ConfigKind::DyeLibrary: return "dye library";
+    case ConfigKind::Specimen: return "specimen";
+  }
+  return "config";
+}
+
+namespace {
+// Drivers that open nothing real, so validation may build them.
+bool is_simulated(const drivers::ConfigNode& section) {
+  return section.has("driver") && section.string("driver") == "sim";
+}
+}  // namespace
+
+void validate_hardware_profile(const std::filesystem::path& path) {
+  const drivers::ConfigNode root = drivers::ConfigNode::load_file(path);
+  const drivers::Registry registry = default_registry();
+  bool all_simulated = true;
+  for (const char* section : {"stage", "detector", "light_path"}) {
+    const drivers::ConfigNode s = root.child(section);
+    const std::string driver = s.child("driver").as_string();
+    const auto known = std::string(section) == "stage"      ? registry.stage_drivers()
+                       : std::string(section) == "detector" ? registry.detector_drivers()
+                                                            : registry.light_path_drivers();
+    if (std::find(known.begin(), known.end(), driver) == known.end()) {
+      s.child("driver").fail(fmt::format("names an unknown driver '{}' (known: {})", driver,
+                                         fmt::join(known, ", ")));
+    }
+    all_simulated &= is_simulated(s);
+  }
+  if (all_simulated) {
+    open_instrument(path, registry);  // checks every parameter; nothing real is opened
+  } else {
+    root.allow_only({"name", "description", "pixel_um", "simulation", "stage", "detector", "light_path"});
+    root.number_in("pixel_um", 0.001, 1000.0);
+  }
+}
+
+ConfigKind validate_config_file(const std::filesystem::path& path) {
+  const drivers::ConfigNode root = drivers::ConfigNode::load_file(path);
+  if (root.has("channels") || root.has("stack")) {
+    const ScanPlan plan = parse_plan(root);
+    try {
+      validate_hardware_profile(plan.hardware_profile);
+    } catch (const drivers::ConfigError& e) {
+      if (e.line() != 0) throw;  // the profile's own error, with its own position
+      root.child("hardware").fail(fmt::format("cannot read hardware profile {}", plan.hardware_profile.string()));
+    }
+    return ConfigKind::ScanPlan;
+  }
+  if (root.has("stage") || root.has("detector") || root.has("light_path")) {
+    validate_hardware_profile(path);
+    return ConfigKind::HardwareProfile;
+  }
+  if (root.has("dyes")) {
+    drivers::DyeLibrary::from_config(root);
+    return ConfigKind::DyeLibrary;
+  }
+  root.fail("is not a scan plan (channels, stack), hardware profile (stage, detector, light_path) "
+            "or dye library (dyes)");
+}
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,245 @@
+#include "pinhole/acquisition/plan/scan_plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+
+namespace pinhole::acquisition {
+
+using drivers::ConfigNode;
+
+std::vector<int> PassPlan::grid_indices(int pass, int slices) const {
+  std::vector<int> indices;
+  for (int g = pass; g < slices; g += count) indices.push_back(g);
+  const bool downwards = direction == PassDirection::Alternating && pass % 2 == 1;
+  if (downwards) std::reverse(indices.begin(), indices.end());
+  return indices;
+}
+
+namespace {
+
+// The z grid, given as start/stop/step, start/step/slices or centre/range/slices.
+ZGrid read_grid(const ConfigNode& stack) {
+  ZGrid grid;
+  if (stack.has("centre_um")) {
+    for (const char* k : {"start_um", "stop_um", "step_um"}) {
+      if (stack.has(k)) stack.child(k).fail("cannot be combined with centre_um (give centre_um, range_um, slices)");
+    }
+    const double centre = stack.number("centre_um");
+    const double range = stack.positive("range_um");
+    const long long slices = stack.integer("slices");
+    if (slices < 2) stack.child("slices").fail(fmt::format("must be >= 2 with a range (got {})", slices));
+    grid.slices = static_cast<int>(slices);
+    grid.step_um = range / (slices - 1);
+    grid.start_um = centre - range / 2;
+  } else {
+    grid.start_um = stack.number("start_um");
+    grid.step_um = stack.positive("step_um");
+    if (stack.has("stop_um") == stack.has("slices")) {
+      stack.fail("needs exactly one of stop_um or slices next to start_um and step_um");
+    }
+    if (stack.has("slices")) {
+      const ConfigNode n = stack.child("slices");
+      const long long slices = n.as_integer();
+      if (slices < 1 || slices > 100000) n.fail(fmt::format("must be between 1 and 100000 (got {})", slices));
+      grid.slices = static_cast<int>(slices);
+    } else {
+      const ConfigNode stop = stack.child("stop_um");
+      const double span = stop.as_number() - grid.start_um;
+      if (span < 0) stop.fail(fmt::format("must be >= start_um ({})", grid.start_um));
+      const double steps = span / grid.step_um;
+      // Accept stop values that are a whole number of steps up to rounding in the file.
+      if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps)) {
+        stop.fail(fmt::format("must lie a whole number of steps ({} um) above start_um ({} um)",
+                              grid.step_um, grid.start_um));
+      }
+      grid.slices = static_cast<int>(std::round(steps)) + 1;
+    }
+  }
+  return grid;
+}
+
+SettlePlan read_settle(const ConfigNode& node) {
+  node.allow_only({"time_ms", "tolerance_um", "timeout_ms"});
+  SettlePlan settle;
+  settle.time_ms = node.has("time_ms") ? node.number_in("time_ms", 0, 60000) : 0.0;
+  settle.tolerance_um = node.has("tolerance_um") ? node.positive("tolerance_um") : 0.0;
+  settle.timeout_ms = node.has("timeout_ms") ? node.number_in("timeout_ms", 1, 600000) : 1000.0;
+  if (node.has("timeout_ms") && !node.has("tolerance_um")) {
+    node.child("timeout_ms").fail("only applies with tolerance_um (settling by read-back)");
+  }
+  return settle;
+}
+
+drivers::Roi read_roi(const ConfigNode& node) {
+  node.allow_only({"x", "y", "width", "height"});
+  drivers::Roi roi;
+  auto dim = [&](const char* key, long long min, std::uint32_t fallback) -> std::uint32_t {
+    if (!node.has(key)) return fallback;
+    const ConfigNode v = node.child(key);
+    const long long n = v.as_integer();
+    if (n < min || n > 65535) v.fail(fmt::format("must be between {} and 65535 (got {})", min, n));
+    return static_cast<std::uint32_t>(n);
+  };
+  roi.x = dim("x", 0, 0);
+  roi.y = dim("y", 0, 0);
+  roi.width = dim("width", 2, 512);
+  roi.height = dim("height", 2, 512);
+  return roi;
+}
+
+processing::MeasureSettings read_measure(const ConfigNode& node) {
+  node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale"});
+  processing::MeasureSettings m;
+  if (auto iso = node.optional_child("iso")) {
+    if (iso->is_scalar() && iso->as_string() == "auto") {
+      m.iso.reset();
+    } else {
+      const double v = iso->as_number();
+      if (v < 0 || v > 65535) iso->fail(fmt::format("must be 'auto' or between 0 and 65535 (got {})", v));
+      m.iso = v;
+    }
+  }
+  const std::string vertices = node.choice_or("vertices", {"exact", "midpoint"}, "exact");
+  m.vertices = *processing::parse_vertex_mode(vertices);
+  const std::string ambiguity =
+      node.choice_or("ambiguity", {"asymptotic", "larger-volume", "smaller-volume"}, "asymptotic");
+  m.ambiguity = *processing::parse_ambiguity_mode(ambiguity);
+  m.min_object_um3 = node.has("min_object_um3") ? node.number_in("min_object_um3", 0, 1e12) : 0.0;
+  m.axial_scale = node.has("axial_scale") ? node.number_in("axial_scale", 0.2, 5.0) : 1.0;
+  return m;
+}
+
+ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes,
+                         const drivers::DetectorSettings& shared_detector) {
+  node.allow_only({"name", "dye", "laser_line_nm", "laser_power_pct", "emission_nm", "gain",
+                   "offset", "exposure_us", "pixel_dwell_us", "measure"});
+  ChannelPlan ch;
+  ch.name = node.string("name");
+  if (ch.name.empty()) node.child("name").fail("must not be empty");
+  const ConfigNode dye_node = node.child("dye");
+  const drivers::Dye* dye = dyes.find(dye_node.as_string());
+  if (!dye) {
+    std::string known;
+    for (const auto& [name, d] : dyes.dyes()) known += (known.empty() ? "" : ", ") + name;
+    dye_node.fail(fmt::format("names an unknown dye '{}' (known: {})", dye_node.as_string(), known));
+  }
+  ch.dye = *dye;
+
+  ch.light.laser_line_nm = node.has("laser_line_nm") ? node.number_in("laser_line_nm", 200, 1500)
+                                                     : dye->laser_line_nm;
+  if (ch.light.laser_line_nm <= 0) node.fail(fmt::format("needs laser_line_nm (dye '{}' has no usual line)", dye->name));
+  ch.light.laser_power_pct = node.number_in("laser_power_pct", 0, 100);
+  if (auto band = node.optional_child("emission_nm")) {
+    const auto range = band->as_numbers();
+    if (range.size() != 2 || !(range[0] < range[1])) band->fail("must be [min_nm, max_nm] with min < max");
+    ch.light.emission_min_nm = range[0];
+    ch.light.emission_max_nm = range[1];
+    if (range[0] <= ch.light.laser_line_nm) {
+      band->fail(fmt::format("must lie above the laser line ({} nm), or the detector sees the laser",
+                             ch.light.laser_line_nm));
+    }
+  } else if (dye->emission_max_nm > 0) {
+    ch.light.emission_min_nm = dye->emission_min_nm;
+    ch.light.emission_max_nm = dye->emission_max_nm;
+  } else {
+    node.fail(fmt::format("needs emission_nm (dye '{}' has no usual band)", dye->name));
+  }
+
+  ch.detector = shared_detector;
+  ch.detector.gain = node.number_in("gain", 0, 10000);
+  ch.detector.offset = node.has("offset") ? node.number_in("offset", -65535, 65535) : 0.0;
+  if (node.has("exposure_us") && node.has("pixel_dwell_us")) {
+    node.child("pixel_dwell_us").fail("cannot be combined with exposure_us (one sets the other)");
+  }
+  if (node.has("pixel_dwell_us")) ch.detector.pixel_dwell_us = node.number_in("pixel_dwell_us", 0.01, 1e6);
+  else ch.detector.exposure_us = node.number_in("exposure_us", 1, 6e7);
+
+  if (auto m = node.optional_child("measure")) {
+    ch.measure = true;
+    ch.measure_settings = read_measure(*m);
+  }
+  return ch;
+}
+
+}  // namespace
+
+ScanPlan parse_plan(const ConfigNode& root) {
+  root.allow_only({"name", "description", "hardware", "dyes", "stack", "detector", "channels"});
+  ScanPlan plan;
+  plan.source = root.source();
+  plan.name = root.string("name");
+  if (plan.name.empty() || plan.name.find_first_of("/\\") != std::string::npos || plan.name[0] == '.') {
+    root.child("name").fail("must be a plain file-name-safe name (no '/', not starting with '.')");
+  }
+  plan.description = root.string_or("description", "");
+  plan.hardware_profile = root.resolve_path(root.string("hardware"));
+  plan.dye_library = root.resolve_path(root.string_or("dyes", "../dyes.yaml"));
+
+  const ConfigNode stack = root.child("stack");
+  stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "passes",
+                    "direction", "settle"});
+  plan.grid = read_grid(stack);
+  if (stack.has("passes")) {
+    const ConfigNode n = stack.child("passes");
+    const long long passes = n.as_integer();
+    if (passes < 1 || passes > plan.grid.slices) {
+      n.fail(fmt::format("must be between 1 and the number of slices ({}) (got {})", plan.grid.slices, passes));
+    }
+    plan.passes.count = static_cast<int>(passes);
+  }
+  plan.passes.direction =
+      stack.choice_or("direction", {"up", "alternating"}, "up") == "up" ? PassDirection::Up
+                                                                        : PassDirection::Alternating;
+  if (auto settle = stack.optional_child("settle")) plan.settle = read_settle(*settle);
+
+  drivers::DetectorSettings detector;
+  if (auto d = root.optional_child("detector")) {
+    d->allow_only({"format", "roi", "frame_timeout_ms"});
+    detector.format = d->choice_or("format", {"mono8", "mono16"}, "mono8") == "mono16"
+                          ? drivers::PixelFormat::Mono16
+                          : drivers::PixelFormat::Mono8;
+    if (auto roi = d->optional_child("roi")) detector.roi = read_roi(*roi);
+    if (d->has("frame_timeout_ms")) {
+      plan.frame_timeout_ms = static_cast<int>(d->number_in("frame_timeout_ms", 1, 600000));
+    }
+  }
+
+  const drivers::DyeLibrary dyes = [&] {
+    try {
+      return drivers::DyeLibrary::load(plan.dye_library);
+    } catch (const drivers::ConfigError& e) {
+      if (e.line() == 0) root.child("dyes").fail(fmt::format("cannot read dye library {}", plan.dye_library.string()));
+      throw;
+    }
+  }();
+  const ConfigNode channels = root.child("channels");
+  std::set<std::string> names;
+  for (const ConfigNode& c : channels.elements()) {
+    ChannelPlan ch = read_channel(c, dyes, detector);
+    if (!names.insert(ch.name).second) c.child("name").fail(fmt::format("repeats channel name '{}'", ch.name));
+    plan.channels.push_back(std::move(ch));
+  }
+  if (plan.channels.empty()) channels.fail("must list at least one channel");
+  for (std::size_t i = 0; i < plan.channels.size(); ++i) {
+    if (plan.channels[i].measure && plan.grid.slices < 2) {
+      channels.elements()[i].child("measure").fail("needs at least 2 slices in the stack");
+    }
+  }
+  return plan;
+}
+
+ScanPlan load_plan(const std::filesystem::path& path) {
+  return parse_plan(ConfigNode::load_file(path));
+}
+
+std::ostream& operator<<(std::ostream& os, const ScanPlan& plan) {
+  os << fmt::format("plan '{}': {} slices z {}..{} um step {} um, {} pass(es), {} channel(s)",
+                    plan.name, plan.grid.slices, plan.grid.start_um, plan.grid.stop_um(),
+                    plan.grid.step_um, plan.passes.count, plan.channels.size());
+  return os;
+}
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,110 @@
+#include "pinhole/acquisition/report/report.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace pinhole::acquisition {
+
+using nlohmann::json;
+
+double error_pct(double measured, double truth) { return 100.0 * (measured - truth) / truth; }
+
+json object_json(const std::string& channel, const processing::ObjectMeasurement& o) {
+  return json{{"id", o.id},
+              {"channel", channel},
+              {"volume_um3", o.volume_um3},
+              {"enclosed_volume_um3", o.enclosed_volume_um3},
+              {"area_um2", o.area_um2},
+              {"centroid_um", o.centroid_um},
+              {"bbox_um", json::array({o.bbox_min_um, o.bbox_max_um})},
+              {"voxels", o.voxels},
+              {"sphericity", o.sphericity},
+              {"touches_border", o.touches_border},
+              {"closed", o.closed}};
+}
+
+const sim::TruthRecord* matching_truth(const processing::ObjectMeasurement& object,
+                                       const std::string& dye,
+                                       const std::vector<sim::TruthRecord>& truth) {
+  const sim::TruthRecord* best = nullptr;
+  double best_distance = std::numeric_limits<double>::infinity();
+  bool any_same_dye = false;
+  for (const auto& t : truth) any_same_dye |= t.dye == dye;
+  for (const auto& t : truth) {
+    if (any_same_dye && t.dye != dye) continue;
+    double d2 = 0;
+    for (int i = 0; i < 3; ++i) d2 += std::pow(t.centroid_um[i] - object.centroid_um[i], 2);
+    if (d2 < best_distance) {
+      best_distance = d2;
+      best = &t;
+    }
+  }
+  return best;
+}
+
+json measurement_report(const StackDescription& stack,
+                        const std::vector<ChannelMeasurement>& channels,
+                        const std::vector<sim::TruthRecord>& truth) {
+  json report;
+  report["schema"] = kReportSchema;
+  report["stack"] = {{"path", stack.path.string()},
+                     {"size_x", stack.size_x},
+                     {"size_y", stack.size_y},
+                     {"size_z", stack.size_z},
+                     {"voxel_um", stack.voxel_um},
+                     {"channels", stack.channels}};
+
+  // Settings the channels share are reported once; iso is per channel when several are measured.
+  json settings;
+  json isos = json::object();
+  for (const auto& c : channels) isos[c.channel] = c.result.iso;
+  if (!channels.empty()) {
+    const auto& s = channels.front().settings;
+    settings["iso"] = channels.size() == 1 ? json(channels.front().result.iso) : isos;
+    settings["iso_mode"] = s.iso ? "value" : "auto";
+    settings["vertices"] = processing::to_string(s.vertices);
+    settings["ambiguity"] = processing::to_string(s.ambiguity);
+    settings["prefilter"] = "none";
+    settings["axial_scale"] = s.axial_scale;
+    settings["min_object_um3"] = s.min_object_um3;
+  }
+  report["settings"] = settings;
+
+  json objects = json::array();
+  json errors = json::array();
+  json small = json::object();
+  json warnings = json::array();
+  for (const auto& c : channels) {
+    small[c.channel] = c.result.small_objects;
+    for (const auto& w : c.result.warnings) warnings.push_back(c.channel + ": " + w);
+    for (const auto& o : c.result.objects) {
+      objects.push_back(object_json(c.channel, o));
+      if (const sim::TruthRecord* t = matching_truth(o, c.dye, truth)) {
+        errors.push_back({{"object_id", o.id},
+                          {"channel", c.channel},
+                          {"truth", t->object + "/" + t->compartment},
+                          {"volume", error_pct(o.volume_um3, t->volume_um3)},
+                          {"area", error_pct(o.area_um2, t->area_um2)}});
+      }
+    }
+  }
+  report["objects"] = objects;
+  report["small_objects"] = small;
+  report["warnings"] = warnings;
+  if (!truth.empty()) {
+    json t = json::array();
+    for (const auto& r : truth) {
+      t.push_back({{"object", r.object},
+                   {"compartment", r.compartment},
+                   {"dye", r.dye},
+                   {"volume_um3", r.volume_um3},
+                   {"area_um2", r.area_um2},
+                   {"centroid_um", r.centroid_um}});
+    }
+    report["truth"] = t;
+    report["error_pct"] = errors;
+  }
+  return report;
+}
+
+}  // namespace pinhole::acquisition

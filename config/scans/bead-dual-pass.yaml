@@ -1,0 +1,31 @@
+# The demo: the 1998 report's 140-slice acquisition of a 15 um bead, taken as two
+# interleaved passes of 70 slices (0.2622 um apart, offset by half a step) merged
+# into one grid of 0.1311 um steps. Measured live; the report has the ground truth.
+name: bead-dual-pass
+description: 15 um polystyrene bead, dual-pass 2 x 70 slices, measured live
+hardware: ../hardware/sim.yaml
+dyes: ../dyes.yaml
+stack:
+  start_um: 0.0
+  step_um: 0.1311
+  slices: 140
+  passes: 2
+  direction: up
+  settle: {time_ms: 2, tolerance_um: 0.02, timeout_ms: 500}
+detector:
+  format: mono8
+  roi: {x: 0, y: 0, width: 512, height: 512}
+channels:
+  - name: red
+    dye: Texas Red
+    laser_line_nm: 561
+    laser_power_pct: 20
+    emission_nm: [600, 660]
+    gain: 700
+    offset: 8
+    pixel_dwell_us: 2.0
+    measure:
+      iso: auto
+      vertices: exact
+      ambiguity: asymptotic
+      min_object_um3: 10

@@ -1,0 +1,5 @@
+pinhole_add_test(drivers_unit_tests
+  SOURCES config_node_test.cpp dye_library_test.cpp registry_test.cpp frame_test.cpp
+  LIBS pinhole_drivers
+  LABELS unit drivers)
+target_include_directories(drivers_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)

@@ -1,0 +1,68 @@
+#include "pinhole/drivers/registry.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+using namespace pinhole::drivers;
+using ::testing::HasSubstr;
+
+namespace {
+
+class NullStage final : public Stage {
+ public:
+  explicit NullStage(std::string name) : name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  std::string driver() const override { return "null"; }
+  TravelLimits limits() const override { return {-1, 1}; }
+  void home() override {}
+  void move_to(double) override {}
+  bool is_moving() override { return false; }
+  double position_um() override { return 0; }
+  void stop() override {}
+
+ private:
+  std::string name_;
+};
+
+TEST(Registry, BuildsTheNamedDriverWithItsSection) {
+  Registry registry;
+  registry.add_stage("null", [](const ConfigNode& section, DeviceContext&) {
+    section.allow_only({"driver", "name"});
+    return std::make_unique<NullStage>(section.string("name"));
+  });
+  const auto profile = ConfigNode::parse("stage: {driver: null, name: focus}\n", "hw.yaml");
+  DeviceContext context(profile);
+  const auto stage = registry.make_stage(profile.child("stage"), context);
+  EXPECT_EQ(stage->name(), "focus");
+  EXPECT_EQ(registry.stage_drivers(), std::vector<std::string>{"null"});
+}
+
+TEST(Registry, UnknownDriverListsTheKnownOnes) {
+  Registry registry;
+  registry.add_stage("null", [](const ConfigNode&, DeviceContext&) {
+    return std::make_unique<NullStage>("x");
+  });
+  const auto profile = ConfigNode::parse("stage:\n  driver: prior\n", "hw.yaml");
+  DeviceContext context(profile);
+  try {
+    registry.make_stage(profile.child("stage"), context);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "hw.yaml:2:11: stage.driver unknown stage driver 'prior' (known: null)");
+  }
+}
+
+TEST(DeviceContext, SharesOneObjectPerKey) {
+  DeviceContext context(ConfigNode::parse("a: 1\n", "x"));
+  int made = 0;
+  auto make = [&] {
+    ++made;
+    return std::make_shared<int>(42);
+  };
+  auto first = context.shared<int>("world", make);
+  auto second = context.shared<int>("world", make);
+  EXPECT_EQ(first, second);
+  EXPECT_EQ(made, 1);
+}
+
+}  // namespace
