@@ -160,6 +160,11 @@ double ConfigNode::as_number() const {
     fail(fmt::format("must be a number (got {})", describe(node_)));
   }
   const std::string& text = node_.Scalar();
+  // YAML spells infinities and NaN as .inf and .nan; strtod does not know them.
+  for (const char* special : {".nan", ".NaN", ".NAN", ".inf", ".Inf", ".INF", "+.inf", "-.inf",
+                              "+.Inf", "-.Inf", "+.INF", "-.INF"}) {
+    if (text == special) fail(fmt::format("must be a finite number (got '{}')", text));
+  }
   errno = 0;
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);

@@ -12,7 +12,7 @@ class NullStage final : public Stage {
  public:
   explicit NullStage(std::string name) : name_(std::move(name)) {}
   std::string name() const override { return name_; }
-  std::string driver() const override { return "null"; }
+  std::string driver() const override { return "dummy"; }
   TravelLimits limits() const override { return {-1, 1}; }
   void home() override {}
   void move_to(double) override {}
@@ -26,20 +26,20 @@ class NullStage final : public Stage {
 
 TEST(Registry, BuildsTheNamedDriverWithItsSection) {
   Registry registry;
-  registry.add_stage("null", [](const ConfigNode& section, DeviceContext&) {
+  registry.add_stage("dummy", [](const ConfigNode& section, DeviceContext&) {
     section.allow_only({"driver", "name"});
     return std::make_unique<NullStage>(section.string("name"));
   });
-  const auto profile = ConfigNode::parse("stage: {driver: null, name: focus}\n", "hw.yaml");
+  const auto profile = ConfigNode::parse("stage: {driver: dummy, name: focus}\n", "hw.yaml");
   DeviceContext context(profile);
   const auto stage = registry.make_stage(profile.child("stage"), context);
   EXPECT_EQ(stage->name(), "focus");
-  EXPECT_EQ(registry.stage_drivers(), std::vector<std::string>{"null"});
+  EXPECT_EQ(registry.stage_drivers(), std::vector<std::string>{"dummy"});
 }
 
 TEST(Registry, UnknownDriverListsTheKnownOnes) {
   Registry registry;
-  registry.add_stage("null", [](const ConfigNode&, DeviceContext&) {
+  registry.add_stage("dummy", [](const ConfigNode&, DeviceContext&) {
     return std::make_unique<NullStage>("x");
   });
   const auto profile = ConfigNode::parse("stage:\n  driver: prior\n", "hw.yaml");
@@ -48,7 +48,7 @@ TEST(Registry, UnknownDriverListsTheKnownOnes) {
     registry.make_stage(profile.child("stage"), context);
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "hw.yaml:2:11: stage.driver unknown stage driver 'prior' (known: null)");
+    EXPECT_STREQ(e.what(), "hw.yaml:2:11: stage.driver unknown stage driver 'prior' (known: dummy)");
   }
 }
 
