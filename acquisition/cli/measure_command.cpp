@@ -1,0 +1,162 @@
+// `pinhole measure STACK.tif`: re-measures a saved stack with the same measurer
+// and the same report schema as a live scan.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "commands.hpp"
+#include "result_table.hpp"
+#include "pinhole/acquisition/report/report.hpp"
+#include "pinhole/acquisition/storage/stack_reader.hpp"
+#include "pinhole/acquisition/storage/tiff_error.hpp"
+#include "pinhole/processing/streaming_measurer.hpp"
+
+namespace pinhole::cli {
+
+namespace {
+
+struct MeasureArgs {
+  std::string stack;
+  std::string channel;  // name or index; empty = the first
+  std::string iso = "auto";
+  std::string vertices = "exact";
+  std::string ambiguity = "asymptotic";
+  std::string voxel_um;  // "X,Y,Z"
+  double min_object_um3 = 0.0;
+  double axial_scale = 1.0;
+  bool json = false;
+};
+
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+int channel_index(const acquisition::StackInfo& info, const std::string& wanted) {
+  if (wanted.empty()) return 0;
+  for (int c = 0; c < info.size_c; ++c) {
+    if (info.channel_names[c] == wanted) return c;
+  }
+  std::size_t used = 0;
+  int index = -1;
+  try {
+    index = std::stoi(wanted, &used);
+  } catch (const std::exception&) {
+  }
+  if (used != wanted.size() || index < 0 || index >= info.size_c) {
+    std::string names;
+    for (int c = 0; c < info.size_c; ++c) names += (c ? ", " : "") + std::to_string(c) + "=" + info.channel_names[c];
+    throw BadInput("--channel " + wanted + ": no such channel (the stack has " + names + ")");
+  }
+  return index;
+}
+
+std::array<double, 3> voxel_size(const acquisition::StackInfo& info, const std::string& given) {
+  if (!given.empty()) {
+    std::array<double, 3> v{};
+    char c1 = 0, c2 = 0;
+    std::istringstream in(given);
+    if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) || c1 != ',' || c2 != ',' || !in.eof() ||
+        !(v[0] > 0 && v[1] > 0 && v[2] > 0)) {
+      throw BadInput("--voxel-um " + given + ": expected three positive numbers X,Y,Z in um");
+    }
+    return v;
+  }
+  if (!info.voxel_um.complete()) {
+    throw BadInput(info.path.string() + ": the file does not give the voxel size in physical units; pass --voxel-um X,Y,Z");
+  }
+  return {*info.voxel_um.x, *info.voxel_um.y, *info.voxel_um.z};
+}
+
+processing::MeasureSettings settings_of(const MeasureArgs& a) {
+  processing::MeasureSettings s;
+  if (a.iso != "auto") {
+    std::size_t used = 0;
+    double iso = 0;
+    try {
+      iso = std::stod(a.iso, &used);
+    } catch (const std::exception&) {
+    }
+    if (used != a.iso.size() || !std::isfinite(iso)) throw BadInput("--iso " + a.iso + ": expected a number or 'auto'");
+    s.iso = iso;
+  }
+  s.vertices = *processing::parse_vertex_mode(a.vertices);
+  s.ambiguity = *processing::parse_ambiguity_mode(a.ambiguity);
+  s.min_object_um3 = a.min_object_um3;
+  s.axial_scale = a.axial_scale;
+  return s;
+}
+
+int measure(const MeasureArgs& args) {
+  acquisition::StackReader reader(args.stack);
+  const acquisition::StackInfo& info = reader.info();
+  const int c = channel_index(info, args.channel);
+  const auto voxel = voxel_size(info, args.voxel_um);
+  const processing::MeasureSettings settings = settings_of(args);
+  if (info.size_z < 2) throw BadInput(args.stack + ": a stack needs at least 2 planes to measure (has " + std::to_string(info.size_z) + ")");
+
+  processing::StreamingMeasurer measurer(
+      processing::Grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z, voxel[0], voxel[1]},
+      settings);
+  for (int z = 0; z < info.size_z; ++z) {
+    const drivers::Frame plane = reader.read_plane(c, z);
+    processing::SliceView view{static_cast<int>(plane.width), static_cast<int>(plane.height),
+                               plane.format == drivers::PixelFormat::Mono16 ? 16 : 8,
+                               plane.pixels.data(), 0};
+    // Exact per-plane z from the file when it has it (pinhole writes the stage read-back).
+    const double z_um = info.plane_position_z_um(c, z).value_or(z * voxel[2]);
+    measurer.push(z, z_um, view);
+  }
+  const std::string name = info.channel_names[c].empty() ? std::to_string(c) : info.channel_names[c];
+  acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
+                                      info.size_z, voxel, info.channel_names};
+  const nlohmann::json report =
+      acquisition::measurement_report(stack, {{name, "", settings, measurer.result()}}, {});
+  if (args.json) {
+    std::printf("%s\n", report.dump(2).c_str());
+  } else {
+    std::printf("stack %s: %ux%ux%d, %d channel(s), voxel %.4f x %.4f x %.4f um, channel %s, iso %g\n",
+                info.path.c_str(), info.size_x, info.size_y, info.size_z, info.size_c, voxel[0],
+                voxel[1], voxel[2], name.c_str(), report["settings"]["iso"].get<double>());
+    print_result_table(stdout, report);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+CLI::App* add_measure_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("measure", "measure the objects of a saved stack (OME-TIFF or TIFF)");
+  auto args = std::make_shared<MeasureArgs>();
+  cmd->add_option("STACK", args->stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
+  cmd->add_option("--channel", args->channel, "channel name or 0-based index (default: the first)");
+  cmd->add_option("--iso", args->iso, "iso level in grey values, or 'auto'")->capture_default_str();
+  cmd->add_option("--vertices", args->vertices, "vertex placement")
+      ->check(CLI::IsMember({"exact", "midpoint"}))->capture_default_str();
+  cmd->add_option("--ambiguity", args->ambiguity, "ambiguous-face rule")
+      ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}))->capture_default_str();
+  cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");
+  cmd->add_option("--min-object-um3", args->min_object_um3, "list only objects at least this big")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--axial-scale", args->axial_scale, "z scale for refractive-index mismatch")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", args->json, "print the report as JSON (the schema of pinhole scan)");
+  cmd->callback([&action, args] {
+    action = [args] {
+      try {
+        return measure(*args);
+      } catch (const BadInput& e) {
+        std::fprintf(stderr, "pinhole measure: %s\n", e.what());
+        return kExitBadInput;
+      } catch (const acquisition::TiffError& e) {
+        std::fprintf(stderr, "pinhole measure: %s\n", e.what());
+        return kExitBadInput;
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "pinhole measure: %s: %s\n", args->stack.c_str(), e.what());
+        return kExitBadInput;
+      }
+    };
+  });
+  return cmd;
+}
+
+}  // namespace pinhole::cli

@@ -1,0 +1,50 @@
+#include "pinhole/acquisition/engine/stack_writer_sink.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
+
+namespace pinhole::acquisition {
+
+namespace {
+StackLayout layout_of(const ScanPlan& plan, double pixel_um) {
+  const ChannelPlan& first = plan.channels.front();
+  StackLayout layout;
+  layout.width = first.detector.roi.width;
+  layout.height = first.detector.roi.height;
+  layout.format = first.detector.format;
+  layout.size_z = plan.grid.slices;
+  layout.size_c = static_cast<int>(plan.channels.size());
+  layout.pixel_x_um = pixel_um;
+  layout.pixel_y_um = pixel_um;
+  layout.step_z_um = plan.grid.step_um;
+  for (const ChannelPlan& c : plan.channels) {
+    layout.channels.push_back({c.name, c.dye.name, c.light.laser_line_nm, c.dye.emission.peak_nm});
+  }
+  layout.image_name = plan.name;
+  if (!plan.description.empty()) layout.description = plan.description;
+  return layout;
+}
+}  // namespace
+
+StackWriterSink::StackWriterSink(std::filesystem::path path, const ScanPlan& plan, double pixel_um)
+    : writer_(std::make_unique<OmeTiffWriter>(std::move(path), layout_of(plan, pixel_um))) {}
+
+StackWriterSink::~StackWriterSink() = default;
+
+void StackWriterSink::consume(const FramePtr& frame) {
+  writer_->write(*frame);
+  ++planes_written_;
+}
+
+void StackWriterSink::finish(ScanState state) {
+  // Whatever the outcome, the planes taken are finalised into a readable stack.
+  const ClosedStack closed = writer_->close();
+  if (!closed.complete) {
+    spdlog::warn("scan {}: stack {} holds {} of the planned planes ({} missing)", to_string(state),
+                 closed.path.string(), closed.in_stack.size() + closed.set_aside.size(),
+                 closed.missing.size());
+  }
+}
+
+}  // namespace pinhole::acquisition

@@ -1,0 +1,13 @@
+# Black-box tests of the pinhole binary, with tifffile and ImageJ as the real readers.
+pinhole_add_test(scan_cli_tests
+  SOURCES scan_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(scan_cli_tests pinhole)
+target_include_directories(scan_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(scan_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
+  PINHOLE_READERS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/readers")
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/readers/CMakeLists.txt)
+  add_subdirectory(readers)
+endif()
