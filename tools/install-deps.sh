@@ -10,6 +10,8 @@ packages=(
   # libraries of the four layers (see DESIGN.md "Chosen dependencies")
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libtiff-dev
+  # OME-XML parsing in acquisition/storage (a real XML parser, not string search)
+  libpugixml-dev
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
   # real readers the integration tests open our stacks with

@@ -1,0 +1,22 @@
+# pinhole_storage: OME-TIFF writing and TIFF stack reading (libtiff, pugixml).
+find_package(pugixml REQUIRED)
+
+add_library(pinhole_storage STATIC
+  ifd_chain.cpp
+  imagej_description.cpp
+  length_units.cpp
+  ome_tiff_writer.cpp
+  ome_xml_parse.cpp
+  ome_xml_write.cpp
+  stack_layout.cpp
+  stack_partition.cpp
+  stack_reader.cpp
+  tiff_error.cpp
+  tiff_handle.cpp
+)
+target_include_directories(pinhole_storage
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pinhole_storage PUBLIC pinhole_drivers TIFF::TIFF fmt::fmt PRIVATE pugixml::pugixml)
+# The unit tests reach the internal headers (ome_xml, stack_partition ...) through this.
+set(PINHOLE_STORAGE_INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")

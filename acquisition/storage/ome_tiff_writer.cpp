@@ -1,0 +1,339 @@
+#include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
+
+#include <fmt/format.h>
+#include <tiffio.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <system_error>
+
+#include "ifd_chain.hpp"
+#include "ome_xml.hpp"
+#include "pinhole/acquisition/storage/tiff_error.hpp"
+#include "stack_partition.hpp"
+#include "tiff_handle.hpp"
+
+namespace pinhole::acquisition {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Classic TIFF offsets are 32-bit; keep a margin below 4 GiB for what the
+// estimate cannot know exactly (libtiff's own padding, long descriptions).
+constexpr std::uint64_t kClassicTiffLimitBytes = (std::uint64_t{1} << 32) - (std::uint64_t{64} << 20);
+constexpr std::uint64_t kStripTargetBytes = 256 * 1024;
+constexpr std::uint64_t kIfdBytes = 1024;        // one plane's directory and its tag data, generously
+constexpr std::uint64_t kXmlBytesPerPlane = 512;  // TiffData + Plane elements
+constexpr double kUmPerCm = 1e4;
+
+struct PlaneRecord {
+  PlaneIndex index;
+  drivers::FrameMeta meta;
+};
+
+std::string pixel_type(drivers::PixelFormat f) { return f == drivers::PixelFormat::Mono16 ? "uint16" : "uint8"; }
+
+std::string join_planes(const std::vector<PlaneIndex>& planes) {
+  std::string s;
+  for (const PlaneIndex& p : planes) s += fmt::format("{}{}:{}", s.empty() ? "" : ",", p.z, p.c);
+  return s;
+}
+
+}  // namespace
+
+std::uint64_t estimated_file_bytes(const StackLayout& layout, TiffCompression compression) {
+  // LZW can grow incompressible data by up to half; deflate by a fraction of a percent.
+  const double growth = compression == TiffCompression::Lzw ? 1.5 : compression == TiffCompression::Deflate ? 1.01 : 1.0;
+  const auto planes = static_cast<std::uint64_t>(std::max(0, layout.plane_count()));
+  const auto pixels = static_cast<std::uint64_t>(static_cast<double>(layout.bytes_per_plane()) * growth);
+  const std::uint64_t xml = 4096 + planes * kXmlBytesPerPlane + layout.channels.size() * 512 +
+                            (layout.description ? layout.description->size() * 2 : 0);
+  // The close() rewrite appends a second copy of the first directory and the XML.
+  return 16 + planes * (pixels + kIfdBytes) + 2 * (xml + kIfdBytes);
+}
+
+bool needs_bigtiff(const StackLayout& layout, TiffCompression compression) {
+  return estimated_file_bytes(layout, compression) > kClassicTiffLimitBytes;
+}
+
+struct OmeTiffWriter::State {
+  fs::path path;
+  fs::path partial;
+  StackLayout layout;
+  OmeTiffWriterOptions options;
+  bool bigtiff = false;
+  std::unique_ptr<detail::TiffHandle> tiff;
+  std::vector<int> slot;  // [z * size_c + c] -> index into `records`, -1 if not written
+  std::vector<PlaneRecord> records;  // acquisition order == IFD order in the partial file
+  bool closed = false;
+  bool failed = false;
+
+  std::size_t key(int z, int c) const { return static_cast<std::size_t>(z) * layout.size_c + c; }
+};
+
+OmeTiffWriter::OmeTiffWriter(fs::path path, StackLayout layout, OmeTiffWriterOptions options)
+    : state_(std::make_unique<State>()) {
+  validate(layout);
+  State& s = *state_;
+  s.path = std::move(path);
+  s.partial = s.path;
+  s.partial += ".partial";
+  s.layout = std::move(layout);
+  s.options = std::move(options);
+  s.bigtiff = s.options.bigtiff == BigTiffMode::Always ||
+              (s.options.bigtiff == BigTiffMode::Auto && needs_bigtiff(s.layout, s.options.compression));
+  if (s.options.bigtiff == BigTiffMode::Never && needs_bigtiff(s.layout, s.options.compression))
+    throw std::invalid_argument(
+        fmt::format("{}: the stack needs about {} bytes, more than classic TIFF holds; allow BigTIFF",
+                    s.path.string(), estimated_file_bytes(s.layout, s.options.compression)));
+  s.slot.assign(static_cast<std::size_t>(s.layout.plane_count()), -1);
+  // "m": no memory mapping, so a full disk shows up as a write error, not SIGBUS.
+  s.tiff = std::make_unique<detail::TiffHandle>(s.partial, s.bigtiff ? "w8m" : "wm");
+}
+
+OmeTiffWriter::~OmeTiffWriter() = default;  // TiffHandle closes without throwing; the partial file stays
+OmeTiffWriter::OmeTiffWriter(OmeTiffWriter&&) noexcept = default;
+OmeTiffWriter& OmeTiffWriter::operator=(OmeTiffWriter&&) noexcept = default;
+
+void OmeTiffWriter::write(const drivers::Frame& frame) {
+  State& s = *state_;
+  const StackLayout& L = s.layout;
+  if (s.closed) throw std::logic_error(s.path.string() + ": write() after close()");
+  if (s.failed) throw std::logic_error(s.path.string() + ": write() after an earlier write failed");
+
+  const auto reject = [&](const std::string& why) {
+    throw std::invalid_argument(fmt::format("{}: frame (z={}, c={}) rejected: {}", s.path.string(),
+                                            frame.meta.grid_index, frame.meta.channel_index, why));
+  };
+  if (frame.width != L.width || frame.height != L.height)
+    reject(fmt::format("size {}x{} differs from the stack's {}x{}", frame.width, frame.height, L.width, L.height));
+  if (frame.format != L.format)
+    reject(fmt::format("pixel format {} differs from the stack's {}", to_string(frame.format), to_string(L.format)));
+  if (frame.pixels.size() != L.bytes_per_plane())
+    reject(fmt::format("{} pixel bytes, expected {}", frame.pixels.size(), L.bytes_per_plane()));
+  const int z = frame.meta.grid_index;
+  const int c = frame.meta.channel_index;
+  if (z < 0 || z >= L.size_z) reject(fmt::format("grid index outside 0..{}", L.size_z - 1));
+  if (c < 0 || c >= L.size_c) reject(fmt::format("channel index outside 0..{}", L.size_c - 1));
+  const std::string& expected_name = L.channels[static_cast<std::size_t>(c)].name;
+  if (!frame.meta.channel.empty() && frame.meta.channel != expected_name)
+    reject(fmt::format("channel \"{}\" but channel index {} is \"{}\"", frame.meta.channel, c, expected_name));
+  if (s.slot[s.key(z, c)] >= 0) reject("this plane was already written");
+
+  TIFF* tif = s.tiff->get();
+  const bool wide = L.format == drivers::PixelFormat::Mono16;
+  const std::uint64_t row_bytes = std::uint64_t{L.width} * (wide ? 2 : 1);
+  const auto rows_per_strip =
+      static_cast<std::uint32_t>(std::clamp<std::uint64_t>(kStripTargetBytes / row_bytes, 1, L.height));
+  const double pixels_per_cm_x = kUmPerCm / L.pixel_x_um;
+  const double pixels_per_cm_y = kUmPerCm / L.pixel_y_um;
+
+  s.failed = true;  // until this plane is fully on disk
+  bool ok = TIFFSetField(tif, TIFFTAG_SUBFILETYPE, 0) && TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, L.width) &&
+            TIFFSetField(tif, TIFFTAG_IMAGELENGTH, L.height) &&
+            TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, wide ? 16 : 8) &&
+            TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1) &&
+            TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_UINT) &&
+            TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK) &&
+            TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) &&
+            TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rows_per_strip) &&
+            // Centimetres, because ImageJ's plain TIFF reader turns a pixel size in cm
+            // into µm; with unit "none" it would show no unit at all.
+            TIFFSetField(tif, TIFFTAG_XRESOLUTION, pixels_per_cm_x) &&
+            TIFFSetField(tif, TIFFTAG_YRESOLUTION, pixels_per_cm_y) &&
+            TIFFSetField(tif, TIFFTAG_RESOLUTIONUNIT, RESUNIT_CENTIMETER) &&
+            TIFFSetField(tif, TIFFTAG_SOFTWARE, s.options.software.c_str());
+  switch (s.options.compression) {
+    case TiffCompression::None:
+      ok = ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
+      break;
+    case TiffCompression::Lzw:
+      ok = ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_LZW) &&
+           TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
+      break;
+    case TiffCompression::Deflate:
+      ok = ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE) &&
+           TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
+      break;
+  }
+  s.tiff->check(ok, fmt::format("cannot set the tags of plane z={} c={}", z, c));
+
+  // libtiff may byte-swap or predict in place, so it gets a copy of each strip.
+  std::vector<std::uint8_t> strip;
+  for (std::uint32_t row = 0, index = 0; row < L.height; row += rows_per_strip, ++index) {
+    const std::uint32_t rows = std::min(rows_per_strip, L.height - row);
+    const auto begin = frame.pixels.begin() + static_cast<std::ptrdiff_t>(row * row_bytes);
+    strip.assign(begin, begin + static_cast<std::ptrdiff_t>(rows * row_bytes));
+    const tmsize_t n = static_cast<tmsize_t>(strip.size());
+    s.tiff->check(TIFFWriteEncodedStrip(tif, index, strip.data(), n) == n,
+                  fmt::format("cannot write plane z={} c={}", z, c));
+  }
+  s.tiff->check(TIFFWriteDirectory(tif) == 1, fmt::format("cannot write the directory of plane z={} c={}", z, c));
+  s.failed = false;
+
+  s.slot[s.key(z, c)] = static_cast<int>(s.records.size());
+  s.records.push_back({{z, c}, frame.meta});
+}
+
+ClosedStack OmeTiffWriter::close() {
+  State& s = *state_;
+  const StackLayout& L = s.layout;
+  if (s.closed) throw std::logic_error(s.path.string() + ": close() called twice");
+  s.closed = true;
+  s.tiff->close();
+  s.tiff.reset();
+
+  ClosedStack result;
+  result.bigtiff = s.bigtiff;
+  if (s.records.empty()) {
+    // A TIFF cannot have zero images; say so through the result, leave nothing behind.
+    std::error_code ec;
+    fs::remove(s.partial, ec);
+    detail::StackPartition empty = detail::partition_planes(L.size_z, L.size_c, std::vector<bool>(s.slot.size(), false));
+    result.missing = std::move(empty.missing);
+    std::sort(result.missing.begin(), result.missing.end());
+    return result;
+  }
+
+  std::vector<bool> present(s.slot.size());
+  for (std::size_t i = 0; i < s.slot.size(); ++i) present[i] = s.slot[i] >= 0;
+  const detail::StackPartition part = detail::partition_planes(L.size_z, L.size_c, present);
+
+  const std::vector<std::uint64_t> acquired = detail::read_ifd_chain(s.partial);
+  if (acquired.size() != s.records.size())
+    throw TiffError(s.partial, fmt::format("holds {} IFDs, but {} planes were written", acquired.size(), s.records.size()));
+
+  // Final IFD order: the main image in z order, then the set-aside planes by channel.
+  std::vector<std::uint64_t> order;
+  const auto record_of = [&](PlaneIndex p) -> const PlaneRecord& {
+    return s.records[static_cast<std::size_t>(s.slot[s.key(p.z, p.c)])];
+  };
+  const auto append_ifd = [&](PlaneIndex p) {
+    order.push_back(acquired[static_cast<std::size_t>(s.slot[s.key(p.z, p.c)])]);
+    return static_cast<std::uint32_t>(order.size() - 1);
+  };
+  const auto make_plane = [&](PlaneIndex p, int the_z, int the_c) {
+    const drivers::FrameMeta& m = record_of(p).meta;
+    detail::OmePlane plane;
+    plane.the_z = the_z;
+    plane.the_c = the_c;
+    plane.ifd = append_ifd(p);
+    plane.position_z_um = m.z_readback_um;
+    plane.delta_t_s = m.scan_time_s;
+    plane.exposure_us = m.exposure_us;
+    return plane;
+  };
+  const auto make_channel = [&](int c) {
+    const StackChannel& ch = L.channels[static_cast<std::size_t>(c)];
+    return detail::OmeChannel{ch.name, ch.fluor, ch.excitation_nm, ch.emission_nm};
+  };
+
+  detail::OmeDocument doc;
+  doc.creator = s.options.software;
+  detail::OmeImage main;
+  main.name = L.image_name;
+  main.acquisition_date = L.acquisition_date;
+  main.size_x = L.width;
+  main.size_y = L.height;
+  main.size_z = part.size_z;
+  main.size_c = static_cast<int>(part.channels.size());
+  main.pixel_type = pixel_type(L.format);
+  main.dimension_order = "XYCZT";
+  main.physical_x_um = L.pixel_x_um;
+  main.physical_y_um = L.pixel_y_um;
+  main.physical_z_um = L.step_z_um;
+  for (int c : part.channels) main.channels.push_back(make_channel(c));
+  for (const PlaneIndex& p : part.in_stack) {
+    const auto the_c = std::find(part.channels.begin(), part.channels.end(), p.c) - part.channels.begin();
+    main.planes.push_back(make_plane(p, p.z - part.first_z, static_cast<int>(the_c)));
+  }
+  std::string description = L.description.value_or("");
+  if (!part.complete) {
+    if (!description.empty()) description += "\n";
+    description += fmt::format(
+        "Incomplete scan: this image holds grid positions {}..{} of the planned 0..{} for {} of {} channels; "
+        "other acquired planes are in the images that follow, {} planned planes were never acquired.",
+        part.first_z, part.first_z + part.size_z - 1, L.size_z - 1, part.channels.size(), L.size_c,
+        part.missing.size());
+  }
+  if (!description.empty()) main.description = description;
+  doc.images.push_back(std::move(main));
+
+  std::vector<PlaneIndex> set_aside;
+  for (int c = 0; c < L.size_c; ++c) {
+    const auto& planes = part.set_aside[static_cast<std::size_t>(c)];
+    if (planes.empty()) continue;
+    detail::OmeImage extra;
+    const std::string& name = L.channels[static_cast<std::size_t>(c)].name;
+    extra.name = fmt::format("{} [set aside: {}]", L.image_name, name);
+    extra.description = fmt::format(
+        "Planes of channel {} acquired outside the complete z range of the first image; "
+        "their z spacing is not uniform, see each Plane's PositionZ. Grid indices: {}.",
+        name, [&] {
+          std::string g;
+          for (const PlaneIndex& p : planes) g += fmt::format("{}{}", g.empty() ? "" : ",", p.z);
+          return g;
+        }());
+    extra.size_x = L.width;
+    extra.size_y = L.height;
+    extra.size_z = static_cast<int>(planes.size());
+    extra.size_c = 1;
+    extra.pixel_type = pixel_type(L.format);
+    extra.dimension_order = "XYZCT";
+    extra.physical_x_um = L.pixel_x_um;
+    extra.physical_y_um = L.pixel_y_um;
+    extra.channels.push_back(make_channel(c));
+    for (std::size_t i = 0; i < planes.size(); ++i) extra.planes.push_back(make_plane(planes[i], static_cast<int>(i), 0));
+    set_aside.insert(set_aside.end(), planes.begin(), planes.end());
+    doc.images.push_back(std::move(extra));
+  }
+
+  doc.annotations = {
+      {"complete", part.complete ? "true" : "false"},
+      {"planned_size_z", std::to_string(L.size_z)},
+      {"planned_size_c", std::to_string(L.size_c)},
+      {"first_grid_index", std::to_string(part.first_z)},
+      {"planes_acquired", std::to_string(s.records.size())},
+      {"set_aside_planes", join_planes(set_aside)},
+      {"missing_planes", join_planes(part.missing)},
+  };
+
+  detail::relink_ifd_chain(s.partial, order);
+  {
+    detail::TiffHandle tiff(s.partial, "r+m");
+    const std::string xml = detail::to_ome_xml(doc);
+    tiff.check(TIFFSetDirectory(tiff.get(), 0) == 1, "cannot reread the first directory");
+    tiff.check(TIFFSetField(tiff.get(), TIFFTAG_IMAGEDESCRIPTION, xml.c_str()) == 1, "cannot set the OME-XML");
+    tiff.check(TIFFRewriteDirectory(tiff.get()) == 1, "cannot write the OME-XML into the first directory");
+    tiff.close();
+  }
+  std::error_code ec;
+  fs::rename(s.partial, s.path, ec);
+  if (ec) throw TiffError(s.path, fmt::format("cannot rename {} to it: {}", s.partial.string(), ec.message()));
+
+  result.path = s.path;
+  result.complete = part.complete;
+  result.first_grid_index = part.first_z;
+  result.size_z = part.size_z;
+  result.size_c = static_cast<int>(part.channels.size());
+  result.channels = part.channels;
+  result.in_stack = part.in_stack;
+  result.set_aside = std::move(set_aside);
+  std::sort(result.set_aside.begin(), result.set_aside.end());
+  result.missing = part.missing;
+  std::sort(result.missing.begin(), result.missing.end());
+  return result;
+}
+
+bool OmeTiffWriter::has_plane(int z, int c) const {
+  const State& s = *state_;
+  if (z < 0 || z >= s.layout.size_z || c < 0 || c >= s.layout.size_c) return false;
+  return s.slot[s.key(z, c)] >= 0;
+}
+int OmeTiffWriter::planes_written() const { return static_cast<int>(state_->records.size()); }
+bool OmeTiffWriter::bigtiff() const { return state_->bigtiff; }
+const fs::path& OmeTiffWriter::path() const { return state_->path; }
+const fs::path& OmeTiffWriter::partial_path() const { return state_->partial; }
+const StackLayout& OmeTiffWriter::layout() const { return state_->layout; }
+
+}  // namespace pinhole::acquisition
