@@ -63,6 +63,8 @@ class RawFile {
     return ifd + (header_.bigtiff ? 8 : 2) + count * entry;
   }
 
+  std::uint64_t size() const { return size_; }
+
   void flush() {
     f_.flush();
     if (!f_) throw TiffError(path_, "cannot write the relinked IFD chain");
@@ -119,6 +121,8 @@ std::vector<std::uint64_t> read_ifd_chain(const std::filesystem::path& path) {
 
 void relink_ifd_chain(const std::filesystem::path& path, const std::vector<std::uint64_t>& offsets) {
   if (offsets.empty()) throw TiffError(path, "a TIFF needs at least one IFD");
+  if (std::set<std::uint64_t>(offsets.begin(), offsets.end()).size() != offsets.size())
+    throw TiffError(path, "cannot relink the IFD chain: an IFD is listed twice");
   RawFile f(path, std::ios::in | std::ios::out);
   const int width = f.offset_bytes();
   f.write_uint(f.header().first_ifd_field, width, offsets.front());
@@ -127,6 +131,51 @@ void relink_ifd_chain(const std::filesystem::path& path, const std::vector<std::
     f.write_uint(f.next_field(offsets[i]), width, next);
   }
   f.flush();
+}
+
+struct IfdBoundsChecker::Impl {
+  explicit Impl(const std::filesystem::path& p) : file(p, std::ios::in) {}
+  RawFile file;
+};
+
+IfdBoundsChecker::IfdBoundsChecker(const std::filesystem::path& path) : impl_(std::make_unique<Impl>(path)) {}
+IfdBoundsChecker::~IfdBoundsChecker() = default;
+
+std::uint64_t IfdBoundsChecker::next_offset(std::uint64_t ifd) {
+  RawFile& f = impl_->file;
+  return f.read_uint(f.next_field(ifd), f.offset_bytes());
+}
+
+std::string IfdBoundsChecker::problem(std::uint64_t ifd) {
+  RawFile& f = impl_->file;
+  const bool big = f.header().bigtiff;
+  const std::uint64_t count_bytes = big ? 8 : 2, entry_bytes = big ? 20 : 12, inline_bytes = big ? 8 : 4;
+  const std::uint64_t size = f.size();
+  if (ifd + count_bytes > size) return fmt::format("the IFD at byte {} lies past the end of the file", ifd);
+  const std::uint64_t count = f.read_uint(ifd, static_cast<int>(count_bytes));
+  const std::uint64_t end = ifd + count_bytes + count * entry_bytes + inline_bytes;
+  if (count > size / entry_bytes || end > size)
+    return fmt::format("the IFD at byte {} ({} entries) runs past the end of the file ({} bytes)", ifd, count, size);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const std::uint64_t at = ifd + count_bytes + i * entry_bytes;
+    const auto tag = f.read_uint(at, 2);
+    const auto type = f.read_uint(at + 2, 2);
+    const auto n = f.read_uint(at + 4, static_cast<int>(inline_bytes));
+    // Bytes per value of each TIFF field type; 0 = unknown type, skipped.
+    static constexpr std::uint64_t kTypeBytes[] = {0, 1, 1, 2, 4, 8, 1, 1, 2, 4, 8, 4, 8, 4, 0, 0, 8, 8, 8};
+    const std::uint64_t each = type < std::size(kTypeBytes) ? kTypeBytes[type] : 0;
+    if (each == 0 || n > size) {
+      if (each != 0) return fmt::format("tag {} claims {} values, more than the file holds", tag, n);
+      continue;
+    }
+    const std::uint64_t bytes = n * each;
+    if (bytes <= inline_bytes) continue;
+    const auto offset = f.read_uint(at + 4 + inline_bytes, static_cast<int>(inline_bytes));
+    if (offset > size || bytes > size - offset)
+      return fmt::format("tag {} data ends at byte {}, past the end of the file ({} bytes): truncated?", tag,
+                         offset + bytes, size);
+  }
+  return {};
 }
 
 }  // namespace pinhole::acquisition::detail

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <string>
 #include <vector>
 
 namespace pinhole::acquisition::detail {
@@ -15,6 +17,24 @@ std::vector<std::uint64_t> read_ifd_chain(const std::filesystem::path& path);
 
 // Makes `offsets` (each an existing IFD of the file) the whole chain, in that
 // order. IFDs left out stay in the file but are no longer reachable.
+// An offset given twice is refused (it would make a loop).
 void relink_ifd_chain(const std::filesystem::path& path, const std::vector<std::uint64_t>& offsets);
+
+// Checks that the IFD at `ifd_offset` and every tag value it stores outside
+// itself lie inside the file. libtiff drops such a tag with only a warning,
+// which would make a truncated OME-TIFF look like a plain one. Returns what is
+// wrong, or "" if nothing is.
+class IfdBoundsChecker {
+ public:
+  explicit IfdBoundsChecker(const std::filesystem::path& path);
+  ~IfdBoundsChecker();
+  std::string problem(std::uint64_t ifd_offset);
+  // The offset of the IFD after this one (0 at the end of the chain).
+  std::uint64_t next_offset(std::uint64_t ifd_offset);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace pinhole::acquisition::detail

@@ -10,6 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "ifd_chain.hpp"
 #include "imagej_description.hpp"
 #include "length_units.hpp"
 #include "ome_xml.hpp"
@@ -147,9 +148,12 @@ StackReader::StackReader(const fs::path& path) : state_(std::make_unique<State>(
   TIFF* tif = s.tiff->get();
   info.bigtiff = TIFFIsBigTIFF(tif);
 
+  detail::IfdBoundsChecker bounds(path);
   std::string description;
   for (;;) {
     s.ifds.push_back(read_ifd(tif, file_size));
+    if (const std::string problem = bounds.problem(s.ifds.back().offset); !problem.empty())
+      throw TiffError(path, fmt::format("IFD {}: {}", s.ifds.size() - 1, problem));
     if (s.ifds.size() == 1) {
       char* text = nullptr;
       if (TIFFGetField(tif, TIFFTAG_IMAGEDESCRIPTION, &text) && text) description = text;
@@ -159,6 +163,15 @@ StackReader::StackReader(const fs::path& path) : state_(std::make_unique<State>(
     if (TIFFReadDirectory(tif) != 1) {
       if (!s.tiff->last_error().empty())
         s.tiff->fail(fmt::format("cannot read IFD {} (the file may be truncated or corrupt)", s.ifds.size()));
+      // libtiff also stops quietly at a loop; a chain that goes on is not a complete read.
+      if (const std::uint64_t next = bounds.next_offset(s.ifds.back().offset); next != 0) {
+        const auto seen = std::find_if(s.ifds.begin(), s.ifds.end(), [&](const Ifd& d) { return d.offset == next; });
+        if (seen != s.ifds.end())
+          throw TiffError(path, fmt::format("the IFD chain loops: IFD {} points back to IFD {}", s.ifds.size() - 1,
+                                            seen - s.ifds.begin()));
+        throw TiffError(path, fmt::format("IFD {} points to a next IFD at byte {} that cannot be read",
+                                          s.ifds.size() - 1, next));
+      }
       break;
     }
   }

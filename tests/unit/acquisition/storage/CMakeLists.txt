@@ -1,0 +1,16 @@
+# Unit tests of acquisition/storage: writer -> reader round trips, bad frames, bad files.
+pinhole_add_test(storage_unit_tests
+  SOURCES
+    ifd_chain_test.cpp
+    imagej_description_test.cpp
+    length_units_test.cpp
+    ome_tiff_round_trip_test.cpp
+    ome_tiff_writer_test.cpp
+    ome_xml_test.cpp
+    stack_partition_test.cpp
+    stack_reader_bad_files_test.cpp
+    stack_reader_formats_test.cpp
+  LIBS pinhole_storage
+  LABELS unit acquisition storage)
+target_include_directories(storage_unit_tests PRIVATE
+  ${PINHOLE_STORAGE_INTERNAL_DIR} ${PINHOLE_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
