@@ -1,5 +1,14 @@
 # pinhole_processing: slices in, measurements out. Depends on nothing of ours.
 add_library(pinhole_processing
-  measure/placeholder.cpp
+  measure/case_table.cpp
+  measure/measure_settings.cpp
+  measure/object_measurement.cpp
+  measure/slice_labels.cpp
+  measure/streaming_measurer.cpp
+  threshold/estimate_iso.cpp
 )
-target_include_directories(pinhole_processing PUBLIC include)
+target_include_directories(pinhole_processing
+  PUBLIC include
+  # Internal headers (measure/...), for the unit tests of the stages.
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(pinhole_processing PUBLIC cxx_std_20)

@@ -1,0 +1,36 @@
+#pragma once
+
+#include <ostream>
+#include <span>
+#include <string>
+
+#include "pinhole/processing/slice.hpp"
+
+namespace pinhole::processing {
+
+// A half-maximum iso-level estimated from the data.
+struct IsoEstimate {
+  double background = 0;  // median of voxels far from any bright voxel
+  double plateau = 0;     // median of voxels deep inside the bright phase
+  double iso = 0;         // (background + plateau) / 2
+  double split = 0;       // Otsu level separating the two phases
+  bool valid = false;     // false when the data has no two phases (e.g. constant)
+  bool plateau_saturated = false;  // the plateau median sits at the top of the range
+  std::string note;                // why it is not valid, or what to beware of
+};
+
+// Robust half-maximum level of a stack (slices in z order, all the same size
+// and bit depth; throws std::invalid_argument otherwise):
+//   1. split: Otsu's threshold of the histogram of all voxels;
+//   2. plateau: median of the voxels whose whole 3x3x3 neighbourhood is above
+//      the split - the blurred rim is excluded, and a median (unlike a mean) is
+//      not pulled down when noisy interiors clip at the top of the range;
+//   3. background: median of the voxels whose whole 3x3x3 neighbourhood is
+//      below the split - far from every object, so blur does not lift it;
+//   4. iso = (background + plateau) / 2.
+// Falls back to the medians of the two Otsu classes when no voxel qualifies.
+IsoEstimate estimate_iso(std::span<const SliceView> slices);
+
+std::ostream& operator<<(std::ostream& os, const IsoEstimate& estimate);
+
+}  // namespace pinhole::processing

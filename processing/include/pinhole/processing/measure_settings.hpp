@@ -1,0 +1,45 @@
+#pragma once
+
+#include <optional>
+#include <ostream>
+#include <string>
+#include <string_view>
+
+namespace pinhole::processing {
+
+// Where a surface vertex sits on a cube edge whose ends straddle the iso-level.
+enum class VertexMode {
+  Exact,     // linear interpolation of the iso-level along the edge (default)
+  Midpoint,  // the edge midpoint (the 1998 report's other option)
+};
+
+// How a cube face with two diagonal in-corners and two diagonal out-corners is
+// resolved. A face's decision depends only on its own four values, so the two
+// cubes sharing it always agree and the surface is crack-free in every mode.
+enum class AmbiguityMode {
+  Asymptotic,     // Nielson-Hamann asymptotic decider (default)
+  LargerVolume,   // always join the in-corners (the report's larger-volume configuration)
+  SmallerVolume,  // always separate them (the report's smaller-volume configuration)
+};
+
+struct MeasureSettings {
+  std::optional<double> iso;  // empty = auto (see estimate_iso.hpp)
+  VertexMode vertices = VertexMode::Exact;
+  AmbiguityMode ambiguity = AmbiguityMode::Asymptotic;
+  double min_object_um3 = 0.0;  // smaller objects are counted, not listed
+  double axial_scale = 1.0;     // multiplies z distances (refractive-index mismatch)
+};
+
+std::string_view to_string(VertexMode mode);
+std::string_view to_string(AmbiguityMode mode);
+std::optional<VertexMode> parse_vertex_mode(std::string_view text);        // "exact", "midpoint"
+std::optional<AmbiguityMode> parse_ambiguity_mode(std::string_view text);  // "asymptotic",
+                                                                           // "larger-volume",
+                                                                           // "smaller-volume"
+std::string to_string(const MeasureSettings& settings);
+
+std::ostream& operator<<(std::ostream& os, VertexMode mode);
+std::ostream& operator<<(std::ostream& os, AmbiguityMode mode);
+std::ostream& operator<<(std::ostream& os, const MeasureSettings& settings);
+
+}  // namespace pinhole::processing

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <memory>
+
+#include "pinhole/processing/grid.hpp"
+#include "pinhole/processing/measure_settings.hpp"
+#include "pinhole/processing/object_measurement.hpp"
+#include "pinhole/processing/slice.hpp"
+
+namespace pinhole::processing {
+
+// Measures every object of a z-stack while its slices arrive.
+//
+// A slab (two z-adjacent slices of the final grid) is polygonised as soon as
+// both of its slices are present, whatever the arrival order; a slice's pixels
+// are released once both slabs that use it are done. The stack is padded with
+// background all round so every surface closes. Results are bit-identical for
+// every arrival order. See docs/measurement.md for the method.
+class StreamingMeasurer {
+ public:
+  // Throws std::invalid_argument on an unusable grid or settings (depth < 2,
+  // non-positive pixel size, non-finite iso, ...).
+  StreamingMeasurer(Grid grid, MeasureSettings settings);
+  ~StreamingMeasurer();
+  StreamingMeasurer(StreamingMeasurer&&) noexcept;
+  StreamingMeasurer& operator=(StreamingMeasurer&&) noexcept;
+
+  // grid_index in [0, depth); z_um = the exact z of that slice (stage
+  // read-back), possibly non-uniform. Copies what it needs. Throws
+  // std::invalid_argument on wrong size, bits mismatch, duplicate index, index
+  // out of range, non-finite z, or z not strictly increasing with grid index.
+  void push(int grid_index, double z_um, const SliceView& slice);
+
+  bool complete() const;
+  MeasurementResult snapshot() const;  // live: what is measured so far
+  MeasurementResult result() const;    // final; throws std::logic_error if !complete()
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pinhole::processing

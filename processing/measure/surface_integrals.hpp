@@ -1,0 +1,87 @@
+#pragma once
+
+// Surface integrals of one patch of oriented triangles (the part of one
+// surface that one slab contributes to one object/background interface).
+//
+// Volume: divergence theorem with the field x - o, i.e. the sum of signed
+// tetrahedra (o, a, b, c): V = sum det(a-o, b-o, c-o) / 6. On a closed,
+// consistently oriented surface it is exact for any origin o; the origin is
+// kept local (the first cube of the patch) to avoid cancellation, and patches
+// are moved to a common per-object origin O with the exact translation
+//   V(O) = V(o) - (O - o) . S / 6,  S = sum (b - a) x (c - a).
+// First moments (for the centroid): divergence theorem with the field
+// ((x_i - o_i)^2 / 2) e_i, integrated exactly over each triangle:
+//   Q_i = sum N_i / 24 * (a_i^2 + b_i^2 + c_i^2 + a_i b_i + b_i c_i + c_i a_i),
+// translated with R_i = sum N_i (a_i + b_i + c_i) / 6 = int (x_i - o_i) n_i dA:
+//   Q_i(O) = Q_i(o) - d_i R_i + d_i^2 S_i / 4,  d = O - o.
+// Area: sum |N| / 2. Everything in double precision.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+
+#include "measure/slab_polygonizer.hpp"
+
+namespace pinhole::processing::mc {
+
+struct PatchSums {
+  Vec3 origin;
+  double volume = 0;  // about origin
+  double area = 0;
+  std::array<double, 3> s{}, q{}, r{};
+  std::array<double, 3> lo{std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::infinity()};
+  std::array<double, 3> hi{-std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()};
+  std::uint64_t triangles = 0;
+
+  void add_triangle(const Vec3& pa, const Vec3& pb, const Vec3& pc) {
+    const double a[3] = {pa.x - origin.x, pa.y - origin.y, pa.z - origin.z};
+    const double b[3] = {pb.x - origin.x, pb.y - origin.y, pb.z - origin.z};
+    const double c[3] = {pc.x - origin.x, pc.y - origin.y, pc.z - origin.z};
+    const double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double ac[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+                         ab[0] * ac[1] - ab[1] * ac[0]};
+    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
+               a[2] * (b[0] * c[1] - b[1] * c[0])) /
+              6.0;
+    for (int i = 0; i < 3; ++i) {
+      s[i] += n[i];
+      r[i] += n[i] * (a[i] + b[i] + c[i]) / 6.0;
+      q[i] += n[i] / 24.0 *
+              (a[i] * a[i] + b[i] * b[i] + c[i] * c[i] + a[i] * b[i] + b[i] * c[i] + c[i] * a[i]);
+    }
+    for (const Vec3* p : {&pa, &pb, &pc}) {
+      const double xyz[3] = {p->x, p->y, p->z};
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], xyz[i]);
+        hi[i] = std::max(hi[i], xyz[i]);
+      }
+    }
+    ++triangles;
+  }
+
+  // Adds `other` after moving it to this patch's origin.
+  void merge(const PatchSums& other) {
+    const double d[3] = {origin.x - other.origin.x, origin.y - other.origin.y,
+                         origin.z - other.origin.z};
+    volume += other.volume - (d[0] * other.s[0] + d[1] * other.s[1] + d[2] * other.s[2]) / 6.0;
+    area += other.area;
+    for (int i = 0; i < 3; ++i) {
+      q[i] += other.q[i] - d[i] * other.r[i] + d[i] * d[i] * other.s[i] / 4.0;
+      r[i] += other.r[i] - d[i] * other.s[i] / 2.0;
+      s[i] += other.s[i];
+      lo[i] = std::min(lo[i], other.lo[i]);
+      hi[i] = std::max(hi[i], other.hi[i]);
+    }
+    triangles += other.triangles;
+  }
+};
+
+}  // namespace pinhole::processing::mc

@@ -1,0 +1,16 @@
+# Unit tests of the measurer (processing/). Labels: unit, processing.
+# The directory label reaches the gtest-discovered tests too (a list passed
+# through gtest_discover_tests' PROPERTIES keeps only its first element).
+set_property(DIRECTORY PROPERTY LABELS processing)
+add_library(pinhole_processing_test_support STATIC support/phantom.cpp)
+target_include_directories(pinhole_processing_test_support PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR} ${PINHOLE_SOURCE_DIR}/processing)
+target_link_libraries(pinhole_processing_test_support PUBLIC pinhole_processing)
+
+foreach(component case_table slab_polygonizer slice_labels streaming_measurer estimate_iso
+                  measure_settings measure_accuracy)
+  pinhole_add_test(processing_${component}_test
+    SOURCES ${component}_test.cpp
+    LIBS pinhole_processing_test_support
+    LABELS unit processing)
+endforeach()

@@ -1,0 +1,351 @@
+// The streaming measurer: arrival-order independence, streaming behaviour,
+// objects, borders, cavities, geometry corrections and bad input.
+
+#include "pinhole/processing/streaming_measurer.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <random>
+
+#include "support/measure_phantom.hpp"
+
+namespace pinhole::processing {
+namespace {
+
+using testing::Ellipsoid;
+using testing::measure;
+using testing::Phantom;
+using testing::PhantomSpec;
+using testing::render;
+using ::testing::HasSubstr;
+
+PhantomSpec small_spec() {
+  PhantomSpec s;
+  s.width = 40;
+  s.height = 36;
+  s.depth = 30;
+  s.psf_sigma_xy_um = 0.1;
+  s.psf_sigma_z_um = 0.2;
+  return s;
+}
+
+Ellipsoid ball(double x, double y, double z, double r) {
+  Ellipsoid e;
+  e.center_um = {x, y, z};
+  e.semi_axes_um = {r, r, r};
+  return e;
+}
+
+MeasureSettings iso130() {
+  MeasureSettings s;
+  s.iso = 130;
+  return s;
+}
+
+void expect_bit_identical(const MeasurementResult& a, const MeasurementResult& b) {
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t i = 0; i < a.objects.size(); ++i) {
+    const auto& x = a.objects[i];
+    const auto& y = b.objects[i];
+    EXPECT_EQ(std::memcmp(&x.volume_um3, &y.volume_um3, sizeof(double)), 0) << i;
+    EXPECT_EQ(std::memcmp(&x.enclosed_volume_um3, &y.enclosed_volume_um3, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&x.area_um2, &y.area_um2, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(x.centroid_um.data(), y.centroid_um.data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(x.bbox_min_um.data(), y.bbox_min_um.data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(x.bbox_max_um.data(), y.bbox_max_um.data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(x.voxels, y.voxels);
+    EXPECT_EQ(x.id, y.id);
+    EXPECT_EQ(x.touches_border, y.touches_border);
+  }
+}
+
+TEST(StreamingMeasurer, ArrivalOrderDoesNotChangeABit) {
+  PhantomSpec spec = small_spec();
+  Ellipsoid e;
+  e.center_um = {3.9, 3.4, 3.9};
+  e.semi_axes_um = {2.2, 1.5, 1.2};
+  std::mt19937_64 rng(11);
+  e.rotation = testing::random_rotation(rng);
+  const Phantom ph = render(spec, {e, ball(6.5, 5.8, 6.0, 0.6)});
+  const int d = ph.grid.depth;
+  for (MeasureSettings settings : {iso130(), MeasureSettings{}}) {  // numeric and auto iso
+    const MeasurementResult in_order = measure(ph, settings);
+    ASSERT_EQ(in_order.objects.size(), 2u);
+    std::vector<int> reversed = testing::in_order(d);
+    std::reverse(reversed.begin(), reversed.end());
+    std::vector<int> dual_pass;
+    for (int k = 0; k < d; k += 2) dual_pass.push_back(k);
+    for (int k = 1; k < d; k += 2) dual_pass.push_back(k);
+    expect_bit_identical(in_order, measure(ph, settings, reversed));
+    expect_bit_identical(in_order, measure(ph, settings, dual_pass));
+    for (int seed = 0; seed < 5; ++seed) {
+      std::vector<int> shuffled = testing::in_order(d);
+      std::mt19937_64 r(seed);
+      std::shuffle(shuffled.begin(), shuffled.end(), r);
+      expect_bit_identical(in_order, measure(ph, settings, shuffled));
+    }
+  }
+}
+
+TEST(StreamingMeasurer, SlabsAreMeasuredAsSoonAsBothSlicesArrive) {
+  const Phantom ph = render(small_spec(), {ball(3.9, 3.5, 3.9, 1.5)});
+  const int d = ph.grid.depth;
+  StreamingMeasurer m(ph.grid, iso130());
+  // Pass 1: even slices. No slab of the final grid has both slices yet, except
+  // none: slab -1 needs slice 0 and the z of slice 1.
+  for (int k = 0; k < d; k += 2) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+  auto live = m.snapshot();
+  EXPECT_EQ(live.slabs_measured, 0);
+  EXPECT_FALSE(live.final);
+  EXPECT_EQ(live.slabs_total, d + 1);
+  // Pass 2: each odd slice completes two slabs.
+  m.push(1, ph.z_um[1], testing::view_of(ph, 1));
+  EXPECT_EQ(m.snapshot().slabs_measured, 3);  // slabs -1, 0, 1
+  for (int k = 3; k < d; k += 2) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+  EXPECT_TRUE(m.complete());
+  const auto final_result = m.result();
+  EXPECT_EQ(final_result.slabs_measured, d + 1);
+  EXPECT_TRUE(final_result.final);
+  ASSERT_EQ(final_result.objects.size(), 1u);
+  EXPECT_TRUE(final_result.objects[0].closed);
+}
+
+TEST(StreamingMeasurer, LiveSnapshotsMarkObjectsOpenUntilTheirSlabsAreDone) {
+  const Phantom ph = render(small_spec(), {ball(3.9, 3.5, 2.5, 1.2), ball(3.9, 3.5, 6.2, 0.8)});
+  StreamingMeasurer m(ph.grid, iso130());
+  for (int k = 0; k < 17; ++k) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+  EXPECT_THROW(m.result(), std::logic_error);
+  const auto live = m.snapshot();
+  // The lower ball (z 1.3..3.7 um = slices 5..14) is complete; the upper one
+  // (z 5.4..7.0 = slices 21..26) is not seen yet.
+  ASSERT_EQ(live.objects.size(), 1u);
+  EXPECT_TRUE(live.objects[0].closed);
+  for (int k = 17; k < 23; ++k) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+  const auto live2 = m.snapshot();
+  ASSERT_EQ(live2.objects.size(), 2u);
+  EXPECT_TRUE(live2.objects[0].closed);
+  EXPECT_FALSE(live2.objects[1].closed);
+}
+
+TEST(StreamingMeasurer, SeparateObjectsAreMeasuredSeparatelyInDeterministicOrder) {
+  PhantomSpec spec = small_spec();
+  spec.width = 70;
+  spec.psf_sigma_xy_um = spec.psf_sigma_z_um = 0;  // partial volume only: no blur bias
+  const Phantom ph =
+      render(spec, {ball(10.0, 3.5, 4.0, 1.5), ball(3.5, 3.5, 4.0, 1.2), ball(6.8, 3.5, 3.0, 0.9)});
+  const auto r = measure(ph, iso130());
+  ASSERT_EQ(r.objects.size(), 3u);
+  // Ordered by the first voxel (z, then y, x): lowest bottom first.
+  const double x[] = {6.8, 10.0, 3.5}, radii[] = {0.9, 1.5, 1.2};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r.objects[i].centroid_um[0], x[i], 0.01) << i;
+    const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(radii[i], 3);
+    EXPECT_NEAR(r.objects[i].volume_um3 / v, 1.0, 0.06) << i;  // 5-8 voxels across
+    EXPECT_EQ(r.objects[i].id, i + 1);
+    EXPECT_FALSE(r.objects[i].touches_border);
+    EXPECT_NEAR(r.objects[i].sphericity, 1.0, 0.02);
+    // Each alone gives the same numbers as in company.
+    const auto alone = measure(render(spec, {ball(x[i], 3.5, i == 0 ? 3.0 : 4.0, radii[i])}), iso130());
+    ASSERT_EQ(alone.objects.size(), 1u);
+    EXPECT_NEAR(alone.objects[0].volume_um3, r.objects[i].volume_um3, 1e-9);
+    EXPECT_NEAR(alone.objects[0].area_um2, r.objects[i].area_um2, 1e-9);
+  }
+  // min_object_um3 drops the smallest one from the list, counted.
+  MeasureSettings s = iso130();
+  s.min_object_um3 = 4.0;  // between 3.05 and 7.2 um3
+  const auto filtered = measure(ph, s);
+  EXPECT_EQ(filtered.objects.size(), 2u);
+  EXPECT_EQ(filtered.small_objects, 1);
+  EXPECT_EQ(filtered.objects[0].id, 1);
+}
+
+TEST(StreamingMeasurer, ObjectCutByTheStackBorderClosesAndIsFlagged) {
+  // A ball centred on the x = 0 edge and one through the top slice.
+  const Phantom ph = render(small_spec(), {ball(0.0, 3.5, 3.9, 1.5), ball(4.5, 3.5, 7.6, 1.0)});
+  const auto r = measure(ph, iso130());
+  ASSERT_EQ(r.objects.size(), 2u);
+  for (const auto& o : r.objects) {
+    EXPECT_TRUE(o.touches_border);
+    EXPECT_TRUE(o.closed);
+    EXPECT_GT(o.volume_um3, 0);
+  }
+  // Roughly half the x-cut ball is inside the field.
+  const auto& cut = r.objects[0].centroid_um[0] < 1 ? r.objects[0] : r.objects[1];
+  const double half = 0.5 * 4.0 / 3.0 * std::numbers::pi * std::pow(1.5, 3);
+  EXPECT_NEAR(cut.volume_um3 / half, 1.0, 0.15);
+}
+
+TEST(StreamingMeasurer, HollowShellEnclosesMoreThanItsMaterial) {
+  Ellipsoid outer = ball(3.9, 3.5, 3.9, 2.0);
+  Ellipsoid inner = ball(3.9, 3.5, 3.9, 1.2);
+  inner.subtract = true;
+  const Phantom ph = render(small_spec(), {outer, inner});
+  const auto r = measure(ph, iso130());
+  ASSERT_EQ(r.objects.size(), 1u);
+  const auto& o = r.objects[0];
+  const double v_outer = 4.0 / 3.0 * std::numbers::pi * 8.0;
+  const double v_inner = 4.0 / 3.0 * std::numbers::pi * std::pow(1.2, 3);
+  EXPECT_GT(o.enclosed_volume_um3, o.volume_um3);
+  EXPECT_NEAR(o.enclosed_volume_um3 / v_outer, 1.0, 0.03);
+  EXPECT_NEAR(o.volume_um3 / (v_outer - v_inner), 1.0, 0.05);
+  EXPECT_NEAR(o.area_um2 / (4 * std::numbers::pi * 4.0), 1.0, 0.03);  // outer area only
+  EXPECT_NEAR(o.centroid_um[2], 3.9, 0.02);
+}
+
+// Objects nested in a cavity are separate objects; the capsule's outer shell
+// is still the one facing the outside.
+TEST(StreamingMeasurer, ObjectInsideACavityIsSeparate) {
+  Ellipsoid outer = ball(3.9, 3.5, 3.9, 2.2);
+  Ellipsoid inner = ball(3.9, 3.5, 3.9, 1.5);
+  inner.subtract = true;
+  PhantomSpec spec = small_spec();
+  spec.psf_sigma_xy_um = spec.psf_sigma_z_um = 0;
+  const Phantom ph = render(spec, {outer, inner, ball(3.9, 3.5, 3.9, 0.7)});
+  const auto r = measure(ph, iso130());
+  ASSERT_EQ(r.objects.size(), 2u);
+  const auto& capsule = r.objects[0].volume_um3 > r.objects[1].volume_um3 ? r.objects[0] : r.objects[1];
+  const auto& core = &capsule == &r.objects[0] ? r.objects[1] : r.objects[0];
+  EXPECT_NEAR(capsule.enclosed_volume_um3 / (4.0 / 3.0 * std::numbers::pi * std::pow(2.2, 3)), 1, 0.03);
+  EXPECT_NEAR(core.enclosed_volume_um3 / (4.0 / 3.0 * std::numbers::pi * std::pow(0.7, 3)), 1, 0.08);
+}
+
+TEST(StreamingMeasurer, NonUniformZFromTheStageReadBack) {
+  PhantomSpec spec = small_spec();
+  spec.psf_sigma_xy_um = spec.psf_sigma_z_um = 0;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.08, 0.08);
+  for (int k = 0; k < spec.depth; ++k) spec.z_um.push_back(k * 0.2622 + jitter(rng));
+  const Phantom ph = render(spec, {ball(3.9, 3.5, 3.9, 2.0)});
+  const auto r = measure(ph, iso130());
+  ASSERT_EQ(r.objects.size(), 1u);
+  const double v = 4.0 / 3.0 * std::numbers::pi * 8.0;
+  EXPECT_NEAR(r.objects[0].volume_um3 / v, 1.0, 0.015);
+  EXPECT_NEAR(r.objects[0].area_um2 / (4 * std::numbers::pi * 4.0), 1.0, 0.015);
+  // Ignoring the read-back (uniform z) measures a worse volume.
+  StreamingMeasurer m(ph.grid, iso130());
+  for (int k = 0; k < spec.depth; ++k) m.push(k, k * 0.2622, testing::view_of(ph, k));
+  EXPECT_GT(std::abs(m.result().objects[0].volume_um3 / v - 1.0),
+            std::abs(r.objects[0].volume_um3 / v - 1.0));
+}
+
+TEST(StreamingMeasurer, AxialScaleStretchesZ) {
+  const Phantom ph = render(small_spec(), {ball(3.9, 3.5, 3.9, 1.5)});
+  MeasureSettings s = iso130();
+  const auto plain = measure(ph, s);
+  s.axial_scale = 1.1;
+  const auto scaled = measure(ph, s);
+  ASSERT_EQ(scaled.objects.size(), 1u);
+  EXPECT_NEAR(scaled.objects[0].volume_um3 / plain.objects[0].volume_um3, 1.1, 1e-9);
+  EXPECT_NEAR(scaled.objects[0].centroid_um[2] / plain.objects[0].centroid_um[2], 1.1, 1e-9);
+}
+
+TEST(StreamingMeasurer, SixteenBitDataWithAnEightBitIso) {
+  PhantomSpec spec = small_spec();
+  spec.bits = 16;
+  const Phantom ph = render(spec, {ball(3.9, 3.5, 3.9, 1.5)});
+  PhantomSpec spec8 = small_spec();
+  const Phantom ph8 = render(spec8, {ball(3.9, 3.5, 3.9, 1.5)});
+  const auto r16 = measure(ph, iso130());
+  const auto r8 = measure(ph8, iso130());
+  ASSERT_EQ(r16.objects.size(), 1u);
+  EXPECT_DOUBLE_EQ(r16.objects[0].volume_um3, r8.objects[0].volume_um3);  // same values
+  EXPECT_TRUE(r16.warnings.empty());
+}
+
+TEST(StreamingMeasurer, IsoOutsideTheDataRangeGivesAFlaggedEmptyResult) {
+  const Phantom ph = render(small_spec(), {ball(3.9, 3.5, 3.9, 1.5)});
+  MeasureSettings s;
+  s.iso = 300;
+  const auto r = measure(ph, s);
+  EXPECT_TRUE(r.objects.empty());
+  EXPECT_TRUE(r.final);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_THAT(r.warnings[0], HasSubstr("above the data maximum"));
+  s.iso = 5;  // below the background: everything is in
+  const auto all_in = measure(ph, s);
+  ASSERT_EQ(all_in.objects.size(), 1u);
+  EXPECT_TRUE(all_in.objects[0].touches_border);
+  EXPECT_THAT(all_in.warnings.at(0), HasSubstr("below the data minimum"));
+}
+
+TEST(StreamingMeasurer, ConstantDataWithAutoIsoIsFlaggedEmpty) {
+  PhantomSpec spec = small_spec();
+  const Phantom ph = render(spec, {});
+  const auto r = measure(ph, MeasureSettings{});
+  EXPECT_TRUE(r.objects.empty());
+  EXPECT_FALSE(r.warnings.empty());
+}
+
+TEST(StreamingMeasurer, BadInputGivesClearErrors) {
+  const Grid grid{8, 6, 4, 0.2, 0.2};
+  std::vector<std::uint8_t> pixels(8 * 6, 0);
+  SliceView v{8, 6, 8, pixels.data(), 0};
+  auto message = [&](auto&& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  StreamingMeasurer m(grid, iso130());
+  SliceView wrong_size{7, 6, 8, pixels.data(), 0};
+  EXPECT_THAT(message([&] { m.push(0, 0.0, wrong_size); }), HasSubstr("does not match the grid"));
+  SliceView wrong_bits{8, 6, 12, pixels.data(), 0};
+  EXPECT_THAT(message([&] { m.push(0, 0.0, wrong_bits); }), HasSubstr("bits must be 8 or 16"));
+  EXPECT_THAT(message([&] { m.push(4, 0.0, v); }), HasSubstr("out of range"));
+  EXPECT_THAT(message([&] { m.push(-1, 0.0, v); }), HasSubstr("out of range"));
+  EXPECT_THAT(message([&] { m.push(0, std::nan(""), v); }), HasSubstr("not finite"));
+  m.push(1, 1.0, v);
+  EXPECT_THAT(message([&] { m.push(1, 1.0, v); }), HasSubstr("pushed twice"));
+  EXPECT_THAT(message([&] { m.push(0, 1.5, v); }), HasSubstr("must increase"));
+  EXPECT_THAT(message([&] { m.push(3, 0.5, v); }), HasSubstr("must increase"));
+  std::vector<std::uint16_t> wide(8 * 6, 0);
+  SliceView sixteen{8, 6, 16, wide.data(), 0};
+  EXPECT_THAT(message([&] { m.push(2, 2.0, sixteen); }), HasSubstr("16-bit data in a 8-bit"));
+  SliceView null_data{8, 6, 8, nullptr, 0};
+  EXPECT_THAT(message([&] { m.push(2, 2.0, null_data); }), HasSubstr("no pixel data"));
+  // Nothing above was accepted: the measurer still works.
+  m.push(0, 0.0, v);
+  m.push(2, 2.0, v);
+  m.push(3, 3.0, v);
+  EXPECT_TRUE(m.result().objects.empty());
+
+  EXPECT_THAT(message([&] { StreamingMeasurer(Grid{8, 6, 1, 0.2, 0.2}, iso130()); }),
+              HasSubstr("depth must be >= 2"));
+  EXPECT_THAT(message([&] { StreamingMeasurer(Grid{8, 6, 0, 0.2, 0.2}, iso130()); }),
+              HasSubstr("depth must be >= 2"));
+  EXPECT_THAT(message([&] { StreamingMeasurer(Grid{8, 6, 4, 0.0, 0.2}, iso130()); }),
+              HasSubstr("pixel size"));
+  MeasureSettings nan_iso;
+  nan_iso.iso = std::nan("");
+  EXPECT_THAT(message([&] { StreamingMeasurer(grid, nan_iso); }), HasSubstr("iso must be finite"));
+  MeasureSettings bad_scale;
+  bad_scale.axial_scale = 0;
+  EXPECT_THAT(message([&] { StreamingMeasurer(grid, bad_scale); }), HasSubstr("axial_scale"));
+}
+
+TEST(StreamingMeasurer, RowStrideIsHonoured) {
+  const Grid grid{4, 3, 3, 1.0, 1.0};
+  // A single bright voxel in the middle slice, stored with padded rows.
+  std::vector<std::uint8_t> empty(3 * 8, 0), mid(3 * 8, 0);
+  mid[1 * 8 + 2] = 200;
+  std::fill(empty.begin(), empty.end(), 0);
+  for (int i = 0; i < 3; ++i) mid[i * 8 + 5] = 250;  // beyond the row: must be ignored
+  StreamingMeasurer m(grid, iso130());
+  m.push(0, 0, SliceView{4, 3, 8, empty.data(), 8});
+  m.push(1, 1, SliceView{4, 3, 8, mid.data(), 8});
+  m.push(2, 2, SliceView{4, 3, 8, empty.data(), 8});
+  const auto r = m.result();
+  ASSERT_EQ(r.objects.size(), 1u);
+  EXPECT_EQ(r.objects[0].voxels, 1u);
+  EXPECT_NEAR(r.objects[0].centroid_um[0], 2.0, 1e-12);
+  EXPECT_NEAR(r.objects[0].centroid_um[1], 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace pinhole::processing
