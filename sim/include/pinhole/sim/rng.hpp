@@ -1,0 +1,50 @@
+#pragma once
+// Counter-based random numbers: every draw is a pure function of (key, counter),
+// so a plane's noise depends only on what identifies that exposure, never on how
+// many planes were rendered before it or in which order.
+
+#include <cstdint>
+#include <string_view>
+
+namespace pinhole::sim {
+
+// SplitMix64's finaliser: a bijective, well-mixing 64-bit hash.
+constexpr std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// Combines a key with another value (order matters).
+constexpr std::uint64_t combine(std::uint64_t key, std::uint64_t value) {
+  return mix64(key ^ mix64(value + 0x632BE59BD9B4E019ull));
+}
+
+// FNV-1a, for folding names into keys.
+constexpr std::uint64_t hash_text(std::string_view text) {
+  std::uint64_t h = 0xCBF29CE484222325ull;
+  for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001B3ull;
+  return h;
+}
+
+class CounterRng {
+ public:
+  explicit CounterRng(std::uint64_t key) : key_(key) {}
+  std::uint64_t next_u64() { return mix64(key_ + 0xD1B54A32D192ED03ull * ++counter_); }
+  // Uniform in (0, 1): never exactly 0, so log() is safe.
+  double uniform() { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
+  double normal();
+  // Exact Poisson variate: inversion for small means, PTRS (Hoermann 1993) above.
+  long long poisson(double mean);
+  // The same for mean < 12 with exp(-mean) precomputed by the caller.
+  long long poisson_small(double mean, double exp_minus_mean);
+  // Gamma(shape, 1) for shape >= 1 (Marsaglia and Tsang 2000).
+  double gamma(double shape);
+
+ private:
+  std::uint64_t key_;
+  std::uint64_t counter_ = 0;
+};
+
+}  // namespace pinhole::sim
