@@ -65,9 +65,8 @@ void DetectorModel::digitize(const std::vector<float>& expected, const drivers::
   const double excess = params_.excess_noise_factor - 1.0;
   pixels.assign(expected.size() * (wide ? 2 : 1), 0);
   double last_mean = -1.0, last_exp = 1.0;
-  for (std::size_t i = 0; i < expected.size(); ++i) {
-    CounterRng rng(combine(noise_key, i));
-    const double mean = std::max(0.0, static_cast<double>(expected[i])) + dark;
+  auto electrons_to_adu = [&](CounterRng& rng, double expected_photons) {
+    const double mean = std::max(0.0, expected_photons) + dark;
     long long n;
     if (mean < 12.0) {
       if (mean != last_mean) {  // background pixels share one mean: reuse its exp
@@ -78,13 +77,11 @@ void DetectorModel::digitize(const std::vector<float>& expected, const drivers::
     } else {
       n = rng.poisson(mean);
     }
-    double signal = 0.0;
-    if (n > 0) {
-      const double electrons = static_cast<double>(n);
-      signal = excess > 0 ? gain * excess * rng.gamma(electrons / excess) : gain * electrons;
-    }
-    double value = s.offset + signal;
-    if (read_noise > 0) value += read_noise * rng.normal();
+    if (n == 0) return 0.0;
+    const double electrons = static_cast<double>(n);
+    return excess > 0 ? gain * excess * rng.gamma(electrons / excess) : gain * electrons;
+  };
+  auto store = [&](std::size_t i, double value) {
     value = std::clamp(std::round(value), 0.0, max_value);
     if (wide) {
       const auto v = static_cast<std::uint16_t>(value);
@@ -92,6 +89,19 @@ void DetectorModel::digitize(const std::vector<float>& expected, const drivers::
     } else {
       pixels[i] = static_cast<std::uint8_t>(value);
     }
+  };
+  // Pixels go in pairs so one Box-Muller draw gives both their read noise.
+  for (std::size_t i = 0; i < expected.size(); i += 2) {
+    CounterRng rng(combine(noise_key, i));
+    double noise_a = 0.0, noise_b = 0.0;
+    if (read_noise > 0) {
+      const double r = read_noise * std::sqrt(-2.0 * std::log(rng.uniform()));
+      const double angle = 2.0 * M_PI * rng.uniform();
+      noise_a = r * std::cos(angle);
+      noise_b = r * std::sin(angle);
+    }
+    store(i, s.offset + electrons_to_adu(rng, expected[i]) + noise_a);
+    if (i + 1 < expected.size()) store(i + 1, s.offset + electrons_to_adu(rng, expected[i + 1]) + noise_b);
   }
 }
 

@@ -11,7 +11,36 @@ namespace pinhole::sim {
 
 namespace {
 constexpr double kCutoffSigmas = 6.0;  // Gaussian tail beyond this: < 1e-9
+// Surface mode while sigma * (largest curvature) stays below this; exact integration above.
+constexpr double kSurfaceModeLimit = 0.25;
+
+const QuadratureRule& exact_rule() {
+  static const QuadratureRule rule = gauss_legendre(28);
+  return rule;
 }
+
+// E[Phi(delta - (k1 a^2 + k2 b^2)/2)] - E[Phi(delta - h (a^2 + b^2)/2)], h = (k1 + k2)/2,
+// over standard normal a, b: how much a paraboloid with principal curvatures k1, k2
+// (in units of 1/sigma) differs from the umbilic one with the same mean curvature.
+double anisotropy_correction(double delta, double k1, double k2) {
+  // 10-point Gauss-Hermite (probabilists'), symmetric: nodes and weights for x >= 0.
+  static constexpr double x[5] = {0.4849357075154977, 1.465989094391158, 2.484325841638955,
+                                  3.581823483551927, 4.859462828332312};
+  static constexpr double w[5] = {0.3446423349320191, 0.1354837029802677, 0.01911158050077029,
+                                  7.58070934312218e-4, 4.310652630718287e-6};
+  const double h = 0.5 * (k1 + k2);
+  double sum = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      const double a2 = x[i] * x[i], b2 = x[j] * x[j];
+      const double aniso = delta - 0.5 * (k1 * a2 + k2 * b2);
+      const double umbilic = delta - 0.5 * h * (a2 + b2);
+      sum += w[i] * w[j] * 0.5 * (std::erf(aniso / std::sqrt(2.0)) - std::erf(umbilic / std::sqrt(2.0)));
+    }
+  }
+  return 4.0 * sum;  // the four sign quadrants of (a, b)
+}
+}  // namespace
 
 double blurred_ball(double r, double radius, double sigma) {
   r = std::abs(r);
@@ -35,7 +64,7 @@ double blurred_ball(double r, double radius, double sigma) {
 
 BlurredEllipsoid::BlurredEllipsoid(const Vec3& centre_um, const Mat3& rotation,
                                    const Vec3& semi_axes_um, const PsfSigmas& psf)
-    : centre_(centre_um) {
+    : centre_(centre_um), rule_(&exact_rule()) {
   if (!(psf.lateral_um > 0 && psf.axial_um > 0)) throw std::invalid_argument("PSF sigma must be > 0");
   for (double a : semi_axes_um) {
     if (!(a > 0)) throw std::invalid_argument("ellipsoid semi-axes must be > 0");
@@ -62,30 +91,7 @@ BlurredEllipsoid::BlurredEllipsoid(const Vec3& centre_um, const Mat3& rotation,
   for (int k = 0; k < 3; ++k) reach_[k] = std::sqrt(shape_true[k][k]) + kCutoffSigmas * psf_sigma[k];
 
   const double max_curvature = axes_t_[0] / (axes_t_[2] * axes_t_[2]);
-  if (sigma_t_ * max_curvature >= 0.25) {
-    // Small against the PSF: integrate. Nodes per axis grow with size/sigma so the
-    // Gaussian is resolved across the object.
-    const int n = std::clamp(static_cast<int>(std::ceil(3.0 * axes_t_[0] / sigma_t_)) + 6, 8, 48);
-    const QuadratureRule radial = gauss_legendre(n);
-    const QuadratureRule polar = gauss_legendre(n);
-    const int n_phi = 2 * n;
-    const double volume_factor = axes_t_[0] * axes_t_[1] * axes_t_[2];
-    for (int i = 0; i < n; ++i) {
-      const double r = 0.5 * (radial.nodes[i] + 1.0);  // [0, 1]
-      const double wr = 0.5 * radial.weights[i] * r * r;
-      for (int j = 0; j < n; ++j) {
-        const double mu = polar.nodes[j];
-        const double st = std::sqrt(1.0 - mu * mu);
-        for (int k = 0; k < n_phi; ++k) {
-          const double phi = 2.0 * M_PI * (k + 0.5) / n_phi;
-          const Vec3 unit{r * st * std::cos(phi), r * st * std::sin(phi), r * mu};
-          const Vec3 local{axes_t_[0] * unit[0], axes_t_[1] * unit[1], axes_t_[2] * unit[2]};
-          quadrature_.push_back(
-              {frame_t_ * local, volume_factor * wr * polar.weights[j] * (2.0 * M_PI / n_phi)});
-        }
-      }
-    }
-  }
+  exact_ = sigma_t_ * max_curvature >= kSurfaceModeLimit;
 }
 
 double BlurredEllipsoid::value(const Vec3& p_um, double scale) const {
@@ -93,11 +99,10 @@ double BlurredEllipsoid::value(const Vec3& p_um, double scale) const {
   // kE blurred by sigma at y equals E blurred by sigma/k at c + (y - c)/k.
   const Vec3 rel = (1.0 / scale) * (y - centre_t_);
   const double sigma = sigma_t_ / scale;
-  if (!quadrature_.empty()) return quadrature_value(rel, sigma);
   const Vec3 local{frame_t_[0][0] * rel[0] + frame_t_[1][0] * rel[1] + frame_t_[2][0] * rel[2],
                    frame_t_[0][1] * rel[0] + frame_t_[1][1] * rel[1] + frame_t_[2][1] * rel[2],
                    frame_t_[0][2] * rel[0] + frame_t_[1][2] * rel[1] + frame_t_[2][2] * rel[2]};
-  return surface_value(local, sigma);
+  return exact_ ? exact_value(local, sigma) : surface_value(local, sigma);
 }
 
 double BlurredEllipsoid::surface_value(const Vec3& local, double sigma) const {
@@ -148,18 +153,62 @@ double BlurredEllipsoid::surface_value(const Vec3& local, double sigma) const {
   }
   const double mean_curvature = (g2 * trace - ghg) / (2.0 * g2 * std::sqrt(g2));
   const double radius = 1.0 / mean_curvature;
-  return blurred_ball(radius - depth, radius, sigma);
+  const double ball = blurred_ball(radius - depth, radius, sigma);
+  // Gaussian curvature of the ellipsoid: K = 1 / (e0 e1 e2 |g|^2)^2 (g_i = x_i / e_i^2).
+  const double ee = e[0] * e[1] * e[2];
+  const double gaussian_curvature = 1.0 / (ee * ee * g2 * g2);
+  const double spread = std::sqrt(std::max(0.0, mean_curvature * mean_curvature - gaussian_curvature));
+  if (spread * sigma < 1e-4) return ball;
+  // The ball carries the mean-curvature shift exactly; the paraboloid difference adds what
+  // unequal principal curvatures change at second order.
+  return std::clamp(ball + anisotropy_correction(depth / sigma, sigma * (mean_curvature + spread),
+                                                 sigma * (mean_curvature - spread)),
+                    0.0, 1.0);
 }
 
-double BlurredEllipsoid::quadrature_value(const Vec3& rel, double sigma) const {
-  const double inv2s2 = 1.0 / (2.0 * sigma * sigma);
-  const double norm = std::pow(2.0 * M_PI * sigma * sigma, -1.5);
-  const double cutoff2 = (kCutoffSigmas * sigma) * (kCutoffSigmas * sigma);
+double BlurredEllipsoid::exact_value(const Vec3& l, double sigma) const {
+  // In the principal frame the isotropic PSF is separable: the chord along the
+  // shortest axis integrates in closed form (two erfs); the other two offsets are
+  // integrated over the silhouette ellipse with sine substitutions that make the
+  // square-root edges smooth, so Gauss-Legendre converges quickly.
+  const Vec3& e = axes_t_;
+  const double reach = kCutoffSigmas * sigma;
+  const double inv_s = 1.0 / sigma, inv_s2 = 1.0 / (sigma * std::sqrt(2.0));
+  const double norm = 1.0 / (2.0 * M_PI * sigma * sigma);
+  const QuadratureRule& rule = *rule_;
+  auto sine_range = [](double mid, double half, double lo, double hi, double& a0, double& a1) {
+    a0 = std::asin(std::clamp((lo - mid) / half, -1.0, 1.0));
+    a1 = std::asin(std::clamp((hi - mid) / half, -1.0, 1.0));
+    return a0 < a1;
+  };
+  double ax0, ax1;
+  if (!sine_range(0.0, e[0], std::max(-e[0], l[0] - reach), std::min(e[0], l[0] + reach), ax0, ax1)) {
+    return 0.0;
+  }
   double sum = 0.0;
-  for (const Node& node : quadrature_) {
-    const Vec3 d = rel - node.offset;
-    const double r2 = dot(d, d);
-    if (r2 < cutoff2) sum += node.weight * std::exp(-r2 * inv2s2);
+  for (std::size_t i = 0; i < rule.nodes.size(); ++i) {
+    const double ax = 0.5 * (ax0 + ax1) + 0.5 * (ax1 - ax0) * rule.nodes[i];
+    const double x = e[0] * std::sin(ax), cx = std::cos(ax);
+    const double wx = 0.5 * (ax1 - ax0) * rule.weights[i] * e[0] * cx;
+    const double y_half = e[1] * cx;
+    double ay0, ay1;
+    if (!(y_half > 0) ||
+        !sine_range(0.0, y_half, std::max(-y_half, l[1] - reach), std::min(y_half, l[1] + reach), ay0, ay1)) {
+      continue;
+    }
+    const double dx = (x - l[0]) * inv_s;
+    const double gx = std::exp(-0.5 * dx * dx);
+    double inner = 0.0;
+    for (std::size_t j = 0; j < rule.nodes.size(); ++j) {
+      const double ay = 0.5 * (ay0 + ay1) + 0.5 * (ay1 - ay0) * rule.nodes[j];
+      const double y = y_half * std::sin(ay), cy = std::cos(ay);
+      const double wy = 0.5 * (ay1 - ay0) * rule.weights[j] * y_half * cy;
+      const double dy = (y - l[1]) * inv_s;
+      const double h = e[2] * cx * cy;  // half-chord along the shortest axis
+      const double chord = 0.5 * (std::erf((h - l[2]) * inv_s2) + std::erf((h + l[2]) * inv_s2));
+      inner += wy * std::exp(-0.5 * dy * dy) * chord;
+    }
+    sum += wx * gx * inner;
   }
   return std::clamp(sum * norm, 0.0, 1.0);
 }

@@ -102,24 +102,33 @@ TEST(BlurredBall, MatchesIsotropicBruteForce) {
 }
 
 TEST(BlurredEllipsoid, BeadUnderAnisotropicPsfMatchesBruteForce) {
-  expect_matches_brute_force({49.8, 49.8, 9.2}, identity(), {7.5, 7.5, 7.5}, kPsf, 1e-3);
+  expect_matches_brute_force({49.8, 49.8, 9.2}, identity(), {7.5, 7.5, 7.5}, kPsf, 1e-4);
+}
+
+TEST(BlurredEllipsoid, CellSizedEllipsoidInSurfaceModeMatchesBruteForce) {
+  // A chondrocyte-like ellipsoid: smooth enough for the surface model, whose unequal
+  // principal curvatures (after the axial rescaling) exercise the anisotropy correction.
+  const Mat3 r = rotation_from_degrees({15, 50, 30});
+  EXPECT_FALSE(BlurredEllipsoid({0, 0, 0}, r, {6, 5, 4}, kPsf).uses_exact_integration());
+  expect_matches_brute_force({0, 0, 0}, r, {6, 5, 4}, kPsf, 2e-4);
 }
 
 TEST(BlurredEllipsoid, SmallSphereMatchesBruteForce) {
-  expect_matches_brute_force({1, 2, 3}, identity(), {1.0, 1.0, 1.0}, kPsf, 2e-3);
+  expect_matches_brute_force({1, 2, 3}, identity(), {1.0, 1.0, 1.0}, kPsf, 1e-4);
 }
 
 TEST(BlurredEllipsoid, RotatedEllipsoidMatchesBruteForce) {
   expect_matches_brute_force({0, 0, 0}, rotation_from_degrees({30, 40, 20}), {4.0, 2.5, 1.5}, kPsf,
-                             1.2e-2);  // TODO(sim): tighten once anisotropic curvature is modelled
+                             1e-4);
 }
 
 TEST(BlurredEllipsoid, SubResolutionBeadUsesQuadratureAndIntegratesToItsVolume) {
   const double r = 0.02;
   const BlurredEllipsoid blur({0, 0, 0}, identity(), {r, r, r}, kPsf);
-  EXPECT_TRUE(blur.uses_quadrature());
+  EXPECT_TRUE(blur.uses_exact_integration());
   // Sum of the blurred indicator over a fine grid = the object's volume.
-  const double h = 0.01, hz = 0.025;
+  // A smooth blob: the trapezoid sum at half a sigma is already spectrally accurate.
+  const double h = 0.04, hz = 0.1;
   double sum = 0.0;
   for (double x = -0.6; x <= 0.6; x += h)
     for (double y = -0.6; y <= 0.6; y += h)
@@ -133,7 +142,7 @@ TEST(BlurredEllipsoid, SubResolutionBeadUsesQuadratureAndIntegratesToItsVolume) 
 
 TEST(BlurredEllipsoid, MidSizeObjectMatchesBruteForce) {
   expect_matches_brute_force({0, 0, 0}, rotation_from_degrees({10, 60, 0}), {0.3, 0.2, 0.15}, kPsf,
-                             2e-3);
+                             1e-4);
 }
 
 TEST(BlurredEllipsoid, HalfMaximumVolumeOfTheBeadIsWithinAFractionOfAPercent) {

@@ -11,16 +11,20 @@
 //    at the point's signed distance - the closed form for a blurred ball. It is
 //    exact for spheres and carries the mean-curvature shift (delta = sigma^2 H) of
 //    the half-maximum surface for every convex shape.
-//  * quadrature mode (small objects, e.g. sub-resolution beads): Gauss-Legendre
-//    integration of the Gaussian over the ellipsoid, with enough nodes per sigma.
+//    Unequal principal curvatures add a second-order correction: the difference
+//    between the blurred paraboloids with curvatures (k1, k2) and (H, H).
+//  * exact mode (small or strongly curved objects, e.g. sub-resolution beads): in
+//    the principal frame the isotropic Gaussian is separable; the chord along the
+//    shortest axis integrates to two erfs and the other two offsets are integrated
+//    numerically over the silhouette (Gauss-Legendre with sine substitutions).
 // Far from the surface (6 sigma) the value is 0 or 1 without further work.
-
-#include <vector>
 
 #include "pinhole/sim/geometry.hpp"
 #include "pinhole/sim/optics.hpp"
 
 namespace pinhole::sim {
+
+struct QuadratureRule;
 
 // Closed form: probability that a 3-D isotropic Gaussian (sigma) centred at
 // distance r from the centre of a ball of radius R falls inside the ball.
@@ -39,11 +43,11 @@ class BlurredEllipsoid {
   const Vec3& centre_um() const { return centre_; }
   // Half-size of the box around the centre outside which value() < 1e-9 (scale 1).
   const Vec3& reach_um() const { return reach_; }
-  bool uses_quadrature() const { return !quadrature_.empty(); }
+  bool uses_exact_integration() const { return exact_; }
 
  private:
   double surface_value(const Vec3& local, double sigma) const;
-  double quadrature_value(const Vec3& y, double sigma) const;
+  double exact_value(const Vec3& local, double sigma) const;
 
   Vec3 centre_;
   Vec3 reach_;
@@ -52,11 +56,8 @@ class BlurredEllipsoid {
   Mat3 frame_t_;     // columns: principal axes in transformed coordinates
   Vec3 axes_t_;      // semi-axes in transformed coordinates, descending
   double sigma_t_;   // isotropic PSF sigma in transformed coordinates
-  struct Node {
-    Vec3 offset;     // from the centre, transformed coordinates, unscaled
-    double weight;   // volume weight
-  };
-  std::vector<Node> quadrature_;
+  bool exact_ = false;
+  const struct QuadratureRule* rule_;
 };
 
 }  // namespace pinhole::sim
