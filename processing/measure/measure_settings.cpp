@@ -43,8 +43,13 @@ std::ostream& operator<<(std::ostream& os, const MeasureSettings& s) {
   } else {
     os << "auto";
   }
-  return os << ", vertices " << s.vertices << ", ambiguity " << s.ambiguity << ", min_object "
-            << s.min_object_um3 << " um3, axial_scale " << s.axial_scale << "}";
+  os << ", vertices " << s.vertices << ", ambiguity " << s.ambiguity << ", min_object "
+     << s.min_object_um3 << " um3, axial_scale " << s.axial_scale;
+  if (s.blur_sigma_um) {
+    os << ", blur_sigma (" << (*s.blur_sigma_um)[0] << ", " << (*s.blur_sigma_um)[1] << ", "
+       << (*s.blur_sigma_um)[2] << ") um";
+  }
+  return os << "}";
 }
 
 std::string to_string(const MeasureSettings& s) {

@@ -133,6 +133,13 @@ struct StreamingMeasurer::Impl {
     if (settings.iso && !std::isfinite(*settings.iso)) {
       bad_input("iso must be finite (got ", *settings.iso, ")");
     }
+    if (settings.blur_sigma_um) {
+      for (double sigma : *settings.blur_sigma_um) {
+        if (!(sigma >= 0) || !std::isfinite(sigma)) {
+          bad_input("blur_sigma_um must be finite and >= 0 (got ", sigma, ")");
+        }
+      }
+    }
     if (!(settings.min_object_um3 >= 0)) {
       bad_input("min_object_um3 must be >= 0 (got ", settings.min_object_um3, ")");
     }
@@ -425,6 +432,24 @@ struct StreamingMeasurer::Impl {
     }
   }
 
+  // Stage E - blur-bias correction. A Gaussian blur of covariance S moves the
+  // half-maximum surface of a convex shape inwards by about d = s_n^2 H
+  // (s_n^2 = n^T S n, H = mean curvature). The volume then reads low by the
+  // integral of d and the area by the integral of 2 H d. H is taken as that of
+  // the shell's equivalent sphere, H = A / (3 |V|); s_n^2 integrates exactly
+  // from the patch's normal spread. A cavity shell (negative volume) is
+  // concave seen from the material: its hole reads small, so the correction
+  // enlarges it (the sign follows the shell's volume).
+  std::pair<double, double> blur_correction(const PatchSums& shell) const {
+    const auto& sigma = *settings.blur_sigma_um;
+    const double sz = sigma[2] * settings.axial_scale;
+    const double spread =
+        sigma[0] * sigma[0] * shell.nn[0] + sigma[1] * sigma[1] * shell.nn[1] + sz * sz * shell.nn[2];
+    if (shell.volume == 0 || shell.area <= 0) return {0.0, 0.0};
+    const double h = shell.area / (3 * std::abs(shell.volume));
+    return {std::copysign(h * spread, shell.volume), 2 * h * h * spread};
+  }
+
   // Stage D.
   MeasurementResult assemble(bool final) const {
     MeasurementResult res;
@@ -511,9 +536,22 @@ struct StreamingMeasurer::Impl {
         if (!outer || shell.sums.volume > outer->sums.volume) outer = &shell;
       }
       ObjectMeasurement m;
-      m.volume_um3 = volume;
-      m.enclosed_volume_um3 = outer->sums.volume;
-      m.area_um2 = outer->sums.area;
+      // Blur-bias correction (stage E), shell by shell.
+      double outer_dv = 0, outer_da = 0;
+      if (settings.blur_sigma_um) {
+        for (const auto& [bg, shell] : o.shells) {
+          const auto [dv, da] = blur_correction(shell.sums);
+          m.volume_correction_um3 += dv;
+          if (&shell == outer) {
+            outer_dv = dv;
+            outer_da = da;
+          }
+        }
+      }
+      m.volume_um3 = volume + m.volume_correction_um3;
+      m.enclosed_volume_um3 = outer->sums.volume + outer_dv;
+      m.area_um2 = outer->sums.area + outer_da;
+      m.area_correction_um2 = outer_da;
       const PatchSums& os = outer->sums;
       for (int i = 0; i < 3; ++i) {
         const double origin_i = i == 0 ? o.origin.x : i == 1 ? o.origin.y : o.origin.z;

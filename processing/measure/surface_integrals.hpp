@@ -14,7 +14,10 @@
 //   Q_i = sum N_i / 24 * (a_i^2 + b_i^2 + c_i^2 + a_i b_i + b_i c_i + c_i a_i),
 // translated with R_i = sum N_i (a_i + b_i + c_i) / 6 = int (x_i - o_i) n_i dA:
 //   Q_i(O) = Q_i(o) - d_i R_i + d_i^2 S_i / 4,  d = O - o.
-// Area: sum |N| / 2. Everything in double precision.
+// Area: sum |N| / 2. Normal spread: nn_i = sum A n_i^2, so that the integral
+// of the normal variance n^T diag(sigma^2) n over the patch is sum sigma_i^2
+// nn_i for any axis-aligned blur (the curvature-bias correction).
+// Everything in double precision.
 
 #include <algorithm>
 #include <array>
@@ -30,7 +33,7 @@ struct PatchSums {
   Vec3 origin;
   double volume = 0;  // about origin
   double area = 0;
-  std::array<double, 3> s{}, q{}, r{};
+  std::array<double, 3> s{}, q{}, r{}, nn{};
   std::array<double, 3> lo{std::numeric_limits<double>::infinity(),
                            std::numeric_limits<double>::infinity(),
                            std::numeric_limits<double>::infinity()};
@@ -47,7 +50,11 @@ struct PatchSums {
     const double ac[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     const double n[3] = {ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
                          ab[0] * ac[1] - ab[1] * ac[0]};
-    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    area += 0.5 * len;
+    if (len > 0) {
+      for (int i = 0; i < 3; ++i) nn[i] += 0.5 * n[i] * n[i] / len;  // A n_i^2
+    }
     volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
                a[2] * (b[0] * c[1] - b[1] * c[0])) /
               6.0;
@@ -77,6 +84,7 @@ struct PatchSums {
       q[i] += other.q[i] - d[i] * other.r[i] + d[i] * d[i] * other.s[i] / 4.0;
       r[i] += other.r[i] - d[i] * other.s[i] / 2.0;
       s[i] += other.s[i];
+      nn[i] += other.nn[i];
       lo[i] = std::min(lo[i], other.lo[i]);
       hi[i] = std::max(hi[i], other.hi[i]);
     }

@@ -329,6 +329,32 @@ TEST(StreamingMeasurer, BadInputGivesClearErrors) {
   EXPECT_THAT(message([&] { StreamingMeasurer(grid, bad_scale); }), HasSubstr("axial_scale"));
 }
 
+// The blur-bias correction moves a blurred ball's volume and area back to
+// the physical ones, and reports how much it added.
+TEST(StreamingMeasurer, BlurBiasCorrection) {
+  PhantomSpec spec = small_spec();
+  spec.psf_sigma_xy_um = 0.106;
+  spec.psf_sigma_z_um = 0.297;
+  const Phantom ph = render(spec, {ball(3.9, 3.5, 3.9, 2.4)});
+  MeasureSettings s = iso130();
+  const auto plain = measure(ph, s);
+  s.blur_sigma_um = ph.blur_sigma_um;
+  const auto corrected = measure(ph, s);
+  const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(2.4, 3);
+  const double a = 4 * std::numbers::pi * 2.4 * 2.4;
+  const auto& p = plain.objects.at(0);
+  const auto& c = corrected.objects.at(0);
+  EXPECT_LT(p.volume_um3 / v, 0.98);  // blur makes it read low
+  EXPECT_NEAR(c.volume_um3 / v, 1.0, 0.003);
+  EXPECT_NEAR(c.area_um2 / a, 1.0, 0.004);
+  EXPECT_NEAR(c.volume_um3 - p.volume_um3, c.volume_correction_um3, 1e-9);
+  EXPECT_NEAR(c.area_um2 - p.area_um2, c.area_correction_um2, 1e-9);
+  EXPECT_EQ(p.volume_correction_um3, 0.0);
+  MeasureSettings bad = iso130();
+  bad.blur_sigma_um = std::array<double, 3>{0.1, -0.1, 0.2};
+  EXPECT_THROW(StreamingMeasurer(ph.grid, bad), std::invalid_argument);
+}
+
 TEST(StreamingMeasurer, RowStrideIsHonoured) {
   const Grid grid{4, 3, 3, 1.0, 1.0};
   // A single bright voxel in the middle slice, stored with padded rows.

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -28,6 +29,12 @@ struct MeasureSettings {
   AmbiguityMode ambiguity = AmbiguityMode::Asymptotic;
   double min_object_um3 = 0.0;  // smaller objects are counted, not listed
   double axial_scale = 1.0;     // multiplies z distances (refractive-index mismatch)
+  // Standard deviations (x, y, z, in um, z before axial_scale) of the Gaussian
+  // blur the data has been through: the PSF plus any smoothing. When set, the
+  // blur's curvature bias is corrected: the half-maximum surface of a blurred
+  // object sits about sigma_n^2 * H inside the true one (sigma_n^2 = variance
+  // along the normal, H = mean curvature), see docs/measurement.md.
+  std::optional<std::array<double, 3>> blur_sigma_um;
 };
 
 std::string_view to_string(VertexMode mode);

@@ -20,6 +20,9 @@ struct ObjectMeasurement {
   double sphericity = 0;      // pi^(1/3) (6 V_enclosed)^(2/3) / A; 1 for a ball
   bool touches_border = false;  // reaches the background padding around the stack
   bool closed = false;  // false while a slab next to one of its slices is still unmeasured
+  // Blur-bias corrections already included in volume_um3 and area_um2 (0
+  // unless MeasureSettings::blur_sigma_um is set).
+  double volume_correction_um3 = 0, area_correction_um2 = 0;
 };
 
 struct MeasurementResult {

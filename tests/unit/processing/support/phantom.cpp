@@ -57,13 +57,17 @@ namespace {
 
 // 1-D Gaussian blur along one axis of a w x h x d volume, edge-clamped kernel
 // (the kernel is truncated at 4 sigma and renormalised).
-void blur_axis(std::vector<double>& v, int w, int h, int d, int axis, double sigma_vox) {
-  if (sigma_vox <= 0) return;
+// Returns the kernel's actual variance in voxel^2 (a sampled, truncated
+// Gaussian is a little narrower than sigma when sigma is about a voxel).
+double blur_axis(std::vector<double>& v, int w, int h, int d, int axis, double sigma_vox) {
+  if (sigma_vox <= 0) return 0;
   const int r = int(std::ceil(4 * sigma_vox));
   std::vector<double> k(2 * r + 1);
   double sum = 0;
   for (int i = -r; i <= r; ++i) sum += k[i + r] = std::exp(-0.5 * i * i / (sigma_vox * sigma_vox));
   for (double& x : k) x /= sum;
+  double variance = 0;
+  for (int i = -r; i <= r; ++i) variance += k[i + r] * i * i;
   const int n[3] = {w, h, d};
   const std::size_t stride[3] = {1, std::size_t(w), std::size_t(w) * h};
   std::vector<double> line(n[axis]);
@@ -86,6 +90,7 @@ void blur_axis(std::vector<double>& v, int w, int h, int d, int axis, double sig
     }
   }
   v.swap(out);
+  return variance;
 }
 
 }  // namespace
@@ -150,9 +155,13 @@ Phantom render(const PhantomSpec& spec, const std::vector<Ellipsoid>& objects) {
     }
   }
   const double mean_dz = d > 1 ? (ph.z_um.back() - ph.z_um.front()) / (d - 1) : spec.step_z_um;
-  blur_axis(cov, w, h, d, 0, spec.psf_sigma_xy_um / spec.pixel_x_um);
-  blur_axis(cov, w, h, d, 1, spec.psf_sigma_xy_um / spec.pixel_y_um);
-  blur_axis(cov, w, h, d, 2, spec.psf_sigma_z_um / mean_dz);
+  // Effective blur: the kernel plus the box of partial-volume sampling (h^2 / 12).
+  const double vx = blur_axis(cov, w, h, d, 0, spec.psf_sigma_xy_um / spec.pixel_x_um);
+  const double vy = blur_axis(cov, w, h, d, 1, spec.psf_sigma_xy_um / spec.pixel_y_um);
+  const double vz = blur_axis(cov, w, h, d, 2, spec.psf_sigma_z_um / mean_dz);
+  ph.blur_sigma_um = {std::sqrt((vx + 1.0 / 12) * spec.pixel_x_um * spec.pixel_x_um),
+                      std::sqrt((vy + 1.0 / 12) * spec.pixel_y_um * spec.pixel_y_um),
+                      std::sqrt((vz + 1.0 / 12) * mean_dz * mean_dz)};
 
   std::mt19937_64 rng(spec.noise_seed);
   const double top = spec.bits == 8 ? 255.0 : 65535.0;

@@ -52,6 +52,9 @@ struct Phantom {
   std::vector<std::vector<std::uint8_t>> slices8;
   std::vector<std::vector<std::uint16_t>> slices16;
   std::vector<double> coverage;  // blurred fraction in [0, 1], x fastest (for tests)
+  // Standard deviation of the blur actually applied (discrete kernel plus the
+  // partial-volume box), per axis, in um: what a measurer should be told.
+  std::array<double, 3> blur_sigma_um{};
   double z_at(int k) const { return z_um[k]; }
 };
 

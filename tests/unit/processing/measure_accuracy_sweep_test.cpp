@@ -1,0 +1,125 @@
+// Worst-case accuracy over seeded sweeps of analytic phantoms (label
+// accuracy;slow). Prints one table row per configuration: cases, worst and mean
+// volume / area errors against the physical (unblurred) object.
+//
+// Regenerate the table of docs/measurement.md with
+//   ctest --test-dir build -L accuracy --output-on-failure -V | grep '^|'
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "support/measure_phantom.hpp"
+
+namespace pinhole::processing {
+namespace {
+
+using testing::Ellipsoid;
+using testing::PhantomSpec;
+
+const double kFwhm = 2 * std::sqrt(2 * std::log(2.0));
+// The notes' confocal PSF: lateral FWHM 0.25 um, axial 0.70 um.
+const double kPsfXy = 0.25 / kFwhm, kPsfZ = 0.70 / kFwhm;
+
+struct Row {
+  const char* name;
+  double step_z_um;
+  double max_ratio;  // longest / shortest semi-axis (1 = balls)
+  bool correct;      // blur-bias correction on
+  double volume_bound_pct, area_bound_pct;  // < 0: report only
+};
+
+struct Stats {
+  int cases = 0;
+  double worst_v = 0, worst_a = 0, sum_v = 0, sum_a = 0;
+};
+
+void print_header() {
+  std::printf("| configuration | cases | worst volume err %% | mean volume err %% | worst area err %% "
+              "| mean area err %% |\n|---|---|---|---|---|---|\n");
+}
+
+Stats run_row(const Row& row) {
+  Stats st;
+  std::mt19937_64 rng(1998);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int centre = 0; centre < 8; ++centre) {
+    for (int orientation = 0; orientation < 8; ++orientation) {
+      // Shortest semi-axis >= 10 lateral voxels; longest up to max_ratio x that.
+      const double shortest = 2.0 + u(rng);
+      Ellipsoid e;
+      const double ratio = 1 + (row.max_ratio - 1) * (orientation + u(rng)) / 8.0;
+      e.semi_axes_um = {shortest * ratio, shortest * (1 + (ratio - 1) * u(rng)), shortest};
+      e.rotation = testing::random_rotation(rng);
+      PhantomSpec spec;
+      spec.step_z_um = row.step_z_um;
+      spec.psf_sigma_xy_um = kPsfXy;
+      spec.psf_sigma_z_um = kPsfZ;
+      spec.supersampling = 3;
+      double extent[3];
+      for (int i = 0; i < 3; ++i) {
+        double s2 = 0;
+        for (int j = 0; j < 3; ++j) s2 += std::pow(e.rotation[i][j] * e.semi_axes_um[j], 2);
+        extent[i] = std::sqrt(s2) + 1.2;  // margin for the blur
+      }
+      spec.width = int(std::ceil(2 * extent[0] / spec.pixel_x_um)) + 2;
+      spec.height = int(std::ceil(2 * extent[1] / spec.pixel_y_um)) + 2;
+      spec.depth = int(std::ceil(2 * extent[2] / spec.step_z_um)) + 2;
+      // Random sub-voxel centre.
+      e.center_um = {extent[0] + u(rng) * spec.pixel_x_um, extent[1] + u(rng) * spec.pixel_y_um,
+                     extent[2] + u(rng) * spec.step_z_um};
+      const auto ph = testing::render(spec, {e});
+      MeasureSettings s;
+      s.iso = 0.5 * (spec.background + spec.plateau);
+      if (row.correct) s.blur_sigma_um = ph.blur_sigma_um;
+      const auto r = testing::measure(ph, s);
+      EXPECT_EQ(r.objects.size(), 1u);
+      if (r.objects.size() != 1) continue;
+      const double dv = 100 * (r.objects[0].volume_um3 / testing::ellipsoid_volume(e.semi_axes_um) - 1);
+      const double da = 100 * (r.objects[0].area_um2 / testing::ellipsoid_area(e.semi_axes_um) - 1);
+      ++st.cases;
+      st.worst_v = std::max(st.worst_v, std::abs(dv));
+      st.worst_a = std::max(st.worst_a, std::abs(da));
+      st.sum_v += dv;
+      st.sum_a += da;
+    }
+  }
+  std::printf("| %s | %d | %.3f | %+.3f | %.3f | %+.3f |\n", row.name, st.cases, st.worst_v,
+              st.sum_v / st.cases, st.worst_a, st.sum_a / st.cases);
+  std::fflush(stdout);
+  return st;
+}
+
+class AccuracySweep : public ::testing::TestWithParam<Row> {};
+
+TEST_P(AccuracySweep, WorstCaseWithinBounds) {
+  const Row row = GetParam();
+  print_header();
+  const Stats st = run_row(row);
+  EXPECT_GE(st.cases, 64);
+  if (row.volume_bound_pct > 0) {
+    EXPECT_LE(st.worst_v, row.volume_bound_pct);
+  }
+  if (row.area_bound_pct > 0) {
+    EXPECT_LE(st.worst_a, row.area_bound_pct);
+  }
+}
+
+// Bounds: issue 3 asks for <= 0.25 % volume and <= 0.3 % area on this data.
+// Met for the volume of balls. Not yet met: ellipsoid volumes (the correction
+// uses a sphere-equivalent curvature; 3:1 shapes need the local one) and the
+// area everywhere (marching cubes' own +0.15..0.25 % area bias remains). The
+// bounds below are the regression limits of the current method.
+INSTANTIATE_TEST_SUITE_P(
+    NoiseFreeBlurred, AccuracySweep,
+    ::testing::Values(
+        Row{"balls, dz 0.2622, uncorrected", 0.2622, 1.0, false, -1, -1},
+        Row{"balls, dz 0.2622, blur-corrected", 0.2622, 1.0, true, 0.25, 0.35},
+        Row{"ellipsoids <= 3:1, dz 0.2622, uncorrected", 0.2622, 3.0, false, -1, -1},
+        Row{"ellipsoids <= 3:1, dz 0.2622, blur-corrected", 0.2622, 3.0, true, 0.8, 0.35},
+        Row{"ellipsoids <= 3:1, dz 0.1311, blur-corrected", 0.1311, 3.0, true, 0.8, 0.35}));
+
+}  // namespace
+}  // namespace pinhole::processing
