@@ -43,17 +43,6 @@ class RawFile {
     return v;
   }
 
-  void write_uint(std::uint64_t at, int bytes, std::uint64_t v) {
-    std::array<unsigned char, 8> b{};
-    for (int i = 0; i < bytes; ++i) {
-      const int k = header_.big_endian ? bytes - 1 - i : i;
-      b[static_cast<std::size_t>(k)] = static_cast<unsigned char>(v >> (8 * i));
-    }
-    f_.seekp(static_cast<std::streamoff>(at));
-    f_.write(reinterpret_cast<const char*>(b.data()), bytes);
-    if (!f_) throw TiffError(path_, fmt::format("cannot write {} bytes at byte {}", bytes, at));
-  }
-
   int offset_bytes() const { return header_.bigtiff ? 8 : 4; }
 
   // Where IFD `ifd` keeps the offset of the next one.
@@ -64,11 +53,6 @@ class RawFile {
   }
 
   std::uint64_t size() const { return size_; }
-
-  void flush() {
-    f_.flush();
-    if (!f_) throw TiffError(path_, "cannot write the relinked IFD chain");
-  }
 
  private:
   Header read_header() {
@@ -117,20 +101,6 @@ std::vector<std::uint64_t> read_ifd_chain(const std::filesystem::path& path) {
     next = f.read_uint(f.next_field(next), f.offset_bytes());
   }
   return chain;
-}
-
-void relink_ifd_chain(const std::filesystem::path& path, const std::vector<std::uint64_t>& offsets) {
-  if (offsets.empty()) throw TiffError(path, "a TIFF needs at least one IFD");
-  if (std::set<std::uint64_t>(offsets.begin(), offsets.end()).size() != offsets.size())
-    throw TiffError(path, "cannot relink the IFD chain: an IFD is listed twice");
-  RawFile f(path, std::ios::in | std::ios::out);
-  const int width = f.offset_bytes();
-  f.write_uint(f.header().first_ifd_field, width, offsets.front());
-  for (std::size_t i = 0; i < offsets.size(); ++i) {
-    const std::uint64_t next = i + 1 < offsets.size() ? offsets[i + 1] : 0;
-    f.write_uint(f.next_field(offsets[i]), width, next);
-  }
-  f.flush();
 }
 
 struct IfdBoundsChecker::Impl {

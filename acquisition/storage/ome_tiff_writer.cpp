@@ -39,6 +39,78 @@ std::string join_planes(const std::vector<PlaneIndex>& planes) {
   return s;
 }
 
+std::uint32_t strip_rows(const StackLayout& L) {
+  const std::uint64_t row_bytes = L.bytes_per_plane() / L.height;
+  return static_cast<std::uint32_t>(std::clamp<std::uint64_t>(kStripTargetBytes / row_bytes, 1, L.height));
+}
+
+// The tags of every plane; the same in the acquisition-order file and the z-order copy.
+bool set_plane_tags(TIFF* tif, const StackLayout& L, const OmeTiffWriterOptions& options) {
+  const bool wide = L.format == drivers::PixelFormat::Mono16;
+  const bool ok = TIFFSetField(tif, TIFFTAG_SUBFILETYPE, 0) && TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, L.width) &&
+                  TIFFSetField(tif, TIFFTAG_IMAGELENGTH, L.height) &&
+                  TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, wide ? 16 : 8) &&
+                  TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1) &&
+                  TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_UINT) &&
+                  TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK) &&
+                  TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) &&
+                  TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, strip_rows(L)) &&
+                  // Centimetres, because ImageJ's plain TIFF reader turns a pixel size in cm
+                  // into µm; with unit "none" it would show no unit at all.
+                  TIFFSetField(tif, TIFFTAG_XRESOLUTION, kUmPerCm / L.pixel_x_um) &&
+                  TIFFSetField(tif, TIFFTAG_YRESOLUTION, kUmPerCm / L.pixel_y_um) &&
+                  TIFFSetField(tif, TIFFTAG_RESOLUTIONUNIT, RESUNIT_CENTIMETER) &&
+                  TIFFSetField(tif, TIFFTAG_SOFTWARE, options.software.c_str());
+  switch (options.compression) {
+    case TiffCompression::None:
+      return ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
+    case TiffCompression::Lzw:
+      return ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_LZW) &&
+             TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
+    case TiffCompression::Deflate:
+      return ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE) &&
+             TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
+  }
+  return false;
+}
+
+// Writes the planes of `from` (its IFDs at `offsets`, given in the final order)
+// into a new file `to`, strips copied as they are (no decoding), the OME-XML in
+// the first IFD. ImageJ's reader streams through a stack and stops with
+// "Unexpected image offset" unless the pixel data of successive IFDs lie at
+// increasing offsets, so relinking the IFDs alone is not enough.
+void copy_in_order(const fs::path& from, const fs::path& to, const std::vector<std::uint64_t>& offsets, bool bigtiff,
+                   const StackLayout& L, const OmeTiffWriterOptions& options, const std::string& xml) {
+  detail::TiffHandle src(from, "rm");
+  detail::TiffHandle dst(to, bigtiff ? "w8m" : "wm");
+  std::vector<std::uint8_t> strip;
+  for (std::size_t k = 0; k < offsets.size(); ++k) {
+    src.check(TIFFSetSubDirectory(src.get(), offsets[k]) == 1, fmt::format("cannot reread the IFD at byte {}", offsets[k]));
+    dst.check(set_plane_tags(dst.get(), L, options), "cannot set the tags of the z-ordered file");
+    if (k == 0) dst.check(TIFFSetField(dst.get(), TIFFTAG_IMAGEDESCRIPTION, xml.c_str()) == 1, "cannot set the OME-XML");
+    const std::uint32_t strips = TIFFNumberOfStrips(src.get());
+    for (std::uint32_t i = 0; i < strips; ++i) {
+      const std::uint64_t bytes = TIFFGetStrileByteCount(src.get(), i);
+      strip.resize(static_cast<std::size_t>(bytes));
+      const auto n = static_cast<tmsize_t>(bytes);
+      src.check(TIFFReadRawStrip(src.get(), i, strip.data(), n) == n, fmt::format("cannot reread strip {} of plane {}", i, k));
+      dst.check(TIFFWriteRawStrip(dst.get(), i, strip.data(), n) == n, fmt::format("cannot write strip {} of plane {}", i, k));
+    }
+    dst.check(TIFFWriteDirectory(dst.get()) == 1, fmt::format("cannot write the directory of plane {}", k));
+  }
+  dst.close();
+}
+
+// Writes the OME-XML into the first IFD of a file already in its final order.
+void set_description_in_place(const fs::path& file, const std::string& xml) {
+  detail::TiffHandle tiff(file, "r+m");
+  tiff.check(TIFFSetDirectory(tiff.get(), 0) == 1, "cannot reread the first directory");
+  tiff.check(TIFFSetField(tiff.get(), TIFFTAG_IMAGEDESCRIPTION, xml.c_str()) == 1, "cannot set the OME-XML");
+  // Appends the grown directory at the end and repoints the header; the pixel data stay.
+  tiff.check(TIFFRewriteDirectory(tiff.get()) == 1, "cannot write the OME-XML into the first directory");
+  tiff.close();
+}
+
 }  // namespace
 
 std::uint64_t estimated_file_bytes(const StackLayout& layout, TiffCompression compression) {
@@ -121,42 +193,10 @@ void OmeTiffWriter::write(const drivers::Frame& frame) {
   if (s.slot[s.key(z, c)] >= 0) reject("this plane was already written");
 
   TIFF* tif = s.tiff->get();
-  const bool wide = L.format == drivers::PixelFormat::Mono16;
-  const std::uint64_t row_bytes = std::uint64_t{L.width} * (wide ? 2 : 1);
-  const auto rows_per_strip =
-      static_cast<std::uint32_t>(std::clamp<std::uint64_t>(kStripTargetBytes / row_bytes, 1, L.height));
-  const double pixels_per_cm_x = kUmPerCm / L.pixel_x_um;
-  const double pixels_per_cm_y = kUmPerCm / L.pixel_y_um;
-
+  const std::uint32_t rows_per_strip = strip_rows(L);
+  const std::uint64_t row_bytes = L.bytes_per_plane() / L.height;
   s.failed = true;  // until this plane is fully on disk
-  bool ok = TIFFSetField(tif, TIFFTAG_SUBFILETYPE, 0) && TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, L.width) &&
-            TIFFSetField(tif, TIFFTAG_IMAGELENGTH, L.height) &&
-            TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, wide ? 16 : 8) &&
-            TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1) &&
-            TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_UINT) &&
-            TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK) &&
-            TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) &&
-            TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rows_per_strip) &&
-            // Centimetres, because ImageJ's plain TIFF reader turns a pixel size in cm
-            // into µm; with unit "none" it would show no unit at all.
-            TIFFSetField(tif, TIFFTAG_XRESOLUTION, pixels_per_cm_x) &&
-            TIFFSetField(tif, TIFFTAG_YRESOLUTION, pixels_per_cm_y) &&
-            TIFFSetField(tif, TIFFTAG_RESOLUTIONUNIT, RESUNIT_CENTIMETER) &&
-            TIFFSetField(tif, TIFFTAG_SOFTWARE, s.options.software.c_str());
-  switch (s.options.compression) {
-    case TiffCompression::None:
-      ok = ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
-      break;
-    case TiffCompression::Lzw:
-      ok = ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_LZW) &&
-           TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
-      break;
-    case TiffCompression::Deflate:
-      ok = ok && TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE) &&
-           TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
-      break;
-  }
-  s.tiff->check(ok, fmt::format("cannot set the tags of plane z={} c={}", z, c));
+  s.tiff->check(set_plane_tags(tif, L, s.options), fmt::format("cannot set the tags of plane z={} c={}", z, c));
 
   // libtiff may byte-swap or predict in place, so it gets a copy of each strip.
   std::vector<std::uint8_t> strip;
@@ -298,14 +338,22 @@ ClosedStack OmeTiffWriter::close() {
       {"missing_planes", join_planes(part.missing)},
   };
 
-  detail::relink_ifd_chain(s.partial, order);
-  {
-    detail::TiffHandle tiff(s.partial, "r+m");
-    const std::string xml = detail::to_ome_xml(doc);
-    tiff.check(TIFFSetDirectory(tiff.get(), 0) == 1, "cannot reread the first directory");
-    tiff.check(TIFFSetField(tiff.get(), TIFFTAG_IMAGEDESCRIPTION, xml.c_str()) == 1, "cannot set the OME-XML");
-    tiff.check(TIFFRewriteDirectory(tiff.get()) == 1, "cannot write the OME-XML into the first directory");
-    tiff.close();
+  const std::string xml = detail::to_ome_xml(doc);
+  if (order == acquired) {
+    set_description_in_place(s.partial, xml);
+  } else {
+    fs::path ordered = s.path;
+    ordered += ".zorder.partial";
+    try {
+      copy_in_order(s.partial, ordered, order, s.bigtiff, L, s.options, xml);
+    } catch (...) {
+      std::error_code ignored;
+      fs::remove(ordered, ignored);  // the acquisition-order partial file still holds every plane
+      throw;
+    }
+    std::error_code ec;
+    fs::rename(ordered, s.partial, ec);
+    if (ec) throw TiffError(s.partial, fmt::format("cannot replace it with {}: {}", ordered.string(), ec.message()));
   }
   std::error_code ec;
   fs::rename(s.partial, s.path, ec);

@@ -1,4 +1,6 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <tiffio.h>
 
 #include <fstream>
 
@@ -11,31 +13,50 @@
 namespace pinhole::acquisition::detail {
 namespace {
 
-class IfdChain : public testing::TestWithParam<const char*> {};
-
-TEST_P(IfdChain, RelinkReordersWhatReadersSee) {
-  pinhole::test::TempDir dir;
-  const auto path = dir.path() / "c.tif";
-  test::craft_tiff(path, test::craft_stack(4), GetParam());
-  const auto chain = read_ifd_chain(path);
-  ASSERT_EQ(chain.size(), 4u);
-  relink_ifd_chain(path, {chain[3], chain[1], chain[0], chain[2]});
-  EXPECT_EQ(read_ifd_chain(path), (std::vector<std::uint64_t>{chain[3], chain[1], chain[0], chain[2]}));
-  StackReader r(path);
-  ASSERT_EQ(r.info().size_z, 4);
-  test::expect_pattern(r.read_plane(0, 0), 3, 0);
-  test::expect_pattern(r.read_plane(0, 1), 1, 0);
-  test::expect_pattern(r.read_plane(0, 2), 0, 0);
-  test::expect_pattern(r.read_plane(0, 3), 2, 0);
-
-  relink_ifd_chain(path, {chain[2]});
-  EXPECT_EQ(StackReader(path).info().size_z, 1);
+std::vector<std::uint64_t> libtiff_offsets(const std::filesystem::path& path) {
+  std::vector<std::uint64_t> offsets;
+  TIFF* tif = TIFFOpen(path.c_str(), "r");
+  do offsets.push_back(TIFFCurrentDirOffset(tif));
+  while (TIFFReadDirectory(tif));
+  TIFFClose(tif);
+  return offsets;
 }
 
-INSTANTIATE_TEST_SUITE_P(Storage, IfdChain, testing::Values("w", "wb", "w8"),
-                         [](const auto& info) {
-                           return std::string(info.param) == "w" ? "classic" : std::string(info.param) == "wb" ? "big_endian" : "bigtiff";
-                         });
+class IfdChain : public testing::TestWithParam<const char*> {};
+
+TEST_P(IfdChain, AgreesWithLibtiffAndFindsNoProblemInAGoodFile) {
+  pinhole::test::TempDir dir;
+  const auto path = dir.path() / "c.tif";
+  test::CraftPage page;
+  page.description = std::string(300, 'd');  // tag data stored outside the IFD
+  test::craft_tiff(path, test::craft_stack(4, page), GetParam());
+  const auto chain = read_ifd_chain(path);
+  EXPECT_EQ(chain, libtiff_offsets(path));
+  IfdBoundsChecker bounds(path);
+  for (std::size_t i = 0; i < chain.size(); ++i) {
+    EXPECT_EQ(bounds.problem(chain[i]), "");
+    EXPECT_EQ(bounds.next_offset(chain[i]), i + 1 < chain.size() ? chain[i + 1] : 0);
+  }
+}
+
+TEST_P(IfdChain, TagDataPastTheEndIsFound) {
+  pinhole::test::TempDir dir;
+  const auto path = dir.path() / "c.tif";
+  test::CraftPage page;
+  page.description = std::string(300, 'd');
+  test::craft_tiff(path, {page}, GetParam());
+  // libtiff writes the IFD after the pixels and puts tag data after the IFD entries:
+  // cutting the last bytes cuts the description but keeps the entries.
+  const auto first = read_ifd_chain(path).front();
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 100);
+  IfdBoundsChecker bounds(path);
+  EXPECT_NE(bounds.problem(first), "");
+  EXPECT_THROW(StackReader{path}, TiffError);
+}
+
+INSTANTIATE_TEST_SUITE_P(Storage, IfdChain, testing::Values("w", "wb", "w8"), [](const auto& info) {
+  return std::string(info.param) == "w" ? "classic" : std::string(info.param) == "wb" ? "big_endian" : "bigtiff";
+});
 
 TEST(IfdChainErrors, LoopAndGarbage) {
   pinhole::test::TempDir dir;
@@ -54,11 +75,15 @@ TEST(IfdChainErrors, LoopAndGarbage) {
     f.write(reinterpret_cast<const char*>(&back), 4);
   }
   EXPECT_THROW(read_ifd_chain(path), TiffError);
-  EXPECT_THROW(StackReader{path}, TiffError);
+  try {
+    StackReader r(path);
+    ADD_FAILURE() << "a looping IFD chain was accepted";
+  } catch (const TiffError& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr("the IFD chain loops: IFD 1 points back to IFD 0"));
+  }
 
   const auto junk = dir.write("junk.tif", "this is not a tiff at all");
   EXPECT_THROW(read_ifd_chain(junk), TiffError);
-  EXPECT_THROW(relink_ifd_chain(path, {chain[0], chain[0]}), TiffError) << "an IFD twice would make a loop";
 }
 
 }  // namespace

@@ -166,7 +166,11 @@ TEST_F(WriterTest, IfdsEndUpInZOrderWithResolutionInCentimetres) {
   TIFF* tif = TIFFOpen(path.c_str(), "r");
   ASSERT_NE(tif, nullptr);
   int k = 0;
+  std::uint64_t last_data_offset = 0;
   do {
+    // ImageJ streams through a stack: pixel data must lie at increasing offsets.
+    EXPECT_GT(TIFFGetStrileOffset(tif, 0), last_data_offset) << "IFD " << k;
+    last_data_offset = TIFFGetStrileOffset(tif, TIFFNumberOfStrips(tif) - 1);
     const int z = k / 2, c = k % 2;
     std::vector<std::uint16_t> row(layout.width);
     ASSERT_EQ(TIFFReadScanline(tif, row.data(), 0, 0), 1);

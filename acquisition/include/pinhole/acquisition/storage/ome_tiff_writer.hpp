@@ -2,11 +2,15 @@
 // Streams frames, in the order they are acquired, into one OME-TIFF holding
 // every channel, and makes readers see the planes in z order.
 //
-// While the scan runs the planes go to NAME.partial (one IFD per plane, in
-// acquisition order). close() relinks the IFD chain into z order, writes the
-// OME-XML into the first IFD and renames the file to its final name. A writer
-// destroyed without close() leaves NAME.partial as it is: a plain TIFF of the
-// planes written so far, in acquisition order.
+// While the scan runs the planes go to NAME.partial, one IFD per plane in
+// acquisition order, so a crash loses at most the plane being written. close()
+// puts the planes in z order (channels interleaved, DimensionOrder XYCZT) with
+// the OME-XML in the first IFD, then renames the file to NAME. If the scan
+// already acquired them in that order (one upward pass) this only rewrites the
+// first IFD; otherwise the strips are copied, undecoded, into a z-ordered file,
+// because ImageJ's own reader needs pixel data at increasing offsets and shows
+// IFDs in file order. A writer destroyed without close() leaves NAME.partial as
+// it is: a plain TIFF of the planes written so far, in acquisition order.
 //
 // Incomplete stacks (scan cancelled): see ClosedStack. The main OME image holds
 // the longest run of adjacent grid positions at which every channel was
