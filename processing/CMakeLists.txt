@@ -6,6 +6,7 @@ add_library(pinhole_processing
   measure/slice_labels.cpp
   measure/streaming_measurer.cpp
   threshold/estimate_iso.cpp
+  filters/median_3x3.cpp
 )
 target_include_directories(pinhole_processing
   PUBLIC include

@@ -43,7 +43,9 @@ std::ostream& operator<<(std::ostream& os, const MeasureSettings& s) {
   } else {
     os << "auto";
   }
-  os << ", vertices " << s.vertices << ", ambiguity " << s.ambiguity << ", min_object "
+  os << ", vertices " << s.vertices << ", ambiguity " << s.ambiguity;
+  if (s.prefilter != Prefilter::None) os << ", prefilter " << s.prefilter;
+  os << ", min_object "
      << s.min_object_um3 << " um3, axial_scale " << s.axial_scale;
   if (s.blur_sigma_um) {
     os << ", blur_sigma (" << (*s.blur_sigma_um)[0] << ", " << (*s.blur_sigma_um)[1] << ", "

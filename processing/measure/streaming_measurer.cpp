@@ -1,7 +1,8 @@
 // The streaming measurer: slices in, per-object volume and area out.
 //
 // Stage A - intake. push() validates a slice, records its z (times the axial
-// scale) and keeps a compact copy of its pixels.
+// scale) and keeps a compact copy of its pixels, prefiltered (2-D median) if
+// asked: everything downstream, the auto iso included, sees the filtered data.
 // Stage B - slice preparation, once the iso-level is known and a slab needs the
 // slice: the pixels are padded by one background pixel all round, classified
 // (in = value >= iso) and labelled into 2-D components (slice_labels.hpp).
@@ -216,6 +217,11 @@ struct StreamingMeasurer::Impl {
       for (int y = 0; y < v.height; ++y) {
         std::memcpy(&rec.raw8[std::size_t(y) * v.width], src + stride * y, row_bytes);
       }
+      if (settings.prefilter == Prefilter::Median2D) {
+        std::vector<std::uint8_t> filtered(rec.raw8.size());
+        median_3x3(rec.raw8.data(), filtered.data(), v.width, v.height);
+        rec.raw8.swap(filtered);
+      }
       const auto [mn, mx] = std::minmax_element(rec.raw8.begin(), rec.raw8.end());
       lo = *mn;
       hi = *mx;
@@ -223,6 +229,11 @@ struct StreamingMeasurer::Impl {
       rec.raw16.resize(std::size_t(v.width) * v.height);
       for (int y = 0; y < v.height; ++y) {
         std::memcpy(&rec.raw16[std::size_t(y) * v.width], src + stride * y, row_bytes);
+      }
+      if (settings.prefilter == Prefilter::Median2D) {
+        std::vector<std::uint16_t> filtered(rec.raw16.size());
+        median_3x3(rec.raw16.data(), filtered.data(), v.width, v.height);
+        rec.raw16.swap(filtered);
       }
       const auto [mn, mx] = std::minmax_element(rec.raw16.begin(), rec.raw16.end());
       lo = *mn;

@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "pinhole/processing/prefilter.hpp"
+
 namespace pinhole::processing {
 
 // Where a surface vertex sits on a cube edge whose ends straddle the iso-level.
@@ -27,6 +29,7 @@ struct MeasureSettings {
   std::optional<double> iso;  // empty = auto (see estimate_iso.hpp)
   VertexMode vertices = VertexMode::Exact;
   AmbiguityMode ambiguity = AmbiguityMode::Asymptotic;
+  Prefilter prefilter = Prefilter::None;  // applied to every slice before anything else
   double min_object_um3 = 0.0;  // smaller objects are counted, not listed
   double axial_scale = 1.0;     // multiplies z distances (refractive-index mismatch)
   // Standard deviations (x, y, z, in um, z before axial_scale) of the Gaussian
