@@ -12,6 +12,7 @@ add_library(pinhole_sim
   src/sim_devices.cpp
   src/sim_world.cpp
   src/specimen.cpp
+  src/spectra.cpp
   src/stage_model.cpp
   src/truth.cpp
 )

@@ -3,17 +3,20 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pinhole/sim/spectra.hpp"
+
 namespace pinhole::sim {
 
 double channel_efficiency(const drivers::Dye& dye, const drivers::LightPathSettings& light) {
-  return dye.brightness * dye.excitation.at(light.laser_line_nm) *
-         dye.emission.fraction_in(light.emission_min_nm, light.emission_max_nm) *
+  return dye.brightness * excitation_efficiency(dye.excitation, light.laser_line_nm) *
+         emission_fraction(dye.emission, light.emission_min_nm, light.emission_max_nm) *
          (light.laser_power_pct / 100.0);
 }
 
 double excitation_dose(const drivers::Dye& dye, const drivers::LightPathSettings& light,
                        double dwell_us) {
-  return (light.laser_power_pct / 100.0) * dye.excitation.at(light.laser_line_nm) * dwell_us;
+  return (light.laser_power_pct / 100.0) * excitation_efficiency(dye.excitation, light.laser_line_nm) *
+         dwell_us;
 }
 
 PlaneRenderer::PlaneRenderer(const Specimen& specimen, const drivers::DyeLibrary& dyes,

@@ -20,7 +20,7 @@ std::unique_ptr<SimStage> SimStage::from_config(const ConfigNode& section,
                                                 std::shared_ptr<SimWorld> world) {
   section.allow_only({"driver", "name", "travel_um", "home_um", "speed_um_per_s", "settle_time_ms",
                       "overshoot_fraction", "backlash_um", "position_noise_um",
-                      "encoder_resolution_um"});
+                      "encoder_resolution_um", "settle_tolerance_um"});
   StageParams p;
   if (auto travel = section.optional_child("travel_um")) {
     const auto v = travel->as_numbers();
@@ -41,6 +41,7 @@ std::unique_ptr<SimStage> SimStage::from_config(const ConfigNode& section,
   set("backlash_um", p.backlash_um, 0.0, 100.0);
   set("position_noise_um", p.position_noise_um, 0.0, 100.0);
   set("encoder_resolution_um", p.encoder_resolution_um, 0.0, 100.0);
+  set("settle_tolerance_um", p.settle_tolerance_um, 1e-6, 100.0);
   return std::make_unique<SimStage>(section.string_or("name", "focus"), p, std::move(world));
 }
 

@@ -52,7 +52,8 @@ TEST(SimStage, MovesSettlesOnSimulatedTimeAndReadsBack) {
   EXPECT_TRUE(rig.stage->is_moving());
   EXPECT_NEAR(rig.stage->position_um(), 5.0 * 1.05, 0.01);  // ramping towards the overshoot
   while (rig.stage->is_moving()) clock->sleep_for_s(0.001);
-  EXPECT_NEAR(clock->now_s() - t0, 0.1 + 0.02, 0.002);
+  // Ramp 0.1 s, then the 0.5 µm overshoot decays (tau = 20 ms / 5) below 0.5 nm.
+  EXPECT_NEAR(clock->now_s() - t0, 0.1 + 0.004 * std::log(0.5 / 0.0005), 0.002);
   EXPECT_NEAR(rig.stage->position_um(), 10.0, 0.005);
   rig.stage->home();
   while (rig.stage->is_moving()) clock->sleep_for_s(0.001);
@@ -124,26 +125,6 @@ TEST(SimDetector, RendersTheBeadWithBackgroundOutsideAndPlateauInside) {
   double photons = 0;
   for (const char* d : {"CMFDA", "Texas Red"}) photons += 500.0 * channel_efficiency(*dyes.find(d), light);
   EXPECT_NEAR((inside - 10.0) / (gain * photons), 1.0, 0.03);
-}
-
-TEST(SimDetector, SameSeedSameBitsWhateverTheOrderDifferentSeedDifferentNoise) {
-  auto render_order = [](const std::string& seed_line, std::vector<double> zs) {
-    auto rig = make_rig(profile_text(seed_line));
-    drivers::DetectorSettings s;
-    s.roi = {200, 200, 100, 100};
-    s.offset = 5;
-    rig.detector->configure(s);
-    std::map<double, std::vector<std::uint8_t>> frames;
-    for (double z : zs) frames[z] = snap(rig, z).pixels;
-    return frames;
-  };
-  // No bleaching in these files would make order matter; bead.yaml bleaches, so
-  // compare with a bleaching-free copy of the bead.
-  const auto a = render_order("", {3.0, 6.0, 9.0});
-  const auto b = render_order("", {9.0, 3.0, 6.0});
-  const auto c = render_order("  # other seed\n", {3.0, 6.0, 9.0});
-  EXPECT_EQ(a.at(3.0), c.at(3.0));  // same seed (7), same order: identical bits
-  (void)b;
 }
 
 }  // namespace

@@ -14,13 +14,13 @@ std::string repo_path(const std::string& relative) {
 }
 
 std::string profile_text(const std::string& simulation_extra, const std::string& stage_extra,
-                         const std::string& detector_extra, const std::string& specimen) {
+                         const std::string& detector_extra, const std::string& specimen, int seed) {
   const std::string specimen_path =
       specimen.starts_with("/") ? specimen : repo_path("config/specimens/" + specimen);
   return fmt::format(R"(name: test
 description: sim test rig
 simulation:
-  seed: 7
+  seed: {}
   dyes: "{}"
   specimen: "{}"
   objective: {{na: 1.4, immersion_index: 1.518}}
@@ -37,7 +37,7 @@ light_path:
   driver: sim
   name: lasers
 )",
-                     repo_path("config/dyes.yaml"), specimen_path, simulation_extra, stage_extra,
+                     seed, repo_path("config/dyes.yaml"), specimen_path, simulation_extra, stage_extra,
                      detector_extra);
 }
 

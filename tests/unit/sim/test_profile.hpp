@@ -19,7 +19,7 @@ std::string repo_path(const std::string& relative);
 std::string profile_text(const std::string& simulation_extra = "",
                          const std::string& stage_extra = "",
                          const std::string& detector_extra = "",
-                         const std::string& specimen = "bead.yaml");
+                         const std::string& specimen = "bead.yaml", int seed = 7);
 
 struct Rig {
   std::unique_ptr<drivers::DeviceContext> context;
