@@ -11,6 +11,7 @@ add_library(pinhole_sim
   src/sim_clock.cpp
   src/sim_devices.cpp
   src/sim_world.cpp
+  src/snapshot.cpp
   src/specimen.cpp
   src/spectra.cpp
   src/stage_model.cpp

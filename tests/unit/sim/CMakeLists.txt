@@ -3,6 +3,7 @@ pinhole_add_test(pinhole_sim_tests
   SOURCES
     blur_test.cpp
     devices_test.cpp
+    faults_test.cpp
     physics_test.cpp
     specimen_test.cpp
     truth_test.cpp
