@@ -30,7 +30,7 @@ detector:
   # PMT voltage = the plan's gain (0 = the preset's default). bright: 700 V,
   # 9 ADU per photoelectron (x (V/700)^7). CMFDA at 488 nm, 10 % power, 2 µs dwell,
   # 500-550 nm: ~25 photons in the bead (~230 ADU at 700 V + offset); dim: 650 V
-  # default (~130 ADU). Texas Red at 561 nm needs ~3x the power for the same level.
+  # default (~130 ADU). Texas Red at 561 nm needs ~2x the power for the same level.
   preset: bright
   default_pixel_dwell_us: 2
 light_path:
