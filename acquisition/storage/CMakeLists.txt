@@ -1,5 +1,6 @@
 # pinhole_storage: OME-TIFF writing and TIFF stack reading (libtiff, pugixml).
 find_package(pugixml REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(pinhole_storage STATIC
   ifd_chain.cpp
@@ -13,10 +14,11 @@ add_library(pinhole_storage STATIC
   stack_reader.cpp
   tiff_error.cpp
   tiff_handle.cpp
+  tifffile_shaped.cpp
 )
 target_include_directories(pinhole_storage
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pinhole_storage PUBLIC pinhole_drivers TIFF::TIFF fmt::fmt PRIVATE pugixml::pugixml)
+target_link_libraries(pinhole_storage PUBLIC pinhole_drivers TIFF::TIFF fmt::fmt PRIVATE pugixml::pugixml nlohmann_json::nlohmann_json)
 # The unit tests reach the internal headers (ome_xml, stack_partition ...) through this.
 set(PINHOLE_STORAGE_INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")

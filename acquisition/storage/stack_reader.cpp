@@ -16,6 +16,7 @@
 #include "ome_xml.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
 #include "tiff_handle.hpp"
+#include "tifffile_shaped.hpp"
 
 namespace pinhole::acquisition {
 namespace fs = std::filesystem;
@@ -247,6 +248,11 @@ StackReader::StackReader(const fs::path& path) : state_(std::make_unique<State>(
       size_z = static_cast<int>(ifd_count);
       size_c = 1;
       for (std::size_t i = 0; i < ifd_count; ++i) map.push_back(static_cast<std::uint32_t>(i));
+      if (const auto shaped = detail::parse_tifffile_shaped(description, ifd_count, first.width, first.height)) {
+        size_z = shaped->size_z;
+        size_c = shaped->size_c;
+        map.assign(shaped->page_of_plane.begin(), shaped->page_of_plane.end());
+      }
       const auto um_per_unit = um_per_resolution_unit(first.resolution_unit);
       info.voxel_um.x = pixel_um_from_resolution(first.x_resolution, um_per_unit);
       info.voxel_um.y = pixel_um_from_resolution(first.y_resolution, um_per_unit);

@@ -307,14 +307,17 @@ INSTANTIATE_TEST_SUITE_P(
                     TheirCase{"imagej16", StackKind::ImageJ, 2, PixelFormat::Mono16, 0.2, 0.5, {}},
                     TheirCase{"imagej8_escaped_micron", StackKind::ImageJ, 2, PixelFormat::Mono8, 0.2, 0.5, {}},
                     TheirCase{"plain8", StackKind::Plain, 1, PixelFormat::Mono8, std::nullopt, std::nullopt, {}},
+                    TheirCase{"shaped16_zcyx", StackKind::Plain, 2, PixelFormat::Mono16, std::nullopt, std::nullopt, {}},
                     TheirCase{"plain16_cm", StackKind::Plain, 1, PixelFormat::Mono16, 0.2, std::nullopt, {}}),
     [](const auto& info) { return std::string(info.param.kind); });
 
-TEST(StackReaderRejectsTifffile, FloatAndRgb) {
+TEST(StackReaderRejectsTifffile, FloatRgbAndUnlabelledDimensions) {
   REQUIRE_TIFFFILE();
   TempDir dir;
-  const std::pair<const char*, const char*> cases[] = {{"float32", "32-bit floating-point samples are not supported"},
-                                                       {"rgb", "3 samples per pixel"}};
+  const std::pair<const char*, const char*> cases[] = {
+      {"float32", "32-bit floating-point samples are not supported"},
+      {"rgb", "3 samples per pixel"},
+      {"shaped8_no_axes", "has a dimension that is neither z nor channel"}};
   for (const auto& [kind, message] : cases) {
     const auto path = dir.path() / (std::string(kind) + ".tif");
     const auto r = run_command(kPython + " " + quote(kReaders + "/tifffile_write.py") + " " + kind + " " + quote(path));

@@ -51,6 +51,11 @@ def main():
                          metadata={"axes": "ZCYX", "spacing": 0.5, "unit": "\\u00B5m"})
     elif kind == "plain8":
         tifffile.imwrite(out, pattern(np.uint8, 1)[:, 0], photometric="minisblack")
+    elif kind == "shaped16_zcyx":
+        # tifffile's default JSON description; the axes tell channels from z.
+        tifffile.imwrite(out, pattern(np.uint16), photometric="minisblack", metadata={"axes": "ZCYX"})
+    elif kind == "shaped8_no_axes":
+        tifffile.imwrite(out, pattern(np.uint8), photometric="minisblack")
     elif kind == "plain16_cm":
         tifffile.imwrite(out, pattern(np.uint16, 1)[:, 0], photometric="minisblack",
                          resolution=(1e4 / 0.2, 1e4 / 0.2), resolutionunit="CENTIMETER")
