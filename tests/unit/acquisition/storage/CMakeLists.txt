@@ -15,3 +15,11 @@ pinhole_add_test(storage_unit_tests
   LABELS unit acquisition storage)
 target_include_directories(storage_unit_tests PRIVATE
   ${PINHOLE_STORAGE_INTERNAL_DIR} ${PINHOLE_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
+
+# gtest_discover_tests (CMake 3.25) keeps only the first of several LABELS;
+# set the whole list once the discovered tests exist.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/storage_labels.cmake
+  "if(storage_unit_tests_TESTS)\n"
+  "  set_tests_properties(\${storage_unit_tests_TESTS} PROPERTIES LABELS \"unit;acquisition;storage\")\n"
+  "endif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/storage_labels.cmake)
