@@ -42,6 +42,21 @@ TEST(SimDevices, GroundTruthIsEmptyWithoutSimDevicesAndExactForTheBead) {
   EXPECT_EQ(truth.back().dye, "");
 }
 
+TEST(SimClock, VirtualTimeMovesOnlyWhenWaitedOnAndRealtimeFollowsTheSteadyClock) {
+  SimClock virtual_clock(false);
+  EXPECT_EQ(virtual_clock.now_s(), 0.0);
+  virtual_clock.sleep_for_s(3600.0);  // an hour, instantly
+  EXPECT_EQ(virtual_clock.now_s(), 3600.0);
+  virtual_clock.sleep_until_s(10.0);  // in the past: no-op
+  EXPECT_EQ(virtual_clock.now_s(), 3600.0);
+  SimClock real_clock(true);
+  const double before = real_clock.now_s();
+  real_clock.sleep_for_s(0.01);
+  EXPECT_GE(real_clock.now_s() - before, 0.01);  // a real wait happened (lower bound only)
+  auto rig = make_rig(profile_text("  realtime: true\n"));
+  EXPECT_TRUE(rig.world->clock()->realtime());
+}
+
 TEST(SimStage, MovesSettlesOnSimulatedTimeAndReadsBack) {
   auto rig = make_rig(profile_text("", "  settle_time_ms: 20\n  speed_um_per_s: 100\n  position_noise_um: 0\n  backlash_um: 0\n"));
   auto clock = rig.context->clock();
