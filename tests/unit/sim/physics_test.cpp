@@ -314,5 +314,62 @@ TEST(Layers, TwoChannelsShowTheAlternatingLayers) {
   }
 }
 
+TEST(Layers, ChondronShowsTheCellInGreenAndTheCapsuleInRed) {
+  auto rig = make_rig(profile_text("", "", "", "chondron.yaml"));
+  drivers::DetectorSettings s;
+  s.format = drivers::PixelFormat::Mono16;
+  s.gain = 400;
+  s.roi = {0, 254, 512, 5};  // rows through the centre, averaged
+  rig.detector->configure(s);
+  std::map<std::string, std::vector<double>> row;
+  for (const auto& [name, light] : {std::pair{"green", channel(488, 500, 550, 100)},
+                                    std::pair{"red", channel(561, 600, 660, 100)}}) {
+    rig.light_path->configure(light);
+    const auto frame = snap(rig, 9.2);
+    for (std::uint32_t i = 0; i < frame.width; ++i) row[name].push_back(mean_in(frame, i, 0, i, 4));
+  }
+  // Along the row: red capsule, green cell, red capsule, in that order.
+  int first_red = -1, first_green = -1, last_green = -1, last_red = -1;
+  const double g_max = *std::max_element(row["green"].begin(), row["green"].end());
+  const double r_max = *std::max_element(row["red"].begin(), row["red"].end());
+  for (int i = 0; i < 512; ++i) {
+    if (row["red"][i] > 0.5 * r_max) { if (first_red < 0) first_red = i; last_red = i; }
+    if (row["green"][i] > 0.5 * g_max) { if (first_green < 0) first_green = i; last_green = i; }
+  }
+  EXPECT_LT(first_red, first_green);
+  EXPECT_LT(last_green, last_red);
+  EXPECT_LT(row["red"][256], 0.2 * r_max);    // no capsule dye in the cell
+  EXPECT_GT(row["green"][256], 0.8 * g_max);  // the cell is full of CMFDA
+}
+
+TEST(Detector, DimPresetReadsLowerByTheVoltageLaw) {
+  auto level = [](const char* preset) {
+    auto rig = make_rig(profile_text("", "", std::string("  preset: ") + preset + "\n",
+                                     bead_file("preset", 30, "CMFDA")));
+    drivers::DetectorSettings s;  // gain 0: the preset's voltage
+    s.format = drivers::PixelFormat::Mono16;
+    s.roi = {206, 206, 100, 100};
+    rig.detector->configure(s);
+    rig.light_path->configure(channel(488, 500, 550, 1));
+    return mean_in(snap(rig, 9.2), 0, 0, 99, 99);
+  };
+  EXPECT_NEAR(level("dim") / level("bright"), std::pow(650.0 / 700.0, 7.0), 0.02);
+}
+
+TEST(Optics, SignalAttenuatesWithDepthAtTheConfiguredRate) {
+  auto rig = make_rig(testing::profile_text("", "", "", bead_file("deep", 60, "CMFDA", "[49.8, 49.8, 30]"))
+                          .replace(testing::profile_text().find("{na: 1.4, immersion_index: 1.518}"), 33,
+                                   "{na: 1.4, immersion_index: 1.518, attenuation_per_um: 0.02}"));
+  drivers::DetectorSettings s;
+  s.format = drivers::PixelFormat::Mono16;
+  s.gain = 400;
+  s.offset = 100;
+  s.roi = {206, 206, 100, 100};
+  rig.detector->configure(s);
+  const double shallow = mean_in(snap(rig, 10.0), 0, 0, 99, 99) - 100;
+  const double deep = mean_in(snap(rig, 40.0), 0, 0, 99, 99) - 100;
+  EXPECT_NEAR(deep / shallow, std::exp(-0.02 * 30.0), 0.01);
+}
+
 }  // namespace
 }  // namespace pinhole::sim
