@@ -36,10 +36,7 @@ set(PINHOLE_SOURCE_DIR ${CMAKE_SOURCE_DIR})
 add_subdirectory(processing)
 add_subdirectory(drivers)
 add_subdirectory(sim)
-# TEMPORARY while the storage layer lands: acquisition needs it.
-if(EXISTS ${CMAKE_SOURCE_DIR}/acquisition/storage/CMakeLists.txt AND EXISTS ${CMAKE_SOURCE_DIR}/sim/include/pinhole/sim/truth.hpp)
-  add_subdirectory(acquisition)
-endif()
+add_subdirectory(acquisition)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -10,5 +10,3 @@ add_library(pinhole_drivers
 )
 target_include_directories(pinhole_drivers PUBLIC include)
 target_link_libraries(pinhole_drivers PUBLIC yaml-cpp fmt::fmt)
-# yaml-cpp 0.7's inline node code trips g++ 12's -Wdangling-pointer (a known false positive).
-set_source_files_properties(src/config_node.cpp PROPERTIES COMPILE_OPTIONS -Wno-dangling-pointer)

@@ -11,7 +11,7 @@ function(pinhole_add_test name)
 endfunction()
 
 foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND (TARGET pinhole_acquisition OR NOT dir MATCHES "acquisition|integration"))
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()

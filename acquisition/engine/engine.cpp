@@ -1,5 +1,6 @@
 #include "pinhole/acquisition/engine/engine.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -22,10 +23,9 @@ int Engine::frames_planned(const ScanPlan& plan) {
   return plan.grid.slices * static_cast<int>(plan.channels.size());
 }
 
-void Engine::move_and_settle(double z_um) {
+void Engine::wait_for_move(double z_um) {
   drivers::Stage& stage = *instrument_.stage;
   drivers::Clock& clock = *instrument_.clock;
-  stage.move_to(z_um);
   const double move_start = clock.now_s();
   while (stage.is_moving()) {
     if (clock.now_s() - move_start > kMoveTimeoutS) {
@@ -35,6 +35,20 @@ void Engine::move_and_settle(double z_um) {
     }
     clock.sleep_for_s(kMovePollS);
   }
+}
+
+void Engine::move_and_settle(double z_um) {
+  drivers::Stage& stage = *instrument_.stage;
+  drivers::Clock& clock = *instrument_.clock;
+  // The first move of a scan comes from an unknown direction, so it is compensated too.
+  if (plan_.backlash.enabled && (!last_target_um_ || z_um < *last_target_um_)) {
+    const double below = std::max(z_um - plan_.backlash.overshoot_um, stage.limits().min_um);
+    stage.move_to(below);
+    wait_for_move(below);
+  }
+  stage.move_to(z_um);
+  wait_for_move(z_um);
+  last_target_um_ = z_um;
   clock.sleep_for_s(plan_.settle.time_ms / 1000.0);
   if (plan_.settle.tolerance_um > 0) {
     const double wait_start = clock.now_s();
@@ -113,12 +127,14 @@ EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
   drivers::Clock& clock = *instrument_.clock;
   scan_start_s_ = outcome.started_s = clock.now_s();
   active_channel_ = -1;
+  last_target_um_.reset();
   try {
     for (const double z : {plan_.grid.start_um, plan_.grid.stop_um()}) {
       if (!instrument_.stage->limits().contains(z)) {
         throw drivers::DeviceError(instrument_.stage->name(), "plan check",
-                                   fmt::format("z {} um is outside the travel {}", z,
-                                               fmt::streamed(instrument_.stage->limits())));
+                                   fmt::format("z {} um is outside the travel [{}, {}] um", z,
+                                               instrument_.stage->limits().min_um,
+                                               instrument_.stage->limits().max_um));
       }
     }
     for (int pass = 0; pass < plan_.passes.count; ++pass) {

@@ -31,6 +31,8 @@ struct FrameBus::Lane {
   std::thread worker;
 };
 
+FrameBus::FrameBus() = default;
+
 FrameBus::~FrameBus() {
   if (started_ && !closed_) close(ScanState::Failed);
 }

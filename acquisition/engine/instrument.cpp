@@ -1,6 +1,8 @@
 #include "pinhole/acquisition/engine/instrument.hpp"
 
-#include "pinhole/sim/register.hpp"
+#include <fmt/format.h>
+
+#include "pinhole/sim/sim.hpp"
 
 namespace pinhole::acquisition {
 
@@ -17,6 +19,24 @@ Instrument::~Instrument() {
   stage.reset();
 }
 
+double calibrated_pixel_um(const drivers::ConfigNode& root) {
+  // A real rig states its calibration at the top; a simulated one may leave it
+  // to `simulation.pixel_um`, which is what it renders with.
+  std::optional<double> simulated;
+  if (auto sim = root.optional_child("simulation"); sim && sim->has("pixel_um")) {
+    simulated = sim->positive("pixel_um");
+  }
+  if (!root.has("pixel_um")) {
+    if (simulated) return *simulated;
+    root.child("pixel_um");  // fails: "pixel_um is required"
+  }
+  const double pixel_um = root.number_in("pixel_um", 0.001, 1000.0);
+  if (simulated && *simulated != pixel_um) {
+    root.child("pixel_um").fail(fmt::format("must equal simulation.pixel_um ({}) on a simulated rig", *simulated));
+  }
+  return pixel_um;
+}
+
 Instrument open_instrument(const std::filesystem::path& profile,
                            const drivers::Registry& registry) {
   const drivers::ConfigNode root = drivers::ConfigNode::load_file(profile);
@@ -26,7 +46,7 @@ Instrument open_instrument(const std::filesystem::path& profile,
   instrument.name = root.string("name");
   instrument.description = root.string_or("description", "");
   instrument.profile = profile;
-  instrument.pixel_um = root.number_in("pixel_um", 0.001, 1000.0);
+  instrument.pixel_um = calibrated_pixel_um(root);
   instrument.context = std::make_unique<drivers::DeviceContext>(root);
   instrument.stage = registry.make_stage(root.child("stage"), *instrument.context);
   instrument.detector = registry.make_detector(root.child("detector"), *instrument.context);

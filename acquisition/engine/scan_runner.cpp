@@ -9,7 +9,7 @@
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/version.hpp"
-#include "pinhole/sim/truth.hpp"
+#include "pinhole/sim/sim.hpp"
 
 namespace pinhole::acquisition {
 

@@ -45,7 +45,7 @@ void validate_hardware_profile(const std::filesystem::path& path) {
     open_instrument(path, registry);  // checks every parameter; nothing real is opened
   } else {
     root.allow_only({"name", "description", "pixel_um", "simulation", "stage", "detector", "light_path"});
-    root.number_in("pixel_um", 0.001, 1000.0);
+    calibrated_pixel_um(root);
   }
 }
 

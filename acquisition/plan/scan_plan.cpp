@@ -180,7 +180,7 @@ ScanPlan parse_plan(const ConfigNode& root) {
 
   const ConfigNode stack = root.child("stack");
   stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "passes",
-                    "direction", "settle"});
+                    "direction", "settle", "backlash"});
   plan.grid = read_grid(stack);
   if (stack.has("passes")) {
     const ConfigNode n = stack.child("passes");
@@ -194,6 +194,11 @@ ScanPlan parse_plan(const ConfigNode& root) {
       stack.choice_or("direction", {"up", "alternating"}, "up") == "up" ? PassDirection::Up
                                                                         : PassDirection::Alternating;
   if (auto settle = stack.optional_child("settle")) plan.settle = read_settle(*settle);
+  if (auto backlash = stack.optional_child("backlash")) {
+    backlash->allow_only({"overshoot_um"});
+    plan.backlash.enabled = true;
+    plan.backlash.overshoot_um = backlash->number_in("overshoot_um", 0.001, 1000.0);
+  }
 
   drivers::DetectorSettings detector;
   if (auto d = root.optional_child("detector")) {

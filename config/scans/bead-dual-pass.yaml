@@ -12,6 +12,7 @@ stack:
   passes: 2
   direction: up
   settle: {time_ms: 2, tolerance_um: 0.02, timeout_ms: 500}
+  backlash: {overshoot_um: 1.0}   # approach every z from below
 detector:
   format: mono8
   roi: {x: 0, y: 0, width: 512, height: 512}

@@ -127,7 +127,7 @@ void ConfigNode::allow_only(std::initializer_list<const char*> allowed) const {
   std::set<std::string> allowed_set(allowed.begin(), allowed.end());
   std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const YAML::Node& key_node = it->first;
+    const YAML::Node key_node = it->first;  // a copy: it-> yields a temporary
     if (!key_node.IsScalar()) fail_at(key_node.Mark(), path_, "has a key that is not a name");
     const std::string key = key_node.Scalar();
     if (!allowed_set.count(key)) {

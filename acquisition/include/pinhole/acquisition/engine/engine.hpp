@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "pinhole/acquisition/engine/frame_bus.hpp"
@@ -43,6 +44,7 @@ class Engine {
 
  private:
   void move_and_settle(double z_um);
+  void wait_for_move(double z_um);
   void apply_channel(const ChannelPlan& channel);
   FramePtr acquire(const ChannelPlan& channel, int channel_index, int pass, int pass_slice,
                    int grid_index, double z_commanded_um, double z_readback_um,
@@ -51,6 +53,7 @@ class Engine {
   Instrument& instrument_;
   const ScanPlan& plan_;
   int active_channel_ = -1;
+  std::optional<double> last_target_um_;  // for backlash: which way the last move went
   bool detector_running_ = false;
   double scan_start_s_ = 0.0;
 };

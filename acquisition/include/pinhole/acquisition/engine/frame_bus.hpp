@@ -33,7 +33,7 @@ struct SinkCounters {
 
 class FrameBus {
  public:
-  FrameBus() = default;
+  FrameBus();
   FrameBus(const FrameBus&) = delete;
   FrameBus& operator=(const FrameBus&) = delete;
   ~FrameBus();

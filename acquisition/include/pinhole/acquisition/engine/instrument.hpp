@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "pinhole/drivers/registry.hpp"
@@ -30,6 +31,9 @@ struct Instrument {
   Instrument& operator=(Instrument&&) = default;
   ~Instrument();
 };
+
+// The sample-plane pixel size a profile states (top-level `pixel_um`, or the simulator's).
+double calibrated_pixel_um(const drivers::ConfigNode& profile_root);
 
 // Reads config/hardware/*.yaml and builds its devices. Throws drivers::ConfigError
 // for a bad profile and drivers::DeviceError when a device does not answer.

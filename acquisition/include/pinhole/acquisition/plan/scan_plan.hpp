@@ -42,6 +42,14 @@ struct SettlePlan {
   double timeout_ms = 1000.0;  // for the tolerance wait
 };
 
+// Approach every z from below: a move downwards first goes overshoot_um further
+// down, then up to the target, so gear and screw backlash is always taken up
+// the same way and the read-back lands within tolerance.
+struct BacklashPlan {
+  bool enabled = false;
+  double overshoot_um = 0.0;
+};
+
 struct ChannelPlan {
   std::string name;
   drivers::Dye dye;
@@ -60,6 +68,7 @@ struct ScanPlan {
   ZGrid grid;
   PassPlan passes;
   SettlePlan settle;
+  BacklashPlan backlash;
   std::vector<ChannelPlan> channels;
   int frame_timeout_ms = 2000;
 };
