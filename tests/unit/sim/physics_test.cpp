@@ -29,6 +29,12 @@ std::string bead_file(const std::string& name, double diameter_um, const std::st
                                         "\n    dyes: [" + dyes + "]\n");
 }
 
+// `text` with its objective replaced.
+std::string with_objective(std::string text, const std::string& objective) {
+  const std::string from = "{na: 1.4, immersion_index: 1.518}";
+  return text.replace(text.find(from), from.size(), objective);
+}
+
 // Full width at half maximum of a sampled profile with a single peak (linear interpolation).
 double fwhm(const std::vector<double>& x, const std::vector<double>& v) {
   const std::size_t peak = std::max_element(v.begin(), v.end()) - v.begin();
@@ -180,10 +186,7 @@ TEST(Spectra, BleedThroughBetweenChannelsMatchesTheSpectra) {
 TEST(Optics, ApparentAxialSizeFollowsTheRefractiveIndexRatio) {
   // Half-maximum axial extent of the bead along the centre pixel, in stage z.
   auto extent = [](const std::string& indices) {
-    auto rig = make_rig(profile_text("", "", "", "bead.yaml"));
-    (void)rig;
-    auto mismatched = make_rig(testing::profile_text("", "", "", "bead.yaml").replace(
-        testing::profile_text().find("{na: 1.4, immersion_index: 1.518}"), 33, indices));
+    auto mismatched = make_rig(with_objective(profile_text(), indices));
     std::vector<double> z, v;
     for (double stage = -1.0; stage <= 22.0; stage += 0.02) {
       z.push_back(stage);
@@ -357,9 +360,8 @@ TEST(Detector, DimPresetReadsLowerByTheVoltageLaw) {
 }
 
 TEST(Optics, SignalAttenuatesWithDepthAtTheConfiguredRate) {
-  auto rig = make_rig(testing::profile_text("", "", "", bead_file("deep", 60, "CMFDA", "[49.8, 49.8, 30]"))
-                          .replace(testing::profile_text().find("{na: 1.4, immersion_index: 1.518}"), 33,
-                                   "{na: 1.4, immersion_index: 1.518, attenuation_per_um: 0.02}"));
+  auto rig = make_rig(with_objective(profile_text("", "", "", bead_file("deep", 60, "CMFDA", "[49.8, 49.8, 30]")),
+                                     "{na: 1.4, immersion_index: 1.518, attenuation_per_um: 0.02}"));
   drivers::DetectorSettings s;
   s.format = drivers::PixelFormat::Mono16;
   s.gain = 400;
