@@ -15,8 +15,5 @@ foreach(component case_table slab_polygonizer slice_labels streaming_measurer es
     LABELS unit processing)
 endforeach()
 
-# Worst-case sweeps over seeded phantoms: prints the accuracy table.
-pinhole_add_test(processing_measure_accuracy_sweep_test
-  SOURCES measure_accuracy_sweep_test.cpp
-  LIBS pinhole_processing_test_support
-  LABELS accuracy slow)
+# Worst-case sweeps over seeded phantoms (labels accuracy, slow): accuracy/.
+add_subdirectory(accuracy)

@@ -3,7 +3,7 @@
 // volume / area errors against the physical (unblurred) object.
 //
 // Regenerate the table of docs/measurement.md with
-//   ctest --test-dir build -L accuracy --output-on-failure -V | grep '^|'
+//   build/tests/unit/processing/accuracy/processing_measure_accuracy_sweep_test | grep '^|'
 
 #include <gtest/gtest.h>
 

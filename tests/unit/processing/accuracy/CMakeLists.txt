@@ -1,0 +1,8 @@
+# Worst-case accuracy sweeps: prints the table of docs/measurement.md.
+# Labels: accuracy (on the test), slow and processing (directory labels: a
+# list passed through gtest_discover_tests' PROPERTIES keeps only its first element).
+set_property(DIRECTORY PROPERTY LABELS processing slow)
+pinhole_add_test(processing_measure_accuracy_sweep_test
+  SOURCES ../measure_accuracy_sweep_test.cpp
+  LIBS pinhole_processing_test_support
+  LABELS accuracy)
