@@ -90,14 +90,15 @@ class RawFile {
 
 }  // namespace
 
-std::vector<std::uint64_t> read_ifd_chain(const std::filesystem::path& path) {
+std::vector<std::uint64_t> read_ifd_chain(const std::filesystem::path& path, std::size_t max_count) {
   RawFile f(path, std::ios::in);
   std::vector<std::uint64_t> chain;
   std::set<std::uint64_t> seen;
   std::uint64_t next = f.read_uint(f.header().first_ifd_field, f.offset_bytes());
-  while (next != 0) {
+  while (next != 0 && chain.size() < max_count) {
     if (!seen.insert(next).second) throw TiffError(path, fmt::format("IFD chain loops back to byte {}", next));
     chain.push_back(next);
+    if (chain.size() == max_count) break;
     next = f.read_uint(f.next_field(next), f.offset_bytes());
   }
   return chain;

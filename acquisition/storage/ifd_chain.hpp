@@ -10,8 +10,10 @@
 
 namespace pinhole::acquisition::detail {
 
-// Offsets of the IFDs in chain order. Throws TiffError on a malformed chain.
-std::vector<std::uint64_t> read_ifd_chain(const std::filesystem::path& path);
+// Offsets of the IFDs in chain order, at most `max_count` of them (what lies
+// beyond is not looked at). Throws TiffError on a malformed chain.
+std::vector<std::uint64_t> read_ifd_chain(const std::filesystem::path& path,
+                                          std::size_t max_count = static_cast<std::size_t>(-1));
 
 // Checks that the IFD at `ifd_offset` and every tag value it stores outside
 // itself lie inside the file. libtiff drops such a tag with only a warning,

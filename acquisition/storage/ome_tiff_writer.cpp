@@ -220,8 +220,12 @@ ClosedStack OmeTiffWriter::close() {
   const StackLayout& L = s.layout;
   if (s.closed) throw std::logic_error(s.path.string() + ": close() called twice");
   s.closed = true;
-  s.tiff->close();
-  s.tiff.reset();
+  if (s.failed) {
+    s.tiff.reset();  // its flush may fail again (disk still full); the good planes are already on disk
+  } else {
+    s.tiff->close();
+    s.tiff.reset();
+  }
 
   ClosedStack result;
   result.bigtiff = s.bigtiff;
@@ -239,7 +243,9 @@ ClosedStack OmeTiffWriter::close() {
   for (std::size_t i = 0; i < s.slot.size(); ++i) present[i] = s.slot[i] >= 0;
   const detail::StackPartition part = detail::partition_planes(L.size_z, L.size_c, present);
 
-  const std::vector<std::uint64_t> acquired = detail::read_ifd_chain(s.partial);
+  // After a failed write libtiff may have flushed a broken directory after the
+  // good ones; only the planes that were fully written count.
+  const std::vector<std::uint64_t> acquired = detail::read_ifd_chain(s.partial, s.records.size());
   if (acquired.size() != s.records.size())
     throw TiffError(s.partial, fmt::format("holds {} IFDs, but {} planes were written", acquired.size(), s.records.size()));
 
@@ -339,7 +345,7 @@ ClosedStack OmeTiffWriter::close() {
   };
 
   const std::string xml = detail::to_ome_xml(doc);
-  if (order == acquired) {
+  if (order == acquired && !s.failed) {
     set_description_in_place(s.partial, xml);
   } else {
     fs::path ordered = s.path;

@@ -4,7 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <pugixml.hpp>
+#include <sys/resource.h>
 #include <tiffio.h>
+
+#include <csignal>
 
 #include "ome_xml.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
@@ -130,6 +133,47 @@ TEST_F(WriterTest, ReplacesAnOldPartialFile) {
   w.write(make_frame(layout, 0, 0));
   EXPECT_TRUE(w.close().path == path);
   EXPECT_NO_THROW(StackReader{path});
+}
+
+// A full disk, imitated with a file size limit: the failing write() reports a
+// TiffError, later writes are refused, and close() still finalises the planes
+// that were written before it.
+TEST_F(WriterTest, AFailedWriteKeepsThePlanesBeforeIt) {
+  struct FileSizeLimit {
+    rlimit saved{};
+    void (*old_handler)(int) = nullptr;
+    explicit FileSizeLimit(rlim_t bytes) {
+      getrlimit(RLIMIT_FSIZE, &saved);
+      old_handler = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of a signal
+      rlimit r = saved;
+      r.rlim_cur = bytes;
+      setrlimit(RLIMIT_FSIZE, &r);
+    }
+    ~FileSizeLimit() {
+      setrlimit(RLIMIT_FSIZE, &saved);
+      std::signal(SIGXFSZ, old_handler);
+    }
+  };
+  const StackLayout L = make_layout(64, 64, PixelFormat::Mono16, 20, 1);  // 8 KiB a plane
+  OmeTiffWriter w(path, L);
+  int written = 0;
+  {
+    FileSizeLimit limit(40 * 1024);
+    try {
+      for (; written < 20; ++written) w.write(make_frame(L, written, 0));
+      ADD_FAILURE() << "the size limit did not stop the writer";
+    } catch (const TiffError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("cannot write"));
+    }
+    EXPECT_THROW(w.write(make_frame(L, 19, 0)), std::logic_error);
+  }
+  ASSERT_GT(written, 0);
+  EXPECT_EQ(w.planes_written(), written);
+  const ClosedStack closed = w.close();
+  EXPECT_EQ(closed.size_z, written);
+  StackReader r(path);
+  ASSERT_EQ(r.info().size_z, written);
+  for (int z = 0; z < written; ++z) test::expect_pattern(r.read_plane(0, z), z, 0);
 }
 
 TEST(BigTiffChoice, FollowsThePlannedSize) {

@@ -130,6 +130,39 @@ TEST_F(BadFiles, TruncatedPixelDataIsNamedAtOpen) {
   expect_open_error("IFD 0: strip 0 ends at byte 186, past the end of the file (166 bytes): truncated?");
 }
 
+// Random byte damage anywhere: a TiffError or a stack of the right shape, never
+// another exception or a crash (run under ASan+UBSan in CI).
+TEST_F(BadFiles, RandomDamageOnlyEverGivesTiffError) {
+  const StackLayout L = test::make_layout(24, 16, drivers::PixelFormat::Mono16, 6, 2);
+  const auto full = dir.path() / "full.ome.tif";
+  {
+    OmeTiffWriter w(full, L, {TiffCompression::Deflate});
+    for (const PlaneIndex& p : test::acquisition_order(6, 2, 2, true)) w.write(test::make_frame(L, p.z, p.c));
+    w.close();
+  }
+  std::ifstream in(full, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::mt19937 rng(1);
+  int errors = 0;
+  for (int iter = 0; iter < 300; ++iter) {
+    std::string damaged = bytes;
+    for (int i = 0, n = 1 + static_cast<int>(rng() % 8); i < n; ++i)
+      damaged[rng() % damaged.size()] = static_cast<char>(rng());
+    dir.write("bad.tif", damaged);
+    try {
+      StackReader r(path);
+      for (int c = 0; c < r.info().size_c; ++c)
+        for (int z = 0; z < r.info().size_z; ++z) {
+          const drivers::Frame f = r.read_plane(c, z);
+          ASSERT_EQ(f.pixels.size(), f.expected_bytes());
+        }
+    } catch (const TiffError&) {
+      ++errors;
+    }
+  }
+  EXPECT_GT(errors, 100) << "most damage must be noticed";
+}
+
 TEST_F(BadFiles, OmeTiffDataPastTheLastIfd) {
   CraftPage page;
   page.description = ome(ok_attrs, R"(<TiffData IFD="0" PlaneCount="2"/><TiffData IFD="7" FirstZ="2"/>)");

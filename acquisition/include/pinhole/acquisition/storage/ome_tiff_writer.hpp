@@ -76,7 +76,8 @@ class OmeTiffWriter {
   // Appends one plane, placed by meta.grid_index (z) and meta.channel_index (c).
   // std::invalid_argument: wrong size or format, index out of range, (z,c)
   // already written, or meta.channel naming a different channel than the layout.
-  // TiffError: the disk write failed (the writer is then unusable).
+  // TiffError: the disk write failed. Later write() calls throw std::logic_error;
+  // close() still finalises the planes written before the failure.
   void write(const drivers::Frame& frame);
 
   // Finalises and renames; see ClosedStack for incomplete stacks. Once only.
