@@ -235,7 +235,10 @@ TEST_F(ImageJ, SeesDimensionsPixelSizeAndZOrder) {
     EXPECT_THAT(out, HasSubstr("calibration pw=0.1946 ph=0.1946 pd=1 unit=\u00B5m"));
     std::string first = "first_pixels";
     for (int z = 0; z < 10; ++z)
-      for (int c = 0; c < size_c; ++c) first += " " + std::to_string(test::pattern(0, 0, z, c, PixelFormat::Mono16));
+      for (int c = 0; c < size_c; ++c) {
+        first += ' ';
+        first += std::to_string(test::pattern(0, 0, z, c, PixelFormat::Mono16));
+      }
     EXPECT_THAT(out, HasSubstr(first + "\n")) << "planes in z order, channels interleaved";
   }
 }
