@@ -225,10 +225,10 @@ class ImageJ : public testing::Test {
 
 TEST_F(ImageJ, SeesDimensionsPixelSizeAndZOrder) {
   TempDir dir;
-  for (int size_c : {1, 2}) {
-    SCOPED_TRACE(testing::Message() << size_c << " channel(s)");
-    const auto path = dir.path() / ("ours" + std::to_string(size_c) + ".ome.tif");
-    const Written w = write_stack(path, PixelFormat::Mono16, 10, size_c, 2, true);
+  for (const auto& [size_c, passes] : {std::pair{1, 2}, std::pair{2, 2}, std::pair{2, 1}}) {
+    SCOPED_TRACE(testing::Message() << size_c << " channel(s), " << passes << " pass(es)");
+    const auto path = dir.path() / ("ours" + std::to_string(size_c) + std::to_string(passes) + ".ome.tif");
+    const Written w = write_stack(path, PixelFormat::Mono16, 10, size_c, passes, true);
     const std::string out = ij_info(path);
     // ImageJ's own reader ignores OME-XML: one stack of SizeZ x SizeC images, in IFD order.
     EXPECT_THAT(out, HasSubstr("dims w=40 h=30 c=1 slices=" + std::to_string(10 * size_c) + " frames=1 bitDepth=16"));

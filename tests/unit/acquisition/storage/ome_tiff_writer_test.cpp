@@ -201,9 +201,12 @@ TEST(BigTiffChoice, AutoOpensLargeStacksAsBigTiffAndNeverRefuses) {
 
 // What a reader that ignores OME-XML (ImageJ's plain TIFF reader) sees: IFDs in
 // z order, channels interleaved, and the pixel size in the resolution tags.
-TEST_F(WriterTest, IfdsEndUpInZOrderWithResolutionInCentimetres) {
+class IfdOrder : public WriterTest, public testing::WithParamInterface<int> {};
+
+// passes = 1: already in z order, finalised in place; 2: copied into z order.
+TEST_P(IfdOrder, IfdsEndUpInZOrderWithResolutionInCentimetres) {
   OmeTiffWriter w(path, layout);
-  for (const PlaneIndex& p : test::acquisition_order(layout.size_z, layout.size_c, 2, true))
+  for (const PlaneIndex& p : test::acquisition_order(layout.size_z, layout.size_c, GetParam(), true))
     w.write(make_frame(layout, p.z, p.c));
   w.close();
 
@@ -234,6 +237,9 @@ TEST_F(WriterTest, IfdsEndUpInZOrderWithResolutionInCentimetres) {
   TIFFClose(tif);
   EXPECT_EQ(k, 8);
 }
+
+INSTANTIATE_TEST_SUITE_P(Storage, IfdOrder, testing::Values(1, 2),
+                         [](const auto& info) { return info.param == 1 ? "in_place" : "copied"; });
 
 TEST_F(WriterTest, OmeXmlCarriesTheContract) {
   StackLayout L = layout;
