@@ -81,7 +81,9 @@ bool set_plane_tags(TIFF* tif, const StackLayout& L, const OmeTiffWriterOptions&
 // increasing offsets, so relinking the IFDs alone is not enough.
 void copy_in_order(const fs::path& from, const fs::path& to, const std::vector<std::uint64_t>& offsets, bool bigtiff,
                    const StackLayout& L, const OmeTiffWriterOptions& options, const std::string& xml) {
-  detail::TiffHandle src(from, "rm");
+  // "c": no strip chopping, or libtiff splits a one-strip plane into 8 KiB virtual
+  // strips and the raw copy would write more strips than RowsPerStrip allows.
+  detail::TiffHandle src(from, "rmc");
   detail::TiffHandle dst(to, bigtiff ? "w8m" : "wm");
   std::vector<std::uint8_t> strip;
   for (std::size_t k = 0; k < offsets.size(); ++k) {

@@ -45,7 +45,7 @@ TEST(ValidateConfig, UnknownDriverInAProfile) {
   const auto file = dir.write("hw.yaml",
                               "name: x\npixel_um: 0.2\nstage: {driver: prior}\n"
                               "detector: {driver: sim}\nlight_path: {driver: sim}\n");
-  EXPECT_THAT(error_of(file), HasSubstr("hw.yaml:3:18: stage.driver names an unknown driver 'prior'"));
+  EXPECT_THAT(error_of(file), HasSubstr("hw.yaml:3:17: stage.driver names an unknown driver 'prior'"));
 }
 
 TEST(ValidateConfig, PlanWithAMissingHardwareProfile) {

@@ -126,7 +126,7 @@ TEST(ScanPlan, InconsistentValues) {
   EXPECT_THAT(error_of(plan_text("", "    exposure_us: 100\n")),
               HasSubstr("channels[0].pixel_dwell_us cannot be combined with exposure_us"));
   EXPECT_THAT(error_of(plan_text("  stop_um: 10\n")),
-              HasSubstr(":4:3: stack needs exactly one of stop_um or slices"));
+              HasSubstr(":5:3: stack needs exactly one of stop_um or slices"));
   std::string passes = plan_text();
   passes.replace(passes.find("passes: 2"), 9, "passes: 200");
   EXPECT_THAT(error_of(passes), HasSubstr(":8:11: stack.passes must be between 1 and the number of slices (140)"));
@@ -137,7 +137,7 @@ TEST(ScanPlan, InconsistentValues) {
 TEST(ScanPlan, UnknownDyeListsTheLibrary) {
   std::string text = plan_text();
   text.replace(text.find("dye: Texas Red"), 14, "dye: Texas Blue");
-  EXPECT_THAT(error_of(text), HasSubstr(":12:10: channels[0].dye names an unknown dye 'Texas Blue' (known: "));
+  EXPECT_THAT(error_of(text), HasSubstr(":11:10: channels[0].dye names an unknown dye 'Texas Blue' (known: "));
 }
 
 TEST(ScanPlan, MeasureSettingsAreChecked) {

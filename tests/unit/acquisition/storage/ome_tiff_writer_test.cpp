@@ -303,3 +303,37 @@ TEST_F(WriterTest, OmeXmlCarriesTheContract) {
 
 }  // namespace
 }  // namespace pinhole::acquisition
+
+namespace pinhole::acquisition {
+namespace {
+
+// A full 512 x 512 8-bit plane is one 256 KiB strip. Reading the partial file
+// with libtiff's default strip chopping used to split it into 8 KiB virtual
+// strips, and the z-order copy then wrote 32 strips under RowsPerStrip = 512.
+TEST(WriterStrips, ZOrderCopyKeepsOneStripPerRowsPerStrip) {
+  pinhole::test::TempDir dir;
+  const auto path = dir.path() / "big.ome.tif";
+  const StackLayout layout = test::make_layout(512, 512, drivers::PixelFormat::Mono8, 4, 1);
+  OmeTiffWriter writer(path, layout);
+  for (int z : {0, 2, 1, 3}) writer.write(test::make_frame(layout, z, 0));
+  writer.close();
+
+  TIFF* tif = TIFFOpen(path.c_str(), "rc");  // no chopping: see the file as written
+  ASSERT_NE(tif, nullptr);
+  int planes = 0;
+  do {
+    std::uint32_t rows_per_strip = 0, height = 0;
+    TIFFGetField(tif, TIFFTAG_ROWSPERSTRIP, &rows_per_strip);
+    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &height);
+    const std::uint32_t expected = (height + rows_per_strip - 1) / rows_per_strip;
+    EXPECT_EQ(TIFFNumberOfStrips(tif), expected) << "plane " << planes;
+    ++planes;
+  } while (TIFFReadDirectory(tif));
+  TIFFClose(tif);
+  EXPECT_EQ(planes, 4);
+  StackReader reader(path);
+  for (int z = 0; z < 4; ++z) EXPECT_EQ(reader.read_plane(0, z).pixels, test::make_frame(layout, z, 0).pixels);
+}
+
+}  // namespace
+}  // namespace pinhole::acquisition
