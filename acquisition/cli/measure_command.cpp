@@ -22,6 +22,8 @@ struct MeasureArgs {
   std::string vertices = "exact";
   std::string ambiguity = "asymptotic";
   std::string voxel_um;  // "X,Y,Z"
+  std::string prefilter = "none";
+  std::string blur_sigma_um;  // "X,Y,Z" or empty
   double min_object_um3 = 0.0;
   double axial_scale = 1.0;
   bool json = false;
@@ -50,17 +52,24 @@ int channel_index(const acquisition::StackInfo& info, const std::string& wanted)
   return index;
 }
 
-std::array<double, 3> voxel_size(const acquisition::StackInfo& info, const std::string& given) {
-  if (!given.empty()) {
-    std::array<double, 3> v{};
-    char c1 = 0, c2 = 0;
-    std::istringstream in(given);
-    if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) || c1 != ',' || c2 != ',' || !in.eof() ||
-        !(v[0] > 0 && v[1] > 0 && v[2] > 0)) {
-      throw BadInput("--voxel-um " + given + ": expected three positive numbers X,Y,Z in um");
-    }
-    return v;
+// "X,Y,Z" as three numbers; `option` names the flag in the message.
+std::array<double, 3> parse_triple(const std::string& text, const std::string& option, bool allow_zero) {
+  std::array<double, 3> v{};
+  char c1 = 0, c2 = 0;
+  std::istringstream in(text);
+  const bool parsed = static_cast<bool>(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) && c1 == ',' &&
+                      c2 == ',' && (in >> std::ws).eof();
+  bool in_range = true;
+  for (double x : v) in_range &= std::isfinite(x) && (allow_zero ? x >= 0 : x > 0);
+  if (!parsed || !in_range) {
+    throw BadInput(option + " " + text + ": expected three " + (allow_zero ? "non-negative" : "positive") +
+                   " numbers X,Y,Z in um");
   }
+  return v;
+}
+
+std::array<double, 3> voxel_size(const acquisition::StackInfo& info, const std::string& given) {
+  if (!given.empty()) return parse_triple(given, "--voxel-um", false);
   if (!info.voxel_um.complete()) {
     throw BadInput(info.path.string() + ": the file does not give the voxel size in physical units; pass --voxel-um X,Y,Z");
   }
@@ -81,6 +90,8 @@ processing::MeasureSettings settings_of(const MeasureArgs& a) {
   }
   s.vertices = *processing::parse_vertex_mode(a.vertices);
   s.ambiguity = *processing::parse_ambiguity_mode(a.ambiguity);
+  s.prefilter = *processing::parse_prefilter(a.prefilter);
+  if (!a.blur_sigma_um.empty()) s.blur_sigma_um = parse_triple(a.blur_sigma_um, "--blur-sigma-um", true);
   s.min_object_um3 = a.min_object_um3;
   s.axial_scale = a.axial_scale;
   return s;
@@ -134,6 +145,10 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"exact", "midpoint"}))->capture_default_str();
   cmd->add_option("--ambiguity", args->ambiguity, "ambiguous-face rule")
       ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}))->capture_default_str();
+  cmd->add_option("--prefilter", args->prefilter, "filter applied to every slice first")
+      ->check(CLI::IsMember({"none", "median-2d"}))->capture_default_str();
+  cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
+                  "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um: corrects the blur bias");
   cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");
   cmd->add_option("--min-object-um3", args->min_object_um3, "list only objects at least this big")
       ->check(CLI::NonNegativeNumber);

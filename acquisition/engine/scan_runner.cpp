@@ -65,10 +65,26 @@ nlohmann::json result_summary(const processing::MeasurementResult& r) {
   return {{"iso", r.iso}, {"slabs_measured", r.slabs_measured}, {"objects", objects}};
 }
 
+// Fills in what the plan leaves to the instrument: the PSF for blur correction.
+ScanPlan resolve_for_instrument(ScanPlan plan, Instrument& instrument) {
+  for (ChannelPlan& channel : plan.channels) {
+    if (!channel.blur_from_instrument_psf) continue;
+    channel.measure_settings.blur_sigma_um =
+        sim::psf_sigma_um(*instrument.context, channel.light.laser_line_nm, channel.dye.emission.peak_nm);
+    if (!channel.measure_settings.blur_sigma_um) {
+      throw std::runtime_error(fmt::format(
+          "channel {}: blur_correction: psf needs an instrument that knows its PSF; give "
+          "[sigma_x_um, sigma_y_um, sigma_z_um] instead", channel.name));
+    }
+  }
+  return plan;
+}
+
 }  // namespace
 
-ScanResult run_scan(const ScanPlan& plan, Instrument& instrument, const ScanOptions& options,
+ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanOptions& options,
                     ScanControl& control) {
+  const ScanPlan plan = resolve_for_instrument(planned, instrument);
   ScanResult result;
   std::filesystem::create_directories(options.out_dir);
   result.stack_path = options.out_dir / (plan.name + ".ome.tif");

@@ -90,9 +90,26 @@ drivers::Roi read_roi(const ConfigNode& node) {
   return roi;
 }
 
-processing::MeasureSettings read_measure(const ConfigNode& node) {
-  node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale"});
+processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf) {
+  node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale", "prefilter",
+                   "blur_correction"});
   processing::MeasureSettings m;
+  m.prefilter = *processing::parse_prefilter(node.choice_or("prefilter", {"none", "median-2d"}, "none"));
+  blur_from_psf = false;
+  if (auto blur = node.optional_child("blur_correction")) {
+    if (blur->is_scalar() && blur->as_string() == "psf") {
+      blur_from_psf = true;
+    } else if (blur->is_scalar() && blur->as_string() == "none") {
+    } else if (blur->is_sequence()) {
+      const auto sigma = blur->as_numbers();
+      if (sigma.size() != 3 || !(sigma[0] >= 0 && sigma[1] >= 0 && sigma[2] >= 0 && sigma[0] + sigma[1] + sigma[2] > 0)) {
+        blur->fail("must be [sigma_x_um, sigma_y_um, sigma_z_um], each >= 0 and not all 0");
+      }
+      m.blur_sigma_um = std::array<double, 3>{sigma[0], sigma[1], sigma[2]};
+    } else {
+      blur->fail("must be 'psf', 'none' or [sigma_x_um, sigma_y_um, sigma_z_um]");
+    }
+  }
   if (auto iso = node.optional_child("iso")) {
     if (iso->is_scalar() && iso->as_string() == "auto") {
       m.iso.reset();
@@ -159,7 +176,7 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
 
   if (auto m = node.optional_child("measure")) {
     ch.measure = true;
-    ch.measure_settings = read_measure(*m);
+    ch.measure_settings = read_measure(*m, ch.blur_from_instrument_psf);
   }
   return ch;
 }

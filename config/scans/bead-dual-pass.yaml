@@ -20,13 +20,15 @@ channels:
   - name: red
     dye: Texas Red
     laser_line_nm: 561
-    laser_power_pct: 20
+    laser_power_pct: 100        # the report's "bright" set: ~170 photons in the interior
     emission_nm: [600, 660]
-    gain: 700
+    gain: 500                   # PMT voltage: keeps the interior near 210 of 255
     offset: 8
-    pixel_dwell_us: 2.0
+    pixel_dwell_us: 4.0
     measure:
       iso: auto
       vertices: exact
       ambiguity: asymptotic
       min_object_um3: 10
+      prefilter: median-2d      # the report's choice against shot noise
+      blur_correction: psf      # undo the PSF's inward shift of the half-maximum surface

@@ -10,8 +10,8 @@ stack:
 channels:
   - name: red
     dye: Texas Red
-    laser_power_pct: 20
-    gain: 700
+    laser_power_pct: 100
+    gain: 500
     offset: 8
-    pixel_dwell_us: 2.0
-    measure: {iso: auto}
+    pixel_dwell_us: 4.0
+    measure: {iso: auto, min_object_um3: 10, prefilter: median-2d, blur_correction: psf}

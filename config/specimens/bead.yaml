@@ -4,7 +4,8 @@
 # bead-layered.yaml has the alternating red and green layers.
 name: bead
 description: 15 µm bead stained with CMFDA and Texas Red throughout
-bleaching: {CMFDA: 0.002, Texas Red: 0.001}   # rate per unit dose (see docs in sim/specimen.hpp)
+# Dye in polystyrene is well protected: slow bleaching (rate per unit dose, see sim/specimen.hpp).
+bleaching: {CMFDA: 0.0004, Texas Red: 0.0002}
 objects:
   - type: bead
     name: bead

@@ -2,6 +2,10 @@
 
 #include "pinhole/sim/sim_devices.hpp"
 
+#include <cmath>
+
+#include "pinhole/sim/optics.hpp"
+
 namespace pinhole::sim {
 
 namespace {
@@ -45,6 +49,21 @@ void register_drivers(drivers::Registry& registry) {
 std::vector<TruthRecord> ground_truth(drivers::DeviceContext& context) {
   auto world = find_world(context);
   return world ? world->truth() : std::vector<TruthRecord>{};
+}
+
+}  // namespace pinhole::sim
+
+namespace pinhole::sim {
+
+std::optional<std::array<double, 3>> psf_sigma_um(drivers::DeviceContext& context,
+                                                  double excitation_nm, double emission_nm) {
+  auto world = find_world(context);
+  if (!world) return std::nullopt;
+  const Optics& optics = world->params().optics;
+  const PsfWidths widths = psf_widths(optics.objective, optics.pinhole_au, excitation_nm, emission_nm);
+  const double fwhm_per_sigma = 2.0 * std::sqrt(2.0 * std::log(2.0));
+  const double lateral = widths.lateral_fwhm_um / fwhm_per_sigma;
+  return std::array<double, 3>{lateral, lateral, widths.axial_fwhm_um / fwhm_per_sigma};
 }
 
 }  // namespace pinhole::sim

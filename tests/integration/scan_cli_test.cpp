@@ -130,8 +130,16 @@ TEST_F(DemoScan, ImageJGetsThePixelSize) {
   EXPECT_THAT(info.out, HasSubstr("pw=0.1946"));
 }
 
-json measure_json(const std::string& stack_path) {
-  const auto r = run_command(kPinhole + " measure --json --min-object-um3 10 " + stack_path);
+// `pinhole measure` with the settings the live measurement used, taken from its report.
+json measure_json(const std::string& stack_path, const json& live) {
+  const json& s = live["settings"];
+  std::string options = " --min-object-um3 " + s["min_object_um3"].dump() + " --prefilter " +
+                        s["prefilter"].get<std::string>();
+  if (!s["blur_sigma_um"].is_null()) {
+    const auto& b = s["blur_sigma_um"];
+    options += " --blur-sigma-um " + b[0].dump() + "," + b[1].dump() + "," + b[2].dump();
+  }
+  const auto r = run_command(kPinhole + " measure --json" + options + " " + stack_path);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return r.exit_code == 0 ? json::parse(r.out) : json();
 }
@@ -147,7 +155,7 @@ void expect_same_objects(const json& live, const json& measured) {
 }
 
 TEST_F(DemoScan, MeasuringTheWrittenStackGivesTheLiveNumbers) {
-  expect_same_objects(*report_, measure_json(stack()));
+  expect_same_objects(*report_, measure_json(stack(), *report_));
 }
 
 TEST_F(DemoScan, MeasuringTheStackRewrittenByTifffileGivesTheLiveNumbers) {
@@ -157,7 +165,7 @@ TEST_F(DemoScan, MeasuringTheStackRewrittenByTifffileGivesTheLiveNumbers) {
   const auto rewrite = run_command(kPython + " " + kSource + "/tests/integration/rewrite_with_tifffile.py " +
                                    stack() + " " + copy);
   ASSERT_EQ(rewrite.exit_code, 0) << rewrite.err;
-  expect_same_objects(*report_, measure_json(copy));
+  expect_same_objects(*report_, measure_json(copy, *report_));
 }
 
 TEST(PinholeCli, VersionAndHelp) {

@@ -2,7 +2,9 @@
 // The simulated confocal as a driver family: register it, then build devices
 // from a hardware profile whose `driver:` is "sim" (see config/hardware/sim.yaml).
 
+#include <array>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "pinhole/drivers/registry.hpp"
@@ -27,5 +29,11 @@ std::shared_ptr<SimWorld> find_world(drivers::DeviceContext& context);
 // Ground truth of the specimen the sim devices built in `context` share; empty
 // when no sim device was built.
 std::vector<TruthRecord> ground_truth(drivers::DeviceContext& context);
+
+// The Gaussian PSF's standard deviations (x, y, z) in µm of stage coordinates that
+// the simulated instrument in `context` images a dye with, for blur-aware
+// measurement; empty when no sim device was built.
+std::optional<std::array<double, 3>> psf_sigma_um(drivers::DeviceContext& context,
+                                                  double excitation_nm, double emission_nm);
 
 }  // namespace pinhole::sim

@@ -57,6 +57,9 @@ struct ChannelPlan {
   drivers::DetectorSettings detector;
   bool measure = false;
   processing::MeasureSettings measure_settings;
+  // `blur_correction: psf`: the instrument's PSF for this channel fills
+  // measure_settings.blur_sigma_um when the scan starts.
+  bool blur_from_instrument_psf = false;
 };
 
 struct ScanPlan {
@@ -70,7 +73,7 @@ struct ScanPlan {
   SettlePlan settle;
   BacklashPlan backlash;
   std::vector<ChannelPlan> channels;
-  int frame_timeout_ms = 2000;
+  int frame_timeout_ms = 10000;  // a point scanner's 512 x 512 frame at 8 us dwell takes 2 s
 };
 std::ostream& operator<<(std::ostream& os, const ScanPlan& plan);
 
