@@ -116,6 +116,8 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
                                               measurers.empty() ? nullptr : measurers.front().get()),
                DeliveryPolicy::Lossless, 64);
 
+  for (const ExtraSink& extra : options.extra_sinks) bus.add_sink(extra.sink, extra.policy, extra.capacity);
+
   Engine engine(instrument, plan);
   bus.start();
   result.outcome = engine.run(bus, control);

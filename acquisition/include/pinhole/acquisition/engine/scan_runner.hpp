@@ -26,8 +26,16 @@ struct ScanProgress {
   double live_volume_um3 = 0.0;
 };
 
+// A sink the caller adds beside the built-in ones (e.g. the daemon's latest-frame preview).
+struct ExtraSink {
+  std::shared_ptr<FrameSink> sink;
+  DeliveryPolicy policy = DeliveryPolicy::LatestOnly;
+  std::size_t capacity = 1;
+};
+
 struct ScanOptions {
   std::filesystem::path out_dir = "out";
+  std::vector<ExtraSink> extra_sinks;
   std::function<void(const ScanProgress&)> on_progress;
   std::function<void(const std::string& channel, bool coarse,
                      const processing::MeasurementResult& result)>
