@@ -25,6 +25,7 @@ add_executable(pinhole
   cli/progress_printer.cpp
   cli/result_table.cpp
   cli/scan_command.cpp
+  cli/simulate_command.cpp
   cli/validate_command.cpp
 )
 target_link_libraries(pinhole PRIVATE pinhole_acquisition CLI11::CLI11)

@@ -18,5 +18,6 @@ using Action = std::function<int()>;
 CLI::App* add_scan_command(CLI::App& app, Action& action);
 CLI::App* add_measure_command(CLI::App& app, Action& action);
 CLI::App* add_validate_command(CLI::App& app, Action& action);
+CLI::App* add_simulate_command(CLI::App& app, Action& action);
 
 }  // namespace pinhole::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   pinhole::cli::add_scan_command(app, action);
   pinhole::cli::add_measure_command(app, action);
   pinhole::cli::add_validate_command(app, action);
+  pinhole::cli::add_simulate_command(app, action);
 
   try {
     app.parse(argc, argv);

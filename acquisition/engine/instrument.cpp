@@ -39,7 +39,11 @@ double calibrated_pixel_um(const drivers::ConfigNode& root) {
 
 Instrument open_instrument(const std::filesystem::path& profile,
                            const drivers::Registry& registry) {
-  const drivers::ConfigNode root = drivers::ConfigNode::load_file(profile);
+  return open_instrument(drivers::ConfigNode::load_file(profile), profile, registry);
+}
+
+Instrument open_instrument(const drivers::ConfigNode& root, const std::filesystem::path& profile,
+                           const drivers::Registry& registry) {
   root.allow_only(
       {"name", "description", "pixel_um", "simulation", "stage", "detector", "light_path"});
   Instrument instrument;

@@ -80,6 +80,22 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& source)
   return node;
 }
 
+ConfigNode ConfigNode::with_value(const std::string& dotted_path, const std::string& value) const {
+  ConfigNode copy(YAML::Clone(node_), source_, path_, dir_, fallback_mark_);
+  YAML::Node at = copy.node_;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t dot = dotted_path.find('.', begin);
+    const std::string key = dotted_path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
+    if (dot == std::string::npos) {
+      at[key] = value;
+      return copy;
+    }
+    at.reset(at[key]);  // YAML::Node assignment would overwrite the value, reset() rebinds
+    begin = dot + 1;
+  }
+}
+
 int ConfigNode::line() const {
   const YAML::Mark m = node_.IsDefined() && !node_.Mark().is_null() ? node_.Mark() : fallback_mark_;
   return m.line + 1;
@@ -263,6 +279,12 @@ std::string ConfigNode::choice_or(const std::string& key,
 std::filesystem::path ConfigNode::resolve_path(const std::string& written) const {
   const std::filesystem::path p(written);
   return p.is_absolute() ? p : (dir_ / p).lexically_normal();
+}
+
+ConfigNode ConfigNode::relative_to(const std::filesystem::path& dir) const {
+  ConfigNode copy = *this;
+  copy.dir_ = dir;
+  return copy;
 }
 
 }  // namespace pinhole::drivers

@@ -3,6 +3,7 @@
 // pinhole and by tifffile giving the live numbers.
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -204,6 +205,29 @@ TEST(PinholeCli, ValidateAcceptsTheShippedConfigs) {
     EXPECT_EQ(r.exit_code, 0) << file << r.err;
     EXPECT_THAT(r.out, HasSubstr("valid"));
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(PinholeCli, SimulateWritesStackReportAndTruthOfTheGivenSpecimen) {
+  pinhole::test::TempDir dir;
+  const auto out = dir.path() / "chondron.ome.tif";
+  const auto r = run_command(kPinhole + " simulate " + kSource + "/config/specimens/chondron.yaml --plan " +
+                             kSource + "/config/scans/bead-quick.yaml --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(out));
+  const json truth = json::parse(pinhole::test::read_text(dir.path() / "chondron.truth.json"));
+  std::set<std::string> compartments;
+  for (const auto& t : truth) compartments.insert(t["compartment"].get<std::string>());
+  EXPECT_EQ(compartments, (std::set<std::string>{"cell", "capsule", "chondron"}));
+  const json report = json::parse(pinhole::test::read_text(dir.path() / "chondron.report.json"));
+  EXPECT_EQ(report["truth"], truth);
+  const auto bad = run_command(kPinhole + " simulate /nonexistent.yaml --plan " + kSource +
+                               "/config/scans/bead-quick.yaml --out " + out.string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("no such specimen file"));
 }
 
 }  // namespace

@@ -127,3 +127,20 @@ TEST(ConfigNode, PathsResolveAgainstTheFilesFolder) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ConfigNode, WithValueOverridesOneScalarAndKeepsTheFolder) {
+  pinhole::test::TempDir dir;
+  const auto file = dir.write("hw/sim.yaml", "simulation:\n  specimen: ../specimens/bead.yaml\n  seed: 1\n");
+  const auto root = ConfigNode::load_file(file);
+  const auto changed = root.with_value("simulation.specimen", "other.yaml");
+  EXPECT_EQ(changed.child("simulation").string("specimen"), "other.yaml");
+  EXPECT_EQ(changed.child("simulation").integer("seed"), 1);
+  EXPECT_EQ(changed.resolve_path("x.yaml"), dir.path() / "hw/x.yaml");
+  EXPECT_EQ(root.child("simulation").string("specimen"), "../specimens/bead.yaml");  // the original stays
+  const auto added = root.with_value("simulation.realtime", "true");
+  EXPECT_TRUE(added.child("simulation").child("realtime").as_bool());
+}
+
+}  // namespace

@@ -42,6 +42,12 @@ class ConfigNode {
   // `source` names the text in messages (a file name, or e.g. "request body").
   static ConfigNode parse(const std::string& text, const std::string& source);
 
+  // A copy with the scalar at `dotted_path` (e.g. "simulation.specimen") set to
+  // `value`, for command-line overrides. Paths inside still resolve against this
+  // file's folder; the new value has no position of its own, so errors about it
+  // point at its parent.
+  ConfigNode with_value(const std::string& dotted_path, const std::string& value) const;
+
   const std::string& source() const { return source_; }
   const std::string& key_path() const { return path_; }
   int line() const;
@@ -90,6 +96,9 @@ class ConfigNode {
 
   // A path written in this file, resolved against the file's folder.
   std::filesystem::path resolve_path(const std::string& written) const;
+  // The same document, with paths in it resolved against `dir`: for text that
+  // came from no file (a plan POSTed to the daemon resolves against its plan dir).
+  ConfigNode relative_to(const std::filesystem::path& dir) const;
 
   [[noreturn]] void fail(const std::string& message) const;
 

@@ -38,5 +38,8 @@ double calibrated_pixel_um(const drivers::ConfigNode& profile_root);
 // Reads config/hardware/*.yaml and builds its devices. Throws drivers::ConfigError
 // for a bad profile and drivers::DeviceError when a device does not answer.
 Instrument open_instrument(const std::filesystem::path& profile, const drivers::Registry& registry);
+// The same from an already loaded (possibly overridden) profile.
+Instrument open_instrument(const drivers::ConfigNode& root, const std::filesystem::path& profile,
+                           const drivers::Registry& registry);
 
 }  // namespace pinhole::acquisition
