@@ -17,3 +17,9 @@ foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Benchmarks are built on request (make bench), never run by make test.
+option(PINHOLE_BENCHMARKS "Build the Google Benchmarks in tests/bench" OFF)
+if(PINHOLE_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
