@@ -38,6 +38,7 @@
 #include <utility>
 
 #include "measure/label_forest.hpp"
+#include "measure/mesh_edges.hpp"
 #include "measure/slab_polygonizer.hpp"
 #include "measure/slice_labels.hpp"
 #include "measure/surface_integrals.hpp"
@@ -58,18 +59,30 @@ template <class... Args>
   throw std::invalid_argument(os.str());
 }
 
+// A patch: the triangles of one slab on one object/background interface,
+// within one tile of the slab (tiles only when the blur correction is on: the
+// area correction multiplies curvature and shift tile by tile, see
+// blur_area_correction()).
 struct PatchKey {
   std::uint64_t object, background;
+  std::uint32_t tile = 0;
   bool operator<(const PatchKey& o) const {
-    return object != o.object ? object < o.object : background < o.background;
+    if (object != o.object) return object < o.object;
+    return background != o.background ? background < o.background : tile < o.tile;
   }
   bool operator==(const PatchKey& o) const = default;
 };
 struct PatchKeyHash {
   std::size_t operator()(const PatchKey& k) const {
-    return std::hash<std::uint64_t>()(k.object * 0x9E3779B97F4A7C15ull ^ k.background);
+    return std::hash<std::uint64_t>()((k.object * 0x9E3779B97F4A7C15ull ^ k.background) * 31 +
+                                      k.tile);
   }
 };
+
+// Tile size in cubes (x and y) for the area correction: large enough that
+// the mesh's voxel-scale wiggles average out of the curvature, small next to
+// an object's radius of curvature.
+constexpr int kCurvatureTileCubes = 4;
 
 // A slice once classified and labelled (stage B).
 struct PreparedSlice {
@@ -85,6 +98,9 @@ struct SliceRecord {
   std::vector<std::uint16_t> raw16;
   std::unique_ptr<PreparedSlice> prepared;
   bool released = false;
+  // Mesh edges lying in this slice, from the slab below / above it, waiting
+  // for the other slab (only with the blur correction).
+  std::vector<mc::HalfEdge> edges_from_lower_slab, edges_from_upper_slab;
 };
 
 struct SlabRecord {
@@ -115,6 +131,10 @@ struct StreamingMeasurer::Impl {
   };
   std::vector<NodeInfo> node_info;  // by forest node
   std::unique_ptr<PreparedSlice> virtual_slice;
+  // Diagonal of the blur covariance (um^2, z after axial_scale) when the blur
+  // correction is on.
+  std::optional<std::array<double, 3>> blur_variance;
+  std::size_t unpaired_edges = 0;  // mesh edges without a partner (0 when closed)
 
   Impl(Grid g, MeasureSettings s) : grid(g), settings(std::move(s)) {
     if (grid.width < 1 || grid.height < 1) {
@@ -146,6 +166,11 @@ struct StreamingMeasurer::Impl {
     }
     pw = grid.width + 2;
     ph = grid.height + 2;
+    if (settings.blur_sigma_um) {
+      const auto& sg = *settings.blur_sigma_um;
+      const double sz = sg[2] * settings.axial_scale;
+      blur_variance = std::array<double, 3>{sg[0] * sg[0], sg[1] * sg[1], sz * sz};
+    }
     slices.resize(grid.depth);
     slabs.resize(grid.depth + 1);
     iso = settings.iso;
@@ -326,6 +351,89 @@ struct StreamingMeasurer::Impl {
     }
   }
 
+  // The half-edges of one slab: paired at once inside it, or left waiting in
+  // its lower / upper slice.
+  struct SlabEdges {
+    mc::SlabEdgePairs inside;
+    std::vector<mc::HalfEdge> lower_slice, upper_slice;
+  };
+
+  // Global vertex names (mesh_edges.hpp): a grid edge, or a loop centre.
+  std::uint64_t vertex_name(int s, const mc::CubeLoop& loop, int id) const {
+    if (id == mc::CaseEntry::kLoopCenter) {
+      return (1ull << 63) |
+             (((std::uint64_t(s + 1) * ph + loop.cube_y) * pw + loop.cube_x) * 4 + loop.loop);
+    }
+    const int lo = mc::kEdgeCorners[id][0];
+    const std::uint64_t gx = loop.cube_x + mc::kCornerOffset[lo][0];
+    const std::uint64_t gy = loop.cube_y + mc::kCornerOffset[lo][1];
+    const std::uint64_t k = std::uint64_t(s + 1 + mc::kCornerOffset[lo][2]);
+    return ((k * ph + gy) * pw + gx) * 3 + std::uint64_t(mc::edge_axis(id));
+  }
+
+  // Stage C': the three edges of one triangle, for the local curvature.
+  void add_half_edges(int s, const mc::CubeLoop& loop, const std::array<std::uint8_t, 3>& tri,
+                      std::uint32_t patch, SlabEdges& edges) {
+    const auto& vtx = *loop.vertex;
+    const mc::Vec3 normal = mc::unit(
+        mc::cross(mc::sub(vtx[tri[1]], vtx[tri[0]]), mc::sub(vtx[tri[2]], vtx[tri[0]])));
+    const mc::Sym3 chords = mc::triangle_chords(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+    auto& own = patch_of(s, patch).curvature[PatchSums::kInsideSlab].chords;
+    for (int i = 0; i < 6; ++i) own[i] += chords[i];
+    for (int i = 0; i < 3; ++i) {
+      const int u = tri[i], w = tri[(i + 1) % 3];
+      const std::uint64_t nu = vertex_name(s, loop, u), nw = vertex_name(s, loop, w);
+      mc::HalfEdge h;
+      h.forward = nu < nw;
+      h.v0 = h.forward ? nu : nw;
+      h.v1 = h.forward ? nw : nu;
+      h.p0 = vtx[h.forward ? u : w];
+      h.p1 = vtx[h.forward ? w : u];
+      h.normal = normal;
+      h.patch = patch;
+      // A segment on the cube's -z / +z face lies in a slice (the table joins
+      // two vertices of one face only along the loop).
+      if (u < 4 && w < 4) {
+        edges.lower_slice.push_back(h);
+      } else if (u >= 4 && u < 8 && w >= 4 && w < 8) {
+        edges.upper_slice.push_back(h);
+      } else {
+        edges.inside.add(h, [&](const mc::HalfEdge& a, const mc::HalfEdge& b) {
+          add_edge_curvature(s, a, PatchSums::kInsideSlab, s, b, PatchSums::kInsideSlab);
+        });
+      }
+    }
+  }
+
+  // Half of an edge's curvature to each of its two triangles' patches.
+  // During measure_slab(s) the patches of slab s are not in slabs[] yet.
+  std::vector<std::pair<PatchKey, PatchSums>>* building_patches = nullptr;
+  int building_slab = -2;
+  PatchSums& patch_of(int s, std::uint32_t index) {
+    if (s == building_slab) return (*building_patches)[index].second;
+    return slabs[s + 1].patches[index].second;
+  }
+  void add_edge_curvature(int sa, const mc::HalfEdge& a, int source_a, int sb,
+                          const mc::HalfEdge& b, int source_b) {
+    mc::CurvatureSums c = mc::evaluate_edge(a, b, *blur_variance);
+    c.scale(0.5);
+    patch_of(sa, a.patch).curvature[source_a].add(c);
+    patch_of(sb, b.patch).curvature[source_b].add(c);
+  }
+
+  // Once both slabs around slice k are measured: its edges, in name order.
+  void pair_edges_in_slice(int k) {
+    SliceRecord& rec = slices[k];
+    unpaired_edges += mc::pair_slice_edges(
+        rec.edges_from_lower_slab, rec.edges_from_upper_slab,
+        [&](const mc::HalfEdge& below, const mc::HalfEdge& above) {
+          add_edge_curvature(k - 1, below, PatchSums::kUpperSlice, k, above,
+                             PatchSums::kLowerSlice);
+        });
+    rec.edges_from_lower_slab = {};
+    rec.edges_from_upper_slab = {};
+  }
+
   // Stage C.
   void measure_slab(int s) {
     PreparedSlice& lower = prepare(s);
@@ -373,6 +481,9 @@ struct StreamingMeasurer::Impl {
     PatchKey last_key{~0ull, ~0ull};
     std::size_t last_index = 0;
     std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;
+    SlabEdges edges;
+    building_patches = &patches;
+    building_slab = s;
 
     mc::polygonize_slab(
         in,
@@ -381,8 +492,12 @@ struct StreamingMeasurer::Impl {
                                                      loop.entry->loop_in_corner[loop.loop]);
           const auto [out_slice, out_label] = label_at(loop.cube_x, loop.cube_y,
                                                        loop.entry->loop_out_corner[loop.loop]);
+          const std::uint32_t tile =
+              blur_variance ? std::uint32_t(loop.cube_x / kCurvatureTileCubes) |
+                                  (std::uint32_t(loop.cube_y / kCurvatureTileCubes) << 16)
+                            : 0;
           const PatchKey key{LabelForest::key(in_slice, in_label),
-                             LabelForest::key(out_slice, out_label)};
+                             LabelForest::key(out_slice, out_label), tile};
           if (!(key == last_key)) {
             auto [it, inserted] = index.try_emplace(key, patches.size());
             if (inserted) {
@@ -400,6 +515,7 @@ struct StreamingMeasurer::Impl {
                t < loop.entry->loop_triangle_begin[loop.loop + 1]; ++t) {
             const auto& tri = loop.entry->triangles[t];
             sums.add_triangle(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+            if (blur_variance) add_half_edges(s, loop, tri, std::uint32_t(last_index), edges);
           }
         },
         [&](int cx, int cy, int face, bool join_in) {
@@ -426,12 +542,39 @@ struct StreamingMeasurer::Impl {
     }
     for (const auto& [a, b] : side_joins) forest.unite(forest.node(a), forest.node(b));
 
-    std::sort(patches.begin(), patches.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
+    building_patches = nullptr;
+    building_slab = -2;
+    // Patches in key order; the half-edges waiting in the slices follow them.
+    std::vector<std::uint32_t> order(patches.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](std::uint32_t a, std::uint32_t b) { return patches[a].first < patches[b].first; });
+    std::vector<std::uint32_t> rank(order.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i) rank[order[i]] = i;
     SlabRecord& slab = slabs[s + 1];
-    slab.patches = std::move(patches);
+    slab.patches.clear();
+    slab.patches.reserve(patches.size());
+    for (std::uint32_t i : order) slab.patches.push_back(std::move(patches[i]));
     slab.measured = true;
     ++measured;
+    if (blur_variance) {
+      unpaired_edges += edges.inside.unpaired();
+      for (mc::HalfEdge& h : edges.lower_slice) h.patch = rank[h.patch];
+      for (mc::HalfEdge& h : edges.upper_slice) h.patch = rank[h.patch];
+      if (s >= 0) {
+        auto& list = slices[s].edges_from_upper_slab;
+        list.insert(list.end(), edges.lower_slice.begin(), edges.lower_slice.end());
+      }
+      if (s + 1 < grid.depth) {
+        auto& list = slices[s + 1].edges_from_lower_slab;
+        list.insert(list.end(), edges.upper_slice.begin(), edges.upper_slice.end());
+      }
+      for (int k : {s, s + 1}) {
+        if (k >= 0 && k < grid.depth && slabs[k].measured && slabs[k + 1].measured) {
+          pair_edges_in_slice(k);
+        }
+      }
+    }
 
     // Release slices whose two slabs are both done.
     for (int k : {s, s + 1}) {
@@ -443,22 +586,20 @@ struct StreamingMeasurer::Impl {
     }
   }
 
-  // Stage E - blur-bias correction. A Gaussian blur of covariance S moves the
-  // half-maximum surface of a convex shape inwards by about d = s_n^2 H
-  // (s_n^2 = n^T S n, H = mean curvature). The volume then reads low by the
-  // integral of d and the area by the integral of 2 H d. H is taken as that of
-  // the shell's equivalent sphere, H = A / (3 |V|); s_n^2 integrates exactly
-  // from the patch's normal spread. A cavity shell (negative volume) is
-  // concave seen from the material: its hole reads small, so the correction
-  // enlarges it (the sign follows the shell's volume).
-  std::pair<double, double> blur_correction(const PatchSums& shell) const {
-    const auto& sigma = *settings.blur_sigma_um;
-    const double sz = sigma[2] * settings.axial_scale;
-    const double spread =
-        sigma[0] * sigma[0] * shell.nn[0] + sigma[1] * sigma[1] * shell.nn[1] + sz * sz * shell.nn[2];
-    if (shell.volume == 0 || shell.area <= 0) return {0.0, 0.0};
-    const double h = shell.area / (3 * std::abs(shell.volume));
-    return {std::copysign(h * spread, shell.volume), 2 * h * h * spread};
+  // Stage E - blur-bias correction of one patch (docs/measurement.md). The
+  // half-maximum surface sits delta inside the true one, delta = tr(K C) / 2
+  // (edge_curvature.hpp): the volume reads low by the integral of delta, which
+  // the edges give exactly; the area reads low by the integral of 2 H delta,
+  // taken tile by tile as (integral of 2H / area) x (integral of delta), so
+  // the curvature is local but averaged over a few voxels (a per-edge product
+  // would square the mesh's noise). Sign: a cavity is concave seen from the
+  // material, its delta is negative and the correction enlarges it.
+  static std::pair<double, double> blur_correction(const PatchSums& patch) {
+    const mc::CurvatureSums c = patch.curvature_total();
+    if (!(patch.area > 0)) return {c.shift, 0.0};
+    const double area = c.mean_curvature / patch.area * c.shift;
+    const double chord_gap = mc::contract(c.shape, c.chords) / patch.area;
+    return {c.shift + chord_gap, area};
   }
 
   // Stage D.
@@ -497,9 +638,16 @@ struct StreamingMeasurer::Impl {
       res.warnings.push_back(os.str());
     }
 
+    if (unpaired_edges > 0) {
+      // Cannot happen on the generated case table (every edge has two
+      // triangles); say so rather than silently under-correct.
+      res.warnings.push_back("blur correction: " + std::to_string(unpaired_edges) +
+                             " mesh edges without a partner triangle; correction incomplete");
+    }
     struct Shell {
       PatchSums sums;
       bool started = false;
+      double volume_correction = 0, area_correction = 0;
     };
     struct Object {
       std::uint64_t voxels = 0;
@@ -535,6 +683,11 @@ struct StreamingMeasurer::Impl {
           shell.started = true;
         }
         shell.sums.merge(sums);
+        if (blur_variance) {
+          const auto [dv, da] = blur_correction(sums);
+          shell.volume_correction += dv;
+          shell.area_correction += da;
+        }
       }
     }
     std::vector<ObjectMeasurement> listed;
@@ -549,14 +702,11 @@ struct StreamingMeasurer::Impl {
       ObjectMeasurement m;
       // Blur-bias correction (stage E), shell by shell.
       double outer_dv = 0, outer_da = 0;
-      if (settings.blur_sigma_um) {
-        for (const auto& [bg, shell] : o.shells) {
-          const auto [dv, da] = blur_correction(shell.sums);
-          m.volume_correction_um3 += dv;
-          if (&shell == outer) {
-            outer_dv = dv;
-            outer_da = da;
-          }
+      for (const auto& [bg, shell] : o.shells) {
+        m.volume_correction_um3 += shell.volume_correction;
+        if (&shell == outer) {
+          outer_dv = shell.volume_correction;
+          outer_da = shell.area_correction;
         }
       }
       m.volume_um3 = volume + m.volume_correction_um3;

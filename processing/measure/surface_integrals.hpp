@@ -25,6 +25,7 @@
 #include <initializer_list>
 #include <limits>
 
+#include "measure/edge_curvature.hpp"
 #include "measure/slab_polygonizer.hpp"
 
 namespace pinhole::processing::mc {
@@ -41,6 +42,19 @@ struct PatchSums {
                            -std::numeric_limits<double>::infinity(),
                            -std::numeric_limits<double>::infinity()};
   std::uint64_t triangles = 0;
+  // Half of the curvature of every edge of the patch's triangles (the other
+  // half belongs to the triangle across the edge), kept apart by where the
+  // edge lies - inside the slab, in its lower slice, in its upper slice - as
+  // the slice edges are only known once the neighbouring slab is measured;
+  // summing them in that fixed order keeps the bits independent of arrival order.
+  enum CurvatureSource { kInsideSlab, kLowerSlice, kUpperSlice };
+  std::array<CurvatureSums, 3> curvature{};
+  CurvatureSums curvature_total() const {
+    CurvatureSums c = curvature[kInsideSlab];
+    c.add(curvature[kLowerSlice]);
+    c.add(curvature[kUpperSlice]);
+    return c;
+  }
 
   void add_triangle(const Vec3& pa, const Vec3& pb, const Vec3& pc) {
     const double a[3] = {pa.x - origin.x, pa.y - origin.y, pa.z - origin.z};
@@ -89,6 +103,7 @@ struct PatchSums {
       hi[i] = std::max(hi[i], other.hi[i]);
     }
     triangles += other.triangles;
+    for (int i = 0; i < 3; ++i) curvature[i].add(other.curvature[i]);
   }
 };
 

@@ -72,7 +72,9 @@ TEST(StreamingMeasurer, ArrivalOrderDoesNotChangeABit) {
   e.rotation = testing::random_rotation(rng);
   const Phantom ph = render(spec, {e, ball(6.5, 5.8, 6.0, 0.6)});
   const int d = ph.grid.depth;
-  for (MeasureSettings settings : {iso130(), MeasureSettings{}}) {  // numeric and auto iso
+  MeasureSettings corrected = iso130();  // with the curvature's slice edges paired late
+  corrected.blur_sigma_um = ph.blur_sigma_um;
+  for (MeasureSettings settings : {iso130(), MeasureSettings{}, corrected}) {  // numeric, auto iso
     const MeasurementResult in_order = measure(ph, settings);
     ASSERT_EQ(in_order.objects.size(), 2u);
     std::vector<int> reversed = testing::in_order(d);
@@ -194,6 +196,20 @@ TEST(StreamingMeasurer, HollowShellEnclosesMoreThanItsMaterial) {
   EXPECT_NEAR(o.volume_um3 / (v_outer - v_inner), 1.0, 0.05);
   EXPECT_NEAR(o.area_um2 / (4 * std::numbers::pi * 4.0), 1.0, 0.03);  // outer area only
   EXPECT_NEAR(o.centroid_um[2], 3.9, 0.02);
+
+  // The correction shrinks the material where it lines the cavity (concave
+  // seen from the material) and grows the outer shell: both get closer.
+  MeasureSettings s = iso130();
+  s.blur_sigma_um = ph.blur_sigma_um;
+  const auto c = measure(ph, s);
+  ASSERT_EQ(c.objects.size(), 1u);
+  EXPECT_TRUE(c.warnings.empty());
+  const double cavity_before = o.enclosed_volume_um3 - o.volume_um3;
+  const double cavity_after = c.objects[0].enclosed_volume_um3 - c.objects[0].volume_um3;
+  EXPECT_GT(cavity_after, cavity_before);
+  EXPECT_LT(std::abs(c.objects[0].enclosed_volume_um3 / v_outer - 1),
+            std::abs(o.enclosed_volume_um3 / v_outer - 1));
+  EXPECT_LT(std::abs(cavity_after / v_inner - 1), std::abs(cavity_before / v_inner - 1));
 }
 
 // Objects nested in a cavity are separate objects; the capsule's outer shell
