@@ -10,3 +10,6 @@ add_library(pinhole_drivers
 )
 target_include_directories(pinhole_drivers PUBLIC include)
 target_link_libraries(pinhole_drivers PUBLIC yaml-cpp fmt::fmt)
+
+# Real drivers; tools/install-deps.sh installs what they need.
+add_subdirectory(usb)

@@ -12,10 +12,18 @@ packages=(
   libtiff-dev
   # OME-XML parsing in acquisition/storage (a real XML parser, not string search)
   libpugixml-dev
+  # the daemon: HTTP API (header-only), PNG previews; curl drives its integration tests
+  libcpp-httplib-dev libpng-dev zlib1g-dev curl
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
   # real readers the integration tests open our stacks with
   python3-tifffile python3-numpy imagej openjdk-17-jdk-headless
+  # real drivers (drivers/aravis, drivers/usb, drivers/v4l2) and the fakes their tests run against
+  libaravis-dev aravis-tools aravis-tools-cli
+  libusb-1.0-0-dev umockdev libumockdev-dev libftdi1-dev
+  v4l-utils libv4l-dev
+  # network namespaces for the fake GigE Vision camera fixtures (unshare, ip)
+  iproute2 util-linux
 )
 
 missing=()

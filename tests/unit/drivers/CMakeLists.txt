@@ -3,3 +3,9 @@ pinhole_add_test(drivers_unit_tests
   LIBS pinhole_drivers
   LABELS unit drivers)
 target_include_directories(drivers_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+
+foreach(dir usb aravis v4l2)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
