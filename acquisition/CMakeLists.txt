@@ -12,6 +12,7 @@ add_library(pinhole_acquisition
   engine/scan_runner.cpp
   engine/stack_writer_sink.cpp
   plan/config_kind.cpp
+  plan/schedule.cpp
   plan/scan_plan.cpp
   report/report.cpp
 )
@@ -30,3 +31,28 @@ add_executable(pinhole
 )
 target_link_libraries(pinhole PRIVATE pinhole_acquisition CLI11::CLI11)
 set_target_properties(pinhole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# pinholed: the daemon library (HTTP API, scan queue, state dir) and executable.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(PNG REQUIRED)
+add_library(pinhole_daemon
+  daemon/api_routes.cpp
+  daemon/bearer_token.cpp
+  daemon/daemon_client.cpp
+  daemon/event_follower.cpp
+  daemon/event_stream.cpp
+  daemon/frame_png.cpp
+  daemon/http_server.cpp
+  daemon/listen_address.cpp
+  daemon/metrics_text.cpp
+  daemon/plan_intake.cpp
+  daemon/scan_id.cpp
+  daemon/scan_service.cpp
+  daemon/scan_status.cpp
+  daemon/state_store.cpp
+)
+target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE PNG::PNG)
+
+add_executable(pinholed daemon/main.cpp)
+target_link_libraries(pinholed PRIVATE pinhole_daemon CLI11::CLI11)
+set_target_properties(pinholed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

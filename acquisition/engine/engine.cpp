@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "pinhole/acquisition/plan/schedule.hpp"
 #include "pinhole/drivers/device_error.hpp"
 
 namespace pinhole::acquisition {
@@ -79,46 +81,81 @@ void Engine::apply_channel(const ChannelPlan& channel) {
   detector_running_ = true;
 }
 
-FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass, int pass_slice,
-                         int grid_index, double z_commanded_um, double z_readback_um,
-                         EngineOutcome& outcome) {
+drivers::Frame Engine::grab_one(EngineOutcome& outcome) {
   drivers::Detector& detector = *instrument_.detector;
   for (int attempt = 1;; ++attempt) {
     try {
       detector.trigger();
-      auto frame = std::make_shared<drivers::Frame>(
-          detector.grab(std::chrono::milliseconds(plan_.frame_timeout_ms)));
-      const drivers::Roi& roi = channel.detector.roi;
-      if (frame->width != roi.width || frame->height != roi.height ||
-          frame->format != channel.detector.format ||
-          frame->pixels.size() != frame->expected_bytes()) {
-        throw drivers::DeviceError(
-            detector.name(), "grab",
-            fmt::format("frame of {}x{} {} ({} bytes), expected {}x{} {}", frame->width,
-                        frame->height, to_string(frame->format), frame->pixels.size(), roi.width,
-                        roi.height, to_string(channel.detector.format)));
-      }
-      drivers::FrameMeta& m = frame->meta;
-      m.channel = channel.name;
-      m.channel_index = channel_index;
-      m.pass = pass;
-      m.pass_slice = pass_slice;
-      m.grid_index = grid_index;
-      m.z_commanded_um = z_commanded_um;
-      m.z_readback_um = z_readback_um;
-      m.exposure_us = channel.detector.exposure_us;
-      m.gain = channel.detector.gain;
-      m.offset = channel.detector.offset;
-      m.laser_line_nm = channel.light.laser_line_nm;
-      m.laser_power_pct = channel.light.laser_power_pct;
-      m.scan_time_s = instrument_.clock->now_s() - scan_start_s_;
-      return frame;
+      return detector.grab(std::chrono::milliseconds(plan_.frame_timeout_ms));
     } catch (const drivers::TimeoutError& e) {
       if (attempt >= kGrabAttempts) throw;
       ++outcome.grab_retries;
       spdlog::warn("{} (attempt {} of {}), retrying", e.what(), attempt, kGrabAttempts);
     }
   }
+}
+
+namespace {
+// Combines N frames of one z into one: mean rounded to nearest, or sum clipped.
+void combine_into(drivers::Frame& first, const std::vector<drivers::Frame>& rest, bool sum) {
+  const std::size_t n = std::size_t{first.width} * first.height;
+  const bool wide = first.format == drivers::PixelFormat::Mono16;
+  const std::uint32_t max = wide ? 65535u : 255u;
+  const std::uint32_t count = static_cast<std::uint32_t>(rest.size() + 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t x = i % first.width, y = static_cast<std::uint32_t>(i / first.width);
+    std::uint32_t total = first.value(x, y);
+    for (const auto& f : rest) total += f.value(x, y);
+    const std::uint32_t v = sum ? std::min(total, max) : (total + count / 2) / count;
+    if (wide) {
+      const auto v16 = static_cast<std::uint16_t>(v);
+      std::memcpy(first.pixels.data() + 2 * i, &v16, 2);
+    } else {
+      first.pixels[i] = static_cast<std::uint8_t>(v);
+    }
+  }
+}
+}  // namespace
+
+FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass, int pass_slice,
+                     int grid_index, double z_commanded_um, double z_readback_um,
+                     EngineOutcome& outcome) {
+  drivers::Detector& detector = *instrument_.detector;
+  auto frame = std::make_shared<drivers::Frame>(grab_one(outcome));
+  std::vector<drivers::Frame> more;
+  for (int i = 1; i < channel.averaging.frames; ++i) more.push_back(grab_one(outcome));
+  const drivers::Roi& roi = channel.detector.roi;
+  if (frame->width != roi.width || frame->height != roi.height ||
+      frame->format != channel.detector.format ||
+      frame->pixels.size() != frame->expected_bytes()) {
+    throw drivers::DeviceError(
+        detector.name(), "grab",
+        fmt::format("frame of {}x{} {} ({} bytes), expected {}x{} {}", frame->width,
+                    frame->height, to_string(frame->format), frame->pixels.size(), roi.width,
+                    roi.height, to_string(channel.detector.format)));
+  }
+  for (const auto& f : more) {
+    if (f.width != frame->width || f.height != frame->height || f.format != frame->format ||
+        f.pixels.size() != frame->expected_bytes()) {
+      throw drivers::DeviceError(detector.name(), "grab", "frames of one average differ in size");
+    }
+  }
+  if (!more.empty()) combine_into(*frame, more, channel.averaging.sum);
+  drivers::FrameMeta& m = frame->meta;
+  m.channel = channel.name;
+  m.channel_index = channel_index;
+  m.pass = pass;
+  m.pass_slice = pass_slice;
+  m.grid_index = grid_index;
+  m.z_commanded_um = z_commanded_um;
+  m.z_readback_um = z_readback_um;
+  m.exposure_us = channel.detector.exposure_us;
+  m.gain = channel.detector.gain;
+  m.offset = channel.detector.offset;
+  m.laser_line_nm = channel.light.laser_line_nm;
+  m.laser_power_pct = channel.light.laser_power_pct;
+  m.scan_time_s = instrument_.clock->now_s() - scan_start_s_;
+  return frame;
 }
 
 EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
@@ -137,29 +174,24 @@ EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
                                                instrument_.stage->limits().max_um));
       }
     }
-    for (int pass = 0; pass < plan_.passes.count; ++pass) {
-      const std::vector<int> indices = plan_.passes.grid_indices(pass, plan_.grid.slices);
-      for (int pass_slice = 0; pass_slice < static_cast<int>(indices.size()); ++pass_slice) {
-        while (control.pause && !control.cancel) clock.sleep_for_s(0.01);
-        if (control.cancel) {
-          outcome.state = ScanState::Cancelled;
-          outcome.reason = "cancelled by request";
-          break;
-        }
-        const int g = indices[pass_slice];
-        const double z_um = plan_.grid.z_um(g);
-        move_and_settle(z_um);
-        const double z_readback = instrument_.stage->position_um();
-        for (int c = 0; c < static_cast<int>(plan_.channels.size()); ++c) {
-          if (c != active_channel_) {
-            apply_channel(plan_.channels[c]);
-            active_channel_ = c;
-          }
-          bus.publish(acquire(plan_.channels[c], c, pass, pass_slice, g, z_um, z_readback, outcome));
-          ++outcome.frames_published;
-        }
+    for (const ScheduleStep& step : build_schedule(plan_)) {
+      while (control.pause && !control.cancel) clock.sleep_for_s(0.01);
+      if (control.cancel) {
+        outcome.state = ScanState::Cancelled;
+        outcome.reason = "cancelled by request";
+        break;
       }
-      if (outcome.state == ScanState::Cancelled) break;
+      move_and_settle(step.z_um);
+      const double z_readback = instrument_.stage->position_um();
+      for (const int c : step.channels) {
+        if (c != active_channel_) {
+          apply_channel(plan_.channels[c]);
+          active_channel_ = c;
+        }
+        bus.publish(acquire(plan_.channels[c], c, step.pass, step.pass_slice, step.grid_index,
+                            step.z_um, z_readback, outcome));
+        ++outcome.frames_published;
+      }
     }
     if (outcome.state == ScanState::Running) outcome.state = ScanState::Completed;
   } catch (const std::exception& e) {

@@ -132,7 +132,7 @@ processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from
 ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes,
                          const drivers::DetectorSettings& shared_detector) {
   node.allow_only({"name", "dye", "laser_line_nm", "laser_power_pct", "emission_nm", "gain",
-                   "offset", "exposure_us", "pixel_dwell_us", "measure"});
+                   "offset", "exposure_us", "pixel_dwell_us", "averaging", "measure"});
   ChannelPlan ch;
   ch.name = node.string("name");
   if (ch.name.empty()) node.child("name").fail("must not be empty");
@@ -174,6 +174,14 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
   if (node.has("pixel_dwell_us")) ch.detector.pixel_dwell_us = node.number_in("pixel_dwell_us", 0.01, 1e6);
   else ch.detector.exposure_us = node.number_in("exposure_us", 1, 6e7);
 
+  if (auto avg = node.optional_child("averaging")) {
+    avg->allow_only({"frames", "mode"});
+    const ConfigNode frames = avg->child("frames");
+    const long long n = frames.as_integer();
+    if (n < 1 || n > 256) frames.fail(fmt::format("must be between 1 and 256 (got {})", n));
+    ch.averaging.frames = static_cast<int>(n);
+    ch.averaging.sum = avg->choice_or("mode", {"mean", "sum"}, "mean") == "sum";
+  }
   if (auto m = node.optional_child("measure")) {
     ch.measure = true;
     ch.measure_settings = read_measure(*m, ch.blur_from_instrument_psf);
@@ -184,7 +192,8 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
 }  // namespace
 
 ScanPlan parse_plan(const ConfigNode& root) {
-  root.allow_only({"name", "description", "hardware", "dyes", "stack", "detector", "channels"});
+  root.allow_only({"name", "description", "hardware", "dyes", "stack", "detector", "channels",
+                   "channel_order"});
   ScanPlan plan;
   plan.source = root.source();
   plan.name = root.string("name");
@@ -245,6 +254,10 @@ ScanPlan parse_plan(const ConfigNode& root) {
     plan.channels.push_back(std::move(ch));
   }
   if (plan.channels.empty()) channels.fail("must list at least one channel");
+  plan.order = root.choice_or("channel_order", {"frame-sequential", "stack-sequential"},
+                              "frame-sequential") == "frame-sequential"
+                   ? ChannelOrder::FrameSequential
+                   : ChannelOrder::StackSequential;
   for (std::size_t i = 0; i < plan.channels.size(); ++i) {
     if (plan.channels[i].measure && plan.grid.slices < 2) {
       channels.elements()[i].child("measure").fail("needs at least 2 slices in the stack");

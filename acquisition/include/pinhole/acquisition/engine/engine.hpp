@@ -46,6 +46,7 @@ class Engine {
   void move_and_settle(double z_um);
   void wait_for_move(double z_um);
   void apply_channel(const ChannelPlan& channel);
+  drivers::Frame grab_one(EngineOutcome& outcome);  // with the timeout retry policy
   FramePtr acquire(const ChannelPlan& channel, int channel_index, int pass, int pass_slice,
                    int grid_index, double z_commanded_um, double z_readback_um,
                    EngineOutcome& outcome);

@@ -50,11 +50,21 @@ struct BacklashPlan {
   double overshoot_um = 0.0;
 };
 
+// N frames at each z combined into one plane: their mean (rounded) or their sum
+// (clipped at the format's maximum).
+struct AveragingPlan {
+  int frames = 1;
+  bool sum = false;
+};
+
+enum class ChannelOrder { FrameSequential, StackSequential };
+
 struct ChannelPlan {
   std::string name;
   drivers::Dye dye;
   drivers::LightPathSettings light;
   drivers::DetectorSettings detector;
+  AveragingPlan averaging;
   bool measure = false;
   processing::MeasureSettings measure_settings;
   // `blur_correction: psf`: the instrument's PSF for this channel fills
@@ -73,6 +83,7 @@ struct ScanPlan {
   SettlePlan settle;
   BacklashPlan backlash;
   std::vector<ChannelPlan> channels;
+  ChannelOrder order = ChannelOrder::FrameSequential;
   int frame_timeout_ms = 10000;  // a point scanner's 512 x 512 frame at 8 us dwell takes 2 s
 };
 std::ostream& operator<<(std::ostream& os, const ScanPlan& plan);
