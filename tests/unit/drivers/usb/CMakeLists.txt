@@ -1,5 +1,8 @@
 # The APT stage: pure codec tests, and the real libusb against an FTDI + APT
 # device model on libumockdev (the binary re-executes itself under umockdev-wrapper).
+# The directory label reaches the gtest-discovered tests (a list through
+# gtest_discover_tests' PROPERTIES keeps only its first element).
+set_property(DIRECTORY PROPERTY LABELS drivers)
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 
