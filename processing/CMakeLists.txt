@@ -7,6 +7,8 @@ add_library(pinhole_processing
   measure/streaming_measurer.cpp
   threshold/estimate_iso.cpp
   filters/median_3x3.cpp
+  filters/prefilter_names.cpp
+  filters/slice_smoother.cpp
 )
 target_include_directories(pinhole_processing
   PUBLIC include

@@ -28,14 +28,4 @@ void median(const T* src, T* dst, int w, int h) {
 void median_3x3(const std::uint8_t* src, std::uint8_t* dst, int w, int h) { median(src, dst, w, h); }
 void median_3x3(const std::uint16_t* src, std::uint16_t* dst, int w, int h) { median(src, dst, w, h); }
 
-std::string_view to_string(Prefilter f) { return f == Prefilter::Median2D ? "median-2d" : "none"; }
-
-std::optional<Prefilter> parse_prefilter(std::string_view text) {
-  if (text == "none") return Prefilter::None;
-  if (text == "median-2d") return Prefilter::Median2D;
-  return std::nullopt;
-}
-
-std::ostream& operator<<(std::ostream& os, Prefilter f) { return os << to_string(f); }
-
 }  // namespace pinhole::processing

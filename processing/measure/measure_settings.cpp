@@ -45,6 +45,10 @@ std::ostream& operator<<(std::ostream& os, const MeasureSettings& s) {
   }
   os << ", vertices " << s.vertices << ", ambiguity " << s.ambiguity;
   if (s.prefilter != Prefilter::None) os << ", prefilter " << s.prefilter;
+  if (s.prefilter == Prefilter::Gaussian3D) {
+    os << " (" << s.gaussian_sigma_um[0] << ", " << s.gaussian_sigma_um[1] << ", "
+       << s.gaussian_sigma_um[2] << ") um";
+  }
   os << ", min_object "
      << s.min_object_um3 << " um3, axial_scale " << s.axial_scale;
   if (s.blur_sigma_um) {

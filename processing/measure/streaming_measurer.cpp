@@ -37,6 +37,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "filters/slice_smoother.hpp"
 #include "measure/label_forest.hpp"
 #include "measure/mesh_edges.hpp"
 #include "measure/slab_polygonizer.hpp"
@@ -101,6 +102,11 @@ struct SliceRecord {
   // Mesh edges lying in this slice, from the slab below / above it, waiting
   // for the other slab (only with the blur correction).
   std::vector<mc::HalfEdge> edges_from_lower_slab, edges_from_upper_slab;
+  // gaussian-3d: the smoothed slice (until prepared) and the z variance the
+  // smoothing added here.
+  std::vector<float> smoothed;
+  bool smoothed_ready = false;
+  double smoothing_variance_z = 0;
 };
 
 struct SlabRecord {
@@ -132,8 +138,14 @@ struct StreamingMeasurer::Impl {
   std::vector<NodeInfo> node_info;  // by forest node
   std::unique_ptr<PreparedSlice> virtual_slice;
   // Diagonal of the blur covariance (um^2, z after axial_scale) when the blur
-  // correction is on.
+  // correction is on: the PSF's plus the gaussian-3d prefilter's lateral
+  // part; the prefilter's z part varies with the local z spacing and is added
+  // per slice (variance_at()).
   std::optional<std::array<double, 3>> blur_variance;
+  std::unique_ptr<filters::SliceSmoother> smoother;  // gaussian-3d only
+  // gaussian-3d with auto iso: voxels at the top of the range (clip_level)
+  // enter the smoother as clipped_value (IsoEstimate::clipped_mean).
+  float clip_level = std::numeric_limits<float>::infinity(), clipped_value = 0;
   std::size_t unpaired_edges = 0;  // mesh edges without a partner (0 when closed)
 
   Impl(Grid g, MeasureSettings s) : grid(g), settings(std::move(s)) {
@@ -171,6 +183,20 @@ struct StreamingMeasurer::Impl {
       const double sz = sg[2] * settings.axial_scale;
       blur_variance = std::array<double, 3>{sg[0] * sg[0], sg[1] * sg[1], sz * sz};
     }
+    if (settings.prefilter == Prefilter::Gaussian3D) {
+      for (double sigma : settings.gaussian_sigma_um) {
+        if (!(sigma >= 0) || !std::isfinite(sigma)) {
+          bad_input("gaussian_sigma_um must be finite and >= 0 (got ", sigma, ")");
+        }
+      }
+      smoother = std::make_unique<filters::SliceSmoother>(grid.width, grid.height, grid.depth,
+                                                          grid.pixel_x_um, grid.pixel_y_um,
+                                                          settings.gaussian_sigma_um);
+      auto v = blur_variance.value_or(std::array<double, 3>{0, 0, 0});
+      v[0] += smoother->variance_x_um2();
+      v[1] += smoother->variance_y_um2();
+      blur_variance = v;
+    }
     slices.resize(grid.depth);
     slabs.resize(grid.depth + 1);
     iso = settings.iso;
@@ -180,7 +206,19 @@ struct StreamingMeasurer::Impl {
   // the iso allows it.
   double pad_value() const { return *iso > 0 ? 0.0 : *iso - 1.0; }
 
-  bool slice_ready(int k) const { return k < 0 || k >= grid.depth || slices[k].present; }
+  bool slice_ready(int k) const {
+    return k < 0 || k >= grid.depth ||
+           (slices[k].present && (!smoother || slices[k].smoothed_ready));
+  }
+  // The blur variance at slice k (the virtual slices take their neighbour's).
+  double smoothing_variance_z(int k) const {
+    return slices[std::clamp(k, 0, grid.depth - 1)].smoothing_variance_z;
+  }
+  std::array<double, 3> variance_at(double smoothing_z) const {
+    std::array<double, 3> v = *blur_variance;
+    v[2] += smoothing_z;
+    return v;
+  }
   double z_of(int k) const {
     if (k < 0) return 2 * slices[0].z_um - slices[1].z_um;
     if (k >= grid.depth) return 2 * slices[grid.depth - 1].z_um - slices[grid.depth - 2].z_um;
@@ -270,11 +308,26 @@ struct StreamingMeasurer::Impl {
     rec.z_um = z;
     ++received;
 
-    if (!iso && received == grid.depth) resolve_auto_iso();
+    const bool resolving = !iso && received == grid.depth;
+    if (resolving) resolve_auto_iso();
     if (!iso) return;
-    // Slabs this slice (or its z) may have completed, in grid order.
-    for (int s : {-1, k - 1, k, grid.depth - 1}) {
-      if (slab_ready(s)) measure_slab(s);
+    // Slices now usable downstream: this one, or those it let the smoother
+    // finish (all of them once an auto iso is resolved).
+    std::vector<int> usable;
+    if (smoother) {
+      if (resolving) {
+        for (int j = 0; j < grid.depth; ++j) smooth(j, usable);
+      } else {
+        smooth(k, usable);
+      }
+    } else {
+      usable.push_back(k);
+    }
+    // Slabs they (or this z) may have completed.
+    for (int j : usable) {
+      for (int s : {-1, j - 1, j, grid.depth - 1}) {
+        if (slab_ready(s)) measure_slab(s);
+      }
     }
     if (complete_now()) {
       for (int s = -1; s < grid.depth; ++s) {
@@ -284,6 +337,25 @@ struct StreamingMeasurer::Impl {
   }
 
   bool complete_now() const { return received == grid.depth; }
+
+  // gaussian-3d: hands slice k to the smoother (its raw copy is no longer
+  // needed) and collects the slices this finished.
+  void smooth(int k, std::vector<int>& usable) {
+    SliceRecord& rec = slices[k];
+    std::vector<float> values(std::size_t(grid.width) * grid.height);
+    for (std::size_t p = 0; p < values.size(); ++p) {
+      values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
+      if (values[p] >= clip_level) values[p] = clipped_value;
+    }
+    rec.raw8 = {};
+    rec.raw16 = {};
+    for (int j : smoother->add(k, rec.z_um, std::move(values))) {
+      slices[j].smoothed = smoother->take(j);
+      slices[j].smoothed_ready = true;
+      slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
+      usable.push_back(j);
+    }
+  }
 
   // Auto iso: resolved from the whole stack, once it is complete, so that it is
   // the same for every arrival order (correctness over latency: slices are held
@@ -301,6 +373,13 @@ struct StreamingMeasurer::Impl {
     // An invalid estimate (no contrast) still gives a level: above the data,
     // so the result is an empty, flagged one.
     iso = iso_estimate->valid ? iso_estimate->iso : data_max + 1.0;
+    if (smoother && iso_estimate->valid) {
+      // The smoothed data are local means: the level between the mean
+      // background and the plateau, clipped voxels restored to their mean.
+      iso = 0.5 * (iso_estimate->background_mean + iso_estimate->plateau_mean);
+      clipped_value = float(iso_estimate->clipped_mean);
+      clip_level = bits == 8 ? 255.0f : 65535.0f;
+    }
   }
 
   PreparedSlice& prepare(int k) {
@@ -325,7 +404,9 @@ struct StreamingMeasurer::Impl {
     for (int y = 0; y < grid.height; ++y) {
       for (int x = 0; x < grid.width; ++x) {
         const std::size_t src = std::size_t(y) * grid.width + x;
-        const float v = bits == 8 ? float(rec.raw8[src]) : float(rec.raw16[src]);
+        const float v = smoother ? rec.smoothed[src]
+                        : bits == 8 ? float(rec.raw8[src])
+                                    : float(rec.raw16[src]);
         const std::size_t dst = std::size_t(y + 1) * pw + x + 1;
         p->values[dst] = v;
         p->in[dst] = double(v) >= level;
@@ -333,6 +414,7 @@ struct StreamingMeasurer::Impl {
     }
     rec.raw8 = {};
     rec.raw16 = {};
+    rec.smoothed = {};
     p->labels = mc::label_slice(p->values.data(), p->in.data(), pw, ph, level, settings.ambiguity);
     register_labels(k, p->labels, k == 0 || k == grid.depth - 1);
     rec.prepared = std::move(p);
@@ -373,7 +455,8 @@ struct StreamingMeasurer::Impl {
 
   // Stage C': the three edges of one triangle, for the local curvature.
   void add_half_edges(int s, const mc::CubeLoop& loop, const std::array<std::uint8_t, 3>& tri,
-                      std::uint32_t patch, SlabEdges& edges) {
+                      std::uint32_t patch, const std::array<double, 3>& variance,
+                      SlabEdges& edges) {
     const auto& vtx = *loop.vertex;
     const mc::Vec3 normal = mc::unit(
         mc::cross(mc::sub(vtx[tri[1]], vtx[tri[0]]), mc::sub(vtx[tri[2]], vtx[tri[0]])));
@@ -399,7 +482,8 @@ struct StreamingMeasurer::Impl {
         edges.upper_slice.push_back(h);
       } else {
         edges.inside.add(h, [&](const mc::HalfEdge& a, const mc::HalfEdge& b) {
-          add_edge_curvature(s, a, PatchSums::kInsideSlab, s, b, PatchSums::kInsideSlab);
+          add_edge_curvature(s, a, PatchSums::kInsideSlab, s, b, PatchSums::kInsideSlab,
+                             variance);
         });
       }
     }
@@ -414,8 +498,9 @@ struct StreamingMeasurer::Impl {
     return slabs[s + 1].patches[index].second;
   }
   void add_edge_curvature(int sa, const mc::HalfEdge& a, int source_a, int sb,
-                          const mc::HalfEdge& b, int source_b) {
-    mc::CurvatureSums c = mc::evaluate_edge(a, b, *blur_variance);
+                          const mc::HalfEdge& b, int source_b,
+                          const std::array<double, 3>& variance) {
+    mc::CurvatureSums c = mc::evaluate_edge(a, b, variance);
     c.scale(0.5);
     patch_of(sa, a.patch).curvature[source_a].add(c);
     patch_of(sb, b.patch).curvature[source_b].add(c);
@@ -424,11 +509,12 @@ struct StreamingMeasurer::Impl {
   // Once both slabs around slice k are measured: its edges, in name order.
   void pair_edges_in_slice(int k) {
     SliceRecord& rec = slices[k];
+    const std::array<double, 3> variance = variance_at(smoothing_variance_z(k));
     unpaired_edges += mc::pair_slice_edges(
         rec.edges_from_lower_slab, rec.edges_from_upper_slab,
         [&](const mc::HalfEdge& below, const mc::HalfEdge& above) {
           add_edge_curvature(k - 1, below, PatchSums::kUpperSlice, k, above,
-                             PatchSums::kLowerSlice);
+                             PatchSums::kLowerSlice, variance);
         });
     rec.edges_from_lower_slab = {};
     rec.edges_from_upper_slab = {};
@@ -482,6 +568,10 @@ struct StreamingMeasurer::Impl {
     std::size_t last_index = 0;
     std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;
     SlabEdges edges;
+    const std::array<double, 3> slab_variance =
+        blur_variance
+            ? variance_at(0.5 * (smoothing_variance_z(s) + smoothing_variance_z(s + 1)))
+            : std::array<double, 3>{};
     building_patches = &patches;
     building_slab = s;
 
@@ -515,7 +605,9 @@ struct StreamingMeasurer::Impl {
                t < loop.entry->loop_triangle_begin[loop.loop + 1]; ++t) {
             const auto& tri = loop.entry->triangles[t];
             sums.add_triangle(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
-            if (blur_variance) add_half_edges(s, loop, tri, std::uint32_t(last_index), edges);
+            if (blur_variance) {
+              add_half_edges(s, loop, tri, std::uint32_t(last_index), slab_variance, edges);
+            }
           }
         },
         [&](int cx, int cy, int face, bool join_in) {

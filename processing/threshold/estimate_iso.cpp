@@ -1,6 +1,7 @@
 #include "pinhole/processing/estimate_iso.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -157,6 +158,35 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
     est.note = "objects too thin for a clean plateau; used the Otsu classes";
   }
   est.plateau = median(plateau_h, plateau_n);
+  {
+    double sum = 0;
+    for (std::size_t v = 0; v < levels; ++v) sum += double(v) * double(background_h[v]);
+    est.background_mean = sum / double(background_n);
+    // 15.87 % quantile of the plateau: one sigma below the centre.
+    const std::uint64_t rank = std::uint64_t(0.1587 * double(plateau_n));
+    std::uint64_t seen = 0;
+    double low = est.plateau;
+    for (std::size_t v = 0; v < levels; ++v) {
+      seen += plateau_h[v];
+      if (seen > rank) {
+        low = double(v);
+        break;
+      }
+    }
+    const double top = double(levels - 1);
+    const double sigma = est.plateau - low;
+    est.clipped_mean = top;
+    if (sigma > 0 && plateau_h[levels - 1] > 0) {
+      const double a = (top - est.plateau) / sigma;
+      const double tail = 0.5 * std::erfc(a / std::sqrt(2.0));
+      const double density = std::exp(-0.5 * a * a) / std::sqrt(2 * 3.14159265358979323846);
+      if (tail > 1e-12) est.clipped_mean = std::max(top, est.plateau + sigma * density / tail);
+    }
+    double psum = 0;
+    for (std::size_t v = 0; v + 1 < levels; ++v) psum += double(v) * double(plateau_h[v]);
+    psum += est.clipped_mean * double(plateau_h[levels - 1]);
+    est.plateau_mean = psum / double(plateau_n);
+  }
   est.background = median(background_h, background_n);
   est.iso = 0.5 * (est.background + est.plateau);
   est.valid = est.plateau > est.background;

@@ -23,12 +23,22 @@ const double kFwhm = 2 * std::sqrt(2 * std::log(2.0));
 // The notes' confocal PSF: lateral FWHM 0.25 um, axial 0.70 um.
 const double kPsfXy = 0.25 / kFwhm, kPsfZ = 0.70 / kFwhm;
 
+enum class Pipeline {
+  Raw,        // iso at the known half-maximum, no prefilter, no correction
+  Corrected,  // iso at the known half-maximum, blur correction from the PSF
+  // The recommended pipeline (docs/measurement.md), the same for every case:
+  // auto iso, gaussian-3d prefilter at its default sigma, the PSF's blur.
+  Default,
+};
+
 struct Row {
   const char* name;
   double step_z_um;
   double max_ratio;  // longest / shortest semi-axis (1 = balls)
-  bool correct;      // blur-bias correction on
+  Pipeline pipeline;
   double volume_bound_pct, area_bound_pct;  // < 0: report only
+  bool bead = false;  // the report's 15 um bead instead of 2-3 um semi-axes
+  double photons_lo = 0, photons_hi = 0;  // photons in the interior (0: noise-free)
 };
 
 struct Stats {
@@ -48,7 +58,7 @@ Stats run_row(const Row& row) {
   for (int centre = 0; centre < 8; ++centre) {
     for (int orientation = 0; orientation < 8; ++orientation) {
       // Shortest semi-axis >= 10 lateral voxels; longest up to max_ratio x that.
-      const double shortest = 2.0 + u(rng);
+      const double shortest = row.bead ? 7.5 : 2.0 + u(rng);
       Ellipsoid e;
       const double ratio = 1 + (row.max_ratio - 1) * (orientation + u(rng)) / 8.0;
       e.semi_axes_um = {shortest * ratio, shortest * (1 + (ratio - 1) * u(rng)), shortest};
@@ -58,6 +68,11 @@ Stats run_row(const Row& row) {
       spec.psf_sigma_xy_um = kPsfXy;
       spec.psf_sigma_z_um = kPsfZ;
       spec.supersampling = 3;
+      if (row.photons_hi > 0) {
+        spec.photons_at_plateau = row.photons_lo + (row.photons_hi - row.photons_lo) * u(rng);
+        spec.excess_noise_factor = 1.2;  // PMT
+        spec.noise_seed = 1000 * centre + orientation + 1;
+      }
       double extent[3];
       for (int i = 0; i < 3; ++i) {
         double s2 = 0;
@@ -72,8 +87,9 @@ Stats run_row(const Row& row) {
                      extent[2] + u(rng) * spec.step_z_um};
       const auto ph = testing::render(spec, {e});
       MeasureSettings s;
-      s.iso = 0.5 * (spec.background + spec.plateau);
-      if (row.correct) s.blur_sigma_um = ph.blur_sigma_um;
+      if (row.pipeline != Pipeline::Default) s.iso = 0.5 * (spec.background + spec.plateau);
+      if (row.pipeline != Pipeline::Raw) s.blur_sigma_um = ph.blur_sigma_um;
+      if (row.pipeline == Pipeline::Default) s.prefilter = Prefilter::Gaussian3D;
       const auto r = testing::measure(ph, s);
       EXPECT_EQ(r.objects.size(), 1u);
       if (r.objects.size() != 1) continue;
@@ -107,19 +123,31 @@ TEST_P(AccuracySweep, WorstCaseWithinBounds) {
   }
 }
 
-// Bounds: issue 3 asks for <= 0.25 % volume and <= 0.3 % area on this data.
-// Met for the volume of balls. Not yet met: ellipsoid volumes (the correction
-// uses a sphere-equivalent curvature; 3:1 shapes need the local one) and the
-// area everywhere (marching cubes' own +0.15..0.25 % area bias remains). The
-// bounds below are the regression limits of the current method.
+// Issue 3's bounds. Noise-free blurred objects: <= 0.25 % volume, <= 0.3 %
+// area, measured against the physical object with the blur corrected.
 INSTANTIATE_TEST_SUITE_P(
     NoiseFreeBlurred, AccuracySweep,
     ::testing::Values(
-        Row{"balls, dz 0.2622, uncorrected", 0.2622, 1.0, false, -1, -1},
-        Row{"balls, dz 0.2622, blur-corrected", 0.2622, 1.0, true, 0.25, 0.35},
-        Row{"ellipsoids <= 3:1, dz 0.2622, uncorrected", 0.2622, 3.0, false, -1, -1},
-        Row{"ellipsoids <= 3:1, dz 0.2622, blur-corrected", 0.2622, 3.0, true, 0.8, 0.35},
-        Row{"ellipsoids <= 3:1, dz 0.1311, blur-corrected", 0.1311, 3.0, true, 0.8, 0.35}));
+        Row{"balls, dz 0.2622, uncorrected", 0.2622, 1.0, Pipeline::Raw, -1, -1},
+        Row{"balls, dz 0.2622, blur-corrected", 0.2622, 1.0, Pipeline::Corrected, 0.25, 0.3},
+        Row{"ellipsoids <= 3:1, dz 0.2622, uncorrected", 0.2622, 3.0, Pipeline::Raw, -1, -1},
+        Row{"ellipsoids <= 3:1, dz 0.2622, blur-corrected", 0.2622, 3.0, Pipeline::Corrected, 0.25, 0.3},
+        Row{"ellipsoids <= 3:1, dz 0.1311, blur-corrected", 0.1311, 3.0, Pipeline::Corrected, 0.25, 0.3}));
+
+// Photon-limited (16-30 photons in the interior, Poisson with PMT excess
+// noise, 8-bit), the default pipeline, no per-case tuning: issue 3 asks
+// <= 0.5 % volume, <= 1.0 % area.
+INSTANTIATE_TEST_SUITE_P(
+    PhotonLimited, AccuracySweep,
+    ::testing::Values(
+        Row{"bead 15 um, 16-30 photons, dz 0.2622, default", 0.2622, 1.0, Pipeline::Default, 0.5, 1.0,
+            true, 16, 30},
+        Row{"bead 15 um, 16-30 photons, dz 0.1311, default", 0.1311, 1.0, Pipeline::Default, 0.5, 1.0,
+            true, 16, 30},
+        // Not yet met for the small ellipsoids (2-3 um shortest semi-axis):
+        // worst +1.15 % volume, +1.36 % area; these are regression limits.
+        Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, default", 0.2622, 2.5, Pipeline::Default,
+            1.3, 1.5, false, 16, 30}));
 
 }  // namespace
 }  // namespace pinhole::processing

@@ -16,6 +16,16 @@ struct IsoEstimate {
   double split = 0;       // Otsu level separating the two phases
   bool valid = false;     // false when the data has no two phases (e.g. constant)
   bool plateau_saturated = false;  // the plateau median sits at the top of the range
+  // For linear smoothing (gaussian-3d), which averages values instead of
+  // ranking them: the mean of the background voxels (a median of a
+  // low-photon Poisson background sits below its mean), and what a voxel
+  // clipped at the top of the range holds on average, E[X | X >= top] under a
+  // Gaussian model of the plateau (centre = its median, spread = median minus
+  // its 15.87 % quantile, both untouched by the clipping); = top when nothing
+  // is clipped.
+  double background_mean = 0;
+  double clipped_mean = 0;
+  double plateau_mean = 0;  // mean of the plateau voxels, clipped ones as clipped_mean
   std::string note;                // why it is not valid, or what to beware of
 };
 
@@ -28,6 +38,7 @@ struct IsoEstimate {
 //   3. background: median of the voxels whose whole 3x3x3 neighbourhood is
 //      below the split - far from every object, so blur does not lift it;
 //   4. iso = (background + plateau) / 2.
+// Also fills background_mean and clipped_mean (see above).
 // Falls back to the medians of the two Otsu classes when no voxel qualifies.
 IsoEstimate estimate_iso(std::span<const SliceView> slices);
 

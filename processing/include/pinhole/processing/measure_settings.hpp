@@ -30,13 +30,18 @@ struct MeasureSettings {
   VertexMode vertices = VertexMode::Exact;
   AmbiguityMode ambiguity = AmbiguityMode::Asymptotic;
   Prefilter prefilter = Prefilter::None;  // applied to every slice before anything else
+  // Standard deviations (x, y, z, in um; z after axial_scale) of the
+  // gaussian-3d prefilter.
+  std::array<double, 3> gaussian_sigma_um{0.25, 0.25, 0.25};
   double min_object_um3 = 0.0;  // smaller objects are counted, not listed
   double axial_scale = 1.0;     // multiplies z distances (refractive-index mismatch)
   // Standard deviations (x, y, z, in um, z before axial_scale) of the Gaussian
   // blur the data has been through: the PSF plus any smoothing. When set, the
   // blur's curvature bias is corrected: the half-maximum surface of a blurred
   // object sits about sigma_n^2 * H inside the true one (sigma_n^2 = variance
-  // along the normal, H = mean curvature), see docs/measurement.md.
+  // along the normal, H = mean curvature), see docs/measurement.md. The
+  // gaussian-3d prefilter's own blur is added by the measurer (and corrected
+  // even when this is not set).
   std::optional<std::array<double, 3>> blur_sigma_um;
 };
 

@@ -11,10 +11,15 @@ namespace pinhole::processing {
 enum class Prefilter {
   None,
   Median2D,  // 3x3 median per slice (the 1998 report's choice): removes shot-noise spikes
+  // Separable 3-D Gaussian, sigma in um (MeasureSettings::gaussian_sigma_um),
+  // over a look-ahead of the slices within 3 sigma_z; its blur is corrected
+  // with the PSF's (docs/measurement.md).
+  Gaussian3D,
 };
 
 std::string_view to_string(Prefilter filter);
-std::optional<Prefilter> parse_prefilter(std::string_view text);  // "none", "median-2d"
+std::optional<Prefilter> parse_prefilter(std::string_view text);  // "none", "median-2d",
+                                                                  // "gaussian-3d"
 std::ostream& operator<<(std::ostream& os, Prefilter filter);
 
 // 3x3 median of a w x h image (row-major, tightly packed); at the border the

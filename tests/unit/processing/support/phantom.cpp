@@ -173,7 +173,15 @@ Phantom render(const PhantomSpec& spec, const std::vector<Ellipsoid>& objects) {
       if (spec.photons_at_plateau > 0) {
         const double gain = spec.plateau / spec.photons_at_plateau;
         std::poisson_distribution<long> poisson(std::max(v / gain, 1e-9));
-        v = double(poisson(rng)) * gain;
+        const long photons = poisson(rng);
+        if (spec.excess_noise_factor > 1 && photons > 0) {
+          // A sum of `photons` Gamma(k, gain / k) gains, k = 1 / (F - 1).
+          const double k = 1 / (spec.excess_noise_factor - 1);
+          std::gamma_distribution<double> pmt(k * double(photons), gain / k);
+          v = pmt(rng);
+        } else {
+          v = double(photons) * gain;
+        }
       }
       v = std::clamp(std::round(v), 0.0, top);
       if (spec.bits == 8) ph.slices8[k][p] = std::uint8_t(v); else ph.slices16[k][p] = std::uint16_t(v);

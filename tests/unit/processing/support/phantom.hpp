@@ -42,6 +42,9 @@ struct PhantomSpec {
   double psf_sigma_xy_um = 0, psf_sigma_z_um = 0;  // Gaussian blur (0 = none)
   int supersampling = 4;           // per axis, for the partial-volume integral
   double photons_at_plateau = 0;   // > 0: Poisson noise, scaled so plateau = this many photons
+  // PMT excess noise factor (variance gain over pure Poisson, ~1.2 for a
+  // PMT): each photon's gain is Gamma-distributed with 1 / (F - 1) as shape.
+  double excess_noise_factor = 1.0;
   std::uint64_t noise_seed = 1;
   int bits = 8;
 };
