@@ -140,13 +140,13 @@ INSTANTIATE_TEST_SUITE_P(
 INSTANTIATE_TEST_SUITE_P(
     PhotonLimited, AccuracySweep,
     ::testing::Values(
-        Row{"bead 15 um, 16-30 photons, dz 0.2622, default", 0.2622, 1.0, Pipeline::Default, 0.5, 1.0,
+        Row{"bead 15 um, 16-30 photons, dz 0.2622, recommended", 0.2622, 1.0, Pipeline::Default, 0.5, 1.0,
             true, 16, 30},
-        Row{"bead 15 um, 16-30 photons, dz 0.1311, default", 0.1311, 1.0, Pipeline::Default, 0.5, 1.0,
+        Row{"bead 15 um, 16-30 photons, dz 0.1311, recommended", 0.1311, 1.0, Pipeline::Default, 0.5, 1.0,
             true, 16, 30},
         // Not yet met for the small ellipsoids (2-3 um shortest semi-axis):
         // worst +1.15 % volume, +1.36 % area; these are regression limits.
-        Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, default", 0.2622, 2.5, Pipeline::Default,
+        Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5, Pipeline::Default,
             1.3, 1.5, false, 16, 30}));
 
 }  // namespace

@@ -74,7 +74,12 @@ TEST(StreamingMeasurer, ArrivalOrderDoesNotChangeABit) {
   const int d = ph.grid.depth;
   MeasureSettings corrected = iso130();  // with the curvature's slice edges paired late
   corrected.blur_sigma_um = ph.blur_sigma_um;
-  for (MeasureSettings settings : {iso130(), MeasureSettings{}, corrected}) {  // numeric, auto iso
+  MeasureSettings smoothed = corrected;  // slices finished by the 3-D look-ahead
+  smoothed.prefilter = Prefilter::Gaussian3D;
+  MeasureSettings smoothed_auto = smoothed;
+  smoothed_auto.iso.reset();
+  for (MeasureSettings settings :
+       {iso130(), MeasureSettings{}, corrected, smoothed, smoothed_auto}) {  // numeric, auto iso
     const MeasurementResult in_order = measure(ph, settings);
     ASSERT_EQ(in_order.objects.size(), 2u);
     std::vector<int> reversed = testing::in_order(d);
