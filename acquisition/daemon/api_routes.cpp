@@ -1,0 +1,256 @@
+#include "api_routes.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "event_follower.hpp"
+#include "http_reply.hpp"
+#include "pinhole/acquisition/daemon/api_error.hpp"
+#include "pinhole/acquisition/daemon/frame_png.hpp"
+#include "pinhole/acquisition/daemon/scan_id.hpp"
+#include "pinhole/acquisition/version.hpp"
+
+namespace pinhole::acquisition::daemon {
+
+namespace fs = std::filesystem;
+using httplib::Request;
+using httplib::Response;
+
+namespace {
+
+constexpr const char* kScan = R"(/api/v1/scans/([^/]+))";
+
+using Handler = std::function<void(const Request&, Response&)>;
+
+// Every handler answers errors the same way: ApiError with its status, a bad
+// plan with 400 and its position, anything else with 500.
+Handler guarded(Handler handler) {
+  return [handler = std::move(handler)](const Request& req, Response& res) {
+    try {
+      handler(req, res);
+    } catch (const ApiError& e) {
+      reply_error(res, e.status(), e.what());
+    } catch (const drivers::ConfigError& e) {
+      reply_config_error(res, e);
+    } catch (const std::exception& e) {
+      spdlog::error("{} {}: {}", req.method, req.path, e.what());
+      reply_error(res, 500, e.what());
+    }
+  };
+}
+
+// The id in the path, refused before it is used for anything.
+std::string scan_id_of(const Request& req) {
+  const std::string id = req.matches[1];
+  if (!is_valid_scan_id(id)) {
+    throw ApiError(400, fmt::format("'{}' is not a scan id (ids look like 000001-bead-single-pass)", id));
+  }
+  return id;
+}
+
+// Sends a file from the scan's folder in chunks, so a large stack never sits in memory.
+void reply_file(Response& res, const fs::path& path, const std::string& content_type) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  auto in = std::make_shared<std::ifstream>(path, std::ios::binary);
+  if (ec || !*in) throw ApiError(404, fmt::format("{} is gone from the state dir", path.filename().string()));
+  res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"", path.filename().string()));
+  res.set_content_provider(static_cast<std::size_t>(size), content_type,
+                           [in](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             std::vector<char> buffer(std::min<std::size_t>(length, 1 << 20));
+                             in->seekg(static_cast<std::streamoff>(offset));
+                             in->read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+                             const auto got = static_cast<std::size_t>(in->gcount());
+                             return got > 0 && sink.write(buffer.data(), got);
+                           });
+}
+
+[[noreturn]] void not_finished(const ScanStatus& s, const char* what) {
+  if (!is_terminal(s.state)) {
+    throw ApiError(409, fmt::format("scan {} is {}; the {} is there when it ends", s.id, to_string(s.state), what));
+  }
+  throw ApiError(404, fmt::format("scan {} ended ({}) without a {}{}{}", s.id, to_string(s.state), what,
+                                  s.reason.empty() ? "" : ": ", s.reason));
+}
+
+int positive_int_param(const Request& req, const char* name) {
+  if (!req.has_param(name)) throw ApiError(400, fmt::format("needs ?{}=N", name));
+  const std::string text = req.get_param_value(name);
+  int value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end != text.data() + text.size() || value < 1) {
+    throw ApiError(400, fmt::format("{} must be a positive integer (got '{}')", name, text));
+  }
+  return value;
+}
+
+bool is_plan_content_type(const std::string& type) {
+  const std::string base = type.substr(0, type.find(';'));
+  static const std::set<std::string> accepted{"", "application/json", "application/yaml", "application/x-yaml",
+                                              "text/yaml", "text/x-yaml", "text/plain",
+                                              "application/x-www-form-urlencoded"};  // curl --data's default
+  return accepted.count(base) > 0;
+}
+
+// A single-entry-per-frame cache: 20 clients polling the same frame get one encoding.
+class PngCache {
+ public:
+  std::string get(const FramePtr& frame) {
+    std::lock_guard lock(mutex_);
+    for (const auto& [cached, png] : entries_) {
+      if (cached == frame) return png;
+    }
+    std::string png = encode_frame_png(*frame);
+    entries_.emplace_back(frame, png);
+    if (entries_.size() > 8) entries_.erase(entries_.begin());
+    return png;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::pair<FramePtr, std::string>> entries_;
+};
+
+// Records which methods each path pattern answers, so the others get 405.
+class RouteTable {
+ public:
+  explicit RouteTable(httplib::Server& server) : server_(server) {}
+  void add(const std::string& method, const std::string& pattern, Handler handler) {
+    methods_[pattern].insert(method);
+    const Handler h = guarded(std::move(handler));
+    if (method == "GET") server_.Get(pattern, h);
+    else if (method == "POST") server_.Post(pattern, h);
+  }
+  void refuse_other_methods() {
+    for (const auto& [pattern, allowed] : methods_) {
+      std::string allow;
+      for (const auto& m : allowed) allow += (allow.empty() ? "" : ", ") + m;
+      const Handler refuse = [allow](const Request& req, Response& res) {
+        res.set_header("Allow", allow);
+        reply_error(res, 405, fmt::format("{} is not allowed on {} (allowed: {})", req.method, req.path, allow));
+      };
+      if (!allowed.count("GET")) server_.Get(pattern, refuse);
+      if (!allowed.count("POST")) server_.Post(pattern, refuse);
+      server_.Put(pattern, refuse);
+      server_.Patch(pattern, refuse);
+      server_.Delete(pattern, refuse);
+    }
+  }
+
+ private:
+  httplib::Server& server_;
+  std::map<std::string, std::set<std::string>> methods_;
+};
+
+}  // namespace
+
+void install_api_routes(httplib::Server& server, ApiContext& ctx) {
+  ScanService& service = ctx.service;
+  auto png_cache = std::make_shared<PngCache>();
+  RouteTable routes(server);
+
+  routes.add("GET", "/api/v1/health", [&ctx, &service](const Request&, Response& res) {
+    auto c = service.counters();
+    reply_json(res, 200, {{"status", "ok"}, {"version", kVersion}, {"instrument", service.instrument_name()},
+                          {"queue_depth", c.queue_depth},
+                          {"running", c.scans_by_state[JobState::Running]},
+                          {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count()}});
+  });
+  routes.add("GET", "/api/v1/devices", [&service](const Request&, Response& res) {
+    reply_json(res, 200, service.devices());
+  });
+  routes.add("GET", "/api/v1/metrics", [&ctx, &service](const Request&, Response& res) {
+    const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
+    res.set_content(prometheus_text(service.counters(), ctx.response_counts(), uptime),
+                    "text/plain; version=0.0.4; charset=utf-8");
+  });
+
+  routes.add("GET", "/api/v1/scans", [&service](const Request& req, Response& res) {
+    std::optional<JobState> only;
+    if (req.has_param("state")) {
+      only = parse_job_state(req.get_param_value("state"));
+      if (!only) throw ApiError(400, "state must be one of queued, running, done, failed, cancelled");
+    }
+    nlohmann::json scans = nlohmann::json::array();
+    for (const ScanStatus& s : service.list()) {
+      if (!only || s.state == *only) scans.push_back(to_json(s));
+    }
+    reply_json(res, 200, {{"scans", scans}});
+  });
+  routes.add("POST", "/api/v1/scans", [&service](const Request& req, Response& res) {
+    if (!is_plan_content_type(req.get_header_value("Content-Type"))) {
+      throw ApiError(415, fmt::format("Content-Type {} is not a plan; send YAML or JSON",
+                                      req.get_header_value("Content-Type")));
+    }
+    const ScanStatus s = service.submit(req.body);
+    res.set_header("Location", "/api/v1/scans/" + s.id);
+    reply_json(res, 201, to_json(s));
+  });
+
+  routes.add("GET", kScan, [&service](const Request& req, Response& res) {
+    reply_json(res, 200, to_json(service.status(scan_id_of(req))));
+  });
+  routes.add("POST", std::string(kScan) + "/cancel", [&service](const Request& req, Response& res) {
+    const ScanStatus s = service.cancel(scan_id_of(req));
+    reply_json(res, s.state == JobState::Running ? 202 : 200, to_json(s));  // 202: stops at the next slice
+  });
+  routes.add("POST", std::string(kScan) + "/pause", [&service](const Request& req, Response& res) {
+    reply_json(res, 200, to_json(service.pause(scan_id_of(req))));
+  });
+  routes.add("POST", std::string(kScan) + "/resume", [&service](const Request& req, Response& res) {
+    reply_json(res, 200, to_json(service.resume(scan_id_of(req))));
+  });
+  routes.add("GET", std::string(kScan) + "/events", [&ctx, &service](const Request& req, Response& res) {
+    follow_events(res, service, scan_id_of(req), ctx.stopping);
+  });
+  routes.add("GET", std::string(kScan) + "/frames/latest", [&service, png_cache](const Request& req, Response& res) {
+    const std::string channel = req.has_param("channel") ? req.get_param_value("channel") : "";
+    const FramePtr frame = service.latest_frame(scan_id_of(req), channel);
+    res.set_header("X-Pinhole-Channel", frame->meta.channel);
+    res.set_header("X-Pinhole-Z-Um", fmt::format("{}", frame->meta.z_readback_um));
+    res.set_header("X-Pinhole-Grid-Index", std::to_string(frame->meta.grid_index));
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(png_cache->get(frame), "image/png");
+  });
+  routes.add("GET", std::string(kScan) + "/stack", [&service](const Request& req, Response& res) {
+    const std::string id = scan_id_of(req);
+    const ScanStatus s = service.status(id);
+    if (!s.stack_file.empty()) return reply_file(res, service.scan_dir(id) / s.stack_file, "image/tiff");
+    if (!s.partial_stack_file.empty()) {
+      // What a scan the daemon did not see end left behind: a plain TIFF of the planes in acquisition order.
+      res.set_header("X-Pinhole-Stack", "partial");
+      return reply_file(res, service.scan_dir(id) / s.partial_stack_file, "image/tiff");
+    }
+    not_finished(s, "stack");
+  });
+  routes.add("GET", std::string(kScan) + "/report", [&service](const Request& req, Response& res) {
+    const std::string id = scan_id_of(req);
+    const ScanStatus s = service.status(id);
+    if (s.report_file.empty()) not_finished(s, "report");
+    reply_file(res, service.scan_dir(id) / s.report_file, "application/json");
+  });
+  routes.add("GET", std::string(kScan) + "/mesh", [&service](const Request& req, Response& res) {
+    const std::string id = scan_id_of(req);
+    const int object = positive_int_param(req, "object");
+    const ScanStatus s = service.status(id);
+    if (!is_terminal(s.state)) not_finished(s, "mesh");
+    // Meshes are NAME.CHANNEL.object-N.ply beside the report, when the measurer writes them.
+    const std::string suffix = fmt::format(".object-{}.ply", object);
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(service.scan_dir(id), ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() > suffix.size() && name.ends_with(suffix)) return reply_file(res, entry.path(), "application/x-ply");
+    }
+    throw ApiError(404, fmt::format("scan {} has no mesh of object {}: the measurer does not write PLY meshes yet; "
+                                    "the report holds each object's volume and area", id, object));
+  });
+
+  routes.refuse_other_methods();
+}
+
+}  // namespace pinhole::acquisition::daemon

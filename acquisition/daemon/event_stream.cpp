@@ -1,0 +1,51 @@
+#include "pinhole/acquisition/daemon/event_stream.hpp"
+
+#include <fmt/format.h>
+
+namespace pinhole::acquisition::daemon {
+
+std::string to_sse(const ScanEvent& event) {
+  return fmt::format("id: {}\nevent: {}\ndata: {}\n\n", event.sequence, event.type, event.data.dump());
+}
+
+EventStream::EventStream(std::size_t keep) : keep_(keep) {}
+
+void EventStream::publish(std::string type, nlohmann::json data) {
+  {
+    std::lock_guard lock(mutex_);
+    if (closed_) return;
+    recent_.push_back({next_++, std::move(type), std::move(data)});
+    if (recent_.size() > keep_) recent_.pop_front();
+  }
+  changed_.notify_all();
+}
+
+void EventStream::close() {
+  {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+  }
+  changed_.notify_all();
+}
+
+std::uint64_t EventStream::next_sequence() const {
+  std::lock_guard lock(mutex_);
+  return next_;
+}
+
+EventStream::Batch EventStream::wait_from(std::uint64_t from, std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  changed_.wait_for(lock, timeout, [&] { return next_ > from || closed_; });
+  Batch batch;
+  if (!recent_.empty() && from < recent_.front().sequence) {
+    batch.missed = true;
+    from = recent_.front().sequence;
+  }
+  for (const ScanEvent& e : recent_) {
+    if (e.sequence >= from) batch.events.push_back(e);
+  }
+  batch.closed = closed_;
+  return batch;
+}
+
+}  // namespace pinhole::acquisition::daemon

@@ -1,0 +1,82 @@
+#include "pinhole/acquisition/daemon/state_store.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "pinhole/acquisition/daemon/scan_id.hpp"
+
+namespace pinhole::acquisition::daemon {
+
+namespace fs = std::filesystem;
+
+namespace {
+// Write beside, then rename: a crash leaves the old file or the new one, never half of one.
+void write_atomically(const fs::path& path, const std::string& text) {
+  fs::path temp = path;
+  temp += ".tmp";
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("cannot write {}", temp.string()));
+  }
+  fs::rename(temp, path);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("cannot read {}", path.string()));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+StateStore::StateStore(fs::path root) : root_(std::move(root)) { fs::create_directories(root_ / "scans"); }
+
+fs::path StateStore::scan_dir(const std::string& id) const {
+  if (!is_valid_scan_id(id)) throw std::invalid_argument(fmt::format("'{}' is not a scan id", id));
+  return root_ / "scans" / id;
+}
+
+void StateStore::create_scan(const ScanStatus& status, const std::string& plan_text) const {
+  const fs::path dir = scan_dir(status.id);
+  fs::create_directories(dir);
+  write_atomically(dir / "plan.yaml", plan_text);
+  save_status(status);
+}
+
+void StateStore::save_status(const ScanStatus& status) const {
+  write_atomically(scan_dir(status.id) / "status.json", to_json(status).dump(2) + "\n");
+}
+
+std::vector<StoredScan> StateStore::load_all() const {
+  std::vector<std::string> ids;
+  for (const auto& entry : fs::directory_iterator(root_ / "scans")) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory() && is_valid_scan_id(name)) ids.push_back(name);
+  }
+  std::sort(ids.begin(), ids.end());
+  std::vector<StoredScan> scans;
+  for (const std::string& id : ids) {
+    StoredScan stored;
+    stored.status.id = id;
+    const fs::path dir = root_ / "scans" / id;
+    try {
+      stored.plan_text = read_text(dir / "plan.yaml");
+      stored.status = status_from_json(nlohmann::json::parse(read_text(dir / "status.json")));
+      if (stored.status.id != id) throw std::invalid_argument(fmt::format("names id '{}'", stored.status.id));
+    } catch (const std::exception& e) {
+      stored.status.id = id;
+      stored.problem = fmt::format("{}/status.json: {}", dir.string(), e.what());
+    }
+    scans.push_back(std::move(stored));
+  }
+  return scans;
+}
+
+}  // namespace pinhole::acquisition::daemon
