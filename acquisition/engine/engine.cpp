@@ -1,9 +1,11 @@
 #include "pinhole/acquisition/engine/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -175,7 +177,11 @@ EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
       }
     }
     for (const ScheduleStep& step : build_schedule(plan_)) {
-      while (control.pause && !control.cancel) clock.sleep_for_s(0.01);
+      while (control.pause && !control.cancel) {
+        clock.sleep_for_s(0.01);
+        // A simulated clock returns at once; without this a paused scan spins a core.
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
       if (control.cancel) {
         outcome.state = ScanState::Cancelled;
         outcome.reason = "cancelled by request";
