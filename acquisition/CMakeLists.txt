@@ -56,3 +56,13 @@ target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPL
 add_executable(pinholed daemon/main.cpp)
 target_link_libraries(pinholed PRIVATE pinhole_daemon CLI11::CLI11)
 set_target_properties(pinholed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# The CLI's daemon client commands (submit, status, watch, cancel).
+target_sources(pinhole PRIVATE
+  cli/client_cancel.cpp
+  cli/client_connection.cpp
+  cli/client_status.cpp
+  cli/client_submit.cpp
+  cli/client_watch.cpp
+)
+target_link_libraries(pinhole PRIVATE pinhole_daemon)

@@ -18,6 +18,11 @@ using Action = std::function<int()>;
 CLI::App* add_scan_command(CLI::App& app, Action& action);
 CLI::App* add_measure_command(CLI::App& app, Action& action);
 CLI::App* add_validate_command(CLI::App& app, Action& action);
+// Clients of the daemon (pinholed): client_*.cpp.
+CLI::App* add_submit_command(CLI::App& app, Action& action);
+CLI::App* add_status_command(CLI::App& app, Action& action);
+CLI::App* add_watch_command(CLI::App& app, Action& action);
+CLI::App* add_cancel_command(CLI::App& app, Action& action);
 CLI::App* add_simulate_command(CLI::App& app, Action& action);
 
 }  // namespace pinhole::cli

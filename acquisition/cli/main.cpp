@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
   pinhole::cli::add_scan_command(app, action);
   pinhole::cli::add_measure_command(app, action);
   pinhole::cli::add_validate_command(app, action);
+  pinhole::cli::add_submit_command(app, action);
+  pinhole::cli::add_status_command(app, action);
+  pinhole::cli::add_watch_command(app, action);
+  pinhole::cli::add_cancel_command(app, action);
   pinhole::cli::add_simulate_command(app, action);
 
   try {

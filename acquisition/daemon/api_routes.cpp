@@ -251,6 +251,18 @@ void install_api_routes(httplib::Server& server, ApiContext& ctx) {
   });
 
   routes.refuse_other_methods();
+  // Anything else under scans/: a bad id (e.g. "../x", decoded from %2F) is 400, a bad sub-path 404.
+  const Handler unknown_scan_path = guarded([](const Request& req, Response& res) {
+    const std::string rest = req.matches[1];
+    const std::string first = rest.substr(0, rest.find('/'));
+    if (!is_valid_scan_id(first)) {
+      throw ApiError(400, fmt::format("'{}' is not a scan id (ids look like 000001-bead-single-pass)", first));
+    }
+    reply_error(res, 404, fmt::format("no such endpoint: {} {}", req.method, req.path));
+  });
+  for (const auto& add : {&httplib::Server::Get, &httplib::Server::Post}) {
+    (server.*add)(R"(/api/v1/scans/(.+))", unknown_scan_path);
+  }
 }
 
 }  // namespace pinhole::acquisition::daemon

@@ -359,6 +359,8 @@ void ScanService::on_frame(Job& j, const FramePtr& frame) {
                               {"pass_slice", frame->meta.pass_slice},
                               {"grid_index", frame->meta.grid_index},
                               {"z_um", frame->meta.z_readback_um},
+                              {"scan_time_s", frame->meta.scan_time_s},
+                              {"live_volume_um3", j.status.live_volume_um3},
                               {"frames_done", j.status.frames_done},
                               {"frames_planned", j.status.frames_planned}});
 }
@@ -383,11 +385,20 @@ void ScanService::run(Job& j) {
     j.status.eta_s = p.eta_s;
     j.status.live_volume_um3 = p.live_volume_um3;
   };
-  options.on_measurement = [this, &j](const std::string& channel, bool coarse,
+  std::string first_measured;  // the channel ScanProgress's live volume follows
+  for (const auto& c : j.plan->channels) {
+    if (c.measure && first_measured.empty()) first_measured = c.name;
+  }
+  options.on_measurement = [this, &j, first_measured](const std::string& channel, bool coarse,
                                       const processing::MeasurementResult& r) {
     nlohmann::json summary = measurement_summary(channel, r);
     std::lock_guard lock(mutex_);
     j.status.measurements[channel][coarse ? "coarse" : "final"] = summary;
+    if (!coarse && channel == first_measured) {
+      double largest = 0;  // the live number ends as the final one, not one frame behind it
+      for (const auto& o : r.objects) largest = std::max(largest, o.enclosed_volume_um3);
+      j.status.live_volume_um3 = largest;
+    }
     summary["channel"] = channel;
     summary["coarse"] = coarse;
     j.events->publish("measurement", summary);

@@ -1,0 +1,83 @@
+// `pinhole status [ID]`: the daemon's scans as a table, or one scan in detail.
+#include <cstdio>
+
+#include "client_connection.hpp"
+#include "commands.hpp"
+#include "pinhole/acquisition/daemon/scan_id.hpp"
+
+namespace pinhole::cli {
+
+namespace {
+using nlohmann::json;
+
+std::string progress_text(const json& s) {
+  const json& p = s["progress"];
+  return std::to_string(p.value("frames_done", 0)) + "/" + std::to_string(p.value("frames_planned", 0));
+}
+
+void print_table(const json& scans) {
+  std::printf("%-40s %-10s %-10s %s\n", "id", "state", "frames", "reason");
+  for (const json& s : scans) {
+    std::string state = s.value("state", "");
+    if (s.value("paused", false)) state += "*";
+    std::printf("%-40s %-10s %-10s %s\n", s.value("id", "").c_str(), state.c_str(), progress_text(s).c_str(),
+                s.value("reason", "").c_str());
+  }
+}
+
+void print_detail(const json& s) {
+  std::printf("scan      %s (plan %s)\nstate     %s%s\n", s.value("id", "").c_str(), s.value("plan", "").c_str(),
+              s.value("state", "").c_str(), s.value("paused", false) ? " (paused)" : "");
+  if (!s.value("reason", "").empty()) std::printf("reason    %s\n", s.value("reason", "").c_str());
+  std::printf("frames    %s, live volume %.2f um3\n", progress_text(s).c_str(),
+              s["progress"].value("live_volume_um3", 0.0));
+  for (const char* t : {"submitted_at", "started_at", "finished_at"}) {
+    if (!s.value(t, "").empty()) std::printf("%-9.9s %s\n", t, s.value(t, "").c_str());
+  }
+  for (const auto& [channel, m] : s["measurements"].items()) {
+    for (const char* kind : {"coarse", "final"}) {
+      if (!m.contains(kind)) continue;
+      for (const json& o : m[kind]["objects"]) {
+        std::printf("%-6s %-5s object %d: volume %.2f um3, area %.2f um2\n", kind, channel.c_str(), o.value("id", 0),
+                    o.value("volume_um3", 0.0), o.value("area_um2", 0.0));
+      }
+    }
+  }
+  const json& f = s["files"];
+  for (const char* k : {"stack", "report", "partial_stack"}) {
+    if (!f.value(k, "").empty()) std::printf("%-9s %s\n", k, f.value(k, "").c_str());
+  }
+}
+}  // namespace
+
+CLI::App* add_status_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("status", "list the daemon's scans, or show one");
+  struct Args {
+    std::string id;
+    bool json_out = false;
+    DaemonConnection connection;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("ID", args->id, "scan id; without it, every scan");
+  cmd->add_flag("--json", args->json_out, "print the API's JSON");
+  add_connection_options(*cmd, args->connection);
+  cmd->callback([&action, args] {
+    action = [args] {
+      if (!args->id.empty() && !acquisition::daemon::is_valid_scan_id(args->id)) {
+        std::fprintf(stderr, "pinhole: '%s' is not a scan id\n", args->id.c_str());
+        return kExitBadInput;
+      }
+      auto client = args->connection.connect();
+      const auto reply = client.get(args->id.empty() ? "/api/v1/scans" : "/api/v1/scans/" + args->id);
+      if (reply.status != 200) return report_failure(reply, "status");
+      const json body = reply.json();
+      if (args->json_out) std::printf("%s\n", body.dump(2).c_str());
+      else if (args->id.empty()) print_table(body["scans"]);
+      else print_detail(body);
+      return kExitOk;
+    };
+  });
+  return cmd;
+}
+
+}  // namespace pinhole::cli

@@ -1,0 +1,45 @@
+// `pinhole submit PLAN.yaml [--wait]`: queues a plan on pinholed and prints its id.
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "client_connection.hpp"
+#include "commands.hpp"
+
+namespace pinhole::cli {
+
+CLI::App* add_submit_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("submit", "queue a scan plan on the daemon (pinholed)");
+  struct Args {
+    std::string plan;
+    bool wait = false;
+    bool quiet = false;
+    DaemonConnection connection;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("PLAN", args->plan, "scan plan (YAML or JSON)")->required()->check(CLI::ExistingFile);
+  cmd->add_flag("--wait", args->wait, "follow the scan to its end, like `pinhole watch`");
+  cmd->add_flag("-q,--quiet", args->quiet, "with --wait: no progress output");
+  add_connection_options(*cmd, args->connection);
+  cmd->callback([&action, args] {
+    action = [args] {
+      std::ifstream in(args->plan, std::ios::binary);
+      std::ostringstream text;
+      text << in.rdbuf();
+      auto client = args->connection.connect();
+      const auto reply = client.post("/api/v1/scans", text.str(), "application/yaml");
+      if (reply.status != 201) {
+        // The daemon names the request body; say which file that was.
+        if (reply.status == 400) std::fprintf(stderr, "pinhole: %s was refused:\n", args->plan.c_str());
+        return report_failure(reply, "submit");
+      }
+      const std::string id = reply.json().value("id", "");
+      std::printf("%s\n", id.c_str());
+      std::fflush(stdout);
+      return args->wait ? watch_scan(client, id, args->quiet) : kExitOk;
+    };
+  });
+  return cmd;
+}
+
+}  // namespace pinhole::cli
