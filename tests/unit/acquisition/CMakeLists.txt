@@ -7,3 +7,6 @@ target_include_directories(acquisition_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/te
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/storage/CMakeLists.txt)
   add_subdirectory(storage)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
+  add_subdirectory(daemon)
+endif()
