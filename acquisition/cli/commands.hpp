@@ -23,6 +23,7 @@ CLI::App* add_submit_command(CLI::App& app, Action& action);
 CLI::App* add_status_command(CLI::App& app, Action& action);
 CLI::App* add_watch_command(CLI::App& app, Action& action);
 CLI::App* add_cancel_command(CLI::App& app, Action& action);
+CLI::App* add_devices_command(CLI::App& app, Action& action);
 CLI::App* add_simulate_command(CLI::App& app, Action& action);
 
 }  // namespace pinhole::cli

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   pinhole::cli::add_status_command(app, action);
   pinhole::cli::add_watch_command(app, action);
   pinhole::cli::add_cancel_command(app, action);
+  pinhole::cli::add_devices_command(app, action);
   pinhole::cli::add_simulate_command(app, action);
 
   try {

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "pinhole/drivers/aravis/aravis.hpp"
+#include "pinhole/drivers/usb/usb.hpp"
 #include "pinhole/sim/sim.hpp"
 
 namespace pinhole::acquisition {
@@ -9,6 +11,8 @@ namespace pinhole::acquisition {
 drivers::Registry default_registry() {
   drivers::Registry registry;
   sim::register_drivers(registry);
+  drivers::aravis::register_drivers(registry);
+  drivers::usb::register_drivers(registry);
   return registry;
 }
 

@@ -1,0 +1,15 @@
+# The pinhole binary on rigs with real drivers: an Aravis camera with the
+# simulated stage and light path (Fake camera in process; GigE Vision fake camera
+# in this test process's own network namespace).
+set_property(DIRECTORY PROPERTY LABELS drivers)
+pkg_check_modules(ARAVIS_IT REQUIRED IMPORTED_TARGET aravis-0.8)
+
+pinhole_add_test(drivers_camera_scan_tests
+  SOURCES camera_scan_test.cpp ${CMAKE_SOURCE_DIR}/tests/unit/drivers/aravis/fake_gv_camera.cpp
+  LIBS PkgConfig::ARAVIS_IT nlohmann_json::nlohmann_json
+  LABELS integration drivers)
+add_dependencies(drivers_camera_scan_tests pinhole)
+target_include_directories(drivers_camera_scan_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support
+  ${CMAKE_SOURCE_DIR}/tests/unit/drivers/aravis)
+target_compile_definitions(drivers_camera_scan_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
+  DRIVERS_IT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
