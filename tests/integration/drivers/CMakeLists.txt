@@ -13,3 +13,16 @@ target_include_directories(drivers_camera_scan_tests PRIVATE ${CMAKE_SOURCE_DIR}
   ${CMAKE_SOURCE_DIR}/tests/unit/drivers/aravis)
 target_compile_definitions(drivers_camera_scan_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
   DRIVERS_IT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# The APT stage through the pinhole binary: this process serves the FTDI + APT
+# device model (libumockdev) to the child's libusb.
+pkg_check_modules(UMOCKDEV_IT REQUIRED IMPORTED_TARGET umockdev-1.0)
+set(usb_model_dir ${CMAKE_SOURCE_DIR}/tests/unit/drivers/usb)
+pinhole_add_test(drivers_apt_cli_tests
+  SOURCES apt_scan_test.cpp ${usb_model_dir}/ftdi_apt_model.cpp ${usb_model_dir}/umockdev_reexec.cpp
+  LIBS PkgConfig::UMOCKDEV_IT nlohmann_json::nlohmann_json fmt::fmt
+  LABELS integration drivers)
+add_dependencies(drivers_apt_cli_tests pinhole)
+target_include_directories(drivers_apt_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support ${usb_model_dir})
+target_compile_definitions(drivers_apt_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
+  DRIVERS_IT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
