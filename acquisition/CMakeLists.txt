@@ -21,6 +21,7 @@ target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_driv
   pinhole_storage nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)
 
 add_executable(pinhole
+  cli/dry_run.cpp
   cli/devices_command.cpp
   cli/main.cpp
   cli/measure_command.cpp

@@ -24,6 +24,7 @@ struct MeasureArgs {
   std::string voxel_um;  // "X,Y,Z"
   std::string prefilter = "none";
   std::string blur_sigma_um;  // "X,Y,Z" or empty
+  std::string gaussian_sigma_um;  // "X,Y,Z" or empty = the measurer's default
   double min_object_um3 = 0.0;
   double axial_scale = 1.0;
   bool json = false;
@@ -91,6 +92,7 @@ processing::MeasureSettings settings_of(const MeasureArgs& a) {
   s.vertices = *processing::parse_vertex_mode(a.vertices);
   s.ambiguity = *processing::parse_ambiguity_mode(a.ambiguity);
   s.prefilter = *processing::parse_prefilter(a.prefilter);
+  if (!a.gaussian_sigma_um.empty()) s.gaussian_sigma_um = parse_triple(a.gaussian_sigma_um, "--gaussian-sigma-um", false);
   if (!a.blur_sigma_um.empty()) s.blur_sigma_um = parse_triple(a.blur_sigma_um, "--blur-sigma-um", true);
   s.min_object_um3 = a.min_object_um3;
   s.axial_scale = a.axial_scale;
@@ -146,7 +148,8 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   cmd->add_option("--ambiguity", args->ambiguity, "ambiguous-face rule")
       ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}))->capture_default_str();
   cmd->add_option("--prefilter", args->prefilter, "filter applied to every slice first")
-      ->check(CLI::IsMember({"none", "median-2d"}))->capture_default_str();
+      ->check(CLI::IsMember({"none", "median-2d", "gaussian-3d"}))->capture_default_str();
+  cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
                   "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um: corrects the blur bias");
   cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");

@@ -6,6 +6,7 @@
 #include <csignal>
 
 #include "commands.hpp"
+#include "dry_run.hpp"
 #include "progress_printer.hpp"
 #include "result_table.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
@@ -27,17 +28,24 @@ CLI::App* add_scan_command(CLI::App& app, Action& action) {
     std::string plan;
     std::string out = "out";
     bool quiet = false;
+    bool dry_run = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("PLAN", args->plan, "scan plan (config/scans/*.yaml)")->required();
   cmd->add_option("--out", args->out, "output folder for the stack and report")->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "no progress output");
+  cmd->add_flag("--dry-run", args->dry_run,
+                "print the schedule (every move and exposure), duration and data size; touch no hardware");
   cmd->callback([&action, args] {
     action = [args] {
       acquisition::ScanPlan plan;
       acquisition::Instrument instrument;
       try {
         plan = acquisition::load_plan(args->plan);
+        if (args->dry_run) {
+          print_dry_run(stdout, plan);
+          return kExitOk;
+        }
         instrument = acquisition::open_instrument(plan.hardware_profile, acquisition::default_registry());
       } catch (const drivers::ConfigError& e) {
         std::fprintf(stderr, "%s\n", e.what());

@@ -92,9 +92,18 @@ drivers::Roi read_roi(const ConfigNode& node) {
 
 processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf) {
   node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale", "prefilter",
-                   "blur_correction"});
+                   "gaussian_sigma_um", "blur_correction"});
   processing::MeasureSettings m;
-  m.prefilter = *processing::parse_prefilter(node.choice_or("prefilter", {"none", "median-2d"}, "none"));
+  m.prefilter = *processing::parse_prefilter(
+      node.choice_or("prefilter", {"none", "median-2d", "gaussian-3d"}, "none"));
+  if (auto sigma = node.optional_child("gaussian_sigma_um")) {
+    if (m.prefilter != processing::Prefilter::Gaussian3D) sigma->fail("only applies with prefilter: gaussian-3d");
+    const auto v = sigma->as_numbers();
+    if (v.size() != 3 || !(v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < 10 && v[1] < 10 && v[2] < 10)) {
+      sigma->fail("must be [sigma_x_um, sigma_y_um, sigma_z_um], each > 0 and < 10");
+    }
+    m.gaussian_sigma_um = {v[0], v[1], v[2]};
+  }
   blur_from_psf = false;
   if (auto blur = node.optional_child("blur_correction")) {
     if (blur->is_scalar() && blur->as_string() == "psf") {

@@ -65,6 +65,7 @@ json measurement_report(const StackDescription& stack,
     settings["vertices"] = processing::to_string(s.vertices);
     settings["ambiguity"] = processing::to_string(s.ambiguity);
     settings["prefilter"] = processing::to_string(s.prefilter);
+    settings["gaussian_sigma_um"] = s.gaussian_sigma_um;
     settings["blur_sigma_um"] = s.blur_sigma_um ? json(*s.blur_sigma_um) : json(nullptr);
     settings["axial_scale"] = s.axial_scale;
     settings["min_object_um3"] = s.min_object_um3;

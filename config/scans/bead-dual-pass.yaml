@@ -30,5 +30,5 @@ channels:
       vertices: exact
       ambiguity: asymptotic
       min_object_um3: 10
-      prefilter: median-2d      # the report's choice against shot noise
+      prefilter: gaussian-3d    # 0.25 um 3-D Gaussian against shot noise (the report used a 2-D median)
       blur_correction: psf      # undo the PSF's inward shift of the half-maximum surface

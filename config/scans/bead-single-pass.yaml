@@ -14,4 +14,4 @@ channels:
     gain: 500
     offset: 8
     pixel_dwell_us: 4.0
-    measure: {iso: auto, min_object_um3: 10, prefilter: median-2d, blur_correction: psf}
+    measure: {iso: auto, min_object_um3: 10, prefilter: gaussian-3d, blur_correction: psf}

@@ -136,6 +136,10 @@ json measure_json(const std::string& stack_path, const json& live) {
   const json& s = live["settings"];
   std::string options = " --min-object-um3 " + s["min_object_um3"].dump() + " --prefilter " +
                         s["prefilter"].get<std::string>();
+  if (s["prefilter"] == "gaussian-3d") {
+    const auto& g = s["gaussian_sigma_um"];
+    options += " --gaussian-sigma-um " + g[0].dump() + "," + g[1].dump() + "," + g[2].dump();
+  }
   if (!s["blur_sigma_um"].is_null()) {
     const auto& b = s["blur_sigma_um"];
     options += " --blur-sigma-um " + b[0].dump() + "," + b[1].dump() + "," + b[2].dump();

@@ -1,0 +1,46 @@
+#include "dry_run.hpp"
+
+#include <string>
+
+#include <fmt/format.h>
+
+#include "pinhole/acquisition/plan/schedule.hpp"
+
+namespace pinhole::cli {
+
+void print_dry_run(std::FILE* out, const acquisition::ScanPlan& plan) {
+  const auto schedule = acquisition::build_schedule(plan);
+  std::fprintf(out, "plan %s (%s): %d slices, z %.4f..%.4f um, step %.4f um, %d pass(es), %s\n",
+               plan.name.c_str(), plan.source.c_str(), plan.grid.slices, plan.grid.start_um,
+               plan.grid.stop_um(), plan.grid.step_um, plan.passes.count,
+               plan.order == acquisition::ChannelOrder::FrameSequential ? "frame-sequential"
+                                                                        : "stack-sequential");
+  for (const auto& c : plan.channels) {
+    const std::string timing = c.detector.pixel_dwell_us > 0
+                                   ? fmt::format("dwell {:g} us", c.detector.pixel_dwell_us)
+                                   : fmt::format("exposure {:g} us", c.detector.exposure_us);
+    std::fprintf(out, "%s\n",
+                 fmt::format("channel {}: {}, laser {:g} nm at {:g} %, emission {:g}-{:g} nm, gain {:g}, "
+                             "offset {:g}, {}, {}x{} {}, {} frame(s) {}, frame {:.3f} s",
+                             c.name, c.dye.name, c.light.laser_line_nm, c.light.laser_power_pct,
+                             c.light.emission_min_nm, c.light.emission_max_nm, c.detector.gain,
+                             c.detector.offset, timing, c.detector.roi.width, c.detector.roi.height,
+                             to_string(c.detector.format), c.averaging.frames,
+                             c.averaging.sum ? "summed" : "averaged", acquisition::frame_time_s(c, 20.0))
+                     .c_str());
+  }
+  std::fprintf(out, "%5s %4s %5s %5s %10s  %s\n", "step", "pass", "slice", "grid", "z_um", "exposures");
+  for (std::size_t i = 0; i < schedule.size(); ++i) {
+    const auto& s = schedule[i];
+    std::string exposures;
+    for (int c : s.channels) exposures += (exposures.empty() ? "" : ", ") + plan.channels[c].name;
+    const bool backlash = plan.backlash.enabled && (i == 0 || s.z_um < schedule[i - 1].z_um);
+    std::fprintf(out, "%5zu %4d %5d %5d %10.4f  %s%s\n", i, s.pass + 1, s.pass_slice, s.grid_index,
+                 s.z_um, exposures.c_str(), backlash ? "  (approach from below)" : "");
+  }
+  const auto e = acquisition::estimate(plan, schedule);
+  std::fprintf(out, "total: %d moves, %d exposures, %d planes, about %.1f s, %.1f MB of pixel data\n",
+               e.moves, e.frames, e.planes, e.duration_s, e.data_bytes / 1e6);
+}
+
+}  // namespace pinhole::cli

@@ -1,0 +1,12 @@
+#pragma once
+// `pinhole scan --dry-run`: the schedule a plan implies, without any device.
+
+#include <cstdio>
+
+#include "pinhole/acquisition/plan/scan_plan.hpp"
+
+namespace pinhole::cli {
+
+void print_dry_run(std::FILE* out, const acquisition::ScanPlan& plan);
+
+}  // namespace pinhole::cli
