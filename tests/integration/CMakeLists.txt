@@ -11,6 +11,9 @@ target_compile_definitions(scan_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pin
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/readers/CMakeLists.txt)
   add_subdirectory(readers)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
+  add_subdirectory(daemon)
+endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/drivers/CMakeLists.txt)
   add_subdirectory(drivers)
