@@ -46,7 +46,7 @@ CLI::App* add_scan_command(CLI::App& app, Action& action) {
           print_dry_run(stdout, plan);
           return kExitOk;
         }
-        instrument = acquisition::open_instrument(plan.hardware_profile, acquisition::default_registry());
+        instrument = acquisition::open_instrument_for(plan, acquisition::default_registry());
       } catch (const drivers::ConfigError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return kExitBadInput;

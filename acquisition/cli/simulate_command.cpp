@@ -38,18 +38,12 @@ int simulate(const SimulateArgs& args) {
     std::fprintf(stderr, "pinhole simulate: --out %s: needs a file name such as stack.ome.tif\n", args.out.c_str());
     return kExitBadInput;
   }
-  const drivers::ConfigNode profile = drivers::ConfigNode::load_file(plan.hardware_profile);
-  if (!profile.has("simulation")) {
-    profile.fail("has no simulation section: pinhole simulate needs a simulated instrument");
-  }
-  const auto specimen = std::filesystem::absolute(args.specimen);
-  if (!std::filesystem::exists(specimen)) {
+  plan.simulated_specimen = std::filesystem::absolute(args.specimen);
+  if (!std::filesystem::exists(*plan.simulated_specimen)) {
     std::fprintf(stderr, "pinhole simulate: %s: no such specimen file\n", args.specimen.c_str());
     return kExitBadInput;
   }
-  acquisition::Instrument instrument = acquisition::open_instrument(
-      profile.with_value("simulation.specimen", specimen.string()), plan.hardware_profile,
-      acquisition::default_registry());
+  acquisition::Instrument instrument = acquisition::open_instrument_for(plan, acquisition::default_registry());
 
   acquisition::ScanOptions options;
   options.out_dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();

@@ -4,6 +4,8 @@
 
 #include "pinhole/drivers/aravis/aravis.hpp"
 #include "pinhole/drivers/usb/usb.hpp"
+#include "pinhole/drivers/v4l2/v4l2.hpp"
+#include "pinhole/acquisition/plan/scan_plan.hpp"
 #include "pinhole/sim/sim.hpp"
 
 namespace pinhole::acquisition {
@@ -13,6 +15,7 @@ drivers::Registry default_registry() {
   sim::register_drivers(registry);
   drivers::aravis::register_drivers(registry);
   drivers::usb::register_drivers(registry);
+  drivers::v4l2::register_drivers(registry);
   return registry;
 }
 
@@ -44,6 +47,23 @@ double calibrated_pixel_um(const drivers::ConfigNode& root) {
 Instrument open_instrument(const std::filesystem::path& profile,
                            const drivers::Registry& registry) {
   return open_instrument(drivers::ConfigNode::load_file(profile), profile, registry);
+}
+
+Instrument open_instrument_for(const ScanPlan& plan, const drivers::Registry& registry) {
+  drivers::ConfigNode root = drivers::ConfigNode::load_file(plan.hardware_profile);
+  if (plan.simulated_specimen) {
+    if (!root.has("simulation")) {
+      throw drivers::ConfigError(plan.source.string(), 0, 0, "simulation.specimen",
+                                 fmt::format("needs a simulated instrument, and {} has no simulation section",
+                                             plan.hardware_profile.string()));
+    }
+    if (!std::filesystem::exists(*plan.simulated_specimen)) {
+      throw drivers::ConfigError(plan.source.string(), 0, 0, "simulation.specimen",
+                                 fmt::format("names {}, which does not exist", plan.simulated_specimen->string()));
+    }
+    root = root.with_value("simulation.specimen", std::filesystem::absolute(*plan.simulated_specimen).string());
+  }
+  return open_instrument(root, plan.hardware_profile, registry);
 }
 
 Instrument open_instrument(const drivers::ConfigNode& root, const std::filesystem::path& profile,

@@ -201,8 +201,8 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
 }  // namespace
 
 ScanPlan parse_plan(const ConfigNode& root) {
-  root.allow_only({"name", "description", "hardware", "dyes", "stack", "detector", "channels",
-                   "channel_order"});
+  root.allow_only({"name", "description", "hardware", "dyes", "simulation", "stack", "detector",
+                   "channels", "channel_order"});
   ScanPlan plan;
   plan.source = root.source();
   plan.name = root.string("name");
@@ -212,6 +212,10 @@ ScanPlan parse_plan(const ConfigNode& root) {
   plan.description = root.string_or("description", "");
   plan.hardware_profile = root.resolve_path(root.string("hardware"));
   plan.dye_library = root.resolve_path(root.string_or("dyes", "../dyes.yaml"));
+  if (auto sim = root.optional_child("simulation")) {
+    sim->allow_only({"specimen"});
+    plan.simulated_specimen = sim->resolve_path(sim->string("specimen"));
+  }
 
   const ConfigNode stack = root.child("stack");
   stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "passes",

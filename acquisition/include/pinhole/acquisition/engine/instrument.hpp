@@ -10,6 +10,8 @@
 
 namespace pinhole::acquisition {
 
+struct ScanPlan;
+
 // Every driver pinhole ships: the simulator now, the real drivers as they land.
 drivers::Registry default_registry();
 
@@ -38,6 +40,10 @@ double calibrated_pixel_um(const drivers::ConfigNode& profile_root);
 // Reads config/hardware/*.yaml and builds its devices. Throws drivers::ConfigError
 // for a bad profile and drivers::DeviceError when a device does not answer.
 Instrument open_instrument(const std::filesystem::path& profile, const drivers::Registry& registry);
+// The instrument a plan runs on: its hardware profile, with the plan's simulated
+// specimen (if any) in place of the profile's.
+Instrument open_instrument_for(const ScanPlan& plan, const drivers::Registry& registry);
+
 // The same from an already loaded (possibly overridden) profile.
 Instrument open_instrument(const drivers::ConfigNode& root, const std::filesystem::path& profile,
                            const drivers::Registry& registry);

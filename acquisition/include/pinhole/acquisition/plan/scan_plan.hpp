@@ -78,6 +78,9 @@ struct ScanPlan {
   std::filesystem::path source;          // the plan file
   std::filesystem::path hardware_profile;
   std::filesystem::path dye_library;
+  // `simulation: {specimen: ...}`: what a simulated instrument looks at for this
+  // plan, in place of its profile's specimen. Refused on real hardware.
+  std::optional<std::filesystem::path> simulated_specimen;
   ZGrid grid;
   PassPlan passes;
   SettlePlan settle;
