@@ -14,3 +14,4 @@ target_link_libraries(pinhole_drivers PUBLIC yaml-cpp fmt::fmt)
 # Real drivers; tools/install-deps.sh installs what they need.
 add_subdirectory(usb)
 add_subdirectory(aravis)
+add_subdirectory(v4l2)

@@ -11,6 +11,7 @@
 #include "pinhole/drivers/aravis/aravis_detector.hpp"
 #include "pinhole/drivers/device_error.hpp"
 #include "pinhole/drivers/usb/usb.hpp"
+#include "pinhole/drivers/v4l2/v4l2.hpp"
 
 namespace pinhole::cli {
 
@@ -51,6 +52,16 @@ std::vector<Listing> collect(bool include_fake, std::vector<std::string>& proble
     }
   } catch (const std::exception& e) {
     problems.push_back(fmt::format("aravis: {}", e.what()));
+  }
+  try {
+    for (const auto& v : drivers::v4l2::list_capture_devices()) {
+      Listing l{"detector", "v4l2", fmt::format("{} ({}, {})", v.card, v.path, v.bus_info), "", "", ""};
+      l.profile = fmt::format("driver: v4l2, device: {}", v.path);
+      if (v.grey_formats.empty()) l.note = "offers no grey format (GREY, Y16)";
+      out.push_back(std::move(l));
+    }
+  } catch (const std::exception& e) {
+    problems.push_back(fmt::format("v4l2: {}", e.what()));
   }
   try {
     for (const auto& c : drivers::usb::list_apt_controllers()) {
@@ -96,7 +107,7 @@ CLI::App* add_devices_command(CLI::App& app, Action& action) {
           std::printf("%-8s %-13s %-12s %s\n", l.kind.c_str(), l.driver.c_str(),
                       l.serial.empty() ? "-" : l.serial.c_str(), l.device.c_str());
           std::printf("%-8s %-13s %-12s   %s: {%s}\n", "", "", "", l.kind.c_str(), l.profile.c_str());
-          if (!l.note.empty()) std::printf("%-36s   cannot open: %s\n", "", l.note.c_str());
+          if (!l.note.empty()) std::printf("%-36s   note: %s\n", "", l.note.c_str());
         }
       }
       return problems.empty() ? kExitOk : kExitFailed;

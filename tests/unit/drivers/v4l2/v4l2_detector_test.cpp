@@ -1,0 +1,211 @@
+// The V4L2 detector through its syscall seam against a device model.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "fake_v4l2_device.hpp"
+#include "pinhole/drivers/config_node.hpp"
+#include "pinhole/drivers/device_error.hpp"
+#include "pinhole/drivers/v4l2/v4l2_detector.hpp"
+
+using namespace pinhole;
+using drivers::v4l2::V4l2Config;
+using drivers::v4l2::V4l2Detector;
+using test::FakeV4l2Device;
+using ::testing::HasSubstr;
+using std::chrono::milliseconds;
+
+namespace {
+
+drivers::DetectorSettings settings(std::uint32_t w, std::uint32_t h,
+                                   drivers::PixelFormat f = drivers::PixelFormat::Mono8) {
+  drivers::DetectorSettings s;
+  s.roi = {0, 0, w, h};
+  s.format = f;
+  s.exposure_us = 5000;
+  s.gain = 3;
+  s.trigger = drivers::TriggerMode::FreeRun;
+  return s;
+}
+
+V4l2Config config() {
+  V4l2Config c;
+  c.name = "webcam";
+  return c;
+}
+
+std::string device_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const drivers::DeviceError& e) {
+    return e.command() + " | " + e.reply();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(V4l2, QueriesCapabilitiesAndControls) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  V4l2Detector cam(config(), dev);
+  EXPECT_EQ(cam.card(), "Fake V4L2 camera");
+  EXPECT_EQ(cam.bus_info(), "platform:fake");
+  EXPECT_TRUE(cam.has_exposure_control());
+  EXPECT_TRUE(cam.has_gain_control());
+  EXPECT_TRUE(dev->open_now);
+}
+
+TEST(V4l2, RefusesANodeThatCannotCapture) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->capture = false;
+  EXPECT_THAT(device_error([&] { V4l2Detector cam(config(), dev); }), HasSubstr("not a streaming capture device"));
+  EXPECT_FALSE(dev->open_now) << "closed again";
+  auto c = config();
+  c.device = "/dev/video7";
+  EXPECT_THAT(device_error([&] { V4l2Detector cam(c, dev); }), HasSubstr("open /dev/video7"));
+}
+
+TEST(V4l2, NegotiatesGreyAndY16AndSetsControls) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  V4l2Detector cam(config(), dev);
+  cam.configure(settings(320, 240));
+  EXPECT_EQ(dev->control_values[V4L2_CID_EXPOSURE_ABSOLUTE], 50);  // 5000 us in 100 us units
+  EXPECT_EQ(dev->control_values[V4L2_CID_GAIN], 3);
+  cam.configure(settings(160, 120, drivers::PixelFormat::Mono16));
+  cam.start();
+  const drivers::Frame f = cam.grab(milliseconds(100));
+  EXPECT_EQ(f.format, drivers::PixelFormat::Mono16);
+  EXPECT_EQ(f.pixels.size(), 160u * 120u * 2u);
+  EXPECT_EQ(f.value(7, 3), FakeV4l2Device::y16(7, 3, static_cast<std::uint32_t>(f.meta.sequence)));
+}
+
+TEST(V4l2, AnUnsupportedFormatIsADeviceError) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->formats = {V4L2_PIX_FMT_YUYV};
+  V4l2Detector cam(config(), dev);
+  EXPECT_THAT(device_error([&] { cam.configure(settings(320, 240)); }),
+              HasSubstr("VIDIOC_S_FMT GREY 320x240 | format not offered (device has YUYV)"));
+  EXPECT_THROW(cam.start(), drivers::DeviceError);
+}
+
+TEST(V4l2, ASizeTheDeviceChangesIsADeviceError) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  V4l2Detector cam(config(), dev);
+  EXPECT_THAT(device_error([&] { cam.configure(settings(1024, 768)); }), HasSubstr("device chose GREY 640x480"));
+  auto s = settings(64, 64);
+  s.roi.x = 4;
+  EXPECT_THAT(device_error([&] { cam.configure(s); }), HasSubstr("ROI offset must be 0"));
+  s = settings(64, 64);
+  s.gain = 500;
+  EXPECT_THAT(device_error([&] { cam.configure(s); }), HasSubstr("outside [0, 100]"));
+}
+
+TEST(V4l2, Streams100FramesWithPaddedRows) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->stride_align = 64;  // 100-pixel rows padded to 128 bytes
+  V4l2Detector cam(config(), dev);
+  cam.configure(settings(100, 50));
+  cam.start();
+  std::int64_t last = -1;
+  for (int i = 0; i < 100; ++i) {
+    const drivers::Frame f = cam.grab(milliseconds(100));
+    ASSERT_EQ(f.pixels.size(), 100u * 50u);
+    EXPECT_GT(static_cast<std::int64_t>(f.meta.sequence), last);
+    last = static_cast<std::int64_t>(f.meta.sequence);
+    const auto seq = static_cast<std::uint32_t>(f.meta.sequence);
+    ASSERT_EQ(f.value(99, 49), FakeV4l2Device::grey(99, 49, seq));
+    ASSERT_EQ(f.value(0, 1), FakeV4l2Device::grey(0, 1, seq));
+  }
+  EXPECT_EQ(cam.statistics().delivered, 100u);
+}
+
+TEST(V4l2, ADeviceThatStopsDeliveringTimesOut) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->frames_before_stall = 5;
+  V4l2Detector cam(config(), dev);
+  cam.configure(settings(64, 48));
+  cam.start();
+  for (int i = 0; i < 5; ++i) cam.grab(milliseconds(50));
+  try {
+    cam.grab(milliseconds(50));
+    FAIL() << "a sixth frame";
+  } catch (const drivers::TimeoutError& e) {
+    EXPECT_EQ(e.command(), "grab");
+    EXPECT_THAT(e.reply(), HasSubstr("poll timed out"));
+  }
+  EXPECT_EQ(cam.statistics().poll_timeouts, 1u);
+}
+
+TEST(V4l2, ShortAndErrorFramesNeverReachTheCaller) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->short_every = 3;
+  dev->error_every = 5;
+  V4l2Detector cam(config(), dev);
+  cam.configure(settings(64, 48));
+  cam.start();
+  for (int i = 0; i < 20; ++i) {
+    const drivers::Frame f = cam.grab(milliseconds(50));
+    const auto n = f.meta.sequence + 1;  // the model counts from 1 for its every-Nth rules
+    EXPECT_NE(n % 3, 0u) << "short frame delivered";
+    EXPECT_NE(n % 5, 0u) << "error frame delivered";
+    EXPECT_EQ(f.pixels.size(), 64u * 48u);
+  }
+  EXPECT_GT(cam.statistics().short_frames, 0u);
+  EXPECT_GT(cam.statistics().error_frames, 0u);
+}
+
+TEST(V4l2, TriggerDropsFramesCapturedBeforeIt) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  V4l2Detector cam(config(), dev);
+  cam.configure(settings(64, 48));
+  cam.start();
+  const auto first = cam.grab(milliseconds(50)).meta.sequence;
+  cam.trigger();
+  EXPECT_GT(cam.statistics().stale, 0u);
+  EXPECT_GT(cam.grab(milliseconds(50)).meta.sequence, first + 1);
+}
+
+TEST(V4l2, StopUnmapsAndFreesAndRestarts) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  {
+    V4l2Detector cam(config(), dev);
+    cam.configure(settings(64, 48));
+    cam.start();
+    cam.grab(milliseconds(50));
+    EXPECT_THROW(cam.configure(settings(32, 32)), drivers::DeviceError) << "while streaming";
+    cam.stop();
+    EXPECT_EQ(dev->munmaps, 4);
+    EXPECT_EQ(dev->reqbufs_zero, 1);
+    cam.configure(settings(32, 32));
+    cam.start();
+    EXPECT_EQ(cam.grab(milliseconds(50)).pixels.size(), 32u * 32u);
+  }
+  EXPECT_EQ(dev->streamons, 2);
+  EXPECT_EQ(dev->munmaps, 8) << "destructor stopped and unmapped";
+  EXPECT_FALSE(dev->open_now);
+}
+
+TEST(V4l2, WithoutControlsGainMustBeZero) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->controls = false;
+  V4l2Detector cam(config(), dev);
+  EXPECT_FALSE(cam.has_exposure_control());
+  EXPECT_THAT(device_error([&] { cam.configure(settings(64, 48)); }), HasSubstr("no gain control"));
+  auto s = settings(64, 48);
+  s.gain = 0;
+  EXPECT_NO_THROW(cam.configure(s));
+}
+
+TEST(V4l2Config, StrictProfileErrors) {
+  auto message = [](const std::string& body) {
+    try {
+      V4l2Config::from_config(drivers::ConfigNode::parse("driver: v4l2\n" + body, "cam.yaml"));
+    } catch (const drivers::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("device: /dev/video2\nbuffers: 6\n"), "no error");
+  EXPECT_THAT(message("device: video0\n"), HasSubstr("absolute path"));
+  EXPECT_THAT(message("buffers: 1\n"), HasSubstr("cam.yaml:2"));
+  EXPECT_THAT(message("fps: 30\n"), HasSubstr("fps"));
+}
