@@ -103,16 +103,6 @@ void copy_in_order(const fs::path& from, const fs::path& to, const std::vector<s
   dst.close();
 }
 
-// Writes the OME-XML into the first IFD of a file already in its final order.
-void set_description_in_place(const fs::path& file, const std::string& xml) {
-  detail::TiffHandle tiff(file, "r+m");
-  tiff.check(TIFFSetDirectory(tiff.get(), 0) == 1, "cannot reread the first directory");
-  tiff.check(TIFFSetField(tiff.get(), TIFFTAG_IMAGEDESCRIPTION, xml.c_str()) == 1, "cannot set the OME-XML");
-  // Appends the grown directory at the end and repoints the header; the pixel data stay.
-  tiff.check(TIFFRewriteDirectory(tiff.get()) == 1, "cannot write the OME-XML into the first directory");
-  tiff.close();
-}
-
 }  // namespace
 
 std::uint64_t estimated_file_bytes(const StackLayout& layout, TiffCompression compression) {
@@ -347,9 +337,11 @@ ClosedStack OmeTiffWriter::close() {
   };
 
   const std::string xml = detail::to_ome_xml(doc);
-  if (order == acquired && !s.failed) {
-    set_description_in_place(s.partial, xml);
-  } else {
+  // Always a fresh copy, even when the planes are already in z order: rewriting
+  // the first directory in place needs libtiff's "r+" mode, which always chops
+  // a one-strip plane into 8 KiB virtual strips and would write those back, so
+  // the first page would differ from the rest and tifffile refuses the series.
+  {
     fs::path ordered = s.path;
     ordered += ".zorder.partial";
     try {

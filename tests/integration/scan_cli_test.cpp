@@ -235,3 +235,21 @@ TEST(PinholeCli, SimulateWritesStackReportAndTruthOfTheGivenSpecimen) {
 }
 
 }  // namespace
+
+namespace {
+
+// A single upward pass finishes without reordering; its first page must still
+// match the others (it once came out with libtiff's chopped strips).
+TEST(PinholeCli, SinglePassStackOpensInTifffile) {
+  if (!have_tifffile()) GTEST_SKIP() << "/usr/bin/python3 has no tifffile";
+  pinhole::test::TempDir dir;
+  const auto r = run_command(kPinhole + " scan -q " + kSource + "/config/scans/bead-quick.yaml --out " +
+                             dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto seen = run_command(kPython + " " + kSource + "/tests/integration/inspect_with_tifffile.py " +
+                                (dir.path() / "bead-quick.ome.tif").string());
+  ASSERT_EQ(seen.exit_code, 0) << seen.err;
+  EXPECT_EQ(json::parse(seen.out)["shape"], json::parse("[38, 128, 128]"));
+}
+
+}  // namespace

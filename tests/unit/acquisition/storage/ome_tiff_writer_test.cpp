@@ -310,12 +310,14 @@ namespace {
 // A full 512 x 512 8-bit plane is one 256 KiB strip. Reading the partial file
 // with libtiff's default strip chopping used to split it into 8 KiB virtual
 // strips, and the z-order copy then wrote 32 strips under RowsPerStrip = 512.
-TEST(WriterStrips, ZOrderCopyKeepsOneStripPerRowsPerStrip) {
+// The in-place path (planes already in z order) rewrites the first directory and
+// had the same problem through "r+" mode.
+void check_strips_of_full_size_planes(const std::vector<int>& order) {
   pinhole::test::TempDir dir;
   const auto path = dir.path() / "big.ome.tif";
   const StackLayout layout = test::make_layout(512, 512, drivers::PixelFormat::Mono8, 4, 1);
   OmeTiffWriter writer(path, layout);
-  for (int z : {0, 2, 1, 3}) writer.write(test::make_frame(layout, z, 0));
+  for (int z : order) writer.write(test::make_frame(layout, z, 0));
   writer.close();
 
   TIFF* tif = TIFFOpen(path.c_str(), "rc");  // no chopping: see the file as written
@@ -334,6 +336,9 @@ TEST(WriterStrips, ZOrderCopyKeepsOneStripPerRowsPerStrip) {
   StackReader reader(path);
   for (int z = 0; z < 4; ++z) EXPECT_EQ(reader.read_plane(0, z).pixels, test::make_frame(layout, z, 0).pixels);
 }
+
+TEST(WriterStrips, ZOrderCopyKeepsOneStripPerRowsPerStrip) { check_strips_of_full_size_planes({0, 2, 1, 3}); }
+TEST(WriterStrips, InPlaceFinishKeepsOneStripPerRowsPerStrip) { check_strips_of_full_size_planes({0, 1, 2, 3}); }
 
 }  // namespace
 }  // namespace pinhole::acquisition
