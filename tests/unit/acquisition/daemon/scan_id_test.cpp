@@ -1,5 +1,8 @@
 #include "pinhole/acquisition/daemon/scan_id.hpp"
 
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 namespace pinhole::acquisition::daemon {
@@ -13,7 +16,8 @@ TEST(ScanId, FoldsThePlanNameIntoASafeSlug) {
 }
 
 TEST(ScanId, MadeIdsAreValid) {
-  for (const char* name : {"x", "bead", "A B C", "日本", "-lead-", std::string(100, 'z').c_str()}) {
+  const std::vector<std::string> names{"x", "bead", "A B C", "日本", "-lead-", std::string(100, 'z')};
+  for (const std::string& name : names) {
     const std::string id = make_scan_id(12, name);
     EXPECT_TRUE(is_valid_scan_id(id)) << id;
     EXPECT_EQ(scan_id_sequence(id), 12);
