@@ -18,6 +18,9 @@ if(PINHOLE_WERROR)
 endif()
 if(PINHOLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # With the sanitizers' instrumentation g++ 12 reports false -Wmaybe-uninitialized
+  # inside libstdc++ (std::regex in drivers/usb); the plain build keeps the warning.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
