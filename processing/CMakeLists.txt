@@ -5,6 +5,8 @@ add_library(pinhole_processing
   measure/object_measurement.cpp
   measure/slice_labels.cpp
   measure/streaming_measurer.cpp
+  mesh/mesh_files.cpp
+  mesh/surface_mesh.cpp
   threshold/estimate_iso.cpp
   filters/median_3x3.cpp
   filters/prefilter_names.cpp

@@ -109,9 +109,18 @@ struct SliceRecord {
   double smoothing_variance_z = 0;
 };
 
+// One triangle kept for mesh(): its vertices by global name (mesh_edges.hpp)
+// and position, and the slice component of its object.
+struct MeshTriangle {
+  std::uint64_t object_label = 0;
+  std::array<std::uint64_t, 3> name{};
+  std::array<mc::Vec3, 3> position{};
+};
+
 struct SlabRecord {
   bool measured = false;
   std::vector<std::pair<PatchKey, PatchSums>> patches;  // sorted by key
+  std::vector<MeshTriangle> mesh;  // in polygonisation order (keep_mesh only)
 };
 
 }  // namespace
@@ -568,6 +577,7 @@ struct StreamingMeasurer::Impl {
     std::size_t last_index = 0;
     std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;
     SlabEdges edges;
+    std::vector<MeshTriangle> mesh;
     const std::array<double, 3> slab_variance =
         blur_variance
             ? variance_at(0.5 * (smoothing_variance_z(s) + smoothing_variance_z(s + 1)))
@@ -605,6 +615,12 @@ struct StreamingMeasurer::Impl {
                t < loop.entry->loop_triangle_begin[loop.loop + 1]; ++t) {
             const auto& tri = loop.entry->triangles[t];
             sums.add_triangle(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+            if (settings.keep_mesh) {
+              mesh.push_back(MeshTriangle{key.object,
+                                          {vertex_name(s, loop, tri[0]), vertex_name(s, loop, tri[1]),
+                                           vertex_name(s, loop, tri[2])},
+                                          {vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]}});
+            }
             if (blur_variance) {
               add_half_edges(s, loop, tri, std::uint32_t(last_index), slab_variance, edges);
             }
@@ -647,6 +663,7 @@ struct StreamingMeasurer::Impl {
     slab.patches.clear();
     slab.patches.reserve(patches.size());
     for (std::uint32_t i : order) slab.patches.push_back(std::move(patches[i]));
+    slab.mesh = std::move(mesh);
     slab.measured = true;
     ++measured;
     if (blur_variance) {
@@ -695,7 +712,8 @@ struct StreamingMeasurer::Impl {
   }
 
   // Stage D.
-  MeasurementResult assemble(bool final) const {
+  // ids, when given, receives the id of every listed object by its root key.
+  MeasurementResult assemble(bool final, std::map<std::uint64_t, int>* ids = nullptr) const {
     MeasurementResult res;
     res.slices_received = received;
     res.slabs_measured = measured;
@@ -824,10 +842,37 @@ struct StreamingMeasurer::Impl {
         continue;
       }
       m.id = int(listed.size()) + 1;
+      if (ids) (*ids)[root] = m.id;
       listed.push_back(m);
     }
     res.objects = std::move(listed);
     return res;
+  }
+
+  // The kept triangles, slab by slab in z order, vertices numbered by first
+  // use: the arrival order never shows in the file.
+  SurfaceMesh build_mesh() const {
+    std::map<std::uint64_t, int> ids;
+    assemble(true, &ids);
+    SurfaceMesh out;
+    std::unordered_map<std::uint64_t, std::uint32_t> index_of_name;
+    for (const SlabRecord& slab : slabs) {
+      for (const MeshTriangle& t : slab.mesh) {
+        std::array<std::uint32_t, 3> tri{};
+        for (int i = 0; i < 3; ++i) {
+          auto [it, inserted] = index_of_name.try_emplace(t.name[i], std::uint32_t(out.vertices.size()));
+          if (inserted) {
+            const mc::Vec3& p = t.position[i];
+            out.vertices.push_back({float(p.x), float(p.y), float(p.z)});
+          }
+          tri[i] = it->second;
+        }
+        out.triangles.push_back(tri);
+        const auto id = ids.find(forest.root_key(t.object_label));
+        out.triangle_object.push_back(id == ids.end() ? 0 : id->second);
+      }
+    }
+    return out;
   }
 };
 
@@ -854,6 +899,18 @@ MeasurementResult StreamingMeasurer::result() const {
                            std::to_string(impl_->grid.depth) + " slices); use snapshot()");
   }
   return impl_->assemble(true);
+}
+
+SurfaceMesh StreamingMeasurer::mesh() const {
+  if (!impl_->settings.keep_mesh) {
+    throw std::logic_error("StreamingMeasurer::mesh: MeasureSettings::keep_mesh is off");
+  }
+  if (!impl_->complete_now()) {
+    throw std::logic_error("StreamingMeasurer::mesh: stack incomplete (" +
+                           std::to_string(impl_->received) + "/" +
+                           std::to_string(impl_->grid.depth) + " slices)");
+  }
+  return impl_->build_mesh();
 }
 
 }  // namespace pinhole::processing

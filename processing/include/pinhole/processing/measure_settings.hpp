@@ -43,6 +43,9 @@ struct MeasureSettings {
   // gaussian-3d prefilter's own blur is added by the measurer (and corrected
   // even when this is not set).
   std::optional<std::array<double, 3>> blur_sigma_um;
+  // Keep the triangles for StreamingMeasurer::mesh(). Off by default: the
+  // numbers never need them, and they cost memory in proportion to the surface.
+  bool keep_mesh = false;
 };
 
 std::string_view to_string(VertexMode mode);

@@ -6,6 +6,7 @@
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/processing/slice.hpp"
+#include "pinhole/processing/surface_mesh.hpp"
 
 namespace pinhole::processing {
 
@@ -34,6 +35,10 @@ class StreamingMeasurer {
   bool complete() const;
   MeasurementResult snapshot() const;  // live: what is measured so far
   MeasurementResult result() const;    // final; throws std::logic_error if !complete()
+  // The surface result() integrated, triangles tagged with result()'s object
+  // ids. The same bits for every arrival order. Throws std::logic_error unless
+  // complete() and MeasureSettings::keep_mesh.
+  SurfaceMesh mesh() const;
 
  private:
   struct Impl;
