@@ -32,12 +32,15 @@ test-asan: deps
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800
 
-# Speed is claimed only from here: Release build, Google Benchmark, one run.
+# Speed is claimed only from here: Release build, Google Benchmark and the peers
+# (VTK, scikit-image) side by side in one run; docs/performance.md reads it.
+# Builds only the benchmarks and what they need (their stacks are rendered once
+# into $(BENCH_BUILD)/tests/bench/data), not the test suite.
 BENCH_BUILD ?= build-bench
 bench: deps
 	cmake -S . -B $(BENCH_BUILD) -DCMAKE_BUILD_TYPE=Release -DPINHOLE_BENCHMARKS=ON $(CMAKE_ARGS)
-	cmake --build $(BENCH_BUILD) -j$(JOBS)
-	$(BENCH_BUILD)/tests/bench/sim_render_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+	cmake --build $(BENCH_BUILD) -j$(JOBS) --target pinhole_benchmarks
+	tests/bench/run_benchmarks.sh $(BENCH_BUILD)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD) out

@@ -24,6 +24,8 @@ packages=(
   v4l-utils libv4l-dev
   # network namespaces for the fake GigE Vision camera fixtures (unshare, ip)
   iproute2 util-linux
+  # make bench: the peers tests/bench/compare_peers.py times pinhole against, and a profiler
+  python3-vtk9 python3-skimage valgrind
 )
 
 missing=()

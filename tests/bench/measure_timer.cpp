@@ -1,0 +1,81 @@
+// pinhole's side of tests/bench/compare_peers.py: reads a stack into memory
+// (not timed), then times complete measurements of it, the way the peers'
+// surface extraction is timed:
+//   measure_timer STACK [--iso X] [--repeat N]
+// Prints one JSON object: the iso (the stack's half-maximum unless given),
+// the first measurement in this process (first_s, cold caches and heap), the
+// following ones (warm_s), thread CPU time beside wall time, and the volume
+// and area summed over every object (the peers measure one surface for the
+// whole stack). A timing covers: constructing the StreamingMeasurer, pushing
+// every slice (copy, classification, 2-D labels, polygonisation, surface
+// integrals, object joins) and result(). z is uniform (the file's voxel
+// size), as the peers get it.
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_stack.hpp"
+
+namespace {
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N]\n");
+    return 2;
+  }
+  std::optional<double> iso;
+  int repeat = 5;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
+    else {
+      std::fprintf(stderr, "measure_timer: unknown option %s\n", argv[i]);
+      return 2;
+    }
+  }
+  pinhole::bench::BenchStack stack = pinhole::bench::load_stack(argv[1]);
+  for (int k = 0; k < stack.grid.depth; ++k) stack.z_um[k] = k * stack.z_step_um;
+  pinhole::processing::MeasureSettings settings;
+  settings.iso = iso ? *iso : pinhole::bench::half_max_iso(stack);
+
+  nlohmann::json out;
+  out["iso"] = *settings.iso;
+  out["voxels"] = stack.voxels();
+  nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
+  pinhole::processing::MeasurementResult result;
+  for (int r = 0; r < 1 + repeat; ++r) {
+    const double c0 = thread_cpu_s();
+    const auto t0 = std::chrono::steady_clock::now();
+    result = pinhole::bench::measure(stack, settings);
+    const auto t1 = std::chrono::steady_clock::now();
+    wall.push_back(std::chrono::duration<double>(t1 - t0).count());
+    cpu.push_back(thread_cpu_s() - c0);
+  }
+  double volume = 0, area = 0;
+  for (const auto& o : result.objects) {
+    volume += o.volume_um3;
+    area += o.area_um2;
+  }
+  out["first_s"] = wall[0];
+  out["first_cpu_s"] = cpu[0];
+  out["warm_s"] = nlohmann::json(std::vector<double>(wall.begin() + 1, wall.end()));
+  out["warm_cpu_s"] = nlohmann::json(std::vector<double>(cpu.begin() + 1, cpu.end()));
+  out["volume_um3"] = volume;
+  out["area_um2"] = area;
+  out["objects"] = result.objects.size();
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+}

@@ -1,0 +1,62 @@
+// Peak heap memory of the measurer beyond its input, against the slice count:
+// the same 15 um bead and 18.35 um z range sampled by 70, 140 and 1000 slices
+// of 512 x 512 8-bit (bead-70, bead-140, bead-1000). The input stays in the
+// benchmark's own buffers (allocated before the baseline), so peak_MB is what
+// the measurer allocates while it is pushed the whole stack and gives its
+// result, counted exactly by counting_allocator.cpp. Fixed (half-maximum)
+// iso as in a plan with a number, and auto iso as in the demo plan.
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "bench_stack.hpp"
+#include "counting_allocator.hpp"
+
+namespace {
+
+using pinhole::processing::MeasureSettings;
+using pinhole::processing::Prefilter;
+namespace heap = pinhole::bench::heap;
+
+void run(benchmark::State& state, const std::string& stack_name, Prefilter prefilter,
+         bool auto_iso) {
+  const auto& stack = pinhole::bench::cached_stack(stack_name);
+  MeasureSettings settings;
+  settings.prefilter = prefilter;
+  if (!auto_iso) settings.iso = pinhole::bench::half_max_iso(stack);
+  double peak_mb = 0;
+  double allocations = 0;
+  for (auto _ : state) {
+    heap::reset_peak();
+    const std::size_t baseline = heap::live_bytes();
+    const std::size_t calls = heap::allocations();
+    {
+      const auto result = pinhole::bench::measure(stack, settings);
+      benchmark::DoNotOptimize(result.objects.data());
+    }
+    peak_mb = double(heap::peak_bytes() - baseline) / (1024.0 * 1024.0);
+    allocations = double(heap::allocations() - calls);
+  }
+  state.counters["peak_MB"] = peak_mb;
+  state.counters["input_MB"] = double(stack.bytes()) / (1024.0 * 1024.0);
+  state.counters["allocs/slice"] = allocations / stack.grid.depth;
+}
+
+const bool registered = [] {
+  for (const char* stack : {"bead-70", "bead-140", "bead-1000"}) {
+    for (Prefilter f : {Prefilter::None, Prefilter::Median2D, Prefilter::Gaussian3D}) {
+      for (bool auto_iso : {false, true}) {
+        const std::string name = std::string("BM_MeasurerMemory/") + stack + "/" +
+                                 std::string(pinhole::processing::to_string(f)) +
+                                 (auto_iso ? "/auto-iso" : "/fixed-iso");
+        benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) {
+          run(st, stack, f, auto_iso);
+        })->Unit(benchmark::kMillisecond)->Iterations(1);
+      }
+    }
+  }
+  return true;
+}();
+
+}  // namespace

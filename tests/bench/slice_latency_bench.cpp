@@ -1,0 +1,81 @@
+// Streaming per-slice latency at 512 x 512 8-bit: the wall time of each
+// StreamingMeasurer::push() of the bead-140 stack, in z order or in the
+// dual-pass order (0, 2, 4, ... then 1, 3, ...), one thread. Each iteration
+// pushes the whole stack; the counters are percentiles over every push of
+// every iteration (p50_us, p99_us, max_us), with thread CPU time beside the
+// wall time (cpu_p99_us) because the development machine is shared.
+// Google Benchmark's own time is the whole stack's.
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <vector>
+
+#include "bench_stack.hpp"
+#include "pinhole/processing/streaming_measurer.hpp"
+
+namespace {
+
+using pinhole::processing::MeasureSettings;
+using pinhole::processing::Prefilter;
+
+double thread_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e6 + double(t.tv_nsec) * 1e-3;
+}
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+// range(0): 0 = z order, 1 = dual-pass order; range(1): prefilter; range(2): 1 = auto iso.
+void BM_SliceLatency(benchmark::State& state) {
+  const auto& stack = pinhole::bench::cached_stack("bead-140");
+  MeasureSettings settings;
+  settings.prefilter = static_cast<Prefilter>(state.range(1));
+  if (state.range(2) == 0) settings.iso = pinhole::bench::half_max_iso(stack);
+  std::vector<int> order;
+  if (state.range(0)) {
+    order = pinhole::bench::dual_pass_order(stack.grid.depth);
+  } else {
+    for (int k = 0; k < stack.grid.depth; ++k) order.push_back(k);
+  }
+  std::vector<double> wall_us, cpu_us;
+  wall_us.reserve(order.size() * 64);
+  cpu_us.reserve(order.size() * 64);
+  for (auto _ : state) {
+    pinhole::processing::StreamingMeasurer m(stack.grid, settings);
+    for (int k : order) {
+      const double c0 = thread_cpu_us();
+      const auto t0 = std::chrono::steady_clock::now();
+      m.push(k, stack.z_um[k], stack.view(k));
+      const auto t1 = std::chrono::steady_clock::now();
+      cpu_us.push_back(thread_cpu_us() - c0);
+      wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+    benchmark::DoNotOptimize(m.complete());
+  }
+  state.counters["p50_us"] = percentile(wall_us, 0.50);
+  state.counters["p99_us"] = percentile(wall_us, 0.99);
+  state.counters["max_us"] = *std::max_element(wall_us.begin(), wall_us.end());
+  state.counters["cpu_p50_us"] = percentile(cpu_us, 0.50);
+  state.counters["cpu_p99_us"] = percentile(cpu_us, 0.99);
+  state.counters["cpu_max_us"] = *std::max_element(cpu_us.begin(), cpu_us.end());
+  state.counters["pushes"] = double(wall_us.size());
+}
+
+BENCHMARK(BM_SliceLatency)
+    ->ArgNames({"dual_pass", "prefilter", "auto_iso"})
+    ->Args({0, int(Prefilter::None), 0})
+    ->Args({1, int(Prefilter::None), 0})
+    ->Args({0, int(Prefilter::Median2D), 0})
+    ->Args({0, int(Prefilter::Gaussian3D), 0})
+    ->Args({0, int(Prefilter::None), 1})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
