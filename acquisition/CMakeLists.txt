@@ -9,6 +9,7 @@ add_library(pinhole_acquisition
   engine/frame_bus.cpp
   engine/instrument.cpp
   engine/measure_sink.cpp
+  engine/mesh_output.cpp
   engine/scan_runner.cpp
   engine/stack_writer_sink.cpp
   plan/config_kind.cpp

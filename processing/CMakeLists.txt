@@ -1,6 +1,7 @@
 # pinhole_processing: slices in, measurements out. Depends on nothing of ours.
 add_library(pinhole_processing
   measure/case_table.cpp
+  measure/iso_series.cpp
   measure/measure_settings.cpp
   measure/object_measurement.cpp
   measure/slice_labels.cpp
@@ -10,6 +11,7 @@ add_library(pinhole_processing
   threshold/estimate_iso.cpp
   filters/median_3x3.cpp
   filters/prefilter_names.cpp
+  filters/slice_median_3d.cpp
   filters/slice_smoother.cpp
 )
 target_include_directories(pinhole_processing

@@ -1,6 +1,10 @@
 // `pinhole measure STACK.tif`: re-measures a saved stack with the same measurer
 // and the same report schema as a live scan.
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <optional>
+#include <vector>
 #include <cstdio>
 #include <sstream>
 
@@ -9,6 +13,7 @@
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
+#include "pinhole/processing/iso_series.hpp"
 #include "pinhole/processing/streaming_measurer.hpp"
 
 namespace pinhole::cli {
@@ -28,6 +33,8 @@ struct MeasureArgs {
   double min_object_um3 = 0.0;
   double axial_scale = 1.0;
   bool json = false;
+  std::string mesh;     // output .ply / .stl; empty = none
+  int mesh_object = -1; // only this object's surface; -1 = all
 };
 
 struct BadInput : std::runtime_error {
@@ -77,18 +84,35 @@ std::array<double, 3> voxel_size(const acquisition::StackInfo& info, const std::
   return {*info.voxel_um.x, *info.voxel_um.y, *info.voxel_um.z};
 }
 
-processing::MeasureSettings settings_of(const MeasureArgs& a) {
-  processing::MeasureSettings s;
-  if (a.iso != "auto") {
+// --iso: "auto", a number, or several numbers "L1,L2,..." (a threshold series).
+std::vector<double> iso_levels(const std::string& text) {
+  std::vector<double> levels;
+  if (text == "auto") return levels;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t end = text.find(',', begin);
+    const std::string item = text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
     std::size_t used = 0;
-    double iso = 0;
+    double level = 0;
     try {
-      iso = std::stod(a.iso, &used);
+      level = std::stod(item, &used);
     } catch (const std::exception&) {
     }
-    if (used != a.iso.size() || !std::isfinite(iso)) throw BadInput("--iso " + a.iso + ": expected a number or 'auto'");
-    s.iso = iso;
+    if (item.empty() || used != item.size() || !std::isfinite(level)) {
+      throw BadInput("--iso " + text + ": expected 'auto', a number, or numbers separated by commas");
+    }
+    if (std::find(levels.begin(), levels.end(), level) != levels.end()) {
+      throw BadInput("--iso " + text + ": level " + item + " is given twice");
+    }
+    levels.push_back(level);
+    if (end == std::string::npos) return levels;
+    begin = end + 1;
   }
+}
+
+processing::MeasureSettings settings_of(const MeasureArgs& a) {
+  processing::MeasureSettings s;
+  if (const std::vector<double> levels = iso_levels(a.iso); !levels.empty()) s.iso = levels.front();
   s.vertices = *processing::parse_vertex_mode(a.vertices);
   s.ambiguity = *processing::parse_ambiguity_mode(a.ambiguity);
   s.prefilter = *processing::parse_prefilter(a.prefilter);
@@ -96,10 +120,63 @@ processing::MeasureSettings settings_of(const MeasureArgs& a) {
   if (!a.blur_sigma_um.empty()) s.blur_sigma_um = parse_triple(a.blur_sigma_um, "--blur-sigma-um", true);
   s.min_object_um3 = a.min_object_um3;
   s.axial_scale = a.axial_scale;
+  s.keep_mesh = !a.mesh.empty();
   return s;
 }
 
+// Every level's objects, the report's own level first.
+nlohmann::json iso_series_json(const std::string& channel, const processing::MeasurementResult& first,
+                               const std::vector<processing::MeasurementResult>& others) {
+  nlohmann::json series = nlohmann::json::array();
+  auto add = [&](const processing::MeasurementResult& r) {
+    nlohmann::json objects = nlohmann::json::array();
+    for (const auto& o : r.objects) objects.push_back(acquisition::object_json(channel, o));
+    series.push_back({{"iso", r.iso}, {"small_objects", r.small_objects}, {"objects", objects}});
+  };
+  add(first);
+  for (const auto& r : others) add(r);
+  return series;
+}
+
+void print_iso_series(std::FILE* out, const nlohmann::json& series) {
+  std::fprintf(out, "\nthreshold series (one pass):\n%10s %7s %14s %14s %14s\n", "iso", "object", "volume um3",
+               "area um2", "sphericity");
+  for (const auto& level : series) {
+    for (const auto& o : level["objects"]) {
+      std::fprintf(out, "%10g %7d %14.3f %14.3f %14.4f\n", level["iso"].get<double>(), o["id"].get<int>(),
+                   o["volume_um3"].get<double>(), o["area_um2"].get<double>(), o["sphericity"].get<double>());
+    }
+    if (level["objects"].empty()) std::fprintf(out, "%10g %7s\n", level["iso"].get<double>(), "-");
+  }
+}
+
+void write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& measurer) {
+  processing::SurfaceMesh mesh = measurer.mesh();
+  if (args.mesh_object >= 0) {
+    const auto result = measurer.result();
+    const bool listed = std::any_of(result.objects.begin(), result.objects.end(),
+                                    [&](const auto& o) { return o.id == args.mesh_object; });
+    if (!listed) {
+      throw BadInput("--mesh-object " + std::to_string(args.mesh_object) + ": no such object (the stack has " +
+                     std::to_string(result.objects.size()) + " listed objects, ids 1.." +
+                     std::to_string(result.objects.size()) + ")");
+    }
+    mesh = processing::select_object(mesh, args.mesh_object);
+  }
+  try {
+    processing::write_mesh_file(mesh, args.mesh);
+  } catch (const std::exception& e) {
+    throw BadInput(std::string("--mesh ") + e.what());
+  }
+}
+
 int measure(const MeasureArgs& args) {
+  if (!args.mesh.empty()) {
+    const std::string ext = std::filesystem::path(args.mesh).extension().string();
+    if (ext != ".ply" && ext != ".stl") throw BadInput("--mesh " + args.mesh + ": the file must end in .ply or .stl");
+  } else if (args.mesh_object >= 0) {
+    throw BadInput("--mesh-object needs --mesh FILE");
+  }
   acquisition::StackReader reader(args.stack);
   const acquisition::StackInfo& info = reader.info();
   const int c = channel_index(info, args.channel);
@@ -107,9 +184,14 @@ int measure(const MeasureArgs& args) {
   const processing::MeasureSettings settings = settings_of(args);
   if (info.size_z < 2) throw BadInput(args.stack + ": a stack needs at least 2 planes to measure (has " + std::to_string(info.size_z) + ")");
 
-  processing::StreamingMeasurer measurer(
-      processing::Grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z, voxel[0], voxel[1]},
-      settings);
+  const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z, voxel[0],
+                              voxel[1]};
+  const std::vector<double> levels = iso_levels(args.iso);
+  if (levels.size() > 1 && !args.mesh.empty()) throw BadInput("--mesh needs a single --iso level");
+  // The first level is the report's; the others come from the same pass over the file.
+  processing::StreamingMeasurer measurer(grid, settings);
+  std::optional<processing::IsoSeriesMeasurer> others;
+  if (levels.size() > 1) others.emplace(grid, settings, std::vector<double>(levels.begin() + 1, levels.end()));
   for (int z = 0; z < info.size_z; ++z) {
     const drivers::Frame plane = reader.read_plane(c, z);
     processing::SliceView view{static_cast<int>(plane.width), static_cast<int>(plane.height),
@@ -118,12 +200,14 @@ int measure(const MeasureArgs& args) {
     // Exact per-plane z from the file when it has it (pinhole writes the stage read-back).
     const double z_um = info.plane_position_z_um(c, z).value_or(z * voxel[2]);
     measurer.push(z, z_um, view);
+    if (others) others->push(z, z_um, view);
   }
+  if (!args.mesh.empty()) write_mesh(args, measurer);
   const std::string name = info.channel_names[c].empty() ? std::to_string(c) : info.channel_names[c];
   acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
                                       info.size_z, voxel, info.channel_names};
-  const nlohmann::json report =
-      acquisition::measurement_report(stack, {{name, "", settings, measurer.result()}}, {});
+  nlohmann::json report = acquisition::measurement_report(stack, {{name, "", settings, measurer.result()}}, {});
+  if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
   if (args.json) {
     std::printf("%s\n", report.dump(2).c_str());
   } else {
@@ -131,6 +215,7 @@ int measure(const MeasureArgs& args) {
                 info.path.c_str(), info.size_x, info.size_y, info.size_z, info.size_c, voxel[0],
                 voxel[1], voxel[2], name.c_str(), report["settings"]["iso"].get<double>());
     print_result_table(stdout, report);
+    if (others) print_iso_series(stdout, report["iso_series"]);
   }
   return kExitOk;
 }
@@ -142,13 +227,13 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   auto args = std::make_shared<MeasureArgs>();
   cmd->add_option("STACK", args->stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
   cmd->add_option("--channel", args->channel, "channel name or 0-based index (default: the first)");
-  cmd->add_option("--iso", args->iso, "iso level in grey values, or 'auto'")->capture_default_str();
+  cmd->add_option("--iso", args->iso, "iso level in grey values, 'auto', or L1,L2,... for a threshold series")->capture_default_str();
   cmd->add_option("--vertices", args->vertices, "vertex placement")
       ->check(CLI::IsMember({"exact", "midpoint"}))->capture_default_str();
   cmd->add_option("--ambiguity", args->ambiguity, "ambiguous-face rule")
       ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}))->capture_default_str();
   cmd->add_option("--prefilter", args->prefilter, "filter applied to every slice first")
-      ->check(CLI::IsMember({"none", "median-2d", "gaussian-3d"}))->capture_default_str();
+      ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}))->capture_default_str();
   cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
                   "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um: corrects the blur bias");
@@ -156,6 +241,9 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   cmd->add_option("--min-object-um3", args->min_object_um3, "list only objects at least this big")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--axial-scale", args->axial_scale, "z scale for refractive-index mismatch")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--mesh", args->mesh, "also write the measured surface as binary PLY or STL (by extension)");
+  cmd->add_option("--mesh-object", args->mesh_object, "with --mesh: only this object's surface (its id)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "print the report as JSON (the schema of pinhole scan)");
   cmd->callback([&action, args] {

@@ -246,8 +246,9 @@ void install_api_routes(httplib::Server& server, ApiContext& ctx) {
       const std::string name = entry.path().filename().string();
       if (name.size() > suffix.size() && name.ends_with(suffix)) return reply_file(res, entry.path(), "application/x-ply");
     }
-    throw ApiError(404, fmt::format("scan {} has no mesh of object {}: the measurer does not write PLY meshes yet; "
-                                    "the report holds each object's volume and area", id, object));
+    throw ApiError(404, fmt::format("scan {} has no mesh of object {}: meshes are written only for channels "
+                                    "whose plan says measure: mesh: true, and only for listed objects",
+                                    id, object));
   });
 
   routes.refuse_other_methods();

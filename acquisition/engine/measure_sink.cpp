@@ -16,6 +16,12 @@ processing::SliceView view_of(const drivers::Frame& frame) {
 int coarse_slices(const ScanPlan& plan) {
   return (plan.grid.slices + plan.passes.count - 1) / plan.passes.count;
 }
+
+// The coarse result is a preview: it never keeps a mesh.
+processing::MeasureSettings coarse_settings(processing::MeasureSettings settings) {
+  settings.keep_mesh = false;
+  return settings;
+}
 }  // namespace
 
 processing::Grid MeasureSink::grid_of(const ScanPlan& plan, double pixel_x_um, double pixel_y_um,
@@ -30,12 +36,13 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
     : channel_(plan.channels.at(channel_index).name),
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
+      keep_mesh_(plan.channels.at(channel_index).measure_settings.keep_mesh),
       on_result_(std::move(on_result)),
       full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices),
             plan.channels[channel_index].measure_settings) {
   if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
-                             plan.channels[channel_index].measure_settings);
+                             coarse_settings(plan.channels[channel_index].measure_settings));
   }
 }
 
@@ -77,6 +84,12 @@ std::optional<processing::MeasurementResult> MeasureSink::coarse() const {
 std::optional<processing::MeasurementResult> MeasureSink::final_result() const {
   std::lock_guard lock(mutex_);
   return final_;
+}
+
+std::optional<processing::SurfaceMesh> MeasureSink::final_mesh() const {
+  std::lock_guard lock(mutex_);
+  if (!final_ || !keep_mesh_) return std::nullopt;
+  return full_.mesh();
 }
 
 }  // namespace pinhole::acquisition

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "pinhole/acquisition/engine/measure_sink.hpp"
+#include "pinhole/acquisition/engine/mesh_output.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/version.hpp"
@@ -132,11 +133,18 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
 
   std::vector<ChannelMeasurement> measured;
   nlohmann::json coarse = nlohmann::json::object();
+  nlohmann::json meshes = nlohmann::json::object();
   for (const auto& sink : measurers) {
     const ChannelPlan& channel = *std::find_if(plan.channels.begin(), plan.channels.end(),
                                                [&](const ChannelPlan& c) { return c.name == sink->channel(); });
     measured.push_back({channel.name, channel.dye.name, channel.measure_settings, sink->snapshot()});
     if (auto c = sink->coarse()) coarse[channel.name] = result_summary(*c);
+    if (auto mesh = sink->final_mesh()) {
+      for (const MeshFile& file : write_channel_meshes(options.out_dir, plan.name, channel.name, *mesh,
+                                                       measured.back().result)) {
+        meshes[channel.name].push_back({{"object", file.object}, {"file", file.path.filename().string()}});
+      }
+    }
   }
   const std::vector<sim::TruthRecord> truth = sim::ground_truth(*instrument.context);
   result.report = measurement_report(stack, measured, truth);
@@ -157,6 +165,7 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       {"planes_written", writer->planes_written()},
       {"counters", counters_json(counters)},
       {"coarse", coarse}};
+  if (!meshes.empty()) result.report["meshes"] = meshes;
 
   std::ofstream out(result.report_path);
   out << result.report.dump(2) << "\n";

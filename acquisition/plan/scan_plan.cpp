@@ -92,10 +92,10 @@ drivers::Roi read_roi(const ConfigNode& node) {
 
 processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf) {
   node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale", "prefilter",
-                   "gaussian_sigma_um", "blur_correction"});
+                   "gaussian_sigma_um", "blur_correction", "mesh"});
   processing::MeasureSettings m;
   m.prefilter = *processing::parse_prefilter(
-      node.choice_or("prefilter", {"none", "median-2d", "gaussian-3d"}, "none"));
+      node.choice_or("prefilter", {"none", "median-2d", "median-3d", "gaussian-3d"}, "none"));
   if (auto sigma = node.optional_child("gaussian_sigma_um")) {
     if (m.prefilter != processing::Prefilter::Gaussian3D) sigma->fail("only applies with prefilter: gaussian-3d");
     const auto v = sigma->as_numbers();
@@ -135,6 +135,7 @@ processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from
   m.ambiguity = *processing::parse_ambiguity_mode(ambiguity);
   m.min_object_um3 = node.has("min_object_um3") ? node.number_in("min_object_um3", 0, 1e12) : 0.0;
   m.axial_scale = node.has("axial_scale") ? node.number_in("axial_scale", 0.2, 5.0) : 1.0;
+  m.keep_mesh = node.has("mesh") && node.child("mesh").as_bool();
   return m;
 }
 

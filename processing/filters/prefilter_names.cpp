@@ -8,6 +8,8 @@ std::string_view to_string(Prefilter f) {
       return "median-2d";
     case Prefilter::Gaussian3D:
       return "gaussian-3d";
+    case Prefilter::Median3D:
+      return "median-3d";
     case Prefilter::None:
       break;
   }
@@ -18,6 +20,7 @@ std::optional<Prefilter> parse_prefilter(std::string_view text) {
   if (text == "none") return Prefilter::None;
   if (text == "median-2d") return Prefilter::Median2D;
   if (text == "gaussian-3d") return Prefilter::Gaussian3D;
+  if (text == "median-3d") return Prefilter::Median3D;
   return std::nullopt;
 }
 

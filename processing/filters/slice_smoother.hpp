@@ -19,9 +19,11 @@
 #include <optional>
 #include <vector>
 
+#include "filters/stack_filter.hpp"
+
 namespace pinhole::processing::filters {
 
-class SliceSmoother {
+class SliceSmoother final : public StackFilter {
  public:
   // sigma in um (x, y, z); sigma_z is applied to the z given to add().
   SliceSmoother(int width, int height, int depth, double pixel_x_um, double pixel_y_um,
@@ -29,15 +31,15 @@ class SliceSmoother {
 
   // Adds slice k (values row-major, width x height). Returns the slices that
   // this completed, in increasing order; take() hands each one over once.
-  std::vector<int> add(int k, double z_um, std::vector<float> values);
-  std::vector<float> take(int k);
+  std::vector<int> add(int k, double z_um, std::vector<float> values) override;
+  std::vector<float> take(int k) override;
 
   // Variance (um^2) the filter adds along x, y (the discrete kernels, exact)
   // and z at slice k (once finished; depends on the local z spacing).
-  double variance_x_um2() const { return variance_x_; }
-  double variance_y_um2() const { return variance_y_; }
-  double variance_z_um2(int k) const { return slices_[k].variance_z; }
-  std::size_t slices_held() const;  // laterally blurred slices in memory (for tests)
+  double variance_x_um2() const override { return variance_x_; }
+  double variance_y_um2() const override { return variance_y_; }
+  double variance_z_um2(int k) const override { return slices_[k].variance_z; }
+  std::size_t slices_held() const override;  // laterally blurred slices in memory
 
  private:
   struct Slice {

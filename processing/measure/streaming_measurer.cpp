@@ -37,6 +37,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "filters/slice_median_3d.hpp"
 #include "filters/slice_smoother.hpp"
 #include "measure/label_forest.hpp"
 #include "measure/mesh_edges.hpp"
@@ -151,7 +152,7 @@ struct StreamingMeasurer::Impl {
   // part; the prefilter's z part varies with the local z spacing and is added
   // per slice (variance_at()).
   std::optional<std::array<double, 3>> blur_variance;
-  std::unique_ptr<filters::SliceSmoother> smoother;  // gaussian-3d only
+  std::unique_ptr<filters::StackFilter> smoother;  // the 3-D prefilters only
   // gaussian-3d with auto iso: voxels at the top of the range (clip_level)
   // enter the smoother as clipped_value (IsoEstimate::clipped_mean).
   float clip_level = std::numeric_limits<float>::infinity(), clipped_value = 0;
@@ -205,6 +206,8 @@ struct StreamingMeasurer::Impl {
       v[0] += smoother->variance_x_um2();
       v[1] += smoother->variance_y_um2();
       blur_variance = v;
+    } else if (settings.prefilter == Prefilter::Median3D) {
+      smoother = std::make_unique<filters::SliceMedian3D>(grid.width, grid.height, grid.depth);
     }
     slices.resize(grid.depth);
     slabs.resize(grid.depth + 1);
@@ -382,7 +385,7 @@ struct StreamingMeasurer::Impl {
     // An invalid estimate (no contrast) still gives a level: above the data,
     // so the result is an empty, flagged one.
     iso = iso_estimate->valid ? iso_estimate->iso : data_max + 1.0;
-    if (smoother && iso_estimate->valid) {
+    if (settings.prefilter == Prefilter::Gaussian3D && iso_estimate->valid) {
       // The smoothed data are local means: the level between the mean
       // background and the plateau, clipped voxels restored to their mean.
       iso = 0.5 * (iso_estimate->background_mean + iso_estimate->plateau_mean);

@@ -7,12 +7,23 @@
 
 namespace pinhole::processing {
 
-SurfaceMesh select_object(const SurfaceMesh& mesh, int object_id) {
-  SurfaceMesh out;
+namespace {
+
+// Objects share no vertex (a vertex sits between one object's voxel and the
+// background), so one renumbering table serves every object.
+std::vector<SurfaceMesh> split(const SurfaceMesh& mesh, int only_id) {
+  int max_id = only_id;
+  if (only_id < 0) {
+    max_id = 0;
+    for (int id : mesh.triangle_object) max_id = std::max(max_id, id);
+  }
+  std::vector<SurfaceMesh> parts(std::size_t(max_id) + 1);
   constexpr std::uint32_t kUnused = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> renumbered(mesh.vertices.size(), kUnused);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    if (mesh.triangle_object[t] != object_id) continue;
+    const int id = mesh.triangle_object[t];
+    if (only_id >= 0 ? id != only_id : id < 0) continue;
+    SurfaceMesh& out = parts[std::size_t(id)];
     std::array<std::uint32_t, 3> tri{};
     for (int i = 0; i < 3; ++i) {
       std::uint32_t& index = renumbered[mesh.triangles[t][i]];
@@ -23,10 +34,19 @@ SurfaceMesh select_object(const SurfaceMesh& mesh, int object_id) {
       tri[i] = index;
     }
     out.triangles.push_back(tri);
-    out.triangle_object.push_back(object_id);
+    out.triangle_object.push_back(id);
   }
-  return out;
+  return parts;
 }
+
+}  // namespace
+
+SurfaceMesh select_object(const SurfaceMesh& mesh, int object_id) {
+  if (object_id < 0) return {};
+  return std::move(split(mesh, object_id)[std::size_t(object_id)]);
+}
+
+std::vector<SurfaceMesh> split_by_object(const SurfaceMesh& mesh) { return split(mesh, -1); }
 
 std::size_t open_or_misoriented_edges(const SurfaceMesh& mesh) {
   // Per undirected edge: how often it is run low -> high and high -> low.

@@ -15,11 +15,14 @@ enum class Prefilter {
   // over a look-ahead of the slices within 3 sigma_z; its blur is corrected
   // with the PSF's (docs/measurement.md).
   Gaussian3D,
+  // 3x3x3 median over the slice and its two neighbours: spikes removed across
+  // slices too, edges kept in place (no blur to correct).
+  Median3D,
 };
 
 std::string_view to_string(Prefilter filter);
 std::optional<Prefilter> parse_prefilter(std::string_view text);  // "none", "median-2d",
-                                                                  // "gaussian-3d"
+                                                                  // "gaussian-3d", "median-3d"
 std::ostream& operator<<(std::ostream& os, Prefilter filter);
 
 // 3x3 median of a w x h image (row-major, tightly packed); at the border the

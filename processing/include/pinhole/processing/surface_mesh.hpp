@@ -24,6 +24,8 @@ struct SurfaceMesh {
 // The triangles of one object (or, id 0, of the small unlisted ones), with
 // only the vertices they use, renumbered in first-use order.
 SurfaceMesh select_object(const SurfaceMesh& mesh, int object_id);
+// All objects at once in one pass: element i holds object id i (0..max id).
+std::vector<SurfaceMesh> split_by_object(const SurfaceMesh& mesh);
 
 // Edges not shared by exactly two triangles running them in opposite
 // directions: 0 for a closed, consistently oriented (watertight) surface.

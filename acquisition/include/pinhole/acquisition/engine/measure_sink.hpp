@@ -31,6 +31,9 @@ class MeasureSink final : public FrameSink {
   processing::MeasurementResult snapshot() const;
   std::optional<processing::MeasurementResult> coarse() const;
   std::optional<processing::MeasurementResult> final_result() const;
+  // The final surface, when the channel keeps its mesh (measure: mesh: true)
+  // and the stack is complete; empty otherwise.
+  std::optional<processing::SurfaceMesh> final_mesh() const;
 
   static processing::Grid grid_of(const ScanPlan& plan, double pixel_x_um, double pixel_y_um,
                                   int slices);
@@ -39,6 +42,7 @@ class MeasureSink final : public FrameSink {
   std::string channel_;
   int channel_index_;
   int pass_count_;
+  bool keep_mesh_;
   ResultCallback on_result_;
   mutable std::mutex mutex_;
   processing::StreamingMeasurer full_;
