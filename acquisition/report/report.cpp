@@ -20,7 +20,11 @@ json object_json(const std::string& channel, const processing::ObjectMeasurement
               {"voxels", o.voxels},
               {"sphericity", o.sphericity},
               {"touches_border", o.touches_border},
-              {"closed", o.closed}};
+              {"closed", o.closed},
+              // What the blur-bias correction added (already in volume/area): the
+              // iso-surface itself (e.g. a mesh file) holds the numbers without it.
+              {"volume_correction_um3", o.volume_correction_um3},
+              {"area_correction_um2", o.area_correction_um2}};
 }
 
 const sim::TruthRecord* matching_truth(const processing::ObjectMeasurement& object,

@@ -14,7 +14,19 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
   add_subdirectory(daemon)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt)
+  add_subdirectory(reliability)
+endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/drivers/CMakeLists.txt)
   add_subdirectory(drivers)
 endif()
+
+# Meshes and threshold series through the pinhole binary, VTK's readers as the real readers.
+pinhole_add_test(mesh_cli_tests
+  SOURCES mesh_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(mesh_cli_tests pinhole)
+target_include_directories(mesh_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(mesh_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
