@@ -11,7 +11,7 @@ namespace pinhole::processing {
 namespace {
 
 TEST(Prefilter, NamesRoundTrip) {
-  for (Prefilter f : {Prefilter::None, Prefilter::Median2D}) EXPECT_EQ(parse_prefilter(to_string(f)), f);
+  for (Prefilter f : {Prefilter::None, Prefilter::Median2D, Prefilter::Median3D, Prefilter::Gaussian3D}) EXPECT_EQ(parse_prefilter(to_string(f)), f);
   EXPECT_FALSE(parse_prefilter("median"));
 }
 
