@@ -1,5 +1,6 @@
 # pinhole_drivers: the hardware interfaces, the driver registry, and the real drivers.
 add_library(pinhole_drivers
+  src/camera_detector.cpp
   src/clock.cpp
   src/config_node.cpp
   src/device_error.cpp

@@ -49,11 +49,7 @@ AravisConfig AravisConfig::from_config(const ConfigNode& s) {
     if (c.device.empty()) d->child(key).fail("must not be empty");
   }
   c.fake_interface = s.boolean_or("fake_interface", false);
-  if (s.has("buffers")) {
-    const long long n = s.integer("buffers");
-    if (n < 2 || n > 1024) s.child("buffers").fail(fmt::format("must be between 2 and 1024 (got {})", n));
-    c.buffers = static_cast<int>(n);
-  }
+  if (s.has("buffers")) c.buffers = static_cast<int>(s.integer_in("buffers", 2, 1024));
   const std::string trig = s.choice_or("trigger", {"plan", "software", "free-run"}, "plan");
   if (trig == "software") c.trigger = TriggerMode::Software;
   if (trig == "free-run") c.trigger = TriggerMode::FreeRun;
@@ -61,10 +57,10 @@ AravisConfig AravisConfig::from_config(const ConfigNode& s) {
   if (auto gv = s.optional_child("gv")) {
     gv->allow_only({"packet_resend", "packet_size", "packet_timeout_ms", "frame_retention_ms"});
     c.packet_resend = gv->boolean_or("packet_resend", true);
-    if (gv->has("packet_size")) c.packet_size = static_cast<int>(gv->number_in("packet_size", 576, 16384));
-    if (gv->has("packet_timeout_ms")) c.packet_timeout_ms = static_cast<int>(gv->number_in("packet_timeout_ms", 1, 10000));
+    if (gv->has("packet_size")) c.packet_size = static_cast<int>(gv->integer_in("packet_size", 576, 16384));
+    if (gv->has("packet_timeout_ms")) c.packet_timeout_ms = static_cast<int>(gv->integer_in("packet_timeout_ms", 1, 10000));
     if (gv->has("frame_retention_ms")) {
-      c.frame_retention_ms = static_cast<int>(gv->number_in("frame_retention_ms", 1, 60000));
+      c.frame_retention_ms = static_cast<int>(gv->integer_in("frame_retention_ms", 1, 60000));
     }
   }
   return c;
@@ -96,11 +92,8 @@ struct AravisDetector::Impl {
 
 void* AravisDetector::native_camera() const { return impl_->camera; }
 
-void AravisDetector::fail(const std::string& command, const std::string& reply) const {
-  throw DeviceError(config_.name, command, reply);
-}
-
-AravisDetector::AravisDetector(const AravisConfig& config) : config_(config), impl_(std::make_unique<Impl>()) {
+AravisDetector::AravisDetector(const AravisConfig& config)
+    : CameraDetector(config.name), config_(config), impl_(std::make_unique<Impl>()) {
   std::string open_name;  // what arv_camera_new gets; empty: the first camera
   const char* how = "";
   {
@@ -133,11 +126,18 @@ AravisDetector::AravisDetector(const AravisConfig& config) : config_(config), im
     fail(fmt::format("open {} {}", how, open_name), take_error(e));
   }
   ArvCamera* cam = impl_->camera;
-  vendor_ = text(arv_camera_get_vendor_name(cam, nullptr));
-  model_ = text(arv_camera_get_model_name(cam, nullptr));
-  serial_ = text(arv_camera_get_device_serial_number(cam, nullptr));
-  device_id_ = text(arv_camera_get_device_id(cam, nullptr));
   auto has = [&](const char* feature) { return arv_camera_is_feature_available(cam, feature, nullptr) != FALSE; };
+  identity_.vendor = text(arv_camera_get_vendor_name(cam, nullptr));
+  identity_.model = text(arv_camera_get_model_name(cam, nullptr));
+  identity_.serial = text(arv_camera_get_device_serial_number(cam, nullptr));
+  for (const char* feature : {"DeviceFirmwareVersion", "DeviceVersion"}) {
+    if (identity_.firmware.empty() && has(feature)) identity_.firmware = text(arv_camera_get_string(cam, feature, nullptr));
+  }
+  device_id_ = text(arv_camera_get_device_id(cam, nullptr));
+  identity_.connection = fmt::format("{} {}", arv_camera_is_gv_device(cam)   ? "GigE Vision"
+                                              : arv_camera_is_uv_device(cam) ? "USB3 Vision"
+                                                                             : "Aravis",
+                                     open_name.empty() ? device_id_ : open_name);
   if (has("ExposureTime")) exposure_feature_ = "ExposureTime";
   else if (has("ExposureTimeAbs")) exposure_feature_ = "ExposureTimeAbs";
   if (has("Gain")) gain_feature_ = "Gain";
@@ -146,12 +146,13 @@ AravisDetector::AravisDetector(const AravisConfig& config) : config_(config), im
     gain_is_integer_ = true;
   }
   has_black_level_ = has("BlackLevel");
-  if (exposure_feature_.empty()) fail("open", fmt::format("{} {} has neither ExposureTime nor ExposureTimeAbs", vendor_, model_));
+  if (exposure_feature_.empty()) fail("open", fmt::format("{} {} has neither ExposureTime nor ExposureTimeAbs", identity_.vendor,
+                          identity_.model));
   if (config_.packet_size > 0 && arv_camera_is_gv_device(cam)) {
     arv_camera_gv_set_packet_size(cam, config_.packet_size, &e);
     if (e) fail(fmt::format("GevSCPSPacketSize = {}", config_.packet_size), take_error(e));
   }
-  spdlog::info("{}: {} {} serial {} ({}), exposure via {}, gain via {}", config_.name, vendor_, model_, serial_,
+  spdlog::info("{}: {} {} serial {} ({}), exposure via {}, gain via {}", config_.name, identity_.vendor, identity_.model, identity_.serial,
                device_id_, exposure_feature_, gain_feature_.empty() ? "(none)" : gain_feature_);
 }
 
@@ -278,9 +279,11 @@ void AravisDetector::start() {
   }
   for (int i = 0; i < config_.buffers; ++i) arv_stream_push_buffer(stream, arv_buffer_new(payload, nullptr));
   stats_ = {};
+  open_acquisition();
   arv_camera_start_acquisition(cam, &e);
   if (e) {
     const std::string why = take_error(e);
+    close_acquisition();
     g_object_unref(impl_->stream);
     impl_->stream = nullptr;
     fail("AcquisitionStart", why);
@@ -379,20 +382,39 @@ Frame AravisDetector::grab(std::chrono::milliseconds timeout) {
   }
 }
 
-void AravisDetector::refresh_stream_statistics() {
+std::map<std::string, std::uint64_t> AravisDetector::stream_statistics() const {
   ArvStream* s = impl_->stream;
-  if (!s) return;
+  if (!s) return stats_.stream;  // the stream is gone: what it said when it stopped
+  std::map<std::string, std::uint64_t> out;
   guint64 completed = 0, failures = 0, underruns = 0;
   arv_stream_get_statistics(s, &completed, &failures, &underruns);
-  stats_.stream["n_completed_buffers"] = completed;
-  stats_.stream["n_failures"] = failures;
-  stats_.stream["n_underruns"] = underruns;
+  out["n_completed_buffers"] = completed;
+  out["n_failures"] = failures;
+  out["n_underruns"] = underruns;
   const guint n = arv_stream_get_n_infos(s);
   for (guint i = 0; i < n; ++i) {
     if (arv_stream_get_info_type(s, i) == G_TYPE_UINT64) {
-      stats_.stream[text(arv_stream_get_info_name(s, i))] = arv_stream_get_info_uint64(s, i);
+      out[text(arv_stream_get_info_name(s, i))] = arv_stream_get_info_uint64(s, i);
     }
   }
+  return out;
+}
+
+void AravisDetector::refresh_stream_statistics() { stats_.stream = stream_statistics(); }
+
+DetectorCounters AravisDetector::acquisition_counters() const {
+  return {{{"delivered", stats_.delivered},
+           {"stale", stats_.stale},
+           {"grab_timeouts", stats_.grab_timeouts},
+           {"success", stats_.success},
+           {"timeout", stats_.timeout},
+           {"missing_packets", stats_.missing_packets},
+           {"wrong_packet_id", stats_.wrong_packet_id},
+           {"size_mismatch", stats_.size_mismatch},
+           {"aborted", stats_.aborted},
+           {"other_status", stats_.other_status},
+           {"wrong_geometry", stats_.wrong_geometry}},
+          stream_statistics()};
 }
 
 AravisStatistics AravisDetector::statistics() {
@@ -406,6 +428,7 @@ void AravisDetector::stop() {
   GError* e = nullptr;
   arv_camera_stop_acquisition(impl_->camera, &e);
   refresh_stream_statistics();
+  close_acquisition();
   g_object_unref(impl_->stream);
   impl_->stream = nullptr;
   spdlog::info("{}: stopped; {} frames delivered, {} buffers not delivered ({} missing packets, {} timeout, {} stale)",

@@ -5,9 +5,12 @@
 namespace pinhole::drivers::aravis {
 
 void register_drivers(Registry& registry) {
-  registry.add_detector("aravis", [](const ConfigNode& section, DeviceContext&) -> std::unique_ptr<Detector> {
-    return std::make_unique<AravisDetector>(AravisConfig::from_config(section));
-  });
+  registry.add_detector(
+      "aravis",
+      [](const ConfigNode& section, DeviceContext&) -> std::unique_ptr<Detector> {
+        return std::make_unique<AravisDetector>(AravisConfig::from_config(section));
+      },
+      [](const ConfigNode& section) { AravisConfig::from_config(section); });
 }
 
 }  // namespace pinhole::drivers::aravis

@@ -253,6 +253,13 @@ double ConfigNode::number_in(const std::string& key, double min, double max) con
   return v;
 }
 
+long long ConfigNode::integer_in(const std::string& key, long long min, long long max) const {
+  const ConfigNode c = child(key);
+  const long long v = c.as_integer();
+  if (v < min || v > max) c.fail(fmt::format("must be between {} and {} (got {})", min, max, v));
+  return v;
+}
+
 double ConfigNode::positive(const std::string& key) const {
   const ConfigNode c = child(key);
   const double v = c.as_number();

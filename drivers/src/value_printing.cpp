@@ -36,6 +36,11 @@ std::ostream& operator<<(std::ostream& os, const LightPathSettings& s) {
                            s.laser_power_pct, s.emission_min_nm, s.emission_max_nm);
 }
 
+std::ostream& operator<<(std::ostream& os, const DeviceIdentity& d) {
+  return os << fmt::format("vendor='{}' model='{}' serial='{}' firmware='{}' at '{}'", d.vendor, d.model, d.serial,
+                           d.firmware, d.connection);
+}
+
 std::ostream& operator<<(std::ostream& os, const TravelLimits& l) {
   return os << fmt::format("[{}, {}] um", l.min_um, l.max_um);
 }

@@ -36,10 +36,7 @@ AptStageConfig AptStageConfig::from_config(const ConfigNode& s) {
     c.usb.serial = serial->as_string();
     if (c.usb.serial.empty() || c.usb.serial.size() > 126) serial->fail("must be a non-empty USB serial number");
   }
-  c.channel = static_cast<std::uint8_t>(s.has("channel") ? s.number_in("channel", 1, 4) : 1);
-  if (s.has("channel") && s.child("channel").as_number() != std::floor(s.child("channel").as_number())) {
-    s.child("channel").fail("must be a whole number 1..4");
-  }
+  c.channel = static_cast<std::uint8_t>(s.has("channel") ? s.integer_in("channel", 1, 4) : 1);
   c.counts_per_um = s.number_in("counts_per_um", 1e-3, 1e6);
   {
     const ConfigNode travel = s.child("travel_um");
@@ -54,8 +51,8 @@ AptStageConfig AptStageConfig::from_config(const ConfigNode& s) {
   c.home_on_open = s.boolean_or("home_on_open", false);
   if (auto t = s.optional_child("timeouts_ms")) {
     t->allow_only({"reply", "move", "home"});
-    auto ms = [&](const char* key, milliseconds& out, double max) {
-      if (t->has(key)) out = milliseconds(static_cast<long long>(t->number_in(key, 1, max)));
+    auto ms = [&](const char* key, milliseconds& out, long long max) {
+      if (t->has(key)) out = milliseconds(t->integer_in(key, 1, max));
     };
     ms("reply", c.reply_timeout, 60'000);
     ms("move", c.move_timeout, 3'600'000);
@@ -70,9 +67,9 @@ AptStageConfig AptStageConfig::from_config(const ConfigNode& s) {
       c.usb.vendor_id = hex_id(text, 0);
       c.usb.product_id = hex_id(text, 5);
     }
-    if (u->has("latency_timer_ms")) c.usb.latency_timer_ms = static_cast<int>(u->number_in("latency_timer_ms", 1, 255));
-    if (u->has("purge_dwell_ms")) c.usb.purge_dwell_ms = static_cast<int>(u->number_in("purge_dwell_ms", 0, 1000));
-    if (u->has("timeout_ms")) c.usb.usb_timeout_ms = static_cast<int>(u->number_in("timeout_ms", 10, 60'000));
+    if (u->has("latency_timer_ms")) c.usb.latency_timer_ms = static_cast<int>(u->integer_in("latency_timer_ms", 1, 255));
+    if (u->has("purge_dwell_ms")) c.usb.purge_dwell_ms = static_cast<int>(u->integer_in("purge_dwell_ms", 0, 1000));
+    if (u->has("timeout_ms")) c.usb.usb_timeout_ms = static_cast<int>(u->integer_in("timeout_ms", 10, 60'000));
   }
   return c;
 }
@@ -197,6 +194,13 @@ apt::Message AptStage::await(std::uint16_t id, const std::string& command, milli
 }
 
 void AptStage::identify() { send(apt::identify(config_.channel), "MOD_IDENTIFY"); }
+
+DeviceIdentity AptStage::identity() const {
+  const UsbDeviceInfo& usb = port_->info();
+  return {usb.manufacturer.empty() ? "Thorlabs" : usb.manufacturer, hardware_.model, std::to_string(hardware_.serial),
+          fmt::format("{}.{}.{}", hardware_.firmware[2], hardware_.firmware[1], hardware_.firmware[0]),
+          fmt::format("USB {:03d}:{:03d} ({:04x}:{:04x})", usb.bus, usb.address, usb.vendor_id, usb.product_id)};
+}
 
 void AptStage::home() {
   send(apt::move_home(config_.channel), "MOT_MOVE_HOME");

@@ -6,9 +6,12 @@
 namespace pinhole::drivers::usb {
 
 void register_drivers(Registry& registry) {
-  registry.add_stage("thorlabs-apt", [](const ConfigNode& section, DeviceContext&) -> std::unique_ptr<Stage> {
-    return std::make_unique<AptStage>(AptStageConfig::from_config(section));
-  });
+  registry.add_stage(
+      "thorlabs-apt",
+      [](const ConfigNode& section, DeviceContext&) -> std::unique_ptr<Stage> {
+        return std::make_unique<AptStage>(AptStageConfig::from_config(section));
+      },
+      [](const ConfigNode& section) { AptStageConfig::from_config(section); });
 }
 
 std::vector<AptControllerListing> list_apt_controllers() {

@@ -58,17 +58,10 @@ V4l2Config V4l2Config::from_config(const ConfigNode& s) {
   c.name = s.string_or("name", c.name);
   c.device = s.string_or("device", c.device);
   if (c.device.empty() || c.device[0] != '/') s.child("device").fail("must be an absolute path like /dev/video0");
-  if (s.has("buffers")) {
-    const long long n = s.integer("buffers");
-    if (n < 2 || n > 32) s.child("buffers").fail(fmt::format("must be between 2 and 32 (got {})", n));
-    c.buffers = static_cast<int>(n);
-  }
+  if (s.has("buffers")) c.buffers = static_cast<int>(s.integer_in("buffers", 2, 32));
   return c;
 }
 
-void V4l2Detector::fail(const std::string& command, const std::string& reply) const {
-  throw DeviceError(config_.name, command, reply);
-}
 void V4l2Detector::fail_errno(const std::string& command) const {
   const int e = errno;
   fail(command, fmt::format("{} ({})", std::strerror(e), e == ENODEV ? "device gone" : std::to_string(e)));
@@ -83,7 +76,7 @@ int V4l2Detector::xioctl(unsigned long request, void* arg) {
 }
 
 V4l2Detector::V4l2Detector(const V4l2Config& config, std::shared_ptr<V4l2Io> io)
-    : config_(config), io_(std::move(io)) {
+    : CameraDetector(config.name), config_(config), io_(std::move(io)) {
   fd_ = io_->open(config_.device, O_RDWR | O_NONBLOCK);
   if (fd_ < 0) fail_errno("open " + config_.device);
   v4l2_capability cap{};
@@ -97,6 +90,10 @@ V4l2Detector::V4l2Detector(const V4l2Config& config, std::shared_ptr<V4l2Io> io)
   const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
   card_ = cstr(cap.card, sizeof cap.card);
   bus_info_ = cstr(cap.bus_info, sizeof cap.bus_info);
+  identity_.model = card_;
+  identity_.connection = fmt::format("{} ({}, driver {} {}.{}.{})", config_.device, bus_info_,
+                                     cstr(cap.driver, sizeof cap.driver), (cap.version >> 16) & 0xff,
+                                     (cap.version >> 8) & 0xff, cap.version & 0xff);
   if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
     io_->close(fd_);
     fd_ = -1;
@@ -210,6 +207,7 @@ void V4l2Detector::start() {
   if (xioctl(VIDIOC_STREAMON, &type) != 0) fail_errno("VIDIOC_STREAMON");
   streaming_ = true;
   stats_ = {};
+  open_acquisition();
 }
 
 void V4l2Detector::trigger() {
@@ -240,7 +238,7 @@ Frame V4l2Detector::grab(std::chrono::milliseconds timeout) {
     if (r < 0 && errno == EINTR) continue;
     if (r < 0) fail_errno("poll");
     if (r == 0) {
-      ++stats_.poll_timeouts;
+      ++stats_.grab_timeouts;
       throw TimeoutError(config_.name, "grab", fmt::format("no frame within {} ms (poll timed out)", timeout.count()));
     }
     if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) fail("poll", fmt::format("revents 0x{:x} (device gone?)", p.revents));
@@ -277,9 +275,19 @@ Frame V4l2Detector::grab(std::chrono::milliseconds timeout) {
   }
 }
 
+DetectorCounters V4l2Detector::acquisition_counters() const {
+  return {{{"delivered", stats_.delivered},
+           {"stale", stats_.stale},
+           {"grab_timeouts", stats_.grab_timeouts},
+           {"short_frames", stats_.short_frames},
+           {"error_frames", stats_.error_frames}},
+          {}};
+}
+
 void V4l2Detector::stop() {
   if (!streaming_) return;
   streaming_ = false;
+  close_acquisition();
   int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   const int off = xioctl(VIDIOC_STREAMOFF, &type);
   const int e = errno;
@@ -295,9 +303,12 @@ void V4l2Detector::stop() {
 }
 
 void register_drivers(Registry& registry) {
-  registry.add_detector("v4l2", [](const ConfigNode& section, DeviceContext&) -> std::unique_ptr<Detector> {
-    return std::make_unique<V4l2Detector>(V4l2Config::from_config(section), system_io());
-  });
+  registry.add_detector(
+      "v4l2",
+      [](const ConfigNode& section, DeviceContext&) -> std::unique_ptr<Detector> {
+        return std::make_unique<V4l2Detector>(V4l2Config::from_config(section), system_io());
+      },
+      [](const ConfigNode& section) { V4l2Config::from_config(section); });
 }
 
 std::vector<V4l2Listing> list_capture_devices() {

@@ -66,3 +66,35 @@ TEST(DeviceContext, SharesOneObjectPerKey) {
 }
 
 }  // namespace
+
+TEST(Registry, CheckRunsTheDriversCheckAndNeverOpensTheDevice) {
+  Registry registry;
+  int opened = 0;
+  registry.add_stage(
+      "hardware",
+      [&](const ConfigNode& section, DeviceContext&) {
+        ++opened;
+        return std::make_unique<NullStage>(section.string("name"));
+      },
+      [](const ConfigNode& section) { section.allow_only({"driver", "name"}); });
+  registry.add_stage("simulated", [&](const ConfigNode& section, DeviceContext&) {
+    ++opened;
+    return std::make_unique<NullStage>(section.string("name"));
+  });
+  const auto profile = ConfigNode::parse(
+      "good: {driver: hardware, name: focus}\nbad: {driver: hardware, speed: 3}\nsim: {driver: simulated, name: z}\n"
+      "other: {driver: prior}\n",
+      "hw.yaml");
+  DeviceContext context(profile);
+  registry.check_stage(profile.child("good"), context);
+  EXPECT_EQ(opened, 0) << "a driver with a check is not built";
+  try {
+    registry.check_stage(profile.child("bad"), context);
+    FAIL() << "the check let an unknown key through";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("hw.yaml:2:25: bad.speed is not a known key"));
+  }
+  registry.check_stage(profile.child("sim"), context);
+  EXPECT_EQ(opened, 1) << "a driver without a check (the simulator) is built";
+  EXPECT_THROW(registry.check_stage(profile.child("other"), context), ConfigError);
+}

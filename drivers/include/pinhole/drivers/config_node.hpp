@@ -88,6 +88,7 @@ class ConfigNode {
 
   // Range checks that fail with "must be > 0 (got -0.2)" style messages.
   double number_in(const std::string& key, double min, double max) const;
+  long long integer_in(const std::string& key, long long min, long long max) const;
   double positive(const std::string& key) const;
   // One of `choices`; otherwise "must be one of a, b, c (got 'x')".
   std::string choice(const std::string& key, std::initializer_list<const char*> choices) const;

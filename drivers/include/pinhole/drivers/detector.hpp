@@ -2,9 +2,12 @@
 // An area camera or a point-scanning detector (PMT) that delivers whole frames.
 
 #include <chrono>
+#include <cstdint>
+#include <map>
 #include <ostream>
 #include <string>
 
+#include "pinhole/drivers/device_identity.hpp"
 #include "pinhole/drivers/frame.hpp"
 
 namespace pinhole::drivers {
@@ -27,6 +30,12 @@ struct DetectorSettings {
 };
 std::ostream& operator<<(std::ostream& os, const DetectorSettings& settings);
 
+// What a detector counted since it was opened, for the scan report.
+struct DetectorCounters {
+  std::map<std::string, std::uint64_t> frames;  // delivered, and each reason a frame was dropped
+  std::map<std::string, std::uint64_t> stream;  // the transport's own statistics, where it keeps any
+};
+
 class Detector {
  public:
   virtual ~Detector() = default;
@@ -44,6 +53,11 @@ class Detector {
   // Next complete frame of exactly the configured size; TimeoutError when none arrives.
   virtual Frame grab(std::chrono::milliseconds timeout) = 0;
   virtual void stop() = 0;
+
+  // Empty fields where the device does not say (and for simulated devices).
+  virtual DeviceIdentity identity() const { return {}; }
+  // Empty for drivers that count nothing.
+  virtual DetectorCounters counters() const { return {}; }
 };
 
 }  // namespace pinhole::drivers

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "pinhole/drivers/device_identity.hpp"
+
 namespace pinhole::drivers {
 
 struct LightPathSettings {
@@ -22,6 +24,8 @@ class LightPath {
 
   virtual std::string name() const = 0;
   virtual std::string driver() const = 0;
+  // Empty fields where the device does not say (and for simulated devices).
+  virtual DeviceIdentity identity() const { return {}; }
 
   virtual std::vector<double> laser_lines_nm() const = 0;
   // Throws DeviceError for a line the instrument does not have or a power outside 0..100.

@@ -49,12 +49,15 @@ using StageFactory = std::function<std::unique_ptr<Stage>(const ConfigNode&, Dev
 using DetectorFactory = std::function<std::unique_ptr<Detector>(const ConfigNode&, DeviceContext&)>;
 using LightPathFactory =
     std::function<std::unique_ptr<LightPath>(const ConfigNode&, DeviceContext&)>;
+// Reads a section as its driver does (keys, types, ranges) without opening a
+// device; real drivers register one so `pinhole validate` never touches hardware.
+using SectionCheck = std::function<void(const ConfigNode&)>;
 
 class Registry {
  public:
-  void add_stage(const std::string& driver, StageFactory factory);
-  void add_detector(const std::string& driver, DetectorFactory factory);
-  void add_light_path(const std::string& driver, LightPathFactory factory);
+  void add_stage(const std::string& driver, StageFactory factory, SectionCheck check = {});
+  void add_detector(const std::string& driver, DetectorFactory factory, SectionCheck check = {});
+  void add_light_path(const std::string& driver, LightPathFactory factory, SectionCheck check = {});
 
   // `section` holds `driver: NAME` plus that driver's parameters; an unknown
   // driver is a ConfigError at the `driver` key listing the known ones.
@@ -62,6 +65,13 @@ class Registry {
   std::unique_ptr<Detector> make_detector(const ConfigNode& section, DeviceContext& context) const;
   std::unique_ptr<LightPath> make_light_path(const ConfigNode& section,
                                              DeviceContext& context) const;
+
+  // Validates a section without opening real hardware: the driver's check when
+  // it registered one; otherwise (simulated devices, which touch nothing) the
+  // device is built in `context` and dropped. ConfigError on the first problem.
+  void check_stage(const ConfigNode& section, DeviceContext& context) const;
+  void check_detector(const ConfigNode& section, DeviceContext& context) const;
+  void check_light_path(const ConfigNode& section, DeviceContext& context) const;
 
   std::vector<std::string> stage_drivers() const;
   std::vector<std::string> detector_drivers() const;
@@ -71,6 +81,7 @@ class Registry {
   std::map<std::string, StageFactory> stages_;
   std::map<std::string, DetectorFactory> detectors_;
   std::map<std::string, LightPathFactory> light_paths_;
+  std::map<std::string, SectionCheck> checks_;  // by "stage:NAME", "detector:NAME", "light_path:NAME"
 };
 
 }  // namespace pinhole::drivers

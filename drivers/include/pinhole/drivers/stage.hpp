@@ -4,6 +4,8 @@
 #include <ostream>
 #include <string>
 
+#include "pinhole/drivers/device_identity.hpp"
+
 namespace pinhole::drivers {
 
 struct TravelLimits {
@@ -19,6 +21,8 @@ class Stage {
 
   virtual std::string name() const = 0;    // as in the hardware profile
   virtual std::string driver() const = 0;  // registry name, e.g. "sim"
+  // Empty fields where the device does not say (and for simulated devices).
+  virtual DeviceIdentity identity() const { return {}; }
 
   virtual TravelLimits limits() const = 0;
   virtual void home() = 0;

@@ -1,5 +1,6 @@
 // The Aravis detector against Aravis's in-process Fake camera: no sockets,
 // fast; covers configuration, frame integrity, statistics and profile errors.
+#include <arv.h>
 #include <glib.h>
 
 #include <thread>
@@ -237,4 +238,38 @@ TEST(AravisConfig, StrictProfileErrors) {
   EXPECT_EQ(c.trigger, drivers::TriggerMode::Software);
   EXPECT_EQ(c.buffers, 32);
   EXPECT_FALSE(c.packet_resend);
+}
+
+TEST(AravisFake, IdentityIsTheCamerasOwnFeatures) {
+  AravisDetector cam(fake());
+  auto* native = static_cast<ArvCamera*>(cam.native_camera());
+  const drivers::DeviceIdentity id = cam.identity();
+  EXPECT_EQ(id.vendor, arv_camera_get_vendor_name(native, nullptr));
+  EXPECT_EQ(id.model, arv_camera_get_model_name(native, nullptr));
+  EXPECT_EQ(id.serial, arv_camera_get_device_serial_number(native, nullptr));
+  // The fake has DeviceVersion, not the newer DeviceFirmwareVersion.
+  EXPECT_EQ(id.firmware, arv_camera_get_string(native, "DeviceVersion", nullptr));
+  EXPECT_FALSE(id.firmware.empty());
+  EXPECT_EQ(id.connection, "Aravis Fake_1");
+}
+
+TEST(AravisFake, CountersAddUpOverAcquisitionsWithTheStreamStatistics) {
+  AravisDetector cam(fake());
+  cam.configure(settings(32, 16));
+  for (int round = 0; round < 2; ++round) {
+    cam.start();
+    for (int i = 0; i < 3; ++i) {
+      cam.trigger();
+      cam.grab(std::chrono::milliseconds(2000));
+    }
+    cam.stop();
+  }
+  const drivers::DetectorCounters c = cam.counters();
+  EXPECT_EQ(c.frames.at("delivered"), 6u);
+  EXPECT_EQ(c.frames.at("wrong_geometry"), 0u);
+  EXPECT_GE(c.stream.at("n_completed_buffers"), 6u) << "summed over both streams";
+  EXPECT_GE(c.stream.at("n_completed_buffers"), cam.statistics().stream.at("n_completed_buffers") + 3)
+      << "more than the last stream alone";
+  EXPECT_TRUE(c.stream.count("n_failures"));
+  EXPECT_TRUE(c.stream.count("n_underruns"));
 }

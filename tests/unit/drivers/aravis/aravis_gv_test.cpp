@@ -151,6 +151,12 @@ TEST_F(AravisGv, LostPacketsAreCountedAndNoCorruptFrameIsDelivered) {
   }
   const auto st = cam.statistics();
   cam.stop();
+  const drivers::DetectorCounters counters = cam.counters();
+  EXPECT_EQ(counters.frames.at("delivered"), static_cast<std::uint64_t>(delivered));
+  EXPECT_EQ(counters.frames.at("missing_packets"), st.missing_packets);
+  EXPECT_GT(counters.stream.at("n_missing_packets"), 0u) << "the report gets Aravis's packet losses";
+  EXPECT_TRUE(counters.stream.count("n_resent_packets"));
+  EXPECT_EQ(cam.identity().connection, "GigE Vision 127.0.0.1");
   EXPECT_GT(delivered, 0);
   EXPECT_EQ(st.delivered, static_cast<std::uint64_t>(delivered));
   EXPECT_GT(st.missing_packets + st.timeout, 0u) << "losses were counted";

@@ -132,7 +132,7 @@ TEST(V4l2, ADeviceThatStopsDeliveringTimesOut) {
     EXPECT_EQ(e.command(), "grab");
     EXPECT_THAT(e.reply(), HasSubstr("poll timed out"));
   }
-  EXPECT_EQ(cam.statistics().poll_timeouts, 1u);
+  EXPECT_EQ(cam.statistics().grab_timeouts, 1u);
 }
 
 TEST(V4l2, ShortAndErrorFramesNeverReachTheCaller) {
@@ -208,4 +208,37 @@ TEST(V4l2Config, StrictProfileErrors) {
   EXPECT_THAT(message("device: video0\n"), HasSubstr("absolute path"));
   EXPECT_THAT(message("buffers: 1\n"), HasSubstr("cam.yaml:2"));
   EXPECT_THAT(message("fps: 30\n"), HasSubstr("fps"));
+}
+
+TEST(V4l2, IdentityIsWhatQuerycapTells) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  V4l2Detector cam(config(), dev);
+  const drivers::DeviceIdentity id = cam.identity();
+  EXPECT_EQ(id.model, "Fake V4L2 camera");
+  EXPECT_EQ(id.connection, "/dev/video0 (platform:fake, driver fakev4l2 6.1.0)");
+  EXPECT_EQ(id.vendor, "") << "V4L2 has no vendor field";
+  EXPECT_EQ(id.serial, "");
+}
+
+TEST(V4l2, CountersAddUpOverAcquisitionsAndCountEachDrop) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->short_every = 4;
+  V4l2Detector cam(config(), dev);
+  cam.configure(settings(64, 48));
+  cam.start();
+  for (int i = 0; i < 6; ++i) cam.grab(milliseconds(50));
+  EXPECT_EQ(cam.counters().frames.at("delivered"), 6u) << "the running acquisition counts";
+  cam.stop();
+  EXPECT_EQ(cam.counters().frames.at("delivered"), 6u) << "stopping does not count it twice";
+  cam.start();
+  for (int i = 0; i < 3; ++i) cam.grab(milliseconds(50));
+  cam.trigger();
+  cam.stop();
+  const drivers::DetectorCounters c = cam.counters();
+  EXPECT_EQ(c.frames.at("delivered"), 9u);
+  EXPECT_EQ(cam.statistics().delivered, 3u) << "statistics() is the last acquisition only";
+  EXPECT_GT(c.frames.at("short_frames"), 0u);
+  EXPECT_LE(c.frames.at("short_frames"), dev->short_frames_made());
+  EXPECT_EQ(c.frames.at("stale"), cam.statistics().stale);
+  EXPECT_TRUE(c.stream.empty());
 }

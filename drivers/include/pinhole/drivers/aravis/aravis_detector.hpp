@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
+#include "pinhole/drivers/camera_detector.hpp"
 #include "pinhole/drivers/config_node.hpp"
-#include "pinhole/drivers/detector.hpp"
 
 namespace pinhole::drivers::aravis {
 
@@ -44,8 +44,7 @@ struct AravisConfig {
 };
 
 // What happened to the buffers of the current (or last) acquisition.
-struct AravisStatistics {
-  std::uint64_t delivered = 0;           // frames returned by grab()
+struct AravisStatistics : CameraFrameCounters {
   std::uint64_t success = 0;             // buffers with status SUCCESS
   std::uint64_t timeout = 0;             // buffer status TIMEOUT
   std::uint64_t missing_packets = 0;
@@ -54,9 +53,9 @@ struct AravisStatistics {
   std::uint64_t aborted = 0;
   std::uint64_t other_status = 0;        // UNKNOWN, CLEARED, FILLING, ...
   std::uint64_t wrong_geometry = 0;      // SUCCESS but not the configured size/format: dropped
-  std::uint64_t stale = 0;               // free-run frames older than the trigger: dropped
-  std::uint64_t grab_timeouts = 0;       // grab() calls that saw no frame
-  std::map<std::string, std::uint64_t> stream;  // Aravis's own stream statistics (n_* infos)
+  // Aravis's own stream statistics: n_completed_buffers, n_failures, n_underruns
+  // and the stream's n_* infos (GigE Vision: n_resent_packets, n_missing_packets, ...).
+  std::map<std::string, std::uint64_t> stream;
   std::uint64_t not_delivered() const {
     return timeout + missing_packets + wrong_packet_id + size_mismatch + aborted + other_status + wrong_geometry +
            stale;
@@ -74,26 +73,26 @@ struct AravisDeviceListing {
 // Every camera Aravis can see now (GigE Vision discovery, USB3 Vision; Fake when enabled).
 std::vector<AravisDeviceListing> list_aravis_cameras(bool include_fake = false);
 
-class AravisDetector final : public Detector {
+// The identity is the camera's DeviceVendorName, DeviceModelName, serial and
+// DeviceFirmwareVersion (DeviceVersion on older cameras).
+class AravisDetector final : public CameraDetector {
  public:
   explicit AravisDetector(const AravisConfig& config);
   ~AravisDetector() override;
   AravisDetector(const AravisDetector&) = delete;
   AravisDetector& operator=(const AravisDetector&) = delete;
 
-  std::string name() const override { return config_.name; }
   std::string driver() const override { return "aravis"; }
   void configure(const DetectorSettings& settings) override;
-  DetectorSettings settings() const override { return settings_; }
   void start() override;
   void trigger() override;
   Frame grab(std::chrono::milliseconds timeout) override;
   void stop() override;
 
   // Read from the camera when it was opened.
-  const std::string& vendor() const { return vendor_; }
-  const std::string& model() const { return model_; }
-  const std::string& serial() const { return serial_; }
+  const std::string& vendor() const { return identity_.vendor; }
+  const std::string& model() const { return identity_.model; }
+  const std::string& serial() const { return identity_.serial; }
   const std::string& device_id() const { return device_id_; }
   const std::string& exposure_feature() const { return exposure_feature_; }
   const std::string& gain_feature() const { return gain_feature_; }
@@ -106,16 +105,15 @@ class AravisDetector final : public Detector {
 
  private:
   struct Impl;
-  [[noreturn]] void fail(const std::string& command, const std::string& reply) const;
+  DetectorCounters acquisition_counters() const override;
+  std::map<std::string, std::uint64_t> stream_statistics() const;
   void refresh_stream_statistics();
 
   AravisConfig config_;
   std::unique_ptr<Impl> impl_;
-  DetectorSettings settings_;
-  bool configured_ = false;
   bool running_ = false;
   TriggerMode trigger_ = TriggerMode::Software;
-  std::string vendor_, model_, serial_, device_id_;
+  std::string device_id_;
   std::string exposure_feature_, gain_feature_;
   bool gain_is_integer_ = false;
   bool has_black_level_ = false;

@@ -48,6 +48,9 @@ class AptStage final : public Stage {
 
   std::string name() const override { return config_.name; }
   std::string driver() const override { return "thorlabs-apt"; }
+  // The USB manufacturer string (Thorlabs), HW_GET_INFO's model, serial and
+  // firmware, and the USB bus and address.
+  DeviceIdentity identity() const override;
   TravelLimits limits() const override { return config_.limits; }
   // Blocks until MOT_MOVE_HOMED (or the home timeout).
   void home() override;

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "pinhole/drivers/camera_detector.hpp"
 #include "pinhole/drivers/config_node.hpp"
-#include "pinhole/drivers/detector.hpp"
 
 namespace pinhole::drivers::v4l2 {
 
@@ -43,25 +43,23 @@ struct V4l2Config {
   static V4l2Config from_config(const ConfigNode& section);
 };
 
-struct V4l2Statistics {
-  std::uint64_t delivered = 0;
+// The current (or last) acquisition; grab_timeouts are poll timeouts.
+struct V4l2Statistics : CameraFrameCounters {
   std::uint64_t short_frames = 0;   // bytesused below the image size: dropped
   std::uint64_t error_frames = 0;   // V4L2_BUF_FLAG_ERROR: dropped
-  std::uint64_t stale = 0;          // queued before trigger(): dropped
-  std::uint64_t poll_timeouts = 0;
 };
 
-class V4l2Detector final : public Detector {
+// The identity is what QUERYCAP tells: the card as the model, the bus as the
+// connection; V4L2 reports no vendor, serial or firmware.
+class V4l2Detector final : public CameraDetector {
  public:
   V4l2Detector(const V4l2Config& config, std::shared_ptr<V4l2Io> io);
   ~V4l2Detector() override;
   V4l2Detector(const V4l2Detector&) = delete;
   V4l2Detector& operator=(const V4l2Detector&) = delete;
 
-  std::string name() const override { return config_.name; }
   std::string driver() const override { return "v4l2"; }
   void configure(const DetectorSettings& settings) override;
-  DetectorSettings settings() const override { return settings_; }
   void start() override;
   // V4L2 has no software trigger: frames free-run, and trigger() drops those
   // already captured so the next grab() returns one taken after it.
@@ -80,8 +78,8 @@ class V4l2Detector final : public Detector {
     void* start = nullptr;
     std::size_t length = 0;
   };
+  DetectorCounters acquisition_counters() const override;
   int xioctl(unsigned long request, void* arg);
-  [[noreturn]] void fail(const std::string& command, const std::string& reply) const;
   [[noreturn]] void fail_errno(const std::string& command) const;
   void set_control(std::uint32_t id, const char* what, double value);
   void release_buffers();
@@ -92,8 +90,6 @@ class V4l2Detector final : public Detector {
   std::string card_, bus_info_;
   bool exposure_control_ = false;
   bool gain_control_ = false;
-  DetectorSettings settings_;
-  bool configured_ = false;
   bool streaming_ = false;
   std::uint32_t bytes_per_line_ = 0;
   std::vector<Buffer> buffers_;
