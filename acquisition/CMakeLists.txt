@@ -15,6 +15,7 @@ add_library(pinhole_acquisition
   plan/config_kind.cpp
   plan/schedule.cpp
   plan/scan_plan.cpp
+  report/instrument_report.cpp
   report/report.cpp
 )
 target_include_directories(pinhole_acquisition PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -8,6 +8,7 @@
 #include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/engine/mesh_output.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
+#include "pinhole/acquisition/report/instrument_report.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/version.hpp"
 #include "pinhole/sim/sim.hpp"
@@ -146,7 +147,7 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       }
     }
   }
-  const std::vector<sim::TruthRecord> truth = sim::ground_truth(*instrument.context);
+  const std::vector<sim::TruthRecord> truth = image_truth(instrument);
   result.report = measurement_report(stack, measured, truth);
   result.report["scan"] = {
       {"plan", plan.source.string()},
@@ -165,6 +166,7 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       {"planes_written", writer->planes_written()},
       {"counters", counters_json(counters)},
       {"coarse", coarse}};
+  result.report["devices"] = devices_json(instrument);
   if (!meshes.empty()) result.report["meshes"] = meshes;
 
   std::ofstream out(result.report_path);

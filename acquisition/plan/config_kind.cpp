@@ -19,7 +19,7 @@ std::string_view to_string(ConfigKind kind) {
 }
 
 namespace {
-// Drivers that open nothing real, so validation may build them.
+// Drivers that open nothing real, so validation may build the whole instrument.
 bool is_simulated(const drivers::ConfigNode& section) {
   return section.has("driver") && section.string("driver") == "sim";
 }
@@ -46,6 +46,12 @@ void validate_hardware_profile(const std::filesystem::path& path) {
   } else {
     root.allow_only({"name", "description", "pixel_um", "simulation", "stage", "detector", "light_path"});
     calibrated_pixel_um(root);
+    // Real devices stay closed: their sections are read as their drivers read
+    // them; the simulated ones are built as above.
+    drivers::DeviceContext context(root);
+    registry.check_stage(root.child("stage"), context);
+    registry.check_detector(root.child("detector"), context);
+    registry.check_light_path(root.child("light_path"), context);
   }
 }
 

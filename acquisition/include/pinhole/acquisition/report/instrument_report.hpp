@@ -1,0 +1,23 @@
+#pragma once
+// What the instrument adds to a scan report: which devices took the stack
+// (`devices`: driver, name, vendor, model, serial, firmware, connection; the
+// detector's frame and stream counters), and the ground truth the report may
+// compare its measurements with. docs/report-schema.md documents the fields.
+
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pinhole/acquisition/engine/instrument.hpp"
+#include "pinhole/sim/truth.hpp"
+
+namespace pinhole::acquisition {
+
+nlohmann::json devices_json(const Instrument& instrument);
+
+// The simulated specimen's truth, when the images are the simulator's; empty
+// when a real camera took them (its images are not of that specimen, even when
+// the stage or the light path is simulated).
+std::vector<sim::TruthRecord> image_truth(const Instrument& instrument);
+
+}  // namespace pinhole::acquisition

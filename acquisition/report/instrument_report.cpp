@@ -1,0 +1,37 @@
+#include "pinhole/acquisition/report/instrument_report.hpp"
+
+#include "pinhole/sim/sim.hpp"
+
+namespace pinhole::acquisition {
+
+namespace {
+
+nlohmann::json identity_json(const std::string& driver, const std::string& name, const drivers::DeviceIdentity& id) {
+  return {{"driver", driver},       {"name", name},         {"vendor", id.vendor},
+          {"model", id.model},      {"serial", id.serial},  {"firmware", id.firmware},
+          {"connection", id.connection}};
+}
+
+}  // namespace
+
+nlohmann::json devices_json(const Instrument& instrument) {
+  nlohmann::json devices = nlohmann::json::object();
+  if (const auto& s = instrument.stage) devices["stage"] = identity_json(s->driver(), s->name(), s->identity());
+  if (const auto& d = instrument.detector) {
+    auto& detector = devices["detector"] = identity_json(d->driver(), d->name(), d->identity());
+    const drivers::DetectorCounters counters = d->counters();
+    detector["frames"] = counters.frames;
+    detector["stream"] = counters.stream;
+  }
+  if (const auto& l = instrument.light_path) {
+    devices["light_path"] = identity_json(l->driver(), l->name(), l->identity());
+  }
+  return devices;
+}
+
+std::vector<sim::TruthRecord> image_truth(const Instrument& instrument) {
+  if (!instrument.detector || instrument.detector->driver() != "sim") return {};
+  return sim::ground_truth(*instrument.context);
+}
+
+}  // namespace pinhole::acquisition
