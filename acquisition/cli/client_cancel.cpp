@@ -3,7 +3,6 @@
 
 #include "client_connection.hpp"
 #include "commands.hpp"
-#include "pinhole/acquisition/daemon/scan_id.hpp"
 
 namespace pinhole::cli {
 
@@ -18,12 +17,9 @@ CLI::App* add_cancel_command(CLI::App& app, Action& action) {
   add_connection_options(*cmd, args->connection);
   cmd->callback([&action, args] {
     action = [args] {
-      if (!acquisition::daemon::is_valid_scan_id(args->id)) {
-        std::fprintf(stderr, "pinhole: '%s' is not a scan id\n", args->id.c_str());
-        return kExitBadInput;
-      }
-      auto client = args->connection.connect();
-      const auto reply = client.post("/api/v1/scans/" + args->id + "/cancel", "", "application/json");
+      auto client = require_scan_id(args->connection, args->id);
+      if (!client) return kExitBadInput;
+      const auto reply = client->post("/api/v1/scans/" + args->id + "/cancel", "", "application/json");
       if (reply.status == 202) {
         std::printf("%s: stopping at the next slice boundary\n", args->id.c_str());
       } else if (reply.status == 200) {

@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "pinhole/acquisition/daemon/bearer_token.hpp"
+#include "pinhole/acquisition/daemon/scan_id.hpp"
 
 namespace pinhole::cli {
 
@@ -21,6 +22,15 @@ acquisition::daemon::DaemonClient DaemonConnection::connect() const {
   std::optional<std::string> token;
   if (!t.empty()) token = acquisition::daemon::load_token_file(t);
   return acquisition::daemon::DaemonClient(u, token);
+}
+
+std::optional<acquisition::daemon::DaemonClient> require_scan_id(const DaemonConnection& connection,
+                                                                  const std::string& id) {
+  if (!acquisition::daemon::is_valid_scan_id(id)) {
+    std::fprintf(stderr, "pinhole: '%s' is not a scan id\n", id.c_str());
+    return std::nullopt;
+  }
+  return connection.connect();
 }
 
 void add_connection_options(CLI::App& command, DaemonConnection& connection) {

@@ -3,6 +3,7 @@
 // --daemon and --token-file options, and following a scan to its end.
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +18,12 @@ struct DaemonConnection {
 
   acquisition::daemon::DaemonClient connect() const;
 };
+
+// The client for a command about scan `id`, once the id is known to be one (so
+// no request carries a path-like id); nullopt, after saying why on stderr, when
+// it is not: the command then exits kExitBadInput.
+std::optional<acquisition::daemon::DaemonClient> require_scan_id(const DaemonConnection& connection,
+                                                                  const std::string& id);
 
 // Adds --daemon and --token-file to `command`.
 void add_connection_options(CLI::App& command, DaemonConnection& connection);

@@ -3,7 +3,6 @@
 
 #include "client_connection.hpp"
 #include "commands.hpp"
-#include "pinhole/acquisition/daemon/scan_id.hpp"
 
 namespace pinhole::cli {
 
@@ -63,12 +62,11 @@ CLI::App* add_status_command(CLI::App& app, Action& action) {
   add_connection_options(*cmd, args->connection);
   cmd->callback([&action, args] {
     action = [args] {
-      if (!args->id.empty() && !acquisition::daemon::is_valid_scan_id(args->id)) {
-        std::fprintf(stderr, "pinhole: '%s' is not a scan id\n", args->id.c_str());
-        return kExitBadInput;
-      }
-      auto client = args->connection.connect();
-      const auto reply = client.get(args->id.empty() ? "/api/v1/scans" : "/api/v1/scans/" + args->id);
+      // Without an id it lists every scan.
+      auto client = args->id.empty() ? std::optional(args->connection.connect())
+                                     : require_scan_id(args->connection, args->id);
+      if (!client) return kExitBadInput;
+      const auto reply = client->get(args->id.empty() ? "/api/v1/scans" : "/api/v1/scans/" + args->id);
       if (reply.status != 200) return report_failure(reply, "status");
       const json body = reply.json();
       if (args->json_out) std::printf("%s\n", body.dump(2).c_str());

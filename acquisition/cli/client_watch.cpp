@@ -7,7 +7,6 @@
 #include "client_connection.hpp"
 #include "commands.hpp"
 #include "progress_printer.hpp"
-#include "pinhole/acquisition/daemon/scan_id.hpp"
 
 namespace pinhole::cli {
 
@@ -70,12 +69,9 @@ CLI::App* add_watch_command(CLI::App& app, Action& action) {
   add_connection_options(*cmd, args->connection);
   cmd->callback([&action, args] {
     action = [args] {
-      if (!acquisition::daemon::is_valid_scan_id(args->id)) {
-        std::fprintf(stderr, "pinhole: '%s' is not a scan id\n", args->id.c_str());
-        return kExitBadInput;
-      }
-      auto client = args->connection.connect();
-      return watch_scan(client, args->id, args->quiet);
+      auto client = require_scan_id(args->connection, args->id);
+      if (!client) return kExitBadInput;
+      return watch_scan(*client, args->id, args->quiet);
     };
   });
   return cmd;
