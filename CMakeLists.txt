@@ -11,6 +11,8 @@ endif()
 
 option(PINHOLE_WERROR "Treat warnings as errors (on in CI)" ON)
 option(PINHOLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PINHOLE_TSAN "Build with ThreadSanitizer (make test-tsan)" OFF)
+option(PINHOLE_FUZZ "clang: libFuzzer targets in tests/fuzz, everything built with ASan+UBSan (make fuzz)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(PINHOLE_WERROR)
@@ -21,6 +23,15 @@ if(PINHOLE_SANITIZE)
   # With the sanitizers' instrumentation g++ 12 reports false -Wmaybe-uninitialized
   # inside libstdc++ (std::regex in drivers/usb); the plain build keeps the warning.
   add_compile_options(-Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PINHOLE_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-maybe-uninitialized -Wno-tsan)
+  add_link_options(-fsanitize=thread)
+endif()
+if(PINHOLE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -42,7 +53,9 @@ add_subdirectory(sim)
 add_subdirectory(acquisition)
 
 include(CTest)
-if(BUILD_TESTING)
+if(PINHOLE_FUZZ)
+  add_subdirectory(tests/fuzz)
+elseif(BUILD_TESTING)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)

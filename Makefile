@@ -6,7 +6,7 @@ ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
 
-.PHONY: all deps build demo test test-asan bench clean
+.PHONY: all deps build demo test test-asan tsan-build test-tsan fuzz-build fuzz bench clean
 
 all: build
 
@@ -32,6 +32,38 @@ test-asan: deps
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800
 
+# The engine, frame bus, storage and daemon tests under ThreadSanitizer (the
+# threaded parts: sink workers, the scan queue, HTTP handlers, event followers).
+TSAN_BUILD ?= build-tsan
+TSAN_TESTS ?= acquisition_unit_tests|daemon_unit_tests|daemon_integration_tests|reliability_integration_tests
+tsan-build: deps
+	cmake -S . -B $(TSAN_BUILD) -DPINHOLE_WERROR=ON -DPINHOLE_TSAN=ON $(CMAKE_ARGS)
+	cmake --build $(TSAN_BUILD) -j$(JOBS) --target acquisition_unit_tests daemon_unit_tests \
+	  daemon_integration_tests reliability_integration_tests pinhole pinholed
+test-tsan: tsan-build
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+	  ctest --test-dir $(TSAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800 -L 'acquisition|daemon|reliability' \
+	  -E 'Aravis|V4l2|Apt'
+
+# libFuzzer (clang, ASan + UBSan): every target for FUZZ_SECONDS from its seed
+# corpus (tests/fuzz/corpus/NAME) and regression inputs (tests/fuzz/regressions/NAME).
+# New inputs collect in $(FUZZ_BUILD)/corpus/NAME, crashes in $(FUZZ_BUILD)/crashes/.
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZERS      ?= fuzz_plan_yaml fuzz_hardware_yaml fuzz_stack_reader fuzz_api_request fuzz_apt_reply fuzz_measurer
+fuzz-build: deps
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DPINHOLE_FUZZ=ON -DPINHOLE_WERROR=OFF $(CMAKE_ARGS)
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzzers
+fuzz: fuzz-build
+	@set -e; mkdir -p $(FUZZ_BUILD)/crashes; for f in $(FUZZERS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$f; \
+	  regress=""; if [ -d tests/fuzz/regressions/$$f ]; then regress=tests/fuzz/regressions/$$f; fi; \
+	  echo "== $$f for $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/tests/fuzz/$$f -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 \
+	    -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/crashes/$$f- \
+	    $(FUZZ_BUILD)/corpus/$$f tests/fuzz/corpus/$$f $$regress; \
+	done
+
 # Speed is claimed only from here: Release build, Google Benchmark and the peers
 # (VTK, scikit-image) side by side in one run; docs/performance.md reads it.
 # Builds only the benchmarks and what they need (their stacks are rendered once
@@ -43,4 +75,4 @@ bench: deps
 	tests/bench/run_benchmarks.sh $(BENCH_BUILD)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD) out

@@ -6,10 +6,12 @@ add_subdirectory(storage)
 
 add_library(pinhole_acquisition
   engine/engine.cpp
+  engine/fault_report.cpp
   engine/frame_bus.cpp
   engine/instrument.cpp
   engine/measure_sink.cpp
   engine/mesh_output.cpp
+  engine/scan_recovery.cpp
   engine/scan_runner.cpp
   engine/stack_writer_sink.cpp
   plan/config_kind.cpp
@@ -28,6 +30,7 @@ add_executable(pinhole
   cli/main.cpp
   cli/measure_command.cpp
   cli/progress_printer.cpp
+  cli/recover_command.cpp
   cli/result_table.cpp
   cli/scan_command.cpp
   cli/simulate_command.cpp

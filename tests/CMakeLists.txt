@@ -12,7 +12,7 @@ function(pinhole_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration)
+foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

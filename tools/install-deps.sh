@@ -14,6 +14,8 @@ packages=(
   libpugixml-dev
   # the daemon: HTTP API (header-only), PNG previews; curl drives its integration tests
   libcpp-httplib-dev libpng-dev zlib1g-dev curl
+  # make fuzz: clang with libFuzzer and the sanitizer runtimes
+  clang libclang-rt-14-dev
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
   # real readers the integration tests open our stacks with

@@ -1,4 +1,5 @@
 // pinhole: scan, measure and validate from the command line.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -10,6 +11,9 @@
 #include "pinhole/acquisition/version.hpp"
 
 int main(int argc, char** argv) {
+  // A file-size limit (RLIMIT_FSIZE) must fail the write (EFBIG, reported as a
+  // full disk) rather than kill the process and lose the report.
+  std::signal(SIGXFSZ, SIG_IGN);
   // Logs go to stderr so stdout carries only results (tables, JSON).
   spdlog::set_default_logger(spdlog::stderr_color_mt("pinhole"));
   spdlog::set_pattern("%^%l%$: %v");
@@ -31,6 +35,7 @@ int main(int argc, char** argv) {
   pinhole::cli::add_cancel_command(app, action);
   pinhole::cli::add_devices_command(app, action);
   pinhole::cli::add_simulate_command(app, action);
+  pinhole::cli::add_recover_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -7,7 +7,13 @@ namespace pinhole::cli {
 void print_result_table(std::FILE* out, const nlohmann::json& report) {
   const auto& objects = report.at("objects");
   if (objects.empty()) {
-    std::fprintf(out, "no objects found (iso %s)\n", report["settings"].value("iso", nlohmann::json()).dump().c_str());
+    // A plan that measures no channel has no settings at all: say so rather than fail.
+    const nlohmann::json& settings = report.contains("settings") ? report["settings"] : nlohmann::json();
+    if (!settings.is_object()) {
+      std::fprintf(out, "no channel measured\n");
+      return;
+    }
+    std::fprintf(out, "no objects found (iso %s)\n", settings.value("iso", nlohmann::json()).dump().c_str());
     return;
   }
   const bool has_truth = report.contains("truth");

@@ -10,13 +10,14 @@
 #include "progress_printer.hpp"
 #include "result_table.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
+#include "pinhole/acquisition/storage/free_space.hpp"
 #include "pinhole/drivers/device_error.hpp"
 
 namespace pinhole::cli {
 
 namespace {
 acquisition::ScanControl* g_control = nullptr;
-// Ctrl-C cancels at the next slice boundary, so the stack and report stay valid.
+// Ctrl-C and SIGTERM cancel at the next slice boundary, so the stack and report stay valid.
 void on_interrupt(int) {
   if (g_control) g_control->cancel = true;
 }
@@ -67,8 +68,19 @@ CLI::App* add_scan_command(CLI::App& app, Action& action) {
       acquisition::ScanControl control;
       g_control = &control;
       std::signal(SIGINT, on_interrupt);
-      const acquisition::ScanResult result = acquisition::run_scan(plan, instrument, options, control);
+      std::signal(SIGTERM, on_interrupt);
+      acquisition::ScanResult result;
+      try {
+        result = acquisition::run_scan(plan, instrument, options, control);
+      } catch (const acquisition::InsufficientSpace& e) {
+        std::signal(SIGINT, SIG_DFL);
+        std::signal(SIGTERM, SIG_DFL);
+        g_control = nullptr;
+        std::fprintf(stderr, "pinhole scan: %s\n", e.what());
+        return kExitBadInput;
+      }
       std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
       g_control = nullptr;
       printer.done();
 

@@ -24,6 +24,7 @@
 #include "pinhole/acquisition/version.hpp"
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/device_error.hpp"
+#include "pinhole/sim/sim.hpp"
 
 namespace pd = pinhole::acquisition::daemon;
 namespace fs = std::filesystem;
@@ -100,6 +101,8 @@ int main(int argc, char** argv) {
   }
 
   // SIGTERM and SIGINT are taken by one thread with sigwait, so no handler runs inside a scan.
+  // A file-size limit must fail the write (reported as a full disk), not kill the daemon.
+  signal(SIGXFSZ, SIG_IGN);
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
@@ -123,6 +126,12 @@ int main(int argc, char** argv) {
     pd::ServiceOptions service_options;
     service_options.intake = pd::PlanIntakePolicy::beside_profile(o.hardware);
     if (!o.plan_dir.empty()) service_options.intake.plan_dir = fs::absolute(o.plan_dir);
+    if (!pinhole::sim::ground_truth(*instrument.context).empty()) {
+      // Simulated: every scan from a fresh specimen (no bleaching carried over), so repeats agree.
+      service_options.reopen_instrument = [profile = o.hardware] {
+        return pinhole::acquisition::open_instrument(profile, pinhole::acquisition::default_registry());
+      };
+    }
     pd::ScanService service(instrument, store, service_options);
 
     pd::HttpOptions http_options;

@@ -8,7 +8,10 @@
 #include "pinhole/acquisition/daemon/api_error.hpp"
 #include "pinhole/acquisition/daemon/frame_tap_sink.hpp"
 #include "pinhole/acquisition/daemon/scan_id.hpp"
+#include "pinhole/acquisition/engine/scan_recovery.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
+#include "pinhole/acquisition/engine/stack_writer_sink.hpp"
+#include "pinhole/acquisition/storage/free_space.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/drivers/config_node.hpp"
@@ -90,7 +93,9 @@ nlohmann::json device_snapshot(Instrument& instrument) {
 
 ScanService::ScanService(Instrument& instrument, const StateStore& store, ServiceOptions options)
     : instrument_(instrument), store_(store), options_(std::move(options)),
-      device_snapshot_(device_snapshot(instrument)) {}
+      device_snapshot_(device_snapshot(instrument)), instrument_name_(instrument.name),
+      instrument_description_(instrument.description), instrument_profile_(instrument.profile.string()),
+      pixel_um_(instrument.pixel_um) {}
 
 ScanService::~ScanService() { stop(false); }
 
@@ -128,17 +133,21 @@ void ScanService::recover() {
       status.paused = false;
       status.reason = "pinholed stopped while this scan was running (crash or kill); its partial data is kept";
       status.finished_at = utc_timestamp_now();
-      list_files(status, dir);
-      if (!status.partial_stack_file.empty()) {
+      // What `pinhole recover` does: the planes completely written become the scan's stack.
+      for (const fs::path& partial : partial_stacks_in(dir)) {
         try {
-          StackReader reader(dir / status.partial_stack_file);
-          status.partial_planes = reader.info().size_z * std::max(1, reader.info().size_c);
+          const RecoveredScan r = recover_scan(partial);
+          status.partial_planes += r.stack.planes_recovered;
+          status.notes.push_back(fmt::format("recovered {} planes from {} into {}", r.stack.planes_recovered,
+                                             partial.filename().string(), r.stack.stack.path.filename().string()));
         } catch (const std::exception& e) {
-          status.notes.push_back(fmt::format("partial stack unreadable: {}", e.what()));
+          status.notes.push_back(fmt::format("partial stack not recoverable, kept as it is: {}", e.what()));
         }
       }
-      spdlog::warn("scan {} was running when pinholed stopped; marked failed ({} planes in {})", status.id,
-                   status.partial_planes, status.partial_stack_file);
+      list_files(status, dir);
+      if (status.partial_planes > 0) status.reason += fmt::format("; {} planes recovered", status.partial_planes);
+      spdlog::warn("scan {} was running when pinholed stopped; marked failed ({} planes recovered into {})",
+                   status.id, status.partial_planes, status.stack_file);
     } else if (status.state == JobState::Queued) {
       try {
         job->plan = parse_submitted_plan(stored.plan_text, (dir / "plan.yaml").string(), options_.intake);
@@ -177,6 +186,12 @@ ScanStatus ScanService::submit(const std::string& plan_text) {
   if (queue_.size() >= options_.max_queued) {
     throw ApiError(503, fmt::format("the queue already holds {} scans; try again later", queue_.size()));
   }
+  try {
+    require_free_space(store_.scan_dir(make_scan_id(next_sequence_, plan.name)).parent_path(),
+                       planned_scan_bytes(plan, pixel_um_));
+  } catch (const InsufficientSpace& e) {
+    throw ApiError(409, e.what());  // the request is fine; the state dir's disk is not
+  }
   auto job = std::make_unique<Job>();
   ScanStatus& status = job->status;
   status.id = make_scan_id(next_sequence_++, plan.name);
@@ -185,7 +200,7 @@ ScanStatus ScanService::submit(const std::string& plan_text) {
   status.frames_planned = Engine::frames_planned(plan);
   status.passes = plan.passes.count;
   status.submitted_at = utc_timestamp_now();
-  status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon", instrument_.name,
+  status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon", instrument_name_,
                                      options_.intake.hardware_profile.string()));
   plan.source = store_.scan_dir(status.id) / "plan.yaml";
   job->plan = std::move(plan);
@@ -318,8 +333,8 @@ nlohmann::json ScanService::devices() const {
       break;
     }
   }
-  return {{"instrument", instrument_.name}, {"description", instrument_.description},
-          {"profile", instrument_.profile.string()}, {"devices", out}};
+  return {{"instrument", instrument_name_}, {"description", instrument_description_},
+          {"profile", instrument_profile_}, {"devices", out}};
 }
 
 ServiceCounters ScanService::counters() const {
@@ -404,6 +419,13 @@ void ScanService::run(Job& j) {
     j.events->publish("measurement", summary);
   };
   try {
+    if (options_.reopen_instrument) {
+      // The old devices go before their context does, then the fresh instrument takes their place.
+      instrument_.stage.reset();
+      instrument_.detector.reset();
+      instrument_.light_path.reset();
+      instrument_ = options_.reopen_instrument();
+    }
     const ScanResult result = run_scan(*j.plan, instrument_, options, *j.control);
     finish(j, result.outcome.state, result.outcome.reason, result.report);
   } catch (const std::exception& e) {

@@ -1,5 +1,6 @@
 #include "pinhole/acquisition/engine/frame_bus.hpp"
 
+#include <chrono>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -17,6 +18,9 @@ std::string_view to_string(ScanState state) {
   return "unknown";
 }
 
+SinkFailure::SinkFailure(std::string sink, const std::string& error)
+    : std::runtime_error(fmt::format("sink {} failed: {}", sink, error)), sink_(std::move(sink)) {}
+
 struct FrameBus::Lane {
   std::shared_ptr<FrameSink> sink;
   DeliveryPolicy policy;
@@ -26,6 +30,8 @@ struct FrameBus::Lane {
   std::deque<FramePtr> queue;
   bool closing = false;
   bool failed = false;
+  bool stalled = false;
+  bool done = false;  // the worker has returned from finish()
   ScanState final_state = ScanState::Completed;
   SinkCounters counters;
   std::thread worker;
@@ -40,7 +46,7 @@ FrameBus::~FrameBus() {
 void FrameBus::add_sink(std::shared_ptr<FrameSink> sink, DeliveryPolicy policy,
                         std::size_t capacity) {
   if (started_) throw std::logic_error("FrameBus: sinks must be added before start()");
-  auto lane = std::make_unique<Lane>();
+  auto lane = std::make_shared<Lane>();
   lane->counters.sink = sink->name();
   lane->sink = std::move(sink);
   lane->policy = policy;
@@ -52,8 +58,7 @@ void FrameBus::start() {
   if (started_) return;
   started_ = true;
   for (auto& lane : lanes_) {
-    Lane* l = lane.get();
-    l->worker = std::thread([this, l] { run(*l); });
+    lane->worker = std::thread([l = lane] { run(*l); });
   }
 }
 
@@ -68,7 +73,10 @@ void FrameBus::run(Lane& lane) {
       lane.queue.pop_front();
     }
     lane.changed.notify_all();  // a publisher may be waiting for room
-    if (lane.failed) continue;  // keep draining so publishers never block on a dead sink
+    {
+      std::lock_guard lock(lane.mutex);
+      if (lane.failed) continue;  // keep draining so publishers never block on a dead sink
+    }
     try {
       lane.sink->consume(frame);
       std::lock_guard lock(lane.mutex);
@@ -88,6 +96,11 @@ void FrameBus::run(Lane& lane) {
     lane.failed = true;
     if (lane.counters.error.empty()) lane.counters.error = e.what();
   }
+  {
+    std::lock_guard lock(lane.mutex);
+    lane.done = true;
+  }
+  lane.changed.notify_all();
 }
 
 void FrameBus::publish(const FramePtr& frame) {
@@ -95,9 +108,7 @@ void FrameBus::publish(const FramePtr& frame) {
   for (auto& lane_ptr : lanes_) {
     Lane& lane = *lane_ptr;
     std::unique_lock lock(lane.mutex);
-    if (lane.failed && lane.policy == DeliveryPolicy::Lossless) {
-      throw std::runtime_error(fmt::format("sink {} failed: {}", lane.counters.sink, lane.counters.error));
-    }
+    if (lane.failed && lane.policy == DeliveryPolicy::Lossless) throw SinkFailure(lane.counters.sink, lane.counters.error);
     ++lane.counters.received;
     if (lane.policy == DeliveryPolicy::LatestOnly) {
       while (lane.queue.size() >= lane.capacity) {
@@ -106,10 +117,22 @@ void FrameBus::publish(const FramePtr& frame) {
       }
     } else if (lane.queue.size() >= lane.capacity) {
       ++lane.counters.waits;
-      lane.changed.wait(lock, [&] { return lane.queue.size() < lane.capacity || lane.failed; });
-      if (lane.failed) {
-        throw std::runtime_error(fmt::format("sink {} failed: {}", lane.counters.sink, lane.counters.error));
+      // Progress is measured by frames taken from the queue, so a slow sink never times out.
+      for (;;) {
+        const std::uint64_t taken = lane.counters.processed;
+        const bool room = lane.changed.wait_for(lock, std::chrono::duration<double>(stall_timeout_s_), [&] {
+          return lane.queue.size() < lane.capacity || lane.failed || lane.counters.processed != taken;
+        });
+        if (lane.queue.size() < lane.capacity || lane.failed) break;
+        if (!room) {
+          lane.failed = lane.stalled = true;
+          lane.counters.error = fmt::format("stalled: took no frame for {} s with its queue of {} full",
+                                            stall_timeout_s_, lane.capacity);
+          spdlog::error("sink {} {}", lane.counters.sink, lane.counters.error);
+          break;
+        }
       }
+      if (lane.failed) throw SinkFailure(lane.counters.sink, lane.counters.error);
     }
     lane.queue.push_back(frame);
     lane.counters.queue_high_water = std::max(lane.counters.queue_high_water, lane.queue.size());
@@ -130,7 +153,18 @@ void FrameBus::close(ScanState state) {
     lane->changed.notify_all();
   }
   for (auto& lane : lanes_) {
-    if (lane->worker.joinable()) lane->worker.join();
+    if (!lane->worker.joinable()) continue;
+    std::unique_lock lock(lane->mutex);
+    if (lane->stalled &&
+        !lane->changed.wait_for(lock, std::chrono::duration<double>(stall_timeout_s_), [&] { return lane->done; })) {
+      // Joining would hang the caller on the stalled sink; it finishes on its own, if ever.
+      spdlog::error("sink {} still stalled at close; leaving its worker behind", lane->counters.sink);
+      lock.unlock();
+      lane->worker.detach();
+      continue;
+    }
+    lock.unlock();
+    lane->worker.join();
   }
 }
 

@@ -5,11 +5,14 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "pinhole/acquisition/engine/fault_report.hpp"
 #include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/engine/mesh_output.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/report/instrument_report.hpp"
 #include "pinhole/acquisition/report/report.hpp"
+#include "pinhole/acquisition/storage/durable_file.hpp"
+#include "pinhole/acquisition/storage/free_space.hpp"
 #include "pinhole/acquisition/version.hpp"
 #include "pinhole/sim/sim.hpp"
 
@@ -103,7 +106,17 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
                                  return names;
                                }()};
 
+  // Refused before any device moves; InsufficientSpace says how much is missing.
+  require_free_space(options.out_dir, planned_scan_bytes(plan, instrument.pixel_um));
+  // Written now, so a scan that dies leaves a report saying it was running (recovery
+  // marks it interrupted), and its blocks are kept for the final report on a full disk.
+  const ReservedFile report_file(
+      result.report_path,
+      nlohmann::json({{"scan", {{"plan", plan.source.string()}, {"name", plan.name}, {"state", "running"}}}}).dump(2) + "\n",
+      kReportReserveBytes);
+
   FrameBus bus;
+  bus.set_stall_timeout_s(options.sink_stall_timeout_s);
   auto writer = std::make_shared<StackWriterSink>(result.stack_path, plan, instrument.pixel_um);
   bus.add_sink(writer, DeliveryPolicy::Lossless, 16);
   std::vector<std::shared_ptr<MeasureSink>> measurers;
@@ -129,6 +142,12 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
     if (!c.error.empty() && result.outcome.state != ScanState::Failed) {
       result.outcome.state = ScanState::Failed;
       result.outcome.reason = fmt::format("sink {} failed: {}", c.sink, c.error);
+      const bool full = c.error.find("disk full") != std::string::npos;
+      FaultRecord fault;
+      fault.kind = full ? "disk_full" : "sink_failed";
+      fault.device = c.sink;
+      fault.message = result.outcome.reason;
+      result.outcome.faults.push_back(fault);
     }
   }
 
@@ -160,18 +179,22 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       {"frames_planned", result.outcome.frames_planned},
       {"frames_acquired", result.outcome.frames_published},
       {"grab_retries", result.outcome.grab_retries},
+      {"faults", faults_json(result.outcome.faults)},
+      {"fault", fatal_fault_json(result.outcome.faults)},
       {"duration_s", result.outcome.finished_s - result.outcome.started_s},
       {"grid", {{"start_um", plan.grid.start_um}, {"step_um", plan.grid.step_um},
                 {"slices", plan.grid.slices}, {"passes", plan.passes.count}}},
       {"planes_written", writer->planes_written()},
+      // The z-ordered stack, or the acquisition-order partial file when finishing it failed.
+      {"stack_file", std::filesystem::exists(result.stack_path) || !std::filesystem::exists(writer->partial_path())
+                         ? result.stack_path.filename().string()
+                         : writer->partial_path().filename().string()},
       {"counters", counters_json(counters)},
       {"coarse", coarse}};
   result.report["devices"] = devices_json(instrument);
   if (!meshes.empty()) result.report["meshes"] = meshes;
 
-  std::ofstream out(result.report_path);
-  out << result.report.dump(2) << "\n";
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", result.report_path.string()));
+  report_file.write(result.report.dump(2) + "\n");
   return result;
 }
 

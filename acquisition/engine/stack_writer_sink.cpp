@@ -1,13 +1,18 @@
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
+#include "pinhole/acquisition/storage/tiff_error.hpp"
 
 namespace pinhole::acquisition {
 
-namespace {
-StackLayout layout_of(const ScanPlan& plan, double pixel_um) {
+StackLayout stack_layout_of(const ScanPlan& plan, double pixel_um) {
   const ChannelPlan& first = plan.channels.front();
   StackLayout layout;
   layout.width = first.detector.roi.width;
@@ -25,15 +30,30 @@ StackLayout layout_of(const ScanPlan& plan, double pixel_um) {
   if (!plan.description.empty()) layout.description = plan.description;
   return layout;
 }
-}  // namespace
+
+std::uint64_t planned_scan_bytes(const ScanPlan& plan, double pixel_um) {
+  return 2 * estimated_file_bytes(stack_layout_of(plan, pixel_um), TiffCompression::None) + kReportReserveBytes;
+}
 
 StackWriterSink::StackWriterSink(std::filesystem::path path, const ScanPlan& plan, double pixel_um)
-    : writer_(std::make_unique<OmeTiffWriter>(std::move(path), layout_of(plan, pixel_um))) {}
+    : writer_(std::make_unique<OmeTiffWriter>(std::move(path), stack_layout_of(plan, pixel_um))) {}
 
 StackWriterSink::~StackWriterSink() = default;
 
+const std::filesystem::path& StackWriterSink::partial_path() const { return writer_->partial_path(); }
+
 void StackWriterSink::consume(const FramePtr& frame) {
-  writer_->write(*frame);
+  try {
+    writer_->write(*frame);
+  } catch (const TiffError& e) {
+    const int error = errno;  // set by the write(2) libtiff's failure came from
+    if (error == ENOSPC || error == EDQUOT || error == EFBIG) {
+      throw std::runtime_error(fmt::format("disk full ({}): {}; the {} planes before it are kept in {}",
+                                           std::strerror(error), e.what(), planes_written_,
+                                           writer_->partial_path().string()));
+    }
+    throw;
+  }
   ++planes_written_;
 }
 

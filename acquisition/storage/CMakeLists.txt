@@ -2,16 +2,22 @@
 find_package(pugixml REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+find_package(ZLIB REQUIRED)
+
 add_library(pinhole_storage STATIC
+  durable_file.cpp
+  free_space.cpp
   ifd_chain.cpp
   imagej_description.cpp
   length_units.cpp
   ome_tiff_writer.cpp
   ome_xml_parse.cpp
   ome_xml_write.cpp
+  partial_journal.cpp
   stack_layout.cpp
   stack_partition.cpp
   stack_reader.cpp
+  stack_recovery.cpp
   tiff_error.cpp
   tiff_handle.cpp
   tifffile_shaped.cpp
@@ -19,6 +25,6 @@ add_library(pinhole_storage STATIC
 target_include_directories(pinhole_storage
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pinhole_storage PUBLIC pinhole_drivers TIFF::TIFF fmt::fmt PRIVATE pugixml::pugixml nlohmann_json::nlohmann_json)
+target_link_libraries(pinhole_storage PUBLIC pinhole_drivers TIFF::TIFF fmt::fmt PRIVATE pugixml::pugixml nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # The unit tests reach the internal headers (ome_xml, stack_partition ...) through this.
 set(PINHOLE_STORAGE_INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")

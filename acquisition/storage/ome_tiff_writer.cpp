@@ -3,12 +3,19 @@
 #include <fmt/format.h>
 #include <tiffio.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <stdexcept>
+#include <cerrno>
+#include <cstring>
 #include <system_error>
 
 #include "ifd_chain.hpp"
 #include "ome_xml.hpp"
+#include "partial_journal.hpp"
+#include "pinhole/acquisition/storage/durable_file.hpp"
+#include "stack_finalize.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
 #include "stack_partition.hpp"
 #include "tiff_handle.hpp"
@@ -25,11 +32,6 @@ constexpr std::uint64_t kStripTargetBytes = 256 * 1024;
 constexpr std::uint64_t kIfdBytes = 1024;        // one plane's directory and its tag data, generously
 constexpr std::uint64_t kXmlBytesPerPlane = 512;  // TiffData + Plane elements
 constexpr double kUmPerCm = 1e4;
-
-struct PlaneRecord {
-  PlaneIndex index;
-  drivers::FrameMeta meta;
-};
 
 std::string pixel_type(drivers::PixelFormat f) { return f == drivers::PixelFormat::Mono16 ? "uint16" : "uint8"; }
 
@@ -105,6 +107,175 @@ void copy_in_order(const fs::path& from, const fs::path& to, const std::vector<s
 
 }  // namespace
 
+namespace detail {
+
+ClosedStack finalize_stack(const fs::path& partial, const fs::path& final_path, const StackLayout& L,
+                           const OmeTiffWriterOptions& options, bool bigtiff, const std::vector<PartialPlane>& records,
+                           const FinalizeNote& note) {
+  ClosedStack result;
+  result.bigtiff = bigtiff;
+  std::vector<int> slot(static_cast<std::size_t>(L.plane_count()), -1);
+  const auto key = [&](int z, int c) { return static_cast<std::size_t>(z) * L.size_c + c; };
+  for (std::size_t i = 0; i < records.size(); ++i) slot[key(records[i].index.z, records[i].index.c)] = static_cast<int>(i);
+  if (records.empty()) {
+    // A TIFF cannot have zero images; say so through the result, leave nothing behind.
+    std::error_code ec;
+    fs::remove(partial, ec);
+    detail::StackPartition empty = detail::partition_planes(L.size_z, L.size_c, std::vector<bool>(slot.size(), false));
+    result.missing = std::move(empty.missing);
+    std::sort(result.missing.begin(), result.missing.end());
+    return result;
+  }
+
+  std::vector<bool> present(slot.size());
+  for (std::size_t i = 0; i < slot.size(); ++i) present[i] = slot[i] >= 0;
+  const detail::StackPartition part = detail::partition_planes(L.size_z, L.size_c, present);
+
+  // Final IFD order: the main image in z order, then the set-aside planes by channel.
+  std::vector<std::uint64_t> order;
+  const auto record_of = [&](PlaneIndex p) -> const PartialPlane& {
+    return records[static_cast<std::size_t>(slot[key(p.z, p.c)])];
+  };
+  const auto make_plane = [&](PlaneIndex p, int the_z, int the_c) {
+    const PartialPlane& r = record_of(p);
+    order.push_back(r.ifd_offset);
+    detail::OmePlane plane;
+    plane.the_z = the_z;
+    plane.the_c = the_c;
+    plane.ifd = static_cast<std::uint32_t>(order.size() - 1);
+    plane.position_z_um = r.meta.z_readback_um;
+    plane.delta_t_s = r.meta.scan_time_s;
+    plane.exposure_us = r.meta.exposure_us;
+    return plane;
+  };
+  const auto make_channel = [&](int c) {
+    const StackChannel& ch = L.channels[static_cast<std::size_t>(c)];
+    return detail::OmeChannel{ch.name, ch.fluor, ch.excitation_nm, ch.emission_nm};
+  };
+
+  detail::OmeDocument doc;
+  doc.creator = options.software;
+  detail::OmeImage main;
+  main.name = L.image_name;
+  main.acquisition_date = L.acquisition_date;
+  main.size_x = L.width;
+  main.size_y = L.height;
+  main.size_z = part.size_z;
+  main.size_c = static_cast<int>(part.channels.size());
+  main.pixel_type = pixel_type(L.format);
+  main.dimension_order = "XYCZT";
+  main.physical_x_um = L.pixel_x_um;
+  main.physical_y_um = L.pixel_y_um;
+  main.physical_z_um = L.step_z_um;
+  for (int c : part.channels) main.channels.push_back(make_channel(c));
+  for (const PlaneIndex& p : part.in_stack) {
+    const auto the_c = std::find(part.channels.begin(), part.channels.end(), p.c) - part.channels.begin();
+    main.planes.push_back(make_plane(p, p.z - part.first_z, static_cast<int>(the_c)));
+  }
+  std::string description = L.description.value_or("");
+  if (note.interrupted) {
+    if (!description.empty()) description += "\n";
+    description += fmt::format(
+        "Recovered from {} after the writing process was interrupted (crash, kill or power loss): only planes "
+        "that were completely written and pass their CRC-32 check are included.",
+        note.recovered_from);
+  }
+  if (!part.complete) {
+    if (!description.empty()) description += "\n";
+    description += fmt::format(
+        "Incomplete scan: this image holds grid positions {}..{} of the planned 0..{} for {} of {} channels; "
+        "other acquired planes are in the images that follow, {} planned planes were never acquired.",
+        part.first_z, part.first_z + part.size_z - 1, L.size_z - 1, part.channels.size(), L.size_c,
+        part.missing.size());
+  }
+  if (!description.empty()) main.description = description;
+  doc.images.push_back(std::move(main));
+
+  std::vector<PlaneIndex> set_aside;
+  for (int c = 0; c < L.size_c; ++c) {
+    const auto& planes = part.set_aside[static_cast<std::size_t>(c)];
+    if (planes.empty()) continue;
+    detail::OmeImage extra;
+    const std::string& name = L.channels[static_cast<std::size_t>(c)].name;
+    extra.name = fmt::format("{} [set aside: {}]", L.image_name, name);
+    extra.description = fmt::format(
+        "Planes of channel {} acquired outside the complete z range of the first image; "
+        "their z spacing is not uniform, see each Plane's PositionZ. Grid indices: {}.",
+        name, [&] {
+          std::string g;
+          for (const PlaneIndex& p : planes) g += fmt::format("{}{}", g.empty() ? "" : ",", p.z);
+          return g;
+        }());
+    extra.size_x = L.width;
+    extra.size_y = L.height;
+    extra.size_z = static_cast<int>(planes.size());
+    extra.size_c = 1;
+    extra.pixel_type = pixel_type(L.format);
+    extra.dimension_order = "XYZCT";
+    extra.physical_x_um = L.pixel_x_um;
+    extra.physical_y_um = L.pixel_y_um;
+    extra.channels.push_back(make_channel(c));
+    for (std::size_t i = 0; i < planes.size(); ++i) extra.planes.push_back(make_plane(planes[i], static_cast<int>(i), 0));
+    set_aside.insert(set_aside.end(), planes.begin(), planes.end());
+    doc.images.push_back(std::move(extra));
+  }
+
+  std::vector<PlaneIndex> acquired;
+  for (const PartialPlane& r : records) acquired.push_back(r.index);
+  std::sort(acquired.begin(), acquired.end());
+  doc.annotations = {
+      {"complete", part.complete ? "true" : "false"},
+      {"planned_size_z", std::to_string(L.size_z)},
+      {"planned_size_c", std::to_string(L.size_c)},
+      {"first_grid_index", std::to_string(part.first_z)},
+      {"planes_acquired", std::to_string(records.size())},
+      {"set_aside_planes", join_planes(set_aside)},
+      {"missing_planes", join_planes(part.missing)},
+  };
+  if (note.interrupted) {
+    doc.annotations.push_back({"interrupted", "true"});
+    doc.annotations.push_back({"recovered_planes", join_planes(acquired)});
+  }
+
+  const std::string xml = detail::to_ome_xml(doc);
+  // Always a fresh copy, even when the planes are already in z order: rewriting
+  // the first directory in place needs libtiff's "r+" mode, which always chops
+  // a one-strip plane into 8 KiB virtual strips and would write those back, so
+  // the first page would differ from the rest and tifffile refuses the series.
+  fs::path ordered = final_path;
+  ordered += ".zorder.partial";
+  try {
+    copy_in_order(partial, ordered, order, bigtiff, L, options, xml);
+    sync_path(ordered);
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(ordered, ignored);  // the acquisition-order partial file still holds every plane
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(ordered, final_path, ec);
+  if (ec) throw TiffError(final_path, fmt::format("cannot rename {} to it: {}", ordered.string(), ec.message()));
+  const fs::path dir = final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
+  sync_path(dir);
+  fs::remove(partial, ec);  // the final file now holds every plane it held
+  sync_path(dir);
+
+  result.path = final_path;
+  result.complete = part.complete;
+  result.first_grid_index = part.first_z;
+  result.size_z = part.size_z;
+  result.size_c = static_cast<int>(part.channels.size());
+  result.channels = part.channels;
+  result.in_stack = part.in_stack;
+  result.set_aside = std::move(set_aside);
+  std::sort(result.set_aside.begin(), result.set_aside.end());
+  result.missing = part.missing;
+  std::sort(result.missing.begin(), result.missing.end());
+  return result;
+}
+
+}  // namespace detail
+
 std::uint64_t estimated_file_bytes(const StackLayout& layout, TiffCompression compression) {
   // LZW can grow incompressible data by up to half; deflate by a fraction of a percent.
   const double growth = compression == TiffCompression::Lzw ? 1.5 : compression == TiffCompression::Deflate ? 1.01 : 1.0;
@@ -128,7 +299,7 @@ struct OmeTiffWriter::State {
   bool bigtiff = false;
   std::unique_ptr<detail::TiffHandle> tiff;
   std::vector<int> slot;  // [z * size_c + c] -> index into `records`, -1 if not written
-  std::vector<PlaneRecord> records;  // acquisition order == IFD order in the partial file
+  std::vector<detail::PartialPlane> records;  // acquisition order == IFD order in the partial file
   bool closed = false;
   bool failed = false;
 
@@ -189,6 +360,16 @@ void OmeTiffWriter::write(const drivers::Frame& frame) {
   const std::uint64_t row_bytes = L.bytes_per_plane() / L.height;
   s.failed = true;  // until this plane is fully on disk
   s.tiff->check(set_plane_tags(tif, L, s.options), fmt::format("cannot set the tags of plane z={} c={}", z, c));
+  detail::JournalEntry entry;
+  if (s.records.empty()) entry.layout = L;
+  entry.compression = s.options.compression;
+  entry.index = {z, c};
+  entry.meta = frame.meta;
+  entry.meta.channel = expected_name;
+  entry.crc32 = detail::pixel_crc32(frame.pixels.data(), frame.pixels.size());
+  const std::string journal = detail::to_journal(entry);
+  s.tiff->check(TIFFSetField(tif, TIFFTAG_IMAGEDESCRIPTION, journal.c_str()) == 1,
+                fmt::format("cannot describe plane z={} c={}", z, c));
 
   // libtiff may byte-swap or predict in place, so it gets a copy of each strip.
   std::vector<std::uint8_t> strip;
@@ -201,10 +382,14 @@ void OmeTiffWriter::write(const drivers::Frame& frame) {
                   fmt::format("cannot write plane z={} c={}", z, c));
   }
   s.tiff->check(TIFFWriteDirectory(tif) == 1, fmt::format("cannot write the directory of plane z={} c={}", z, c));
+  // The plane and the link to it reach the disk before the next one starts, so
+  // after power loss at most the plane being written is lost (recovery checks its CRC).
+  if (s.options.sync_each_plane && ::fdatasync(TIFFFileno(tif)) != 0)
+    throw TiffError(s.partial, fmt::format("cannot sync plane z={} c={} to disk: {}", z, c, std::strerror(errno)));
   s.failed = false;
 
   s.slot[s.key(z, c)] = static_cast<int>(s.records.size());
-  s.records.push_back({{z, c}, frame.meta});
+  s.records.push_back({{z, c}, entry.meta, 0});
 }
 
 ClosedStack OmeTiffWriter::close() {
@@ -219,158 +404,16 @@ ClosedStack OmeTiffWriter::close() {
     s.tiff.reset();
   }
 
-  ClosedStack result;
-  result.bigtiff = s.bigtiff;
   if (s.records.empty()) {
-    // A TIFF cannot have zero images; say so through the result, leave nothing behind.
-    std::error_code ec;
-    fs::remove(s.partial, ec);
-    detail::StackPartition empty = detail::partition_planes(L.size_z, L.size_c, std::vector<bool>(s.slot.size(), false));
-    result.missing = std::move(empty.missing);
-    std::sort(result.missing.begin(), result.missing.end());
-    return result;
+    return detail::finalize_stack(s.partial, s.path, L, s.options, s.bigtiff, s.records, {});
   }
-
-  std::vector<bool> present(s.slot.size());
-  for (std::size_t i = 0; i < s.slot.size(); ++i) present[i] = s.slot[i] >= 0;
-  const detail::StackPartition part = detail::partition_planes(L.size_z, L.size_c, present);
-
   // After a failed write libtiff may have flushed a broken directory after the
   // good ones; only the planes that were fully written count.
   const std::vector<std::uint64_t> acquired = detail::read_ifd_chain(s.partial, s.records.size());
   if (acquired.size() != s.records.size())
     throw TiffError(s.partial, fmt::format("holds {} IFDs, but {} planes were written", acquired.size(), s.records.size()));
-
-  // Final IFD order: the main image in z order, then the set-aside planes by channel.
-  std::vector<std::uint64_t> order;
-  const auto record_of = [&](PlaneIndex p) -> const PlaneRecord& {
-    return s.records[static_cast<std::size_t>(s.slot[s.key(p.z, p.c)])];
-  };
-  const auto append_ifd = [&](PlaneIndex p) {
-    order.push_back(acquired[static_cast<std::size_t>(s.slot[s.key(p.z, p.c)])]);
-    return static_cast<std::uint32_t>(order.size() - 1);
-  };
-  const auto make_plane = [&](PlaneIndex p, int the_z, int the_c) {
-    const drivers::FrameMeta& m = record_of(p).meta;
-    detail::OmePlane plane;
-    plane.the_z = the_z;
-    plane.the_c = the_c;
-    plane.ifd = append_ifd(p);
-    plane.position_z_um = m.z_readback_um;
-    plane.delta_t_s = m.scan_time_s;
-    plane.exposure_us = m.exposure_us;
-    return plane;
-  };
-  const auto make_channel = [&](int c) {
-    const StackChannel& ch = L.channels[static_cast<std::size_t>(c)];
-    return detail::OmeChannel{ch.name, ch.fluor, ch.excitation_nm, ch.emission_nm};
-  };
-
-  detail::OmeDocument doc;
-  doc.creator = s.options.software;
-  detail::OmeImage main;
-  main.name = L.image_name;
-  main.acquisition_date = L.acquisition_date;
-  main.size_x = L.width;
-  main.size_y = L.height;
-  main.size_z = part.size_z;
-  main.size_c = static_cast<int>(part.channels.size());
-  main.pixel_type = pixel_type(L.format);
-  main.dimension_order = "XYCZT";
-  main.physical_x_um = L.pixel_x_um;
-  main.physical_y_um = L.pixel_y_um;
-  main.physical_z_um = L.step_z_um;
-  for (int c : part.channels) main.channels.push_back(make_channel(c));
-  for (const PlaneIndex& p : part.in_stack) {
-    const auto the_c = std::find(part.channels.begin(), part.channels.end(), p.c) - part.channels.begin();
-    main.planes.push_back(make_plane(p, p.z - part.first_z, static_cast<int>(the_c)));
-  }
-  std::string description = L.description.value_or("");
-  if (!part.complete) {
-    if (!description.empty()) description += "\n";
-    description += fmt::format(
-        "Incomplete scan: this image holds grid positions {}..{} of the planned 0..{} for {} of {} channels; "
-        "other acquired planes are in the images that follow, {} planned planes were never acquired.",
-        part.first_z, part.first_z + part.size_z - 1, L.size_z - 1, part.channels.size(), L.size_c,
-        part.missing.size());
-  }
-  if (!description.empty()) main.description = description;
-  doc.images.push_back(std::move(main));
-
-  std::vector<PlaneIndex> set_aside;
-  for (int c = 0; c < L.size_c; ++c) {
-    const auto& planes = part.set_aside[static_cast<std::size_t>(c)];
-    if (planes.empty()) continue;
-    detail::OmeImage extra;
-    const std::string& name = L.channels[static_cast<std::size_t>(c)].name;
-    extra.name = fmt::format("{} [set aside: {}]", L.image_name, name);
-    extra.description = fmt::format(
-        "Planes of channel {} acquired outside the complete z range of the first image; "
-        "their z spacing is not uniform, see each Plane's PositionZ. Grid indices: {}.",
-        name, [&] {
-          std::string g;
-          for (const PlaneIndex& p : planes) g += fmt::format("{}{}", g.empty() ? "" : ",", p.z);
-          return g;
-        }());
-    extra.size_x = L.width;
-    extra.size_y = L.height;
-    extra.size_z = static_cast<int>(planes.size());
-    extra.size_c = 1;
-    extra.pixel_type = pixel_type(L.format);
-    extra.dimension_order = "XYZCT";
-    extra.physical_x_um = L.pixel_x_um;
-    extra.physical_y_um = L.pixel_y_um;
-    extra.channels.push_back(make_channel(c));
-    for (std::size_t i = 0; i < planes.size(); ++i) extra.planes.push_back(make_plane(planes[i], static_cast<int>(i), 0));
-    set_aside.insert(set_aside.end(), planes.begin(), planes.end());
-    doc.images.push_back(std::move(extra));
-  }
-
-  doc.annotations = {
-      {"complete", part.complete ? "true" : "false"},
-      {"planned_size_z", std::to_string(L.size_z)},
-      {"planned_size_c", std::to_string(L.size_c)},
-      {"first_grid_index", std::to_string(part.first_z)},
-      {"planes_acquired", std::to_string(s.records.size())},
-      {"set_aside_planes", join_planes(set_aside)},
-      {"missing_planes", join_planes(part.missing)},
-  };
-
-  const std::string xml = detail::to_ome_xml(doc);
-  // Always a fresh copy, even when the planes are already in z order: rewriting
-  // the first directory in place needs libtiff's "r+" mode, which always chops
-  // a one-strip plane into 8 KiB virtual strips and would write those back, so
-  // the first page would differ from the rest and tifffile refuses the series.
-  {
-    fs::path ordered = s.path;
-    ordered += ".zorder.partial";
-    try {
-      copy_in_order(s.partial, ordered, order, s.bigtiff, L, s.options, xml);
-    } catch (...) {
-      std::error_code ignored;
-      fs::remove(ordered, ignored);  // the acquisition-order partial file still holds every plane
-      throw;
-    }
-    std::error_code ec;
-    fs::rename(ordered, s.partial, ec);
-    if (ec) throw TiffError(s.partial, fmt::format("cannot replace it with {}: {}", ordered.string(), ec.message()));
-  }
-  std::error_code ec;
-  fs::rename(s.partial, s.path, ec);
-  if (ec) throw TiffError(s.path, fmt::format("cannot rename {} to it: {}", s.partial.string(), ec.message()));
-
-  result.path = s.path;
-  result.complete = part.complete;
-  result.first_grid_index = part.first_z;
-  result.size_z = part.size_z;
-  result.size_c = static_cast<int>(part.channels.size());
-  result.channels = part.channels;
-  result.in_stack = part.in_stack;
-  result.set_aside = std::move(set_aside);
-  std::sort(result.set_aside.begin(), result.set_aside.end());
-  result.missing = part.missing;
-  std::sort(result.missing.begin(), result.missing.end());
-  return result;
+  for (std::size_t i = 0; i < acquired.size(); ++i) s.records[i].ifd_offset = acquired[i];
+  return detail::finalize_stack(s.partial, s.path, L, s.options, s.bigtiff, s.records, {});
 }
 
 bool OmeTiffWriter::has_plane(int z, int c) const {

@@ -82,7 +82,7 @@ TEST(DaemonLifecycle, SigtermStopsAtASliceBoundaryExitsZeroAndKeepsTheQueue) {
   EXPECT_EQ(wait_for_state(client, queued, "done")["progress"]["frames_done"], 20);
 }
 
-TEST(DaemonLifecycle, AfterKill9TheInterruptedScanIsFailedWithAReadablePartialStack) {
+TEST(DaemonLifecycle, AfterKill9TheInterruptedScanIsFailedAndItsStackRecovered) {
   TempDir dir;
   const auto state = dir.path() / "state";
   std::string id;
@@ -100,17 +100,22 @@ TEST(DaemonLifecycle, AfterKill9TheInterruptedScanIsFailedWithAReadablePartialSt
   const json failed = json_of(client.Get("/api/v1/scans/" + id));
   EXPECT_EQ(failed["state"], "failed");
   EXPECT_THAT(failed["reason"].get<std::string>(), HasSubstr("crash or kill"));
-  EXPECT_EQ(failed["files"]["partial_stack"], "long.ome.tif.partial");
+  // Recovered at start, as `pinhole recover` would: the partial file became the scan's stack.
+  EXPECT_EQ(failed["files"]["stack"], "long.ome.tif");
   EXPECT_EQ(failed["files"]["partial_planes"], frames_before_kill);
   EXPECT_GE(frames_before_kill, 1);
   const json listed = json_of(client.Get("/api/v1/scans?state=failed"));
   ASSERT_EQ(listed["scans"].size(), 1u);
+  const json report = json_of(client.Get("/api/v1/scans/" + id + "/report"));
+  EXPECT_EQ(report["scan"]["state"], "interrupted");
+  EXPECT_EQ(report["recovery"]["planes_recovered"], frames_before_kill);
 
   const auto stack = client.Get("/api/v1/scans/" + id + "/stack");
   ASSERT_EQ(stack->status, 200);
-  EXPECT_EQ(stack->get_header_value("X-Pinhole-Stack"), "partial");
-  const auto saved = dir.write("partial.tif", stack->body);
+  const auto saved = dir.write("recovered.ome.tif", stack->body);
   acquisition::StackReader reader(saved);
+  EXPECT_EQ(reader.info().kind, acquisition::StackKind::Ome);
+  EXPECT_TRUE(reader.info().marked_incomplete);
   EXPECT_EQ(reader.info().size_z * reader.info().size_c, frames_before_kill);
   EXPECT_EQ(reader.info().size_x, 128u);
   const auto plane = reader.read_plane(0, 0);

@@ -42,13 +42,14 @@ inline std::string small_plan(const std::string& name, int slices = 20, int pass
 
 class DaemonProcess {
  public:
-  explicit DaemonProcess(std::filesystem::path state_dir, std::vector<std::string> extra = {})
+  explicit DaemonProcess(std::filesystem::path state_dir, std::vector<std::string> extra = {},
+                         const std::string& profile = kSimProfile)
       : state_dir_(std::move(state_dir)) {
     std::filesystem::create_directories(state_dir_);
     port_file_ = state_dir_.string() + ".port";
     log_ = state_dir_.string() + ".out";
     std::filesystem::remove(port_file_);
-    std::vector<std::string> args{PINHOLED_BIN, "--hardware", kSimProfile, "--listen", "127.0.0.1:0",
+    std::vector<std::string> args{PINHOLED_BIN, "--hardware", profile, "--listen", "127.0.0.1:0",
                                   "--state-dir", state_dir_.string(), "--port-file", port_file_};
     args.insert(args.end(), extra.begin(), extra.end());
     pid_ = spawn(args, log_);

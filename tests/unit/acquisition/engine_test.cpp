@@ -131,16 +131,42 @@ TEST(Engine, PersistentTimeoutFailsTheScanKeepingTheFramesSoFar) {
   EXPECT_THAT(outcome.reason, HasSubstr("fake-camera: grab failed: no frame"));
   EXPECT_EQ(frames.size(), 2u);
   EXPECT_EQ(outcome.frames_published, 2);
+  ASSERT_EQ(outcome.faults.size(), 1u);
+  EXPECT_EQ(outcome.faults[0].kind, "frame_timeout");
+  EXPECT_EQ(outcome.faults[0].grid_index, 2);
+  EXPECT_EQ(outcome.faults[0].retries, Engine::kAttempts - 1);
 }
 
-TEST(Engine, WrongSizeFrameNeverReachesASink) {
+TEST(Engine, WrongSizeFrameNeverReachesASinkAndIsRetaken) {
   Rig rig;
   rig.detector->wrong_size_at = 3;
   EngineOutcome outcome;
   const auto frames = run(rig, plan(6, 1, 1), outcome);
+  EXPECT_EQ(outcome.state, ScanState::Completed);
+  ASSERT_EQ(frames.size(), 6u);
+  for (const auto& f : frames) EXPECT_EQ(f->width, 8u);
+  ASSERT_EQ(outcome.faults.size(), 1u);
+  EXPECT_EQ(outcome.faults[0].kind, "wrong_size_frame");
+  EXPECT_EQ(outcome.faults[0].grid_index, 2);  // the third grab belongs to slice 2
+  EXPECT_THAT(outcome.faults[0].message, HasSubstr("frame of 9x4 Mono8 (36 bytes), expected 8x4 Mono8"));
+  EXPECT_TRUE(outcome.faults[0].recovered);
+}
+
+TEST(Engine, PersistentWrongSizeFramesFailTheScan) {
+  Rig rig;
+  rig.detector->wrong_size_at = 3;
+  rig.detector->fail_grab = [&](int grab) {
+    if (grab >= 3) rig.detector->wrong_size_at = grab;  // every grab from the third on is wrong
+    return false;
+  };
+  EngineOutcome outcome;
+  const auto frames = run(rig, plan(6, 1, 1), outcome);
   EXPECT_EQ(outcome.state, ScanState::Failed);
-  EXPECT_THAT(outcome.reason, HasSubstr("frame of 9x4 Mono8 (36 bytes), expected 8x4 Mono8"));
   EXPECT_EQ(frames.size(), 2u);
+  ASSERT_FALSE(outcome.faults.empty());
+  EXPECT_EQ(outcome.faults.back().kind, "wrong_size_frame");
+  EXPECT_EQ(outcome.faults.back().retries, Engine::kAttempts - 1);
+  EXPECT_FALSE(outcome.faults.back().recovered);
 }
 
 TEST(Engine, PositionOutsideToleranceFailsWithTheReadBack) {

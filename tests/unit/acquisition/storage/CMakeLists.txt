@@ -10,6 +10,7 @@ pinhole_add_test(storage_unit_tests
     stack_partition_test.cpp
     stack_reader_bad_files_test.cpp
     stack_reader_formats_test.cpp
+    stack_recovery_test.cpp
     tifffile_shaped_test.cpp
   LIBS pinhole_storage
   LABELS unit acquisition storage)

@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -30,6 +31,11 @@ namespace pinhole::acquisition::daemon {
 struct ServiceOptions {
   PlanIntakePolicy intake;
   std::size_t max_queued = 64;  // more waiting scans get 503
+  // When set, the instrument is opened afresh before every scan (pinholed does
+  // this for simulated instruments): each scan then sees the specimen
+  // unbleached, the stage at home and the clock at zero, so the same plan
+  // gives the same numbers however many scans came before it.
+  std::function<Instrument()> reopen_instrument;
 };
 
 // Totals since the daemon started, for GET /api/v1/metrics.
@@ -90,7 +96,7 @@ class ScanService {
 
   nlohmann::json devices() const;
   ServiceCounters counters() const;
-  std::string instrument_name() const { return instrument_.name; }
+  std::string instrument_name() const { return instrument_name_; }
 
  private:
   struct Job;
@@ -107,6 +113,11 @@ class ScanService {
   const StateStore& store_;
   ServiceOptions options_;
   nlohmann::json device_snapshot_;
+  // Copies, for the HTTP threads: the worker may reopen the instrument meanwhile.
+  const std::string instrument_name_;
+  const std::string instrument_description_;
+  const std::string instrument_profile_;
+  const double pixel_um_;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -3,7 +3,10 @@
 //
 // Lossless sinks (writer, measurers) never lose a frame: when one's queue is
 // full, publish() waits for it and counts the wait. Only a LatestOnly sink
-// (the preview) may skip frames, and each skip is counted.
+// (the preview) may skip frames, and each skip is counted. A lossless sink that
+// takes no frame for stall_timeout_s while its queue is full is declared
+// failed ("stalled"), so a hung disk or consumer ends the scan instead of
+// hanging it; a slow one only makes publish() wait.
 
 #include <condition_variable>
 #include <cstdint>
@@ -11,6 +14,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,6 +24,16 @@
 namespace pinhole::acquisition {
 
 enum class DeliveryPolicy { Lossless, LatestOnly };
+
+// publish() found a lossless sink failed (it threw, or stalled): the frame cannot be kept.
+class SinkFailure : public std::runtime_error {
+ public:
+  SinkFailure(std::string sink, const std::string& error);
+  const std::string& sink() const { return sink_; }
+
+ private:
+  std::string sink_;
+};
 
 struct SinkCounters {
   std::string sink;
@@ -49,12 +63,18 @@ class FrameBus {
 
   std::vector<SinkCounters> counters() const;
 
+  // How long a full lossless queue may go without its sink taking a frame.
+  void set_stall_timeout_s(double seconds) { stall_timeout_s_ = seconds; }
+
  private:
   struct Lane;
-  void run(Lane& lane);
-  std::vector<std::unique_ptr<Lane>> lanes_;
+  static void run(Lane& lane);
+  // Shared with each worker, so a worker stuck in a stalled sink can be left
+  // behind by close() without touching freed memory.
+  std::vector<std::shared_ptr<Lane>> lanes_;
   bool started_ = false;
   bool closed_ = false;
+  double stall_timeout_s_ = 120.0;
 };
 
 }  // namespace pinhole::acquisition

@@ -36,6 +36,8 @@ struct ExtraSink {
 struct ScanOptions {
   std::filesystem::path out_dir = "out";
   std::vector<ExtraSink> extra_sinks;
+  // A lossless sink that takes no frame for this long with its queue full fails the scan.
+  double sink_stall_timeout_s = 120.0;
   std::function<void(const ScanProgress&)> on_progress;
   std::function<void(const std::string& channel, bool coarse,
                      const processing::MeasurementResult& result)>
@@ -49,6 +51,7 @@ struct ScanResult {
   nlohmann::json report;
 };
 
+// Throws InsufficientSpace (before touching a device) when out_dir cannot take the scan.
 ScanResult run_scan(const ScanPlan& plan, Instrument& instrument, const ScanOptions& options,
                     ScanControl& control);
 

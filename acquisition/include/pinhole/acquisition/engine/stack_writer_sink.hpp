@@ -1,15 +1,25 @@
 #pragma once
-// Writes every frame of a scan into one OME-TIFF as it arrives.
+// Writes every frame of a scan into one OME-TIFF as it arrives. A write that
+// fails for want of space (ENOSPC, EDQUOT, EFBIG) is reported as "disk full",
+// so the engine and the report can name the fault.
 
 #include <filesystem>
 #include <memory>
 
 #include "pinhole/acquisition/engine/frame_sink.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
+#include "pinhole/acquisition/storage/stack_layout.hpp"
 
 namespace pinhole::acquisition {
 
 class OmeTiffWriter;
+
+// The stack a plan makes: size, channels, calibration.
+StackLayout stack_layout_of(const ScanPlan& plan, double pixel_um);
+// Bytes a scan needs free before it starts: the acquisition-order file, the
+// z-ordered copy close() makes of it (both exist for a moment), and the report.
+std::uint64_t planned_scan_bytes(const ScanPlan& plan, double pixel_um);
+inline constexpr std::size_t kReportReserveBytes = 1 << 20;
 
 class StackWriterSink final : public FrameSink {
  public:
@@ -20,6 +30,7 @@ class StackWriterSink final : public FrameSink {
   void consume(const FramePtr& frame) override;
   void finish(ScanState state) override;
   int planes_written() const { return planes_written_; }
+  const std::filesystem::path& partial_path() const;  // where the planes are until finish()
 
  private:
   std::unique_ptr<OmeTiffWriter> writer_;

@@ -3,7 +3,10 @@
 // every channel, and makes readers see the planes in z order.
 //
 // While the scan runs the planes go to NAME.partial, one IFD per plane in
-// acquisition order, so a crash loses at most the plane being written. close()
+// acquisition order, each IFD's ImageDescription a journal entry (grid
+// position, metadata, CRC-32; partial_journal.hpp), each plane synced to disk,
+// so a crash loses at most the plane being written and recover_partial_stack()
+// can finish the file without any other record. close()
 // puts the planes in z order (channels interleaved, DimensionOrder XYCZT) with
 // the OME-XML in the first IFD, then renames the file to NAME. If the scan
 // already acquired them in that order (one upward pass) this only rewrites the
@@ -35,6 +38,8 @@ struct OmeTiffWriterOptions {
   TiffCompression compression = TiffCompression::None;
   BigTiffMode bigtiff = BigTiffMode::Auto;
   std::string software = "pinhole";  // TIFF Software tag and OME Creator
+  // fdatasync after every plane, so power loss costs at most the plane in flight.
+  bool sync_each_plane = true;
 };
 
 // A plane of the planned grid: grid index (TheZ in a complete stack) and channel.

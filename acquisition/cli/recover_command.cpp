@@ -1,0 +1,43 @@
+// `pinhole recover FILE.ome.tif.partial`: finishes the stack of a scan whose
+// process died (kill -9, crash, power loss) into FILE.ome.tif, marked
+// interrupted, and writes the report beside it.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "pinhole/acquisition/engine/scan_recovery.hpp"
+#include "pinhole/acquisition/storage/tiff_error.hpp"
+
+namespace pinhole::cli {
+
+CLI::App* add_recover_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("recover", "finish the partial stack of an interrupted scan into a valid OME-TIFF");
+  auto file = std::make_shared<std::string>();
+  cmd->add_option("FILE", *file, "NAME.ome.tif.partial left by the interrupted scan")->required();
+  cmd->callback([&action, file] {
+    action = [file] {
+      acquisition::RecoveredScan r;
+      try {
+        r = acquisition::recover_scan(*file);
+      } catch (const acquisition::TiffError& e) {
+        std::fprintf(stderr, "pinhole recover: %s\n", e.what());
+        return kExitBadInput;
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "pinhole recover: %s\n", e.what());
+        return kExitBadInput;
+      }
+      const auto& s = r.stack;
+      if (s.was_finished) {
+        std::printf("%s was already finished; removed the leftover %s\n", s.stack.path.c_str(), s.partial.c_str());
+      } else {
+        std::printf("recovered %d planes into %s (%s; %zu planned planes missing)\n", s.planes_recovered,
+                    s.stack.path.c_str(), s.stack.complete ? "complete" : "incomplete", s.stack.missing.size());
+        if (!s.stopped_because.empty()) std::printf("stopped at: %s\n", s.stopped_because.c_str());
+      }
+      std::printf("report %s\n", r.report_path.c_str());
+      return kExitOk;
+    };
+  });
+  return cmd;
+}
+
+}  // namespace pinhole::cli

@@ -1,0 +1,83 @@
+// `pinhole scan` killed with SIGKILL at many points of a scan, then
+// `pinhole recover`: every recovered plane equals, bit for bit, the plane at the
+// same grid position of the same scan run to completion (the simulator is
+// deterministic), and no plane is reported that was not completely written.
+#include <chrono>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "run_command.hpp"
+#include "scan_process.hpp"
+
+namespace pinhole::test {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+TEST(KillAnywhere, RecoveredPlanesEqualTheCompletedScanAndNoneIsMadeUp) {
+  TempDir dir;
+  const auto plan = write_quick_plan(dir.path(), "kill");
+  const CommandResult ref = run_command(std::string(PINHOLE_BIN) + " scan " + plan.string() + " -q --out " +
+                                        (dir.path() / "ref").string());
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  const auto reference = stack_planes(dir.path() / "ref" / "kill.ome.tif");
+  ASSERT_EQ(reference.size(), 38u);
+  const std::uintmax_t plane_bytes = 128 * 128;
+
+  int mid_scan = 0;
+  constexpr int kKills = 24;
+  for (int k = 0; k < kKills; ++k) {
+    SCOPED_TRACE("kill " + std::to_string(k));
+    const fs::path out = dir.path() / ("run" + std::to_string(k));
+    fs::create_directories(out);
+    const fs::path partial = out / "kill.ome.tif.partial";
+    // Kill once the file passes a point that moves through the scan and lands at varied offsets within a plane.
+    const std::uintmax_t threshold = 1 + (plane_bytes * 37 * k) / kKills + (k * 4099) % plane_bytes;
+    const pid_t pid = spawn_quiet({PINHOLE_BIN, "scan", plan.string(), "-q", "--out", out.string()});
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    for (;;) {
+      std::error_code ec;
+      const auto size = fs::file_size(partial, ec);
+      if ((!ec && size >= threshold) || std::chrono::steady_clock::now() > deadline) break;
+      if (::waitpid(pid, nullptr, WNOHANG) == pid) break;  // finished before the point: nothing to kill
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+
+    if (!fs::exists(partial)) {
+      // Killed before the first plane, or after the scan finished: then its stack is whole.
+      if (fs::exists(out / "kill.ome.tif")) {
+        EXPECT_EQ(stack_planes(out / "kill.ome.tif"), reference);
+      }
+      continue;
+    }
+    const CommandResult r = run_command(std::string(PINHOLE_BIN) + " recover " + partial.string());
+    if (r.exit_code == 2) {
+      // Only a file without one complete plane is refused.
+      EXPECT_LT(fs::file_size(partial), plane_bytes + 4096) << r.err;
+      continue;
+    }
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_FALSE(fs::exists(partial));
+    const auto recovered = stack_planes(out / "kill.ome.tif");
+    ASSERT_GE(recovered.size(), 1u);
+    ASSERT_LE(recovered.size(), reference.size());
+    for (std::size_t z = 0; z < recovered.size(); ++z) EXPECT_EQ(recovered[z], reference[z]) << "plane " << z;
+    const json report = json::parse(read_text(out / "kill.report.json"));
+    const int planes = report["recovery"]["planes_recovered"];
+    EXPECT_EQ(planes, static_cast<int>(recovered.size()));  // one pass in order: all recovered are in the stack
+    if (report["recovery"]["was_finished"] == false) {
+      EXPECT_EQ(report["scan"]["state"], "interrupted");
+      ++mid_scan;
+    }
+  }
+  EXPECT_GE(mid_scan, kKills / 2) << "too few kills landed in the middle of the scan to mean anything";
+}
+
+}  // namespace
+}  // namespace pinhole::test
