@@ -15,10 +15,13 @@ add_library(pinhole_acquisition
   engine/scan_runner.cpp
   engine/stack_writer_sink.cpp
   plan/config_kind.cpp
+  plan/plan_series.cpp
   plan/schedule.cpp
   plan/scan_plan.cpp
+  report/chondron_report.cpp
   report/instrument_report.cpp
   report/report.cpp
+  report/truth_matching.cpp
 )
 target_include_directories(pinhole_acquisition PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_drivers pinhole_sim
@@ -33,6 +36,7 @@ add_executable(pinhole
   cli/recover_command.cpp
   cli/result_table.cpp
   cli/scan_command.cpp
+  cli/series_summary.cpp
   cli/simulate_command.cpp
   cli/validate_command.cpp
 )

@@ -10,9 +10,11 @@ namespace pinhole::cli {
 
 void print_dry_run(std::FILE* out, const acquisition::ScanPlan& plan) {
   const auto schedule = acquisition::build_schedule(plan);
-  std::fprintf(out, "plan %s (%s): %d slices, z %.4f..%.4f um, step %.4f um, %d pass(es), %s\n",
+  const bool relative = plan.grid.relative_to_focus;
+  std::fprintf(out, "plan %s (%s): %d slices, z %.4f..%.4f um%s, step %.4f um, %d pass(es), %s\n",
                plan.name.c_str(), plan.source.c_str(), plan.grid.slices, plan.grid.start_um,
-               plan.grid.stop_um(), plan.grid.step_um, plan.passes.count,
+               plan.grid.stop_um(), relative ? " from the focus (the stage position at scan start)" : "",
+               plan.grid.step_um, plan.passes.count,
                plan.order == acquisition::ChannelOrder::FrameSequential ? "frame-sequential"
                                                                         : "stack-sequential");
   for (const auto& c : plan.channels) {
@@ -29,7 +31,8 @@ void print_dry_run(std::FILE* out, const acquisition::ScanPlan& plan) {
                              c.averaging.sum ? "summed" : "averaged", acquisition::frame_time_s(c, 20.0))
                      .c_str());
   }
-  std::fprintf(out, "%5s %4s %5s %5s %10s  %s\n", "step", "pass", "slice", "grid", "z_um", "exposures");
+  std::fprintf(out, "%5s %4s %5s %5s %10s  %s\n", "step", "pass", "slice", "grid", relative ? "focus+z_um" : "z_um",
+               "exposures");
   for (std::size_t i = 0; i < schedule.size(); ++i) {
     const auto& s = schedule[i];
     std::string exposures;
@@ -41,6 +44,28 @@ void print_dry_run(std::FILE* out, const acquisition::ScanPlan& plan) {
   const auto e = acquisition::estimate(plan, schedule);
   std::fprintf(out, "total: %d moves, %d exposures, %d planes, about %.1f s, %.1f MB of pixel data\n",
                e.moves, e.frames, e.planes, e.duration_s, e.data_bytes / 1e6);
+  if (relative) std::fprintf(out, "then back to the focus\n");
+}
+
+void print_dry_run(std::FILE* out, const acquisition::PlanSeries& series) {
+  if (!series.is_list) {
+    print_dry_run(out, series.scans.front());
+    return;
+  }
+  std::fprintf(out, "series %s (%s): %zu scans, run in this order\n", series.name.c_str(), series.source.c_str(),
+               series.scans.size());
+  double duration_s = 0;
+  double bytes = 0;
+  for (std::size_t i = 0; i < series.scans.size(); ++i) {
+    std::fprintf(out, "\n== scan %zu of %zu\n", i + 1, series.scans.size());
+    print_dry_run(out, series.scans[i]);
+    const auto& plan = series.scans[i];
+    const auto e = acquisition::estimate(plan, acquisition::build_schedule(plan));
+    duration_s += e.duration_s;
+    bytes += static_cast<double>(e.data_bytes);
+  }
+  std::fprintf(out, "\nseries total: %zu scans, about %.1f s, %.1f MB of pixel data\n", series.scans.size(),
+               duration_s, bytes / 1e6);
 }
 
 }  // namespace pinhole::cli

@@ -9,6 +9,7 @@
 #include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/engine/mesh_output.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
+#include "pinhole/acquisition/report/chondron_report.hpp"
 #include "pinhole/acquisition/report/instrument_report.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/durable_file.hpp"
@@ -167,7 +168,11 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
     }
   }
   const std::vector<sim::TruthRecord> truth = image_truth(instrument);
-  result.report = measurement_report(stack, measured, truth);
+  StackDescription in_frame = stack;  // the ROI's corner, to bring the truth into the stack's frame
+  const drivers::Roi& roi = plan.channels.front().detector.roi;
+  in_frame.origin_um = {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0};
+  result.report = measurement_report(in_frame, measured, truth);
+  if (plan.chondron) result.report["chondron"] = chondron_report(*plan.chondron, measured, truth, in_frame.origin_um);
   result.report["scan"] = {
       {"plan", plan.source.string()},
       {"name", plan.name},
@@ -182,8 +187,10 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       {"faults", faults_json(result.outcome.faults)},
       {"fault", fatal_fault_json(result.outcome.faults)},
       {"duration_s", result.outcome.finished_s - result.outcome.started_s},
-      {"grid", {{"start_um", plan.grid.start_um}, {"step_um", plan.grid.step_um},
-                {"slices", plan.grid.slices}, {"passes", plan.passes.count}}},
+      {"grid", {{"start_um", plan.grid.anchored_at(result.outcome.focus_um.value_or(0.0)).start_um},
+                {"step_um", plan.grid.step_um}, {"slices", plan.grid.slices}, {"passes", plan.passes.count},
+                {"relative_to", plan.grid.relative_to_focus ? "focus" : "absolute"},
+                {"focus_um", result.outcome.focus_um ? nlohmann::json(*result.outcome.focus_um) : nlohmann::json()}}},
       {"planes_written", writer->planes_written()},
       // The z-ordered stack, or the acquisition-order partial file when finishing it failed.
       {"stack_file", std::filesystem::exists(result.stack_path) || !std::filesystem::exists(writer->partial_path())

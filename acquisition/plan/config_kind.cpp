@@ -1,8 +1,11 @@
 #include "pinhole/acquisition/config_kind.hpp"
 
+#include <set>
+
 #include <fmt/format.h>
 
 #include "pinhole/acquisition/engine/instrument.hpp"
+#include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
 #include "pinhole/drivers/dye.hpp"
 
@@ -11,6 +14,7 @@ namespace pinhole::acquisition {
 std::string_view to_string(ConfigKind kind) {
   switch (kind) {
     case ConfigKind::ScanPlan: return "scan plan";
+    case ConfigKind::ScanPlanList: return "list of scan plans";
     case ConfigKind::HardwareProfile: return "hardware profile";
     case ConfigKind::DyeLibrary: return "dye library";
     case ConfigKind::Specimen: return "specimen";
@@ -57,15 +61,23 @@ void validate_hardware_profile(const std::filesystem::path& path) {
 
 ConfigKind validate_config_file(const std::filesystem::path& path) {
   const drivers::ConfigNode root = drivers::ConfigNode::load_file(path);
-  if (root.has("channels") || root.has("stack")) {
-    const ScanPlan plan = parse_plan(root);
-    try {
-      validate_hardware_profile(plan.hardware_profile);
-    } catch (const drivers::ConfigError& e) {
-      if (e.line() != 0) throw;  // the profile's own error, with its own position
-      root.child("hardware").fail(fmt::format("cannot read hardware profile {}", plan.hardware_profile.string()));
+  if (root.has("channels") || root.has("stack") || is_plan_list(root)) {
+    const PlanSeries series = parse_plan_series(root);
+    std::set<std::filesystem::path> checked;
+    for (std::size_t i = 0; i < series.scans.size(); ++i) {
+      const ScanPlan& plan = series.scans[i];
+      if (!checked.insert(plan.hardware_profile).second) continue;
+      try {
+        validate_hardware_profile(plan.hardware_profile);
+      } catch (const drivers::ConfigError& e) {
+        if (e.line() != 0) throw;  // the profile's own error, with its own position
+        // An entry's `hardware` is its own or the shared one, each at the place it was written.
+        const drivers::ConfigNode where =
+            series.is_list ? root.child("scans").elements()[i].child("hardware") : root.child("hardware");
+        where.fail(fmt::format("cannot read hardware profile {}", plan.hardware_profile.string()));
+      }
     }
-    return ConfigKind::ScanPlan;
+    return series.is_list ? ConfigKind::ScanPlanList : ConfigKind::ScanPlan;
   }
   if (root.has("stage") || root.has("detector") || root.has("light_path")) {
     validate_hardware_profile(path);

@@ -18,16 +18,28 @@ std::vector<int> PassPlan::grid_indices(int pass, int slices) const {
   return indices;
 }
 
+ZGrid ZGrid::anchored_at(double focus_um) const {
+  ZGrid grid = *this;
+  if (relative_to_focus) {
+    grid.start_um += focus_um;
+    grid.relative_to_focus = false;
+  }
+  return grid;
+}
+
 namespace {
 
-// The z grid, given as start/stop/step, start/step/slices or centre/range/slices.
+// The z grid, given as start/stop/step, start/step/slices or centre/range/slices,
+// in stage positions or (relative_to: focus) as offsets from the focus.
 ZGrid read_grid(const ConfigNode& stack) {
   ZGrid grid;
-  if (stack.has("centre_um")) {
+  grid.relative_to_focus = stack.choice_or("relative_to", {"absolute", "focus"}, "absolute") == "focus";
+  if (stack.has("centre_um") || (grid.relative_to_focus && stack.has("range_um"))) {
     for (const char* k : {"start_um", "stop_um", "step_um"}) {
-      if (stack.has(k)) stack.child(k).fail("cannot be combined with centre_um (give centre_um, range_um, slices)");
+      if (stack.has(k)) stack.child(k).fail("cannot be combined with centre_um or range_um (give centre_um, range_um, slices)");
     }
-    const double centre = stack.number("centre_um");
+    // Relative to the focus the natural centre is the focus itself.
+    const double centre = grid.relative_to_focus && !stack.has("centre_um") ? 0.0 : stack.number("centre_um");
     const double range = stack.positive("range_um");
     const long long slices = stack.integer("slices");
     if (slices < 2) stack.child("slices").fail(fmt::format("must be >= 2 with a range (got {})", slices));
@@ -199,11 +211,31 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
   return ch;
 }
 
+// Which measured channel shows the cell and which the capsule.
+ChondronChannels read_chondron(const ConfigNode& node, const std::vector<ChannelPlan>& channels) {
+  node.allow_only({"cell", "capsule"});
+  ChondronChannels roles;
+  for (const char* role : {"cell", "capsule"}) {
+    const ConfigNode n = node.child(role);
+    const std::string name = n.as_string();
+    const auto it = std::find_if(channels.begin(), channels.end(), [&](const ChannelPlan& c) { return c.name == name; });
+    if (it == channels.end()) {
+      std::string known;
+      for (const auto& c : channels) known += (known.empty() ? "" : ", ") + c.name;
+      n.fail(fmt::format("names no channel of this plan (channels: {})", known));
+    }
+    if (!it->measure) n.fail(fmt::format("names channel '{}', which is not measured (give it measure:)", name));
+    (std::string(role) == "cell" ? roles.cell : roles.capsule) = name;
+  }
+  if (roles.cell == roles.capsule) node.child("capsule").fail("must be another channel than cell");
+  return roles;
+}
+
 }  // namespace
 
 ScanPlan parse_plan(const ConfigNode& root) {
   root.allow_only({"name", "description", "hardware", "dyes", "simulation", "stack", "detector",
-                   "channels", "channel_order"});
+                   "channels", "channel_order", "chondron"});
   ScanPlan plan;
   plan.source = root.source();
   plan.name = root.string("name");
@@ -219,8 +251,8 @@ ScanPlan parse_plan(const ConfigNode& root) {
   }
 
   const ConfigNode stack = root.child("stack");
-  stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "passes",
-                    "direction", "settle", "backlash"});
+  stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "relative_to",
+                    "passes", "direction", "settle", "backlash"});
   plan.grid = read_grid(stack);
   if (stack.has("passes")) {
     const ConfigNode n = stack.child("passes");
@@ -277,6 +309,7 @@ ScanPlan parse_plan(const ConfigNode& root) {
       channels.elements()[i].child("measure").fail("needs at least 2 slices in the stack");
     }
   }
+  if (auto chondron = root.optional_child("chondron")) plan.chondron = read_chondron(*chondron, plan.channels);
   return plan;
 }
 
@@ -287,7 +320,8 @@ ScanPlan load_plan(const std::filesystem::path& path) {
 std::ostream& operator<<(std::ostream& os, const ScanPlan& plan) {
   os << fmt::format("plan '{}': {} slices z {}..{} um step {} um, {} pass(es), {} channel(s)",
                     plan.name, plan.grid.slices, plan.grid.start_um, plan.grid.stop_um(),
-                    plan.grid.step_um, plan.passes.count, plan.channels.size());
+                    plan.grid.relative_to_focus ? " from the focus" : "", plan.grid.step_um,
+                    plan.passes.count, plan.channels.size());
   return os;
 }
 

@@ -2,13 +2,15 @@
 
 namespace pinhole::acquisition {
 
-std::vector<ScheduleStep> build_schedule(const ScanPlan& plan) {
+std::vector<ScheduleStep> build_schedule(const ScanPlan& plan) { return build_schedule(plan, plan.grid); }
+
+std::vector<ScheduleStep> build_schedule(const ScanPlan& plan, const ZGrid& grid) {
   std::vector<ScheduleStep> steps;
   const int channel_count = static_cast<int>(plan.channels.size());
   auto add_pass = [&](int pass, const std::vector<int>& channels) {
-    const std::vector<int> indices = plan.passes.grid_indices(pass, plan.grid.slices);
+    const std::vector<int> indices = plan.passes.grid_indices(pass, grid.slices);
     for (int s = 0; s < static_cast<int>(indices.size()); ++s) {
-      steps.push_back({pass, s, indices[s], plan.grid.z_um(indices[s]), channels});
+      steps.push_back({pass, s, indices[s], grid.z_um(indices[s]), channels});
     }
   };
   if (plan.order == ChannelOrder::FrameSequential) {

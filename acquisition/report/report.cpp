@@ -1,7 +1,8 @@
 #include "pinhole/acquisition/report/report.hpp"
 
 #include <cmath>
-#include <limits>
+
+#include "pinhole/acquisition/report/truth_matching.hpp"
 
 namespace pinhole::acquisition {
 
@@ -25,25 +26,6 @@ json object_json(const std::string& channel, const processing::ObjectMeasurement
               // iso-surface itself (e.g. a mesh file) holds the numbers without it.
               {"volume_correction_um3", o.volume_correction_um3},
               {"area_correction_um2", o.area_correction_um2}};
-}
-
-const sim::TruthRecord* matching_truth(const processing::ObjectMeasurement& object,
-                                       const std::string& dye,
-                                       const std::vector<sim::TruthRecord>& truth) {
-  const sim::TruthRecord* best = nullptr;
-  double best_distance = std::numeric_limits<double>::infinity();
-  bool any_same_dye = false;
-  for (const auto& t : truth) any_same_dye |= t.dye == dye;
-  for (const auto& t : truth) {
-    if (any_same_dye && t.dye != dye) continue;
-    double d2 = 0;
-    for (int i = 0; i < 3; ++i) d2 += std::pow(t.centroid_um[i] - object.centroid_um[i], 2);
-    if (d2 < best_distance) {
-      best_distance = d2;
-      best = &t;
-    }
-  }
-  return best;
 }
 
 json measurement_report(const StackDescription& stack,
@@ -78,19 +60,27 @@ json measurement_report(const StackDescription& stack,
 
   json objects = json::array();
   json errors = json::array();
+  json unmatched = json::array();
   json small = json::object();
   json warnings = json::array();
+  const std::vector<TruthShape> shapes = truth_shapes(in_stack_frame(truth, stack.origin_um));
   for (const auto& c : channels) {
     small[c.channel] = c.result.small_objects;
     for (const auto& w : c.result.warnings) warnings.push_back(c.channel + ": " + w);
-    for (const auto& o : c.result.objects) {
+    const std::vector<TruthMatch> matches = match_channel(c.dye, c.result.objects, shapes);
+    for (std::size_t i = 0; i < c.result.objects.size(); ++i) {
+      const auto& o = c.result.objects[i];
       objects.push_back(object_json(c.channel, o));
-      if (const sim::TruthRecord* t = matching_truth(o, c.dye, truth)) {
+      if (const TruthShape* t = matches[i].truth) {
+        // Material against the compartment, the outer surface against its outer surface.
         errors.push_back({{"object_id", o.id},
                           {"channel", c.channel},
-                          {"truth", t->object + "/" + t->compartment},
-                          {"volume", error_pct(o.volume_um3, t->volume_um3)},
-                          {"area", error_pct(o.area_um2, t->area_um2)}});
+                          {"truth", t->label()},
+                          {"volume", error_pct(o.volume_um3, t->record.volume_um3)},
+                          {"enclosed_volume", error_pct(o.enclosed_volume_um3, t->enclosed_volume_um3)},
+                          {"area", error_pct(o.area_um2, t->outer_area_um2)}});
+      } else if (!truth.empty()) {
+        unmatched.push_back({{"object_id", o.id}, {"channel", c.channel}, {"reason", matches[i].reason}});
       }
     }
   }
@@ -99,16 +89,20 @@ json measurement_report(const StackDescription& stack,
   report["warnings"] = warnings;
   if (!truth.empty()) {
     json t = json::array();
-    for (const auto& r : truth) {
+    for (const auto& shape : shapes) {
+      const auto& r = shape.record;
       t.push_back({{"object", r.object},
                    {"compartment", r.compartment},
                    {"dye", r.dye},
                    {"volume_um3", r.volume_um3},
                    {"area_um2", r.area_um2},
+                   {"enclosed_volume_um3", shape.enclosed_volume_um3},
+                   {"outer_area_um2", shape.outer_area_um2},
                    {"centroid_um", r.centroid_um}});
     }
     report["truth"] = t;
     report["error_pct"] = errors;
+    report["unmatched"] = unmatched;
   }
   return report;
 }

@@ -1,6 +1,8 @@
 # The report's goal: a chondron imaged in two channels, frame-sequentially —
 # the CMFDA-filled chondrocyte (green) and its Texas-Red pericellular capsule
-# (red) — both measured live. Truth gives cell, capsule and total chondron volume.
+# (red) — both measured live. Truth gives cell, capsule and total chondron volume;
+# `chondron:` says which channel shows which, so the report derives the cell,
+# total and pericellular volume of each chondron (docs/report-schema.md).
 name: chondron-two-channel
 description: Chondron, CMFDA cell + Texas Red capsule, dual-pass 140 slices, two channels
 hardware: ../hardware/sim.yaml
@@ -16,6 +18,7 @@ detector:
   format: mono8
   roi: {x: 192, y: 192, width: 128, height: 128}
 channel_order: frame-sequential
+chondron: {cell: green, capsule: red}
 channels:
   - name: green
     dye: CMFDA

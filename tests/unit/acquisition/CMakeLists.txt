@@ -5,6 +5,16 @@ pinhole_add_test(acquisition_unit_tests
   LABELS unit acquisition)
 target_include_directories(acquisition_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 
+# Plans (relative grids, lists of scans) and truth matching, parsed and run on the simulator.
+pinhole_add_test(acquisition_plan_tests
+  SOURCES plan_series_test.cpp relative_focus_test.cpp truth_matching_test.cpp scan_series_test.cpp
+          compartment_scan_test.cpp
+  LIBS pinhole_acquisition
+  LABELS unit acquisition)
+add_dependencies(acquisition_plan_tests pinhole)
+target_include_directories(acquisition_plan_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(acquisition_plan_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/storage/CMakeLists.txt)
   add_subdirectory(storage)
 endif()

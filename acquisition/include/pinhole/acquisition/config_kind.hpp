@@ -6,7 +6,7 @@
 
 namespace pinhole::acquisition {
 
-enum class ConfigKind { ScanPlan, HardwareProfile, DyeLibrary, Specimen };
+enum class ConfigKind { ScanPlan, ScanPlanList, HardwareProfile, DyeLibrary, Specimen };
 std::string_view to_string(ConfigKind kind);
 
 // Validates the file as what it is without opening any real device: a plan is

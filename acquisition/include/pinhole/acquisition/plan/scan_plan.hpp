@@ -21,8 +21,13 @@ struct ZGrid {
   double start_um = 0.0;
   double step_um = 0.1;
   int slices = 1;
+  // `relative_to: focus`: start_um is an offset from wherever the stage stands
+  // when the scan starts (the microscopist focused there), not a stage position.
+  bool relative_to_focus = false;
   double z_um(int grid_index) const { return start_um + step_um * grid_index; }
   double stop_um() const { return z_um(slices - 1); }
+  // The grid in stage positions: a relative grid moved to `focus_um`, an absolute one as it is.
+  ZGrid anchored_at(double focus_um) const;
 };
 
 enum class PassDirection { Up, Alternating };
@@ -72,6 +77,14 @@ struct ChannelPlan {
   bool blur_from_instrument_psf = false;
 };
 
+// `chondron: {cell: CHANNEL, capsule: CHANNEL}`: the plan images chondrons, the
+// chondrocyte in one measured channel and its pericellular capsule in another;
+// the report derives cell, total and pericellular volume of each chondron.
+struct ChondronChannels {
+  std::string cell;
+  std::string capsule;
+};
+
 struct ScanPlan {
   std::string name;
   std::string description;
@@ -87,6 +100,7 @@ struct ScanPlan {
   BacklashPlan backlash;
   std::vector<ChannelPlan> channels;
   ChannelOrder order = ChannelOrder::FrameSequential;
+  std::optional<ChondronChannels> chondron;
   int frame_timeout_ms = 10000;  // a point scanner's 512 x 512 frame at 8 us dwell takes 2 s
 };
 std::ostream& operator<<(std::ostream& os, const ScanPlan& plan);

@@ -21,7 +21,10 @@ struct ScheduleStep {
 
 // Frame-sequential: every channel at each z. Stack-sequential: a whole pass per
 // channel, so the light path changes only between passes.
+// z positions are the plan's grid as written (offsets for a grid relative to the focus).
 std::vector<ScheduleStep> build_schedule(const ScanPlan& plan);
+// The same on `grid`: the plan's grid anchored at the focus the scan started from.
+std::vector<ScheduleStep> build_schedule(const ScanPlan& plan, const ZGrid& grid);
 
 struct ScheduleEstimate {
   int moves = 0;

@@ -22,6 +22,9 @@ struct StackDescription {
   int size_x = 0, size_y = 0, size_z = 0;
   std::array<double, 3> voxel_um{};
   std::vector<std::string> channels;
+  // Where the stack's pixel (0, 0) lies in the instrument's frame (an ROI's corner):
+  // truth comes in that frame and is reported, like everything else, in the stack's.
+  std::array<double, 3> origin_um{};
 };
 
 // One measured channel: its name, dye (for matching ground truth) and result.
@@ -33,18 +36,12 @@ struct ChannelMeasurement {
 };
 
 // The schema's common part: stack, settings, objects, and when truth is given,
-// truth and error_pct. The scan report adds its `scan` section on top.
+// truth, error_pct and unmatched (objects matched as in truth_matching.hpp). The scan report adds its `scan` section on top.
 nlohmann::json measurement_report(const StackDescription& stack,
                                   const std::vector<ChannelMeasurement>& channels,
                                   const std::vector<sim::TruthRecord>& truth);
 
 nlohmann::json object_json(const std::string& channel, const processing::ObjectMeasurement& o);
-
-// For each object, the truth record of the same dye with the nearest centroid
-// (any record when none has the dye); nullptr when there is no truth.
-const sim::TruthRecord* matching_truth(const processing::ObjectMeasurement& object,
-                                       const std::string& dye,
-                                       const std::vector<sim::TruthRecord>& truth);
 
 double error_pct(double measured, double truth);
 
