@@ -318,7 +318,7 @@ ScanPlan load_plan(const std::filesystem::path& path) {
 }
 
 std::ostream& operator<<(std::ostream& os, const ScanPlan& plan) {
-  os << fmt::format("plan '{}': {} slices z {}..{} um step {} um, {} pass(es), {} channel(s)",
+  os << fmt::format("plan '{}': {} slices z {}..{} um{} step {} um, {} pass(es), {} channel(s)",
                     plan.name, plan.grid.slices, plan.grid.start_um, plan.grid.stop_um(),
                     plan.grid.relative_to_focus ? " from the focus" : "", plan.grid.step_um,
                     plan.passes.count, plan.channels.size());
