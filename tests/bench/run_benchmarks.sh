@@ -2,7 +2,7 @@
 # Runs every benchmark of tests/bench and compare_peers.py, printing their
 # tables; `make bench` calls it after building the target pinhole_benchmarks.
 #   tests/bench/run_benchmarks.sh [BUILD_DIR]      (default build-bench)
-# REPS=N sets Google Benchmark's repetitions (default 3). Output is also kept in
+# REPS=N sets Google Benchmark's repetitions (default 3; the 2048 stack: 1). Output is also kept in
 # BUILD_DIR/bench-results/. The machine and its load are printed first and
 # last: on a shared machine, rerun before quoting wall times.
 set -euo pipefail
@@ -32,7 +32,10 @@ gb=(--benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
 
 machine | tee "$results/machine.txt"
 run sim_render "$bench/sim_render_bench" "${gb[@]}"
-run measurer_throughput "$bench/measurer_throughput_bench" "${gb[@]}"
+run measurer_throughput "$bench/measurer_throughput_bench" "${gb[@]}" --benchmark_filter=bead-140
+# One repetition of each 2048 x 2048 x 100 run: each takes from seconds to minutes.
+run measurer_throughput_2048 "$bench/measurer_throughput_bench" --benchmark_counters_tabular=true \
+  --benchmark_filter=objects-2048
 run slice_latency "$bench/slice_latency_bench" --benchmark_repetitions=1 --benchmark_counters_tabular=true
 run measurer_memory "$bench/measurer_memory_bench" --benchmark_counters_tabular=true
 run engine_overhead "$bench/engine_overhead_bench" "${gb[@]}"

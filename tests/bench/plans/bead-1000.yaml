@@ -4,6 +4,7 @@
 name: bead-1000
 description: 15 um bead, 512 x 512 x 1000
 hardware: ../../../config/hardware/sim.yaml
+dyes: ../../../config/dyes.yaml
 stack:
   start_um: 0.0
   step_um: 0.018354

@@ -3,6 +3,7 @@
 name: bead-70
 description: 15 um bead, 512 x 512 x 70
 hardware: ../../../config/hardware/sim.yaml
+dyes: ../../../config/dyes.yaml
 stack:
   start_um: 0.0
   step_um: 0.2622

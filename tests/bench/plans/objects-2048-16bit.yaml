@@ -16,6 +16,8 @@ channels:
   - name: green
     dye: CMFDA
     laser_line_nm: 488
-    laser_power_pct: 20
+    laser_power_pct: 10
+    gain: 650                   # PMT voltage: interior near half of the 16-bit range
+    offset: 8
     emission_nm: [500, 550]
     pixel_dwell_us: 2.0
