@@ -27,11 +27,12 @@ struct MeasureArgs {
   std::string vertices = "exact";
   std::string ambiguity = "asymptotic";
   std::string voxel_um;  // "X,Y,Z"
-  std::string prefilter = "none";
+  std::string prefilter = "gaussian-3d";  // the library default
   std::string blur_sigma_um;  // "X,Y,Z" or empty
   std::string gaussian_sigma_um;  // "X,Y,Z" or empty = the measurer's default
   double min_object_um3 = 0.0;
   double axial_scale = 1.0;
+  int auto_iso_stride = 1;
   bool json = false;
   std::string mesh;     // output .ply / .stl; empty = none
   int mesh_object = -1; // only this object's surface; -1 = all
@@ -121,6 +122,7 @@ processing::MeasureSettings settings_of(const MeasureArgs& a) {
   s.min_object_um3 = a.min_object_um3;
   s.axial_scale = a.axial_scale;
   s.keep_mesh = !a.mesh.empty();
+  s.auto_iso_stride = a.auto_iso_stride;
   return s;
 }
 
@@ -244,6 +246,9 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--mesh", args->mesh, "also write the measured surface as binary PLY or STL (by extension)");
   cmd->add_option("--mesh-object", args->mesh_object, "with --mesh: only this object's surface (its id)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--auto-iso-stride", args->auto_iso_stride,
+                  "iso auto from every N-th plane (N passes: a multi-pass scan's live level)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "print the report as JSON (the schema of pinhole scan)");
   cmd->callback([&action, args] {

@@ -17,6 +17,16 @@ int coarse_slices(const ScanPlan& plan) {
   return (plan.grid.slices + plan.passes.count - 1) / plan.passes.count;
 }
 
+// The full grid's auto iso comes from pass 1 (every n-th slice of n passes):
+// pass 2's slabs are then measured as they arrive, and the final result lands
+// with the last frame instead of after a whole-stack pass. The same slices
+// make the coarse grid's level, so both results use one iso.
+processing::MeasureSettings full_settings(const ScanPlan& plan, int channel_index) {
+  processing::MeasureSettings settings = plan.channels.at(channel_index).measure_settings;
+  if (!settings.iso && plan.passes.count > 1 && coarse_slices(plan) >= 2) settings.auto_iso_stride = plan.passes.count;
+  return settings;
+}
+
 // The coarse result is a preview: it never keeps a mesh.
 processing::MeasureSettings coarse_settings(processing::MeasureSettings settings) {
   settings.keep_mesh = false;
@@ -37,9 +47,9 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
       keep_mesh_(plan.channels.at(channel_index).measure_settings.keep_mesh),
+      settings_(full_settings(plan, channel_index)),
       on_result_(std::move(on_result)),
-      full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices),
-            plan.channels[channel_index].measure_settings) {
+      full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_) {
   if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
                              coarse_settings(plan.channels[channel_index].measure_settings));

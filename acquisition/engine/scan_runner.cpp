@@ -158,7 +158,7 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   for (const auto& sink : measurers) {
     const ChannelPlan& channel = *std::find_if(plan.channels.begin(), plan.channels.end(),
                                                [&](const ChannelPlan& c) { return c.name == sink->channel(); });
-    measured.push_back({channel.name, channel.dye.name, channel.measure_settings, sink->snapshot()});
+    measured.push_back({channel.name, channel.dye.name, sink->settings(), sink->snapshot()});
     if (auto c = sink->coarse()) coarse[channel.name] = result_summary(*c);
     if (auto mesh = sink->final_mesh()) {
       for (const MeshFile& file : write_channel_meshes(options.out_dir, plan.name, channel.name, *mesh,

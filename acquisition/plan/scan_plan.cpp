@@ -107,7 +107,7 @@ processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from
                    "gaussian_sigma_um", "blur_correction", "mesh"});
   processing::MeasureSettings m;
   m.prefilter = *processing::parse_prefilter(
-      node.choice_or("prefilter", {"none", "median-2d", "median-3d", "gaussian-3d"}, "none"));
+      node.choice_or("prefilter", {"none", "median-2d", "median-3d", "gaussian-3d"}, "gaussian-3d"));
   if (auto sigma = node.optional_child("gaussian_sigma_um")) {
     if (m.prefilter != processing::Prefilter::Gaussian3D) sigma->fail("only applies with prefilter: gaussian-3d");
     const auto v = sigma->as_numbers();

@@ -55,6 +55,7 @@ json measurement_report(const StackDescription& stack,
     settings["blur_sigma_um"] = s.blur_sigma_um ? json(*s.blur_sigma_um) : json(nullptr);
     settings["axial_scale"] = s.axial_scale;
     settings["min_object_um3"] = s.min_object_um3;
+    settings["auto_iso_stride"] = s.auto_iso_stride;  // auto iso from every n-th slice (pass 1 of n)
   }
   report["settings"] = settings;
 

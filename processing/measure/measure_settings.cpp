@@ -44,13 +44,14 @@ std::ostream& operator<<(std::ostream& os, const MeasureSettings& s) {
     os << "auto";
   }
   os << ", vertices " << s.vertices << ", ambiguity " << s.ambiguity;
-  if (s.prefilter != Prefilter::None) os << ", prefilter " << s.prefilter;
+  os << ", prefilter " << s.prefilter;
   if (s.prefilter == Prefilter::Gaussian3D) {
     os << " (" << s.gaussian_sigma_um[0] << ", " << s.gaussian_sigma_um[1] << ", "
        << s.gaussian_sigma_um[2] << ") um";
   }
   os << ", min_object "
      << s.min_object_um3 << " um3, axial_scale " << s.axial_scale;
+  if (s.auto_iso_stride != 1) os << ", auto_iso_stride " << s.auto_iso_stride;
   if (s.blur_sigma_um) {
     os << ", blur_sigma (" << (*s.blur_sigma_um)[0] << ", " << (*s.blur_sigma_um)[1] << ", "
        << (*s.blur_sigma_um)[2] << ") um";

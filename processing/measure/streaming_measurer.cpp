@@ -134,6 +134,7 @@ struct StreamingMeasurer::Impl {
   std::vector<SliceRecord> slices;
   std::vector<SlabRecord> slabs;  // slab s (lower slice s, s = -1..depth-1) at s + 1
   int received = 0;
+  int samples_received = 0;  // of the auto iso's sample slices
   int measured = 0;
   std::optional<double> iso;
   std::optional<IsoEstimate> iso_estimate;
@@ -182,6 +183,11 @@ struct StreamingMeasurer::Impl {
           bad_input("blur_sigma_um must be finite and >= 0 (got ", sigma, ")");
         }
       }
+    }
+    if (settings.auto_iso_stride < 1 ||
+        (!settings.iso && (grid.depth + settings.auto_iso_stride - 1) / settings.auto_iso_stride < 2)) {
+      bad_input("auto_iso_stride must be >= 1 and leave at least 2 slices to estimate from (got ",
+                settings.auto_iso_stride, " for ", grid.depth, " slices)");
     }
     if (!(settings.min_object_um3 >= 0)) {
       bad_input("min_object_um3 must be >= 0 (got ", settings.min_object_um3, ")");
@@ -320,20 +326,20 @@ struct StreamingMeasurer::Impl {
     rec.z_um = z;
     ++received;
 
-    const bool resolving = !iso && received == grid.depth;
+    if (k % settings.auto_iso_stride == 0) ++samples_received;
+    const bool resolving = !iso && samples_received == samples_total();
     if (resolving) resolve_auto_iso();
     if (!iso) return;
     // Slices now usable downstream: this one, or those it let the smoother
-    // finish (all of them once an auto iso is resolved).
+    // finish (every slice present once an auto iso is resolved).
     std::vector<int> usable;
-    if (smoother) {
-      if (resolving) {
-        for (int j = 0; j < grid.depth; ++j) smooth(j, usable);
+    for (int j = resolving ? 0 : k; j <= (resolving ? grid.depth - 1 : k); ++j) {
+      if (!slices[j].present) continue;
+      if (smoother) {
+        smooth(j, usable);
       } else {
-        smooth(k, usable);
+        usable.push_back(j);
       }
-    } else {
-      usable.push_back(k);
     }
     // Slabs they (or this z) may have completed.
     for (int j : usable) {
@@ -349,6 +355,8 @@ struct StreamingMeasurer::Impl {
   }
 
   bool complete_now() const { return received == grid.depth; }
+  // Slices the auto iso is estimated from: grid indices 0, stride, 2 stride, ...
+  int samples_total() const { return (grid.depth + settings.auto_iso_stride - 1) / settings.auto_iso_stride; }
 
   // gaussian-3d: hands slice k to the smoother (its raw copy is no longer
   // needed) and collects the slices this finished.
@@ -369,17 +377,17 @@ struct StreamingMeasurer::Impl {
     }
   }
 
-  // Auto iso: resolved from the whole stack, once it is complete, so that it is
-  // the same for every arrival order (correctness over latency: slices are held
-  // until then).
+  // Auto iso: resolved from the sample slices (every auto_iso_stride-th, all
+  // by default) once they are all present, so that it is the same for every
+  // arrival order (correctness over latency: slices are held until then).
   void resolve_auto_iso() {
-    std::vector<SliceView> views(grid.depth);
-    for (int k = 0; k < grid.depth; ++k) {
+    std::vector<SliceView> views;
+    for (int k = 0; k < grid.depth; k += settings.auto_iso_stride) {
       const SliceRecord& r = slices[k];
-      views[k] = SliceView{grid.width, grid.height, bits,
-                           bits == 8 ? static_cast<const void*>(r.raw8.data())
-                                     : static_cast<const void*>(r.raw16.data()),
-                           0};
+      views.push_back(SliceView{grid.width, grid.height, bits,
+                                bits == 8 ? static_cast<const void*>(r.raw8.data())
+                                          : static_cast<const void*>(r.raw16.data()),
+                                0});
     }
     iso_estimate = estimate_iso(views);
     // An invalid estimate (no contrast) still gives a level: above the data,
@@ -729,9 +737,11 @@ struct StreamingMeasurer::Impl {
       res.data_max = data_max;
     }
     if (!iso) {
-      res.warnings.push_back("auto iso is resolved once the stack is complete (" +
-                             std::to_string(received) + "/" + std::to_string(grid.depth) +
-                             " slices)");
+      res.warnings.push_back("auto iso is resolved once its sample slices are all present (" +
+                             std::to_string(samples_received) + "/" + std::to_string(samples_total()) +
+                             (settings.auto_iso_stride > 1
+                                  ? ", every " + std::to_string(settings.auto_iso_stride) + " slices)"
+                                  : " slices)"));
       return res;
     }
     if (iso_estimate && !iso_estimate->valid) {

@@ -135,7 +135,7 @@ TEST_F(DemoScan, ImageJGetsThePixelSize) {
 json measure_json(const std::string& stack_path, const json& live) {
   const json& s = live["settings"];
   std::string options = " --min-object-um3 " + s["min_object_um3"].dump() + " --prefilter " +
-                        s["prefilter"].get<std::string>();
+                        s["prefilter"].get<std::string>() + " --auto-iso-stride " + s["auto_iso_stride"].dump();
   if (s["prefilter"] == "gaussian-3d") {
     const auto& g = s["gaussian_sigma_um"];
     options += " --gaussian-sigma-um " + g[0].dump() + "," + g[1].dump() + "," + g[2].dump();

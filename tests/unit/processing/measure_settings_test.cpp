@@ -25,8 +25,10 @@ TEST(MeasureSettings, ModesRoundTripThroughTheirNames) {
 TEST(MeasureSettings, PrintsItself) {
   MeasureSettings s;
   EXPECT_EQ(to_string(s),
-            "MeasureSettings{iso auto, vertices exact, ambiguity asymptotic, min_object 0 um3, "
-            "axial_scale 1}");
+            "MeasureSettings{iso auto, vertices exact, ambiguity asymptotic, prefilter gaussian-3d "
+            "(0.25, 0.25, 0.25) um, min_object 0 um3, axial_scale 1}");
+  s.prefilter = Prefilter::None;
+  EXPECT_NE(to_string(s).find("prefilter none"), std::string::npos);
   s.iso = 130;
   s.ambiguity = AmbiguityMode::SmallerVolume;
   std::ostringstream os;

@@ -46,6 +46,7 @@ TEST(Prefilter, MedianCutsTheNoiseAreaInflation) {
   const auto ph = testing::render(spec, {e});
   MeasureSettings s;
   s.iso = 130;
+  s.prefilter = Prefilter::None;
   s.min_object_um3 = 1.0;  // noise specks
   const double a = 4 * std::numbers::pi * 9;
   const auto raw = testing::measure(ph, s);

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <random>
 
+#include "pinhole/processing/estimate_iso.hpp"
 #include "support/measure_phantom.hpp"
 
 namespace pinhole::processing {
@@ -40,9 +41,12 @@ Ellipsoid ball(double x, double y, double z, double r) {
   return e;
 }
 
+// The unfiltered surface at the phantoms' half maximum: these tests check
+// the surface itself, not the default smoothing.
 MeasureSettings iso130() {
   MeasureSettings s;
   s.iso = 130;
+  s.prefilter = Prefilter::None;
   return s;
 }
 
@@ -392,6 +396,62 @@ TEST(StreamingMeasurer, RowStrideIsHonoured) {
   EXPECT_EQ(r.objects[0].voxels, 1u);
   EXPECT_NEAR(r.objects[0].centroid_um[0], 2.0, 1e-12);
   EXPECT_NEAR(r.objects[0].centroid_um[1], 1.0, 1e-12);
+}
+
+// Dual-pass arrival (even grid indices, then odd) with the auto iso taken from
+// pass 1: the level is known once pass 1 ends, pass 2's slabs are measured as
+// they arrive, and the bits do not depend on the arrival order.
+TEST(StreamingMeasurer, AutoIsoFromPassOneStreamsPassTwo) {
+  PhantomSpec spec = small_spec();
+  spec.photons_at_plateau = 40;
+  const Phantom ph = render(spec, {ball(3.9, 3.5, 3.9, 1.6)});
+  const int d = ph.grid.depth;
+  for (Prefilter filter : {Prefilter::None, Prefilter::Gaussian3D}) {
+    MeasureSettings s;
+    s.prefilter = filter;
+    s.auto_iso_stride = 2;
+    std::vector<int> dual;
+    for (int k = 0; k < d; k += 2) dual.push_back(k);
+    for (int k = 1; k < d; k += 2) dual.push_back(k);
+    StreamingMeasurer m(ph.grid, s);
+    int last_slabs = -1;
+    for (std::size_t i = 0; i < dual.size(); ++i) {
+      m.push(dual[i], ph.z_um[dual[i]], testing::view_of(ph, dual[i]));
+      const MeasurementResult live = m.snapshot();
+      if (i + 1 < (dual.size() + 1) / 2) {
+        EXPECT_FALSE(live.iso_resolved) << i;
+      }
+      if (i + 4 == dual.size()) {
+        EXPECT_TRUE(live.iso_resolved);
+        EXPECT_GT(live.slabs_measured, d / 2) << "pass 2's slabs are measured as they arrive";
+        last_slabs = live.slabs_measured;
+      }
+    }
+    ASSERT_GT(last_slabs, 0);
+    const MeasurementResult dual_result = m.result();
+    ASSERT_EQ(dual_result.objects.size(), 1u);
+    // The level is the estimate over pass 1's slices.
+    std::vector<SliceView> pass1;
+    for (int k = 0; k < d; k += 2) pass1.push_back(testing::view_of(ph, k));
+    const IsoEstimate e = estimate_iso(pass1);
+    EXPECT_EQ(dual_result.iso, filter == Prefilter::Gaussian3D ? 0.5 * (e.background_mean + e.plateau_mean) : e.iso);
+    std::vector<int> order = testing::in_order(d);
+    std::mt19937 rng(5);
+    std::shuffle(order.begin(), order.end(), rng);
+    expect_bit_identical(measure(ph, s, order), dual_result);
+    expect_bit_identical(measure(ph, s), dual_result);
+  }
+}
+
+TEST(StreamingMeasurer, AutoIsoStrideMustLeaveTwoSlices) {
+  const Phantom ph = render(small_spec(), {ball(3.9, 3.5, 3.9, 1.5)});
+  MeasureSettings s;
+  s.auto_iso_stride = 0;
+  EXPECT_THROW(StreamingMeasurer(ph.grid, s), std::invalid_argument);
+  s.auto_iso_stride = ph.grid.depth;
+  EXPECT_THROW(StreamingMeasurer(ph.grid, s), std::invalid_argument);
+  s.iso = 130;  // a numeric iso never estimates
+  EXPECT_NO_THROW(StreamingMeasurer(ph.grid, s));
 }
 
 }  // namespace

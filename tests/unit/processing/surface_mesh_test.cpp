@@ -86,6 +86,7 @@ TEST(SurfaceMesh, WatertightAndOutwardInEveryMode) {
     for (auto vertices : {VertexMode::Exact, VertexMode::Midpoint}) {
       MeasureSettings s;
       s.iso = 120;
+      s.prefilter = Prefilter::None;  // no blur correction: the mesh holds the numbers
       s.ambiguity = ambiguity;
       s.vertices = vertices;
       const Measured m = measure_with_mesh(ph, s, testing::in_order(ph.grid.depth));

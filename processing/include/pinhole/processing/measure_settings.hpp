@@ -29,7 +29,10 @@ struct MeasureSettings {
   std::optional<double> iso;  // empty = auto (see estimate_iso.hpp)
   VertexMode vertices = VertexMode::Exact;
   AmbiguityMode ambiguity = AmbiguityMode::Asymptotic;
-  Prefilter prefilter = Prefilter::None;  // applied to every slice before anything else
+  // Applied to every slice before anything else. gaussian-3d by default: on
+  // photon-limited data it is what keeps area and volume within 1 % at once
+  // (docs/measurement.md), and its own blur is corrected.
+  Prefilter prefilter = Prefilter::Gaussian3D;
   // Standard deviations (x, y, z, in um; z after axial_scale) of the
   // gaussian-3d prefilter.
   std::array<double, 3> gaussian_sigma_um{0.25, 0.25, 0.25};
@@ -46,6 +49,12 @@ struct MeasureSettings {
   // Keep the triangles for StreamingMeasurer::mesh(). Off by default: the
   // numbers never need them, and they cost memory in proportion to the surface.
   bool keep_mesh = false;
+  // iso auto is estimated from the slices whose grid index is a multiple of
+  // this, and resolved as soon as those are all present. 1 = the whole stack
+  // (every slice is held until the last one). A multi-pass scan gives its
+  // pass count: the level comes from pass 1, so pass 2's slabs are measured
+  // as they arrive and the result is final right after the last slice.
+  int auto_iso_stride = 1;
 };
 
 std::string_view to_string(VertexMode mode);

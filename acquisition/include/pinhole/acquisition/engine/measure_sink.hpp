@@ -27,6 +27,8 @@ class MeasureSink final : public FrameSink {
   void consume(const FramePtr& frame) override;
 
   const std::string& channel() const { return channel_; }
+  // What the full-grid measurer runs with (the plan's, plus the pass-1 auto iso).
+  const processing::MeasureSettings& settings() const { return settings_; }
   // Thread-safe views for progress and reports.
   processing::MeasurementResult snapshot() const;
   std::optional<processing::MeasurementResult> coarse() const;
@@ -43,6 +45,7 @@ class MeasureSink final : public FrameSink {
   int channel_index_;
   int pass_count_;
   bool keep_mesh_;
+  processing::MeasureSettings settings_;
   ResultCallback on_result_;
   mutable std::mutex mutex_;
   processing::StreamingMeasurer full_;
