@@ -8,7 +8,7 @@
 #include "pinhole/drivers/usb/apt_codec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  namespace apt = pinhole::drivers::apt;
+  namespace apt = pinhole::drivers::usb::apt;
   std::span<const std::uint8_t> rest(data, size);
   while (!rest.empty()) {
     const apt::ParseResult r = apt::parse(rest);
