@@ -136,9 +136,32 @@ TEST(DaemonApi, ServesPreviewDevicesHealthMetricsAndFiles) {
   EXPECT_EQ(json_of(client.Get("/api/v1/scans?state=queued"))["scans"].size(), 0u);
   EXPECT_EQ(json_of(client.Get("/api/v1/scans/" + id + "/report"))["schema"], "pinhole.report/1");
   const auto mesh = client.Get("/api/v1/scans/" + id + "/mesh?object=1");
-  EXPECT_EQ(mesh->status, 404);
-  EXPECT_THAT(mesh->body, HasSubstr("does not write PLY meshes yet"));
+  EXPECT_EQ(mesh->status, 404);  // the plan did not ask for meshes
+  EXPECT_THAT(mesh->body, HasSubstr("measure: mesh: true"));
   EXPECT_EQ(client.Get("/api/v1/scans/" + id + "/mesh?object=x")->status, 400);
+}
+
+TEST(DaemonApi, ServesTheObjectMeshAPlanAskedFor) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path() / "state");
+  auto client = daemon.client();
+  std::string plan = small_plan("meshes");
+  const std::string measure = "min_object_um3: 10}";
+  plan.replace(plan.find(measure), measure.size(), "min_object_um3: 10, mesh: true}");
+  const std::string id = submit(client, plan);
+  wait_for_state(client, id, "done");
+  const json report = json_of(client.Get("/api/v1/scans/" + id + "/report"));
+  ASSERT_EQ(report["objects"].size(), 1u);
+  EXPECT_EQ(report["meshes"]["red"][1]["file"], "meshes.red.object-1.ply");
+  const auto mesh = client.Get("/api/v1/scans/" + id + "/mesh?object=1");
+  ASSERT_TRUE(mesh);
+  EXPECT_EQ(mesh->status, 200);
+  EXPECT_EQ(mesh->get_header_value("Content-Type"), "application/x-ply");
+  EXPECT_EQ(mesh->body.substr(0, 4), "ply\n");
+  EXPECT_THAT(mesh->body.substr(0, 300), HasSubstr("element face "));
+  // Byte for byte the file beside the report.
+  EXPECT_EQ(mesh->body, read_text(dir.path() / "state" / "scans" / id / "meshes.red.object-1.ply"));
+  EXPECT_EQ(client.Get("/api/v1/scans/" + id + "/mesh?object=2")->status, 404);
 }
 
 TEST(DaemonApi, RunsQueuedScansOneAtATimeInSubmissionOrder) {
