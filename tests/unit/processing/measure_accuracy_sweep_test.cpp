@@ -89,7 +89,8 @@ Stats run_row(const Row& row) {
       MeasureSettings s;
       if (row.pipeline != Pipeline::Default) s.iso = 0.5 * (spec.background + spec.plateau);
       if (row.pipeline != Pipeline::Raw) s.blur_sigma_um = ph.blur_sigma_um;
-      if (row.pipeline == Pipeline::Default) s.prefilter = Prefilter::Gaussian3D;
+      // The noise-free rows measure the surface itself; the default rows, the defaults.
+      s.prefilter = row.pipeline == Pipeline::Default ? Prefilter::Gaussian3D : Prefilter::None;
       const auto r = testing::measure(ph, s);
       EXPECT_EQ(r.objects.size(), 1u);
       if (r.objects.size() != 1) continue;
