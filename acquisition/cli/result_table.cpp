@@ -33,11 +33,18 @@ void print_result_table(std::FILE* out, const nlohmann::json& report) {
         const std::string name = e.at("truth");
         for (const auto& t : report.at("truth")) {
           if (t.at("object").get<std::string>() + "/" + t.at("compartment").get<std::string>() != name) continue;
+          // A shell's area error is against its outer surface, not the record's inner + outer.
+          const double truth_area = t.value("outer_area_um2", t.at("area_um2").get<double>());
           std::fprintf(out, " %12.2f %+8.3f%% %12.2f %+8.3f%%  %s", t.at("volume_um3").get<double>(),
-                       e.at("volume").get<double>(), t.at("area_um2").get<double>(),
+                       e.at("volume").get<double>(), truth_area,
                        e.at("area").get<double>(), name.c_str());
           break;
         }
+      }
+    }
+    if (report.contains("unmatched")) {
+      for (const auto& u : report.at("unmatched")) {
+        if (u.at("object_id") == id && u.at("channel") == channel) std::fprintf(out, "  (no truth match)");
       }
     }
     if (o.at("touches_border").get<bool>()) std::fprintf(out, "  (touches border)");

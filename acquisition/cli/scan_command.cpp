@@ -5,7 +5,6 @@
 
 #include <cstdio>
 #include <csignal>
-#include <set>
 
 #include "commands.hpp"
 #include "dry_run.hpp"
@@ -124,13 +123,9 @@ CLI::App* add_scan_command(CLI::App& app, Action& action) {
           print_dry_run(stdout, series);
           return kExitOk;
         }
-        // Every entry's hardware profile is checked before the first scan moves anything.
-        if (series.is_list) {
-          std::set<std::filesystem::path> profiles;
-          for (const auto& plan : series.scans) {
-            if (profiles.insert(plan.hardware_profile).second) acquisition::validate_hardware_profile(plan.hardware_profile);
-          }
-        }
+        // Every entry's hardware profile is checked (as `pinhole validate` does, an unreadable
+        // one named at the entry's `hardware`) before the first scan moves anything.
+        if (series.is_list) acquisition::validate_config_file(args->plan);
       } catch (const drivers::ConfigError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return kExitBadInput;

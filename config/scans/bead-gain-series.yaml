@@ -1,6 +1,8 @@
 # The same bead scanned at four PMT gains, one scan after another: how the
 # measured volume and area depend on the detector gain (signal level against
 # shot noise and 8-bit quantisation) with the iso level chosen automatically.
+# At 550 V the bead's plateau clips at 255 in 8 bits, the auto iso (half-way to
+# the clipped plateau) drops relative to the true plateau, and the volume grows.
 # Each scan writes its own NAME.ome.tif and NAME.report.json; `pinhole scan`
 # prints a summary of all four at the end. Everything outside `scans:` is shared;
 # each entry names the scan and changes only what differs (see docs/scan-plans.md).

@@ -52,10 +52,13 @@ TEST(CompartmentScan, LayeredBeadShellsEachMatchTheirOwnLayer) {
   for (const char* want : {"green:bead-1/layer-5", "green:bead-1/layer-3", "red:bead-1/layer-4", "red:bead-1/layer-2"}) {
     EXPECT_TRUE(layers.count(want)) << want << "\n" << r["error_pct"].dump(1) << "\n" << r["unmatched"].dump(1);
   }
+  // Seeded simulator, so these are the figures of this scan (shells within 4 %, the
+  // 1.5 um core, smallest and most curved, +5.1 % in volume), with a little room.
   for (const auto& e : r["error_pct"]) {
-    EXPECT_LT(std::abs(e["volume"].get<double>()), 10.0) << e.dump();
-    EXPECT_LT(std::abs(e["enclosed_volume"].get<double>()), 5.0) << e.dump();
-    EXPECT_LT(std::abs(e["area"].get<double>()), 5.0) << e.dump();
+    const bool core = e["truth"] == "bead-1/layer-1";
+    EXPECT_LT(std::abs(e["volume"].get<double>()), core ? 6.0 : 4.5) << e.dump();
+    EXPECT_LT(std::abs(e["enclosed_volume"].get<double>()), core ? 6.0 : 4.5) << e.dump();
+    EXPECT_LT(std::abs(e["area"].get<double>()), 4.5) << e.dump();
   }
   EXPECT_EQ(r["error_pct"].size() + r["unmatched"].size(), r["objects"].size());
 }
@@ -79,8 +82,9 @@ TEST(CompartmentScan, ChondronCellCapsuleAndDerivedVolumes) {
               one["total_volume_um3"].get<double>() - one["cell_volume_um3"].get<double>(), 1e-9);
   ASSERT_TRUE(one.contains("truth"));
   EXPECT_EQ(one["truth"]["object"], "chondron-1");
+  // This scan: cell +2.1 %, total +0.3 %, pericellular -1.0 %.
   for (const char* q : {"cell", "total", "pericellular"}) {
-    EXPECT_LT(std::abs(one["error_pct"][q].get<double>()), 5.0) << q << " " << one.dump(1);
+    EXPECT_LT(std::abs(one["error_pct"][q].get<double>()), 3.0) << q << " " << one.dump(1);
   }
 }
 

@@ -22,8 +22,8 @@ namespace {
 const std::string kConfig = std::string(PINHOLE_SOURCE_DIR) + "/config";
 const std::string kPinhole = PINHOLE_BIN;
 
-// bead-quick's geometry at two gains; `second` is the second entry's text.
-std::string two_gains(const std::string& second = "  - name: gain-550\n    channels: [{name: red, gain: 550}]\n") {
+// bead-quick's geometry at two gains below saturation; `second` is the second entry's text.
+std::string two_gains(const std::string& second = "  - name: gain-500\n") {
   return "name: two-gains\n"
          "hardware: " + kConfig + "/hardware/sim.yaml\n"
          "dyes: " + kConfig + "/dyes.yaml\n"
@@ -59,12 +59,13 @@ TEST(ScanSeries, EachEntryRunsWithItsOwnSettingsAndOutput) {
     reports.push_back(result.report);
   }
   // The PMT signal grows as gain^7 (sim.yaml's preset), so the auto iso of the brighter scan is higher.
-  const double iso_450 = reports[0]["settings"]["iso"], iso_550 = reports[1]["settings"]["iso"];
-  EXPECT_GT(iso_550, 1.5 * iso_450);
+  const double iso_450 = reports[0]["settings"]["iso"], iso_500 = reports[1]["settings"]["iso"];
+  EXPECT_GT(iso_500, 1.5 * iso_450);
+  // Below saturation the bead measures the same at either gain (this seed: -0.01 % both).
   for (const json& r : reports) {
     ASSERT_EQ(r["objects"].size(), 1u);
     ASSERT_EQ(r["error_pct"].size(), 1u);
-    EXPECT_LT(std::abs(r["error_pct"][0]["volume"].get<double>()), 3.0);
+    EXPECT_LT(std::abs(r["error_pct"][0]["volume"].get<double>()), 0.5);
   }
 }
 
@@ -75,14 +76,14 @@ TEST(ScanSeries, CommandRunsTheListAndPrintsTheSummary) {
   const auto run = run_command(kPinhole + " scan " + plan.string() + " -q --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_THAT(run.out, HasSubstr("== scan 1 of 2: gain-450"));
-  EXPECT_THAT(run.out, HasSubstr("== scan 2 of 2: gain-550"));
+  EXPECT_THAT(run.out, HasSubstr("== scan 2 of 2: gain-500"));
   EXPECT_THAT(run.out, HasSubstr("series two-gains: 2 of 2 scans completed"));
   // One summary row per scan, with its error against truth.
   const auto summary = run.out.substr(run.out.find("series two-gains"));
   EXPECT_THAT(summary, HasSubstr("gain-450"));
-  EXPECT_THAT(summary, HasSubstr("gain-550"));
+  EXPECT_THAT(summary, HasSubstr("gain-500"));
   EXPECT_THAT(summary, HasSubstr("bead-1/whole"));
-  for (const char* name : {"gain-450", "gain-550"}) {
+  for (const char* name : {"gain-450", "gain-500"}) {
     EXPECT_TRUE(std::filesystem::exists(out / (std::string(name) + ".ome.tif"))) << name;
     const json report = json::parse(pinhole::test::read_text(out / (std::string(name) + ".report.json")));
     EXPECT_EQ(report["scan"]["state"], "completed");
@@ -93,7 +94,8 @@ TEST(ScanSeries, CommandRunsTheListAndPrintsTheSummary) {
   ASSERT_EQ(dry.exit_code, 0) << dry.err;
   EXPECT_THAT(dry.out, HasSubstr("series two-gains"));
   EXPECT_THAT(dry.out, HasSubstr("plan gain-450"));
-  EXPECT_THAT(dry.out, HasSubstr("gain 550"));
+  EXPECT_THAT(dry.out, HasSubstr("plan gain-500"));
+  EXPECT_THAT(dry.out, HasSubstr("gain 450"));
   EXPECT_THAT(dry.out, HasSubstr("series total: 2 scans"));
 }
 
