@@ -9,6 +9,7 @@
 
 #include "run_command.hpp"
 #include "scan_process.hpp"
+#include "sim_fault_profile.hpp"
 
 namespace pinhole::test {
 namespace {
@@ -79,10 +80,38 @@ TEST(DiskSpace, ScanLargerThanTheFreeSpaceIsRefusedBeforeItStarts) {
   EXPECT_THAT(r.out, ::testing::Not(HasSubstr("big.ome.tif")));  // nothing started, nothing written
 }
 
+TEST(DiskSpace, DaemonRefusesAScanItsStateDirCannotHoldWith409) {
+  if (!namespaces_permitted()) GTEST_SKIP() << "unshare -rm not permitted here";
+  TempDir dir;
+  const fs::path plan = dir.path() / "big.yaml";
+  std::ofstream(plan) << "name: big\nhardware: ../hardware/sim.yaml\n"
+                      << "stack: {start_um: 0.0, step_um: 0.1, slices: 300}\n"
+                      << "detector: {roi: {x: 192, y: 192, width: 128, height: 128}}\n"
+                      << "channels:\n  - {name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, pixel_dwell_us: 4.0}\n";
+  const CommandResult r = in_small_tmpfs(
+      dir, std::string(PINHOLED_BIN) + " --hardware " + kConfigDir + "/hardware/sim.yaml --listen 127.0.0.1:0" +
+               " --state-dir $T/state --port-file $T/port > " + (dir.path() / "daemon.out").string() + " 2>&1 &\n" +
+               "pid=$!\nwhile [ ! -s $T/port ]; do sleep 0.01; done\n"
+               "curl -s -o " + (dir.path() / "body.json").string() + " -w 'http=%{http_code}\\n'" +
+               " -H 'Content-Type: application/yaml' --data-binary @" + plan.string() +
+               " http://127.0.0.1:$(cat $T/port)/api/v1/scans\n"
+               "curl -s -o /dev/null -w 'health=%{http_code}\\n' http://127.0.0.1:$(cat $T/port)/api/v1/health\n"
+               "kill $pid; wait $pid || true\n");
+  EXPECT_THAT(r.out, HasSubstr("http=409")) << r.err << read_text(dir.path() / "daemon.out");
+  EXPECT_THAT(r.out, HasSubstr("health=200"));  // refused, not broken
+  const json body = json::parse(read_text(dir.path() / "body.json"));
+  EXPECT_THAT(body.dump(), HasSubstr("not enough free space for this scan"));
+}
+
 TEST(DiskSpace, DiskFillingUpMidScanAbortsWithTheDataSoFarIntactAndRecoverable) {
   if (!namespaces_permitted()) GTEST_SKIP() << "unshare -rm not permitted here";
   TempDir dir;
-  const auto plan = write_quick_plan(dir.path(), "full", kConfigDir + "/hardware/sim.yaml", 38);
+  // Paced like the instrument (~70 ms a frame), so the disk fills while the scan runs.
+  const auto profile = write_sim_profile_with_faults(dir.path() / "hw", "[]");
+  std::string text = read_text(profile);
+  text.replace(text.find("realtime: false"), 15, "realtime: true");
+  std::ofstream(profile) << text;
+  const auto plan = write_quick_plan(dir.path(), "full", profile.string(), 38);
   const auto reference = reference_planes(dir, plan);
   const fs::path keep = dir.path() / "kept";
   fs::create_directories(keep);

@@ -79,5 +79,35 @@ TEST(KillAnywhere, RecoveredPlanesEqualTheCompletedScanAndNoneIsMadeUp) {
   EXPECT_GE(mid_scan, kKills / 2) << "too few kills landed in the middle of the scan to mean anything";
 }
 
+TEST(KillAnywhere, SigtermStopsTheScanAtASliceBoundaryWithAFinishedStackAndACancelledReport) {
+  TempDir dir;
+  const auto plan = write_quick_plan(dir.path(), "term");
+  const CommandResult ref = run_command(std::string(PINHOLE_BIN) + " scan " + plan.string() + " -q --out " +
+                                        (dir.path() / "ref").string());
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  const auto reference = stack_planes(dir.path() / "ref" / "term.ome.tif");
+  const fs::path out = dir.path() / "out";
+  fs::create_directories(out);
+  const pid_t pid = spawn_quiet({PINHOLE_BIN, "scan", plan.string(), "-q", "--out", out.string()});
+  std::error_code ec;
+  while (fs::file_size(out / "term.ome.tif.partial", ec) < 5 * 16384 || ec) {
+    if (::waitpid(pid, nullptr, WNOHANG) == pid) FAIL() << "the scan ended before it could be stopped";
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 1);  // the scan did not complete
+  EXPECT_FALSE(fs::exists(out / "term.ome.tif.partial"));
+  const json report = json::parse(read_text(out / "term.report.json"));
+  EXPECT_EQ(report["scan"]["state"], "cancelled");
+  const auto planes = stack_planes(out / "term.ome.tif");
+  ASSERT_GE(planes.size(), 5u);
+  ASSERT_LT(planes.size(), reference.size());
+  EXPECT_EQ(static_cast<int>(planes.size()), report["scan"]["planes_written"].get<int>());
+  for (std::size_t z = 0; z < planes.size(); ++z) EXPECT_EQ(planes[z], reference[z]) << z;
+}
+
 }  // namespace
 }  // namespace pinhole::test

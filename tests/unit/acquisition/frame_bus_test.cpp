@@ -1,6 +1,7 @@
 #include "pinhole/acquisition/engine/frame_bus.hpp"
 
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <thread>
 
@@ -88,6 +89,54 @@ TEST(FrameBus, FailedLosslessSinkStopsThePublisher) {
   EXPECT_TRUE(threw);
   EXPECT_EQ(bus.counters()[0].error, "disk full");
   EXPECT_EQ(failing->final_state, ScanState::Failed);
+}
+
+}  // namespace
+
+namespace {
+
+// Blocks in consume() until released, like a consumer on a hung disk.
+class StuckSink final : public FrameSink {
+ public:
+  std::string name() const override { return "stuck"; }
+  void consume(const FramePtr&) override {
+    std::unique_lock lock(mutex_);
+    released_.wait(lock, [&] { return released_flag_; });
+  }
+  void release() {
+    {
+      std::lock_guard lock(mutex_);
+      released_flag_ = true;
+    }
+    released_.notify_all();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable released_;
+  bool released_flag_ = false;
+};
+
+TEST(FrameBus, StalledLosslessSinkFailsThePublisherAndCloseDoesNotHang) {
+  FrameBus bus;
+  bus.set_stall_timeout_s(0.2);
+  auto writer = std::make_shared<RecordingSink>();
+  auto stuck = std::make_shared<StuckSink>();
+  bus.add_sink(writer, DeliveryPolicy::Lossless, 8);
+  bus.add_sink(stuck, DeliveryPolicy::Lossless, 1);
+  bus.start();
+  std::uint64_t published = 0;
+  try {
+    for (; published < 10; ++published) bus.publish(frame(published));
+    FAIL() << "a sink that never takes a frame must fail the publisher";
+  } catch (const SinkFailure& e) {
+    EXPECT_EQ(e.sink(), "stuck");
+    EXPECT_NE(std::string(e.what()).find("stalled: took no frame for 0.2 s"), std::string::npos) << e.what();
+  }
+  bus.close(ScanState::Failed);  // gives up on the stuck worker instead of joining it forever
+  EXPECT_EQ(writer->final_state, ScanState::Failed);
+  EXPECT_EQ(writer->seen.size(), published + 1);  // the writer, served first, has the refused frame too
+  stuck->release();  // the left-behind worker ends on its own
 }
 
 }  // namespace
