@@ -48,7 +48,9 @@ int main(int argc, char** argv) {
   }
   pinhole::bench::BenchStack stack = pinhole::bench::load_stack(argv[1]);
   for (int k = 0; k < stack.grid.depth; ++k) stack.z_um[k] = k * stack.z_step_um;
+  // Raw data, like the peers: no prefilter whatever the library's default.
   pinhole::processing::MeasureSettings settings;
+  settings.prefilter = pinhole::processing::Prefilter::None;
   settings.iso = iso ? *iso : pinhole::bench::half_max_iso(stack);
 
   nlohmann::json out;

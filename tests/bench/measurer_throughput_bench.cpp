@@ -55,9 +55,12 @@ const bool registered = [] {
       }
     }
   }
+  MeasureSettings raw;  // named modes only, whatever the library's defaults
+  raw.vertices = VertexMode::Exact;
+  raw.prefilter = Prefilter::None;
   auto* b = benchmark::RegisterBenchmark("BM_Measure/bead-140/exact/none/auto-iso",
-                                         [](benchmark::State& st) {
-                                           run(st, "bead-140", MeasureSettings{}, true);
+                                         [=](benchmark::State& st) {
+                                           run(st, "bead-140", raw, true);
                                          });
   b->Unit(benchmark::kMillisecond);
   return true;
