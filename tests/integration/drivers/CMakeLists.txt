@@ -26,3 +26,25 @@ add_dependencies(drivers_apt_cli_tests pinhole)
 target_include_directories(drivers_apt_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support ${usb_model_dir})
 target_compile_definitions(drivers_apt_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
   DRIVERS_IT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# V4L2 black-box: the pinhole binary and v4l2-ctl against the device model that
+# the preload shim (tests/unit/drivers/v4l2) serves as /dev/video0.
+find_program(V4L2_CTL v4l2-ctl REQUIRED)
+find_program(UMOCKDEV_RUN umockdev-run REQUIRED)
+pinhole_add_test(drivers_v4l2_cli_tests
+  SOURCES v4l2_shim_test.cpp
+  LIBS pinhole_drivers nlohmann_json::nlohmann_json
+  LABELS integration drivers)
+add_dependencies(drivers_v4l2_cli_tests pinhole pinhole_fake_v4l2)
+target_include_directories(drivers_v4l2_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support
+  ${CMAKE_SOURCE_DIR}/tests/unit/drivers/v4l2)
+target_compile_definitions(drivers_v4l2_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
+  DRIVERS_IT_DIR="${CMAKE_CURRENT_SOURCE_DIR}" FAKE_V4L2_SHIM="$<TARGET_FILE:pinhole_fake_v4l2>")
+
+# pinhole validate of profiles naming real hardware (no device is opened).
+pinhole_add_test(drivers_validate_tests
+  SOURCES validate_profiles_test.cpp
+  LABELS integration drivers)
+add_dependencies(drivers_validate_tests pinhole)
+target_include_directories(drivers_validate_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(drivers_validate_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")

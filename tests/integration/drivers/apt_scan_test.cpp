@@ -3,25 +3,22 @@
 // process serves through libumockdev (the child inherits the preload and the
 // testbed). The camera is Aravis's in-process Fake.
 #include <cmath>
-#include <filesystem>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "camera_scan_cli.hpp"
 #include "ftdi_apt_model.hpp"
-#include "run_command.hpp"
-#include "temp_file.hpp"
 
 using nlohmann::json;
+using pinhole::test::kPinholeBin;
+using pinhole::test::kSourceDir;
 using pinhole::test::run_command;
 using ::testing::HasSubstr;
 
 namespace {
 
-const std::string kSource = PINHOLE_SOURCE_DIR;
-const std::string kPinhole = PINHOLE_BIN;
-const std::string kChecker = std::string(DRIVERS_IT_DIR) + "/check_camera_stack.py";
 constexpr double kCountsPerUm = 34.304;
 
 std::string profile() {
@@ -29,8 +26,8 @@ std::string profile() {
          "pixel_um: 0.2\n"
          "simulation:\n"
          "  seed: 1\n  realtime: false\n"
-         "  dyes: " + kSource + "/config/dyes.yaml\n"
-         "  specimen: " + kSource + "/config/specimens/bead.yaml\n"
+         "  dyes: " + kSourceDir + "/config/dyes.yaml\n"
+         "  specimen: " + kSourceDir + "/config/specimens/bead.yaml\n"
          "  objective: {na: 1.4, immersion_index: 1.518, sample_index: 1.518, coverslip_z_um: 0}\n"
          "  pinhole_au: 1.0\n  pixel_um: 0.2\n  field_px: [64, 48]\n  faults: []\n"
          "stage:\n  driver: thorlabs-apt\n  name: focus\n  serial: \"83000001\"\n"
@@ -40,13 +37,14 @@ std::string profile() {
          "light_path:\n  driver: sim\n  name: lasers\n  laser_lines_nm: [488, 561]\n";
 }
 
-std::string plan(const std::string& hardware, int slices) {
-  return "name: apt-scan\nhardware: " + hardware + "\ndyes: " + kSource + "/config/dyes.yaml\n"
-         "stack: {start_um: 10.0, step_um: 0.5, slices: " + std::to_string(slices) +
-         ", settle: {time_ms: 1, tolerance_um: 0.02, timeout_ms: 500}}\n"
-         "detector: {format: mono8, roi: {width: 64, height: 48}, frame_timeout_ms: 3000}\n"
-         "channels:\n  - name: green\n    dye: CMFDA\n    laser_power_pct: 10\n    gain: 0\n"
-         "    exposure_us: 10000\n    measure: {iso: 100}\n";
+pinhole::test::CameraPlan plan(const std::string& hardware, int slices) {
+  pinhole::test::CameraPlan p;
+  p.name = "apt-scan";
+  p.hardware = hardware;
+  p.slices = slices;
+  p.start_um = 10.0;
+  p.settle = "{time_ms: 1, tolerance_um: 0.02, timeout_ms: 500}";
+  return p;
 }
 
 class AptCli : public ::testing::Test {
@@ -60,26 +58,31 @@ class AptCli : public ::testing::Test {
 TEST_F(AptCli, ScanWithTheAptStageAndAnAravisCamera) {
   pinhole::test::FtdiAptDevice device(bed_, 2, {});
   const auto hardware = dir_.write("rig.yaml", profile());
-  const auto plan_file = dir_.write("apt-scan.yaml", plan(hardware.string(), 8));
-  const auto run = run_command(kPinhole + " scan " + plan_file.string() + " -q --out " + (dir_.path() / "out").string());
-  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
-  const json report = json::parse(pinhole::test::read_text(dir_.path() / "out" / "apt-scan.report.json"));
-  EXPECT_EQ(report["scan"]["state"], "completed");
-  EXPECT_EQ(report["scan"]["frames_acquired"], 8);
+  const auto r = pinhole::test::run_camera_scan(dir_, plan(hardware.string(), 8));
+  ASSERT_EQ(r.run.exit_code, 0) << r.run.out << r.run.err;
+  EXPECT_EQ(r.report["scan"]["state"], "completed");
+  EXPECT_EQ(r.report["scan"]["frames_acquired"], 8);
   // The controller was homed, then sent one absolute move per slice, in counts.
   EXPECT_THAT(device.apt_commands(), ::testing::Contains(0x0443));
   std::vector<std::int32_t> expected;
   for (int i = 0; i < 8; ++i) expected.push_back(static_cast<std::int32_t>(std::lround((10.0 + 0.5 * i) * kCountsPerUm)));
   EXPECT_EQ(device.move_targets(), expected);
   // z in the OME-TIFF is the encoder read-back, not the plan.
-  const auto check = run_command("/usr/bin/python3 " + kChecker + " " + (dir_.path() / "out" / "apt-scan.ome.tif").string());
-  ASSERT_EQ(check.exit_code, 0) << check.err;
-  const json stack = json::parse(check.out);
-  ASSERT_EQ(stack["position_z"].size(), 8u);
+  ASSERT_TRUE(r.stack.is_object()) << "tifffile could not read the stack";
+  ASSERT_EQ(r.stack["position_z"].size(), 8u);
   for (int i = 0; i < 8; ++i) {
-    EXPECT_NEAR(stack["position_z"][i].get<double>(), expected[static_cast<std::size_t>(i)] / kCountsPerUm, 1e-4);
-    EXPECT_FALSE(stack["pattern_base"][i].is_null()) << "plane " << i;
+    EXPECT_NEAR(r.stack["position_z"][i].get<double>(), expected[static_cast<std::size_t>(i)] / kCountsPerUm, 1e-4);
+    EXPECT_FALSE(r.stack["pattern_base"][i].is_null()) << "plane " << i;
   }
+  // The report names the controller as it identified itself (USB strings, HW_GET_INFO).
+  const json& stage = r.report["devices"]["stage"];
+  EXPECT_EQ(stage["driver"], "thorlabs-apt");
+  EXPECT_EQ(stage["vendor"], "Thorlabs");
+  EXPECT_EQ(stage["model"], "TDC001");
+  EXPECT_EQ(stage["serial"], "83000001");
+  EXPECT_EQ(stage["firmware"], "1.0.3");
+  EXPECT_THAT(stage["connection"].get<std::string>(), HasSubstr("(0403:faf0)"));
+  EXPECT_FALSE(r.report.contains("truth")) << "a camera's images have no simulated truth";
 }
 
 TEST_F(AptCli, UnplugMidScanFailsWithTheStageAndCommandNamed) {
@@ -87,8 +90,7 @@ TEST_F(AptCli, UnplugMidScanFailsWithTheStageAndCommandNamed) {
   b.unplug_on_move = 4;
   pinhole::test::FtdiAptDevice device(bed_, 2, b);
   const auto hardware = dir_.write("rig.yaml", profile());
-  const auto plan_file = dir_.write("apt-scan.yaml", plan(hardware.string(), 8));
-  const auto run = run_command(kPinhole + " scan " + plan_file.string() + " -q --out " + (dir_.path() / "out").string());
+  const auto run = pinhole::test::run_camera_scan(dir_, plan(hardware.string(), 8)).run;
   EXPECT_NE(run.exit_code, 0);
   const std::string all = run.out + run.err;
   EXPECT_THAT(all, HasSubstr("focus"));
@@ -98,17 +100,11 @@ TEST_F(AptCli, UnplugMidScanFailsWithTheStageAndCommandNamed) {
 
 TEST_F(AptCli, DevicesListsTheController) {
   pinhole::test::FtdiAptDevice device(bed_, 2, {});
-  const auto run = run_command(kPinhole + " devices --json");
+  const auto run = run_command(kPinholeBin + " devices --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  const json list = json::parse(run.out);
-  bool found = false;
-  for (const auto& d : list) {
-    if (d["driver"] == "thorlabs-apt") {
-      found = true;
-      EXPECT_EQ(d["serial"], "83000001");
-      EXPECT_EQ(d["kind"], "stage");
-      EXPECT_THAT(d["profile"].get<std::string>(), HasSubstr("serial: \"83000001\""));
-    }
-  }
-  EXPECT_TRUE(found) << run.out;
+  const json d = pinhole::test::find_device(json::parse(run.out), "driver", "thorlabs-apt");
+  ASSERT_FALSE(d.is_null()) << run.out;
+  EXPECT_EQ(d["serial"], "83000001");
+  EXPECT_EQ(d["kind"], "stage");
+  EXPECT_THAT(d["profile"].get<std::string>(), HasSubstr("serial: \"83000001\""));
 }

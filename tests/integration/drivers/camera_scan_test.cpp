@@ -2,62 +2,32 @@
 // the simulated stage and light path, written to OME-TIFF and measured.
 // The in-process Fake camera needs nothing; the GigE Vision fake camera runs in
 // this process's own network namespace (each ctest case is its own process).
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "camera_scan_cli.hpp"
 #include "fake_gv_camera.hpp"
-#include "run_command.hpp"
-#include "temp_file.hpp"
 
 using nlohmann::json;
+using pinhole::test::CameraPlan;
+using pinhole::test::kPinholeBin;
+using pinhole::test::kSourceDir;
 using pinhole::test::run_command;
+using ScanResult = pinhole::test::CameraScanOutput;
 using ::testing::HasSubstr;
 
 namespace {
 
-const std::string kSource = PINHOLE_SOURCE_DIR;
-const std::string kPinhole = PINHOLE_BIN;
-const std::string kChecker = std::string(DRIVERS_IT_DIR) + "/check_camera_stack.py";
-
-// Frames stay under 8 KiB (one TIFF strip): larger ones currently hit a storage
-// bug (first IFD with RowsPerStrip 42, the rest 64; tifffile: "incompatible keyframe").
-std::string plan(const std::string& hardware, const std::string& format, int slices) {
-  return "name: camera-scan\n"
-         "hardware: " + hardware + "\n"
-         "dyes: " + kSource + "/config/dyes.yaml\n"
-         "stack: {start_um: 1.0, step_um: 0.5, slices: " + std::to_string(slices) + ", settle: {time_ms: 2}}\n"
-         "detector: {format: " + format + ", roi: {width: 64, height: 48}, frame_timeout_ms: 3000}\n"
-         "channels:\n"
-         "  - name: green\n"
-         "    dye: CMFDA\n"
-         "    laser_power_pct: 10\n"
-         "    gain: 0\n"
-         "    exposure_us: 10000\n"
-         "    measure: {iso: 100}\n";
+CameraPlan plan(const std::string& hardware, const std::string& format, int slices) {
+  CameraPlan p;
+  p.hardware = hardware;
+  p.format = format;
+  p.slices = slices;
+  return p;
 }
 
-struct ScanResult {
-  pinhole::test::CommandResult run;
-  json report;
-  json stack;
-};
-
-ScanResult scan(const pinhole::test::TempDir& dir, const std::string& plan_text) {
-  ScanResult r;
-  const auto plan_file = dir.write("camera-scan.yaml", plan_text);
-  r.run = run_command(kPinhole + " scan " + plan_file.string() + " -q --out " + (dir.path() / "out").string());
-  const auto report = dir.path() / "out" / "camera-scan.report.json";
-  if (std::filesystem::exists(report)) r.report = json::parse(pinhole::test::read_text(report));
-  const auto check = run_command("/usr/bin/python3 " + kChecker + " " + (dir.path() / "out" / "camera-scan.ome.tif").string());
-  if (check.exit_code == 0) r.stack = json::parse(check.out);
-  else std::fprintf(stderr, "checker: %s\n", check.err.c_str());
-  return r;
-}
+ScanResult scan(const pinhole::test::TempDir& dir, const CameraPlan& p) { return pinhole::test::run_camera_scan(dir, p); }
 
 void expect_complete_camera_stack(const ScanResult& r, int slices, const std::string& dtype) {
   ASSERT_EQ(r.run.exit_code, 0) << r.run.out << r.run.err;
@@ -86,8 +56,26 @@ void expect_complete_camera_stack(const ScanResult& r, int slices, const std::st
 
 TEST(CameraScan, FakeAravisCameraWithSimulatedStageAndLightPath) {
   pinhole::test::TempDir dir;
-  const ScanResult r = scan(dir, plan(kSource + "/config/hardware/aravis-sim-stage.yaml", "mono8", 10));
+  const ScanResult r = scan(dir, plan(kSourceDir + "/config/hardware/aravis-sim-stage.yaml", "mono8", 10));
   expect_complete_camera_stack(r, 10, "uint8");
+  // The images are the camera's, not the simulated specimen's: nothing to compare with.
+  EXPECT_FALSE(r.report.contains("truth")) << r.report.dump(2);
+  EXPECT_FALSE(r.report.contains("error_pct"));
+  // Which camera took them, and what its stream did.
+  const json& camera = r.report["devices"]["detector"];
+  EXPECT_EQ(camera["driver"], "aravis");
+  EXPECT_EQ(camera["name"], "camera");
+  EXPECT_EQ(camera["vendor"], "Aravis");
+  EXPECT_FALSE(camera["model"].get<std::string>().empty());
+  EXPECT_FALSE(camera["serial"].get<std::string>().empty());
+  EXPECT_FALSE(camera["firmware"].get<std::string>().empty());
+  EXPECT_EQ(camera["connection"], "Aravis Fake_1");
+  EXPECT_EQ(camera["frames"]["delivered"], 10);
+  EXPECT_EQ(camera["frames"]["wrong_geometry"], 0);
+  EXPECT_GE(camera["stream"]["n_completed_buffers"].get<int>(), 10);
+  EXPECT_EQ(camera["stream"]["n_failures"], 0);
+  EXPECT_EQ(r.report["devices"]["stage"]["driver"], "sim");
+  EXPECT_EQ(r.report["devices"]["light_path"]["driver"], "sim");
 }
 
 TEST(CameraScan, GigEVisionCameraSoftwareTriggeredPerSlice) {
@@ -100,15 +88,23 @@ TEST(CameraScan, GigEVisionCameraSoftwareTriggeredPerSlice) {
   pinhole::test::FakeGvCamera camera("GVSCAN01");
   pinhole::test::TempDir dir;
   // The example profile with the camera swapped for the GigE Vision one.
-  std::string profile = pinhole::test::read_text(kSource + "/config/hardware/aravis-sim-stage.yaml");
+  std::string profile = pinhole::test::read_text(kSourceDir + "/config/hardware/aravis-sim-stage.yaml");
   const std::string fake = "  fake_interface: true\n  device: {id: Fake_1}\n";
   ASSERT_NE(profile.find(fake), std::string::npos);
   profile.replace(profile.find(fake), fake.size(), "  device: {address: 127.0.0.1}\n");
   const std::string dirs = "../";
-  for (std::size_t at; (at = profile.find(dirs)) != std::string::npos;) profile.replace(at, dirs.size(), kSource + "/config/");
+  for (std::size_t at; (at = profile.find(dirs)) != std::string::npos;) profile.replace(at, dirs.size(), kSourceDir + "/config/");
   const auto hardware = dir.write("gv-sim-stage.yaml", profile);
   const ScanResult r = scan(dir, plan(hardware.string(), "mono16", 8));
   expect_complete_camera_stack(r, 8, "uint16");
+  const json& detector = r.report["devices"]["detector"];
+  EXPECT_EQ(detector["serial"], "GVSCAN01");
+  EXPECT_EQ(detector["connection"], "GigE Vision 127.0.0.1");
+  EXPECT_EQ(detector["frames"]["delivered"], 8);
+  EXPECT_GT(detector["stream"]["n_received_packets"].get<int>(), 0);
+  EXPECT_EQ(detector["stream"]["n_missing_packets"], 0);
+  EXPECT_TRUE(detector["stream"].contains("n_resent_packets"));
+  EXPECT_FALSE(r.report.contains("truth"));
   // One software trigger per slice: consecutive frames, none skipped or repeated.
   const json& bases = r.stack["pattern_base"];
   for (std::size_t i = 1; i < bases.size(); ++i) {
@@ -120,30 +116,23 @@ TEST(CameraScan, GigEVisionCameraSoftwareTriggeredPerSlice) {
 TEST(CameraScan, DevicesListsTheGigEVisionCamera) {
   if (!pinhole::test::in_private_netns()) GTEST_SKIP() << pinhole::test::netns_problem();
   pinhole::test::FakeGvCamera camera("GVLIST01");
-  const auto run = run_command(kPinhole + " devices --json");
+  const auto run = run_command(kPinholeBin + " devices --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  const json list = json::parse(run.out);
-  bool found = false;
-  for (const auto& d : list) {
-    if (d["serial"] == "GVLIST01") {
-      found = true;
-      EXPECT_EQ(d["driver"], "aravis");
-      EXPECT_EQ(d["kind"], "detector");
-      EXPECT_THAT(d["profile"].get<std::string>(), HasSubstr("device: {serial: \"GVLIST01\"}"));
-    }
-  }
-  EXPECT_TRUE(found) << run.out;
-  const auto table = run_command(kPinhole + " devices");
+  const json d = pinhole::test::find_device(json::parse(run.out), "serial", "GVLIST01");
+  ASSERT_FALSE(d.is_null()) << run.out;
+  EXPECT_EQ(d["driver"], "aravis");
+  EXPECT_EQ(d["kind"], "detector");
+  EXPECT_THAT(d["profile"].get<std::string>(), HasSubstr("device: {serial: \"GVLIST01\"}"));
+  const auto table = run_command(kPinholeBin + " devices");
   EXPECT_THAT(table.out, HasSubstr("aravis"));
   EXPECT_THAT(table.out, HasSubstr("GVLIST01"));
 }
 
 TEST(CameraScan, ABadCameraSettingFailsTheScanWithTheFeatureNamed) {
   pinhole::test::TempDir dir;
-  std::string text = plan(kSource + "/config/hardware/aravis-sim-stage.yaml", "mono8", 3);
-  text.replace(text.find("gain: 0"), 7, "gain: 50");  // GainRaw goes to 10 on the fake
-  const auto plan_file = dir.write("camera-scan.yaml", text);
-  const auto run = run_command(kPinhole + " scan " + plan_file.string() + " -q --out " + (dir.path() / "out").string());
-  EXPECT_NE(run.exit_code, 0);
-  EXPECT_THAT(run.out + run.err, HasSubstr("GainRaw = 50"));
+  CameraPlan p = plan(kSourceDir + "/config/hardware/aravis-sim-stage.yaml", "mono8", 3);
+  p.gain = 50;  // GainRaw goes to 10 on the fake
+  const ScanResult r = scan(dir, p);
+  EXPECT_NE(r.run.exit_code, 0);
+  EXPECT_THAT(r.run.out + r.run.err, HasSubstr("GainRaw = 50"));
 }

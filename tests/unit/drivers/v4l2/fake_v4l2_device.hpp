@@ -150,35 +150,12 @@ class FakeV4l2Device final : public drivers::v4l2::V4l2Io {
         p->parm.capture.readbuffers = 0;
         return 0;
       }
-      case VIDIOC_QUERYCTRL: {
-        auto* q = static_cast<v4l2_queryctrl*>(arg);
-        const Control* c = find_control(q->id);
-        if (!c) return errno = EINVAL, -1;
-        *q = {};
-        q->id = c->id;
-        q->type = V4L2_CTRL_TYPE_INTEGER;
-        copy(q->name, c->name);
-        q->minimum = c->minimum;
-        q->maximum = c->maximum;
-        q->step = 1;
-        q->default_value = c->default_value;
-        return 0;
-      }
+      case VIDIOC_QUERYCTRL: return query_control(*static_cast<v4l2_queryctrl*>(arg));
       case VIDIOC_QUERY_EXT_CTRL: {
         auto* q = static_cast<v4l2_query_ext_ctrl*>(arg);
-        const Control* c = find_control(q->id);
-        if (!c) return errno = EINVAL, -1;
-        *q = {};
-        q->id = c->id;
-        q->type = V4L2_CTRL_TYPE_INTEGER;
-        copy(q->name, c->name);
-        q->minimum = c->minimum;
-        q->maximum = c->maximum;
-        q->step = 1;
-        q->default_value = c->default_value;
+        if (query_control(*q) != 0) return -1;
         q->elem_size = sizeof(std::int32_t);
         q->elems = 1;
-        q->nr_of_dims = 0;
         return 0;
       }
       case VIDIOC_G_CTRL: {
@@ -319,6 +296,21 @@ class FakeV4l2Device final : public drivers::v4l2::V4l2Io {
       if (c.id == id) return &c;
     }
     return nullptr;
+  }
+  // QUERYCTRL and QUERY_EXT_CTRL describe a control in the same fields.
+  template <class Query>
+  int query_control(Query& q) const {
+    const Control* c = find_control(q.id);
+    if (!c) return errno = EINVAL, -1;
+    q = {};
+    q.id = c->id;
+    q.type = V4L2_CTRL_TYPE_INTEGER;
+    copy(q.name, c->name);
+    q.minimum = c->minimum;
+    q.maximum = c->maximum;
+    q.step = 1;
+    q.default_value = c->default_value;
+    return 0;
   }
   std::int32_t value_of(const Control& c) const {
     const auto it = control_values.find(c.id);
