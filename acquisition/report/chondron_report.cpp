@@ -70,7 +70,8 @@ json chondron_report(const ChondronChannels& roles, const std::vector<ChannelMea
   std::vector<Pair> pairs;
   for (std::size_t p = 0; p < capsules.size(); ++p) {
     for (std::size_t c = 0; c < cells.size(); ++c) {
-      if (!inside(cells[c].centroid_um, capsules[p]) || cells[c].volume_um3 >= capsules[p].enclosed_volume_um3) continue;
+      if (!inside(cells[c].centroid_um, capsules[p])) continue;
+      if (cells[c].volume_um3 >= capsules[p].enclosed_volume_um3) continue;
       double d2 = 0;
       for (int i = 0; i < 3; ++i) d2 += std::pow(cells[c].centroid_um[i] - capsules[p].centroid_um[i], 2);
       pairs.push_back({std::sqrt(d2), p, c});

@@ -76,7 +76,8 @@ bool within_factor(double measured, double truth) {
 
 }  // namespace
 
-std::vector<sim::TruthRecord> in_stack_frame(std::vector<sim::TruthRecord> truth, const std::array<double, 3>& origin_um) {
+std::vector<sim::TruthRecord> in_stack_frame(std::vector<sim::TruthRecord> truth,
+                                             const std::array<double, 3>& origin_um) {
   for (auto& r : truth) {
     for (int i = 0; i < 3; ++i) r.centroid_um[i] -= origin_um[i];
   }
@@ -126,7 +127,8 @@ std::vector<TruthMatch> match_channel(const std::string& dye,
       if (!inside(t.record.centroid_um, o)) continue;
       const double ratio = std::abs(std::log(o.volume_um3 / t.record.volume_um3));
       if (!nearest_size || ratio < nearest_ratio) nearest_size = &t, nearest_ratio = ratio;
-      if (!within_factor(o.volume_um3, t.record.volume_um3) || !within_factor(o.enclosed_volume_um3, t.enclosed_volume_um3)) {
+      if (!within_factor(o.volume_um3, t.record.volume_um3) ||
+          !within_factor(o.enclosed_volume_um3, t.enclosed_volume_um3)) {
         continue;
       }
       // Both volumes count: concentric compartments differ in one or the other.
