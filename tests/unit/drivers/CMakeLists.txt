@@ -1,3 +1,7 @@
+# The driver layer's own pieces (config nodes, dye library, registry, frames).
+# The directory label reaches the gtest-discovered tests (a list through
+# gtest_discover_tests' PROPERTIES keeps only its first element).
+set_property(DIRECTORY PROPERTY LABELS drivers)
 pinhole_add_test(drivers_unit_tests
   SOURCES config_node_test.cpp dye_library_test.cpp registry_test.cpp frame_test.cpp
   LIBS pinhole_drivers
