@@ -1,4 +1,5 @@
 #include "filters/slice_median_3d.hpp"
+#include "measure/release_storage.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -43,7 +44,7 @@ void SliceMedian3D::drop_unneeded(int k) {
   for (int j = std::max(0, k - 1); j <= std::min(depth_ - 1, k + 1); ++j) {
     if (!slices_[j].finished) return;
   }
-  slices_[k].input = {};
+  release_storage(slices_[k].input);
 }
 
 std::vector<int> SliceMedian3D::add(int k, double /*z_um*/, std::vector<float> values) {

@@ -1,4 +1,5 @@
 #include "filters/slice_smoother.hpp"
+#include "measure/release_storage.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -106,7 +107,7 @@ void SliceSmoother::drop_unneeded(int i) {
   for (int k = (*w)[0]; k <= (*w)[1]; ++k) {
     if (!slices_[k].finished) return;
   }
-  s.lateral = {};
+  release_storage(s.lateral);
 }
 
 std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> values) {

@@ -41,6 +41,7 @@
 #include "filters/slice_smoother.hpp"
 #include "measure/label_forest.hpp"
 #include "measure/mesh_edges.hpp"
+#include "measure/release_storage.hpp"
 #include "measure/slab_polygonizer.hpp"
 #include "measure/slice_labels.hpp"
 #include "measure/surface_integrals.hpp"
@@ -367,8 +368,8 @@ struct StreamingMeasurer::Impl {
       values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
       if (values[p] >= clip_level) values[p] = clipped_value;
     }
-    rec.raw8 = {};
-    rec.raw16 = {};
+    release_storage(rec.raw8);
+    release_storage(rec.raw16);
     for (int j : smoother->add(k, rec.z_um, std::move(values))) {
       slices[j].smoothed = smoother->take(j);
       slices[j].smoothed_ready = true;
@@ -432,9 +433,9 @@ struct StreamingMeasurer::Impl {
         p->in[dst] = double(v) >= level;
       }
     }
-    rec.raw8 = {};
-    rec.raw16 = {};
-    rec.smoothed = {};
+    release_storage(rec.raw8);
+    release_storage(rec.raw16);
+    release_storage(rec.smoothed);
     p->labels = mc::label_slice(p->values.data(), p->in.data(), pw, ph, level, settings.ambiguity);
     register_labels(k, p->labels, k == 0 || k == grid.depth - 1);
     rec.prepared = std::move(p);
@@ -536,8 +537,8 @@ struct StreamingMeasurer::Impl {
           add_edge_curvature(k - 1, below, PatchSums::kUpperSlice, k, above,
                              PatchSums::kLowerSlice, variance);
         });
-    rec.edges_from_lower_slab = {};
-    rec.edges_from_upper_slab = {};
+    release_storage(rec.edges_from_lower_slab);
+    release_storage(rec.edges_from_upper_slab);
   }
 
   // Stage C.

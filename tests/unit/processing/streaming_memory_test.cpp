@@ -1,0 +1,78 @@
+// The streaming bound: with a numeric iso and slices in order, the heap the
+// measurer holds does not grow with the number of slices. Counted by this
+// binary's own operator new/delete (live bytes, peak).
+
+#include <gtest/gtest.h>
+#include <malloc.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "pinhole/processing/streaming_measurer.hpp"
+
+namespace {
+std::atomic<long long> live_bytes{0}, peak_bytes{0};
+
+void* counted_alloc(std::size_t n) {
+  void* p = std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  const long long now = live_bytes += static_cast<long long>(malloc_usable_size(p));
+  long long peak = peak_bytes.load();
+  while (now > peak && !peak_bytes.compare_exchange_weak(peak, now)) {
+  }
+  return p;
+}
+void counted_free(void* p) {
+  if (!p) return;
+  live_bytes -= static_cast<long long>(malloc_usable_size(p));
+  std::free(p);
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
+
+namespace pinhole::processing {
+namespace {
+
+// A bright column through the whole stack: one object open from first slice to last.
+long long peak_while_measuring(int depth, Prefilter prefilter) {
+  constexpr int kW = 96, kH = 80;
+  std::vector<std::uint8_t> slice(kW * kH, 10);
+  for (int y = 30; y < 50; ++y) {
+    for (int x = 40; x < 60; ++x) slice[y * kW + x] = 250;
+  }
+  MeasureSettings s;
+  s.iso = 130;
+  s.prefilter = prefilter;
+  StreamingMeasurer m(Grid{kW, kH, depth, 0.2, 0.2}, s);
+  const long long before = live_bytes.load();
+  peak_bytes = before;
+  for (int k = 0; k < depth; ++k) m.push(k, 0.25 * k, SliceView{kW, kH, 8, slice.data(), 0});
+  EXPECT_EQ(m.result().objects.size(), 1u);
+  return peak_bytes.load() - before;
+}
+
+TEST(StreamingMemory, HeldMemoryDoesNotGrowWithTheNumberOfSlices) {
+  for (Prefilter prefilter : {Prefilter::None, Prefilter::Median3D, Prefilter::Gaussian3D}) {
+    const long long short_stack = peak_while_measuring(40, prefilter);
+    const long long long_stack = peak_while_measuring(400, prefilter);
+    SCOPED_TRACE(std::string(to_string(prefilter)));
+    // What may grow is per-object state kept per slab, so that the sums run in
+    // slab order whatever the arrival order: a few hundred bytes a slab, but
+    // with the blur correction (on with gaussian-3d) one patch per 4 x 4-cube
+    // tile of the surface, about 12 KB a slab for this column. A slice left
+    // behind would be 7.7 KB (8-bit) or 31 KB (float) a slice on top.
+    const long long per_slab_allowance = prefilter == Prefilter::Gaussian3D ? 15000 : 2000;
+    EXPECT_LT(long_stack - short_stack, 360 * per_slab_allowance) << short_stack << " -> " << long_stack;
+  }
+}
+
+}  // namespace
+}  // namespace pinhole::processing
