@@ -66,7 +66,12 @@ struct Shim {
   std::set<const void*> maps;   // buffers mmap() handed out
   bool trace = false;           // PINHOLE_FAKE_V4L2_TRACE=1: every ioctl on stderr
 
-  Shim() {
+  // Read on the first open(), not on the first intercepted call: under ASan
+  // that call (an mmap) comes before the environment is readable.
+  bool configured = false;
+  void configure() {
+    if (configured) return;
+    configured = true;
     if (const char* p = std::getenv("PINHOLE_FAKE_V4L2_DEVICE"); p && *p) device.path = p;
     const auto digits = device.path.find_last_not_of("0123456789");
     minor = static_cast<unsigned>(std::strtoul(device.path.c_str() + digits + 1, nullptr, 10));
@@ -102,11 +107,18 @@ Shim& shim() {
   return *s;
 }
 
-bool is_node(const char* path) { return path && shim().device.path == path; }
+bool is_node(const char* path) {
+  if (!path) return false;
+  Shim& s = shim();
+  std::lock_guard lock(s.mutex);
+  s.configure();  // the node's path is a knob too
+  return s.device.path == path;
+}
 
 int open_node(const char* path, int flags) {
   Shim& s = shim();
   std::lock_guard lock(s.mutex);
+  s.configure();
   const int mfd = s.device.open(path, flags);
   if (mfd < 0) return -1;
   const int fd = eventfd(0, (flags & O_CLOEXEC ? EFD_CLOEXEC : 0) | (flags & O_NONBLOCK ? EFD_NONBLOCK : 0));
