@@ -267,7 +267,9 @@ class SlowSink final : public FrameSink {
 TEST(FaultMatrix, SlowSinkHoldsTheEngineBackAndLosesNothing) {
   pinhole::test::TempDir dir;
   ScanOptions options;
-  options.extra_sinks.push_back({std::make_shared<SlowSink>(std::chrono::milliseconds(5)), DeliveryPolicy::Lossless, 2});
+  // 50 ms a frame: slower than the simulator renders one even under the
+  // sanitizers, so the bounded queue fills and the engine must wait.
+  options.extra_sinks.push_back({std::make_shared<SlowSink>(std::chrono::milliseconds(50)), DeliveryPolicy::Lossless, 2});
   const Scan s = run_with("[]", dir, nullptr, options);
   EXPECT_EQ(s.result.outcome.state, ScanState::Completed) << s.result.outcome.reason;
   bool seen = false;
