@@ -18,6 +18,12 @@ TEST(DaemonLoad, TwentyPollersAndFiveFollowersDuringADualPassScan) {
   auto client = daemon.client();
   constexpr int kSlices = 80;
   const std::string id = submit(client, small_plan("load", kSlices, 2));
+  // The followers must be there for the whole scan (the simulator outruns
+  // their connecting): hold it at its first slice until all five have joined.
+  follow(daemon.url(), id, [](const ReceivedEvent& e) { return e.type == "slice"; });
+  const auto paused = client.Post("/api/v1/scans/" + id + "/pause", "", "application/json");
+  ASSERT_TRUE(paused);
+  ASSERT_EQ(paused->status, 200) << paused->body;
 
   std::atomic<bool> scan_over{false};
   std::atomic<int> answers{0}, malformed{0}, pngs{0};
@@ -42,6 +48,15 @@ TEST(DaemonLoad, TwentyPollersAndFiveFollowersDuringADualPassScan) {
   std::vector<std::vector<ReceivedEvent>> followed(5);
   std::vector<std::thread> followers;
   for (int i = 0; i < 5; ++i) followers.emplace_back([&, i] { followed[i] = follow(daemon.url(), id); });
+  // (EXPECT, not ASSERT: the threads must still be joined.)
+  int tries = 0;
+  while (tries < 500 && client.Get("/api/v1/metrics")->body.find("pinhole_event_followers 5\n") == std::string::npos) {
+    ++tries;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_LT(tries, 500) << "the followers never joined";
+  const auto resumed = client.Post("/api/v1/scans/" + id + "/resume", "", "application/json");
+  EXPECT_TRUE(resumed && resumed->status == 200);
   for (auto& t : followers) t.join();
   scan_over = true;
   for (auto& t : pollers) t.join();
