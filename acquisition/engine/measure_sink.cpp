@@ -46,7 +46,6 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
     : channel_(plan.channels.at(channel_index).name),
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
-      keep_mesh_(plan.channels.at(channel_index).measure_settings.keep_mesh),
       settings_(full_settings(plan, channel_index)),
       on_result_(std::move(on_result)),
       full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_) {
@@ -98,7 +97,7 @@ std::optional<processing::MeasurementResult> MeasureSink::final_result() const {
 
 std::optional<processing::SurfaceMesh> MeasureSink::final_mesh() const {
   std::lock_guard lock(mutex_);
-  if (!final_ || !keep_mesh_) return std::nullopt;
+  if (!final_ || !settings_.keep_mesh) return std::nullopt;
   return full_.mesh();
 }
 

@@ -34,16 +34,7 @@ TEST(Prefilter, MedianRemovesSpikesAndKeepsEdges) {
 // Photon-limited data: raw marching cubes inflates the area; the 2-D median
 // removes most of it (the report's observation).
 TEST(Prefilter, MedianCutsTheNoiseAreaInflation) {
-  testing::PhantomSpec spec;
-  spec.width = spec.height = 48;
-  spec.depth = 34;
-  spec.psf_sigma_xy_um = 0.106;
-  spec.psf_sigma_z_um = 0.297;
-  spec.photons_at_plateau = 25;
-  testing::Ellipsoid e;
-  e.center_um = {4.6, 4.6, 4.4};
-  e.semi_axes_um = {3, 3, 3};
-  const auto ph = testing::render(spec, {e});
+  const auto ph = testing::photon_limited_ball();
   MeasureSettings s;
   s.iso = 130;
   s.prefilter = Prefilter::None;

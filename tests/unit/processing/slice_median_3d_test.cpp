@@ -76,16 +76,7 @@ TEST(SliceMedian3D, InOrderHoldsOnlyTheWindow) {
 // Photon-limited bead: the 3-D median removes more of raw marching cubes'
 // noise-area inflation than the report's 2-D median, for a little volume.
 TEST(SliceMedian3D, CutsTheNoiseAreaInflationMoreThanTheTwoDMedian) {
-  testing::PhantomSpec spec;
-  spec.width = spec.height = 48;
-  spec.depth = 34;
-  spec.psf_sigma_xy_um = 0.106;
-  spec.psf_sigma_z_um = 0.297;
-  spec.photons_at_plateau = 25;
-  testing::Ellipsoid e;
-  e.center_um = {4.6, 4.6, 4.4};
-  e.semi_axes_um = {3, 3, 3};
-  const auto ph = testing::render(spec, {e});
+  const auto ph = testing::photon_limited_ball();
   MeasureSettings s;
   s.iso = 130;
   s.min_object_um3 = 1.0;

@@ -37,6 +37,21 @@ inline MeasurementResult measure(const Phantom& ph, const MeasureSettings& setti
   return m.result();
 }
 
+// A 3 um ball (radius) through the notes' confocal PSF at 25 photons in its
+// interior: where raw marching cubes inflates the area and filters compete.
+inline Phantom photon_limited_ball() {
+  PhantomSpec spec;
+  spec.width = spec.height = 48;
+  spec.depth = 34;
+  spec.psf_sigma_xy_um = 0.106;
+  spec.psf_sigma_z_um = 0.297;
+  spec.photons_at_plateau = 25;
+  Ellipsoid e;
+  e.center_um = {4.6, 4.6, 4.4};
+  e.semi_axes_um = {3, 3, 3};
+  return render(spec, {e});
+}
+
 inline MeasurementResult measure(const Phantom& ph, const MeasureSettings& settings) {
   return measure(ph, settings, in_order(ph.grid.depth));
 }

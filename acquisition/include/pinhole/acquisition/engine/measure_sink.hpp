@@ -44,7 +44,6 @@ class MeasureSink final : public FrameSink {
   std::string channel_;
   int channel_index_;
   int pass_count_;
-  bool keep_mesh_;
   processing::MeasureSettings settings_;
   ResultCallback on_result_;
   mutable std::mutex mutex_;
