@@ -5,6 +5,7 @@ add_library(pinhole_processing
   measure/measure_settings.cpp
   measure/object_measurement.cpp
   measure/slice_labels.cpp
+  measure/slice_mask.cpp
   measure/streaming_measurer.cpp
   mesh/mesh_files.cpp
   mesh/surface_mesh.cpp

@@ -2,9 +2,10 @@
 
 // Polygonisation of one slab: the cubes between two z-adjacent slices.
 //
-// Input: both slices padded by one background pixel all round (so cube (0, 0)
-// spans padded pixels 0..1) as float values plus an in/out mask. For every cube
-// with both in- and out-corners the polygoniser
+// Input: both slices, read in padded coordinates (one background pixel all
+// round, so cube (0, 0) spans padded pixels 0..1), with their in/out masks.
+// The cubes with both in- and out-corners are found 64 at a time from the
+// masks' words; for each of them the polygoniser
 //   1. forms the case index (bit i = corner i is in),
 //   2. decides each ambiguous face with join_in_corners(),
 //   3. looks the polygons up in the generated case table,
@@ -14,11 +15,15 @@
 // diagonal voxels exactly where the surface joins them.
 
 #include <array>
+#include <bit>
 #include <cstdint>
+#include <type_traits>
 
 #include "measure/case_table.hpp"
 #include "measure/cube_geometry.hpp"
 #include "measure/face_decider.hpp"
+#include "measure/slice_mask.hpp"
+#include "measure/slice_samples.hpp"
 #include "pinhole/processing/measure_settings.hpp"
 
 namespace pinhole::processing::mc {
@@ -28,11 +33,9 @@ struct Vec3 {
 };
 
 struct SlabInput {
-  const float* lower = nullptr;  // padded values, row-major, stride = padded_width
-  const float* upper = nullptr;
-  const std::uint8_t* lower_in = nullptr;  // 1 where value >= iso
-  const std::uint8_t* upper_in = nullptr;
-  int padded_width = 0, padded_height = 0;
+  SliceSamples lower, upper;
+  const SliceMask* lower_in = nullptr;  // in = value >= iso; the ring is out
+  const SliceMask* upper_in = nullptr;
   double x0_um = 0, y0_um = 0;  // physical position of padded pixel (0, 0)
   double pixel_x_um = 1, pixel_y_um = 1;
   double z_lower_um = 0, z_upper_um = 1;
@@ -51,87 +54,148 @@ struct CubeLoop {
   const std::array<Vec3, 13>* vertex = nullptr;
 };
 
-// on_loop(const CubeLoop&); on_side_face(cube_x, cube_y, face, join_in).
-template <class OnLoop, class OnSideFace>
-void polygonize_slab(const SlabInput& in, OnLoop&& on_loop, OnSideFace&& on_side_face) {
+namespace detail {
+
+// Bits x and x + 1 of a mask row (the spare word makes x + 1 always readable).
+inline unsigned pair_bits(const std::uint64_t* row, int x) {
+  const int w = x >> 6, b = x & 63;
+  std::uint64_t v = row[w] >> b;
+  if (b == 63) v |= row[w + 1] << 1;
+  return unsigned(v & 3);
+}
+
+// The eight corner samples of cube (cx, cy). T is the slices' common sample
+// type; T = void (a virtual slice, or two types) reads through
+// SliceSamples::at(), as do the cubes that touch the ring.
+template <class T>
+inline void cube_samples(const SlabInput& in, int cx, int cy, double v[8]) {
+  const int pw = in.lower_in->padded_width(), ph = in.lower_in->padded_height();
+  if constexpr (!std::is_void_v<T>) {
+    if (cx >= 1 && cy >= 1 && cx + 2 < pw && cy + 2 < ph) {
+      const int w = in.lower.width;
+      const std::size_t i = std::size_t(cy - 1) * w + (cx - 1);
+      const T* lo = static_cast<const T*>(in.lower.data) + i;
+      const T* up = static_cast<const T*>(in.upper.data) + i;
+      v[0] = lo[0], v[1] = lo[1], v[2] = lo[w + 1], v[3] = lo[w];
+      v[4] = up[0], v[5] = up[1], v[6] = up[w + 1], v[7] = up[w];
+      return;
+    }
+  }
+  for (int c = 0; c < 8; ++c) {
+    const int* o = kCornerOffset[c];
+    v[c] = (o[2] ? in.upper : in.lower).at(cx + o[0], cy + o[1]);
+  }
+}
+
+template <class T, class OnLoop, class OnSideFace>
+void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_side_face) {
   const CaseTable& table = CaseTable::instance();
-  const int pw = in.padded_width;
+  const int ph = in.lower_in->padded_height(), words = in.lower_in->words_per_row();
   std::array<Vec3, 13> vertex;
-  for (int cy = 0; cy + 1 < in.padded_height; ++cy) {
-    const std::uint8_t* m0 = in.lower_in + std::size_t(cy) * pw;
-    const std::uint8_t* m1 = in.upper_in + std::size_t(cy) * pw;
-    for (int cx = 0; cx + 1 < pw; ++cx) {
-      // Stage 1: case index.
-      const int cube_case = m0[cx] | (m0[cx + 1] << 1) | (m0[cx + 1 + pw] << 2) |
-                            (m0[cx + pw] << 3) | (m1[cx] << 4) | (m1[cx + 1] << 5) |
-                            (m1[cx + 1 + pw] << 6) | (m1[cx + pw] << 7);
-      if (cube_case == 0 || cube_case == 255) continue;
+  for (int cy = 0; cy + 1 < ph; ++cy) {
+    const std::uint64_t* l0 = in.lower_in->row(cy);
+    const std::uint64_t* l1 = in.lower_in->row(cy + 1);
+    const std::uint64_t* u0 = in.upper_in->row(cy);
+    const std::uint64_t* u1 = in.upper_in->row(cy + 1);
+    for (int w = 0; w < words; ++w) {
+      // Cube cx has corners at x = cx, cx + 1 of the four rows: it is cut by
+      // the surface when some of those bits are set and not all.
+      const std::uint64_t any = l0[w] | l1[w] | u0[w] | u1[w];
+      const std::uint64_t all = l0[w] & l1[w] & u0[w] & u1[w];
+      const bool last = w + 1 == words;
+      const std::uint64_t any_next = last ? 0 : l0[w + 1] | l1[w + 1] | u0[w + 1] | u1[w + 1];
+      const std::uint64_t all_next = last ? 0 : l0[w + 1] & l1[w + 1] & u0[w + 1] & u1[w + 1];
+      const std::uint64_t cut =
+          (any | (any >> 1) | (any_next << 63)) & ~(all & ((all >> 1) | (all_next << 63)));
+      for (std::uint64_t m = cut; m; m &= m - 1) {
+        const int cx = (w << 6) + std::countr_zero(m);
+        // Stage 1: case index.
+        const unsigned a = pair_bits(l0, cx), b = pair_bits(l1, cx);
+        const unsigned c = pair_bits(u0, cx), d = pair_bits(u1, cx);
+        const int cube_case = int(a | ((b & 2) << 1) | ((b & 1) << 3) | (c << 4) | ((d & 2) << 5) |
+                                  ((d & 1) << 7));
+        double v[8];
+        cube_samples<T>(in, cx, cy, v);
 
-      const std::size_t base = std::size_t(cy) * pw + cx;
-      const std::size_t corner_index[8] = {base,      base + 1, base + 1 + pw, base + pw,
-                                           base,      base + 1, base + 1 + pw, base + pw};
-      double v[8];
-      for (int c = 0; c < 8; ++c) {
-        v[c] = (c < 4 ? in.lower : in.upper)[corner_index[c]];
-      }
-
-      // Stage 2: decisions on the ambiguous faces.
-      const std::uint8_t ambiguous = table.ambiguous(cube_case);
-      int join_mask = 0;
-      for (int f = 0; f < 6; ++f) {
-        if (!((ambiguous >> f) & 1)) continue;
-        const int* fc = kFaceCorners[f];
-        const bool first_in = (cube_case >> fc[0]) & 1;
-        const int p = first_in ? fc[0] : fc[1], q = first_in ? fc[2] : fc[3];
-        const int r = first_in ? fc[1] : fc[0], s = first_in ? fc[3] : fc[2];
-        const bool join = join_in_corners(v[p], v[q], v[r], v[s], in.iso, in.ambiguity);
-        if (join) join_mask |= 1 << f;
-        if (f == kFaceMinusX || f == kFaceMinusY) on_side_face(cx, cy, f, join);
-      }
-
-      // Stage 3: polygons.
-      const CaseEntry& entry = table.entry(cube_case, join_mask);
-
-      // Stage 4: vertices. Computed from the edge's own corners in a fixed
-      // (low -> high) direction, so every cube sharing an edge gets the same bits.
-      for (int e = 0; e < 12; ++e) {
-        if (!((entry.edge_mask >> e) & 1)) continue;
-        const int lo = kEdgeCorners[e][0], hi = kEdgeCorners[e][1];
-        const double t =
-            in.vertices == VertexMode::Exact ? (in.iso - v[lo]) / (v[hi] - v[lo]) : 0.5;
-        const int gx = cx + kCornerOffset[lo][0], gy = cy + kCornerOffset[lo][1];
-        Vec3 p{in.x0_um + gx * in.pixel_x_um, in.y0_um + gy * in.pixel_y_um,
-               kCornerOffset[lo][2] ? in.z_upper_um : in.z_lower_um};
-        switch (edge_axis(e)) {
-          case 0:
-            p.x = in.x0_um + (gx + t) * in.pixel_x_um;
-            break;
-          case 1:
-            p.y = in.y0_um + (gy + t) * in.pixel_y_um;
-            break;
-          default:
-            p.z = in.z_lower_um + t * (in.z_upper_um - in.z_lower_um);
-            break;
+        // Stage 2: decisions on the ambiguous faces.
+        const std::uint8_t ambiguous = table.ambiguous(cube_case);
+        int join_mask = 0;
+        for (int f = 0; ambiguous >> f; ++f) {
+          if (!((ambiguous >> f) & 1)) continue;
+          const int* fc = kFaceCorners[f];
+          const bool first_in = (cube_case >> fc[0]) & 1;
+          const int p = first_in ? fc[0] : fc[1], q = first_in ? fc[2] : fc[3];
+          const int r = first_in ? fc[1] : fc[0], s = first_in ? fc[3] : fc[2];
+          const bool join = join_in_corners(v[p], v[q], v[r], v[s], in.iso, in.ambiguity);
+          if (join) join_mask |= 1 << f;
+          if (f == kFaceMinusX || f == kFaceMinusY) on_side_face(cx, cy, f, join);
         }
-        vertex[e] = p;
-      }
 
-      // Stage 5: hand over the loops.
-      for (int l = 0; l < entry.loop_count; ++l) {
-        if ((entry.loop_has_center >> l) & 1) {
-          Vec3 c;
-          const int n = entry.loop_begin[l + 1] - entry.loop_begin[l];
-          for (int i = entry.loop_begin[l]; i < entry.loop_begin[l + 1]; ++i) {
-            const Vec3& p = vertex[entry.loop_edges[i]];
-            c.x += p.x;
-            c.y += p.y;
-            c.z += p.z;
+        // Stage 3: polygons.
+        const CaseEntry& entry = table.entry(cube_case, join_mask);
+
+        // Stage 4: vertices. Computed from the edge's own corners in a fixed
+        // (low -> high) direction, so every cube sharing an edge gets the same bits.
+        for (unsigned edges = entry.edge_mask; edges; edges &= edges - 1) {
+          const int e = std::countr_zero(edges);
+          const int lo = kEdgeCorners[e][0], hi = kEdgeCorners[e][1];
+          const double t =
+              in.vertices == VertexMode::Exact ? (in.iso - v[lo]) / (v[hi] - v[lo]) : 0.5;
+          const int gx = cx + kCornerOffset[lo][0], gy = cy + kCornerOffset[lo][1];
+          Vec3 p{in.x0_um + gx * in.pixel_x_um, in.y0_um + gy * in.pixel_y_um,
+                 kCornerOffset[lo][2] ? in.z_upper_um : in.z_lower_um};
+          switch (edge_axis(e)) {
+            case 0:
+              p.x = in.x0_um + (gx + t) * in.pixel_x_um;
+              break;
+            case 1:
+              p.y = in.y0_um + (gy + t) * in.pixel_y_um;
+              break;
+            default:
+              p.z = in.z_lower_um + t * (in.z_upper_um - in.z_lower_um);
+              break;
           }
-          vertex[CaseEntry::kLoopCenter] = {c.x / n, c.y / n, c.z / n};
+          vertex[e] = p;
         }
-        on_loop(CubeLoop{cx, cy, &entry, l, &vertex});
+
+        // Stage 5: hand over the loops.
+        for (int l = 0; l < entry.loop_count; ++l) {
+          if ((entry.loop_has_center >> l) & 1) {
+            Vec3 center;
+            const int n = entry.loop_begin[l + 1] - entry.loop_begin[l];
+            for (int i = entry.loop_begin[l]; i < entry.loop_begin[l + 1]; ++i) {
+              const Vec3& p = vertex[entry.loop_edges[i]];
+              center.x += p.x;
+              center.y += p.y;
+              center.z += p.z;
+            }
+            vertex[CaseEntry::kLoopCenter] = {center.x / n, center.y / n, center.z / n};
+          }
+          on_loop(CubeLoop{cx, cy, &entry, l, &vertex});
+        }
       }
     }
+  }
+}
+
+}  // namespace detail
+
+// on_loop(const CubeLoop&); on_side_face(cube_x, cube_y, face, join_in).
+// Cubes come in raster order (cy, then cx), as the patch sums expect.
+template <class OnLoop, class OnSideFace>
+void polygonize_slab(const SlabInput& in, OnLoop&& on_loop, OnSideFace&& on_side_face) {
+  if (!in.lower_in->any() && !in.upper_in->any()) return;
+  const bool typed = !in.lower.is_virtual() && !in.upper.is_virtual() &&
+                     in.lower.type == in.upper.type;
+  using Type = SliceSamples::Type;
+  if (typed && in.lower.type == Type::U8) {
+    detail::polygonize_slab_as<std::uint8_t>(in, on_loop, on_side_face);
+  } else if (typed && in.lower.type == Type::U16) {
+    detail::polygonize_slab_as<std::uint16_t>(in, on_loop, on_side_face);
+  } else if (typed) {
+    detail::polygonize_slab_as<float>(in, on_loop, on_side_face);
+  } else {
+    detail::polygonize_slab_as<void>(in, on_loop, on_side_face);
   }
 }
 

@@ -1,6 +1,7 @@
 #include "measure/slice_labels.hpp"
 
-#include <numeric>
+#include <algorithm>
+#include <bit>
 
 #include "measure/face_decider.hpp"
 
@@ -25,56 +26,118 @@ void unite(std::vector<std::int32_t>& parent, int a, int b) {
   }
 }
 
+// First x >= from whose bit equals value, or end.
+int next_bit(const std::uint64_t* words, int from, int end, bool value) {
+  int w = from >> 6;
+  std::uint64_t word = (value ? words[w] : ~words[w]) & (~std::uint64_t(0) << (from & 63));
+  while (!word) {
+    if ((++w << 6) >= end) return end;
+    word = value ? words[w] : ~words[w];
+  }
+  return std::min(end, (w << 6) + std::countr_zero(word));
+}
+
+// Scratch reused across calls (union-find parents, label of each root), so
+// labelling allocates nothing once warm.
+thread_local std::vector<std::int32_t> t_parent, t_root_label;
+
 }  // namespace
 
-SliceLabels label_slice(const float* values, const std::uint8_t* in, int pw, int ph, double iso,
-                        AmbiguityMode mode) {
-  const std::size_t n = std::size_t(pw) * ph;
-  std::vector<std::int32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
+int SliceLabels::run_at(int x, int y) const {
+  const auto first = runs.begin() + row_begin[y], last = runs.begin() + row_begin[y + 1];
+  const auto it = std::upper_bound(first, last, x, [](int v, const Run& r) { return v < r.begin; });
+  return int(it - runs.begin()) - 1;
+}
+
+void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, AmbiguityMode mode,
+                 SliceLabels& out) {
+  const int pw = mask.padded_width(), ph = mask.padded_height(), words = mask.words_per_row();
+  out.padded_width = pw;
+  out.padded_height = ph;
+  out.row_begin.clear();
+  out.runs.clear();
+  out.is_in.clear();
+  out.voxels.clear();
+  out.edge.clear();
+  out.count = 0;
+
+  // Runs, row by row: alternate out / in starting out (the ring).
   for (int y = 0; y < ph; ++y) {
-    for (int x = 0; x < pw; ++x) {
-      const int p = y * pw + x;
-      if (x > 0 && in[p] == in[p - 1]) unite(parent, p, p - 1);
-      if (y > 0 && in[p] == in[p - pw]) unite(parent, p, p - pw);
-      if (x > 0 && y > 0) {
-        // The 2x2 block with corners a (x-1,y-1), b (x,y-1), c (x,y), d (x-1,y).
-        const int a = p - pw - 1, b = p - pw, c = p, d = p - 1;
-        if (in[a] == in[c] && in[b] == in[d] && in[a] != in[b]) {
-          const int pi = in[a] ? a : b, qi = in[a] ? c : d;
-          const int ri = in[a] ? b : a, si = in[a] ? d : c;
-          const bool join = join_in_corners(values[pi], values[qi], values[ri], values[si], iso, mode);
-          if (join) {
-            unite(parent, pi, qi);
-          } else {
-            unite(parent, ri, si);
-          }
+    out.row_begin.push_back(std::int32_t(out.runs.size()));
+    const std::uint64_t* bits = mask.row(y);
+    int x = 0;
+    bool in = false;
+    while (x < pw) {
+      out.runs.push_back({x, 0});
+      x = next_bit(bits, x, pw, !in);
+      in = !in;
+    }
+  }
+  out.row_begin.push_back(std::int32_t(out.runs.size()));
+
+  auto& parent = t_parent;
+  parent.resize(out.runs.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = std::int32_t(i);
+  for (int y = 1; y < ph; ++y) {
+    // 4-neighbours across rows: overlapping runs of one class (runs alternate
+    // from out, so a run's class is the parity of its index within the row).
+    const int a0 = out.row_begin[y - 1], a1 = out.row_begin[y];
+    const int b0 = a1, b1 = out.row_begin[y + 1];
+    for (int i = a0, j = b0; i < a1 && j < b1;) {
+      if (((i - a0) & 1) == ((j - b0) & 1)) unite(parent, i, j);
+      const int ei = out.run_end(i, y - 1), ej = out.run_end(j, y);
+      if (ei <= ej) ++i;
+      if (ej <= ei) ++j;
+    }
+    // Diagonals: the 2x2 blocks a (x-1, y-1), b (x, y-1), c (x, y), d (x-1, y)
+    // with a == c != b == d, found 64 at a time.
+    const std::uint64_t* up = mask.row(y - 1);
+    const std::uint64_t* lo = mask.row(y);
+    for (int w = 0; w < words; ++w) {
+      const std::uint64_t u = up[w], l = lo[w];
+      const std::uint64_t u1 = (u << 1) | (w ? up[w - 1] >> 63 : 0);  // bit x = up[x - 1]
+      const std::uint64_t l1 = (l << 1) | (w ? lo[w - 1] >> 63 : 0);
+      for (std::uint64_t m = ~(u1 ^ l) & ~(u ^ l1) & (u1 ^ u); m; m &= m - 1) {
+        const int x = (w << 6) + std::countr_zero(m);
+        const bool a_in = mask.in(x - 1, y - 1);
+        // p, q: the in-corners; r, s: the out-corners.
+        const int px = a_in ? x - 1 : x, py = y - 1, qx = a_in ? x : x - 1, qy = y;
+        const int rx = a_in ? x : x - 1, ry = y - 1, sx = a_in ? x - 1 : x, sy = y;
+        const bool join = join_in_corners(values.at(px, py), values.at(qx, qy), values.at(rx, ry),
+                                          values.at(sx, sy), iso, mode);
+        if (join) {
+          unite(parent, out.run_at(px, py), out.run_at(qx, qy));
+        } else {
+          unite(parent, out.run_at(rx, ry), out.run_at(sx, sy));
         }
       }
     }
   }
-  SliceLabels out;
-  out.label.assign(n, -1);
-  std::vector<std::int32_t> root_label(n, -1);
+
+  auto& root_label = t_root_label;
+  root_label.assign(out.runs.size(), -1);
   for (int y = 0; y < ph; ++y) {
-    for (int x = 0; x < pw; ++x) {
-      const int p = y * pw + x;
-      const int r = find(parent, p);
+    for (int i = out.row_begin[y]; i < out.row_begin[y + 1]; ++i) {
+      const int r = find(parent, i);
+      const bool in = (i - out.row_begin[y]) & 1;
       if (root_label[r] < 0) {
         root_label[r] = out.count++;
-        out.is_in.push_back(in[p]);
+        out.is_in.push_back(in);
         out.voxels.push_back(0);
         out.edge.push_back(0);
       }
       const int l = root_label[r];
-      out.label[p] = l;
-      const bool ring = x == 0 || y == 0 || x == pw - 1 || y == ph - 1;
-      const bool next_to_ring = x == 1 || y == 1 || x == pw - 2 || y == ph - 2;
-      if (!ring) out.voxels[l] += in[p];
-      if (ring || (in[p] && next_to_ring)) out.edge[l] = 1;
+      out.runs[i].label = l;
+      const int begin = out.runs[i].begin, end = out.run_end(i, y);
+      if (in) {
+        out.voxels[l] += std::uint64_t(end - begin);
+        // In-pixels next to the ring: the object touches the stack's border.
+        if (y == 1 || y == ph - 2 || begin == 1 || end == pw - 1) out.edge[l] = 1;
+      } else if (y == 0 || y == ph - 1 || begin == 0 || end == pw) {
+        out.edge[l] = 1;
+      }
     }
   }
-  return out;
 }
 
 }  // namespace pinhole::processing::mc

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "measure/slice_mask.hpp"
+#include "measure/slice_samples.hpp"
 #include "pinhole/processing/measure_settings.hpp"
 
 namespace pinhole::processing::mc {
@@ -13,15 +15,34 @@ namespace pinhole::processing::mc {
 // and its decision joins the in-corners; out-pixels across the blocks whose
 // decision separates them. Both slabs next to the slice see the same faces, so
 // the 2-D labels agree with the mesh of either slab.
+//
+// Stored as runs: each padded row is a sequence of maximal runs of one class,
+// out, in, out, ..., out (the ring makes every row begin and end out), and
+// union-find works on runs, not pixels. Labels are numbered in raster order of
+// their first pixel.
 struct SliceLabels {
-  std::vector<std::int32_t> label;    // per padded pixel, 0..count-1 in raster order
+  struct Run {
+    std::int32_t begin = 0;  // padded x; the run ends where the row's next run begins
+    std::int32_t label = 0;
+  };
+  int padded_width = 0, padded_height = 0;
+  std::vector<std::int32_t> row_begin;  // padded_height + 1 offsets into runs
+  std::vector<Run> runs;
   std::vector<std::uint8_t> is_in;    // per label
   std::vector<std::uint64_t> voxels;  // per label: pixels of the real (unpadded) slice
   std::vector<std::uint8_t> edge;     // per label: touches the padding ring
   int count = 0;
+
+  int run_end(int run, int y) const {
+    return run + 1 < row_begin[y + 1] ? runs[run + 1].begin : padded_width;
+  }
+  // The run of row y holding padded pixel x.
+  int run_at(int x, int y) const;
+  int label_at(int x, int y) const { return runs[run_at(x, y)].label; }
 };
 
-SliceLabels label_slice(const float* values, const std::uint8_t* in, int padded_width,
-                        int padded_height, double iso, AmbiguityMode mode);
+// Labels mask (values give the ambiguous blocks' decisions); reuses out's storage.
+void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, AmbiguityMode mode,
+                 SliceLabels& out);
 
 }  // namespace pinhole::processing::mc

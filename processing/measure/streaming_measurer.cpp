@@ -4,8 +4,10 @@
 // scale) and keeps a compact copy of its pixels, prefiltered (2-D median) if
 // asked: everything downstream, the auto iso included, sees the filtered data.
 // Stage B - slice preparation, once the iso-level is known and a slab needs the
-// slice: the pixels are padded by one background pixel all round, classified
-// (in = value >= iso) and labelled into 2-D components (slice_labels.hpp).
+// slice: the pixels, read as if padded by one background pixel all round
+// (slice_samples.hpp), are classified into a bit mask (in = value >= iso,
+// slice_mask.hpp) and labelled into 2-D components, run by run
+// (slice_labels.hpp).
 // The virtual slices below index 0 and above depth-1 are pure background,
 // placed one neighbouring z-step away.
 // Stage C - slab measurement, as soon as both slices of a slab are present:
@@ -33,6 +35,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
@@ -42,6 +45,8 @@
 #include "measure/label_forest.hpp"
 #include "measure/mesh_edges.hpp"
 #include "measure/release_storage.hpp"
+#include "measure/sample_range.hpp"
+#include "measure/spare_buffers.hpp"
 #include "measure/slab_polygonizer.hpp"
 #include "measure/slice_labels.hpp"
 #include "measure/surface_integrals.hpp"
@@ -87,10 +92,11 @@ struct PatchKeyHash {
 // an object's radius of curvature.
 constexpr int kCurvatureTileCubes = 4;
 
-// A slice once classified and labelled (stage B).
+// A slice once classified and labelled (stage B). Its samples stay where
+// they are (SliceRecord), read in padded coordinates through samples.
 struct PreparedSlice {
-  std::vector<float> values;       // padded
-  std::vector<std::uint8_t> in;    // padded
+  mc::SliceSamples samples;
+  mc::SliceMask in;
   mc::SliceLabels labels;
 };
 
@@ -295,6 +301,7 @@ struct StreamingMeasurer::Impl {
     const auto* src = static_cast<const std::uint8_t*>(v.data);
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     if (bits == 8) {
+      rec.raw8 = spare8.take();
       rec.raw8.resize(std::size_t(v.width) * v.height);
       for (int y = 0; y < v.height; ++y) {
         std::memcpy(&rec.raw8[std::size_t(y) * v.width], src + stride * y, row_bytes);
@@ -304,10 +311,9 @@ struct StreamingMeasurer::Impl {
         median_3x3(rec.raw8.data(), filtered.data(), v.width, v.height);
         rec.raw8.swap(filtered);
       }
-      const auto [mn, mx] = std::minmax_element(rec.raw8.begin(), rec.raw8.end());
-      lo = *mn;
-      hi = *mx;
+      std::tie(lo, hi) = mc::sample_range(rec.raw8.data(), rec.raw8.size());
     } else {
+      rec.raw16 = spare16.take();
       rec.raw16.resize(std::size_t(v.width) * v.height);
       for (int y = 0; y < v.height; ++y) {
         std::memcpy(&rec.raw16[std::size_t(y) * v.width], src + stride * y, row_bytes);
@@ -317,9 +323,7 @@ struct StreamingMeasurer::Impl {
         median_3x3(rec.raw16.data(), filtered.data(), v.width, v.height);
         rec.raw16.swap(filtered);
       }
-      const auto [mn, mx] = std::minmax_element(rec.raw16.begin(), rec.raw16.end());
-      lo = *mn;
-      hi = *mx;
+      std::tie(lo, hi) = mc::sample_range(rec.raw16.data(), rec.raw16.size());
     }
     data_min = std::min(data_min, lo);
     data_max = std::max(data_max, hi);
@@ -368,8 +372,8 @@ struct StreamingMeasurer::Impl {
       values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
       if (values[p] >= clip_level) values[p] = clipped_value;
     }
-    release_storage(rec.raw8);
-    release_storage(rec.raw16);
+    spare8.give(rec.raw8);
+    spare16.give(rec.raw16);
     for (int j : smoother->add(k, rec.z_um, std::move(values))) {
       slices[j].smoothed = smoother->take(j);
       slices[j].smoothed_ready = true;
@@ -407,39 +411,67 @@ struct StreamingMeasurer::Impl {
     if (k < 0 || k >= grid.depth) {
       if (!virtual_slice) {
         virtual_slice = std::make_unique<PreparedSlice>();
-        virtual_slice->values.assign(std::size_t(pw) * ph, float(pad_value()));
-        virtual_slice->in.assign(std::size_t(pw) * ph, 0);
-        virtual_slice->labels = mc::label_slice(virtual_slice->values.data(),
-                                                virtual_slice->in.data(), pw, ph, *iso,
-                                                settings.ambiguity);
+        virtual_slice->samples = samples_of(k);
+        virtual_slice->in.clear(pw, ph);
+        mc::label_slice(virtual_slice->in, virtual_slice->samples, *iso, settings.ambiguity,
+                        virtual_slice->labels);
       }
       register_labels(k, virtual_slice->labels, false);
       return *virtual_slice;
     }
     SliceRecord& rec = slices[k];
     if (rec.prepared) return *rec.prepared;
-    auto p = std::make_unique<PreparedSlice>();
-    p->values.assign(std::size_t(pw) * ph, float(pad_value()));
-    p->in.assign(std::size_t(pw) * ph, 0);
-    const double level = *iso;
-    for (int y = 0; y < grid.height; ++y) {
-      for (int x = 0; x < grid.width; ++x) {
-        const std::size_t src = std::size_t(y) * grid.width + x;
-        const float v = smoother ? rec.smoothed[src]
-                        : bits == 8 ? float(rec.raw8[src])
-                                    : float(rec.raw16[src]);
-        const std::size_t dst = std::size_t(y + 1) * pw + x + 1;
-        p->values[dst] = v;
-        p->in[dst] = double(v) >= level;
-      }
-    }
-    release_storage(rec.raw8);
-    release_storage(rec.raw16);
-    release_storage(rec.smoothed);
-    p->labels = mc::label_slice(p->values.data(), p->in.data(), pw, ph, level, settings.ambiguity);
+    std::unique_ptr<PreparedSlice> p = take_prepared_buffers();
+    p->samples = samples_of(k);
+    p->in.classify(p->samples, *iso);
+    mc::label_slice(p->in, p->samples, *iso, settings.ambiguity, p->labels);
     register_labels(k, p->labels, k == 0 || k == grid.depth - 1);
     rec.prepared = std::move(p);
     return *rec.prepared;
+  }
+
+  // Slice k's samples as the polygoniser reads them: the raw copy, or the
+  // 3-D prefilter's output; beyond the stack, a virtual slice of padding.
+  mc::SliceSamples samples_of(int k) const {
+    mc::SliceSamples out;
+    out.width = grid.width;
+    out.height = grid.height;
+    // The padding value as the float it always was, so the bits do not change.
+    out.pad = double(float(pad_value()));
+    if (k < 0 || k >= grid.depth) return out;
+    const SliceRecord& rec = slices[k];
+    if (smoother) {
+      out.data = rec.smoothed.data();
+      out.type = mc::SliceSamples::Type::F32;
+    } else if (bits == 8) {
+      out.data = rec.raw8.data();
+      out.type = mc::SliceSamples::Type::U8;
+    } else {
+      out.data = rec.raw16.data();
+      out.type = mc::SliceSamples::Type::U16;
+    }
+    return out;
+  }
+
+  mc::SpareBuffers<std::uint8_t> spare8;
+  mc::SpareBuffers<std::uint16_t> spare16;
+  // Prepared slices are recycled once released: their masks and run lists
+  // keep their capacity, so steady-state streaming allocates nothing there.
+  std::vector<std::unique_ptr<PreparedSlice>> spare_prepared;
+  std::unique_ptr<PreparedSlice> take_prepared_buffers() {
+    if (spare_prepared.empty()) return std::make_unique<PreparedSlice>();
+    std::unique_ptr<PreparedSlice> p = std::move(spare_prepared.back());
+    spare_prepared.pop_back();
+    return p;
+  }
+  void release_slice(int k) {
+    SliceRecord& rec = slices[k];
+    if (rec.prepared && spare_prepared.size() < 4) spare_prepared.push_back(std::move(rec.prepared));
+    rec.prepared.reset();
+    spare8.give(rec.raw8);
+    spare16.give(rec.raw16);
+    release_storage(rec.smoothed);
+    rec.released = true;
   }
 
   void register_labels(int k, const mc::SliceLabels& labels, bool end_slice) {
@@ -555,18 +587,24 @@ struct StreamingMeasurer::Impl {
         joins.emplace_back(lower_label, upper_label);
       }
     };
-    const std::size_t n = std::size_t(pw) * ph;
-    for (std::size_t p = 0; p < n; ++p) {
-      if (lower.in[p] == upper.in[p]) join(ll.label[p], ul.label[p]);
+    // Row by row, the overlapping runs of one class (the runs of both rows
+    // alternate from out, so a run's class is its parity within the row).
+    for (int y = 0; y < ph; ++y) {
+      const int a0 = ll.row_begin[y], a1 = ll.row_begin[y + 1];
+      const int b0 = ul.row_begin[y], b1 = ul.row_begin[y + 1];
+      for (int i = a0, j = b0; i < a1 && j < b1;) {
+        if (((i - a0) & 1) == ((j - b0) & 1)) join(ll.runs[i].label, ul.runs[j].label);
+        const int ei = ll.run_end(i, y), ej = ul.run_end(j, y);
+        if (ei <= ej) ++i;
+        if (ej <= ei) ++j;
+      }
     }
 
     mc::SlabInput in;
-    in.lower = lower.values.data();
-    in.upper = upper.values.data();
-    in.lower_in = lower.in.data();
-    in.upper_in = upper.in.data();
-    in.padded_width = pw;
-    in.padded_height = ph;
+    in.lower = lower.samples;
+    in.upper = upper.samples;
+    in.lower_in = &lower.in;
+    in.upper_in = &upper.in;
     in.x0_um = -grid.pixel_x_um;
     in.y0_um = -grid.pixel_y_um;
     in.pixel_x_um = grid.pixel_x_um;
@@ -579,8 +617,8 @@ struct StreamingMeasurer::Impl {
 
     auto label_at = [&](int cx, int cy, int corner) {
       const int* o = mc::kCornerOffset[corner];
-      const std::size_t p = std::size_t(cy + o[1]) * pw + cx + o[0];
-      return o[2] ? std::pair{s + 1, ul.label[p]} : std::pair{s, ll.label[p]};
+      return o[2] ? std::pair{s + 1, ul.label_at(cx + o[0], cy + o[1])}
+                  : std::pair{s, ll.label_at(cx + o[0], cy + o[1])};
     };
 
     std::unordered_map<PatchKey, std::size_t, PatchKeyHash> index;
@@ -644,8 +682,7 @@ struct StreamingMeasurer::Impl {
           const int* fc = mc::kFaceCorners[face];
           auto corner_in = [&](int corner) {
             const int* o = mc::kCornerOffset[corner];
-            const std::size_t p = std::size_t(cy + o[1]) * pw + cx + o[0];
-            return (o[2] ? upper.in[p] : lower.in[p]) != 0;
+            return (o[2] ? upper.in : lower.in).in(cx + o[0], cy + o[1]);
           };
           const bool first_in = corner_in(fc[0]);
           const bool use_first = first_in == join_in;
@@ -700,10 +737,7 @@ struct StreamingMeasurer::Impl {
     // Release slices whose two slabs are both done.
     for (int k : {s, s + 1}) {
       if (k < 0 || k >= grid.depth) continue;
-      if (slabs[k].measured && slabs[k + 1].measured) {
-        slices[k].prepared.reset();
-        slices[k].released = true;
-      }
+      if (slabs[k].measured && slabs[k + 1].measured) release_slice(k);
     }
   }
 

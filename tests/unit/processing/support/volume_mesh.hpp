@@ -24,28 +24,29 @@ struct WeldedMesh {
 inline WeldedMesh mesh_volume(const std::vector<float>& values, int w, int h, int d, double iso,
                               AmbiguityMode mode, VertexMode vertices = VertexMode::Exact) {
   const int pw = w + 2, ph = h + 2, pd = d + 2;
-  const float pad = float(iso - 1.0);
-  std::vector<std::vector<float>> slice(pd, std::vector<float>(std::size_t(pw) * ph, pad));
-  std::vector<std::vector<std::uint8_t>> in(pd, std::vector<std::uint8_t>(std::size_t(pw) * ph, 0));
-  for (int z = 0; z < d; ++z) {
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const float v = values[x + std::size_t(y) * w + std::size_t(z) * w * h];
-        slice[z + 1][(y + 1) * pw + x + 1] = v;
-        in[z + 1][(y + 1) * pw + x + 1] = v >= iso;
-      }
+  // Slices 0 and pd - 1 are the virtual background slices beyond the volume.
+  std::vector<mc::SliceSamples> slice(pd);
+  std::vector<mc::SliceMask> in(pd);
+  for (int z = 0; z < pd; ++z) {
+    slice[z].width = w;
+    slice[z].height = h;
+    slice[z].type = mc::SliceSamples::Type::F32;
+    slice[z].pad = double(float(iso - 1.0));
+    if (z == 0 || z == pd - 1) {
+      in[z].clear(pw, ph);
+    } else {
+      slice[z].data = values.data() + std::size_t(z - 1) * w * h;
+      in[z].classify(slice[z], iso);
     }
   }
   WeldedMesh mesh;
   const auto& table = mc::CaseTable::instance();
   for (int s = 0; s + 1 < pd; ++s) {
     mc::SlabInput input;
-    input.lower = slice[s].data();
-    input.upper = slice[s + 1].data();
-    input.lower_in = in[s].data();
-    input.upper_in = in[s + 1].data();
-    input.padded_width = pw;
-    input.padded_height = ph;
+    input.lower = slice[s];
+    input.upper = slice[s + 1];
+    input.lower_in = &in[s];
+    input.upper_in = &in[s + 1];
     input.z_lower_um = s;
     input.z_upper_um = s + 1;
     input.iso = iso;

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "measure/slice_samples.hpp"
+
+namespace pinhole::processing::mc {
+
+// The in/out classification (in = value >= iso) of one padded slice, one bit
+// per pixel, 64 pixels a word: bit x of row y's words is padded pixel (x, y).
+// The padding ring is always out. Stages downstream work a word at a time:
+// the labeller finds runs with bit scans, the polygoniser finds the cubes
+// with both in- and out-corners with a few word operations per 64 cubes, so
+// empty and solid stretches of a slice cost almost nothing.
+class SliceMask {
+ public:
+  // Classifies samples (not virtual) against iso; reuses this mask's storage.
+  void classify(const SliceSamples& samples, double iso);
+  // A mask with no in-pixel (the virtual slices beyond the stack).
+  void clear(int padded_width, int padded_height);
+
+  int padded_width() const { return pw_; }
+  int padded_height() const { return ph_; }
+  int words_per_row() const { return words_; }
+  const std::uint64_t* row(int y) const { return bits_.data() + std::size_t(y) * words_; }
+  bool in(int x, int y) const { return (row(y)[x >> 6] >> (x & 63)) & 1; }
+  bool any() const { return any_; }
+
+ private:
+  void resize(int padded_width, int padded_height);
+
+  int pw_ = 0, ph_ = 0, words_ = 0;
+  bool any_ = false;
+  // One spare word per row beyond the padded width (always 0), so that a
+  // cube's +x corner bit can be read from the next word without a bounds test.
+  std::vector<std::uint64_t> bits_;
+};
+
+}  // namespace pinhole::processing::mc

@@ -1,0 +1,72 @@
+#include "measure/slice_mask.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace pinhole::processing {
+namespace {
+
+// Every bit equals the rule of the rest of the measurer, double(v) >= iso,
+// the ring is out, and the spare bits beyond the row are clear: for each
+// sample type, widths around the 16-pixel SIMD blocks and the 64-bit words,
+// and levels below, inside and above the type's range.
+template <class T>
+void check_classification(mc::SliceSamples::Type type, double max_value, std::mt19937& rng) {
+  for (int trial = 0; trial < 80; ++trial) {
+    const int w = 1 + int(rng() % 140), h = 1 + int(rng() % 5);
+    std::vector<T> v(std::size_t(w) * h);
+    for (T& x : v) x = T(std::floor(std::uniform_real_distribution<double>(0, max_value + 1)(rng)));
+    if constexpr (std::is_floating_point_v<T>) {
+      for (T& x : v) x += T(std::uniform_real_distribution<double>(0, 1)(rng));
+    }
+    const double levels[] = {-3.0, 0.0, 0.5, double(v[0]), double(v[0]) + 1e-9, max_value / 2 + 0.25,
+                             max_value, max_value + 1, 1e12};
+    const double iso = levels[trial % 9];
+    mc::SliceSamples s;
+    s.data = v.data();
+    s.type = type;
+    s.width = w;
+    s.height = h;
+    mc::SliceMask mask;
+    mask.classify(s, iso);
+    bool any = false;
+    for (int y = 0; y < h + 2; ++y) {
+      for (int x = 0; x < mask.words_per_row() * 64; ++x) {
+        const bool real = x >= 1 && y >= 1 && x <= w && y <= h;
+        const bool expected = real && double(v[std::size_t(y - 1) * w + (x - 1)]) >= iso;
+        ASSERT_EQ(bool((mask.row(y)[x >> 6] >> (x & 63)) & 1), expected)
+            << "width " << w << " iso " << iso << " at " << x << "," << y;
+        any = any || expected;
+      }
+    }
+    EXPECT_EQ(mask.any(), any);
+  }
+}
+
+TEST(SliceMask, BitsFollowValueAtLeastIsoForEveryType) {
+  std::mt19937 rng(3);
+  check_classification<std::uint8_t>(mc::SliceSamples::Type::U8, 255, rng);
+  check_classification<std::uint16_t>(mc::SliceSamples::Type::U16, 65535, rng);
+  check_classification<float>(mc::SliceSamples::Type::F32, 1000, rng);
+}
+
+TEST(SliceMask, FloatSamplesAgainstALevelBetweenTwoFloats) {
+  // iso sits between two adjacent floats: the upper one is in, the lower out.
+  const float below = 100.0f, above = std::nextafter(below, 200.0f);
+  std::vector<float> v{below, above};
+  mc::SliceSamples s;
+  s.data = v.data();
+  s.type = mc::SliceSamples::Type::F32;
+  s.width = 2;
+  s.height = 1;
+  mc::SliceMask mask;
+  mask.classify(s, 0.5 * (double(below) + double(above)));
+  EXPECT_FALSE(mask.in(1, 1));
+  EXPECT_TRUE(mask.in(2, 1));
+}
+
+}  // namespace
+}  // namespace pinhole::processing
