@@ -103,8 +103,8 @@ struct PreparedSlice {
 struct SliceRecord {
   bool present = false;
   double z_um = 0;  // scaled by axial_scale
-  std::vector<std::uint8_t> raw8;
-  std::vector<std::uint16_t> raw16;
+  mc::SliceBuffer<std::uint8_t> raw8;
+  mc::SliceBuffer<std::uint16_t> raw16;
   std::unique_ptr<PreparedSlice> prepared;
   bool released = false;
   // Mesh edges lying in this slice, from the slab below / above it, waiting
@@ -307,7 +307,7 @@ struct StreamingMeasurer::Impl {
         std::memcpy(&rec.raw8[std::size_t(y) * v.width], src + stride * y, row_bytes);
       }
       if (settings.prefilter == Prefilter::Median2D) {
-        std::vector<std::uint8_t> filtered(rec.raw8.size());
+        mc::SliceBuffer<std::uint8_t> filtered(rec.raw8.size());
         median_3x3(rec.raw8.data(), filtered.data(), v.width, v.height);
         rec.raw8.swap(filtered);
       }
@@ -319,7 +319,7 @@ struct StreamingMeasurer::Impl {
         std::memcpy(&rec.raw16[std::size_t(y) * v.width], src + stride * y, row_bytes);
       }
       if (settings.prefilter == Prefilter::Median2D) {
-        std::vector<std::uint16_t> filtered(rec.raw16.size());
+        mc::SliceBuffer<std::uint16_t> filtered(rec.raw16.size());
         median_3x3(rec.raw16.data(), filtered.data(), v.width, v.height);
         rec.raw16.swap(filtered);
       }
@@ -573,7 +573,16 @@ struct StreamingMeasurer::Impl {
     release_storage(rec.edges_from_upper_slab);
   }
 
-  // Stage C.
+  // Stage C. Working storage of measure_slab(), kept between slabs so that
+  // steady-state streaming does not allocate it anew.
+  struct SlabScratch {
+    std::vector<std::pair<int, int>> joins;
+    std::unordered_map<PatchKey, std::size_t, PatchKeyHash> patch_index;
+    std::vector<std::pair<PatchKey, PatchSums>> patches;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;
+    std::vector<std::uint32_t> order, rank;
+  } scratch;
+
   void measure_slab(int s) {
     PreparedSlice& lower = prepare(s);
     PreparedSlice& upper = prepare(s + 1);
@@ -581,7 +590,8 @@ struct StreamingMeasurer::Impl {
     const mc::SliceLabels& ul = upper.labels;
 
     // Joins across the slab: pairs of (lower label, upper label) of the same class.
-    std::vector<std::pair<int, int>> joins;
+    auto& joins = scratch.joins;
+    joins.clear();
     auto join = [&](int lower_label, int upper_label) {
       if (joins.empty() || joins.back() != std::pair{lower_label, upper_label}) {
         joins.emplace_back(lower_label, upper_label);
@@ -621,11 +631,14 @@ struct StreamingMeasurer::Impl {
                   : std::pair{s, ll.label_at(cx + o[0], cy + o[1])};
     };
 
-    std::unordered_map<PatchKey, std::size_t, PatchKeyHash> index;
-    std::vector<std::pair<PatchKey, PatchSums>> patches;
+    auto& index = scratch.patch_index;
+    auto& patches = scratch.patches;
+    auto& side_joins = scratch.side_joins;
+    index.clear();
+    patches.clear();
+    side_joins.clear();
     PatchKey last_key{~0ull, ~0ull};
     std::size_t last_index = 0;
-    std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;
     SlabEdges edges;
     std::vector<MeshTriangle> mesh;
     const std::array<double, 3> slab_variance =
@@ -702,11 +715,13 @@ struct StreamingMeasurer::Impl {
     building_patches = nullptr;
     building_slab = -2;
     // Patches in key order; the half-edges waiting in the slices follow them.
-    std::vector<std::uint32_t> order(patches.size());
+    auto& order = scratch.order;
+    auto& rank = scratch.rank;
+    order.resize(patches.size());
     for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(),
               [&](std::uint32_t a, std::uint32_t b) { return patches[a].first < patches[b].first; });
-    std::vector<std::uint32_t> rank(order.size());
+    rank.resize(order.size());
     for (std::uint32_t i = 0; i < order.size(); ++i) rank[order[i]] = i;
     SlabRecord& slab = slabs[s + 1];
     slab.patches.clear();
