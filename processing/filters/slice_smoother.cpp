@@ -24,27 +24,55 @@ std::vector<float> gaussian_kernel(double sigma_px, double& variance_px2) {
   return out;
 }
 
-// One pass along x (step 1) or y (step width), renormalised at the image
-// border so a flat image stays flat.
+// One pass along x or y, renormalised at the image border so a flat image
+// stays flat. Each output sums kernel[j] * input[i + j] in increasing j, as a
+// plain per-pixel loop would; the loops run across pixels innermost (a row at
+// a time, y included), which the compiler vectorises, and the border weights
+// are summed only where the kernel is cut.
 void blur_line_pass(const std::vector<float>& kernel, const float* src, float* dst, int width,
                     int height, bool along_x) {
   const int r = int(kernel.size() / 2);
-  const int n = along_x ? width : height;
-  const int lines = along_x ? height : width;
-  const std::size_t step = along_x ? 1 : std::size_t(width);
-  const std::size_t line_step = along_x ? std::size_t(width) : 1;
-  for (int l = 0; l < lines; ++l) {
-    const float* s = src + l * line_step;
-    float* d = dst + l * line_step;
-    for (int i = 0; i < n; ++i) {
-      const int lo = std::max(-r, -i), hi = std::min(r, n - 1 - i);
-      float acc = 0, wsum = 0;
-      for (int j = lo; j <= hi; ++j) {
-        acc += kernel[j + r] * s[(i + j) * step];
-        wsum += kernel[j + r];
+  float full_sum = 0;
+  for (float k : kernel) full_sum += k;
+  auto cut_sum = [&](int lo, int hi) {
+    float wsum = 0;
+    for (int j = lo; j <= hi; ++j) wsum += kernel[j + r];
+    return wsum;
+  };
+  std::vector<float> acc(static_cast<std::size_t>(width));
+  if (along_x) {
+    for (int y = 0; y < height; ++y) {
+      const float* s = src + std::size_t(y) * width;
+      float* d = dst + std::size_t(y) * width;
+      const int first = std::min(r, width), last = std::max(first, width - r);  // full kernel
+      for (int i = first; i < last; ++i) acc[i] = 0;
+      for (int j = -r; j <= r; ++j) {
+        const float k = kernel[j + r];
+        for (int i = first; i < last; ++i) acc[i] += k * s[i + j];
       }
-      d[i * step] = acc / wsum;
+      for (int i = first; i < last; ++i) d[i] = acc[i] / full_sum;
+      for (int i = 0; i < width; ++i) {
+        if (i == first) i = last;
+        if (i >= width) break;
+        const int lo = std::max(-r, -i), hi = std::min(r, width - 1 - i);
+        float a = 0;
+        for (int j = lo; j <= hi; ++j) a += kernel[j + r] * s[i + j];
+        d[i] = a / cut_sum(lo, hi);
+      }
     }
+    return;
+  }
+  for (int y = 0; y < height; ++y) {
+    const int lo = std::max(-r, -y), hi = std::min(r, height - 1 - y);
+    std::fill(acc.begin(), acc.end(), 0.0f);
+    for (int j = lo; j <= hi; ++j) {
+      const float k = kernel[j + r];
+      const float* s = src + std::size_t(y + j) * width;
+      for (int x = 0; x < width; ++x) acc[x] += k * s[x];
+    }
+    const float wsum = lo == -r && hi == r ? full_sum : cut_sum(lo, hi);
+    float* d = dst + std::size_t(y) * width;
+    for (int x = 0; x < width; ++x) d[x] = acc[x] / wsum;
   }
 }
 
