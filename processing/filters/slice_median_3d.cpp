@@ -1,5 +1,4 @@
 #include "filters/slice_median_3d.hpp"
-#include "measure/release_storage.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -19,7 +18,7 @@ bool SliceMedian3D::ready(int k) const {
 void SliceMedian3D::finish(int k) {
   const int z0 = std::max(0, k - 1), z1 = std::min(depth_ - 1, k + 1);
   Slice& s = slices_[k];
-  s.done.resize(std::size_t(width_) * height_);
+  s.done = buffer(std::size_t(width_) * height_);
   float window[27];
   for (int y = 0; y < height_; ++y) {
     const int y0 = std::max(0, y - 1), y1 = std::min(height_ - 1, y + 1);
@@ -44,7 +43,7 @@ void SliceMedian3D::drop_unneeded(int k) {
   for (int j = std::max(0, k - 1); j <= std::min(depth_ - 1, k + 1); ++j) {
     if (!slices_[j].finished) return;
   }
-  release_storage(slices_[k].input);
+  recycle(slices_[k].input);
 }
 
 std::vector<int> SliceMedian3D::add(int k, double /*z_um*/, std::vector<float> values) {

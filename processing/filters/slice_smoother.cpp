@@ -1,5 +1,4 @@
 #include "filters/slice_smoother.hpp"
-#include "measure/release_storage.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -105,7 +104,7 @@ std::optional<std::array<int, 2>> SliceSmoother::window(int k) const {
 void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
   Slice& s = slices_[k];
   const std::size_t n = std::size_t(width_) * height_;
-  s.done.assign(n, 0.0f);
+  s.done = buffer(n);
   std::vector<double> weight;
   double wsum = 0;
   for (int j = w[0]; j <= w[1]; ++j) {
@@ -121,7 +120,13 @@ void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
     second += f * d * d;
     const float fw = float(f);
     const float* src = slices_[j].lateral.data();
-    for (std::size_t p = 0; p < n; ++p) s.done[p] += fw * src[p];
+    float* dst = s.done.data();
+    // The first term is stored, not added to 0: the same bits (the samples are >= 0).
+    if (j == w[0]) {
+      for (std::size_t p = 0; p < n; ++p) dst[p] = fw * src[p];
+    } else {
+      for (std::size_t p = 0; p < n; ++p) dst[p] += fw * src[p];
+    }
   }
   s.variance_z = second - mean * mean;
   s.finished = true;
@@ -135,7 +140,7 @@ void SliceSmoother::drop_unneeded(int i) {
   for (int k = (*w)[0]; k <= (*w)[1]; ++k) {
     if (!slices_[k].finished) return;
   }
-  release_storage(s.lateral);
+  recycle(s.lateral);
 }
 
 std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> values) {
@@ -145,10 +150,11 @@ std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> value
   Slice& s = slices_[k];
   s.present = true;
   s.z = z_um;
-  s.lateral.resize(values.size());
+  s.lateral = buffer(values.size());
   blur_line_pass(kernel_x_, values.data(), s.lateral.data(), width_, height_, true);
   blur_line_pass(kernel_y_, s.lateral.data(), values.data(), width_, height_, false);
   s.lateral.swap(values);
+  recycle(values);
 
   // Slices whose window this one may complete: k itself, and on each side
   // those j for which every slice between j and k lies within reach of j

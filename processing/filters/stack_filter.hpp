@@ -25,6 +25,25 @@ class StackFilter {
   virtual double variance_y_um2() const = 0;
   virtual double variance_z_um2(int k) const = 0;
   virtual std::size_t slices_held() const = 0;  // input slices in memory (for tests)
+
+  // Slice-sized buffers, recycled: callers take their input buffers here and
+  // give back what take() returned once done with it, and the filters do the
+  // same inside, so steady-state streaming allocates (and page-faults in) no
+  // slice-sized memory. buffer() has size n and unspecified contents.
+  std::vector<float> buffer(std::size_t n) {
+    if (spare_.empty() || spare_.back().size() != n) return std::vector<float>(n);
+    std::vector<float> v = std::move(spare_.back());
+    spare_.pop_back();
+    return v;
+  }
+  void recycle(std::vector<float>& v) {
+    if (!v.empty() && spare_.size() < kSpareBuffers) spare_.push_back(std::move(v));
+    std::vector<float>().swap(v);
+  }
+
+ private:
+  static constexpr std::size_t kSpareBuffers = 4;
+  std::vector<std::vector<float>> spare_;
 };
 
 }  // namespace pinhole::processing::filters

@@ -367,7 +367,7 @@ struct StreamingMeasurer::Impl {
   // needed) and collects the slices this finished.
   void smooth(int k, std::vector<int>& usable) {
     SliceRecord& rec = slices[k];
-    std::vector<float> values(std::size_t(grid.width) * grid.height);
+    std::vector<float> values = smoother->buffer(std::size_t(grid.width) * grid.height);
     for (std::size_t p = 0; p < values.size(); ++p) {
       values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
       if (values[p] >= clip_level) values[p] = clipped_value;
@@ -470,7 +470,7 @@ struct StreamingMeasurer::Impl {
     rec.prepared.reset();
     spare8.give(rec.raw8);
     spare16.give(rec.raw16);
-    release_storage(rec.smoothed);
+    if (smoother) smoother->recycle(rec.smoothed);
     rec.released = true;
   }
 
