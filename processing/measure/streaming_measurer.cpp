@@ -128,6 +128,12 @@ struct MeshTriangle {
 struct SlabRecord {
   bool measured = false;
   std::vector<std::pair<PatchKey, PatchSums>> patches;  // sorted by key
+  // With the blur correction: once every edge of the slab is paired, its
+  // curvature tiles are folded into one patch per object/background pair and
+  // each patch's correction (volume, area) is kept here, by patch. Memory per
+  // slab is then a few patches, not one per tile.
+  bool folded = false;
+  std::vector<std::array<double, 2>> corrections;
   std::vector<MeshTriangle> mesh;  // in polygonisation order (keep_mesh only)
 };
 
@@ -747,6 +753,9 @@ struct StreamingMeasurer::Impl {
           pair_edges_in_slice(k);
         }
       }
+      for (int t : {s - 1, s, s + 1}) {
+        if (slab_edges_paired(t)) fold_slab(t);
+      }
     }
 
     // Release slices whose two slabs are both done.
@@ -754,6 +763,43 @@ struct StreamingMeasurer::Impl {
       if (k < 0 || k >= grid.depth) continue;
       if (slabs[k].measured && slabs[k + 1].measured) release_slice(k);
     }
+  }
+
+  // Every edge of slab t has its partner: the slab and the slabs on both sides
+  // of its real slices are measured (their edges were paired then).
+  bool slab_edges_paired(int t) const {
+    if (t < -1 || t > grid.depth - 1 || !slabs[t + 1].measured || slabs[t + 1].folded) return false;
+    for (int k : {t, t + 1}) {
+      if (k >= 0 && k < grid.depth && !(slabs[k].measured && slabs[k + 1].measured)) return false;
+    }
+    return true;
+  }
+
+  // Folds slab t's tiles (consecutive in key order) into one patch per
+  // object/background pair, in tile order, with the sum of their
+  // corrections: the same result whenever it happens.
+  void fold_slab(int t) {
+    SlabRecord& slab = slabs[t + 1];
+    std::vector<std::pair<PatchKey, PatchSums>> folded;
+    std::vector<std::array<double, 2>> corrections;
+    for (const auto& [key, sums] : slab.patches) {
+      const auto [dv, da] = blur_correction(sums);
+      if (folded.empty() || folded.back().first.object != key.object ||
+          folded.back().first.background != key.background) {
+        folded.emplace_back(PatchKey{key.object, key.background, 0}, sums);
+        folded.back().second.curvature = {};
+        corrections.push_back({dv, da});
+        continue;
+      }
+      PatchSums tile = sums;
+      tile.curvature = {};
+      folded.back().second.merge(tile);
+      corrections.back()[0] += dv;
+      corrections.back()[1] += da;
+    }
+    slab.patches = std::move(folded);
+    slab.corrections = std::move(corrections);
+    slab.folded = true;
   }
 
   // Stage E - blur-bias correction of one patch (docs/measurement.md). The
@@ -843,7 +889,8 @@ struct StreamingMeasurer::Impl {
     }
     for (const SlabRecord& slab : slabs) {
       if (!slab.measured) continue;
-      for (const auto& [key, sums] : slab.patches) {
+      for (std::size_t i = 0; i < slab.patches.size(); ++i) {
+        const auto& [key, sums] = slab.patches[i];
         Object& o = objects[forest.root_key(key.object)];
         if (!o.has_origin) {
           o.origin = sums.origin;
@@ -857,7 +904,8 @@ struct StreamingMeasurer::Impl {
         }
         shell.sums.merge(sums);
         if (blur_variance) {
-          const auto [dv, da] = blur_correction(sums);
+          const auto [dv, da] = slab.folded ? std::pair{slab.corrections[i][0], slab.corrections[i][1]}
+                                            : blur_correction(sums);
           shell.volume_correction += dv;
           shell.area_correction += da;
         }

@@ -65,11 +65,11 @@ TEST(StreamingMemory, HeldMemoryDoesNotGrowWithTheNumberOfSlices) {
     const long long long_stack = peak_while_measuring(400, prefilter);
     SCOPED_TRACE(std::string(to_string(prefilter)));
     // What may grow is per-object state kept per slab, so that the sums run in
-    // slab order whatever the arrival order: a few hundred bytes a slab, but
-    // with the blur correction (on with gaussian-3d) one patch per 4 x 4-cube
-    // tile of the surface, about 12 KB a slab for this column. A slice left
-    // behind would be 7.7 KB (8-bit) or 31 KB (float) a slice on top.
-    const long long per_slab_allowance = prefilter == Prefilter::Gaussian3D ? 15000 : 2000;
+    // slab order whatever the arrival order: a few hundred bytes a slab (with
+    // the blur correction, on with gaussian-3d, once the slab's curvature
+    // tiles are folded into one patch per object/background pair). A slice
+    // left behind would be 7.7 KB (8-bit) or 31 KB (float) a slice on top.
+    const long long per_slab_allowance = 2000;
     EXPECT_LT(long_stack - short_stack, 360 * per_slab_allowance) << short_stack << " -> " << long_stack;
   }
 }
