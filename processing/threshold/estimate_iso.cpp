@@ -1,28 +1,80 @@
 #include "pinhole/processing/estimate_iso.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "measure/slice_mask.hpp"
+#include "measure/slice_samples.hpp"
 
 namespace pinhole::processing {
 namespace {
 
 using Histogram = std::vector<std::uint64_t>;
 
-std::uint32_t value_at(const SliceView& s, int x, int y) {
-  const std::size_t bytes = s.bits == 8 ? 1 : 2;
-  const std::size_t stride = s.row_stride_bytes ? s.row_stride_bytes : s.width * bytes;
-  const auto* row = static_cast<const std::uint8_t*>(s.data) + stride * y;
-  if (s.bits == 8) return row[x];
-  std::uint16_t v;
-  std::copy_n(row + 2 * x, 2, reinterpret_cast<std::uint8_t*>(&v));
-  return v;
+// A view as tightly packed samples; a strided one is copied into packed.
+mc::SliceSamples tight_samples(const SliceView& s, std::vector<std::vector<std::uint8_t>>& packed) {
+  mc::SliceSamples out;
+  out.width = s.width;
+  out.height = s.height;
+  out.type = s.bits == 8 ? mc::SliceSamples::Type::U8 : mc::SliceSamples::Type::U16;
+  const std::size_t row_bytes = std::size_t(s.width) * (s.bits / 8);
+  if (s.row_stride_bytes == 0 || s.row_stride_bytes == row_bytes) {
+    out.data = s.data;
+    return out;
+  }
+  std::vector<std::uint8_t>& copy = packed.emplace_back(row_bytes * s.height);
+  for (int y = 0; y < s.height; ++y) {
+    std::memcpy(copy.data() + row_bytes * y,
+                static_cast<const std::uint8_t*>(s.data) + s.row_stride_bytes * y, row_bytes);
+  }
+  out.data = copy.data();
+  return out;
 }
 
-// Median of a histogram (mean of the two middle values for an even count).
+template <class T>
+void add_to_histogram(const T* v, std::size_t n, Histogram& h) {
+  for (std::size_t i = 0; i < n; ++i) ++h[v[i]];
+}
+void add_to_histogram(const mc::SliceSamples& s, Histogram& h) {
+  const std::size_t n = std::size_t(s.width) * s.height;
+  if (s.type == mc::SliceSamples::Type::U8) {
+    add_to_histogram(static_cast<const std::uint8_t*>(s.data), n, h);
+  } else {
+    add_to_histogram(static_cast<const std::uint16_t*>(s.data), n, h);
+  }
+}
+
+// Counts the samples of padded row y, word i, whose bits are set; returns how many.
+std::uint64_t add_bits_to_histogram(const mc::SliceSamples& s, int y, int i, std::uint64_t bits,
+                                    Histogram& h) {
+  const std::uint64_t count = std::uint64_t(std::popcount(bits));
+  const long row = long(y - 1) * s.width - 1;  // + padded x = sample index
+  for (; bits; bits &= bits - 1) {
+    const long at = row + long(i) * 64 + std::countr_zero(bits);
+    ++h[s.type == mc::SliceSamples::Type::U8 ? static_cast<const std::uint8_t*>(s.data)[at]
+                                              : static_cast<const std::uint16_t*>(s.data)[at]];
+  }
+  return count;
+}
+
+// out = the 3x3 dilation of one row of a mask: any bit set among the three
+// rows at x - 1, x, x + 1 (bits beyond the words are 0).
+void dilate_row(const std::uint64_t* up, const std::uint64_t* mid, const std::uint64_t* down,
+                int words, std::uint64_t* out) {
+  for (int i = 0; i < words; ++i) {
+    const std::uint64_t v = up[i] | mid[i] | down[i];
+    const std::uint64_t prev = i > 0 ? (up[i - 1] | mid[i - 1] | down[i - 1]) >> 63 : 0;
+    const std::uint64_t next = i + 1 < words ? (up[i + 1] | mid[i + 1] | down[i + 1]) << 63 : 0;
+    out[i] = v | (v << 1) | prev | (v >> 1) | next;
+  }
+}
+
 double median(const Histogram& h, std::uint64_t total) {
   const std::uint64_t lo_rank = (total - 1) / 2, hi_rank = total / 2;
   std::uint64_t seen = 0;
@@ -75,12 +127,13 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
     }
   }
   const std::size_t levels = bits == 8 ? 256 : 65536;
+  // The slices as tightly packed samples (a strided view is copied once).
+  std::vector<std::vector<std::uint8_t>> packed;
+  std::vector<mc::SliceSamples> samples;
+  for (const SliceView& s : slices) samples.push_back(tight_samples(s, packed));
+
   Histogram all(levels, 0);
-  for (const SliceView& s : slices) {
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) ++all[value_at(s, x, y)];
-    }
-  }
+  for (const mc::SliceSamples& s : samples) add_to_histogram(s, all);
   const std::size_t split = otsu(all);
   est.split = double(split);
   if (split == 0) {
@@ -88,65 +141,60 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
     return est;
   }
 
-  // Stage 2/3: classify every voxel against the split, erode/dilate the bright
-  // class over 3x3 in-plane, then combine three consecutive slices.
-  const std::size_t n = std::size_t(w) * h;
-  auto plane_masks = [&](const SliceView& s, std::vector<std::uint8_t>& all_bright,
-                         std::vector<std::uint8_t>& any_bright) {
-    std::vector<std::uint8_t> bright(n);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) bright[std::size_t(y) * w + x] = value_at(s, x, y) >= split;
+  // Per slice, on bit masks (padded like the measurer's, ring out): bright =
+  // value >= split; all_bright = the in-plane 3x3 neighbourhood (clipped to
+  // the image) all bright, i.e. no dark pixel in it; any_bright = some pixel
+  // of it bright.
+  const int pw = w + 2, ph = h + 2;
+  const int words = (pw + 63) / 64 + 1;
+  std::vector<std::uint64_t> real(std::size_t(words), 0);  // bits 1..w of a real row
+  for (int x = 1; x <= w; ++x) real[x >> 6] |= std::uint64_t(1) << (x & 63);
+  struct PlaneMasks {
+    std::vector<std::uint64_t> all_bright, any_bright;
+  };
+  auto plane_masks = [&](const mc::SliceSamples& s, PlaneMasks& out) {
+    mc::SliceMask bright;
+    bright.classify(s, double(split));
+    std::vector<std::uint64_t> dark(std::size_t(words) * ph, 0);
+    for (int y = 1; y <= h; ++y) {
+      for (int i = 0; i < words; ++i) dark[std::size_t(y) * words + i] = real[i] & ~bright.row(y)[i];
     }
-    all_bright.assign(n, 0);
-    any_bright.assign(n, 0);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        bool all_b = true, any_b = false;
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int xx = x + dx, yy = y + dy;
-            if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
-            const bool b = bright[std::size_t(yy) * w + xx];
-            all_b = all_b && b;
-            any_b = any_b || b;
-          }
-        }
-        all_bright[std::size_t(y) * w + x] = all_b;
-        any_bright[std::size_t(y) * w + x] = any_b;
+    out.any_bright.assign(std::size_t(words) * ph, 0);
+    out.all_bright.assign(std::size_t(words) * ph, 0);
+    std::vector<std::uint64_t> any_dark(static_cast<std::size_t>(words));
+    for (int y = 1; y <= h; ++y) {
+      dilate_row(bright.row(y - 1), bright.row(y), bright.row(y + 1), words,
+                 &out.any_bright[std::size_t(y) * words]);
+      dilate_row(&dark[std::size_t(y - 1) * words], &dark[std::size_t(y) * words],
+                 &dark[std::size_t(y + 1) * words], words, any_dark.data());
+      for (int i = 0; i < words; ++i) {
+        out.any_bright[std::size_t(y) * words + i] &= real[i];
+        out.all_bright[std::size_t(y) * words + i] = real[i] & ~any_dark[i];
       }
     }
   };
+  // plateau: the 3x3x3 neighbourhood (clipped to the stack) all bright;
+  // background: none of it bright.
   Histogram plateau_h(levels, 0), background_h(levels, 0);
   std::uint64_t plateau_n = 0, background_n = 0;
-  const int d = int(slices.size());
-  std::vector<std::vector<std::uint8_t>> all_b(d > 0 ? 3 : 0), any_b(3);
-  // Rolling window of three slices' masks, indexed by z % 3.
-  for (int z = 0; z < std::min(d, 2); ++z) plane_masks(slices[z], all_b[z % 3], any_b[z % 3]);
+  const int d = int(samples.size());
+  std::vector<PlaneMasks> masks(3);
+  for (int z = 0; z < std::min(d, 2); ++z) plane_masks(samples[z], masks[z % 3]);
   for (int z = 0; z < d; ++z) {
-    if (z + 1 < d) plane_masks(slices[z + 1], all_b[(z + 1) % 3], any_b[(z + 1) % 3]);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const std::size_t p = std::size_t(y) * w + x;
-        bool deep_in = true, far_out = true;
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int zz = z + dz;
-          if (zz < 0 || zz >= d) continue;
-          deep_in = deep_in && all_b[zz % 3][p];
-          far_out = far_out && !any_b[zz % 3][p];
+    if (z + 1 < d) plane_masks(samples[z + 1], masks[(z + 1) % 3]);
+    for (int y = 1; y <= h; ++y) {
+      for (int i = 0; i < words; ++i) {
+        std::uint64_t deep_in = real[i], far_out = real[i];
+        for (int zz = std::max(0, z - 1); zz <= std::min(d - 1, z + 1); ++zz) {
+          const std::size_t at = std::size_t(y) * words + i;
+          deep_in &= masks[zz % 3].all_bright[at];
+          far_out &= ~masks[zz % 3].any_bright[at];
         }
-        const std::uint32_t v = value_at(slices[z], x, y);
-        if (deep_in) {
-          ++plateau_h[v];
-          ++plateau_n;
-        }
-        if (far_out) {
-          ++background_h[v];
-          ++background_n;
-        }
+        plateau_n += add_bits_to_histogram(samples[z], y, i, deep_in, plateau_h);
+        background_n += add_bits_to_histogram(samples[z], y, i, far_out, background_h);
       }
     }
   }
-  // Fallback: the plain Otsu classes.
   if (plateau_n == 0 || background_n == 0) {
     plateau_h.assign(levels, 0);
     background_h.assign(levels, 0);

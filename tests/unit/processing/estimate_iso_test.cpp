@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <random>
+
 #include "support/measure_phantom.hpp"
 
 namespace pinhole::processing {
@@ -76,6 +79,81 @@ TEST(EstimateIso, RejectsMixedSlices) {
   std::vector<std::uint8_t> a(16), b(9);
   std::vector<SliceView> v{{4, 4, 8, a.data(), 0}, {3, 3, 8, b.data(), 0}};
   EXPECT_THROW(estimate_iso(v), std::invalid_argument);
+}
+
+
+// The plateau and background classes on bit masks equal the plain per-voxel
+// definition (3x3x3 neighbourhood clipped to the stack: all bright / none
+// bright), on random two-phase stacks of odd sizes, 8- and 16-bit, tight and
+// strided: the same histograms give the same estimate, field by field.
+TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
+  std::mt19937 rng(11);
+  int compared = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const int w = 1 + int(rng() % 90), h = 1 + int(rng() % 16), d = 1 + int(rng() % 7);
+    const int bits = trial % 2 ? 16 : 8;
+    const int stride_pad = trial % 3 == 0 ? 5 : 0;  // extra bytes a row
+    const int bytes = bits / 8;
+    const std::size_t row_bytes = std::size_t(w) * bytes + stride_pad;
+    std::vector<std::vector<std::uint8_t>> data(d, std::vector<std::uint8_t>(row_bytes * h));
+    std::vector<std::uint32_t> value(std::size_t(w) * h * d);
+    const std::uint32_t hi = bits == 8 ? 200 : 40000, lo = bits == 8 ? 20 : 3000;
+    for (int z = 0; z < d; ++z) {
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const bool bright = (x / 9 + y / 5 + z / 2) % 2 == 0 || rng() % 40 == 0;
+          const std::uint32_t v = (bright ? hi : lo) + std::uint32_t(rng() % 30);
+          value[(std::size_t(z) * h + y) * w + x] = v;
+          if (bits == 8) {
+            data[z][row_bytes * y + x] = std::uint8_t(v);
+          } else {
+            const std::uint16_t v16 = std::uint16_t(v);
+            std::memcpy(&data[z][row_bytes * y + 2 * x], &v16, 2);
+          }
+        }
+      }
+    }
+    std::vector<SliceView> v;
+    for (int z = 0; z < d; ++z) {
+      v.push_back(SliceView{w, h, bits, data[z].data(), stride_pad ? row_bytes : 0});
+    }
+    const IsoEstimate e = estimate_iso(v);
+    if (e.split == 0) continue;
+    // Reference: the per-voxel classes and their medians.
+    auto at = [&](int x, int y, int z) { return value[(std::size_t(z) * h + y) * w + x]; };
+    std::vector<std::uint32_t> plateau, background;
+    for (int z = 0; z < d; ++z) {
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          bool all = true, none = true;
+          for (int zz = std::max(0, z - 1); zz <= std::min(d - 1, z + 1); ++zz) {
+            for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy) {
+              for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
+                const bool b = at(xx, yy, zz) >= e.split;
+                all = all && b;
+                none = none && !b;
+              }
+            }
+          }
+          if (all) plateau.push_back(at(x, y, z));
+          if (none) background.push_back(at(x, y, z));
+        }
+      }
+    }
+    if (plateau.empty() || background.empty()) continue;  // the Otsu fallback
+    auto median = [](std::vector<std::uint32_t> s) {
+      std::sort(s.begin(), s.end());
+      return 0.5 * (double(s[(s.size() - 1) / 2]) + double(s[s.size() / 2]));
+    };
+    SCOPED_TRACE(::testing::Message() << "trial " << trial << ": " << w << "x" << h << "x" << d);
+    EXPECT_EQ(e.plateau, median(plateau));
+    EXPECT_EQ(e.background, median(background));
+    double sum = 0;
+    for (std::uint32_t b : background) sum += b;
+    EXPECT_DOUBLE_EQ(e.background_mean, sum / double(background.size()));
+    ++compared;
+  }
+  EXPECT_GE(compared, 12);  // most stacks have both classes
 }
 
 }  // namespace
