@@ -175,8 +175,8 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
   };
   // plateau: the 3x3x3 neighbourhood (clipped to the stack) all bright;
   // background: none of it bright.
-  Histogram plateau_h(levels, 0), background_h(levels, 0);
-  std::uint64_t plateau_n = 0, background_n = 0;
+  Histogram plateau_h(levels, 0), background_h(levels, 0), near_h(levels, 0);
+  std::uint64_t plateau_n = 0, background_n = 0, near_n = 0;
   const int d = int(samples.size());
   std::vector<PlaneMasks> masks(3);
   for (int z = 0; z < std::min(d, 2); ++z) plane_masks(samples[z], masks[z % 3]);
@@ -191,10 +191,14 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
           far_out &= ~masks[zz % 3].any_bright[at];
         }
         plateau_n += add_bits_to_histogram(samples[z], y, i, deep_in, plateau_h);
-        background_n += add_bits_to_histogram(samples[z], y, i, far_out, background_h);
+        // Most voxels are background: count the few that are not, and
+        // subtract them from the histogram of all voxels below.
+        near_n += add_bits_to_histogram(samples[z], y, i, real[i] & ~far_out, near_h);
       }
     }
   }
+  for (std::size_t v = 0; v < levels; ++v) background_h[v] = all[v] - near_h[v];
+  background_n = std::uint64_t(w) * h * d - near_n;
   if (plateau_n == 0 || background_n == 0) {
     plateau_h.assign(levels, 0);
     background_h.assign(levels, 0);
