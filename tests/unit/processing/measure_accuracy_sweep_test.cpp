@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -96,6 +98,11 @@ Stats run_row(const Row& row) {
       if (r.objects.size() != 1) continue;
       const double dv = 100 * (r.objects[0].volume_um3 / testing::ellipsoid_volume(e.semi_axes_um) - 1);
       const double da = 100 * (r.objects[0].area_um2 / testing::ellipsoid_area(e.semi_axes_um) - 1);
+      if (std::getenv("PINHOLE_SWEEP_CASES")) {  // one line per case, for diagnosis
+        std::printf("case %d.%d semi-axes %.2f %.2f %.2f photons %.1f iso %.2f: dV %+.3f %% dA %+.3f %%\n",
+                    centre, orientation, e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2],
+                    spec.photons_at_plateau, r.iso, dv, da);
+      }
       ++st.cases;
       st.worst_v = std::max(st.worst_v, std::abs(dv));
       st.worst_a = std::max(st.worst_a, std::abs(da));
