@@ -352,6 +352,10 @@ struct StreamingMeasurer::Impl {
         usable.push_back(j);
       }
     }
+    // Prepared at once, not when a slab first needs them: in a dual-pass scan
+    // a pass-1 slice waits for its pass-2 neighbours, and preparing it then
+    // would put three slices' work into one pass-2 push.
+    for (int j : usable) prepare(j);
     // Slabs they (or this z) may have completed.
     for (int j : usable) {
       for (int s : {-1, j - 1, j, grid.depth - 1}) {
