@@ -55,7 +55,10 @@ std::vector<Listing> collect(bool include_fake, std::vector<std::string>& proble
   }
   try {
     for (const auto& v : drivers::v4l2::list_capture_devices()) {
-      Listing l{"detector", "v4l2", fmt::format("{} ({}, {})", v.card, v.path, v.bus_info), "", "", ""};
+      Listing l{"detector", "v4l2",
+                v.usb_id.empty() ? fmt::format("{} ({}, {})", v.card, v.path, v.bus_info)
+                                 : fmt::format("{} {} ({}, {}, USB {})", v.vendor, v.card, v.path, v.bus_info, v.usb_id),
+                v.serial, "", ""};
       l.profile = fmt::format("driver: v4l2, device: {}", v.path);
       if (v.grey_formats.empty()) l.note = "offers no grey format (GREY, Y16)";
       out.push_back(std::move(l));

@@ -265,6 +265,12 @@ FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass
   m.laser_line_nm = channel.light.laser_line_nm;
   m.laser_power_pct = channel.light.laser_power_pct;
   m.scan_time_s = instrument_.clock->now_s() - scan_start_s_;
+  // Which devices made it, for the stack's OME Instrument (the camera drivers name themselves).
+  const drivers::Detector& detector = *instrument_.detector;
+  if (m.detector.empty()) m.detector = {detector.driver(), detector.name(), detector.identity()};
+  const drivers::Stage& stage = *instrument_.stage;
+  m.stage = {stage.driver(), stage.name(), stage.identity()};
+  m.objective = instrument_.objective;
   return frame;
 }
 

@@ -44,6 +44,39 @@ double calibrated_pixel_um(const drivers::ConfigNode& root) {
   return pixel_um;
 }
 
+std::optional<drivers::FrameObjective> objective_of(const drivers::ConfigNode& root) {
+  const auto node = root.optional_child("objective");
+  if (!node) return std::nullopt;
+  node->allow_only({"manufacturer", "model", "serial", "magnification", "na", "immersion", "correction"});
+  drivers::FrameObjective o;
+  o.manufacturer = node->string_or("manufacturer", "");
+  o.model = node->string_or("model", "");
+  o.serial = node->string_or("serial", "");
+  if (node->has("magnification")) o.magnification = node->number_in("magnification", 0.1, 1000.0);
+  if (node->has("na")) o.na = node->number_in("na", 0.01, 1.7);
+  // Written as in the OME model, or in lower case / with dashes (water-dipping).
+  static const std::pair<const char*, const char*> immersions[] = {
+      {"oil", "Oil"},     {"water", "Water"}, {"water-dipping", "WaterDipping"}, {"air", "Air"},
+      {"multi", "Multi"}, {"glycerol", "Glycerol"}, {"other", "Other"}};
+  if (node->has("immersion")) {
+    const std::string written = node->choice(
+        "immersion", {"oil", "water", "water-dipping", "air", "multi", "glycerol", "other"});
+    for (const auto& [key, ome] : immersions)
+      if (written == key) o.immersion = ome;
+  }
+  if (node->has("correction")) {
+    o.correction = node->choice("correction", {"UV", "PlanApo", "PlanFluor", "SuperFluor", "VioletCorrected", "Achro",
+                                               "Achromat", "Fluor", "Fl", "Fluar", "Neofluar", "Fluotar", "Apo",
+                                               "PlanNeofluar", "Other"});
+  }
+  if (auto sim = root.optional_child("simulation"); sim && o.na > 0.0) {
+    if (auto so = sim->optional_child("objective"); so && so->has("na") && so->number("na") != o.na) {
+      node->child("na").fail(fmt::format("must equal simulation.objective.na ({}) on a simulated rig", so->number("na")));
+    }
+  }
+  return o;
+}
+
 Instrument open_instrument(const std::filesystem::path& profile,
                            const drivers::Registry& registry) {
   return open_instrument(drivers::ConfigNode::load_file(profile), profile, registry);
@@ -69,12 +102,13 @@ Instrument open_instrument_for(const ScanPlan& plan, const drivers::Registry& re
 Instrument open_instrument(const drivers::ConfigNode& root, const std::filesystem::path& profile,
                            const drivers::Registry& registry) {
   root.allow_only(
-      {"name", "description", "pixel_um", "simulation", "stage", "detector", "light_path"});
+      {"name", "description", "pixel_um", "objective", "simulation", "stage", "detector", "light_path"});
   Instrument instrument;
   instrument.name = root.string("name");
   instrument.description = root.string_or("description", "");
   instrument.profile = profile;
   instrument.pixel_um = calibrated_pixel_um(root);
+  instrument.objective = objective_of(root);
   instrument.context = std::make_unique<drivers::DeviceContext>(root);
   instrument.stage = registry.make_stage(root.child("stage"), *instrument.context);
   instrument.detector = registry.make_detector(root.child("detector"), *instrument.context);

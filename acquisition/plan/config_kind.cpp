@@ -48,8 +48,10 @@ void validate_hardware_profile(const std::filesystem::path& path) {
   if (all_simulated) {
     open_instrument(path, registry);  // checks every parameter; nothing real is opened
   } else {
-    root.allow_only({"name", "description", "pixel_um", "simulation", "stage", "detector", "light_path"});
+    root.allow_only(
+        {"name", "description", "pixel_um", "objective", "simulation", "stage", "detector", "light_path"});
     calibrated_pixel_um(root);
+    objective_of(root);
     // Real devices stay closed: their sections are read as their drivers read
     // them; the simulated ones are built as above.
     drivers::DeviceContext context(root);

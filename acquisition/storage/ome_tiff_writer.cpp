@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "ifd_chain.hpp"
+#include "ome_instrument.hpp"
 #include "ome_xml.hpp"
 #include "partial_journal.hpp"
 #include "pinhole/acquisition/storage/durable_file.hpp"
@@ -148,13 +149,16 @@ ClosedStack finalize_stack(const fs::path& partial, const fs::path& final_path, 
     plane.exposure_us = r.meta.exposure_us;
     return plane;
   };
+  const detail::StackInstrument instrument = detail::instrument_of(records, L.size_c);
   const auto make_channel = [&](int c) {
     const StackChannel& ch = L.channels[static_cast<std::size_t>(c)];
-    return detail::OmeChannel{ch.name, ch.fluor, ch.excitation_nm, ch.emission_nm};
+    return detail::OmeChannel{ch.name, ch.fluor, ch.excitation_nm, ch.emission_nm,
+                              instrument.channel_settings[static_cast<std::size_t>(c)]};
   };
 
   detail::OmeDocument doc;
   doc.creator = options.software;
+  if (!instrument.instrument.empty()) doc.instrument = instrument.instrument;
   detail::OmeImage main;
   main.name = L.image_name;
   main.acquisition_date = L.acquisition_date;
@@ -167,6 +171,7 @@ ClosedStack finalize_stack(const fs::path& partial, const fs::path& final_path, 
   main.physical_x_um = L.pixel_x_um;
   main.physical_y_um = L.pixel_y_um;
   main.physical_z_um = L.step_z_um;
+  main.objective = instrument.objective;
   for (int c : part.channels) main.channels.push_back(make_channel(c));
   for (const PlaneIndex& p : part.in_stack) {
     const auto the_c = std::find(part.channels.begin(), part.channels.end(), p.c) - part.channels.begin();
@@ -214,6 +219,7 @@ ClosedStack finalize_stack(const fs::path& partial, const fs::path& final_path, 
     extra.dimension_order = "XYZCT";
     extra.physical_x_um = L.pixel_x_um;
     extra.physical_y_um = L.pixel_y_um;
+    extra.objective = instrument.objective;
     extra.channels.push_back(make_channel(c));
     for (std::size_t i = 0; i < planes.size(); ++i) extra.planes.push_back(make_plane(planes[i], static_cast<int>(i), 0));
     set_aside.insert(set_aside.end(), planes.begin(), planes.end());

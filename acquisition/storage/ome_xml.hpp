@@ -11,11 +11,55 @@
 
 namespace pinhole::acquisition::detail {
 
+// Settings of the Detector (of the document's first Instrument) a channel was taken with.
+struct OmeDetectorSettings {
+  int detector = 0;  // index into OmeInstrument::detectors
+  std::optional<double> gain;
+  std::optional<double> offset;
+};
+
 struct OmeChannel {
   std::string name;
   std::string fluor;  // empty = attribute not written
   std::optional<double> excitation_nm;
   std::optional<double> emission_nm;
+  std::optional<OmeDetectorSettings> detector_settings = std::nullopt;
+};
+
+// Manufacturer, Model, SerialNumber: empty = attribute not written.
+struct OmeManufacturerSpec {
+  std::string manufacturer;
+  std::string model;
+  std::string serial_number;
+};
+
+using OmeKeyValues = std::vector<std::pair<std::string, std::string>>;
+
+struct OmeDetector {
+  OmeManufacturerSpec spec;
+  std::string type;  // an OME Detector Type (CCD, CMOS, PMT, ...); empty = not written
+  // What OME has no attribute for (driver, firmware, connection): a MapAnnotation
+  // (namespace kPinholeDeviceNamespace) the Detector refers to; empty = none.
+  OmeKeyValues annotation;
+};
+
+struct OmeObjective {
+  OmeManufacturerSpec spec;
+  std::optional<double> nominal_magnification;
+  std::optional<double> lens_na;
+  std::string immersion;   // OME Immersion (Oil, Water, Air, ...); empty = not written
+  std::string correction;  // OME Correction (PlanApo, ...); empty = not written
+};
+
+// One OME Instrument ("Instrument:0"): Detector "Detector:0:i", Objective
+// "Objective:0:i". OME has no element for a focus stage; `annotation` is a
+// MapAnnotation the Instrument refers to (namespace kPinholeDeviceNamespace),
+// where the stage's identity goes.
+struct OmeInstrument {
+  std::vector<OmeDetector> detectors;
+  std::vector<OmeObjective> objectives;
+  OmeKeyValues annotation;
+  bool empty() const { return detectors.empty() && objectives.empty() && annotation.empty(); }
 };
 
 struct OmePlane {
@@ -42,10 +86,14 @@ struct OmeImage {
   std::optional<double> physical_z_um;
   std::vector<OmeChannel> channels;
   std::vector<OmePlane> planes;
+  // InstrumentRef to the document's instrument (when it has one), and
+  // ObjectiveSettings naming its objective of this index.
+  std::optional<int> objective = std::nullopt;
 };
 
 struct OmeDocument {
   std::string creator;
+  std::optional<OmeInstrument> instrument;  // written (and referred to by every Image) unless empty
   std::vector<OmeImage> images;
   // Key/value pairs written as one MapAnnotation (namespace kPinholeNamespace)
   // referenced by the first image.
@@ -53,6 +101,8 @@ struct OmeDocument {
 };
 
 inline constexpr std::string_view kPinholeNamespace = "https://github.com/pinhole/ome/v1";
+// The MapAnnotations describing devices (see OmeDetector, OmeInstrument).
+inline constexpr std::string_view kPinholeDeviceNamespace = "https://github.com/pinhole/ome/v1/device";
 
 std::string to_ome_xml(const OmeDocument& doc);
 

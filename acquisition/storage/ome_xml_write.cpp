@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <pugixml.hpp>
 
+#include <algorithm>
 #include <bit>
 #include <sstream>
 
@@ -24,12 +25,71 @@ void set(pugi::xml_node node, const char* name, std::int64_t value) {
   set(node, name, fmt::format("{}", value));
 }
 
-void append_image(pugi::xml_node ome, const OmeImage& image, int image_index, bool with_annotation) {
+constexpr const char* kInstrumentId = "Instrument:0";
+std::string detector_id(int i) { return fmt::format("Detector:0:{}", i); }
+std::string objective_id(int i) { return fmt::format("Objective:0:{}", i); }
+std::string detector_annotation_id(int i) { return fmt::format("Annotation:Detector:0:{}", i); }
+constexpr const char* kInstrumentAnnotationId = "Annotation:Instrument:0";
+
+void set_spec(pugi::xml_node node, const OmeManufacturerSpec& spec) {
+  if (!spec.manufacturer.empty()) set(node, "Manufacturer", spec.manufacturer);
+  if (!spec.model.empty()) set(node, "Model", spec.model);
+  if (!spec.serial_number.empty()) set(node, "SerialNumber", spec.serial_number);
+}
+
+// The schema's order inside Instrument: Microscope, light sources, Detector,
+// Objective, FilterSet, Filter, Dichroic, AnnotationRef.
+void append_instrument(pugi::xml_node ome, const OmeInstrument& instrument) {
+  auto node = ome.append_child("Instrument");
+  set(node, "ID", kInstrumentId);
+  for (std::size_t i = 0; i < instrument.detectors.size(); ++i) {
+    const OmeDetector& d = instrument.detectors[i];
+    auto detector = node.append_child("Detector");
+    set_spec(detector, d.spec);
+    set(detector, "ID", detector_id(static_cast<int>(i)));
+    if (!d.type.empty()) set(detector, "Type", d.type);
+    if (!d.annotation.empty()) set(detector.append_child("AnnotationRef"), "ID", detector_annotation_id(static_cast<int>(i)));
+  }
+  for (std::size_t i = 0; i < instrument.objectives.size(); ++i) {
+    const OmeObjective& o = instrument.objectives[i];
+    auto objective = node.append_child("Objective");
+    set_spec(objective, o.spec);
+    set(objective, "ID", objective_id(static_cast<int>(i)));
+    if (!o.correction.empty()) set(objective, "Correction", o.correction);
+    if (!o.immersion.empty()) set(objective, "Immersion", o.immersion);
+    if (o.lens_na) set(objective, "LensNA", *o.lens_na);
+    if (o.nominal_magnification) set(objective, "NominalMagnification", *o.nominal_magnification);
+  }
+  if (!instrument.annotation.empty()) set(node.append_child("AnnotationRef"), "ID", kInstrumentAnnotationId);
+}
+
+void append_map_annotation(pugi::xml_node annotations, const std::string& id, std::string_view name_space,
+                           const OmeKeyValues& pairs) {
+  auto map = annotations.append_child("MapAnnotation");
+  set(map, "ID", id);
+  set(map, "Namespace", std::string(name_space));
+  auto value = map.append_child("Value");
+  for (const auto& [key, text] : pairs) {
+    auto m = value.append_child("M");
+    set(m, "K", key);
+    m.text().set(text.c_str());
+  }
+}
+
+void append_image(pugi::xml_node ome, const OmeImage& image, int image_index, bool with_annotation,
+                  const OmeInstrument* instrument) {
   auto node = ome.append_child("Image");
   set(node, "ID", fmt::format("Image:{}", image_index));
   set(node, "Name", image.name);
   if (image.acquisition_date) node.append_child("AcquisitionDate").text().set(image.acquisition_date->c_str());
   if (image.description) node.append_child("Description").text().set(image.description->c_str());
+  if (instrument) {
+    set(node.append_child("InstrumentRef"), "ID", kInstrumentId);
+    if (image.objective && *image.objective >= 0 &&
+        static_cast<std::size_t>(*image.objective) < instrument->objectives.size()) {
+      set(node.append_child("ObjectiveSettings"), "ID", objective_id(*image.objective));
+    }
+  }
 
   auto pixels = node.append_child("Pixels");
   set(pixels, "ID", fmt::format("Pixels:{}", image_index));
@@ -67,6 +127,14 @@ void append_image(pugi::xml_node ome, const OmeImage& image, int image_index, bo
       set(channel, "EmissionWavelengthUnit", "nm");
     }
     if (!ch.fluor.empty()) set(channel, "Fluor", ch.fluor);
+    if (instrument && ch.detector_settings && ch.detector_settings->detector >= 0 &&
+        static_cast<std::size_t>(ch.detector_settings->detector) < instrument->detectors.size()) {
+      const OmeDetectorSettings& ds = *ch.detector_settings;
+      auto settings = channel.append_child("DetectorSettings");
+      set(settings, "ID", detector_id(ds.detector));
+      if (ds.offset) set(settings, "Offset", *ds.offset);
+      if (ds.gain) set(settings, "Gain", *ds.gain);
+    }
   }
   // The schema wants every TiffData before the first Plane.
   for (const OmePlane& plane : image.planes) {
@@ -114,19 +182,29 @@ std::string to_ome_xml(const OmeDocument& doc) {
       "http://www.openmicroscopy.org/Schemas/OME/2016-06/ome.xsd");
   set(ome, "Creator", doc.creator);
 
+  const OmeInstrument* instrument = doc.instrument && !doc.instrument->empty() ? &*doc.instrument : nullptr;
+  if (instrument) append_instrument(ome, *instrument);
   const bool annotated = !doc.annotations.empty();
   for (std::size_t i = 0; i < doc.images.size(); ++i)
-    append_image(ome, doc.images[i], static_cast<int>(i), annotated && i == 0);
+    append_image(ome, doc.images[i], static_cast<int>(i), annotated && i == 0, instrument);
 
-  if (annotated) {
-    auto map = ome.append_child("StructuredAnnotations").append_child("MapAnnotation");
-    set(map, "ID", "Annotation:0");
-    set(map, "Namespace", std::string(kPinholeNamespace));
-    auto value = map.append_child("Value");
-    for (const auto& [key, text] : doc.annotations) {
-      auto m = value.append_child("M");
-      set(m, "K", key);
-      m.text().set(text.c_str());
+  const bool device_annotations =
+      instrument && (!instrument->annotation.empty() ||
+                     std::any_of(instrument->detectors.begin(), instrument->detectors.end(),
+                                 [](const OmeDetector& d) { return !d.annotation.empty(); }));
+  if (annotated || device_annotations) {
+    auto annotations = ome.append_child("StructuredAnnotations");
+    if (annotated) append_map_annotation(annotations, "Annotation:0", kPinholeNamespace, doc.annotations);
+    if (instrument) {
+      for (std::size_t i = 0; i < instrument->detectors.size(); ++i) {
+        const OmeKeyValues& pairs = instrument->detectors[i].annotation;
+        if (!pairs.empty()) {
+          append_map_annotation(annotations, detector_annotation_id(static_cast<int>(i)), kPinholeDeviceNamespace, pairs);
+        }
+      }
+      if (!instrument->annotation.empty()) {
+        append_map_annotation(annotations, kInstrumentAnnotationId, kPinholeDeviceNamespace, instrument->annotation);
+      }
     }
   }
 

@@ -51,6 +51,33 @@ StackLayout layout_from(const nlohmann::json& j) {
   return L;
 }
 
+// A device a plane names (FrameMeta::detector, ::stage), so a recovered stack
+// has the same OME Instrument as a finished one.
+nlohmann::json device_json(const drivers::FrameDevice& d) {
+  const drivers::DeviceIdentity& id = d.identity;
+  return {{"driver", d.driver},   {"name", d.name},         {"vendor", id.vendor},        {"model", id.model},
+          {"serial", id.serial},  {"firmware", id.firmware}, {"connection", id.connection}};
+}
+
+drivers::FrameDevice device_from(const nlohmann::json& j) {
+  drivers::FrameDevice d;
+  d.driver = j.at("driver").get<std::string>();
+  d.name = j.value("name", "");
+  d.identity = {j.value("vendor", ""), j.value("model", ""), j.value("serial", ""), j.value("firmware", ""),
+                j.value("connection", "")};
+  return d;
+}
+
+nlohmann::json objective_json(const drivers::FrameObjective& o) {
+  return {{"manufacturer", o.manufacturer}, {"model", o.model}, {"serial", o.serial},         {"magnification", o.magnification},
+          {"na", o.na},                     {"immersion", o.immersion}, {"correction", o.correction}};
+}
+
+drivers::FrameObjective objective_from(const nlohmann::json& j) {
+  return {j.value("manufacturer", ""), j.value("model", ""),     j.value("serial", ""),    j.value("magnification", 0.0),
+          j.value("na", 0.0),          j.value("immersion", ""), j.value("correction", "")};
+}
+
 const char* compression_name(TiffCompression c) {
   return c == TiffCompression::Lzw ? "lzw" : c == TiffCompression::Deflate ? "deflate" : "none";
 }
@@ -71,7 +98,14 @@ std::string to_journal(const JournalEntry& e) {
                         {"offset", m.offset},             {"laser_line_nm", m.laser_line_nm},
                         {"laser_power_pct", m.laser_power_pct}, {"detector_time_s", m.detector_time_s},
                         {"scan_time_s", m.scan_time_s}}}};
-  if (e.layout) j["layout"] = layout_json(*e.layout);
+  if (e.layout) {
+    j["layout"] = layout_json(*e.layout);
+    // The devices are the same for the whole scan: said once, with the layout
+    // (which recovery needs anyway), so every plane's entry stays small.
+    if (!m.detector.empty()) j["meta"]["detector"] = device_json(m.detector);
+    if (!m.stage.empty()) j["meta"]["stage"] = device_json(m.stage);
+    if (m.objective) j["meta"]["objective"] = objective_json(*m.objective);
+  }
   return j.dump();
 }
 
@@ -100,6 +134,9 @@ std::optional<JournalEntry> parse_journal(const std::string& text) {
     e.meta.laser_power_pct = m.at("laser_power_pct").get<double>();
     e.meta.detector_time_s = m.at("detector_time_s").get<double>();
     e.meta.scan_time_s = m.at("scan_time_s").get<double>();
+    if (m.contains("detector")) e.meta.detector = device_from(m["detector"]);  // absent in older files
+    if (m.contains("stage")) e.meta.stage = device_from(m["stage"]);
+    if (m.contains("objective")) e.meta.objective = objective_from(m["objective"]);
     if (j.contains("layout")) e.layout = layout_from(j["layout"]);
     return e;
   } catch (const std::exception&) {

@@ -18,7 +18,7 @@ struct JournalEntry {
   std::optional<StackLayout> layout;  // first plane only
   TiffCompression compression = TiffCompression::None;
   PlaneIndex index;
-  drivers::FrameMeta meta;
+  drivers::FrameMeta meta;  // detector, stage, objective: in the entry with the layout only
   std::uint32_t crc32 = 0;  // of the pixels as the writer got them (host byte order)
 };
 

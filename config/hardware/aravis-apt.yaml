@@ -6,6 +6,10 @@
 name: aravis-apt
 description: Aravis camera + Thorlabs APT z-stage (Z812, 34304 counts/mm)
 pixel_um: 0.1
+# The objective the camera images through, for the stack's OME Instrument
+# (manufacturer, model, serial, magnification, na, immersion, correction; all optional).
+objective: {manufacturer: Nikon, model: "CFI Plan Apo Lambda 60X Oil", magnification: 60, na: 1.4,
+            immersion: oil, correction: PlanApo}
 simulation:
   seed: 1
   realtime: true

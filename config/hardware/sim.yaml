@@ -3,6 +3,9 @@
 # sim-specific physics lives in `simulation` and in the device sections' own keys.
 name: sim-confocal
 description: Simulated confocal, 63x/1.4 oil, the 1998 report's bead
+# The objective as the stack's OME Instrument names it (every key optional);
+# the simulator images through `simulation.objective`, whose NA it must match.
+objective: {model: "63x/1.4 Oil (simulated)", magnification: 63, na: 1.4, immersion: oil, correction: PlanApo}
 simulation:
   seed: 1998
   realtime: false               # true: waits really sleep (paces like the instrument)

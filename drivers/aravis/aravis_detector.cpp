@@ -92,6 +92,13 @@ struct AravisDetector::Impl {
 
 void* AravisDetector::native_camera() const { return impl_->camera; }
 
+std::pair<int, int> AravisDetector::stream_buffers() const {
+  if (!impl_->stream) return {0, 0};
+  gint input = 0, output = 0;
+  arv_stream_get_n_buffers(impl_->stream, &input, &output);
+  return {input, output};
+}
+
 AravisDetector::AravisDetector(const AravisConfig& config)
     : CameraDetector(config.name), config_(config), impl_(std::make_unique<Impl>()) {
   std::string open_name;  // what arv_camera_new gets; empty: the first camera
@@ -374,6 +381,7 @@ Frame AravisDetector::grab(std::chrono::milliseconds timeout) {
     f.pixels.resize(expected);
     std::memcpy(f.pixels.data(), data, expected);
     f.meta.sequence = arv_buffer_get_frame_id(b);
+    f.meta.detector = frame_device();
     const guint64 ts = arv_buffer_get_timestamp(b);
     f.meta.detector_time_s = static_cast<double>(ts != 0 ? ts : arv_buffer_get_system_timestamp(b)) * 1e-9;
     arv_stream_push_buffer(impl_->stream, b);

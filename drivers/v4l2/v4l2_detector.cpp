@@ -4,6 +4,7 @@
 #include <linux/videodev2.h>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -31,6 +32,8 @@ class SystemIo final : public V4l2Io {
   }
   int munmap(void* address, std::size_t length) override { return ::munmap(address, length); }
   int poll(pollfd* fds, nfds_t count, int timeout_ms) override { return ::poll(fds, count, timeout_ms); }
+  int fstat(int fd, struct stat* st) override { return ::fstat(fd, st); }
+  std::string sysfs_root() const override { return "/sys"; }
 };
 
 std::uint32_t fourcc_of(PixelFormat f) { return f == PixelFormat::Mono16 ? V4L2_PIX_FMT_Y16 : V4L2_PIX_FMT_GREY; }
@@ -48,9 +51,64 @@ std::string cstr(const __u8* s, std::size_t n) {
   return std::string(reinterpret_cast<const char*>(s), strnlen(reinterpret_cast<const char*>(s), n));
 }
 
+// A sysfs attribute's text without its trailing newline; empty when absent.
+// Plain open/read, so umockdev's testbed (which wraps them) serves it in tests.
+std::string read_attribute(const std::filesystem::path& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return {};
+  char buffer[4096];
+  const ssize_t n = ::read(fd, buffer, sizeof buffer);
+  ::close(fd);
+  std::string text(buffer, n > 0 ? static_cast<std::size_t>(n) : 0);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ' || text.back() == '\r')) text.pop_back();
+  return text;
+}
+
+// The sysfs directory of the device whose node has this number, resolving the
+// <root>/dev/char/M:m link by hand (readlink, not realpath, is what umockdev wraps).
+std::filesystem::path device_directory(const std::string& sysfs_root, unsigned major, unsigned minor) {
+  const std::filesystem::path link = std::filesystem::path(sysfs_root) / "dev" / "char" / fmt::format("{}:{}", major, minor);
+  char target[4096];
+  const ssize_t n = ::readlink(link.c_str(), target, sizeof target - 1);
+  if (n <= 0) return {};
+  const std::filesystem::path to(std::string(target, static_cast<std::size_t>(n)));
+  return (to.is_absolute() ? to : link.parent_path() / to).lexically_normal();
+}
+
+std::string with_usb(const std::string& connection, const UsbSysfsIdentity& usb) {
+  if (!usb.found()) return connection;
+  return fmt::format("{}, USB {}:{}", connection, usb.vendor_id, usb.product_id);
+}
+
 }  // namespace
 
 std::shared_ptr<V4l2Io> system_io() { return std::make_shared<SystemIo>(); }
+
+std::string UsbSysfsIdentity::release() const {
+  if (bcd_device.size() != 4) return bcd_device;
+  const std::string major = bcd_device.substr(0, 2);
+  return fmt::format("{}.{}", major[0] == '0' ? major.substr(1) : major, bcd_device.substr(2));
+}
+
+UsbSysfsIdentity usb_identity_of_char_device(const std::string& sysfs_root, unsigned major, unsigned minor) {
+  UsbSysfsIdentity usb;
+  if (sysfs_root.empty()) return usb;
+  std::filesystem::path dir = device_directory(sysfs_root, major, minor);
+  // video4linux/videoN -> the USB interface -> the USB device: a few levels at most.
+  for (int level = 0; level < 12 && !dir.empty() && dir.has_relative_path(); ++level, dir = dir.parent_path()) {
+    const std::string vendor = read_attribute(dir / "idVendor");
+    if (vendor.empty()) continue;
+    usb.vendor_id = vendor;
+    usb.product_id = read_attribute(dir / "idProduct");
+    usb.manufacturer = read_attribute(dir / "manufacturer");
+    usb.product = read_attribute(dir / "product");
+    usb.serial = read_attribute(dir / "serial");
+    usb.bcd_device = read_attribute(dir / "bcdDevice");
+    usb.sysfs_path = dir.string();
+    break;
+  }
+  return usb;
+}
 
 V4l2Config V4l2Config::from_config(const ConfigNode& s) {
   s.allow_only({"driver", "name", "device", "buffers"});
@@ -94,6 +152,17 @@ V4l2Detector::V4l2Detector(const V4l2Config& config, std::shared_ptr<V4l2Io> io)
   identity_.connection = fmt::format("{} ({}, driver {} {}.{}.{})", config_.device, bus_info_,
                                      cstr(cap.driver, sizeof cap.driver), (cap.version >> 16) & 0xff,
                                      (cap.version >> 8) & 0xff, cap.version & 0xff);
+  struct stat st {};
+  if (io_->fstat(fd_, &st) == 0 && S_ISCHR(st.st_mode)) {
+    usb_ = usb_identity_of_char_device(io_->sysfs_root(), ::major(st.st_rdev), ::minor(st.st_rdev));
+  }
+  if (usb_.found()) {
+    identity_.vendor = usb_.manufacturer.empty() ? "USB vendor " + usb_.vendor_id : usb_.manufacturer;
+    identity_.serial = usb_.serial;
+    identity_.firmware = usb_.release();
+    if (identity_.model.empty()) identity_.model = usb_.product;
+    identity_.connection = with_usb(identity_.connection, usb_);
+  }
   if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
     io_->close(fd_);
     fd_ = -1;
@@ -106,8 +175,12 @@ V4l2Detector::V4l2Detector(const V4l2Config& config, std::shared_ptr<V4l2Io> io)
   q = {};
   q.id = V4L2_CID_GAIN;
   gain_control_ = xioctl(VIDIOC_QUERYCTRL, &q) == 0 && !(q.flags & V4L2_CTRL_FLAG_DISABLED);
-  spdlog::info("{}: {} ({}) on {}; exposure control {}, gain control {}", config_.name, card_, bus_info_,
-               config_.device, exposure_control_ ? "yes" : "no", gain_control_ ? "yes" : "no");
+  spdlog::info("{}: {} ({}) on {}{}; exposure control {}, gain control {}", config_.name, card_, bus_info_,
+               config_.device,
+               usb_.found() ? fmt::format(", USB {}:{} {} serial {}", usb_.vendor_id, usb_.product_id, identity_.vendor,
+                                          usb_.serial.empty() ? "(none)" : usb_.serial)
+                            : "",
+               exposure_control_ ? "yes" : "no", gain_control_ ? "yes" : "no");
 }
 
 V4l2Detector::~V4l2Detector() {
@@ -268,6 +341,7 @@ Frame V4l2Detector::grab(std::chrono::milliseconds timeout) {
       std::memcpy(f.pixels.data() + y * row, src + std::size_t{y} * bytes_per_line_, row);
     }
     f.meta.sequence = b.sequence;
+    f.meta.detector = frame_device();
     f.meta.detector_time_s = static_cast<double>(b.timestamp.tv_sec) + b.timestamp.tv_usec * 1e-6;
     if (xioctl(VIDIOC_QBUF, &b) != 0) fail_errno("VIDIOC_QBUF");
     ++stats_.delivered;
@@ -327,7 +401,16 @@ std::vector<V4l2Listing> list_capture_devices() {
     if (::ioctl(fd, VIDIOC_QUERYCAP, &cap) == 0) {
       const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
       if ((caps & V4L2_CAP_VIDEO_CAPTURE) && (caps & V4L2_CAP_STREAMING)) {
-        V4l2Listing l{path, cstr(cap.card, sizeof cap.card), cstr(cap.bus_info, sizeof cap.bus_info), {}};
+        V4l2Listing l{path, cstr(cap.card, sizeof cap.card), cstr(cap.bus_info, sizeof cap.bus_info), {}, {}, {}, {}};
+        struct stat st {};
+        if (::fstat(fd, &st) == 0 && S_ISCHR(st.st_mode)) {
+          const UsbSysfsIdentity usb = usb_identity_of_char_device("/sys", ::major(st.st_rdev), ::minor(st.st_rdev));
+          if (usb.found()) {
+            l.vendor = usb.manufacturer.empty() ? "USB vendor " + usb.vendor_id : usb.manufacturer;
+            l.serial = usb.serial;
+            l.usb_id = usb.vendor_id + ":" + usb.product_id;
+          }
+        }
         for (std::uint32_t i = 0;; ++i) {
           v4l2_fmtdesc d{};
           d.index = i;

@@ -10,6 +10,7 @@
 
 #include "camera_scan_cli.hpp"
 #include "ftdi_apt_model.hpp"
+#include "ome_instrument_check.hpp"
 
 using nlohmann::json;
 using pinhole::test::kPinholeBin;
@@ -24,6 +25,8 @@ constexpr double kCountsPerUm = 34.304;
 std::string profile() {
   return "name: apt-fake-camera\n"
          "pixel_um: 0.2\n"
+         "objective: {manufacturer: Nikon, model: \"CFI Plan Apo Lambda 60X Oil\", serial: \"512345\",\n"
+         "            magnification: 60, na: 1.4, immersion: oil, correction: PlanApo}\n"
          "simulation:\n"
          "  seed: 1\n  realtime: false\n"
          "  dyes: " + kSourceDir + "/config/dyes.yaml\n"
@@ -83,6 +86,29 @@ TEST_F(AptCli, ScanWithTheAptStageAndAnAravisCamera) {
   EXPECT_EQ(stage["firmware"], "1.0.3");
   EXPECT_THAT(stage["connection"].get<std::string>(), HasSubstr("(0403:faf0)"));
   EXPECT_FALSE(r.report.contains("truth")) << "a camera's images have no simulated truth";
+  // The stack's OME Instrument: the camera as its Detector, the controller in
+  // the Instrument's annotation, the profile's objective as its Objective.
+  const json seen = pinhole::test::expect_instrument_round_trip(kPinholeBin, dir_.path() / "out/apt-scan.ome.tif",
+                                                                r.report, dir_.path());
+  ASSERT_FALSE(seen.is_null());
+  EXPECT_EQ(seen["detectors"][0]["Manufacturer"], "Aravis");
+  EXPECT_EQ(seen["stage"]["stage.driver"], "thorlabs-apt");
+  EXPECT_EQ(seen["stage"]["stage.name"], "focus");
+  EXPECT_EQ(seen["stage"]["stage.vendor"], "Thorlabs");
+  EXPECT_EQ(seen["stage"]["stage.model"], "TDC001");
+  EXPECT_EQ(seen["stage"]["stage.serial"], "83000001");
+  EXPECT_EQ(seen["stage"]["stage.firmware"], "1.0.3");
+  EXPECT_THAT(seen["stage"]["stage.connection"].get<std::string>(), HasSubstr("(0403:faf0)"));
+  ASSERT_EQ(seen["objectives"].size(), 1u);
+  const json& objective = seen["objectives"][0];
+  EXPECT_EQ(objective["Manufacturer"], "Nikon");
+  EXPECT_EQ(objective["Model"], "CFI Plan Apo Lambda 60X Oil");
+  EXPECT_EQ(objective["SerialNumber"], 512345) << "xml2dict reads numbers as numbers";
+  EXPECT_EQ(objective["NominalMagnification"], 60);
+  EXPECT_EQ(objective["LensNA"], 1.4);
+  EXPECT_EQ(objective["Immersion"], "Oil");
+  EXPECT_EQ(objective["Correction"], "PlanApo");
+  EXPECT_EQ(seen["images"][0]["objective_settings"], objective["ID"]);
 }
 
 TEST_F(AptCli, UnplugMidScanFailsWithTheStageAndCommandNamed) {

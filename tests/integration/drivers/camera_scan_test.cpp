@@ -8,6 +8,7 @@
 
 #include "camera_scan_cli.hpp"
 #include "fake_gv_camera.hpp"
+#include "ome_instrument_check.hpp"
 
 using nlohmann::json;
 using pinhole::test::CameraPlan;
@@ -76,6 +77,27 @@ TEST(CameraScan, FakeAravisCameraWithSimulatedStageAndLightPath) {
   EXPECT_EQ(camera["stream"]["n_failures"], 0);
   EXPECT_EQ(r.report["devices"]["stage"]["driver"], "sim");
   EXPECT_EQ(r.report["devices"]["light_path"]["driver"], "sim");
+  // The stack names the same camera in its OME Instrument, links the channel to
+  // it with the plan's gain and offset, and names the stage; tifffile and
+  // pinhole's reader read it, and a copy tifffile writes.
+  const json seen = pinhole::test::expect_instrument_round_trip(kPinholeBin, dir.path() / "out/camera-scan.ome.tif",
+                                                                r.report, dir.path());
+  ASSERT_FALSE(seen.is_null());
+  const json& detector = seen["detectors"][0];
+  EXPECT_EQ(detector["Manufacturer"], camera["vendor"]);
+  EXPECT_EQ(detector["Model"], camera["model"]);
+  // xml2dict turns attribute values that look like numbers into numbers.
+  const auto text = [](const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
+  EXPECT_EQ(text(detector["SerialNumber"]), camera["serial"].get<std::string>());
+  EXPECT_EQ(detector["annotation"]["driver"], "aravis");
+  EXPECT_EQ(detector["annotation"]["name"], "camera");
+  EXPECT_EQ(detector["annotation"]["firmware"], camera["firmware"]);
+  EXPECT_EQ(detector["annotation"]["connection"], "Aravis Fake_1");
+  const json& settings = seen["images"][0]["channels"][0]["detector_settings"];
+  EXPECT_EQ(settings["Gain"], 0);
+  EXPECT_EQ(settings["Offset"], 0);
+  EXPECT_EQ(seen["stage"]["stage.driver"], "sim");
+  EXPECT_EQ(seen["stage"]["stage.name"], "focus");
 }
 
 TEST(CameraScan, GigEVisionCameraSoftwareTriggeredPerSlice) {
@@ -105,6 +127,12 @@ TEST(CameraScan, GigEVisionCameraSoftwareTriggeredPerSlice) {
   EXPECT_EQ(detector["stream"]["n_missing_packets"], 0);
   EXPECT_TRUE(detector["stream"].contains("n_resent_packets"));
   EXPECT_FALSE(r.report.contains("truth"));
+  const json seen = pinhole::test::expect_instrument_round_trip(kPinholeBin, dir.path() / "out/camera-scan.ome.tif",
+                                                                r.report, dir.path());
+  ASSERT_FALSE(seen.is_null());
+  EXPECT_EQ(seen["detectors"][0]["SerialNumber"], "GVSCAN01");
+  EXPECT_EQ(seen["detectors"][0]["Manufacturer"], "Aravis");
+  EXPECT_EQ(seen["detectors"][0]["annotation"]["connection"], "GigE Vision 127.0.0.1");
   // One software trigger per slice: consecutive frames, none skipped or repeated.
   const json& bases = r.stack["pattern_base"];
   for (std::size_t i = 1; i < bases.size(); ++i) {

@@ -12,6 +12,7 @@
 
 #include "camera_scan_cli.hpp"
 #include "fake_v4l2_device.hpp"
+#include "ome_instrument_check.hpp"
 
 using nlohmann::json;
 using pinhole::test::run_command;
@@ -21,6 +22,8 @@ namespace {
 
 const std::string kShim = FAKE_V4L2_SHIM;
 const std::string kUmockdevFile = std::string(DRIVERS_IT_DIR) + "/video0.umockdev";
+// The same node as a UVC camera's: under a USB interface of a USB device with ids and strings.
+const std::string kUsbUmockdevFile = std::string(DRIVERS_IT_DIR) + "/video0-usb.umockdev";
 
 // The sanitizer runtime must come first in LD_PRELOAD unless told otherwise;
 // the shim is ahead of it in the ASan tree.
@@ -36,9 +39,15 @@ std::string shim_env(const std::string& knobs = "") {
 
 // `command` inside umockdev's testbed (/dev/video0 and its sysfs entry), with
 // the shim ahead of umockdev's own preload library.
-pinhole::test::CommandResult in_testbed(const std::string& command, const std::string& knobs = "") {
-  return run_command("umockdev-run -d " + kUmockdevFile + " -- sh -c '" + knobs + " LD_PRELOAD=" + kShim +
-                     ":$LD_PRELOAD " + asan_options() + " exec \"$@\"' sh " + command);
+// The prefix that runs a command inside the testbed `device_file` describes.
+std::string testbed_prefix(const std::string& knobs = "", const std::string& device_file = kUmockdevFile) {
+  return "umockdev-run -d " + device_file + " -- sh -c '" + knobs + " LD_PRELOAD=" + kShim + ":$LD_PRELOAD " +
+         asan_options() + " exec \"$@\"' sh";
+}
+
+pinhole::test::CommandResult in_testbed(const std::string& command, const std::string& knobs = "",
+                                        const std::string& device_file = kUmockdevFile) {
+  return run_command(testbed_prefix(knobs, device_file) + " " + command);
 }
 
 pinhole::test::CommandResult v4l2_ctl(const std::string& args) { return in_testbed("v4l2-ctl -d /dev/video0 " + args); }
@@ -171,4 +180,52 @@ TEST(V4l2Devices, ListsTheNodeWithItsProfileLine) {
   ASSERT_EQ(yuyv.exit_code, 0) << yuyv.err;
   EXPECT_EQ(pinhole::test::find_device(json::parse(yuyv.out), "driver", "v4l2")["error"],
             "offers no grey format (GREY, Y16)");
+}
+
+TEST(V4l2Ctl, AllWorksOnTheNodeOfAUsbCamera) {
+  const auto run = in_testbed("v4l2-ctl -d /dev/video0 --all", "", kUsbUmockdevFile);
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("Card type        : Fake V4L2 camera"));
+  EXPECT_THAT(run.out, HasSubstr("Pixel Format      : 'GREY' (8-bit Greyscale)"));
+}
+
+// Vendor, serial and release from the USB parent's sysfs attributes reach the
+// report, every frame's metadata and the stack's OME Instrument.
+TEST(V4l2Scan, AUsbCameraIsNamedFromSysfsInTheReportAndTheOmeInstrument) {
+  pinhole::test::TempDir dir;
+  auto plan = v4l2_plan("mono8", 6);
+  plan.gain = 7;
+  const auto r =
+      pinhole::test::run_camera_scan(dir, plan, testbed_prefix("", kUsbUmockdevFile), "fakev4l2");
+  ASSERT_EQ(r.run.exit_code, 0) << r.run.out << r.run.err;
+  const json& camera = r.report["devices"]["detector"];
+  EXPECT_EQ(camera["vendor"], "Pinhole Test Optics");
+  EXPECT_EQ(camera["model"], "Fake V4L2 camera");
+  EXPECT_EQ(camera["serial"], "PH-UVC-0042");
+  EXPECT_EQ(camera["firmware"], "1.05") << "bcdDevice 0105";
+  EXPECT_EQ(camera["connection"], "/dev/video0 (platform:fake, driver fakev4l2 6.1.0), USB 1bcf:28c4");
+  const json seen = pinhole::test::expect_instrument_round_trip(pinhole::test::kPinholeBin,
+                                                                dir.path() / "out" / (plan.name + ".ome.tif"),
+                                                                r.report, dir.path());
+  ASSERT_FALSE(seen.is_null());
+  const json& detector = seen["detectors"][0];
+  EXPECT_EQ(detector["Manufacturer"], "Pinhole Test Optics");
+  EXPECT_EQ(detector["Model"], "Fake V4L2 camera");
+  EXPECT_EQ(detector["SerialNumber"], "PH-UVC-0042");
+  EXPECT_EQ(detector["annotation"]["driver"], "v4l2");
+  EXPECT_EQ(detector["annotation"]["firmware"], "1.05");
+  EXPECT_EQ(seen["images"][0]["channels"][0]["detector_settings"]["Gain"], 7);
+  EXPECT_EQ(seen["stage"]["stage.driver"], "sim");
+  EXPECT_TRUE(seen["objectives"].empty()) << "v4l2-sim-stage.yaml names no objective";
+  EXPECT_TRUE(seen["images"][0]["objective_settings"].is_null());
+}
+
+TEST(V4l2Devices, ListsAUsbCameraWithItsVendorAndSerial) {
+  const auto run = in_testbed(pinhole::test::kPinholeBin + " devices --json", "", kUsbUmockdevFile);
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  const json d = pinhole::test::find_device(json::parse(run.out), "driver", "v4l2");
+  ASSERT_FALSE(d.is_null()) << run.out;
+  EXPECT_EQ(d["serial"], "PH-UVC-0042");
+  EXPECT_EQ(d["device"], "Pinhole Test Optics Fake V4L2 camera (/dev/video0, platform:fake, USB 1bcf:28c4)");
+  EXPECT_EQ(d["profile"], "driver: v4l2, device: /dev/video0");
 }

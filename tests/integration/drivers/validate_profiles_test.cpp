@@ -182,3 +182,29 @@ TEST(ValidateRealProfiles, SimulatedSectionsOfAMixedRigAreCheckedToo) {
   EXPECT_EQ(exit_code, 2) << out;
   EXPECT_THAT(out, HasSubstr("stage.speed is not a known key"));
 }
+
+// The profile's objective, which the stack's OME Instrument names: every key is
+// optional and checked, on rigs with real devices as on simulated ones.
+TEST(ValidateRealProfiles, ObjectiveKeys) {
+  const std::string rig = kSimStage + kAravis;
+  const std::string objective = "objective:\n  model: \"CFI Plan Apo 60x\"\n";
+  const std::vector<Case> cases = {
+      {rig, objective, "  lens: 60x", true, "objective.lens is not a known key"},
+      {rig, objective, "  immersion: honey", false,
+       "objective.immersion must be one of oil, water, water-dipping, air, multi, glycerol, other (got 'honey')"},
+      {rig, objective, "  correction: planapo", false, "objective.correction must be one of UV, PlanApo"},
+      {rig, objective, "  magnification: 0", false, "objective.magnification must be between 0.1 and 1000 (got 0)"},
+      {rig, objective, "  na: 1.2", false, "objective.na must equal simulation.objective.na (1.4) on a simulated rig"},
+      // An all-simulated rig is checked by building it.
+      {kSimStage + "detector:\n  driver: sim\n  name: pmt\n", objective, "  na: 2", false,
+       "objective.na must be between 0.01 and 1.7 (got 2)"},
+  };
+  for (const Case& c : cases) expect_error(c);
+  pinhole::test::TempDir dir;
+  int exit_code = -1;
+  const std::string out = validate(dir,
+                                   kHeader + rig + "objective: {manufacturer: Nikon, serial: \"5\", magnification: 60, "
+                                                   "na: 1.4, immersion: water-dipping, correction: Apo}\n",
+                                   &exit_code);
+  EXPECT_EQ(exit_code, 0) << out;
+}

@@ -29,6 +29,8 @@ class CameraDetector : public Detector {
   explicit CameraDetector(std::string name) : name_(std::move(name)) {}
   // A DeviceError naming this camera.
   [[noreturn]] void fail(const std::string& command, const std::string& reply) const;
+  // This camera as every frame it delivers names it (FrameMeta::detector).
+  FrameDevice frame_device() const { return {driver(), name_, identity_}; }
   // The driver's counters of the current acquisition, by report name.
   virtual DetectorCounters acquisition_counters() const = 0;
   // Bracket every acquisition: start() calls open_acquisition() when it has

@@ -3,10 +3,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "pinhole/drivers/device_identity.hpp"
 
 namespace pinhole::drivers {
 
@@ -26,8 +29,33 @@ struct Roi {
 };
 std::ostream& operator<<(std::ostream& os, const Roi& roi);
 
+// A device that took part in a frame: its registry driver, its name in the
+// hardware profile, and what it said of itself when it was opened (empty
+// fields where it does not say, e.g. simulated devices).
+struct FrameDevice {
+  std::string driver;  // empty: not recorded
+  std::string name;
+  DeviceIdentity identity;
+  bool empty() const { return driver.empty(); }
+  bool operator==(const FrameDevice&) const = default;
+};
+
+// The objective lens a frame was imaged through, as the hardware profile's
+// `objective` section describes it (empty strings, 0: not stated).
+struct FrameObjective {
+  std::string manufacturer;
+  std::string model;
+  std::string serial;
+  double magnification = 0.0;  // nominal, e.g. 60
+  double na = 0.0;             // numerical aperture
+  std::string immersion;       // OME Immersion: Oil, Water, WaterDipping, Air, Multi, Glycerol, Other
+  std::string correction;      // OME Correction: PlanApo, PlanFluor, Apo, ...
+  bool operator==(const FrameObjective&) const = default;
+};
+
 // What the acquisition knew when the frame was taken. The detector fills
-// `sequence` and `detector_time_s`; the engine fills the rest.
+// `sequence`, `detector_time_s` and (the camera drivers) `detector`; the
+// engine fills the rest, and `detector` for drivers that leave it empty.
 struct FrameMeta {
   std::uint64_t sequence = 0;     // detector frame counter
   std::string channel;            // channel name from the plan
@@ -44,6 +72,9 @@ struct FrameMeta {
   double laser_power_pct = 0.0;
   double detector_time_s = 0.0;   // detector clock at the end of the exposure
   double scan_time_s = 0.0;       // instrument clock since scan start
+  FrameDevice detector;           // the camera or PMT that took it
+  FrameDevice stage;              // the focus drive whose read-back z_readback_um is
+  std::optional<FrameObjective> objective;  // when the hardware profile describes it
 };
 std::ostream& operator<<(std::ostream& os, const FrameMeta& meta);
 

@@ -4,6 +4,7 @@ pinhole_add_test(storage_unit_tests
     ifd_chain_test.cpp
     imagej_description_test.cpp
     length_units_test.cpp
+    ome_instrument_test.cpp
     ome_tiff_round_trip_test.cpp
     ome_tiff_writer_test.cpp
     ome_xml_test.cpp

@@ -11,6 +11,7 @@ pinhole_add_test(drivers_aravis_fake_tests
   SOURCES aravis_fake_test.cpp
   LIBS pinhole_drivers PkgConfig::ARAVIS_TEST fmt::fmt
   LABELS unit drivers)
+target_include_directories(drivers_aravis_fake_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 
 pinhole_add_test(drivers_aravis_gv_tests
   SOURCES aravis_gv_test.cpp fake_gv_camera.cpp

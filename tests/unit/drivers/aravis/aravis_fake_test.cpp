@@ -3,12 +3,14 @@
 #include <arv.h>
 #include <glib.h>
 
+#include <functional>
 #include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "frame_checks.hpp"
+#include "temp_file.hpp"
 #include "pinhole/drivers/aravis/aravis.hpp"
 #include "pinhole/drivers/aravis/aravis_detector.hpp"
 #include "pinhole/drivers/config_node.hpp"
@@ -35,6 +37,15 @@ drivers::DetectorSettings settings(std::uint32_t w = 64, std::uint32_t h = 48,
   s.gain = 0;
   s.trigger = drivers::TriggerMode::FreeRun;
   return s;
+}
+
+std::string device_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const drivers::DeviceError& e) {
+    return e.command() + " | " + e.reply();
+  }
+  return "no error";
 }
 
 }  // namespace
@@ -272,4 +283,106 @@ TEST(AravisFake, CountersAddUpOverAcquisitionsWithTheStreamStatistics) {
       << "more than the last stream alone";
   EXPECT_TRUE(c.stream.count("n_failures"));
   EXPECT_TRUE(c.stream.count("n_underruns"));
+}
+
+// The camera changes its image size behind the driver's back (another client,
+// a camera that ignores a write): buffers too small come back SIZE_MISMATCH,
+// images of another size are dropped as wrong geometry; neither reaches the caller.
+TEST(AravisFake, FramesOfAnotherSizeAreCountedAndNeverDelivered) {
+  AravisDetector cam(fake());  // 4 buffers
+  cam.configure(settings(64, 48));
+  cam.start();
+  EXPECT_EQ(cam.grab(std::chrono::milliseconds(2000)).pixels.size(), 64u * 48u);
+  auto* native = static_cast<ArvCamera*>(cam.native_camera());
+  for (const auto& [w, h] : {std::pair{128, 96}, std::pair{32, 24}}) {
+    GError* e = nullptr;
+    arv_camera_set_region(native, 0, 0, w, h, &e);
+    ASSERT_EQ(e, nullptr) << e->message;
+    const auto before = cam.statistics();
+    // Whatever arrives now is of the wrong size: grab() keeps waiting.
+    EXPECT_THROW(cam.grab(std::chrono::milliseconds(300)), drivers::TimeoutError) << w << "x" << h;
+    const auto after = cam.statistics();
+    EXPECT_EQ(after.delivered, before.delivered);
+    EXPECT_GT(after.size_mismatch + after.wrong_geometry, before.size_mismatch + before.wrong_geometry)
+        << w << "x" << h << " frames were not counted";
+  }
+  const auto st = cam.statistics();
+  EXPECT_GT(st.size_mismatch, 0u) << "128x96 images do not fit the 64x48 buffers";
+  EXPECT_GT(st.wrong_geometry, 0u) << "32x24 images fit the buffers and are dropped by size";
+  cam.stop();
+  const drivers::DetectorCounters c = cam.counters();
+  EXPECT_EQ(c.frames.at("delivered"), 1u);
+  EXPECT_EQ(c.frames.at("wrong_geometry"), st.wrong_geometry);
+  EXPECT_EQ(c.frames.at("size_mismatch"), st.size_mismatch);
+}
+
+TEST(AravisFake, EveryFrameNamesTheCameraItCameFrom) {
+  AravisDetector cam(fake());
+  cam.configure(settings(16, 8));
+  cam.start();
+  const drivers::Frame f = cam.grab(std::chrono::milliseconds(2000));
+  cam.stop();
+  EXPECT_EQ(f.meta.detector.driver, "aravis");
+  EXPECT_EQ(f.meta.detector.name, "cam");
+  EXPECT_EQ(f.meta.detector.identity, cam.identity());
+  EXPECT_EQ(f.meta.detector.identity.vendor, "Aravis");
+  EXPECT_FALSE(f.meta.detector.identity.serial.empty());
+}
+
+// Cameras following the newer SFNC names have ExposureTime and
+// DeviceFirmwareVersion instead of the fake's ExposureTimeAbs and
+// DeviceVersion: the fake's own GenICam description with those features
+// renamed makes such a camera (the registers behind them are the same).
+TEST(AravisFake, ACameraWithTheNewerFeatureNames) {
+  std::string xml;
+  {
+    AravisDetector probe(fake());
+    size_t size = 0;
+    const char* text = arv_device_get_genicam_xml(
+        arv_camera_get_device(static_cast<ArvCamera*>(probe.native_camera())), &size);
+    ASSERT_NE(text, nullptr);
+    xml.assign(text, size);
+  }
+  const auto rename = [&](const std::string& from, const std::string& to) {
+    std::size_t n = 0;
+    for (std::size_t at = 0; (at = xml.find(from, at)) != std::string::npos; at += to.size(), ++n) {
+      xml.replace(at, from.size(), to);
+    }
+    return n;
+  };
+  ASSERT_GT(rename("ExposureTimeAbs", "ExposureTime"), 0u);
+  ASSERT_GT(rename("DeviceVersion", "DeviceFirmwareVersion"), 0u);
+  // A float Gain (in dB on real cameras) over the fake's integer GainRaw register.
+  const auto end = xml.rfind("</RegisterDescription>");
+  ASSERT_NE(end, std::string::npos);
+  xml.insert(end, "<Float Name=\"Gain\" NameSpace=\"Standard\"><pValue>GainRaw</pValue>"
+                  "<Min>0</Min><Max>10</Max></Float>\n");
+  test::TempDir dir;
+  const auto file = dir.write("newer-names.xml", xml);
+  arv_set_fake_camera_genicam_filename(file.c_str());
+  struct Restore {
+    ~Restore() { arv_set_fake_camera_genicam_filename(nullptr); }
+  } restore;
+
+  AravisDetector cam(fake());
+  auto* native = static_cast<ArvCamera*>(cam.native_camera());
+  ASSERT_TRUE(arv_camera_is_feature_available(native, "ExposureTime", nullptr));
+  EXPECT_FALSE(arv_camera_is_feature_available(native, "ExposureTimeAbs", nullptr));
+  EXPECT_EQ(cam.exposure_feature(), "ExposureTime");
+  EXPECT_EQ(cam.gain_feature(), "Gain") << "the float Gain is preferred to GainRaw";
+  EXPECT_EQ(cam.identity().firmware, arv_camera_get_string(native, "DeviceFirmwareVersion", nullptr));
+  EXPECT_FALSE(cam.identity().firmware.empty());
+  auto s = settings(32, 16);
+  s.exposure_us = 20000;
+  s.gain = 11;
+  EXPECT_THAT(device_error_of([&] { cam.configure(s); }), HasSubstr("Gain = 11 dB | outside [0, 10] dB"));
+  s.gain = 2;
+  cam.configure(s);
+  EXPECT_EQ(arv_camera_get_float(native, "ExposureTime", nullptr), 20000.0);
+  EXPECT_EQ(arv_camera_get_integer(native, "GainRaw", nullptr), 2);
+  cam.start();
+  const drivers::Frame f = cam.grab(std::chrono::milliseconds(2000));
+  EXPECT_EQ(f.pixels.size(), 32u * 16u);
+  EXPECT_EQ(f.meta.detector.identity.firmware, cam.identity().firmware);
+  cam.stop();
 }

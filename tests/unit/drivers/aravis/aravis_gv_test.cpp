@@ -93,6 +93,8 @@ TEST_F(AravisGv, SoftwareTriggerGivesOneFramePerTrigger) {
     EXPECT_EQ(test::pattern_problem(f), "");
   }
   EXPECT_THROW(cam.grab(milliseconds(300)), drivers::TimeoutError) << "one frame per trigger";
+  // The profile's 8 buffers, all back in the camera's queue between triggers.
+  EXPECT_EQ(cam.stream_buffers(), std::make_pair(8, 0));
   const auto st = cam.statistics();
   EXPECT_EQ(st.delivered, 5u);
   EXPECT_EQ(st.grab_timeouts, 2u);

@@ -4,6 +4,7 @@ pinhole_add_test(drivers_v4l2_tests
   SOURCES v4l2_detector_test.cpp
   LIBS pinhole_drivers
   LABELS unit drivers)
+target_include_directories(drivers_v4l2_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 
 # The same model as an LD_PRELOAD library, for black-box tests of real programs
 # (the pinhole binary, v4l2-ctl). Never sanitized: it is loaded into programs

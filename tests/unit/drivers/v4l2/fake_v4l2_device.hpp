@@ -9,6 +9,8 @@
 #include <linux/videodev2.h>
 #include <poll.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -35,6 +37,8 @@ class FakeV4l2Device final : public drivers::v4l2::V4l2Io {
   int frames_before_stall = -1;       // after this many frames nothing more arrives
   int short_every = 0;                // every Nth frame arrives with too few bytes
   int error_every = 0;                // every Nth frame carries V4L2_BUF_FLAG_ERROR
+  unsigned minor = 0;                 // the node is char device 81:minor
+  std::string sysfs;                  // sysfs_root() for the driver; empty: none
   // what the driver did
   std::map<std::uint32_t, std::int32_t> control_values;
   int munmaps = 0;
@@ -70,6 +74,14 @@ class FakeV4l2Device final : public drivers::v4l2::V4l2Io {
     return memory_[i].data();
   }
   int munmap(void*, std::size_t) override { return ++munmaps, 0; }
+  int fstat(int fd, struct stat* st) override {
+    if (fd != kFd) return errno = EBADF, -1;
+    *st = {};
+    st->st_mode = S_IFCHR | 0660;
+    st->st_rdev = makedev(81, minor);
+    return 0;
+  }
+  std::string sysfs_root() const override { return sysfs; }
   int poll(pollfd* fds, nfds_t, int) override {
     produce();
     fds[0].revents = done_.empty() ? 0 : POLLIN;

@@ -2,7 +2,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "fake_v4l2_device.hpp"
+#include "temp_file.hpp"
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/device_error.hpp"
 #include "pinhole/drivers/v4l2/v4l2_detector.hpp"
@@ -216,8 +219,103 @@ TEST(V4l2, IdentityIsWhatQuerycapTells) {
   const drivers::DeviceIdentity id = cam.identity();
   EXPECT_EQ(id.model, "Fake V4L2 camera");
   EXPECT_EQ(id.connection, "/dev/video0 (platform:fake, driver fakev4l2 6.1.0)");
-  EXPECT_EQ(id.vendor, "") << "V4L2 has no vendor field";
+  EXPECT_EQ(id.vendor, "") << "V4L2 has no vendor field, and this node has no sysfs entry";
   EXPECT_EQ(id.serial, "");
+}
+
+namespace {
+
+// A sysfs tree as the kernel lays it out for a UVC camera: the node's number
+// links to video4linux/videoN under the USB interface, under the USB device
+// that has the ids and strings.
+struct UsbCameraSysfs {
+  test::TempDir dir;
+  std::filesystem::path usb_device;
+  explicit UsbCameraSysfs(unsigned minor, bool strings = true) {
+    const std::string device = "devices/pci0000:00/0000:00:14.0/usb1/1-3";
+    const std::string node = device + "/1-3:1.0/video4linux/video" + std::to_string(minor);
+    usb_device = dir.path() / device;
+    dir.write(device + "/idVendor", "046d\n");
+    dir.write(device + "/idProduct", "0825\n");
+    dir.write(device + "/bcdDevice", "0012\n");
+    if (strings) {
+      dir.write(device + "/manufacturer", "Logitech, Inc.\n");
+      dir.write(device + "/product", "Webcam C270\n");
+      dir.write(device + "/serial", "A1B2C3D4\n");
+    }
+    dir.write(device + "/1-3:1.0/bInterfaceClass", "0e\n");
+    dir.write(node + "/dev", "81:" + std::to_string(minor) + "\n");
+    dir.write(node + "/name", "Webcam C270\n");
+    std::filesystem::create_directories(dir.path() / "dev/char");
+    std::filesystem::create_symlink("../../" + node, dir.path() / ("dev/char/81:" + std::to_string(minor)));
+  }
+  std::string root() const { return dir.path().string(); }
+};
+
+}  // namespace
+
+TEST(V4l2, VendorSerialAndReleaseComeFromTheUsbParentInSysfs) {
+  UsbCameraSysfs sysfs(2);
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->minor = 2;
+  dev->sysfs = sysfs.root();
+  V4l2Detector cam(config(), dev);
+  EXPECT_EQ(cam.usb().vendor_id, "046d");
+  EXPECT_EQ(cam.usb().product_id, "0825");
+  EXPECT_EQ(cam.usb().product, "Webcam C270");
+  EXPECT_EQ(std::filesystem::path(cam.usb().sysfs_path), sysfs.usb_device);
+  const drivers::DeviceIdentity id = cam.identity();
+  EXPECT_EQ(id.vendor, "Logitech, Inc.");
+  EXPECT_EQ(id.model, "Fake V4L2 camera") << "the card, as QUERYCAP names it";
+  EXPECT_EQ(id.serial, "A1B2C3D4");
+  EXPECT_EQ(id.firmware, "0.12") << "bcdDevice 0012";
+  EXPECT_EQ(id.connection, "/dev/video0 (platform:fake, driver fakev4l2 6.1.0), USB 046d:0825");
+  // Every frame names the camera it came from.
+  cam.configure(settings(32, 16));
+  cam.start();
+  const drivers::Frame f = cam.grab(milliseconds(50));
+  EXPECT_EQ(f.meta.detector.driver, "v4l2");
+  EXPECT_EQ(f.meta.detector.name, "webcam");
+  EXPECT_EQ(f.meta.detector.identity, id);
+}
+
+TEST(V4l2, AUsbCameraWithoutStringsIsNamedByItsVendorId) {
+  UsbCameraSysfs sysfs(0, false);
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->sysfs = sysfs.root();
+  V4l2Detector cam(config(), dev);
+  EXPECT_EQ(cam.identity().vendor, "USB vendor 046d");
+  EXPECT_EQ(cam.identity().serial, "");
+  EXPECT_EQ(cam.identity().firmware, "0.12");
+}
+
+TEST(V4l2, ANodeOfAnotherNumberOrWithoutAUsbParentHasNoVendor) {
+  UsbCameraSysfs sysfs(1);
+  auto dev = std::make_shared<FakeV4l2Device>();
+  dev->sysfs = sysfs.root();  // the tree has 81:1; the node is 81:0
+  EXPECT_EQ(V4l2Detector(config(), dev).identity().vendor, "");
+  // A platform device: sysfs has the node but nothing above it has USB ids.
+  test::TempDir platform;
+  platform.write("devices/platform/fakev4l2/video4linux/video0/dev", "81:0\n");
+  std::filesystem::create_directories(platform.path() / "dev/char");
+  std::filesystem::create_symlink("../../devices/platform/fakev4l2/video4linux/video0", platform.path() / "dev/char/81:0");
+  dev->sysfs = platform.path().string();
+  V4l2Detector cam(config(), dev);
+  EXPECT_FALSE(cam.usb().found());
+  EXPECT_EQ(cam.identity().connection, "/dev/video0 (platform:fake, driver fakev4l2 6.1.0)");
+}
+
+TEST(V4l2, ClosesAndReopensTheNode) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  for (int round = 0; round < 2; ++round) {
+    V4l2Detector cam(config(), dev);
+    EXPECT_TRUE(dev->open_now);
+    cam.configure(settings(32, 16, round == 0 ? drivers::PixelFormat::Mono8 : drivers::PixelFormat::Mono16));
+    cam.start();
+    EXPECT_EQ(cam.grab(milliseconds(50)).pixels.size(), 32u * 16u * (round + 1));
+  }
+  EXPECT_FALSE(dev->open_now) << "closed by the destructor";
+  EXPECT_EQ(dev->streamons, 2);
 }
 
 TEST(V4l2, CountersAddUpOverAcquisitionsAndCountEachDrop) {

@@ -21,6 +21,8 @@ struct Instrument {
   std::filesystem::path profile;
   // Calibrated pixel size in the sample plane (sensor pixel / magnification, or scan step).
   double pixel_um = 0.0;
+  // The profile's `objective` section, for the stack's OME Instrument; none when absent.
+  std::optional<drivers::FrameObjective> objective;
   // Declared first so it outlives the devices built from it.
   std::unique_ptr<drivers::DeviceContext> context;
   std::unique_ptr<drivers::Stage> stage;
@@ -33,6 +35,12 @@ struct Instrument {
   Instrument& operator=(Instrument&&) = default;
   ~Instrument();
 };
+
+// The profile's optional `objective` section:
+//   objective: {manufacturer: Nikon, model: "CFI Plan Apo 60x", serial: "", magnification: 60,
+//               na: 1.4, immersion: oil, correction: PlanApo}
+// every key optional; on a simulated rig `na` must equal simulation.objective.na.
+std::optional<drivers::FrameObjective> objective_of(const drivers::ConfigNode& profile_root);
 
 // The sample-plane pixel size a profile states (top-level `pixel_um`, or the simulator's).
 double calibrated_pixel_um(const drivers::ConfigNode& profile_root);

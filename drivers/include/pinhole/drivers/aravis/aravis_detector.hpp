@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pinhole/drivers/camera_detector.hpp"
@@ -99,6 +100,10 @@ class AravisDetector final : public CameraDetector {
   TriggerMode effective_trigger() const { return trigger_; }
   // Counters of this acquisition plus the stream's statistics (refreshed on call).
   AravisStatistics statistics();
+
+  // While acquiring: buffers queued for the camera to fill, and filled ones not
+  // yet taken (arv_stream_get_n_buffers); {0, 0} when stopped.
+  std::pair<int, int> stream_buffers() const;
 
   // The underlying ArvCamera* (for tests that reach the fake camera).
   void* native_camera() const;

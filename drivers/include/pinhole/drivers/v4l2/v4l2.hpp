@@ -16,6 +16,10 @@ struct V4l2Listing {
   std::string card;
   std::string bus_info;
   std::vector<std::string> grey_formats;  // of GREY, Y16 the ones it offers
+  // From sysfs, for a USB camera; empty otherwise.
+  std::string vendor;   // USB manufacturer string
+  std::string serial;
+  std::string usb_id;   // "vvvv:pppp"
 };
 std::vector<V4l2Listing> list_capture_devices();
 
