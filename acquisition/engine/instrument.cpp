@@ -60,9 +60,10 @@ std::optional<drivers::FrameObjective> objective_of(const drivers::ConfigNode& r
       {"multi", "Multi"}, {"glycerol", "Glycerol"}, {"other", "Other"}};
   if (node->has("immersion")) {
     const std::string written = node->choice(
-        "immersion", {"oil", "water", "water-dipping", "air", "multi", "glycerol", "other"});
+        "immersion", {"oil", "water", "water-dipping", "air", "multi", "glycerol", "other", "Oil", "Water",
+                      "WaterDipping", "Air", "Multi", "Glycerol", "Other"});
     for (const auto& [key, ome] : immersions)
-      if (written == key) o.immersion = ome;
+      if (written == key || written == ome) o.immersion = ome;
   }
   if (node->has("correction")) {
     o.correction = node->choice("correction", {"UV", "PlanApo", "PlanFluor", "SuperFluor", "VioletCorrected", "Achro",

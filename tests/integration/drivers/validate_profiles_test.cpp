@@ -191,7 +191,8 @@ TEST(ValidateRealProfiles, ObjectiveKeys) {
   const std::vector<Case> cases = {
       {rig, objective, "  lens: 60x", true, "objective.lens is not a known key"},
       {rig, objective, "  immersion: honey", false,
-       "objective.immersion must be one of oil, water, water-dipping, air, multi, glycerol, other (got 'honey')"},
+       "objective.immersion must be one of oil, water, water-dipping, air, multi, glycerol, other, Oil, Water, "
+       "WaterDipping, Air, Multi, Glycerol, Other (got 'honey')"},
       {rig, objective, "  correction: planapo", false, "objective.correction must be one of UV, PlanApo"},
       {rig, objective, "  magnification: 0", false, "objective.magnification must be between 0.1 and 1000 (got 0)"},
       {rig, objective, "  na: 1.2", false, "objective.na must equal simulation.objective.na (1.4) on a simulated rig"},
@@ -207,4 +208,7 @@ TEST(ValidateRealProfiles, ObjectiveKeys) {
                                                    "na: 1.4, immersion: water-dipping, correction: Apo}\n",
                                    &exit_code);
   EXPECT_EQ(exit_code, 0) << out;
+  // The OME model's own spelling is accepted too.
+  const std::string ome = validate(dir, kHeader + rig + "objective: {immersion: WaterDipping}\n", &exit_code);
+  EXPECT_EQ(exit_code, 0) << ome;
 }

@@ -10,7 +10,7 @@
 //   travel_um: [0, 12000]     # enforced before every move
 //   home_on_open: false
 //   timeouts_ms: {reply: 500, move: 30000, home: 60000}
-//   usb: {vendor_id: 0x0403, product_id: 0xfaf0, latency_timer_ms: 2, purge_dwell_ms: 50}
+//   usb: {id: "0403:faf0", latency_timer_ms: 2, purge_dwell_ms: 50, timeout_ms: 1000}  # all optional
 
 #include <chrono>
 #include <cstdint>
