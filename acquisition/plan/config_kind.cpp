@@ -8,6 +8,7 @@
 #include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
 #include "pinhole/drivers/dye.hpp"
+#include "pinhole/sim/specimen.hpp"
 
 namespace pinhole::acquisition {
 
@@ -89,8 +90,19 @@ ConfigKind validate_config_file(const std::filesystem::path& path) {
     drivers::DyeLibrary::from_config(root);
     return ConfigKind::DyeLibrary;
   }
-  root.fail("is not a scan plan (channels, stack), hardware profile (stage, detector, light_path) "
-            "or dye library (dyes)");
+  if (root.has("objects")) {
+    // Its dyes are checked against the library beside its folder
+    // (config/specimens/ -> config/dyes.yaml), where the shipped profiles find both.
+    const std::filesystem::path library = path.parent_path().parent_path() / "dyes.yaml";
+    if (!std::filesystem::exists(library)) {
+      root.child("objects").fail(fmt::format(
+          "belongs to a specimen, whose dyes are checked against {}, which does not exist", library.string()));
+    }
+    sim::load_specimen(root, drivers::DyeLibrary::load(library), 1);
+    return ConfigKind::Specimen;
+  }
+  root.fail("is not a scan plan (channels, stack), hardware profile (stage, detector, light_path), "
+            "dye library (dyes) or specimen (objects)");
 }
 
 }  // namespace pinhole::acquisition

@@ -18,7 +18,7 @@ const std::filesystem::path kConfig = std::filesystem::path(PINHOLE_SOURCE_DIR) 
 
 TEST(ValidateConfig, EveryShippedConfigIsValid) {
   int checked = 0;
-  for (const char* dir : {"scans", "hardware"}) {
+  for (const char* dir : {"scans", "hardware", "specimens"}) {
     for (const auto& entry : std::filesystem::directory_iterator(kConfig / dir)) {
       if (entry.path().extension() != ".yaml") continue;
       EXPECT_NO_THROW(validate_config_file(entry.path())) << entry.path();
@@ -28,6 +28,7 @@ TEST(ValidateConfig, EveryShippedConfigIsValid) {
   EXPECT_EQ(validate_config_file(kConfig / "dyes.yaml"), ConfigKind::DyeLibrary);
   EXPECT_EQ(validate_config_file(kConfig / "hardware/sim.yaml"), ConfigKind::HardwareProfile);
   EXPECT_EQ(validate_config_file(kConfig / "scans/bead-dual-pass.yaml"), ConfigKind::ScanPlan);
+  EXPECT_EQ(validate_config_file(kConfig / "specimens/bead.yaml"), ConfigKind::Specimen);
   EXPECT_GE(checked, 3);
 }
 
@@ -55,6 +56,21 @@ TEST(ValidateConfig, PlanWithAMissingHardwareProfile) {
                     "\nstack: {start_um: 0, step_um: 1, slices: 2}\n"
                     "channels:\n  - {name: a, dye: CMFDA, laser_power_pct: 5, gain: 1, exposure_us: 5}\n");
   EXPECT_THAT(error_of(file), HasSubstr("p.yaml:2:11: hardware cannot read hardware profile"));
+}
+
+TEST(ValidateConfig, SpecimenWithAnUnknownDye) {
+  pinhole::test::TempDir dir;
+  std::filesystem::create_directory(dir.path() / "specimens");
+  std::filesystem::copy_file(kConfig / "dyes.yaml", dir.path() / "dyes.yaml");
+  const auto file = dir.write("specimens/s.yaml",
+                              "name: s\nobjects:\n  - type: bead\n    name: b\n    centre_um: [5, 5, 5]\n"
+                              "    diameter_um: 4\n    dyes: [Nile Blue]\n");
+  EXPECT_THAT(error_of(file), HasSubstr("s.yaml:7:"));
+  EXPECT_THAT(error_of(file), HasSubstr("Nile Blue"));
+  // Without a dye library beside its folder, it says where it looked.
+  pinhole::test::TempDir lone;
+  const auto orphan = lone.write("s.yaml", "name: s\nobjects: []\n");
+  EXPECT_THAT(error_of(orphan), HasSubstr("s.yaml:2:10: objects belongs to a specimen"));
 }
 
 TEST(ValidateConfig, UnrecognisedFile) {
