@@ -26,9 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Classic TIFF offsets are 32-bit; keep a margin below 4 GiB for what the
-// estimate cannot know exactly (libtiff's own padding, long descriptions).
-constexpr std::uint64_t kClassicTiffLimitBytes = (std::uint64_t{1} << 32) - (std::uint64_t{64} << 20);
 constexpr std::uint64_t kStripTargetBytes = 256 * 1024;
 constexpr std::uint64_t kIfdBytes = 1024;        // one plane's directory and its tag data, generously
 constexpr std::uint64_t kXmlBytesPerPlane = 512;  // TiffData + Plane elements
@@ -293,8 +290,17 @@ std::uint64_t estimated_file_bytes(const StackLayout& layout, TiffCompression co
   return 16 + planes * (pixels + kIfdBytes) + 2 * (xml + kIfdBytes);
 }
 
-bool needs_bigtiff(const StackLayout& layout, TiffCompression compression) {
-  return estimated_file_bytes(layout, compression) > kClassicTiffLimitBytes;
+bool needs_bigtiff(const StackLayout& layout, TiffCompression compression, std::uint64_t classic_limit_bytes) {
+  return estimated_file_bytes(layout, compression) > classic_limit_bytes;
+}
+
+bool writes_bigtiff(const StackLayout& layout, const OmeTiffWriterOptions& options) {
+  switch (options.bigtiff) {
+    case BigTiffMode::Always: return true;
+    case BigTiffMode::Never: return false;
+    case BigTiffMode::Auto: return needs_bigtiff(layout, options.compression, options.classic_limit_bytes);
+  }
+  return false;
 }
 
 struct OmeTiffWriter::State {
@@ -321,8 +327,8 @@ OmeTiffWriter::OmeTiffWriter(fs::path path, StackLayout layout, OmeTiffWriterOpt
   s.partial += ".partial";
   s.layout = std::move(layout);
   s.options = std::move(options);
-  s.bigtiff = s.options.bigtiff == BigTiffMode::Always ||
-              (s.options.bigtiff == BigTiffMode::Auto && needs_bigtiff(s.layout, s.options.compression));
+  s.bigtiff = writes_bigtiff(s.layout, s.options);
+  // Never refuses what classic TIFF cannot address, whatever the test threshold says.
   if (s.options.bigtiff == BigTiffMode::Never && needs_bigtiff(s.layout, s.options.compression))
     throw std::invalid_argument(
         fmt::format("{}: the stack needs about {} bytes, more than classic TIFF holds; allow BigTIFF",

@@ -8,6 +8,7 @@
 #include <tiffio.h>
 
 #include <csignal>
+#include <fstream>
 
 #include "ome_xml.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
@@ -197,6 +198,58 @@ TEST(BigTiffChoice, AutoOpensLargeStacksAsBigTiffAndNeverRefuses) {
   EXPECT_TRUE(w.bigtiff());
   EXPECT_THAT([&] { OmeTiffWriter(dir.path() / "never.ome.tif", big, {TiffCompression::None, BigTiffMode::Never}); },
               testing::ThrowsMessage<std::invalid_argument>(HasSubstr("more than classic TIFF holds")));
+}
+
+// The BigTIFF switch follows the planned size; the threshold is a writer option so
+// a stack of a few kilobytes takes the path a stack over 4 GiB takes.
+TEST(BigTiffChoice, AStackPlannedAboveTheLimitIsBigTiffFromItsFirstByte) {
+  pinhole::test::TempDir dir;
+  const StackLayout L = make_layout(40, 30, PixelFormat::Mono16, 6, 2);
+  const std::uint64_t planned = estimated_file_bytes(L, TiffCompression::None);
+  OmeTiffWriterOptions at_limit;
+  at_limit.classic_limit_bytes = planned;  // fits exactly: classic
+  EXPECT_FALSE(writes_bigtiff(L, at_limit));
+  EXPECT_FALSE(OmeTiffWriter(dir.path() / "classic.ome.tif", L, at_limit).bigtiff());
+  OmeTiffWriterOptions options;
+  options.classic_limit_bytes = planned - 1;
+  EXPECT_TRUE(writes_bigtiff(L, options));
+
+  const auto path = dir.path() / "big.ome.tif";
+  OmeTiffWriter w(path, L, options);
+  EXPECT_TRUE(w.bigtiff());
+  for (const PlaneIndex& p : test::acquisition_order(6, 2, 2, true)) {
+    drivers::Frame f = make_frame(L, p.z, p.c);
+    f.meta.pass = p.z % 2;
+    w.write(f);
+    if (p.z == 0 && p.c == 0) {
+      std::ifstream in(w.partial_path(), std::ios::binary);
+      char head[4] = {};
+      in.read(head, 4);
+      EXPECT_EQ(head[2], 43) << "the crash-safe partial file is BigTIFF too";
+    }
+  }
+  const ClosedStack closed = w.close();
+  EXPECT_TRUE(closed.bigtiff);
+  EXPECT_TRUE(closed.complete);
+
+  StackReader r(path);
+  const StackInfo& info = r.info();
+  EXPECT_TRUE(info.bigtiff);
+  EXPECT_EQ(info.kind, StackKind::Ome);
+  EXPECT_EQ(info.size_z, 6);
+  EXPECT_EQ(info.size_c, 2);
+  EXPECT_DOUBLE_EQ(*info.voxel_um.x, 0.1946);
+  EXPECT_DOUBLE_EQ(*info.voxel_um.z, 0.25);
+  EXPECT_EQ(info.channel_names, (std::vector<std::string>{"green", "red"}));
+  for (int c = 0; c < 2; ++c)
+    for (int z = 0; z < 6; ++z) {
+      EXPECT_EQ(r.read_plane(c, z).pixels, make_frame(L, z, c).pixels) << "z=" << z << " c=" << c;
+      EXPECT_DOUBLE_EQ(*info.plane_position_z_um(c, z), make_frame(L, z, c).meta.z_readback_um);
+    }
+  // Never refuses only what classic TIFF really cannot hold, not what the test limit says.
+  OmeTiffWriterOptions never = options;
+  never.bigtiff = BigTiffMode::Never;
+  EXPECT_FALSE(OmeTiffWriter(dir.path() / "never.ome.tif", L, never).bigtiff());
 }
 
 // What a reader that ignores OME-XML (ImageJ's plain TIFF reader) sees: IFDs in

@@ -32,7 +32,9 @@ struct Written {
   std::vector<std::string> file_after;  // the partial file's bytes after each write() returned
 };
 
-Written write_planes(const fs::path& stack, TiffCompression compression) {
+// bigtiff: the classic-TIFF limit lowered below this small stack's size, so the
+// partial file is BigTIFF the way a stack over 4 GiB makes it.
+Written write_planes(const fs::path& stack, TiffCompression compression, bool bigtiff = false) {
   Written w;
   w.layout = make_layout(24, 10, PixelFormat::Mono16, 6, 2);
   for (int pass = 0; pass < 2; ++pass)
@@ -40,13 +42,17 @@ Written write_planes(const fs::path& stack, TiffCompression compression) {
       for (int c = 0; c < 2; ++c) w.order.push_back({z, c});
   OmeTiffWriterOptions options;
   options.compression = compression;
+  if (bigtiff) options.classic_limit_bytes = 1024;
   OmeTiffWriter writer(stack, w.layout, options);
+  EXPECT_EQ(writer.bigtiff(), bigtiff);
   for (const PlaneIndex& p : w.order) {
     writer.write(make_frame(w.layout, p.z, p.c));
     w.file_after.push_back(bytes_of(writer.partial_path()));
   }
   return w;  // destroyed without close(): as if the process had died
 }
+
+bool is_bigtiff_file(const std::string& bytes) { return bytes.size() > 4 && bytes[0] == 'I' && bytes[2] == 43; }
 
 void expect_planes(const fs::path& stack, const Written& w, std::size_t complete) {
   StackReader reader(stack);
@@ -67,12 +73,18 @@ void expect_planes(const fs::path& stack, const Written& w, std::size_t complete
   EXPECT_LE(seen, static_cast<int>(complete));
 }
 
-class CutEverywhere : public ::testing::TestWithParam<TiffCompression> {};
+struct Cut {
+  TiffCompression compression;
+  bool bigtiff;
+};
+
+class CutEverywhere : public ::testing::TestWithParam<Cut> {};
 
 TEST_P(CutEverywhere, RecoversExactlyThePlanesCompletelyWritten) {
   pinhole::test::TempDir dir;
-  const Written w = write_planes(dir.path() / "full.ome.tif", GetParam());
+  const Written w = write_planes(dir.path() / "full.ome.tif", GetParam().compression, GetParam().bigtiff);
   const std::string& all = w.file_after.back();
+  ASSERT_EQ(is_bigtiff_file(all), GetParam().bigtiff);
   // Every cut inside the last bytes of each plane and its IFD, plus a stride through the rest.
   std::vector<std::size_t> cuts;
   for (std::size_t i = 0; i < w.file_after.size(); ++i) {
@@ -100,14 +112,22 @@ TEST_P(CutEverywhere, RecoversExactlyThePlanesCompletelyWritten) {
     EXPECT_EQ(r.planes_recovered, static_cast<int>(complete));
     EXPECT_FALSE(fs::exists(partial));
     EXPECT_EQ(r.stack.in_stack.size() + r.stack.set_aside.size(), complete);
+    EXPECT_EQ(r.stack.bigtiff, GetParam().bigtiff);
+    EXPECT_EQ(StackReader(stack).info().bigtiff, GetParam().bigtiff);
     expect_planes(stack, w, complete);
     if (::testing::Test::HasFailure()) return;  // one cut's failures say enough
   }
   EXPECT_GT(recovered_runs, 100);
 }
 
-INSTANTIATE_TEST_SUITE_P(Compression, CutEverywhere,
-                         ::testing::Values(TiffCompression::None, TiffCompression::Deflate));
+INSTANTIATE_TEST_SUITE_P(Storage, CutEverywhere,
+                         ::testing::Values(Cut{TiffCompression::None, false}, Cut{TiffCompression::Deflate, false},
+                                           Cut{TiffCompression::None, true}),
+                         [](const auto& info) {
+                           return std::string(info.param.compression == TiffCompression::None ? "uncompressed"
+                                                                                              : "deflate") +
+                                  (info.param.bigtiff ? "_bigtiff" : "");
+                         });
 
 TEST(StackRecovery, APlaneWhosePixelsNeverReachedTheDiskIsNotRecovered) {
   // Power loss: the IFD and its link made it to disk, the pixel blocks came back as zeros.
@@ -141,6 +161,27 @@ TEST(StackRecovery, TheRecoveredStackSaysItWasInterruptedAndWhichPlanesExist) {
   const std::string xml = bytes_of(r.stack.path);
   EXPECT_THAT(xml, HasSubstr("interrupted"));
   EXPECT_THAT(xml, HasSubstr("0:0,0:1,1:0,1:1,2:0,2:1,3:0,4:0,4:1"));  // recovered_planes, sorted z:c
+}
+
+TEST(StackRecovery, AWholeBigTiffPartialFileBecomesAWholeBigTiffStack) {
+  pinhole::test::TempDir dir;
+  const Written w = write_planes(dir.path() / "q.ome.tif", TiffCompression::None, true);
+  const fs::path partial = dir.path() / "q.ome.tif.partial";
+  std::ofstream(partial, std::ios::binary | std::ios::trunc) << w.file_after.back();
+  const RecoveredStack r = recover_partial_stack(partial);
+  EXPECT_TRUE(r.stack.complete);
+  EXPECT_TRUE(r.stack.bigtiff);
+  const StackInfo info = StackReader(r.stack.path).info();
+  EXPECT_TRUE(info.bigtiff);
+  EXPECT_EQ(info.size_z, 6);
+  EXPECT_EQ(info.size_c, 2);
+  EXPECT_DOUBLE_EQ(*info.voxel_um.x, 0.1946);
+  EXPECT_DOUBLE_EQ(*info.voxel_um.z, 0.25);
+  for (int c = 0; c < 2; ++c)
+    for (int z = 0; z < 6; ++z) {
+      EXPECT_EQ(StackReader(r.stack.path).read_plane(c, z).pixels, make_frame(w.layout, z, c).pixels);
+      EXPECT_DOUBLE_EQ(*info.plane_position_z_um(c, z), make_frame(w.layout, z, c).meta.z_readback_um);
+    }
 }
 
 TEST(StackRecovery, RefusesFilesItDidNotWriteAndLeavesThemAlone) {

@@ -32,6 +32,11 @@
 namespace pinhole::acquisition {
 
 enum class TiffCompression { None, Lzw, Deflate };
+
+// Classic TIFF offsets are 32-bit; the margin below 4 GiB covers what the size
+// estimate cannot know exactly (libtiff's own padding, long descriptions).
+inline constexpr std::uint64_t kClassicTiffLimitBytes = (std::uint64_t{1} << 32) - (std::uint64_t{64} << 20);
+
 enum class BigTiffMode { Auto, Always, Never };
 
 struct OmeTiffWriterOptions {
@@ -40,6 +45,10 @@ struct OmeTiffWriterOptions {
   std::string software = "pinhole";  // TIFF Software tag and OME Creator
   // fdatasync after every plane, so power loss costs at most the plane in flight.
   bool sync_each_plane = true;
+  // BigTiffMode::Auto writes BigTIFF when the planned file (estimated_file_bytes)
+  // exceeds this. The default keeps a margin below classic TIFF's 4 GiB; tests
+  // lower it to get a small BigTIFF the way a large stack gets one.
+  std::uint64_t classic_limit_bytes = kClassicTiffLimitBytes;
 };
 
 // A plane of the planned grid: grid index (TheZ in a complete stack) and channel.
@@ -65,7 +74,10 @@ struct ClosedStack {
 
 // Bytes the finished file will take at most, metadata included; decides BigTIFF.
 std::uint64_t estimated_file_bytes(const StackLayout& layout, TiffCompression compression);
-bool needs_bigtiff(const StackLayout& layout, TiffCompression compression);
+bool needs_bigtiff(const StackLayout& layout, TiffCompression compression,
+                   std::uint64_t classic_limit_bytes = kClassicTiffLimitBytes);
+// Whether a writer with these options writes BigTIFF (Never: false; the writer refuses a stack too big).
+bool writes_bigtiff(const StackLayout& layout, const OmeTiffWriterOptions& options);
 
 class OmeTiffWriter {
  public:
