@@ -4,7 +4,9 @@
 
 #include <fmt/format.h>
 
+#include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/plan/schedule.hpp"
+#include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 
 namespace pinhole::cli {
 
@@ -45,6 +47,14 @@ void print_dry_run(std::FILE* out, const acquisition::ScanPlan& plan) {
   std::fprintf(out, "total: %d moves, %d exposures, %d planes, about %.1f s, %.1f MB of pixel data\n",
                e.moves, e.frames, e.planes, e.duration_s, e.data_bytes / 1e6);
   if (relative) std::fprintf(out, "then back to the focus\n");
+  // The writer decides the same way from the same layout (storage/ome_tiff_writer.hpp).
+  const acquisition::StackLayout layout = acquisition::stack_layout_of(plan, 1.0);
+  const std::uint64_t file_bytes = acquisition::estimated_file_bytes(layout, acquisition::TiffCompression::None);
+  const bool big = acquisition::plan_needs_bigtiff(plan);
+  std::fprintf(out, "stack: %s.ome.tif, %d plane(s) of %ux%u %s, file about %.1f MB: %s\n", plan.name.c_str(),
+               layout.plane_count(), layout.width, layout.height, std::string(to_string(layout.format)).c_str(),
+               file_bytes / 1e6,
+               big ? "BigTIFF (more than classic TIFF's 4 GiB)" : "classic TIFF (BigTIFF above 4 GiB)");
 }
 
 void print_dry_run(std::FILE* out, const acquisition::PlanSeries& series) {

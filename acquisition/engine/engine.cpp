@@ -277,6 +277,7 @@ FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass
 EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
   EngineOutcome outcome;
   outcome.frames_planned = frames_planned(plan_);
+  outcome.last_frame_at.assign(plan_.channels.size(), std::nullopt);
   drivers::Clock& clock = *instrument_.clock;
   scan_start_s_ = outcome.started_s = clock.now_s();
   active_channel_ = -1;
@@ -314,8 +315,11 @@ EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
           apply_channel(plan_.channels[c]);
           active_channel_ = c;
         }
-        bus.publish(acquire(plan_.channels[c], c, step.pass, step.pass_slice, step.grid_index,
-                            step.z_um, z_readback, outcome));
+        FramePtr frame = acquire(plan_.channels[c], c, step.pass, step.pass_slice, step.grid_index, step.z_um,
+                                 z_readback, outcome);
+        outcome.last_frame_at[static_cast<std::size_t>(c)] = outcome.scan_last_frame_at =
+            std::chrono::steady_clock::now();
+        bus.publish(frame);
         ++outcome.frames_published;
       }
     }

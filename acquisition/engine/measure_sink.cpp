@@ -73,6 +73,7 @@ void MeasureSink::consume(const FramePtr& frame) {
     full_.push(m.grid_index, m.z_readback_um, view);
     if (full_.complete() && !final_) {
       final_ = full_.result();
+      final_at_ = std::chrono::steady_clock::now();
       final_done = final_;
     }
   }
@@ -93,6 +94,11 @@ std::optional<processing::MeasurementResult> MeasureSink::coarse() const {
 std::optional<processing::MeasurementResult> MeasureSink::final_result() const {
   std::lock_guard lock(mutex_);
   return final_;
+}
+
+std::optional<std::chrono::steady_clock::time_point> MeasureSink::final_at() const {
+  std::lock_guard lock(mutex_);
+  return final_at_;
 }
 
 std::optional<processing::SurfaceMesh> MeasureSink::final_mesh() const {

@@ -75,6 +75,7 @@ RecoveredScan recover_scan(const fs::path& partial) {
                         {"stopped_because", out.stack.stopped_because},
                         {"was_finished", out.stack.was_finished},
                         {"complete", c.complete},
+                        {"stack_bigtiff", c.bigtiff},
                         {"in_stack", planes_json(c.in_stack)},
                         {"set_aside", planes_json(c.set_aside)},
                         {"missing", planes_json(c.missing)},

@@ -1,5 +1,6 @@
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 
+#include <chrono>
 #include <fstream>
 
 #include <fmt/format.h>
@@ -86,10 +87,15 @@ ScanPlan resolve_for_instrument(ScanPlan plan, Instrument& instrument) {
   return plan;
 }
 
+double ms_between(std::chrono::steady_clock::time_point from, std::chrono::steady_clock::time_point to) {
+  return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
 }  // namespace
 
 ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanOptions& options,
                     ScanControl& control) {
+  const auto wall_start = std::chrono::steady_clock::now();
   const ScanPlan plan = resolve_for_instrument(planned, instrument);
   ScanResult result;
   std::filesystem::create_directories(options.out_dir);
@@ -118,7 +124,9 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
 
   FrameBus bus;
   bus.set_stall_timeout_s(options.sink_stall_timeout_s);
-  auto writer = std::make_shared<StackWriterSink>(result.stack_path, plan, instrument.pixel_um);
+  OmeTiffWriterOptions writer_options;
+  writer_options.classic_limit_bytes = options.classic_tiff_limit_bytes;
+  auto writer = std::make_shared<StackWriterSink>(result.stack_path, plan, instrument.pixel_um, writer_options);
   bus.add_sink(writer, DeliveryPolicy::Lossless, 16);
   std::vector<std::shared_ptr<MeasureSink>> measurers;
   for (int c = 0; c < static_cast<int>(plan.channels.size()); ++c) {
@@ -155,9 +163,18 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   std::vector<ChannelMeasurement> measured;
   nlohmann::json coarse = nlohmann::json::object();
   nlohmann::json meshes = nlohmann::json::object();
+  // Wall time from each channel's last frame to its final result, and from the
+  // scan's last frame to the last final result.
+  nlohmann::json final_lag = nlohmann::json::object();
+  std::optional<std::chrono::steady_clock::time_point> last_final;
   for (const auto& sink : measurers) {
-    const ChannelPlan& channel = *std::find_if(plan.channels.begin(), plan.channels.end(),
-                                               [&](const ChannelPlan& c) { return c.name == sink->channel(); });
+    const auto it = std::find_if(plan.channels.begin(), plan.channels.end(),
+                                 [&](const ChannelPlan& c) { return c.name == sink->channel(); });
+    const ChannelPlan& channel = *it;
+    const auto at = sink->final_at();
+    const auto& last = result.outcome.last_frame_at[static_cast<std::size_t>(it - plan.channels.begin())];
+    if (at && last) final_lag[channel.name] = ms_between(*last, *at);
+    if (at && (!last_final || *at > *last_final)) last_final = at;
     measured.push_back({channel.name, channel.dye.name, sink->settings(), sink->snapshot()});
     if (auto c = sink->coarse()) coarse[channel.name] = result_summary(*c);
     if (auto mesh = sink->final_mesh()) {
@@ -192,12 +209,22 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
                 {"relative_to", plan.grid.relative_to_focus ? "focus" : "absolute"},
                 {"focus_um", result.outcome.focus_um ? nlohmann::json(*result.outcome.focus_um) : nlohmann::json()}}},
       {"planes_written", writer->planes_written()},
+      {"stack_bigtiff", writer->bigtiff()},
       // The z-ordered stack, or the acquisition-order partial file when finishing it failed.
       {"stack_file", std::filesystem::exists(result.stack_path) || !std::filesystem::exists(writer->partial_path())
                          ? result.stack_path.filename().string()
                          : writer->partial_path().filename().string()},
       {"counters", counters_json(counters)},
-      {"coarse", coarse}};
+      {"coarse", coarse},
+      // Wall clock (the instrument's is duration_s): final_after_last_frame_ms is null
+      // unless every measured channel got its final result.
+      {"timings",
+       {{"final_after_last_frame_ms",
+         last_final && result.outcome.scan_last_frame_at && final_lag.size() == measurers.size() && !measurers.empty()
+             ? nlohmann::json(ms_between(*result.outcome.scan_last_frame_at, *last_final))
+             : nlohmann::json()},
+        {"final_after_channel_last_frame_ms", final_lag},
+        {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()}}}};
   result.report["devices"] = devices_json(instrument);
   if (!meshes.empty()) result.report["meshes"] = meshes;
 

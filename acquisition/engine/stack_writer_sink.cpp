@@ -31,12 +31,20 @@ StackLayout stack_layout_of(const ScanPlan& plan, double pixel_um) {
   return layout;
 }
 
+bool plan_needs_bigtiff(const ScanPlan& plan, std::uint64_t classic_limit_bytes) {
+  // The size does not depend on the calibration.
+  return needs_bigtiff(stack_layout_of(plan, 1.0), TiffCompression::None, classic_limit_bytes);
+}
+
 std::uint64_t planned_scan_bytes(const ScanPlan& plan, double pixel_um) {
   return 2 * estimated_file_bytes(stack_layout_of(plan, pixel_um), TiffCompression::None) + kReportReserveBytes;
 }
 
-StackWriterSink::StackWriterSink(std::filesystem::path path, const ScanPlan& plan, double pixel_um)
-    : writer_(std::make_unique<OmeTiffWriter>(std::move(path), stack_layout_of(plan, pixel_um))) {}
+StackWriterSink::StackWriterSink(std::filesystem::path path, const ScanPlan& plan, double pixel_um,
+                                 OmeTiffWriterOptions options)
+    : writer_(std::make_unique<OmeTiffWriter>(std::move(path), stack_layout_of(plan, pixel_um), std::move(options))) {}
+
+bool StackWriterSink::bigtiff() const { return writer_->bigtiff(); }
 
 StackWriterSink::~StackWriterSink() = default;
 

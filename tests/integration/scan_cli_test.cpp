@@ -78,6 +78,22 @@ TEST_F(DemoScan, NoSinkDroppedOrWaitedOnAFrame) {
   }
 }
 
+// Wall-clock timings (the 50 ms figure itself is a benchmark matter, tests/bench).
+TEST_F(DemoScan, ReportCarriesWallClockTimings) {
+  const json& t = (*report_)["scan"]["timings"];
+  ASSERT_TRUE(t.is_object()) << (*report_)["scan"].dump(2);
+  const double wall_s = t["wall_s"];
+  EXPECT_GT(wall_s, 0.0);
+  ASSERT_TRUE(t["final_after_last_frame_ms"].is_number()) << t.dump();
+  const double lag = t["final_after_last_frame_ms"];
+  EXPECT_GE(lag, 0.0);
+  EXPECT_LT(lag, wall_s * 1e3);
+  ASSERT_EQ(t["final_after_channel_last_frame_ms"].size(), 1u) << t.dump();
+  // One channel: its last frame is the scan's last frame.
+  EXPECT_DOUBLE_EQ(t["final_after_channel_last_frame_ms"]["red"].get<double>(), lag);
+  EXPECT_EQ((*report_)["scan"]["stack_bigtiff"], false);
+}
+
 TEST_F(DemoScan, CoarseResultFromPassOneExists) {
   const json& coarse = (*report_)["scan"]["coarse"]["red"];
   ASSERT_EQ(coarse["objects"].size(), 1u);
@@ -250,6 +266,30 @@ TEST(PinholeCli, SinglePassStackOpensInTifffile) {
                                 (dir.path() / "bead-quick.ome.tif").string());
   ASSERT_EQ(seen.exit_code, 0) << seen.err;
   EXPECT_EQ(json::parse(seen.out)["shape"], json::parse("[38, 128, 128]"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(PinholeCli, DryRunSaysWhetherTheStackIsClassicTiffOrBigTiff) {
+  const auto demo = run_command(kPinhole + " scan --dry-run " + kSource + "/config/scans/bead-dual-pass.yaml");
+  ASSERT_EQ(demo.exit_code, 0) << demo.err;
+  EXPECT_THAT(demo.out, HasSubstr("stack: bead-dual-pass.ome.tif, 140 plane(s) of 512x512 Mono8, file about 37.0 MB: "
+                                  "classic TIFF"));
+  // 2 channels x 300 slices of 2048 x 2048 x 16 bit: 5 GiB, so BigTIFF. Only planned, never written.
+  pinhole::test::TempDir dir;
+  const auto big = dir.write("big.yaml", "name: big\nhardware: " + kSource + "/config/hardware/sim.yaml\ndyes: " +
+                                             kSource + "/config/dyes.yaml\n"
+                                             "stack: {start_um: 0, step_um: 0.1, slices: 300}\n"
+                                             "detector: {format: mono16, roi: {width: 2048, height: 2048}}\n"
+                                             "channels:\n"
+                                             "  - {name: green, dye: CMFDA, laser_power_pct: 10, gain: 600, exposure_us: 100}\n"
+                                             "  - {name: red, dye: Texas Red, laser_power_pct: 10, gain: 600, exposure_us: 100}\n");
+  const auto r = run_command(kPinhole + " scan --dry-run " + big.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("stack: big.ome.tif, 600 plane(s) of 2048x2048 Mono16, file about 5034.4 MB: BigTIFF "
+                               "(more than classic TIFF's 4 GiB)"));
 }
 
 }  // namespace

@@ -99,6 +99,8 @@ struct OurCase {
   bool frame_sequential;
   TiffCompression compression;
   BigTiffMode bigtiff;
+  // Auto writes BigTIFF above this planned size: lowered, a small stack goes the way of one over 4 GiB.
+  std::uint64_t classic_limit_bytes;
 };
 
 class TifffileReadsOurs : public testing::TestWithParam<OurCase> {};
@@ -109,13 +111,16 @@ TEST_P(TifffileReadsOurs, ShapeMetadataAndPixels) {
   TempDir dir;
   const auto path = dir.path() / "ours.ome.tif";
   const int size_z = 14;
-  const Written w = write_stack(path, k.format, size_z, k.size_c, k.passes, k.frame_sequential,
-                                {k.compression, k.bigtiff, "pinhole-test"});
+  OmeTiffWriterOptions options{k.compression, k.bigtiff, "pinhole-test"};
+  options.classic_limit_bytes = k.classic_limit_bytes;
+  const Written w = write_stack(path, k.format, size_z, k.size_c, k.passes, k.frame_sequential, options);
   const json t = tifffile_inspect(path, dir.path() / "series0.raw");
   ASSERT_FALSE(t.empty());
 
   EXPECT_TRUE(t["is_ome"].get<bool>());
-  EXPECT_EQ(t["is_bigtiff"].get<bool>(), k.bigtiff == BigTiffMode::Always);
+  const bool bigtiff = k.bigtiff == BigTiffMode::Always || k.classic_limit_bytes < kClassicTiffLimitBytes;
+  EXPECT_EQ(w.closed.bigtiff, bigtiff);
+  EXPECT_EQ(t["is_bigtiff"].get<bool>(), bigtiff);
   ASSERT_EQ(t["series"].size(), 1u);
   const json shape = k.size_c == 1 ? json{size_z, 30, 40} : json{size_z, k.size_c, 30, 40};
   EXPECT_EQ(t["series"][0]["shape"], shape);
@@ -164,13 +169,17 @@ TEST_P(TifffileReadsOurs, ShapeMetadataAndPixels) {
 
 INSTANTIATE_TEST_SUITE_P(
     Readers, TifffileReadsOurs,
-    testing::Values(OurCase{"u8_one_channel", PixelFormat::Mono8, 1, 1, true, TiffCompression::None, BigTiffMode::Auto},
+    testing::Values(OurCase{"u8_one_channel", PixelFormat::Mono8, 1, 1, true, TiffCompression::None, BigTiffMode::Auto,
+                            kClassicTiffLimitBytes},
                     OurCase{"u16_dual_pass_frame_sequential", PixelFormat::Mono16, 2, 2, true, TiffCompression::None,
-                            BigTiffMode::Auto},
+                            BigTiffMode::Auto, kClassicTiffLimitBytes},
                     OurCase{"u16_dual_pass_stack_sequential_deflate", PixelFormat::Mono16, 2, 2, false,
-                            TiffCompression::Deflate, BigTiffMode::Auto},
+                            TiffCompression::Deflate, BigTiffMode::Auto, kClassicTiffLimitBytes},
                     OurCase{"u8_three_passes_bigtiff", PixelFormat::Mono8, 2, 3, true, TiffCompression::None,
-                            BigTiffMode::Always}),
+                            BigTiffMode::Always, kClassicTiffLimitBytes},
+                    // Auto, with the planned size over the (lowered) limit: BigTIFF by size.
+                    OurCase{"u16_dual_pass_bigtiff_by_size", PixelFormat::Mono16, 2, 2, true, TiffCompression::None,
+                            BigTiffMode::Auto, 4096}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(TifffileReadsOurIncomplete, MainSeriesIsTheCompleteRunAndTheRestIsKept) {

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "pinhole/acquisition/engine/scan_recovery.hpp"
+#include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "temp_file.hpp"
 
@@ -88,6 +90,115 @@ TEST(ScanRunner, CancelledScanLeavesAReadableStackAndSaysSo) {
   EXPECT_EQ(reader.info().size_z, taken);  // one pass, in order: every slice taken is in the stack
   EXPECT_TRUE(reader.info().marked_incomplete);
   for (int z = 0; z < reader.info().size_z; ++z) EXPECT_EQ(reader.read_plane(0, z).pixels.size(), 128u * 128u);
+  // No final result, so no lag to report; the wall time is still there.
+  const auto& timings = result.report["scan"]["timings"];
+  EXPECT_TRUE(timings["final_after_last_frame_ms"].is_null()) << timings.dump();
+  EXPECT_TRUE(timings["final_after_channel_last_frame_ms"].empty()) << timings.dump();
+  EXPECT_GT(timings["wall_s"].get<double>(), 0.0);
+}
+
+// scan.timings of a two-channel stack-sequential scan: each channel's lag runs from
+// its own last frame; the scan's from the last frame of all to the last final result.
+TEST(ScanRunner, TimingsGiveEachChannelsLagAndTheScans) {
+  pinhole::test::TempDir dir;
+  ScanPlan plan = load_plan(kConfig + "/scans/bead-layered-two-channel.yaml");
+  ASSERT_EQ(plan.channels.size(), 2u);
+  ASSERT_EQ(plan.order, ChannelOrder::StackSequential);
+  plan.grid.slices = 40;  // the lowest 2 x 20: enough for the timings, a quarter of the time
+  Instrument instrument = open_instrument_for(plan, default_registry());
+  ScanOptions options;
+  options.out_dir = dir.path();
+  ScanControl control;
+  const ScanResult result = run_scan(plan, instrument, options, control);
+  ASSERT_EQ(result.outcome.state, ScanState::Completed) << result.outcome.reason;
+  const auto& t = result.report["scan"]["timings"];
+  const auto& per_channel = t["final_after_channel_last_frame_ms"];
+  ASSERT_EQ(per_channel.size(), 2u) << t.dump();
+  double worst = 0;
+  for (const char* c : {"green", "red"}) {
+    ASSERT_TRUE(per_channel[c].is_number()) << t.dump();
+    EXPECT_GE(per_channel[c].get<double>(), 0.0) << c;
+    worst = std::max(worst, per_channel[c].get<double>());
+  }
+  ASSERT_TRUE(t["final_after_last_frame_ms"].is_number()) << t.dump();
+  const double lag = t["final_after_last_frame_ms"];
+  EXPECT_GE(lag, 0.0);
+  EXPECT_LE(lag, worst);
+  // Stack-sequential: red is taken last and its final result comes last, so the scan's lag is red's.
+  EXPECT_DOUBLE_EQ(lag, per_channel["red"].get<double>());
+  EXPECT_LT(lag, t["wall_s"].get<double>() * 1e3);
+}
+
+// A scan whose planned stack is over the classic-TIFF limit writes BigTIFF; the
+// limit is lowered here so the quick dual-pass bead takes that path.
+TEST(ScanRunner, AStackPlannedOverTheLimitIsWrittenAsBigTiffInZOrder) {
+  pinhole::test::TempDir dir;
+  const ScanPlan plan = dual_pass_quick(true);
+  EXPECT_FALSE(plan_needs_bigtiff(plan));
+  EXPECT_TRUE(plan_needs_bigtiff(plan, 1 << 18));  // 38 planes of 16 KiB: 608 KiB
+  Instrument instrument = open_instrument_for(plan, default_registry());
+  ScanOptions options;
+  options.out_dir = dir.path();
+  options.classic_tiff_limit_bytes = 1 << 18;
+  ScanControl control;
+  const ScanResult result = run_scan(plan, instrument, options, control);
+  ASSERT_EQ(result.outcome.state, ScanState::Completed) << result.outcome.reason;
+  EXPECT_EQ(result.report["scan"]["stack_bigtiff"], true);
+  StackReader reader(result.stack_path);
+  EXPECT_TRUE(reader.info().bigtiff);
+  ASSERT_EQ(reader.info().size_z, 38);
+  for (int z = 1; z < 38; ++z) EXPECT_GT(*reader.info().plane_position_z_um(0, z), *reader.info().plane_position_z_um(0, z - 1));
+  EXPECT_DOUBLE_EQ(*reader.info().voxel_um.x, instrument.pixel_um);
+  EXPECT_DOUBLE_EQ(*reader.info().voxel_um.z, plan.grid.step_um);
+}
+
+// The real limit: a plan of 2 channels x 300 slices of 2048 x 2048 x 16 bit (5 GiB)
+// opens its stack as BigTIFF; nothing is written but the header.
+TEST(ScanRunner, APlanOver4GiBOpensItsStackAsBigTiff) {
+  pinhole::test::TempDir dir;
+  ScanPlan plan = load_plan(kConfig + "/scans/bead-layered-two-channel.yaml");
+  plan.grid.slices = 300;
+  for (auto& c : plan.channels) {
+    c.detector.roi = {0, 0, 2048, 2048};
+    c.detector.format = pinhole::drivers::PixelFormat::Mono16;
+  }
+  ASSERT_EQ(plan.channels.size(), 2u);
+  EXPECT_TRUE(plan_needs_bigtiff(plan));
+  StackWriterSink writer(dir.path() / "big.ome.tif", plan, 0.1946);
+  EXPECT_TRUE(writer.bigtiff());
+  plan.grid.slices = 200;  // 3.4 GiB: classic
+  EXPECT_FALSE(plan_needs_bigtiff(plan));
+}
+
+TEST(ScanRunner, AnUnfinishedBigTiffScanIsRecovered) {
+  pinhole::test::TempDir dir;
+  const ScanPlan plan = dual_pass_quick(true);
+  const auto stack = dir.path() / "bead-quick.ome.tif";
+  OmeTiffWriterOptions options;
+  options.classic_limit_bytes = 1 << 18;
+  std::vector<std::vector<std::uint8_t>> taken;
+  {
+    StackWriterSink writer(stack, plan, 0.1946, options);
+    ASSERT_TRUE(writer.bigtiff());
+    for (int z = 0; z < 38; z += 2) {  // pass 1 and the first slices of pass 2; then the process "dies"
+      auto f = std::make_shared<pinhole::drivers::Frame>();
+      f->width = f->height = 128;
+      f->pixels.assign(128 * 128, static_cast<std::uint8_t>(z));
+      f->meta.grid_index = z;
+      f->meta.channel = "red";
+      f->meta.z_readback_um = 0.5 * z;
+      writer.consume(f);
+    }
+  }  // no finish(): NAME.ome.tif.partial is all there is
+  ASSERT_TRUE(std::filesystem::exists(dir.path() / "bead-quick.ome.tif.partial"));
+  const RecoveredScan r = recover_scan(dir.path() / "bead-quick.ome.tif.partial");
+  EXPECT_EQ(r.stack.planes_recovered, 19);
+  EXPECT_TRUE(r.stack.stack.bigtiff);
+  EXPECT_EQ(r.report["recovery"]["stack_bigtiff"], true);
+  StackReader reader(stack);
+  EXPECT_TRUE(reader.info().bigtiff);
+  EXPECT_EQ(reader.info().size_z, 1);  // no two adjacent grid positions: the rest is set aside, kept
+  EXPECT_EQ(reader.read_plane(0, 0).pixels, std::vector<std::uint8_t>(128 * 128, 0));
 }
 
 }  // namespace

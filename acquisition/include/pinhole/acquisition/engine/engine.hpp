@@ -16,6 +16,7 @@
 // and a sink that failed cannot take the retaken frame either.
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <optional>
 #include <string>
@@ -59,6 +60,10 @@ struct EngineOutcome {
   std::optional<double> focus_um;  // a relative grid's anchor: the stage read-back at scan start
   double started_s = 0.0;         // instrument clock
   double finished_s = 0.0;
+  // Wall time each channel's last frame came from the detector (its index), and
+  // the scan's last frame; unset until one came.
+  std::vector<std::optional<std::chrono::steady_clock::time_point>> last_frame_at;
+  std::optional<std::chrono::steady_clock::time_point> scan_last_frame_at;
 };
 
 class Engine {

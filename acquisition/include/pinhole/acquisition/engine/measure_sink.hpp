@@ -5,6 +5,7 @@
 // whose result is ready the moment pass 0 ends; the full-grid result is final
 // the moment the last frame of the channel lands.
 
+#include <chrono>
 #include <functional>
 #include <mutex>
 #include <optional>
@@ -36,6 +37,8 @@ class MeasureSink final : public FrameSink {
   // The final surface, when the channel keeps its mesh (measure: mesh: true)
   // and the stack is complete; empty otherwise.
   std::optional<processing::SurfaceMesh> final_mesh() const;
+  // Wall time the final result was ready (scan.timings in the report).
+  std::optional<std::chrono::steady_clock::time_point> final_at() const;
 
   static processing::Grid grid_of(const ScanPlan& plan, double pixel_x_um, double pixel_y_um,
                                   int slices);
@@ -51,6 +54,7 @@ class MeasureSink final : public FrameSink {
   std::optional<processing::StreamingMeasurer> coarse_measurer_;
   std::optional<processing::MeasurementResult> coarse_;
   std::optional<processing::MeasurementResult> final_;
+  std::optional<std::chrono::steady_clock::time_point> final_at_;
 };
 
 }  // namespace pinhole::acquisition

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pinhole/acquisition/engine/engine.hpp"
+#include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 
 namespace pinhole::acquisition {
@@ -38,6 +39,9 @@ struct ScanOptions {
   std::vector<ExtraSink> extra_sinks;
   // A lossless sink that takes no frame for this long with its queue full fails the scan.
   double sink_stall_timeout_s = 120.0;
+  // The stack is written as BigTIFF when its planned size exceeds this (tests
+  // lower it; storage/ome_tiff_writer.hpp).
+  std::uint64_t classic_tiff_limit_bytes = kClassicTiffLimitBytes;
   std::function<void(const ScanProgress&)> on_progress;
   std::function<void(const std::string& channel, bool coarse,
                      const processing::MeasurementResult& result)>

@@ -8,14 +8,17 @@
 
 #include "pinhole/acquisition/engine/frame_sink.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
+#include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "pinhole/acquisition/storage/stack_layout.hpp"
 
 namespace pinhole::acquisition {
 
-class OmeTiffWriter;
-
 // The stack a plan makes: size, channels, calibration.
 StackLayout stack_layout_of(const ScanPlan& plan, double pixel_um);
+// Whether the plan's stack is written as BigTIFF: when its planned size
+// (planes x width x height x bytes, plus the metadata) passes what classic TIFF
+// addresses, or `classic_limit_bytes` in tests.
+bool plan_needs_bigtiff(const ScanPlan& plan, std::uint64_t classic_limit_bytes = kClassicTiffLimitBytes);
 // Bytes a scan needs free before it starts: the acquisition-order file, the
 // z-ordered copy close() makes of it (both exist for a moment), and the report.
 std::uint64_t planned_scan_bytes(const ScanPlan& plan, double pixel_um);
@@ -23,7 +26,8 @@ inline constexpr std::size_t kReportReserveBytes = 1 << 20;
 
 class StackWriterSink final : public FrameSink {
  public:
-  StackWriterSink(std::filesystem::path path, const ScanPlan& plan, double pixel_um);
+  StackWriterSink(std::filesystem::path path, const ScanPlan& plan, double pixel_um,
+                  OmeTiffWriterOptions options = {});
   ~StackWriterSink() override;
 
   std::string name() const override { return "stack-writer"; }
@@ -31,6 +35,7 @@ class StackWriterSink final : public FrameSink {
   void finish(ScanState state) override;
   int planes_written() const { return planes_written_; }
   const std::filesystem::path& partial_path() const;  // where the planes are until finish()
+  bool bigtiff() const;
 
  private:
   std::unique_ptr<OmeTiffWriter> writer_;
