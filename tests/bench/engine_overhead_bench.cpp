@@ -12,7 +12,9 @@
 //                sinks it waits for (writer, measurers, progress) and the report;
 //   overhead_pct overhead_s / device_s;
 //   final_lag_ms wall time from the last grab() returning to the final
-//                measurement of the channel.
+//                measurement of the channel, seen from outside;
+//   report_lag_ms the report's own figure, scan.timings.final_after_last_frame_ms
+//                (last frame out of the engine's acquire() to the last final result).
 // /0: the plan as written (auto iso); /1: a fixed iso (the stack's half-maximum).
 
 #include <benchmark/benchmark.h>
@@ -37,7 +39,7 @@ void BM_SimulatedScan(benchmark::State& state) {
     plan.channels.front().measure_settings.iso =
         pinhole::bench::half_max_iso(pinhole::bench::cached_stack("bead-140"));
   }
-  double device_s = 0, in_devices_s = 0, wall_s = 0, lag_ms = 0;
+  double device_s = 0, in_devices_s = 0, wall_s = 0, lag_ms = 0, report_lag_ms = -1;
   for (auto _ : state) {
     state.PauseTiming();
     acq::Instrument instrument = acq::open_instrument_for(plan, acq::default_registry());
@@ -70,6 +72,8 @@ void BM_SimulatedScan(benchmark::State& state) {
     in_devices_s = t.seconds();
     wall_s = std::chrono::duration<double>(t1 - t0).count();
     lag_ms = double(final_ns.load() - t.last_grab_ns.load()) * 1e-6;
+    const auto& report_lag = r.report["scan"]["timings"]["final_after_last_frame_ms"];
+    report_lag_ms = report_lag.is_number() ? report_lag.get<double>() : -1.0;
     state.ResumeTiming();
   }
   state.counters["device_s"] = device_s;
@@ -78,6 +82,7 @@ void BM_SimulatedScan(benchmark::State& state) {
   state.counters["overhead_s"] = wall_s - in_devices_s;
   state.counters["overhead_pct"] = 100.0 * (wall_s - in_devices_s) / device_s;
   state.counters["final_lag_ms"] = lag_ms;
+  state.counters["report_lag_ms"] = report_lag_ms;
 }
 
 BENCHMARK(BM_SimulatedScan)
