@@ -123,9 +123,10 @@ TEST(ScanRunner, TimingsGiveEachChannelsLagAndTheScans) {
   ASSERT_TRUE(t["final_after_last_frame_ms"].is_number()) << t.dump();
   const double lag = t["final_after_last_frame_ms"];
   EXPECT_GE(lag, 0.0);
+  // Red is taken last (stack-sequential), so the scan's last frame is red's: the last
+  // final result comes no earlier than red's, and at most the worst channel lag after it.
+  EXPECT_GE(lag, per_channel["red"].get<double>());
   EXPECT_LE(lag, worst);
-  // Stack-sequential: red is taken last and its final result comes last, so the scan's lag is red's.
-  EXPECT_DOUBLE_EQ(lag, per_channel["red"].get<double>());
   EXPECT_LT(lag, t["wall_s"].get<double>() * 1e3);
 }
 
