@@ -58,6 +58,7 @@ add_library(pinhole_daemon
   daemon/metrics_text.cpp
   daemon/plan_intake.cpp
   daemon/scan_id.cpp
+  daemon/scan_list.cpp
   daemon/scan_service.cpp
   daemon/scan_status.cpp
   daemon/state_store.cpp

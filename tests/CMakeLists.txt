@@ -7,9 +7,13 @@ function(pinhole_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE PINHOLE_SOURCE_DIR="${PINHOLE_SOURCE_DIR}")
-  # Escaped so gtest_discover_tests keeps the whole list rather than its first label.
-  string(REPLACE ";" "\\;" labels "${T_LABELS}")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  # gtest_discover_tests (CMake 3.25) flattens a list given in PROPERTIES, so only the
+  # first label stuck (ctest -L acquisition|daemon selected nothing): the labels are set
+  # on the discovered tests by an include file that ctest reads after the discovery's.
+  gtest_discover_tests(${name} TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
 endfunction()
 
 foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration fuzz)

@@ -54,11 +54,15 @@ CLI::App* add_status_command(CLI::App& app, Action& action) {
   struct Args {
     std::string id;
     bool json_out = false;
+    int page_size = 1000;
     DaemonConnection connection;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("ID", args->id, "scan id; without it, every scan");
   cmd->add_flag("--json", args->json_out, "print the API's JSON");
+  cmd->add_option("--page-size", args->page_size, "scans asked for per request while listing")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   add_connection_options(*cmd, args->connection);
   cmd->callback([&action, args] {
     action = [args] {
@@ -66,12 +70,24 @@ CLI::App* add_status_command(CLI::App& app, Action& action) {
       auto client = args->id.empty() ? std::optional(args->connection.connect())
                                      : require_scan_id(args->connection, args->id);
       if (!client) return kExitBadInput;
-      const auto reply = client->get(args->id.empty() ? "/api/v1/scans" : "/api/v1/scans/" + args->id);
-      if (reply.status != 200) return report_failure(reply, "status");
-      const json body = reply.json();
-      if (args->json_out) std::printf("%s\n", body.dump(2).c_str());
-      else if (args->id.empty()) print_table(body["scans"]);
-      else print_detail(body);
+      if (!args->id.empty()) {
+        const auto reply = client->get("/api/v1/scans/" + args->id);
+        if (reply.status != 200) return report_failure(reply, "status");
+        if (args->json_out) std::printf("%s\n", reply.json().dump(2).c_str());
+        else print_detail(reply.json());
+        return kExitOk;
+      }
+      // The list is paged: follow `next` to the end.
+      json scans = json::array();
+      for (std::string path = "/api/v1/scans?limit=" + std::to_string(args->page_size); !path.empty();) {
+        const auto reply = client->get(path);
+        if (reply.status != 200) return report_failure(reply, "status");
+        const json page = reply.json();
+        for (const json& s : page["scans"]) scans.push_back(s);
+        path = page["next"].is_string() ? page["next"].get<std::string>() : "";
+      }
+      if (args->json_out) std::printf("%s\n", json{{"scans", scans}, {"total", scans.size()}}.dump(2).c_str());
+      else print_table(scans);
       return kExitOk;
     };
   });

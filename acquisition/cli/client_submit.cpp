@@ -1,7 +1,10 @@
-// `pinhole submit PLAN.yaml [--wait]`: queues a plan on pinholed and prints its id.
+// `pinhole submit PLAN.yaml [--wait]`: queues a plan on pinholed and prints its id
+// (a series: one id per line, one per entry).
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "client_connection.hpp"
 #include "commands.hpp"
@@ -33,10 +36,23 @@ CLI::App* add_submit_command(CLI::App& app, Action& action) {
         if (reply.status == 400) std::fprintf(stderr, "pinhole: %s was refused:\n", args->plan.c_str());
         return report_failure(reply, "submit");
       }
-      const std::string id = reply.json().value("id", "");
-      std::printf("%s\n", id.c_str());
+      // A series (a plan with a `scans:` list) is queued as one scan per entry.
+      const nlohmann::json body = reply.json();
+      std::vector<std::string> ids;
+      if (body.contains("series")) {
+        for (const auto& id : body["series"]["scans"]) ids.push_back(id.get<std::string>());
+      } else {
+        ids.push_back(body.value("id", ""));
+      }
+      for (const std::string& id : ids) std::printf("%s\n", id.c_str());
       std::fflush(stdout);
-      return args->wait ? watch_scan(client, id, args->quiet) : kExitOk;
+      if (!args->wait) return kExitOk;
+      int worst = kExitOk;  // every scan followed, in order; the first failure's code
+      for (const std::string& id : ids) {
+        const int code = watch_scan(client, id, args->quiet);
+        if (worst == kExitOk) worst = code;
+      }
+      return worst;
     };
   });
   return cmd;

@@ -13,6 +13,7 @@
 #include "pinhole/acquisition/daemon/api_error.hpp"
 #include "pinhole/acquisition/daemon/frame_png.hpp"
 #include "pinhole/acquisition/daemon/scan_id.hpp"
+#include "pinhole/acquisition/daemon/scan_list.hpp"
 #include "pinhole/acquisition/version.hpp"
 
 namespace pinhole::acquisition::daemon {
@@ -171,25 +172,31 @@ void install_api_routes(httplib::Server& server, ApiContext& ctx) {
   });
 
   routes.add("GET", "/api/v1/scans", [&service](const Request& req, Response& res) {
-    std::optional<JobState> only;
-    if (req.has_param("state")) {
-      only = parse_job_state(req.get_param_value("state"));
-      if (!only) throw ApiError(400, "state must be one of queued, running, done, failed, cancelled");
-    }
+    const ListQuery query = parse_list_query(req.params);
+    const ScanPage page = service.list(query);
     nlohmann::json scans = nlohmann::json::array();
-    for (const ScanStatus& s : service.list()) {
-      if (!only || s.state == *only) scans.push_back(to_json(s));
-    }
-    reply_json(res, 200, {{"scans", scans}});
+    for (const ScanStatus& s : page.scans) scans.push_back(summary_json(s));
+    reply_json(res, 200, {{"scans", scans}, {"total", page.total},
+                          {"next", page.next_after.empty() ? nlohmann::json() : nlohmann::json(query.next_path(page.next_after))},
+                          {"evicted", page.evicted}});
   });
   routes.add("POST", "/api/v1/scans", [&service](const Request& req, Response& res) {
     if (!is_plan_content_type(req.get_header_value("Content-Type"))) {
       throw ApiError(415, fmt::format("Content-Type {} is not a plan; send YAML or JSON",
                                       req.get_header_value("Content-Type")));
     }
-    const ScanStatus s = service.submit(req.body);
-    res.set_header("Location", "/api/v1/scans/" + s.id);
-    reply_json(res, 201, to_json(s));
+    const Submission sub = service.submit(req.body);
+    res.set_header("Location", "/api/v1/scans/" + sub.scans.front().id);
+    if (!sub.is_series) return reply_json(res, 201, to_json(sub.scans.front()));
+    // A series: every scan it queued, in the order they run.
+    nlohmann::json ids = nlohmann::json::array();
+    nlohmann::json scans = nlohmann::json::array();
+    for (const ScanStatus& s : sub.scans) {
+      ids.push_back(s.id);
+      scans.push_back(to_json(s));
+    }
+    reply_json(res, 201, {{"series", {{"name", sub.series_name}, {"count", sub.scans.size()}, {"scans", ids}}},
+                          {"scans", scans}});
   });
 
   routes.add("GET", kScan, [&service](const Request& req, Response& res) {

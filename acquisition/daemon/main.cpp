@@ -1,6 +1,7 @@
 // pinholed: owns one instrument, runs submitted scans one at a time, and serves
 // the HTTP API (docs/api.md). SIGTERM stops the running scan at its next slice
 // boundary (or lets it finish, with --finish-on-term), then exits 0.
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
@@ -26,6 +27,18 @@
 #include "pinhole/drivers/device_error.hpp"
 #include "pinhole/sim/sim.hpp"
 
+#if defined(__SANITIZE_THREAD__)
+// ThreadSanitizer builds only. cpp-httplib is the system's shared library,
+// built without TSan: a function-local static it sends (the chunked encoding's
+// "0\r\n" end marker) is initialised under __cxa_guard_acquire, which TSan
+// sees, and read by later threads on the guard's inline fast path, which it
+// does not see. So the first two event streams to end on different threads
+// were reported as a race on that string (a false positive; the guard orders
+// them). Suppressed for reads made by httplib's send_socket only, so races on
+// pinholed's own data stay reported (docs/reliability.md, Sanitisers).
+extern "C" const char* __tsan_default_suppressions() { return "race:httplib::detail::send_socket\n"; }
+#endif
+
 namespace pd = pinhole::acquisition::daemon;
 namespace fs = std::filesystem;
 
@@ -43,6 +56,7 @@ struct Options {
   std::string plan_dir;
   std::string port_file;
   std::size_t max_body_bytes = 1024 * 1024;
+  std::size_t history = 1000;
   bool finish_on_term = false;
   std::string log_level = "info";
 };
@@ -79,6 +93,8 @@ int main(int argc, char** argv) {
                                            "scans folder beside the hardware profile's folder)");
   app.add_option("--port-file", o.port_file, "write the bound TCP port here once listening");
   app.add_option("--max-body-bytes", o.max_body_bytes, "largest request body accepted")->capture_default_str();
+  app.add_option("--history", o.history, "ended scans kept in memory and listed by GET /scans; older ones are "
+                                         "answered by id from the state dir")->capture_default_str();
   app.add_flag("--finish-on-term", o.finish_on_term, "on SIGTERM let the running scan finish instead of stopping it "
                                                      "at the next slice");
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
@@ -99,6 +115,13 @@ int main(int argc, char** argv) {
                          "machines\n", address.to_string().c_str());
     return kExitBadInput;
   }
+
+  // Two malloc arenas, not glibc's default of up to eight per core: pinholed has
+  // ~70 threads (64 HTTP workers), each arena keeps its own high-water mark, and
+  // the soak's resident memory crept up with them (docs/reliability.md, Soak).
+  // The hot allocations are a frame per slice, so two arenas do not contend.
+  // MALLOC_ARENA_MAX in the environment still wins.
+  if (!std::getenv("MALLOC_ARENA_MAX")) mallopt(M_ARENA_MAX, 2);
 
   // SIGTERM and SIGINT are taken by one thread with sigwait, so no handler runs inside a scan.
   // A file-size limit must fail the write (reported as a full disk), not kill the daemon.
@@ -125,6 +148,7 @@ int main(int argc, char** argv) {
     }
     pd::ServiceOptions service_options;
     service_options.intake = pd::PlanIntakePolicy::beside_profile(o.hardware);
+    service_options.history_limit = o.history;
     if (!o.plan_dir.empty()) service_options.intake.plan_dir = fs::absolute(o.plan_dir);
     if (!pinhole::sim::ground_truth(*instrument.context).empty()) {
       // Simulated: every scan from a fresh specimen (no bleaching carried over), so repeats agree.

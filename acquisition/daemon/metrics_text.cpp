@@ -19,6 +19,10 @@ std::string prometheus_text(const ServiceCounters& c, const ResponseCounts& resp
   std::string by_state;
   for (const auto& [state, n] : c.scans_by_state) by_state += fmt::format("pinhole_scans{{state=\"{}\"}} {}\n", to_string(state), n);
   metric(out, "pinhole_scans", "gauge", "Scans known to the daemon, by state.", by_state);
+  metric(out, "pinhole_scans_in_memory", "gauge", "Scans held in memory: queued, running and the listed history.",
+         sample("pinhole_scans_in_memory", c.scans_in_memory));
+  metric(out, "pinhole_scans_evicted", "gauge", "Ended scans past --history: on disk, no longer listed.",
+         sample("pinhole_scans_evicted", c.scans_evicted));
   metric(out, "pinhole_scans_submitted_total", "counter", "Scans accepted since start.",
          sample("pinhole_scans_submitted_total", static_cast<double>(c.scans_submitted)));
   metric(out, "pinhole_queue_depth", "gauge", "Scans waiting to run.", sample("pinhole_queue_depth", c.queue_depth));
@@ -34,6 +38,12 @@ std::string prometheus_text(const ServiceCounters& c, const ResponseCounts& resp
          sample("pinhole_device_errors_total", static_cast<double>(c.device_errors)));
   metric(out, "pinhole_event_followers", "gauge", "Clients following a scan's event stream.",
          sample("pinhole_event_followers", c.event_followers));
+  metric(out, "process_resident_memory_bytes", "gauge", "Resident memory of pinholed.",
+         sample("process_resident_memory_bytes", static_cast<double>(c.resident_bytes)));
+  metric(out, "pinhole_heap_in_use_bytes", "gauge", "Heap allocated and not freed (glibc mallinfo2).",
+         sample("pinhole_heap_in_use_bytes", static_cast<double>(c.heap_in_use_bytes)));
+  metric(out, "process_open_fds", "gauge", "Open file descriptors.", sample("process_open_fds", c.open_fds));
+  metric(out, "pinhole_threads", "gauge", "Threads of pinholed.", sample("pinhole_threads", c.threads));
   std::string by_code;
   for (const auto& [code, n] : responses) by_code += fmt::format("pinhole_http_responses_total{{code=\"{}\"}} {}\n", code, n);
   metric(out, "pinhole_http_responses_total", "counter", "HTTP responses sent, by status code.", by_code);

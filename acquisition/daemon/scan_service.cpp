@@ -1,6 +1,10 @@
 #include "pinhole/acquisition/daemon/scan_service.hpp"
 
+#include <malloc.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <fstream>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -20,16 +24,60 @@ namespace pinhole::acquisition::daemon {
 
 namespace fs = std::filesystem;
 
+// A queued or running scan in full; once ended (retire()), only its summary:
+// no plan, no events, no control.
 struct ScanService::Job {
   ScanStatus status;
   std::optional<ScanPlan> plan;  // absent for scans that will not run again
   std::shared_ptr<EventStream> events = std::make_shared<EventStream>();
   std::shared_ptr<ScanControl> control = std::make_shared<ScanControl>();
   bool cancel_requested = false;  // by a client, as opposed to the daemon stopping
-  std::map<std::string, FramePtr> latest;
 };
 
 namespace {
+
+// A queued scan's plan again, from the text it was submitted with: for a
+// member of a series, the series' entry at its index.
+ScanPlan stored_plan(const std::string& text, const fs::path& file, const ScanStatus& status,
+                     const PlanIntakePolicy& intake) {
+  PlanSeries series = parse_submitted_series(text, file.string(), intake);
+  const std::size_t index = status.series ? static_cast<std::size_t>(status.series->index) : 0;
+  if (series.is_list != status.series.has_value() || index >= series.scans.size() ||
+      series.scans[index].name != status.plan_name) {
+    throw std::runtime_error(fmt::format("{} does not hold the plan '{}' this scan was queued with", file.string(),
+                                         status.plan_name));
+  }
+  return std::move(series.scans[index]);
+}
+
+// Resident memory, heap in use, fds and threads of this process, for the metrics.
+void process_figures(ServiceCounters& c) {
+  {
+    std::ifstream statm("/proc/self/statm");
+    std::uint64_t pages = 0, resident = 0;
+    if (statm >> pages >> resident) c.resident_bytes = resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+  }
+  const struct mallinfo2 m = ::mallinfo2();
+  c.heap_in_use_bytes = m.uordblks + m.hblkhd;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator("/proc/self/fd", ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    ++c.open_fds;
+  }
+  if (c.open_fds > 0) --c.open_fds;  // the iterator's own
+  for (auto it = fs::directory_iterator("/proc/self/task", ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    ++c.threads;
+  }
+}
+
+// What an ended scan's followers get after its state: nothing, the stream is over.
+std::shared_ptr<EventStream> closed_stream() {
+  static const std::shared_ptr<EventStream> stream = [] {
+    auto s = std::make_shared<EventStream>(1);
+    s->close();
+    return s;
+  }();
+  return stream;
+}
 
 JobState job_state_of(ScanState state) {
   switch (state) {
@@ -101,8 +149,10 @@ ScanService::~ScanService() { stop(false); }
 
 ScanService::Job& ScanService::job(const std::string& id) {
   const auto it = jobs_.find(id);
-  if (it == jobs_.end()) throw ApiError(404, fmt::format("no scan with id '{}'", id));
-  return *it->second;
+  if (it != jobs_.end()) return *it->second;
+  // Past the history: it ended long ago, which is what a control request needs to hear.
+  if (store_.has_scan(id)) throw ApiError(409, fmt::format("scan {} ended long ago (past pinholed's --history)", id));
+  throw ApiError(404, fmt::format("no scan with id '{}'", id));
 }
 
 const ScanService::Job& ScanService::job(const std::string& id) const {
@@ -111,6 +161,58 @@ const ScanService::Job& ScanService::job(const std::string& id) const {
 
 void ScanService::publish_state(Job& job) { job.events->publish("state", to_json(job.status)); }
 
+void ScanService::save_status(Job& j) {
+  try {
+    store_.save_status(j.status);
+  } catch (const std::exception& e) {
+    // A full disk must not take the daemon down; the status in memory stays right.
+    spdlog::error("scan {}: cannot save status.json: {}", j.status.id, e.what());
+  }
+}
+
+void ScanService::retire(Job& j) {
+  j.status = summary_of(j.status);
+  j.plan.reset();
+  j.events = closed_stream();  // followers still streaming keep their own pointer to the old one
+  j.control.reset();
+  ++ended_in_memory_;
+  trim_history();
+}
+
+void ScanService::trim_history() {
+  // Oldest ended scans first; queued and running ones always stay.
+  for (auto it = jobs_.begin(); ended_in_memory_ > options_.history_limit && it != jobs_.end();) {
+    if (!is_terminal(it->second->status.state)) {
+      ++it;
+      continue;
+    }
+    ++evicted_by_state_[it->second->status.state];
+    ++evicted_;
+    --ended_in_memory_;
+    it = jobs_.erase(it);
+  }
+}
+
+ScanStatus ScanService::stored_status(const std::string& id, const std::optional<ScanStatus>& summary) const {
+  if (!summary && !store_.has_scan(id)) throw ApiError(404, fmt::format("no scan with id '{}'", id));
+  try {
+    ScanStatus full = store_.read_status(id);
+    // The summary in memory wins if the file lags behind it (a failed save).
+    if (!summary || full.state == summary->state) return full;
+  } catch (const std::exception& e) {
+    if (!summary) {
+      ScanStatus damaged;
+      damaged.id = id;
+      damaged.state = JobState::Failed;
+      damaged.reason = fmt::format("{}/status.json cannot be read: {}", store_.scan_dir(id).string(), e.what());
+      return damaged;
+    }
+  }
+  ScanStatus s = *summary;
+  s.notes.push_back("status.json is missing or out of date; this is the summary pinholed keeps in memory");
+  return s;
+}
+
 void ScanService::start() {
   recover();
   worker_ = std::thread([this] { work(); });
@@ -118,7 +220,7 @@ void ScanService::start() {
 
 void ScanService::recover() {
   std::lock_guard lock(mutex_);
-  for (StoredScan& stored : store_.load_all()) {
+  store_.for_each_scan([&](StoredScan&& stored) {
     auto job = std::make_unique<Job>();
     job->status = std::move(stored.status);
     ScanStatus& status = job->status;
@@ -150,7 +252,7 @@ void ScanService::recover() {
                    status.id, status.partial_planes, status.stack_file);
     } else if (status.state == JobState::Queued) {
       try {
-        job->plan = parse_submitted_plan(stored.plan_text, (dir / "plan.yaml").string(), options_.intake);
+        job->plan = stored_plan(stored.plan_text, dir / "plan.yaml", status, options_.intake);
         job->plan->source = dir / "plan.yaml";
         queue_.push_back(status.id);
       } catch (const std::exception& e) {
@@ -158,11 +260,15 @@ void ScanService::recover() {
         status.reason = fmt::format("queued plan no longer valid: {}", e.what());
       }
     }
-    if (is_terminal(job->status.state)) job->events->close();
-    store_.save_status(job->status);
-    jobs_[job->status.id] = std::move(job);
+    save_status(*job);
+    Job& j = *(jobs_[job->status.id] = std::move(job));
+    if (is_terminal(j.status.state)) retire(j);
+  });
+  if (!jobs_.empty() || evicted_ > 0) {
+    spdlog::info("state dir: {} scans, {} queued, {} ended ones past the history of {} (on disk only)",
+                 jobs_.size() + static_cast<std::size_t>(evicted_), queue_.size(), evicted_,
+                 options_.history_limit);
   }
-  if (!jobs_.empty()) spdlog::info("state dir: {} scans, {} queued", jobs_.size(), queue_.size());
 }
 
 void ScanService::stop(bool finish_running) {
@@ -177,55 +283,113 @@ void ScanService::stop(bool finish_running) {
   worker_.join();
   std::lock_guard lock(mutex_);
   for (auto& [id, job] : jobs_) job->events->close();
+  latest_frames_.clear();
 }
 
-ScanStatus ScanService::submit(const std::string& plan_text) {
-  ScanPlan plan = parse_submitted_plan(plan_text, "request body", options_.intake);
+Submission ScanService::submit(const std::string& plan_text) {
+  PlanSeries series = parse_submitted_series(plan_text, "request body", options_.intake);
   std::lock_guard lock(mutex_);
   if (stopping_) throw ApiError(503, "pinholed is stopping; submit again after it restarts");
-  if (queue_.size() >= options_.max_queued) {
-    throw ApiError(503, fmt::format("the queue already holds {} scans; try again later", queue_.size()));
+  const std::size_t n = series.scans.size();
+  if (queue_.size() + n > options_.max_queued) {
+    throw ApiError(503, n == 1 ? fmt::format("the queue already holds {} scans; try again later", queue_.size())
+                               : fmt::format("the series has {} scans and the queue already holds {} of at most {}; "
+                                             "nothing was queued, try again later", n, queue_.size(),
+                                             options_.max_queued));
   }
+  std::uint64_t bytes = 0;  // a series must fit as a whole: its scans run one after another
+  for (const ScanPlan& plan : series.scans) bytes += planned_scan_bytes(plan, pixel_um_);
   try {
-    require_free_space(store_.scan_dir(make_scan_id(next_sequence_, plan.name)).parent_path(),
-                       planned_scan_bytes(plan, pixel_um_));
+    require_free_space(store_.root() / "scans", bytes);
   } catch (const InsufficientSpace& e) {
     throw ApiError(409, e.what());  // the request is fine; the state dir's disk is not
   }
-  auto job = std::make_unique<Job>();
-  ScanStatus& status = job->status;
-  status.id = make_scan_id(next_sequence_++, plan.name);
-  status.plan_name = plan.name;
-  for (const auto& c : plan.channels) status.channels.push_back(c.name);
-  status.frames_planned = Engine::frames_planned(plan);
-  status.passes = plan.passes.count;
-  status.submitted_at = utc_timestamp_now();
-  status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon", instrument_name_,
-                                     options_.intake.hardware_profile.string()));
-  plan.source = store_.scan_dir(status.id) / "plan.yaml";
-  job->plan = std::move(plan);
-  store_.create_scan(status, plan_text);
-  publish_state(*job);
-  spdlog::info("scan {} queued ({} frames)", status.id, status.frames_planned);
-  const std::string id = status.id;
-  const ScanStatus copy = status;
-  jobs_[id] = std::move(job);
-  queue_.push_back(id);
-  ++totals_.scans_submitted;
-  wake_.notify_all();
-  return copy;
-}
+  std::vector<std::string> ids;
+  for (std::size_t i = 0; i < n; ++i) ids.push_back(make_scan_id(next_sequence_ + static_cast<int>(i), series.scans[i].name));
 
-std::vector<ScanStatus> ScanService::list() const {
-  std::lock_guard lock(mutex_);
-  std::vector<ScanStatus> out;
-  for (const auto& [id, job] : jobs_) out.push_back(job->status);
+  std::vector<std::unique_ptr<Job>> jobs;
+  try {
+    for (std::size_t i = 0; i < n; ++i) {
+      ScanPlan& plan = series.scans[i];
+      auto job = std::make_unique<Job>();
+      ScanStatus& status = job->status;
+      status.id = ids[i];
+      status.plan_name = plan.name;
+      for (const auto& c : plan.channels) status.channels.push_back(c.name);
+      status.frames_planned = Engine::frames_planned(plan);
+      status.passes = plan.passes.count;
+      status.submitted_at = utc_timestamp_now();
+      status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon", instrument_name_,
+                                         options_.intake.hardware_profile.string()));
+      if (series.is_list) {
+        status.series = SeriesMembership{series.name, static_cast<int>(i), ids};
+        status.notes.push_back(fmt::format("scan {} of {} of series {}", i + 1, n, series.name));
+      }
+      plan.source = store_.scan_dir(status.id) / "plan.yaml";
+      job->plan = std::move(plan);
+      store_.create_scan(status, plan_text);  // a series member keeps the whole file; series.index picks its entry
+      jobs.push_back(std::move(job));
+    }
+  } catch (...) {
+    for (const auto& job : jobs) {  // all or nothing: no half-queued series
+      std::error_code ec;
+      fs::remove_all(store_.scan_dir(job->status.id), ec);
+    }
+    throw;
+  }
+  next_sequence_ += static_cast<int>(n);
+  Submission out{series.name, series.is_list, {}};
+  for (auto& job : jobs) {
+    publish_state(*job);
+    spdlog::info("scan {} queued ({} frames){}", job->status.id, job->status.frames_planned,
+                 series.is_list ? fmt::format(", {} of series {}", job->status.series->index + 1, series.name) : "");
+    out.scans.push_back(job->status);
+    queue_.push_back(job->status.id);
+    const std::string id = job->status.id;
+    jobs_[id] = std::move(job);
+    ++totals_.scans_submitted;
+  }
+  wake_.notify_all();
   return out;
 }
 
-ScanStatus ScanService::status(const std::string& id) const {
+ScanPage ScanService::list(const ListQuery& query) const {
   std::lock_guard lock(mutex_);
-  return job(id).status;
+  ScanPage page;
+  page.evicted = static_cast<std::size_t>(evicted_);
+  const auto visit = [&](const Job& j) {
+    const ScanStatus& s = j.status;
+    if (query.state && s.state != *query.state) return;
+    ++page.total;
+    if (query.after) {
+      const int n = scan_id_sequence(s.id);
+      if (query.newest_first ? n >= *query.after : n <= *query.after) return;
+    }
+    if (page.scans.size() < query.limit) {
+      page.scans.push_back(summary_of(s));
+    } else if (page.next_after.empty()) {
+      page.next_after = page.scans.back().id;  // one more follows
+    }
+  };
+  if (query.newest_first) {
+    for (auto it = jobs_.rbegin(); it != jobs_.rend(); ++it) visit(*it->second);
+  } else {
+    for (const auto& [id, j] : jobs_) visit(*j);
+  }
+  return page;
+}
+
+ScanStatus ScanService::status(const std::string& id) const {
+  std::optional<ScanStatus> summary;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it != jobs_.end()) {
+      if (!is_terminal(it->second->status.state)) return it->second->status;  // live: memory has it all
+      summary = it->second->status;
+    }
+  }
+  return stored_status(id, summary);  // the file read happens outside the lock
 }
 
 ScanStatus ScanService::cancel(const std::string& id) {
@@ -234,21 +398,40 @@ ScanStatus ScanService::cancel(const std::string& id) {
   if (is_terminal(j.status.state)) {
     throw ApiError(409, fmt::format("scan {} already ended ({})", id, to_string(j.status.state)));
   }
-  if (j.status.state == JobState::Queued) {
-    queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
-    j.status.state = JobState::Cancelled;
-    j.status.reason = "cancelled before it started";
-    j.status.finished_at = utc_timestamp_now();
-    j.plan.reset();
-    store_.save_status(j.status);
-    publish_state(j);
-    j.events->close();
-  } else {
-    j.cancel_requested = true;
-    j.control->cancel = true;  // the engine stops at the next slice boundary
-  }
   spdlog::info("scan {}: cancel requested", id);
+  if (j.status.state == JobState::Queued) {
+    const ScanStatus ended = cancel_queued(j, "cancelled before it started");
+    stop_rest_of_series(ended);
+    return ended;
+  }
+  j.cancel_requested = true;
+  j.control->cancel = true;  // the engine stops at the next slice boundary; finish() stops the series
   return j.status;
+}
+
+ScanStatus ScanService::cancel_queued(Job& j, const std::string& reason) {
+  queue_.erase(std::remove(queue_.begin(), queue_.end(), j.status.id), queue_.end());
+  j.status.state = JobState::Cancelled;
+  j.status.reason = reason;
+  j.status.finished_at = utc_timestamp_now();
+  save_status(j);
+  publish_state(j);
+  j.events->close();
+  const ScanStatus ended = j.status;
+  retire(j);  // may evict j itself (a history of 0)
+  return ended;
+}
+
+void ScanService::stop_rest_of_series(const ScanStatus& cancelled) {
+  if (!cancelled.series) return;
+  const auto& ids = cancelled.series->scans;
+  for (std::size_t i = static_cast<std::size_t>(cancelled.series->index) + 1; i < ids.size(); ++i) {
+    const auto it = jobs_.find(ids[i]);
+    if (it == jobs_.end() || it->second->status.state != JobState::Queued) continue;
+    cancel_queued(*it->second, fmt::format("cancelled with the rest of series {}: scan {} was cancelled", cancelled.series->name,
+                                           cancelled.id));
+    spdlog::info("scan {}: cancelled with its series", ids[i]);
+  }
 }
 
 ScanStatus ScanService::pause(const std::string& id) {
@@ -278,10 +461,17 @@ ScanStatus ScanService::resume(const std::string& id) {
 }
 
 Subscription ScanService::subscribe(const std::string& id) const {
-  std::lock_guard lock(mutex_);
-  const Job& j = job(id);
-  // Under the same lock events are published with, so nothing falls between the two.
-  return {to_json(j.status), j.events, j.events->next_sequence()};
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it != jobs_.end() && !is_terminal(it->second->status.state)) {
+      const Job& j = *it->second;
+      // Under the same lock events are published with, so nothing falls between the two.
+      return {to_json(j.status), j.events, j.events->next_sequence()};
+    }
+  }
+  // Ended: its full state from the state dir, then the stream is over.
+  return {to_json(status(id)), closed_stream(), closed_stream()->next_sequence()};
 }
 
 void ScanService::follower_joined() {
@@ -295,16 +485,24 @@ void ScanService::follower_left() {
 }
 
 FramePtr ScanService::latest_frame(const std::string& id, const std::string& channel) const {
-  std::lock_guard lock(mutex_);
-  const Job& j = job(id);
-  const std::string name = channel.empty() && !j.status.channels.empty() ? j.status.channels.front() : channel;
-  if (std::find(j.status.channels.begin(), j.status.channels.end(), name) == j.status.channels.end()) {
-    throw ApiError(404, fmt::format("scan {} has no channel '{}' (channels: {})", id, name,
-                                    fmt::join(j.status.channels, ", ")));
+  std::unique_lock lock(mutex_);
+  std::vector<std::string> channels;
+  JobState state = JobState::Done;
+  if (const auto it = jobs_.find(id); it != jobs_.end()) {
+    channels = it->second->status.channels;
+    state = it->second->status.state;
+  } else {
+    lock.unlock();
+    channels = status(id).channels;  // 404 for unknown ids
+    lock.lock();
   }
-  const auto it = j.latest.find(name);
-  if (it == j.latest.end()) {
-    throw ApiError(404, j.status.state == JobState::Queued
+  const std::string name = channel.empty() && !channels.empty() ? channels.front() : channel;
+  if (std::find(channels.begin(), channels.end(), name) == channels.end()) {
+    throw ApiError(404, fmt::format("scan {} has no channel '{}' (channels: {})", id, name, fmt::join(channels, ", ")));
+  }
+  const auto it = latest_frames_.find(name);
+  if (frames_scan_ != id || it == latest_frames_.end()) {
+    throw ApiError(404, state == JobState::Queued
                             ? fmt::format("scan {} has not started yet", id)
                             : fmt::format("no frame of channel '{}' in memory (frames are kept for the latest scan "
                                           "only; the stack holds them all)", name));
@@ -313,8 +511,12 @@ FramePtr ScanService::latest_frame(const std::string& id, const std::string& cha
 }
 
 fs::path ScanService::scan_dir(const std::string& id) const {
-  std::lock_guard lock(mutex_);
-  job(id);  // 404 for unknown ids before any path is formed
+  {
+    std::lock_guard lock(mutex_);
+    if (jobs_.count(id)) return store_.scan_dir(id);
+  }
+  // 404 for unknown ids before any path is formed; ids past the history are found on disk.
+  if (!store_.has_scan(id)) throw ApiError(404, fmt::format("no scan with id '{}'", id));
   return store_.scan_dir(id);
 }
 
@@ -326,9 +528,8 @@ nlohmann::json ScanService::devices() const {
     d["state"] = busy ? "scanning" : "idle";
     if (busy) d["scan"] = running_id_;
   }
-  if (busy) {
-    const Job& j = *jobs_.at(running_id_);
-    for (const auto& [channel, frame] : j.latest) {
+  if (busy && frames_scan_ == running_id_) {
+    for (const auto& [channel, frame] : latest_frames_) {
       out[0]["properties"]["last_z_readback_um"] = frame->meta.z_readback_um;
       break;
     }
@@ -344,7 +545,11 @@ ServiceCounters ScanService::counters() const {
     c.scans_by_state[s] = 0;
   }
   for (const auto& [id, job] : jobs_) ++c.scans_by_state[job->status.state];
+  for (const auto& [state, n] : evicted_by_state_) c.scans_by_state[state] += n;
   c.queue_depth = static_cast<int>(queue_.size());
+  c.scans_in_memory = static_cast<int>(jobs_.size());
+  c.scans_evicted = evicted_;
+  process_figures(c);
   return c;
 }
 
@@ -360,12 +565,16 @@ void ScanService::work() {
       running_id_ = next->status.id;
     }
     run(*next);
+    // The scan's frames, slabs and meshes were freed across a dozen threads'
+    // malloc arenas; hand the free pages back, so a daemon that runs for months
+    // stays at its working set instead of the sum of every arena's high water.
+    ::malloc_trim(0);
   }
 }
 
 void ScanService::on_frame(Job& j, const FramePtr& frame) {
   std::lock_guard lock(mutex_);
-  j.latest[frame->meta.channel] = frame;
+  latest_frames_[frame->meta.channel] = frame;
   ++j.status.frames_done;
   j.status.pass = frame->meta.pass;
   ++totals_.frames_acquired;
@@ -383,10 +592,11 @@ void ScanService::on_frame(Job& j, const FramePtr& frame) {
 void ScanService::run(Job& j) {
   {
     std::lock_guard lock(mutex_);
-    for (auto& [id, other] : jobs_) other->latest.clear();  // previews of the latest scan only
+    latest_frames_.clear();  // previews of the latest scan only
+    frames_scan_ = j.status.id;
     j.status.state = JobState::Running;
     j.status.started_at = utc_timestamp_now();
-    store_.save_status(j.status);
+    save_status(j);
     publish_state(j);
   }
   spdlog::info("scan {} running", j.status.id);
@@ -455,13 +665,18 @@ void ScanService::finish(Job& j, ScanState state, const std::string& reason, con
     totals_.grab_retries += scan.value("grab_retries", 0ULL);
   }
   if (state == ScanState::Failed && reason.rfind("sink ", 0) != 0) ++totals_.device_errors;
-  j.plan.reset();
-  store_.save_status(s);
+  save_status(j);
   if (s.state == JobState::Failed) j.events->publish("error", {{"message", s.reason}});
   publish_state(j);
   j.events->close();
   running_id_.clear();
   spdlog::info("scan {} {}{}{}", s.id, to_string(s.state), s.reason.empty() ? "" : ": ", s.reason);
+  // A scan a client cancelled stops its series, as Ctrl-C stops `pinhole scan`'s;
+  // a failed one does not, nor one the daemon's own stop cancelled.
+  const ScanStatus ended = s;
+  const bool stops_series = state == ScanState::Cancelled && j.cancel_requested;
+  retire(j);  // it may evict j itself (a history of 0)
+  if (stops_series) stop_rest_of_series(ended);
 }
 
 }  // namespace pinhole::acquisition::daemon

@@ -62,7 +62,12 @@ nlohmann::json to_json(const ScanStatus& s) {
            {{"stack", s.stack_file},
             {"report", s.report_file},
             {"partial_stack", s.partial_stack_file},
-            {"partial_planes", s.partial_planes}}}};
+            {"partial_planes", s.partial_planes}}},
+          {"series", s.series ? nlohmann::json{{"name", s.series->name},
+                                               {"index", s.series->index},
+                                               {"count", s.series->scans.size()},
+                                               {"scans", s.series->scans}}
+                              : nlohmann::json()}};
 }
 
 ScanStatus status_from_json(const nlohmann::json& j) {
@@ -94,6 +99,16 @@ ScanStatus status_from_json(const nlohmann::json& j) {
   s.report_file = f.value("report", "");
   s.partial_stack_file = f.value("partial_stack", "");
   s.partial_planes = f.value("partial_planes", 0);
+  if (const auto series = j.find("series"); series != j.end() && !series->is_null()) {
+    SeriesMembership m;
+    m.name = series->at("name").get<std::string>();
+    m.index = series->at("index").get<int>();
+    m.scans = series->at("scans").get<std::vector<std::string>>();
+    if (m.index < 0 || m.index >= static_cast<int>(m.scans.size()) || m.scans[m.index] != s.id) {
+      throw std::invalid_argument(fmt::format("series.index {} does not name this scan", m.index));
+    }
+    s.series = std::move(m);
+  }
   return s;
 }
 

@@ -55,28 +55,42 @@ void StateStore::save_status(const ScanStatus& status) const {
 }
 
 std::vector<StoredScan> StateStore::load_all() const {
+  std::vector<StoredScan> scans;
+  for_each_scan([&](StoredScan&& stored) { scans.push_back(std::move(stored)); });
+  return scans;
+}
+
+void StateStore::for_each_scan(const std::function<void(StoredScan&&)>& visit) const {
   std::vector<std::string> ids;
   for (const auto& entry : fs::directory_iterator(root_ / "scans")) {
     const std::string name = entry.path().filename().string();
     if (entry.is_directory() && is_valid_scan_id(name)) ids.push_back(name);
   }
   std::sort(ids.begin(), ids.end());
-  std::vector<StoredScan> scans;
   for (const std::string& id : ids) {
     StoredScan stored;
     stored.status.id = id;
     const fs::path dir = root_ / "scans" / id;
     try {
       stored.plan_text = read_text(dir / "plan.yaml");
-      stored.status = status_from_json(nlohmann::json::parse(read_text(dir / "status.json")));
-      if (stored.status.id != id) throw std::invalid_argument(fmt::format("names id '{}'", stored.status.id));
+      stored.status = read_status(id);
     } catch (const std::exception& e) {
       stored.status.id = id;
       stored.problem = fmt::format("{}/status.json: {}", dir.string(), e.what());
     }
-    scans.push_back(std::move(stored));
+    visit(std::move(stored));
   }
-  return scans;
+}
+
+bool StateStore::has_scan(const std::string& id) const {
+  std::error_code ec;
+  return fs::is_directory(scan_dir(id), ec);
+}
+
+ScanStatus StateStore::read_status(const std::string& id) const {
+  ScanStatus status = status_from_json(nlohmann::json::parse(read_text(scan_dir(id) / "status.json")));
+  if (status.id != id) throw std::invalid_argument(fmt::format("names id '{}'", status.id));
+  return status;
 }
 
 }  // namespace pinhole::acquisition::daemon

@@ -8,7 +8,8 @@ daemon's resident memory, open file descriptors and threads (from /proc), and
 compares the scan's measured objects with the first scan's.
 
 Prints one line per 10 scans and a JSON summary; exits 1 when a scan failed,
-numbers differ, or memory, fds or threads grow past the bounds given.
+numbers differ, or memory (median of the last 20 samples against that of
+scans 10 to 29), fds or threads grow past the bounds given.
 
   tests/soak/soak.py --pinholed build/bin/pinholed --scans 200 --clients 4
 """
@@ -25,6 +26,13 @@ channels:
   - {name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8, pixel_dwell_us: 4.0,
      measure: {iso: auto, min_object_um3: 10}}
 """
+
+
+def metric(api, name):
+    for line in api.get("/api/v1/metrics").decode().splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    return 0.0
 
 
 def proc_sample(pid):
@@ -62,16 +70,23 @@ def main():
     ap.add_argument("--clients", type=int, default=4)
     ap.add_argument("--queue", type=int, default=3, help="scans kept waiting in the queue")
     ap.add_argument("--rss-growth-mib", type=float, default=8.0,
-                    help="allowed growth of resident memory from scan 10 to the last")
+                    help="allowed growth of resident memory: the median of the last 20 samples against "
+                         "the median of samples 10 to 29 (each sample is taken while the next scan runs, "
+                         "so single samples carry that scan's working set)")
+    ap.add_argument("--history", type=int, default=None,
+                    help="pinholed --history (ended scans kept in memory and listed); default: pinholed's")
     ap.add_argument("--keep", action="store_true", help="keep the state dir")
     args = ap.parse_args()
 
     state = tempfile.mkdtemp(prefix="pinhole-soak-")
     port_file = os.path.join(state, "port")
     log = open(os.path.join(state, "pinholed.out"), "w")
-    daemon = subprocess.Popen([args.pinholed, "--hardware", os.path.join(SOURCE, "config/hardware/sim.yaml"),
-                               "--listen", "127.0.0.1:0", "--state-dir", os.path.join(state, "state"),
-                               "--port-file", port_file, "--log-level", "warn"], stdout=log, stderr=log)
+    command = [args.pinholed, "--hardware", os.path.join(SOURCE, "config/hardware/sim.yaml"),
+               "--listen", "127.0.0.1:0", "--state-dir", os.path.join(state, "state"),
+               "--port-file", port_file, "--log-level", "warn"]
+    if args.history is not None:
+        command += ["--history", str(args.history)]
+    daemon = subprocess.Popen(command, stdout=log, stderr=log)
     deadline = time.time() + 30
     while not os.path.exists(port_file):
         if daemon.poll() is not None or time.time() > deadline:
@@ -86,7 +101,8 @@ def main():
     ids_lock = threading.Lock()
 
     def poller(k):
-        paths = ["/api/v1/scans", "/api/v1/metrics", "/api/v1/health", "/api/v1/devices"]
+        paths = ["/api/v1/scans", "/api/v1/metrics", "/api/v1/health", "/api/v1/devices",
+                 "/api/v1/scans?order=desc&limit=10"]
         i = 0
         while not stop.is_set():
             try:
@@ -145,18 +161,27 @@ def main():
             mismatches.append(sid)
         sample = proc_sample(daemon.pid)
         sample["scan"] = n + 1
+        sample["heap_mib"] = metric(api, "pinhole_heap_in_use_bytes") / 2**20
         samples.append(sample)
         if (n + 1) % 10 == 0:
-            print(f"scan {n + 1:4d}: rss {sample['rss_mib']:.1f} MiB, fds {sample['fds']}, "
+            print(f"scan {n + 1:4d}: rss {sample['rss_mib']:.1f} MiB, heap in use {sample['heap_mib']:.1f} MiB, fds {sample['fds']}, "
                   f"threads {sample['threads']}, {requests[0]} client requests, {len(errors)} client errors",
                   flush=True)
     elapsed = time.time() - started
+    in_memory, evicted = metric(api, "pinhole_scans_in_memory"), metric(api, "pinhole_scans_evicted")
     stop.set()
     for t in threads:
         t.join(timeout=5)
     daemon.send_signal(signal.SIGTERM)
     code = daemon.wait(timeout=60)
 
+    def median(values):
+        values = sorted(values)
+        return values[len(values) // 2] if values else 0.0
+
+    early = [x["rss_mib"] for x in samples[9:29]] or [x["rss_mib"] for x in samples]
+    late = [x["rss_mib"] for x in samples[-20:]]
+    rss_growth = median(late) - median(early)
     base = samples[min(9, len(samples) - 1)] if samples else {"rss_mib": 0, "fds": 0, "threads": 0}
     last = samples[-1] if samples else base
     summary = {
@@ -165,10 +190,15 @@ def main():
         "scans_with_other_numbers": len(mismatches),
         "rss_mib": {"after_1": round(samples[0]["rss_mib"], 1) if samples else None,
                     "after_10": round(base["rss_mib"], 1), "last": round(last["rss_mib"], 1),
-                    "max": round(max(s["rss_mib"] for s in samples), 1) if samples else None},
+                    "max": round(max(s["rss_mib"] for s in samples), 1) if samples else None,
+                    "median_scans_10_to_29": round(median(early), 1), "median_last_20": round(median(late), 1),
+                    "growth": round(rss_growth, 1)},
         "fds": {"after_10": base["fds"], "last": last["fds"], "max": max(s["fds"] for s in samples) if samples else None},
         "threads": {"after_10": base["threads"], "last": last["threads"],
                     "max": max(s["threads"] for s in samples) if samples else None},
+        "heap_in_use_mib": {"after_10": round(base.get("heap_mib", 0), 1), "last": round(last.get("heap_mib", 0), 1),
+                            "max": round(max(s["heap_mib"] for s in samples), 1) if samples else None},
+        "scans_in_memory": int(in_memory), "scans_evicted": int(evicted),
         "pinholed_exit": code, "state_dir": state,
     }
     print(json.dumps(summary, indent=2))
@@ -177,7 +207,7 @@ def main():
     for f in failed[:5]:
         print("failed scan:", f, file=sys.stderr)
     ok = (not failed and not mismatches and not errors and code == 0
-          and last["rss_mib"] - base["rss_mib"] <= args.rss_growth_mib
+          and rss_growth <= args.rss_growth_mib
           # connections of the clients in flight come and go: a few of slack, not growth
           and last["fds"] <= base["fds"] + args.clients + 2 and last["threads"] <= base["threads"] + args.clients + 2)
     if ok and not args.keep:

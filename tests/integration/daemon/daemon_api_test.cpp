@@ -54,12 +54,19 @@ TEST(DaemonApi, TheExamplePlanGivesTheNumbersAndStackOfPinholeScan) {
   EXPECT_EQ(events.back().type, "state");
   EXPECT_EQ(events.back().data["state"], "done");
   int slices = 0;
+  int last_frames_done = events.front().data["progress"]["frames_done"];
   json final_objects;
   for (const auto& e : events) {
-    if (e.type == "slice") ++slices;
+    if (e.type == "slice") {
+      ++slices;
+      EXPECT_EQ(e.data["frames_done"], ++last_frames_done) << "a slice event is missing or repeated";
+    }
     if (e.type == "measurement" && !e.data["coarse"].get<bool>()) final_objects = e.data["objects"];
   }
-  EXPECT_EQ(slices, 70);
+  // The scan may have taken its first frames before the follower connected (a loaded
+  // machine): those are in the first state's progress, and every later one is an event.
+  EXPECT_EQ(events.front().data["progress"]["frames_done"].get<int>() + slices, 70);
+  EXPECT_GT(slices, 0);
   ASSERT_FALSE(final_objects.is_null()) << "no final measurement event";
 
   auto client = daemon.client();

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -49,8 +50,12 @@ class DaemonProcess {
     port_file_ = state_dir_.string() + ".port";
     log_ = state_dir_.string() + ".out";
     std::filesystem::remove(port_file_);
-    std::vector<std::string> args{PINHOLED_BIN, "--hardware", profile, "--listen", "127.0.0.1:0",
-                                  "--state-dir", state_dir_.string(), "--port-file", port_file_};
+    std::vector<std::string> args{PINHOLED_BIN, "--hardware", profile, "--state-dir", state_dir_.string(),
+                                  "--port-file", port_file_};
+    // An ephemeral loopback port unless `extra` says where to listen (the port file then says 0 for unix:PATH).
+    if (std::find(extra.begin(), extra.end(), "--listen") == extra.end()) {
+      args.insert(args.end(), {"--listen", "127.0.0.1:0"});
+    }
     args.insert(args.end(), extra.begin(), extra.end());
     pid_ = spawn(args, log_);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);

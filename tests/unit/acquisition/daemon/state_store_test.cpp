@@ -65,6 +65,24 @@ TEST(StateStore, ReportsADamagedStatusFileAndSkipsForeignFolders) {
   EXPECT_FALSE(scans[1].problem.empty());
 }
 
+TEST(StateStore, ReadsOneScanBackByIdForTheScansPastTheHistory) {
+  test::TempDir dir;
+  StateStore store(dir.path());
+  store.create_scan(sample("000001-bead", JobState::Done), "name: bead\n");
+  EXPECT_TRUE(store.has_scan("000001-bead"));
+  EXPECT_FALSE(store.has_scan("000002-bead"));
+  const ScanStatus s = store.read_status("000001-bead");
+  EXPECT_EQ(s.state, JobState::Done);
+  EXPECT_EQ(s.measurements["red"]["final"]["iso"], 100);
+  EXPECT_THROW(store.read_status("000002-bead"), std::runtime_error);
+  EXPECT_THROW(store.has_scan("../x"), std::invalid_argument);
+  dir.write("scans/000001-bead/status.json", "{ not json");
+  EXPECT_THROW(store.read_status("000001-bead"), std::exception);
+  std::vector<std::string> visited;
+  store.for_each_scan([&](StoredScan&& stored) { visited.push_back(stored.status.id + ":" + (stored.problem.empty() ? "ok" : "damaged")); });
+  EXPECT_EQ(visited, std::vector<std::string>{"000001-bead:damaged"});
+}
+
 TEST(StateStore, NeverFormsAPathFromAnInvalidId) {
   test::TempDir dir;
   StateStore store(dir.path());

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <string>
 
+#include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
 
 namespace pinhole::acquisition::daemon {
@@ -26,7 +27,14 @@ struct PlanIntakePolicy {
 };
 
 // Throws drivers::ConfigError as "SOURCE:line:col: key message" for any problem.
+// A plan file with a `scans:` list is refused here (it is a series).
 ScanPlan parse_submitted_plan(const std::string& text, const std::string& source,
                               const PlanIntakePolicy& policy);
+
+// A single plan (is_list false, one scan) or a plan file with a `scans:` list,
+// each entry checked as above (its own `hardware` and `dyes`, or the shared
+// ones) and fully validated before anything is queued.
+PlanSeries parse_submitted_series(const std::string& text, const std::string& source,
+                                  const PlanIntakePolicy& policy);
 
 }  // namespace pinhole::acquisition::daemon

@@ -16,6 +16,14 @@ std::string_view to_string(JobState state);
 std::optional<JobState> parse_job_state(std::string_view text);
 bool is_terminal(JobState state);
 
+// The place of a scan in a series: one submission of a plan file with a
+// `scans:` list, each entry its own scan (own id, stack and report).
+struct SeriesMembership {
+  std::string name;                // the file's name (or "series")
+  int index = 0;                   // 0-based position in the series
+  std::vector<std::string> scans;  // every scan of the series, in order
+};
+
 struct ScanStatus {
   std::string id;
   std::string plan_name;
@@ -42,6 +50,8 @@ struct ScanStatus {
   std::string report_file;
   std::string partial_stack_file;     // left by a scan the daemon did not see end
   int partial_planes = 0;             // planes a reader found in it
+
+  std::optional<SeriesMembership> series;  // absent for a scan submitted on its own
 };
 
 nlohmann::json to_json(const ScanStatus& status);

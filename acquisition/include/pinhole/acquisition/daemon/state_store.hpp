@@ -10,6 +10,7 @@
 // request is ever joined to a path here.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,14 @@ class StateStore {
   // Every scan folder with a valid name, in id (= submission) order. A folder
   // whose status.json is missing or damaged comes back with `problem` set.
   std::vector<StoredScan> load_all() const;
+  // The same, one scan at a time, so a long history is never in memory at once.
+  void for_each_scan(const std::function<void(StoredScan&&)>& visit) const;
+
+  // Whether the scan's folder exists (`id` checked as by scan_dir).
+  bool has_scan(const std::string& id) const;
+  // The scan's status.json; throws std::runtime_error (or a json error) when it
+  // is missing or damaged.
+  ScanStatus read_status(const std::string& id) const;
 
  private:
   std::filesystem::path root_;
