@@ -7,6 +7,7 @@ add_library(pinhole_processing
   measure/slice_labels.cpp
   measure/slice_mask.cpp
   measure/streaming_measurer.cpp
+  measure/worker_pool.cpp
   mesh/mesh_files.cpp
   mesh/surface_mesh.cpp
   threshold/estimate_iso.cpp
@@ -20,3 +21,4 @@ target_include_directories(pinhole_processing
   # Internal headers (measure/...), for the unit tests of the stages.
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(pinhole_processing PUBLIC cxx_std_20)
+target_link_libraries(pinhole_processing PRIVATE Threads::Threads)

@@ -52,6 +52,7 @@ std::ostream& operator<<(std::ostream& os, const MeasureSettings& s) {
   os << ", min_object "
      << s.min_object_um3 << " um3, axial_scale " << s.axial_scale;
   if (s.auto_iso_stride != 1) os << ", auto_iso_stride " << s.auto_iso_stride;
+  if (s.threads != 1) os << ", threads " << s.threads;
   if (s.blur_sigma_um) {
     os << ", blur_sigma (" << (*s.blur_sigma_um)[0] << ", " << (*s.blur_sigma_um)[1] << ", "
        << (*s.blur_sigma_um)[2] << ") um";

@@ -30,7 +30,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <chrono>
 #include <cstring>
+#include <deque>
+#include <future>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -50,6 +53,7 @@
 #include "measure/slab_polygonizer.hpp"
 #include "measure/slice_labels.hpp"
 #include "measure/surface_integrals.hpp"
+#include "measure/worker_pool.hpp"
 #include "pinhole/processing/estimate_iso.hpp"
 
 namespace pinhole::processing {
@@ -92,6 +96,8 @@ struct PatchKeyHash {
 // an object's radius of curvature.
 constexpr int kCurvatureTileCubes = 4;
 
+constexpr int kMaxThreads = 64;  // MeasureSettings::threads
+
 // A slice once classified and labelled (stage B). Its samples stay where
 // they are (SliceRecord), read in padded coordinates through samples.
 struct PreparedSlice {
@@ -106,6 +112,9 @@ struct SliceRecord {
   mc::SliceBuffer<std::uint8_t> raw8;
   mc::SliceBuffer<std::uint16_t> raw16;
   std::unique_ptr<PreparedSlice> prepared;
+  // Parallel mode: the preparation a worker is filling in, until committed.
+  PreparedSlice* preparing = nullptr;
+  std::shared_future<void> prepare_done;
   bool released = false;
   // Mesh edges lying in this slice, from the slab below / above it, waiting
   // for the other slab (only with the blur correction).
@@ -126,6 +135,7 @@ struct MeshTriangle {
 };
 
 struct SlabRecord {
+  bool started = false;  // computed, or being computed
   bool measured = false;
   std::vector<std::pair<PatchKey, PatchSums>> patches;  // sorted by key
   // With the blur correction: once every edge of the slab is paired, its
@@ -228,9 +238,13 @@ struct StreamingMeasurer::Impl {
     } else if (settings.prefilter == Prefilter::Median3D) {
       smoother = std::make_unique<filters::SliceMedian3D>(grid.width, grid.height, grid.depth);
     }
+    if (settings.threads < 1 || settings.threads > kMaxThreads) {
+      bad_input("threads must be in [1, ", kMaxThreads, "] (got ", settings.threads, ")");
+    }
     slices.resize(grid.depth);
     slabs.resize(grid.depth + 1);
     iso = settings.iso;
+    if (settings.threads > 1) pool = std::make_unique<mc::WorkerPool>(settings.threads - 1);
   }
 
   // Background value of the padding: below every iso, and 0 (no signal) when
@@ -256,7 +270,7 @@ struct StreamingMeasurer::Impl {
     return slices[k].z_um;
   }
   bool slab_ready(int s) const {
-    if (s < -1 || s > grid.depth - 1 || slabs[s + 1].measured || !iso) return false;
+    if (s < -1 || s > grid.depth - 1 || slabs[s + 1].started || !iso) return false;
     if (!slice_ready(s) || !slice_ready(s + 1)) return false;
     if (s == -1 && !slices[1].present) return false;  // z of the virtual slice
     if (s == grid.depth - 1 && !slices[grid.depth - 2].present) return false;
@@ -355,17 +369,20 @@ struct StreamingMeasurer::Impl {
     // Prepared at once, not when a slab first needs them: in a dual-pass scan
     // a pass-1 slice waits for its pass-2 neighbours, and preparing it then
     // would put three slices' work into one pass-2 push.
-    for (int j : usable) prepare(j);
+    for (int j : usable) start_prepare(j);
     // Slabs they (or this z) may have completed.
     for (int j : usable) {
       for (int s : {-1, j - 1, j, grid.depth - 1}) {
-        if (slab_ready(s)) measure_slab(s);
+        if (slab_ready(s)) start_slab(s);
       }
     }
     if (complete_now()) {
       for (int s = -1; s < grid.depth; ++s) {
-        if (slab_ready(s)) measure_slab(s);
+        if (slab_ready(s)) start_slab(s);
       }
+      drain();  // the result is final when the last push returns
+    } else {
+      commit_finished();
     }
   }
 
@@ -417,27 +434,27 @@ struct StreamingMeasurer::Impl {
     }
   }
 
-  PreparedSlice& prepare(int k) {
-    if (k < 0 || k >= grid.depth) {
-      if (!virtual_slice) {
-        virtual_slice = std::make_unique<PreparedSlice>();
-        virtual_slice->samples = samples_of(k);
-        virtual_slice->in.clear(pw, ph);
-        mc::label_slice(virtual_slice->in, virtual_slice->samples, *iso, settings.ambiguity,
-                        virtual_slice->labels);
-      }
-      register_labels(k, virtual_slice->labels, false);
-      return *virtual_slice;
-    }
-    SliceRecord& rec = slices[k];
-    if (rec.prepared) return *rec.prepared;
-    std::unique_ptr<PreparedSlice> p = take_prepared_buffers();
-    p->samples = samples_of(k);
-    p->in.classify(p->samples, *iso);
-    mc::label_slice(p->in, p->samples, *iso, settings.ambiguity, p->labels);
+  // Stage B for slice k, into p. Reads only slice k and what is fixed once
+  // the iso is known, so any thread may run it.
+  void classify_and_label(int k, PreparedSlice& p) const {
+    p.samples = samples_of(k);
+    p.in.classify(p.samples, *iso);
+    mc::label_slice(p.in, p.samples, *iso, settings.ambiguity, p.labels);
+  }
+  void commit_prepared(int k, std::unique_ptr<PreparedSlice> p) {
     register_labels(k, p->labels, k == 0 || k == grid.depth - 1);
-    rec.prepared = std::move(p);
-    return *rec.prepared;
+    slices[k].prepared = std::move(p);
+  }
+  // The virtual slices beyond both ends share one preparation: all padding.
+  const PreparedSlice& virtual_prepared() {
+    if (!virtual_slice) {
+      virtual_slice = std::make_unique<PreparedSlice>();
+      virtual_slice->samples = samples_of(-1);
+      virtual_slice->in.clear(pw, ph);
+      mc::label_slice(virtual_slice->in, virtual_slice->samples, *iso, settings.ambiguity,
+                      virtual_slice->labels);
+    }
+    return *virtual_slice;
   }
 
   // Slice k's samples as the polygoniser reads them: the raw copy, or the
@@ -517,14 +534,15 @@ struct StreamingMeasurer::Impl {
   }
 
   // Stage C': the three edges of one triangle, for the local curvature.
+  // patches: the slab's patches while it is polygonised.
   void add_half_edges(int s, const mc::CubeLoop& loop, const std::array<std::uint8_t, 3>& tri,
                       std::uint32_t patch, const std::array<double, 3>& variance,
-                      SlabEdges& edges) {
+                      std::vector<std::pair<PatchKey, PatchSums>>& patches, SlabEdges& edges) const {
     const auto& vtx = *loop.vertex;
     const mc::Vec3 normal = mc::unit(
         mc::cross(mc::sub(vtx[tri[1]], vtx[tri[0]]), mc::sub(vtx[tri[2]], vtx[tri[0]])));
     const mc::Sym3 chords = mc::triangle_chords(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
-    auto& own = patch_of(s, patch).curvature[PatchSums::kInsideSlab].chords;
+    auto& own = patches[patch].second.curvature[PatchSums::kInsideSlab].chords;
     for (int i = 0; i < 6; ++i) own[i] += chords[i];
     for (int i = 0; i < 3; ++i) {
       const int u = tri[i], w = tri[(i + 1) % 3];
@@ -545,62 +563,63 @@ struct StreamingMeasurer::Impl {
         edges.upper_slice.push_back(h);
       } else {
         edges.inside.add(h, [&](const mc::HalfEdge& a, const mc::HalfEdge& b) {
-          add_edge_curvature(s, a, PatchSums::kInsideSlab, s, b, PatchSums::kInsideSlab,
-                             variance);
+          add_edge_curvature(patches[a.patch].second, PatchSums::kInsideSlab, a,
+                             patches[b.patch].second, PatchSums::kInsideSlab, b, variance);
         });
       }
     }
   }
 
   // Half of an edge's curvature to each of its two triangles' patches.
-  // During measure_slab(s) the patches of slab s are not in slabs[] yet.
-  std::vector<std::pair<PatchKey, PatchSums>>* building_patches = nullptr;
-  int building_slab = -2;
-  PatchSums& patch_of(int s, std::uint32_t index) {
-    if (s == building_slab) return (*building_patches)[index].second;
-    return slabs[s + 1].patches[index].second;
-  }
-  void add_edge_curvature(int sa, const mc::HalfEdge& a, int source_a, int sb,
-                          const mc::HalfEdge& b, int source_b,
-                          const std::array<double, 3>& variance) {
+  static void add_edge_curvature(PatchSums& patch_a, int source_a, const mc::HalfEdge& a,
+                                 PatchSums& patch_b, int source_b, const mc::HalfEdge& b,
+                                 const std::array<double, 3>& variance) {
     mc::CurvatureSums c = mc::evaluate_edge(a, b, variance);
     c.scale(0.5);
-    patch_of(sa, a.patch).curvature[source_a].add(c);
-    patch_of(sb, b.patch).curvature[source_b].add(c);
+    patch_a.curvature[source_a].add(c);
+    patch_b.curvature[source_b].add(c);
   }
 
   // Once both slabs around slice k are measured: its edges, in name order.
   void pair_edges_in_slice(int k) {
     SliceRecord& rec = slices[k];
     const std::array<double, 3> variance = variance_at(smoothing_variance_z(k));
+    auto& below_patches = slabs[k].patches;      // slab k - 1
+    auto& above_patches = slabs[k + 1].patches;  // slab k
     unpaired_edges += mc::pair_slice_edges(
         rec.edges_from_lower_slab, rec.edges_from_upper_slab,
         [&](const mc::HalfEdge& below, const mc::HalfEdge& above) {
-          add_edge_curvature(k - 1, below, PatchSums::kUpperSlice, k, above,
-                             PatchSums::kLowerSlice, variance);
+          add_edge_curvature(below_patches[below.patch].second, PatchSums::kUpperSlice, below,
+                             above_patches[above.patch].second, PatchSums::kLowerSlice, above,
+                             variance);
         });
     release_storage(rec.edges_from_lower_slab);
     release_storage(rec.edges_from_upper_slab);
   }
 
-  // Stage C. Working storage of measure_slab(), kept between slabs so that
-  // steady-state streaming does not allocate it anew.
-  struct SlabScratch {
-    std::vector<std::pair<int, int>> joins;
+  // Stage C: what polygonising one slab yields, before it touches the shared
+  // state. Kept between slabs so that steady-state streaming does not
+  // allocate it anew.
+  struct SlabWork {
+    std::vector<std::pair<int, int>> joins;  // (lower label, upper label), sorted, unique
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;  // label keys
     std::unordered_map<PatchKey, std::size_t, PatchKeyHash> patch_index;
-    std::vector<std::pair<PatchKey, PatchSums>> patches;
-    std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;
+    std::vector<std::pair<PatchKey, PatchSums>> patches;  // in order of first use
+    std::vector<std::pair<PatchKey, PatchSums>> sorted;   // the same in key order
     std::vector<std::uint32_t> order, rank;
-  } scratch;
+    SlabEdges edges;  // patch indices refer to `sorted`
+    std::vector<MeshTriangle> mesh;
+  };
 
-  void measure_slab(int s) {
-    PreparedSlice& lower = prepare(s);
-    PreparedSlice& upper = prepare(s + 1);
+  // Stage C, the computation: reads slab s's two prepared slices and what is
+  // fixed once the iso is known, writes only w, so any thread may run it.
+  void compute_slab(int s, const PreparedSlice& lower, const PreparedSlice& upper,
+                    SlabWork& w) const {
     const mc::SliceLabels& ll = lower.labels;
     const mc::SliceLabels& ul = upper.labels;
 
     // Joins across the slab: pairs of (lower label, upper label) of the same class.
-    auto& joins = scratch.joins;
+    auto& joins = w.joins;
     joins.clear();
     auto join = [&](int lower_label, int upper_label) {
       if (joins.empty() || joins.back() != std::pair{lower_label, upper_label}) {
@@ -641,22 +660,20 @@ struct StreamingMeasurer::Impl {
                   : std::pair{s, ll.label_at(cx + o[0], cy + o[1])};
     };
 
-    auto& index = scratch.patch_index;
-    auto& patches = scratch.patches;
-    auto& side_joins = scratch.side_joins;
+    auto& index = w.patch_index;
+    auto& patches = w.patches;
+    auto& side_joins = w.side_joins;
     index.clear();
     patches.clear();
     side_joins.clear();
+    w.mesh.clear();
+    w.edges = SlabEdges{};
     PatchKey last_key{~0ull, ~0ull};
     std::size_t last_index = 0;
-    SlabEdges edges;
-    std::vector<MeshTriangle> mesh;
     const std::array<double, 3> slab_variance =
         blur_variance
             ? variance_at(0.5 * (smoothing_variance_z(s) + smoothing_variance_z(s + 1)))
             : std::array<double, 3>{};
-    building_patches = &patches;
-    building_slab = s;
 
     mc::polygonize_slab(
         in,
@@ -689,13 +706,14 @@ struct StreamingMeasurer::Impl {
             const auto& tri = loop.entry->triangles[t];
             sums.add_triangle(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
             if (settings.keep_mesh) {
-              mesh.push_back(MeshTriangle{key.object,
-                                          {vertex_name(s, loop, tri[0]), vertex_name(s, loop, tri[1]),
-                                           vertex_name(s, loop, tri[2])},
-                                          {vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]}});
+              w.mesh.push_back(MeshTriangle{key.object,
+                                            {vertex_name(s, loop, tri[0]), vertex_name(s, loop, tri[1]),
+                                             vertex_name(s, loop, tri[2])},
+                                            {vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]}});
             }
             if (blur_variance) {
-              add_half_edges(s, loop, tri, std::uint32_t(last_index), slab_variance, edges);
+              add_half_edges(s, loop, tri, std::uint32_t(last_index), slab_variance, patches,
+                             w.edges);
             }
           }
         },
@@ -717,33 +735,42 @@ struct StreamingMeasurer::Impl {
 
     std::sort(joins.begin(), joins.end());
     joins.erase(std::unique(joins.begin(), joins.end()), joins.end());
-    for (const auto& [a, b] : joins) {
-      forest.unite(forest.node(LabelForest::key(s, a)), forest.node(LabelForest::key(s + 1, b)));
-    }
-    for (const auto& [a, b] : side_joins) forest.unite(forest.node(a), forest.node(b));
 
-    building_patches = nullptr;
-    building_slab = -2;
     // Patches in key order; the half-edges waiting in the slices follow them.
-    auto& order = scratch.order;
-    auto& rank = scratch.rank;
+    auto& order = w.order;
+    auto& rank = w.rank;
     order.resize(patches.size());
     for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(),
               [&](std::uint32_t a, std::uint32_t b) { return patches[a].first < patches[b].first; });
     rank.resize(order.size());
     for (std::uint32_t i = 0; i < order.size(); ++i) rank[order[i]] = i;
+    w.sorted.clear();
+    w.sorted.reserve(patches.size());
+    for (std::uint32_t i : order) w.sorted.push_back(std::move(patches[i]));
+    for (mc::HalfEdge& h : w.edges.lower_slice) h.patch = rank[h.patch];
+    for (mc::HalfEdge& h : w.edges.upper_slice) h.patch = rank[h.patch];
+  }
+
+  // Stage C, the commit (the caller's thread): slab s's joins into the
+  // forest, its patches and mesh into its record, its edges to its slices;
+  // then whatever this completes (edge pairs, folds, released slices).
+  void commit_slab(int s, SlabWork& w) {
+    if (s < 0) register_labels(s, virtual_prepared().labels, false);
+    if (s + 1 >= grid.depth) register_labels(s + 1, virtual_prepared().labels, false);
+    for (const auto& [a, b] : w.joins) {
+      forest.unite(forest.node(LabelForest::key(s, a)), forest.node(LabelForest::key(s + 1, b)));
+    }
+    for (const auto& [a, b] : w.side_joins) forest.unite(forest.node(a), forest.node(b));
+
     SlabRecord& slab = slabs[s + 1];
-    slab.patches.clear();
-    slab.patches.reserve(patches.size());
-    for (std::uint32_t i : order) slab.patches.push_back(std::move(patches[i]));
-    slab.mesh = std::move(mesh);
+    slab.patches = std::move(w.sorted);
+    slab.mesh = std::move(w.mesh);
     slab.measured = true;
     ++measured;
     if (blur_variance) {
+      SlabEdges& edges = w.edges;
       unpaired_edges += edges.inside.unpaired();
-      for (mc::HalfEdge& h : edges.lower_slice) h.patch = rank[h.patch];
-      for (mc::HalfEdge& h : edges.upper_slice) h.patch = rank[h.patch];
       if (s >= 0) {
         auto& list = slices[s].edges_from_upper_slab;
         list.insert(list.end(), edges.lower_slice.begin(), edges.lower_slice.end());
@@ -767,6 +794,103 @@ struct StreamingMeasurer::Impl {
       if (k < 0 || k >= grid.depth) continue;
       if (slabs[k].measured && slabs[k + 1].measured) release_slice(k);
     }
+  }
+
+  // Scheduling: stages B and C run at once on the caller's thread, or, with
+  // MeasureSettings::threads > 1, as tasks on a worker pool (threads - 1 of
+  // its own, plus the caller whenever it would wait), their results
+  // committed on the caller's thread in the order they were started.
+  // Every result is a function of its inputs alone and every commit is
+  // order-independent (as for any arrival order), so the bits are the same.
+  struct Task {
+    bool is_slab = false;
+    int index = 0;  // grid index (preparation) or lower slice (slab)
+    std::shared_future<void> done;
+    std::unique_ptr<PreparedSlice> prepared;
+    std::unique_ptr<SlabWork> work;
+  };
+
+  void start_prepare(int k) {
+    std::unique_ptr<PreparedSlice> p = take_prepared_buffers();
+    if (!pool) {
+      classify_and_label(k, *p);
+      commit_prepared(k, std::move(p));
+      return;
+    }
+    PreparedSlice* target = p.get();
+    SliceRecord& rec = slices[k];
+    rec.preparing = target;
+    rec.prepare_done = pool->run([this, k, target] { classify_and_label(k, *target); });
+    queue(Task{false, k, rec.prepare_done, std::move(p), nullptr});
+  }
+
+  // Slice k as a slab task reads it, and the preparation it must wait for.
+  std::pair<const PreparedSlice*, std::shared_future<void>> prepared_for_slab(int k) {
+    if (k < 0 || k >= grid.depth) return {&virtual_prepared(), {}};
+    const SliceRecord& rec = slices[k];
+    if (rec.prepared) return {rec.prepared.get(), {}};
+    return {rec.preparing, rec.prepare_done};
+  }
+
+  void start_slab(int s) {
+    slabs[s + 1].started = true;
+    std::unique_ptr<SlabWork> w = take_slab_work();
+    const auto [lower, lower_done] = prepared_for_slab(s);
+    const auto [upper, upper_done] = prepared_for_slab(s + 1);
+    if (!pool) {
+      compute_slab(s, *lower, *upper, *w);
+      commit_slab(s, *w);
+      spare_work.push_back(std::move(w));
+      return;
+    }
+    SlabWork* target = w.get();
+    std::shared_future<void> done =
+        pool->run([this, s, lower, upper, lower_done, upper_done, target] {
+          if (lower_done.valid()) lower_done.get();
+          if (upper_done.valid()) upper_done.get();
+          compute_slab(s, *lower, *upper, *target);
+        });
+    queue(Task{true, s, std::move(done), nullptr, std::move(w)});
+  }
+
+  // At most a few tasks per thread in flight: the slices they hold stay bounded.
+  void queue(Task task) {
+    in_flight.push_back(std::move(task));
+    while (in_flight.size() > std::size_t(4 * settings.threads)) commit_oldest();
+  }
+  static bool finished(const Task& task) {
+    return task.done.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+  }
+  void commit_oldest() {
+    // Rather than wait, this thread runs queued tasks itself.
+    while (!finished(in_flight.front()) && pool->run_one()) {
+    }
+    Task task = std::move(in_flight.front());
+    in_flight.pop_front();
+    task.done.get();  // waits; rethrows the task's exception, if it threw
+    if (task.is_slab) {
+      commit_slab(task.index, *task.work);
+      spare_work.push_back(std::move(task.work));
+    } else {
+      SliceRecord& rec = slices[task.index];
+      rec.preparing = nullptr;
+      rec.prepare_done = {};
+      commit_prepared(task.index, std::move(task.prepared));
+    }
+  }
+  void commit_finished() {
+    while (!in_flight.empty() && finished(in_flight.front())) commit_oldest();
+  }
+  void drain() {
+    while (!in_flight.empty()) commit_oldest();
+  }
+
+  std::vector<std::unique_ptr<SlabWork>> spare_work;
+  std::unique_ptr<SlabWork> take_slab_work() {
+    if (spare_work.empty()) return std::make_unique<SlabWork>();
+    std::unique_ptr<SlabWork> w = std::move(spare_work.back());
+    spare_work.pop_back();
+    return w;
   }
 
   // Every edge of slab t has its partner: the slab and the slabs on both sides
@@ -989,6 +1113,11 @@ struct StreamingMeasurer::Impl {
     }
     return out;
   }
+
+  std::deque<Task> in_flight;  // started on the pool, in start order
+  // Last, so that it is destroyed first: its threads finish the queued tasks
+  // while everything they read still exists.
+  std::unique_ptr<mc::WorkerPool> pool;
 };
 
 StreamingMeasurer::StreamingMeasurer(Grid grid, MeasureSettings settings)
@@ -1004,6 +1133,7 @@ void StreamingMeasurer::push(int grid_index, double z_um, const SliceView& slice
 bool StreamingMeasurer::complete() const { return impl_->complete_now(); }
 
 MeasurementResult StreamingMeasurer::snapshot() const {
+  impl_->drain();
   return impl_->assemble(impl_->complete_now());
 }
 
@@ -1013,6 +1143,7 @@ MeasurementResult StreamingMeasurer::result() const {
                            std::to_string(impl_->received) + "/" +
                            std::to_string(impl_->grid.depth) + " slices); use snapshot()");
   }
+  impl_->drain();
   return impl_->assemble(true);
 }
 
@@ -1025,6 +1156,7 @@ SurfaceMesh StreamingMeasurer::mesh() const {
                            std::to_string(impl_->received) + "/" +
                            std::to_string(impl_->grid.depth) + " slices)");
   }
+  impl_->drain();
   return impl_->build_mesh();
 }
 

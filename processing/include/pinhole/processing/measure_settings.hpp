@@ -55,6 +55,11 @@ struct MeasureSettings {
   // pass count: the level comes from pass 1, so pass 2's slabs are measured
   // as they arrive and the result is final right after the last slice.
   int auto_iso_stride = 1;
+  // Threads that prepare slices and polygonise slabs (1..64), the one calling
+  // push() included. With more than one, slabs are measured in parallel and
+  // push() returns before its slabs are done (complete() and the results wait
+  // for them); the numbers and the mesh are the same bits for every count.
+  int threads = 1;
 };
 
 std::string_view to_string(VertexMode mode);

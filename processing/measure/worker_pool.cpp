@@ -1,0 +1,60 @@
+#include "measure/worker_pool.hpp"
+
+#include <utility>
+
+namespace pinhole::processing::mc {
+
+WorkerPool::WorkerPool(int own_threads) {
+  threads_.reserve(std::size_t(own_threads));
+  for (int i = 0; i < own_threads; ++i) threads_.emplace_back([this] { work(); });
+}
+
+WorkerPool::~WorkerPool() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : threads_) t.join();
+  while (run_one()) {
+  }
+}
+
+std::shared_future<void> WorkerPool::run(std::function<void()> task) {
+  std::packaged_task<void()> packaged(std::move(task));
+  std::shared_future<void> done = packaged.get_future().share();
+  {
+    std::lock_guard lock(mutex_);
+    queue_.push_back(std::move(packaged));
+  }
+  wake_.notify_one();
+  return done;
+}
+
+bool WorkerPool::run_one() {
+  std::packaged_task<void()> task;
+  {
+    std::lock_guard lock(mutex_);
+    if (queue_.empty()) return false;
+    task = std::move(queue_.front());
+    queue_.pop_front();
+  }
+  task();  // an exception lands in the task's future
+  return true;
+}
+
+void WorkerPool::work() {
+  for (;;) {
+    std::packaged_task<void()> task;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, nothing left
+      task = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    task();
+  }
+}
+
+}  // namespace pinhole::processing::mc

@@ -1,0 +1,240 @@
+// The measurer's parallel mode (MeasureSettings::threads): the same bits as
+// one thread for every prefilter, iso mode, arrival order and thread count;
+// final when the last push returns; live snapshots; bad thread counts.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <random>
+#include <stdexcept>
+
+#include "pinhole/processing/streaming_measurer.hpp"
+#include "support/measure_phantom.hpp"
+
+namespace pinhole::processing {
+namespace {
+
+using testing::Ellipsoid;
+using testing::Phantom;
+using testing::PhantomSpec;
+
+// Several objects of different sizes, one cut by the border, one hollow
+// (a cavity): every kind of join, shell and border the assembly has.
+Phantom field() {
+  PhantomSpec spec;
+  spec.width = 56;
+  spec.height = 48;
+  spec.depth = 36;
+  spec.psf_sigma_xy_um = 0.1;
+  spec.psf_sigma_z_um = 0.25;
+  std::mt19937_64 rng(8);
+  std::vector<Ellipsoid> objects;
+  Ellipsoid big;
+  big.center_um = {4.0, 4.2, 4.6};
+  big.semi_axes_um = {2.6, 1.8, 1.6};
+  big.rotation = testing::random_rotation(rng);
+  objects.push_back(big);
+  Ellipsoid cavity = big;  // hollow: a cavity inside the big one
+  cavity.semi_axes_um = {1.0, 0.8, 0.7};
+  cavity.subtract = true;
+  objects.push_back(cavity);
+  for (auto [x, y, z, r] : {std::array<double, 4>{8.9, 2.0, 3.0, 0.9}, {9.5, 7.4, 6.5, 0.7},
+                            {0.3, 8.5, 4.0, 1.0} /* cut by the border */}) {
+    Ellipsoid e;
+    e.center_um = {x, y, z};
+    e.semi_axes_um = {r, r, r};
+    objects.push_back(e);
+  }
+  return testing::render(spec, objects);
+}
+
+std::vector<std::vector<int>> arrival_orders(int depth) {
+  std::vector<std::vector<int>> orders{testing::in_order(depth)};
+  std::vector<int> reversed = testing::in_order(depth);
+  std::reverse(reversed.begin(), reversed.end());
+  orders.push_back(reversed);
+  std::vector<int> dual_pass;
+  for (int k = 0; k < depth; k += 2) dual_pass.push_back(k);
+  for (int k = 1; k < depth; k += 2) dual_pass.push_back(k);
+  orders.push_back(dual_pass);
+  std::vector<int> shuffled = testing::in_order(depth);
+  std::mt19937_64 rng(3);
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  orders.push_back(shuffled);
+  return orders;
+}
+
+struct Measured {
+  MeasurementResult result;
+  SurfaceMesh mesh;
+};
+
+Measured measure_all(const Phantom& ph, MeasureSettings settings, const std::vector<int>& order) {
+  settings.keep_mesh = true;
+  StreamingMeasurer m(ph.grid, settings);
+  for (int k : order) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+  // Final the moment the last push returns: nothing left to wait for.
+  EXPECT_TRUE(m.complete());
+  Measured out{m.result(), m.mesh()};
+  EXPECT_EQ(out.result.slabs_measured, ph.grid.depth + 1);
+  return out;
+}
+
+template <class T>
+bool same_bits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+void expect_same_bits(const Measured& a, const Measured& b) {
+  ASSERT_EQ(a.result.objects.size(), b.result.objects.size());
+  EXPECT_EQ(a.result.small_objects, b.result.small_objects);
+  EXPECT_TRUE(same_bits(a.result.iso, b.result.iso));
+  for (std::size_t i = 0; i < a.result.objects.size(); ++i) {
+    const ObjectMeasurement& x = a.result.objects[i];
+    const ObjectMeasurement& y = b.result.objects[i];
+    EXPECT_TRUE(same_bits(x.volume_um3, y.volume_um3)) << "object " << i;
+    EXPECT_TRUE(same_bits(x.enclosed_volume_um3, y.enclosed_volume_um3)) << "object " << i;
+    EXPECT_TRUE(same_bits(x.area_um2, y.area_um2)) << "object " << i;
+    EXPECT_TRUE(same_bits(x.volume_correction_um3, y.volume_correction_um3)) << "object " << i;
+    EXPECT_TRUE(same_bits(x.area_correction_um2, y.area_correction_um2)) << "object " << i;
+    EXPECT_TRUE(same_bits(x.centroid_um, y.centroid_um)) << "object " << i;
+    EXPECT_TRUE(same_bits(x.bbox_min_um, y.bbox_min_um)) << "object " << i;
+    EXPECT_TRUE(same_bits(x.bbox_max_um, y.bbox_max_um)) << "object " << i;
+    EXPECT_EQ(x.voxels, y.voxels);
+    EXPECT_EQ(x.touches_border, y.touches_border);
+    EXPECT_EQ(x.closed, y.closed);
+  }
+  ASSERT_EQ(a.mesh.vertices.size(), b.mesh.vertices.size());
+  ASSERT_EQ(a.mesh.triangles.size(), b.mesh.triangles.size());
+  EXPECT_EQ(std::memcmp(a.mesh.vertices.data(), b.mesh.vertices.data(),
+                        a.mesh.vertices.size() * sizeof(a.mesh.vertices[0])),
+            0);
+  EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+  EXPECT_EQ(a.mesh.triangle_object, b.mesh.triangle_object);
+}
+
+std::vector<MeasureSettings> every_pipeline(const Phantom& ph) {
+  std::vector<MeasureSettings> all;
+  MeasureSettings raw;
+  raw.iso = 130;
+  raw.prefilter = Prefilter::None;
+  all.push_back(raw);
+  MeasureSettings corrected = raw;  // slice edges paired across slabs, tiles folded
+  corrected.blur_sigma_um = ph.blur_sigma_um;
+  all.push_back(corrected);
+  MeasureSettings median2d = raw;
+  median2d.prefilter = Prefilter::Median2D;
+  all.push_back(median2d);
+  MeasureSettings median3d = raw;
+  median3d.prefilter = Prefilter::Median3D;
+  all.push_back(median3d);
+  MeasureSettings recommended;  // auto iso, gaussian-3d, blur correction
+  recommended.blur_sigma_um = ph.blur_sigma_um;
+  all.push_back(recommended);
+  MeasureSettings pass_one_iso = recommended;  // the level from every 2nd slice
+  pass_one_iso.auto_iso_stride = 2;
+  all.push_back(pass_one_iso);
+  MeasureSettings midpoint = raw;
+  midpoint.vertices = VertexMode::Midpoint;
+  midpoint.ambiguity = AmbiguityMode::LargerVolume;
+  all.push_back(midpoint);
+  return all;
+}
+
+TEST(ParallelMeasure, EveryThreadCountGivesTheSameBitsAsOneThread) {
+  const Phantom ph = field();
+  const auto orders = arrival_orders(ph.grid.depth);
+  for (const MeasureSettings& settings : every_pipeline(ph)) {
+    SCOPED_TRACE(to_string(settings));
+    const Measured serial = measure_all(ph, settings, orders[0]);
+    ASSERT_GE(serial.result.objects.size(), 4u);
+    for (int threads : {2, 3, 4}) {
+      MeasureSettings parallel = settings;
+      parallel.threads = threads;
+      for (std::size_t o = 0; o < orders.size(); ++o) {
+        SCOPED_TRACE("threads " + std::to_string(threads) + ", order " + std::to_string(o));
+        expect_same_bits(serial, measure_all(ph, parallel, orders[o]));
+      }
+    }
+  }
+}
+
+TEST(ParallelMeasure, LiveSnapshotsEqualOneThreadsAtEveryPush) {
+  const Phantom ph = field();
+  MeasureSettings serial_settings;
+  serial_settings.iso = 130;
+  serial_settings.blur_sigma_um = ph.blur_sigma_um;
+  MeasureSettings parallel_settings = serial_settings;
+  parallel_settings.threads = 2;
+  StreamingMeasurer serial(ph.grid, serial_settings), parallel(ph.grid, parallel_settings);
+  const std::vector<int> dual_pass = arrival_orders(ph.grid.depth)[2];
+  for (int k : dual_pass) {
+    serial.push(k, ph.z_um[k], testing::view_of(ph, k));
+    parallel.push(k, ph.z_um[k], testing::view_of(ph, k));
+    const MeasurementResult a = serial.snapshot(), b = parallel.snapshot();
+    ASSERT_EQ(a.slabs_measured, b.slabs_measured) << "after slice " << k;
+    ASSERT_EQ(a.objects.size(), b.objects.size()) << "after slice " << k;
+    for (std::size_t i = 0; i < a.objects.size(); ++i) {
+      EXPECT_TRUE(same_bits(a.objects[i].volume_um3, b.objects[i].volume_um3));
+      EXPECT_TRUE(same_bits(a.objects[i].area_um2, b.objects[i].area_um2));
+      EXPECT_EQ(a.objects[i].closed, b.objects[i].closed);
+    }
+  }
+}
+
+TEST(ParallelMeasure, SixteenBitStacksToo) {
+  PhantomSpec spec;
+  spec.width = 40;
+  spec.height = 40;
+  spec.depth = 28;
+  spec.bits = 16;
+  spec.plateau = 3000;
+  spec.background = 100;
+  spec.psf_sigma_xy_um = 0.1;
+  spec.psf_sigma_z_um = 0.25;
+  Ellipsoid e;
+  e.center_um = {3.9, 3.8, 3.6};
+  e.semi_axes_um = {2.1, 1.6, 1.4};
+  const Phantom ph = testing::render(spec, {e});
+  MeasureSettings settings;
+  settings.blur_sigma_um = ph.blur_sigma_um;
+  const Measured serial = measure_all(ph, settings, testing::in_order(ph.grid.depth));
+  settings.threads = 2;
+  for (const auto& order : arrival_orders(ph.grid.depth)) {
+    expect_same_bits(serial, measure_all(ph, settings, order));
+  }
+}
+
+TEST(ParallelMeasure, DestroyedWithWorkInFlight) {
+  // The pool finishes the queued tasks before the slices they read go away
+  // (checked by the sanitizer builds).
+  const Phantom ph = field();
+  for (int stop : {1, 5, ph.grid.depth / 2, ph.grid.depth - 1}) {
+    MeasureSettings settings;
+    settings.iso = 130;
+    settings.threads = 3;
+    settings.blur_sigma_um = ph.blur_sigma_um;
+    StreamingMeasurer m(ph.grid, settings);
+    for (int k = 0; k < stop; ++k) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+    EXPECT_FALSE(m.complete());
+  }
+}
+
+TEST(ParallelMeasure, ThreadCountOutOfRangeIsRefused) {
+  const Phantom ph = field();
+  for (int threads : {0, -1, 65}) {
+    MeasureSettings settings;
+    settings.threads = threads;
+    try {
+      StreamingMeasurer m(ph.grid, settings);
+      ADD_FAILURE() << "threads " << threads << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("threads must be in [1, 64]"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pinhole::processing
