@@ -1,4 +1,5 @@
-// Measurer throughput (voxels/s) on whole stacks held in memory, one thread:
+// Measurer throughput (voxels/s) on whole stacks held in memory, one thread
+// (BM_Measure) and MeasureSettings::threads 1 and 2 (BM_MeasureParallel):
 // construct, push every slice in z order, result(). Per vertex mode and prefilter,
 // at the stack's half-maximum iso (fixed, so every mode measures the same surface);
 // `auto-iso` adds the estimate (what the demo plan uses).
@@ -63,6 +64,22 @@ const bool registered = [] {
                                            run(st, "bead-140", raw, true);
                                          });
   b->Unit(benchmark::kMillisecond);
+  // Parallel mode against one thread, both in wall time (the CPU time of the
+  // pushing thread alone would flatter the parallel runs).
+  for (const char* mode : {"none", "gaussian-3d", "auto-iso"}) {
+    for (int threads : {1, 2}) {
+      MeasureSettings s = raw;
+      s.threads = threads;
+      const bool auto_iso = std::string(mode) == "auto-iso";
+      if (std::string(mode) == "gaussian-3d") s.prefilter = Prefilter::Gaussian3D;
+      const std::string name = std::string("BM_MeasureParallel/bead-140/exact/") + mode +
+                               "/threads:" + std::to_string(threads);
+      auto* p = benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) {
+        run(st, "bead-140", s, auto_iso);
+      });
+      p->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+  }
   return true;
 }();
 
