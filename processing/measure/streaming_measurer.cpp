@@ -168,8 +168,9 @@ struct StreamingMeasurer::Impl {
   std::optional<std::array<double, 3>> blur_variance;
   std::unique_ptr<filters::StackFilter> smoother;  // the 3-D prefilters only
   // gaussian-3d with auto iso: voxels at the top of the range (clip_level)
-  // enter the smoother as clipped_value (IsoEstimate::clipped_mean).
-  float clip_level = std::numeric_limits<float>::infinity(), clipped_value = 0;
+  // enter the smoother as restore_clipped() gives them (their mean given the
+  // neighbours', IsoEstimate::clipped_mean_near).
+  float clip_level = std::numeric_limits<float>::infinity();
   std::size_t unpaired_edges = 0;  // mesh edges without a partner (0 when closed)
 
   Impl(Grid g, MeasureSettings s) : grid(g), settings(std::move(s)) {
@@ -378,9 +379,14 @@ struct StreamingMeasurer::Impl {
   void smooth(int k, std::vector<int>& usable) {
     SliceRecord& rec = slices[k];
     std::vector<float> values = smoother->buffer(std::size_t(grid.width) * grid.height);
-    for (std::size_t p = 0; p < values.size(); ++p) {
-      values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
-      if (values[p] >= clip_level) values[p] = clipped_value;
+    if (iso_estimate && std::isfinite(clip_level)) {
+      restore_clipped(*iso_estimate, bits,
+                      bits == 8 ? static_cast<const void*>(rec.raw8.data()) : rec.raw16.data(),
+                      grid.width, grid.height, values.data());
+    } else {
+      for (std::size_t p = 0; p < values.size(); ++p) {
+        values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
+      }
     }
     spare8.give(rec.raw8);
     spare16.give(rec.raw16);
@@ -404,7 +410,7 @@ struct StreamingMeasurer::Impl {
                                           : static_cast<const void*>(r.raw16.data()),
                                 0});
     }
-    iso_estimate = estimate_iso(views);
+    iso_estimate = estimate_iso(views, plateau_reach_z());
     // An invalid estimate (no contrast) still gives a level: above the data,
     // so the result is an empty, flagged one.
     iso = iso_estimate->valid ? iso_estimate->iso : data_max + 1.0;
@@ -412,9 +418,20 @@ struct StreamingMeasurer::Impl {
       // The smoothed data are local means: the level between the mean
       // background and the plateau, clipped voxels restored to their mean.
       iso = 0.5 * (iso_estimate->background_mean + iso_estimate->plateau_mean);
-      clipped_value = float(iso_estimate->clipped_mean);
       clip_level = bits == 8 ? 255.0f : 65535.0f;
     }
+  }
+
+  // The auto iso's plateau and background neighbourhoods reach this many
+  // sample slices up and down: at least 1.5 axial blur sigmas (the PSF's, when
+  // known; the raw data the estimate sees carry no prefilter), at least 1.
+  int plateau_reach_z() const {
+    const int n = samples_total();
+    if (!settings.blur_sigma_um || n < 2) return 1;
+    const int last = (n - 1) * settings.auto_iso_stride;
+    const double spacing = (slices[last].z_um - slices[0].z_um) / (n - 1);
+    const double sigma = (*settings.blur_sigma_um)[2] * settings.axial_scale;
+    return std::clamp(int(std::ceil(1.5 * sigma / spacing - 1e-9)), 1, 8);
   }
 
   PreparedSlice& prepare(int k) {

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -75,6 +76,18 @@ void dilate_row(const std::uint64_t* up, const std::uint64_t* mid, const std::ui
   }
 }
 
+// out = the dilation of one row by the 3x3 ring without its centre: any bit
+// set among the eight neighbours of x.
+void dilate_ring(const std::uint64_t* up, const std::uint64_t* mid, const std::uint64_t* down,
+                 int words, std::uint64_t* out) {
+  for (int i = 0; i < words; ++i) {
+    const std::uint64_t ud = up[i] | down[i], all = ud | mid[i];
+    const std::uint64_t prev = i > 0 ? (up[i - 1] | mid[i - 1] | down[i - 1]) >> 63 : 0;
+    const std::uint64_t next = i + 1 < words ? (up[i + 1] | mid[i + 1] | down[i + 1]) << 63 : 0;
+    out[i] = ud | (all << 1) | prev | (all >> 1) | next;
+  }
+}
+
 double median(const Histogram& h, std::uint64_t total) {
   const std::uint64_t lo_rank = (total - 1) / 2, hi_rank = total / 2;
   std::uint64_t seen = 0;
@@ -86,6 +99,78 @@ double median(const Histogram& h, std::uint64_t total) {
     seen += h[v];
   }
   return lo;
+}
+
+// The p-quantile of a histogram of integers, interpolated within its bin
+// (the bin of v spans [v - 0.5, v + 0.5)).
+double quantile(const Histogram& h, std::uint64_t total, double p) {
+  const double target = p * double(total);
+  double seen = 0;
+  for (std::size_t v = 0; v < h.size(); ++v) {
+    if (h[v] == 0) continue;
+    if (seen + double(h[v]) >= target) return double(v) - 0.5 + (target - seen) / double(h[v]);
+    seen += double(h[v]);
+  }
+  return double(h.size() - 1);
+}
+
+// The power p for which X^p of photon-counting data is about symmetric
+// (zero skewness to first order): p = 1 - k3 mu / (3 k2^2) for cumulants k2,
+// k3 and mean mu. Poisson counts give 2/3 (Anscombe); a photomultiplier whose
+// gain per photon is Gamma-distributed with excess noise factor F has
+// E[G^2] = F E[G]^2, E[G^3] = F (2F - 1) E[G]^3, so p = 1 - (2F - 1) / (3F):
+// 0.611 at the usual F = 1.2.
+double symmetrising_power() {
+  constexpr double F = 1.2;
+  return 1 - (2 * F - 1) / (3 * F);
+}
+
+// E[Y^(1/p) | Y >= t] for Y ~ N(m, sd^2), by Simpson's rule over 10 sd above t.
+double tail_mean(double m, double sd, double t, double p) {
+  const double a = (t - m) / sd;
+  const int n = 400;
+  const double h = 10.0 / n;
+  double num = 0, den = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double z = a + i * h;
+    const double w = (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2)) * std::exp(-0.5 * z * z);
+    num += w * std::pow(std::max(0.0, m + sd * z), 1 / p);
+    den += w;
+  }
+  return num / den;
+}
+
+// For a clipped voxel whose neighbours have some other local mean than the
+// plateau (a blurred rim): the model X^p ~ N(c, s(c)^2) with the plateau's
+// (m, sd), the spread following shot noise (Var X proportional to E X, so
+// sd(X^p) ~ E[X]^(p - 1/2)): s(c) = sd (c / m)^((p - 1/2) / p). For a ladder
+// of centres c: the mean E[X] and what a clipped voxel holds,
+// E[X | X >= top - 0.5].
+void build_clip_table(IsoEstimate& est, double m, double sd, double p, double top) {
+  const int n = 240;
+  const double t = std::pow(top - 0.5, p);
+  est.clip_table_local.clear();
+  est.clip_table_value.clear();
+  for (int j = 0; j <= n; ++j) {
+    // centres from 0.2 to 2.5 times the top in X
+    const double mu = top * (0.2 + 2.3 * j / n);
+    const double c = std::pow(mu, p), s = sd * std::pow(c / m, (p - 0.5) / p);
+    // E[X] by Simpson's rule over +-8 s.
+    const int k = 320;
+    const double hz = 16.0 / k;
+    double num = 0, den = 0;
+    for (int i = 0; i <= k; ++i) {
+      const double z = -8 + i * hz;
+      const double w = (i == 0 || i == k ? 1 : (i % 2 ? 4 : 2)) * std::exp(-0.5 * z * z);
+      const double y = c + s * z;
+      num += w * std::pow(std::max(0.0, y), 1 / p);
+      den += w;
+    }
+    const double local = num / den;
+    if (!est.clip_table_local.empty() && local <= double(est.clip_table_local.back())) break;
+    est.clip_table_local.push_back(float(local));
+    est.clip_table_value.push_back(float(std::max(top, tail_mean(c, s, t, p))));
+  }
 }
 
 // Otsu: the level t maximising the between-class variance of [0, t) and [t, max].
@@ -114,7 +199,7 @@ std::size_t otsu(const Histogram& h) {
 
 }  // namespace
 
-IsoEstimate estimate_iso(std::span<const SliceView> slices) {
+IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
   IsoEstimate est;
   if (slices.empty()) {
     est.note = "no slices";
@@ -151,6 +236,7 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
   for (int x = 1; x <= w; ++x) real[x >> 6] |= std::uint64_t(1) << (x & 63);
   struct PlaneMasks {
     std::vector<std::uint64_t> all_bright, any_bright;
+    std::vector<std::uint64_t> ring_bright;  // the eight neighbours all bright (the pixel itself any)
   };
   auto plane_masks = [&](const mc::SliceSamples& s, PlaneMasks& out) {
     mc::SliceMask bright;
@@ -161,13 +247,17 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
     }
     out.any_bright.assign(std::size_t(words) * ph, 0);
     out.all_bright.assign(std::size_t(words) * ph, 0);
-    std::vector<std::uint64_t> any_dark(static_cast<std::size_t>(words));
+    out.ring_bright.assign(std::size_t(words) * ph, 0);
+    std::vector<std::uint64_t> any_dark(static_cast<std::size_t>(words)), ring_dark(any_dark);
     for (int y = 1; y <= h; ++y) {
       dilate_row(bright.row(y - 1), bright.row(y), bright.row(y + 1), words,
                  &out.any_bright[std::size_t(y) * words]);
       dilate_row(&dark[std::size_t(y - 1) * words], &dark[std::size_t(y) * words],
                  &dark[std::size_t(y + 1) * words], words, any_dark.data());
+      dilate_ring(&dark[std::size_t(y - 1) * words], &dark[std::size_t(y) * words],
+                  &dark[std::size_t(y + 1) * words], words, ring_dark.data());
       for (int i = 0; i < words; ++i) {
+        out.ring_bright[std::size_t(y) * words + i] = real[i] & ~ring_dark[i];
         out.any_bright[std::size_t(y) * words + i] &= real[i];
         out.all_bright[std::size_t(y) * words + i] = real[i] & ~any_dark[i];
       }
@@ -178,17 +268,21 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
   Histogram plateau_h(levels, 0), background_h(levels, 0), near_h(levels, 0);
   std::uint64_t plateau_n = 0, background_n = 0, near_n = 0;
   const int d = int(samples.size());
-  std::vector<PlaneMasks> masks(3);
-  for (int z = 0; z < std::min(d, 2); ++z) plane_masks(samples[z], masks[z % 3]);
+  const int r = std::max(1, reach_z), ring = 2 * r + 1;
+  std::vector<PlaneMasks> masks(static_cast<std::size_t>(ring));
+  for (int z = 0; z < std::min(d, r + 1); ++z) plane_masks(samples[z], masks[z % ring]);
   for (int z = 0; z < d; ++z) {
-    if (z + 1 < d) plane_masks(samples[z + 1], masks[(z + 1) % 3]);
+    if (z + r < d) plane_masks(samples[z + r], masks[(z + r) % ring]);
     for (int y = 1; y <= h; ++y) {
       for (int i = 0; i < words; ++i) {
         std::uint64_t deep_in = real[i], far_out = real[i];
-        for (int zz = std::max(0, z - 1); zz <= std::min(d - 1, z + 1); ++zz) {
+        for (int zz = std::max(0, z - r); zz <= std::min(d - 1, z + r); ++zz) {
           const std::size_t at = std::size_t(y) * words + i;
-          deep_in &= masks[zz % 3].all_bright[at];
-          far_out &= ~masks[zz % 3].any_bright[at];
+          // The voxel's own value is not part of the condition: a plateau
+          // voxel's noise is then not truncated at the split.
+          const PlaneMasks& m = masks[std::size_t(zz % ring)];
+          deep_in &= zz == z ? m.ring_bright[at] : m.all_bright[at];
+          far_out &= ~m.any_bright[at];
         }
         plateau_n += add_bits_to_histogram(samples[z], y, i, deep_in, plateau_h);
         // Most voxels are background: count the few that are not, and
@@ -214,25 +308,21 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
     double sum = 0;
     for (std::size_t v = 0; v < levels; ++v) sum += double(v) * double(background_h[v]);
     est.background_mean = sum / double(background_n);
-    // 15.87 % quantile of the plateau: one sigma below the centre.
-    const std::uint64_t rank = std::uint64_t(0.1587 * double(plateau_n));
-    std::uint64_t seen = 0;
-    double low = est.plateau;
-    for (std::size_t v = 0; v < levels; ++v) {
-      seen += plateau_h[v];
-      if (seen > rank) {
-        low = double(v);
-        break;
-      }
-    }
+    // The clipped voxels' mean under a model of the plateau's distribution
+    // fitted to its unclipped lower part: Y = X^p Gaussian, centre = the
+    // median, spread = median - 15.87 % quantile (quantiles interpolated
+    // within the histogram's bins; both untouched by the clipping). p is the
+    // power that makes photon-counting data symmetric (see kSymmetrisingPower).
     const double top = double(levels - 1);
-    const double sigma = est.plateau - low;
     est.clipped_mean = top;
-    if (sigma > 0 && plateau_h[levels - 1] > 0) {
-      const double a = (top - est.plateau) / sigma;
-      const double tail = 0.5 * std::erfc(a / std::sqrt(2.0));
-      const double density = std::exp(-0.5 * a * a) / std::sqrt(2 * 3.14159265358979323846);
-      if (tail > 1e-12) est.clipped_mean = std::max(top, est.plateau + sigma * density / tail);
+    const double median_x = quantile(plateau_h, plateau_n, 0.5);
+    const double low_x = quantile(plateau_h, plateau_n, 0.158655);
+    if (plateau_h[levels - 1] > 0 && median_x > low_x && low_x > 0 && median_x < top - 0.5) {
+      const double p = symmetrising_power();
+      const double m = std::pow(median_x, p), sd = m - std::pow(low_x, p);
+      // Values >= top - 0.5 round to top.
+      est.clipped_mean = std::max(top, tail_mean(m, sd, std::pow(top - 0.5, p), p));
+      build_clip_table(est, m, sd, p, top);
     }
     double psum = 0;
     for (std::size_t v = 0; v + 1 < levels; ++v) psum += double(v) * double(plateau_h[v]);
@@ -247,6 +337,57 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices) {
     est.note = "more than half of the plateau is saturated: the iso-level reads low";
   }
   return est;
+}
+
+float IsoEstimate::clipped_mean_near(double local_mean) const {
+  const std::vector<float>& l = clip_table_local;
+  if (l.empty()) return float(clipped_mean);
+  if (local_mean <= double(l.front())) return clip_table_value.front();
+  if (local_mean >= double(l.back())) return clip_table_value.back();
+  const std::size_t j = std::size_t(std::upper_bound(l.begin(), l.end(), float(local_mean)) - l.begin());
+  const double f = (local_mean - double(l[j - 1])) / (double(l[j]) - double(l[j - 1]));
+  return float(double(clip_table_value[j - 1]) + f * (double(clip_table_value[j]) - double(clip_table_value[j - 1])));
+}
+
+namespace {
+template <class T>
+void restore_clipped_samples(const IsoEstimate& e, const T* v, int w, int h, T top, float* out) {
+  // First the plateau's clipped mean for every clipped voxel, then each one's
+  // own from the mean of its eight neighbours so restored (an unbiased local
+  // mean where the neighbours are plateau; a little high on a rim).
+  std::vector<float> first(std::size_t(w) * h);
+  for (std::size_t at = 0; at < first.size(); ++at) {
+    first[at] = v[at] < top ? float(v[at]) : float(e.clipped_mean);
+  }
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t at = std::size_t(y) * w + x;
+      out[at] = first[at];
+      if (v[at] < top) continue;
+      double sum = 0;
+      int n = 0;
+      for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy) {
+        for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
+          if (xx == x && yy == y) continue;
+          sum += double(first[std::size_t(yy) * w + xx]);
+          ++n;
+        }
+      }
+      if (n) out[at] = e.clipped_mean_near(sum / n);
+    }
+  }
+}
+}  // namespace
+
+void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int width, int height,
+                     float* out) {
+  if (bits == 8) {
+    restore_clipped_samples(e, static_cast<const std::uint8_t*>(samples), width, height,
+                            std::uint8_t(255), out);
+  } else {
+    restore_clipped_samples(e, static_cast<const std::uint16_t*>(samples), width, height,
+                            std::uint16_t(65535), out);
+  }
 }
 
 std::ostream& operator<<(std::ostream& os, const IsoEstimate& e) {

@@ -83,15 +83,18 @@ TEST(EstimateIso, RejectsMixedSlices) {
 
 
 // The plateau and background classes on bit masks equal the plain per-voxel
-// definition (3x3x3 neighbourhood clipped to the stack: all bright / none
-// bright), on random two-phase stacks of odd sizes, 8- and 16-bit, tight and
-// strided: the same histograms give the same estimate, field by field.
+// definition (3 x 3 x (2 reach_z + 1) neighbourhood clipped to the stack:
+// plateau = all bright but for the voxel itself, which may be anything;
+// background = none bright), on random two-phase stacks of odd sizes, 8- and
+// 16-bit, tight and strided, reach_z 1 to 3: the same histograms give the
+// same estimate, field by field.
 TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
   std::mt19937 rng(11);
   int compared = 0;
   for (int trial = 0; trial < 24; ++trial) {
     const int w = 1 + int(rng() % 90), h = 1 + int(rng() % 16), d = 1 + int(rng() % 7);
     const int bits = trial % 2 ? 16 : 8;
+    const int reach = 1 + trial % 3;
     const int stride_pad = trial % 3 == 0 ? 5 : 0;  // extra bytes a row
     const int bytes = bits / 8;
     const std::size_t row_bytes = std::size_t(w) * bytes + stride_pad;
@@ -101,7 +104,8 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
     for (int z = 0; z < d; ++z) {
       for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
-          const bool bright = (x / 9 + y / 5 + z / 2) % 2 == 0 || rng() % 40 == 0;
+          // Two phases with isolated voxels of the other phase in each.
+          const bool bright = ((x / 9 + y / 5 + z / 2) % 2 == 0) != (rng() % 30 == 0);
           const std::uint32_t v = (bright ? hi : lo) + std::uint32_t(rng() % 30);
           value[(std::size_t(z) * h + y) * w + x] = v;
           if (bits == 8) {
@@ -117,7 +121,7 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
     for (int z = 0; z < d; ++z) {
       v.push_back(SliceView{w, h, bits, data[z].data(), stride_pad ? row_bytes : 0});
     }
-    const IsoEstimate e = estimate_iso(v);
+    const IsoEstimate e = estimate_iso(v, reach);
     if (e.split == 0) continue;
     // Reference: the per-voxel classes and their medians.
     auto at = [&](int x, int y, int z) { return value[(std::size_t(z) * h + y) * w + x]; };
@@ -126,11 +130,11 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
       for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
           bool all = true, none = true;
-          for (int zz = std::max(0, z - 1); zz <= std::min(d - 1, z + 1); ++zz) {
+          for (int zz = std::max(0, z - reach); zz <= std::min(d - 1, z + reach); ++zz) {
             for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy) {
               for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
                 const bool b = at(xx, yy, zz) >= e.split;
-                all = all && b;
+                all = all && (b || (xx == x && yy == y && zz == z));
                 none = none && !b;
               }
             }
@@ -151,6 +155,9 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
     double sum = 0;
     for (std::uint32_t b : background) sum += b;
     EXPECT_DOUBLE_EQ(e.background_mean, sum / double(background.size()));
+    sum = 0;  // nothing is clipped: the plateau mean is the plain mean
+    for (std::uint32_t b : plateau) sum += b;
+    EXPECT_NEAR(e.plateau_mean, sum / double(plateau.size()), 1e-9 * e.plateau_mean);
     ++compared;
   }
   EXPECT_GE(compared, 12);  // most stacks have both classes

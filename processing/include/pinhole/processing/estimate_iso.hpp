@@ -3,6 +3,7 @@
 #include <ostream>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "pinhole/processing/slice.hpp"
 
@@ -27,7 +28,20 @@ struct IsoEstimate {
   double clipped_mean = 0;
   double plateau_mean = 0;  // mean of the plateau voxels, clipped ones as clipped_mean
   std::string note;                // why it is not valid, or what to beware of
+  // What a clipped voxel holds on average given the local mean E[X] (a rim
+  // voxel's clipped value is lower than a deep one's): a ladder of (E[X],
+  // E[X | clipped]) from the plateau's model with the spread following shot
+  // noise; empty when nothing is clipped.
+  std::vector<float> clip_table_local, clip_table_value;
+  float clipped_mean_near(double local_mean) const;
 };
+
+// For linear smoothing: the samples of one slice (8 or 16 bit, tightly
+// packed) as floats, each voxel at the top of the range replaced by
+// clipped_mean_near(the mean of its eight in-plane neighbours, their clipped
+// ones taken as clipped_mean). Per slice, so the same for any arrival order.
+void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int width, int height,
+                     float* out);
 
 // Robust half-maximum level of a stack (slices in z order, all the same size
 // and bit depth; throws std::invalid_argument otherwise):
@@ -40,7 +54,7 @@ struct IsoEstimate {
 //   4. iso = (background + plateau) / 2.
 // Also fills background_mean and clipped_mean (see above).
 // Falls back to the medians of the two Otsu classes when no voxel qualifies.
-IsoEstimate estimate_iso(std::span<const SliceView> slices);
+IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z = 1);
 
 std::ostream& operator<<(std::ostream& os, const IsoEstimate& estimate);
 
