@@ -803,13 +803,25 @@ struct StreamingMeasurer::Impl {
     SlabRecord& slab = slabs[t + 1];
     std::vector<std::pair<PatchKey, PatchSums>> folded;
     std::vector<std::array<double, 2>> corrections;
+    // Per folded patch (the slab's ring of one interface): integrals of delta,
+    // 2H and the area, for the second-order volume term.
+    std::array<double, 3> ring{};
+    auto second_order = [&] {
+      if (!corrections.empty() && ring[2] > 0) {
+        corrections.back()[0] += ring[0] * ring[0] * ring[1] / (3 * ring[2] * ring[2]);
+      }
+      ring = {};
+    };
     for (const auto& [key, sums] : slab.patches) {
       const auto [dv, da] = blur_correction(sums);
+      const mc::CurvatureSums c = sums.curvature_total();
       if (folded.empty() || folded.back().first.object != key.object ||
           folded.back().first.background != key.background) {
+        second_order();
         folded.emplace_back(PatchKey{key.object, key.background, 0}, sums);
         folded.back().second.curvature = {};
         corrections.push_back({dv, da});
+        ring = {c.shift, c.mean_curvature, sums.area};
         continue;
       }
       PatchSums tile = sums;
@@ -817,7 +829,11 @@ struct StreamingMeasurer::Impl {
       folded.back().second.merge(tile);
       corrections.back()[0] += dv;
       corrections.back()[1] += da;
+      ring[0] += c.shift;
+      ring[1] += c.mean_curvature;
+      ring[2] += sums.area;
     }
+    second_order();
     slab.patches = std::move(folded);
     slab.corrections = std::move(corrections);
     slab.folded = true;

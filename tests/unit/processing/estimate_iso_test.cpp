@@ -65,6 +65,62 @@ TEST(EstimateIso, ClippingDoesNotBiasThePlateau) {
   EXPECT_GT(std::abs(sum / n - 240), std::abs(e.plateau - 240));
 }
 
+// Photon-limited (20 photons, PMT excess noise 1.2) so that about half the
+// plateau clips at 255: the plateau mean from the clipped 8-bit data matches
+// the mean of the same voxels rendered in 16 bits (nothing clipped), and the
+// values restore_clipped() gives the clipped voxels match theirs, deep and on
+// the blurred rim (where the plateau's clipped mean would read high).
+TEST(EstimateIso, ClippedVoxelsAreRestoredToTheirMean) {
+  testing::PhantomSpec spec;
+  spec.width = spec.height = 56;
+  spec.depth = 40;
+  spec.psf_sigma_xy_um = 0.106;
+  spec.psf_sigma_z_um = 0.297;
+  spec.photons_at_plateau = 20;
+  spec.excess_noise_factor = 1.2;
+  testing::Ellipsoid e;
+  e.center_um = {5.4, 5.4, 5.2};
+  e.semi_axes_um = {4.2, 3.6, 3.9};
+  const auto ph8 = testing::render(spec, {e});
+  spec.bits = 16;
+  const auto ph16 = testing::render(spec, {e});  // the same noise, unclipped
+  const IsoEstimate est8 = estimate_iso(views(ph8), 2), est16 = estimate_iso(views(ph16), 2);
+  ASSERT_TRUE(est8.valid);
+  ASSERT_FALSE(est8.clip_table_local.empty());
+  EXPECT_GT(est8.clipped_mean, 280);
+  // The old Gaussian tail model read about 3 levels low here.
+  EXPECT_NEAR(est8.plateau_mean, est16.plateau_mean, 2.0);
+  EXPECT_NEAR(est16.plateau_mean, 250, 2.0);
+  const std::size_t n = std::size_t(spec.width) * spec.height;
+  std::vector<float> restored(n);
+  double deep_true = 0, deep_restored = 0, rim_true = 0, rim_restored = 0;
+  int deep = 0, rim = 0;
+  for (int k = 0; k < spec.depth; ++k) {
+    restore_clipped(est8, 8, ph8.slices8[k].data(), spec.width, spec.height, restored.data());
+    for (std::size_t p = 0; p < n; ++p) {
+      if (ph8.slices8[k][p] < 255) {
+        ASSERT_EQ(restored[p], float(ph8.slices8[k][p]));
+        continue;
+      }
+      const double c = ph8.coverage[k * n + p];
+      if (c > 0.999) {
+        deep_true += ph16.slices16[k][p];
+        deep_restored += restored[p];
+        ++deep;
+      } else if (c > 0.6 && c < 0.9) {
+        rim_true += ph16.slices16[k][p];
+        rim_restored += restored[p];
+        ++rim;
+      }
+    }
+  }
+  ASSERT_GT(deep, 1000);
+  ASSERT_GT(rim, 200);
+  EXPECT_NEAR(deep_restored / deep, deep_true / deep, 3.0);
+  EXPECT_NEAR(rim_restored / rim, rim_true / rim, 8.0);
+  EXPECT_GT(est8.clipped_mean - rim_true / rim, 12.0);  // what one value for all would do
+}
+
 TEST(EstimateIso, ConstantDataIsInvalid) {
   testing::PhantomSpec spec;
   spec.width = spec.height = 8;

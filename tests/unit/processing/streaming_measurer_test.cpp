@@ -406,10 +406,14 @@ TEST(StreamingMeasurer, AutoIsoFromPassOneStreamsPassTwo) {
   spec.photons_at_plateau = 40;
   const Phantom ph = render(spec, {ball(3.9, 3.5, 3.9, 1.6)});
   const int d = ph.grid.depth;
-  for (Prefilter filter : {Prefilter::None, Prefilter::Gaussian3D}) {
+  // told_blur: with blur_sigma_um the plateau neighbourhood reaches
+  // ceil(1.5 sigma_z / sample spacing) = ceil(1.5 x 0.8 / 0.5244) = 3 sample slices.
+  for (const auto& [filter, told_blur] : {std::pair{Prefilter::None, false}, std::pair{Prefilter::Gaussian3D, false},
+                                          std::pair{Prefilter::Gaussian3D, true}}) {
     MeasureSettings s;
     s.prefilter = filter;
     s.auto_iso_stride = 2;
+    if (told_blur) s.blur_sigma_um = std::array<double, 3>{0.1, 0.1, 0.8};
     std::vector<int> dual;
     for (int k = 0; k < d; k += 2) dual.push_back(k);
     for (int k = 1; k < d; k += 2) dual.push_back(k);
@@ -433,7 +437,10 @@ TEST(StreamingMeasurer, AutoIsoFromPassOneStreamsPassTwo) {
     // The level is the estimate over pass 1's slices.
     std::vector<SliceView> pass1;
     for (int k = 0; k < d; k += 2) pass1.push_back(testing::view_of(ph, k));
-    const IsoEstimate e = estimate_iso(pass1);
+    const IsoEstimate e = estimate_iso(pass1, told_blur ? 3 : 1);
+    if (told_blur) {
+      EXPECT_NE(e.plateau_mean, estimate_iso(pass1).plateau_mean);
+    }
     EXPECT_EQ(dual_result.iso, filter == Prefilter::Gaussian3D ? 0.5 * (e.background_mean + e.plateau_mean) : e.iso);
     std::vector<int> order = testing::in_order(d);
     std::mt19937 rng(5);
