@@ -312,7 +312,7 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
     // fitted to its unclipped lower part: Y = X^p Gaussian, centre = the
     // median, spread = median - 15.87 % quantile (quantiles interpolated
     // within the histogram's bins; both untouched by the clipping). p is the
-    // power that makes photon-counting data symmetric (see kSymmetrisingPower).
+    // power that makes photon-counting data symmetric (symmetrising_power()).
     const double top = double(levels - 1);
     est.clipped_mean = top;
     const double median_x = quantile(plateau_h, plateau_n, 0.5);

@@ -38,9 +38,12 @@ struct Row {
   double step_z_um;
   double max_ratio;  // longest / shortest semi-axis (1 = balls)
   Pipeline pipeline;
-  double volume_bound_pct, area_bound_pct;  // < 0: report only
+  double volume_bound_pct, area_bound_pct;  // checked; < 0: report only
   bool bead = false;  // the report's 15 um bead instead of 2-3 um semi-axes
   double photons_lo = 0, photons_hi = 0;  // photons in the interior (0: noise-free)
+  // Issue 3's target when the checked bound is only a regression limit (the
+  // target is not met yet): printed as met / NOT MET, not checked.
+  double issue_volume_pct = -1, issue_area_pct = -1;
 };
 
 struct Stats {
@@ -129,6 +132,15 @@ TEST_P(AccuracySweep, WorstCaseWithinBounds) {
   if (row.area_bound_pct > 0) {
     EXPECT_LE(st.worst_a, row.area_bound_pct);
   }
+  if (row.issue_volume_pct > 0) {
+    std::printf("issue 3 volume target %.2f %%: %s (worst %.3f %%)\n", row.issue_volume_pct,
+                st.worst_v <= row.issue_volume_pct ? "met" : "NOT MET", st.worst_v);
+    RecordProperty("issue3_volume_target_met", st.worst_v <= row.issue_volume_pct ? "yes" : "no");
+  }
+  if (row.issue_area_pct > 0) {
+    std::printf("issue 3 area target %.2f %%: %s (worst %.3f %%)\n", row.issue_area_pct,
+                st.worst_a <= row.issue_area_pct ? "met" : "NOT MET", st.worst_a);
+  }
 }
 
 // Issue 3's bounds. Noise-free blurred objects: <= 0.25 % volume, <= 0.3 %
@@ -152,10 +164,13 @@ INSTANTIATE_TEST_SUITE_P(
             true, 16, 30},
         Row{"bead 15 um, 16-30 photons, dz 0.1311, recommended", 0.1311, 1.0, Pipeline::Default, 0.5, 1.0,
             true, 16, 30},
-        // Not yet met for the small ellipsoids (2-3 um shortest semi-axis):
-        // worst +1.15 % volume, +1.36 % area; these are regression limits.
+        // The small ellipsoids (2-3 um shortest semi-axis): area meets issue
+        // 3's 1.0 % (worst 0.945 %); volume does not meet its 0.5 % (worst
+        // 0.722 %, at about the floor of a plateau taken from the object's
+        // interior, see docs/measurement.md): 0.8 % is a regression limit and
+        // the test prints the target as NOT MET.
         Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5, Pipeline::Default,
-            1.3, 1.5, false, 16, 30}));
+            0.8, 1.0, false, 16, 30, 0.5, 1.0}));
 
 }  // namespace
 }  // namespace pinhole::processing
