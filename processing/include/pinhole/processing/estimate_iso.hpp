@@ -19,11 +19,13 @@ struct IsoEstimate {
   bool plateau_saturated = false;  // the plateau median sits at the top of the range
   // For linear smoothing (gaussian-3d), which averages values instead of
   // ranking them: the mean of the background voxels (a median of a
-  // low-photon Poisson background sits below its mean), and what a voxel
-  // clipped at the top of the range holds on average, E[X | X >= top] under a
-  // Gaussian model of the plateau (centre = its median, spread = median minus
-  // its 15.87 % quantile, both untouched by the clipping); = top when nothing
-  // is clipped.
+  // low-photon Poisson background sits below its mean), and what a plateau
+  // voxel clipped at the top of the range holds on average, E[X | X >= top -
+  // 0.5] under a model of the plateau: X^p Gaussian, p = 0.611 the power that
+  // makes photon counts through a PMT (excess noise 1.2) symmetric, centre =
+  // its median, spread = median minus its 15.87 % quantile (both untouched by
+  // the clipping, interpolated within their bins); = top when nothing is
+  // clipped.
   double background_mean = 0;
   double clipped_mean = 0;
   double plateau_mean = 0;  // mean of the plateau voxels, clipped ones as clipped_mean
@@ -46,14 +48,21 @@ void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int wi
 // Robust half-maximum level of a stack (slices in z order, all the same size
 // and bit depth; throws std::invalid_argument otherwise):
 //   1. split: Otsu's threshold of the histogram of all voxels;
-//   2. plateau: median of the voxels whose whole 3x3x3 neighbourhood is above
-//      the split - the blurred rim is excluded, and a median (unlike a mean) is
-//      not pulled down when noisy interiors clip at the top of the range;
-//   3. background: median of the voxels whose whole 3x3x3 neighbourhood is
-//      below the split - far from every object, so blur does not lift it;
+//   2. plateau: median of the voxels whose neighbourhood (3 x 3 in plane,
+//      reach_z slices up and down, clipped to the stack) is above the split
+//      but for the voxel itself, which may hold any value: the blurred rim is
+//      excluded, the voxel's own noise is not truncated at the split, and a
+//      median (unlike a mean) is not pulled down when noisy interiors clip at
+//      the top of the range;
+//   3. background: median of the voxels whose whole neighbourhood (the same
+//      box) is below the split - far from every object, so blur does not lift it;
 //   4. iso = (background + plateau) / 2.
-// Also fills background_mean and clipped_mean (see above).
-// Falls back to the medians of the two Otsu classes when no voxel qualifies.
+// reach_z: 1 for the 3x3x3 box; the measurer passes ceil(1.5 sigma_z / z
+// step) of the PSF when it knows it (an axial blur wider than a slice leaves a
+// shoulder one slice inside the split).
+// Also fills background_mean, clipped_mean, plateau_mean and the clip table
+// (see above). Falls back to the medians of the two Otsu classes when no
+// voxel qualifies.
 IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z = 1);
 
 std::ostream& operator<<(std::ostream& os, const IsoEstimate& estimate);
