@@ -14,16 +14,13 @@
 #include <random>
 
 #include "support/measure_phantom.hpp"
+#include "support/sweep_case.hpp"
 
 namespace pinhole::processing {
 namespace {
 
 using testing::Ellipsoid;
 using testing::PhantomSpec;
-
-const double kFwhm = 2 * std::sqrt(2 * std::log(2.0));
-// The notes' confocal PSF: lateral FWHM 0.25 um, axial 0.70 um.
-const double kPsfXy = 0.25 / kFwhm, kPsfZ = 0.70 / kFwhm;
 
 enum class Pipeline {
   Raw,        // iso at the known half-maximum, no prefilter, no correction
@@ -62,34 +59,11 @@ Stats run_row(const Row& row) {
   std::uniform_real_distribution<double> u(0, 1);
   for (int centre = 0; centre < 8; ++centre) {
     for (int orientation = 0; orientation < 8; ++orientation) {
-      // Shortest semi-axis >= 10 lateral voxels; longest up to max_ratio x that.
-      const double shortest = row.bead ? 7.5 : 2.0 + u(rng);
-      Ellipsoid e;
-      const double ratio = 1 + (row.max_ratio - 1) * (orientation + u(rng)) / 8.0;
-      e.semi_axes_um = {shortest * ratio, shortest * (1 + (ratio - 1) * u(rng)), shortest};
-      e.rotation = testing::random_rotation(rng);
-      PhantomSpec spec;
-      spec.step_z_um = row.step_z_um;
-      spec.psf_sigma_xy_um = kPsfXy;
-      spec.psf_sigma_z_um = kPsfZ;
-      spec.supersampling = 3;
-      if (row.photons_hi > 0) {
-        spec.photons_at_plateau = row.photons_lo + (row.photons_hi - row.photons_lo) * u(rng);
-        spec.excess_noise_factor = 1.2;  // PMT
-        spec.noise_seed = 1000 * centre + orientation + 1;
-      }
-      double extent[3];
-      for (int i = 0; i < 3; ++i) {
-        double s2 = 0;
-        for (int j = 0; j < 3; ++j) s2 += std::pow(e.rotation[i][j] * e.semi_axes_um[j], 2);
-        extent[i] = std::sqrt(s2) + 1.2;  // margin for the blur
-      }
-      spec.width = int(std::ceil(2 * extent[0] / spec.pixel_x_um)) + 2;
-      spec.height = int(std::ceil(2 * extent[1] / spec.pixel_y_um)) + 2;
-      spec.depth = int(std::ceil(2 * extent[2] / spec.step_z_um)) + 2;
-      // Random sub-voxel centre.
-      e.center_um = {extent[0] + u(rng) * spec.pixel_x_um, extent[1] + u(rng) * spec.pixel_y_um,
-                     extent[2] + u(rng) * spec.step_z_um};
+      const testing::SweepCase c = testing::sweep_case(
+          {row.step_z_um, row.max_ratio, row.bead, row.photons_lo, row.photons_hi}, centre,
+          orientation, rng, u);
+      const Ellipsoid& e = c.ellipsoid;
+      const PhantomSpec& spec = c.spec;
       const auto ph = testing::render(spec, {e});
       MeasureSettings s;
       if (row.pipeline != Pipeline::Default) s.iso = 0.5 * (spec.background + spec.plateau);
