@@ -172,6 +172,26 @@ struct StreamingMeasurer::Impl {
   // neighbours', IsoEstimate::clipped_mean_near).
   float clip_level = std::numeric_limits<float>::infinity();
   std::size_t unpaired_edges = 0;  // mesh edges without a partner (0 when closed)
+  // gaussian-3d with auto iso and the blur correction: the area the noise
+  // left after smoothing adds to a surface element A with normal n, to first
+  // order 1/2 A E|grad_t h|^2, h = noise / |grad s| its displacement:
+  // E|grad_t noise|^2 = sum_i D_i (1 - n_i^2) from the smoothed noise's
+  // gradient variances D_i, |grad s|^2 = C^2 / (2 pi n^T Sigma n) from the
+  // contrast C and the blur Sigma. Per tile with its sums A n_i^2 (nn).
+  struct Roughness {
+    std::array<double, 3> d{};      // D_i, grey^2 / um^2
+    std::array<double, 3> sigma2{}; // Sigma's diagonal, um^2 (prefilter z at its nominal sigma)
+    double scale = 0;               // pi / C^2 (the 1/2 and the 2 pi)
+    double excess(const PatchSums& p) const {
+      double grad = 0, normal = 0;
+      for (int i = 0; i < 3; ++i) {
+        grad += d[i] * (p.area - p.nn[i]);
+        normal += sigma2[i] * p.nn[i];
+      }
+      return scale * grad * normal / p.area;
+    }
+  };
+  std::optional<Roughness> roughness;
 
   Impl(Grid g, MeasureSettings s) : grid(g), settings(std::move(s)) {
     if (grid.width < 1 || grid.height < 1) {
@@ -419,7 +439,31 @@ struct StreamingMeasurer::Impl {
       // background and the plateau, clipped voxels restored to their mean.
       iso = 0.5 * (iso_estimate->background_mean + iso_estimate->plateau_mean);
       clip_level = bits == 8 ? 255.0f : 65535.0f;
+      set_roughness();
     }
+  }
+
+  // The noise at the iso (shot noise: its variance half-way between the
+  // background's and the plateau's), smoothed by the separable Gaussian of
+  // sigma_i (um) on voxels h_i: variance v prod_i h_i / (2 sqrt(pi) sigma_i),
+  // its gradient along i that over 2 sigma_i^2.
+  void set_roughness() {
+    const auto& sg = settings.gaussian_sigma_um;
+    const double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
+    if (!blur_variance || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0) || !(contrast > 0)) return;
+    // Mean z step from the sample slices (the only ones sure to be present).
+    const int n = samples_total(), last = (n - 1) * settings.auto_iso_stride;
+    const double dz = (slices[last].z_um - slices[0].z_um) / last;
+    const double h[3] = {grid.pixel_x_um, grid.pixel_y_um, dz};
+    const double sigma[3] = {sg[0], sg[1], sg[2]};
+    double var = 0.5 * (iso_estimate->background_variance + iso_estimate->plateau_variance);
+    for (int i = 0; i < 3; ++i) var *= h[i] / (2 * std::sqrt(3.14159265358979323846) * sigma[i]);
+    Roughness r;
+    for (int i = 0; i < 3; ++i) r.d[i] = var / (2 * sigma[i] * sigma[i]);
+    r.sigma2 = *blur_variance;
+    r.sigma2[2] += sigma[2] * sigma[2];
+    r.scale = 3.14159265358979323846 / (contrast * contrast);
+    roughness = r;
   }
 
   // The auto iso's plateau and background neighbourhoods reach this many
@@ -847,10 +891,11 @@ struct StreamingMeasurer::Impl {
   // the curvature is local but averaged over a few voxels (a per-edge product
   // would square the mesh's noise). Sign: a cavity is concave seen from the
   // material, its delta is negative and the correction enlarges it.
-  static std::pair<double, double> blur_correction(const PatchSums& patch) {
+  std::pair<double, double> blur_correction(const PatchSums& patch) const {
     const mc::CurvatureSums c = patch.curvature_total();
     if (!(patch.area > 0)) return {c.shift, 0.0};
-    const double area = c.mean_curvature / patch.area * c.shift;
+    double area = c.mean_curvature / patch.area * c.shift;
+    if (roughness) area -= roughness->excess(patch);
     const double chord_gap = mc::contract(c.shape, c.chords) / patch.area;
     return {c.shift + chord_gap, area};
   }

@@ -315,6 +315,7 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
     // power that makes photon-counting data symmetric (symmetrising_power()).
     const double top = double(levels - 1);
     est.clipped_mean = top;
+    est.clipped_second_moment = top * top;
     const double median_x = quantile(plateau_h, plateau_n, 0.5);
     const double low_x = quantile(plateau_h, plateau_n, 0.158655);
     if (plateau_h[levels - 1] > 0 && median_x > low_x && low_x > 0 && median_x < top - 0.5) {
@@ -322,12 +323,29 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
       const double m = std::pow(median_x, p), sd = m - std::pow(low_x, p);
       // Values >= top - 0.5 round to top.
       est.clipped_mean = std::max(top, tail_mean(m, sd, std::pow(top - 0.5, p), p));
+      est.clipped_second_moment =
+          std::max(top * top, tail_mean(m, sd, std::pow(top - 0.5, p), p / 2));
       build_clip_table(est, m, sd, p, top);
+    }
+    {
+      double bs = 0;
+      for (std::size_t v = 0; v < levels; ++v) {
+        bs += double(background_h[v]) * (double(v) - est.background_mean) * (double(v) - est.background_mean);
+      }
+      est.background_variance = bs / double(background_n);
     }
     double psum = 0;
     for (std::size_t v = 0; v + 1 < levels; ++v) psum += double(v) * double(plateau_h[v]);
     psum += est.clipped_mean * double(plateau_h[levels - 1]);
     est.plateau_mean = psum / double(plateau_n);
+    // Its variance: clipped voxels as their model (second moment
+    // E[X^2 | clipped] from the same model), else the histogram's.
+    {
+      double s2 = 0;
+      for (std::size_t v = 0; v + 1 < levels; ++v) s2 += double(v) * double(v) * double(plateau_h[v]);
+      s2 += est.clipped_second_moment * double(plateau_h[levels - 1]);
+      est.plateau_variance = std::max(0.0, s2 / double(plateau_n) - est.plateau_mean * est.plateau_mean);
+    }
   }
   est.background = median(background_h, background_n);
   est.iso = 0.5 * (est.background + est.plateau);

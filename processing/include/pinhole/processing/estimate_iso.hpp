@@ -29,6 +29,10 @@ struct IsoEstimate {
   double background_mean = 0;
   double clipped_mean = 0;
   double plateau_mean = 0;  // mean of the plateau voxels, clipped ones as clipped_mean
+  // Variances of the background voxels and of the plateau voxels (clipped
+  // ones by the model's E[X^2 | clipped]): the noise the smoothing leaves.
+  double background_variance = 0, plateau_variance = 0;
+  double clipped_second_moment = 0;  // E[X^2 | clipped] under the model
   std::string note;                // why it is not valid, or what to beware of
   // What a clipped voxel holds on average given the local mean E[X] (a rim
   // voxel's clipped value is lower than a deep one's): a ladder of (E[X],
