@@ -139,7 +139,7 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"bead 15 um, 16-30 photons, dz 0.1311, recommended", 0.1311, 1.0, Pipeline::Default, 0.5, 1.0,
             true, 16, 30},
         // The small ellipsoids (2-3 um shortest semi-axis): area meets issue
-        // 3's 1.0 % (worst 0.945 %); volume does not meet its 0.5 % (worst
+        // 3's 1.0 % (worst 0.731 %); volume does not meet its 0.5 % (worst
         // 0.722 %, at about the floor of a plateau taken from the object's
         // interior, see docs/measurement.md): 0.8 % is a regression limit and
         // the test prints the target as NOT MET.
