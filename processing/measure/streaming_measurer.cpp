@@ -178,9 +178,30 @@ struct StreamingMeasurer::Impl {
   std::optional<std::array<double, 3>> blur_variance;
   std::unique_ptr<filters::StackFilter> smoother;  // the 3-D prefilters only
   // gaussian-3d with auto iso: voxels at the top of the range (clip_level)
-  // enter the smoother as clipped_value (IsoEstimate::clipped_mean).
-  float clip_level = std::numeric_limits<float>::infinity(), clipped_value = 0;
+  // enter the smoother as restore_clipped() gives them (their mean given the
+  // neighbours', IsoEstimate::clipped_mean_near).
+  float clip_level = std::numeric_limits<float>::infinity();
   std::size_t unpaired_edges = 0;  // mesh edges without a partner (0 when closed)
+  // gaussian-3d with auto iso and the blur correction: the area the noise
+  // left after smoothing adds to a surface element A with normal n, to first
+  // order 1/2 A E|grad_t h|^2, h = noise / |grad s| its displacement:
+  // E|grad_t noise|^2 = sum_i D_i (1 - n_i^2) from the smoothed noise's
+  // gradient variances D_i, |grad s|^2 = C^2 / (2 pi n^T Sigma n) from the
+  // contrast C and the blur Sigma. Per tile with its sums A n_i^2 (nn).
+  struct Roughness {
+    std::array<double, 3> d{};      // D_i, grey^2 / um^2
+    std::array<double, 3> sigma2{}; // Sigma's diagonal, um^2 (prefilter z at its nominal sigma)
+    double scale = 0;               // pi / C^2 (the 1/2 and the 2 pi)
+    double excess(const PatchSums& p) const {
+      double grad = 0, normal = 0;
+      for (int i = 0; i < 3; ++i) {
+        grad += d[i] * (p.area - p.nn[i]);
+        normal += sigma2[i] * p.nn[i];
+      }
+      return scale * grad * normal / p.area;
+    }
+  };
+  std::optional<Roughness> roughness;
 
   Impl(Grid g, MeasureSettings s) : grid(g), settings(std::move(s)) {
     if (grid.width < 1 || grid.height < 1) {
@@ -395,9 +416,14 @@ struct StreamingMeasurer::Impl {
   void smooth(int k, std::vector<int>& usable) {
     SliceRecord& rec = slices[k];
     std::vector<float> values = smoother->buffer(std::size_t(grid.width) * grid.height);
-    for (std::size_t p = 0; p < values.size(); ++p) {
-      values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
-      if (values[p] >= clip_level) values[p] = clipped_value;
+    if (iso_estimate && std::isfinite(clip_level)) {
+      restore_clipped(*iso_estimate, bits,
+                      bits == 8 ? static_cast<const void*>(rec.raw8.data()) : rec.raw16.data(),
+                      grid.width, grid.height, values.data());
+    } else {
+      for (std::size_t p = 0; p < values.size(); ++p) {
+        values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
+      }
     }
     spare8.give(rec.raw8);
     spare16.give(rec.raw16);
@@ -421,7 +447,7 @@ struct StreamingMeasurer::Impl {
                                           : static_cast<const void*>(r.raw16.data()),
                                 0});
     }
-    iso_estimate = estimate_iso(views);
+    iso_estimate = estimate_iso(views, plateau_reach_z());
     // An invalid estimate (no contrast) still gives a level: above the data,
     // so the result is an empty, flagged one.
     iso = iso_estimate->valid ? iso_estimate->iso : data_max + 1.0;
@@ -429,9 +455,44 @@ struct StreamingMeasurer::Impl {
       // The smoothed data are local means: the level between the mean
       // background and the plateau, clipped voxels restored to their mean.
       iso = 0.5 * (iso_estimate->background_mean + iso_estimate->plateau_mean);
-      clipped_value = float(iso_estimate->clipped_mean);
       clip_level = bits == 8 ? 255.0f : 65535.0f;
+      set_roughness();
     }
+  }
+
+  // The noise at the iso (shot noise: its variance half-way between the
+  // background's and the plateau's), smoothed by the separable Gaussian of
+  // sigma_i (um) on voxels h_i: variance v prod_i h_i / (2 sqrt(pi) sigma_i),
+  // its gradient along i that over 2 sigma_i^2.
+  void set_roughness() {
+    const auto& sg = settings.gaussian_sigma_um;
+    const double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
+    if (!blur_variance || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0) || !(contrast > 0)) return;
+    // Mean z step from the sample slices (the only ones sure to be present).
+    const int n = samples_total(), last = (n - 1) * settings.auto_iso_stride;
+    const double dz = (slices[last].z_um - slices[0].z_um) / last;
+    const double h[3] = {grid.pixel_x_um, grid.pixel_y_um, dz};
+    const double sigma[3] = {sg[0], sg[1], sg[2]};
+    double var = 0.5 * (iso_estimate->background_variance + iso_estimate->plateau_variance);
+    for (int i = 0; i < 3; ++i) var *= h[i] / (2 * std::sqrt(3.14159265358979323846) * sigma[i]);
+    Roughness r;
+    for (int i = 0; i < 3; ++i) r.d[i] = var / (2 * sigma[i] * sigma[i]);
+    r.sigma2 = *blur_variance;
+    r.sigma2[2] += sigma[2] * sigma[2];
+    r.scale = 3.14159265358979323846 / (contrast * contrast);
+    roughness = r;
+  }
+
+  // The auto iso's plateau and background neighbourhoods reach this many
+  // sample slices up and down: at least 1.5 axial blur sigmas (the PSF's, when
+  // known; the raw data the estimate sees carry no prefilter), at least 1.
+  int plateau_reach_z() const {
+    const int n = samples_total();
+    if (!settings.blur_sigma_um || n < 2) return 1;
+    const int last = (n - 1) * settings.auto_iso_stride;
+    const double spacing = (slices[last].z_um - slices[0].z_um) / (n - 1);
+    const double sigma = (*settings.blur_sigma_um)[2] * settings.axial_scale;
+    return std::clamp(int(std::ceil(1.5 * sigma / spacing - 1e-9)), 1, 8);
   }
 
   // Stage B for slice k, into p. Reads only slice k and what is fixed once
@@ -910,13 +971,25 @@ struct StreamingMeasurer::Impl {
     SlabRecord& slab = slabs[t + 1];
     std::vector<std::pair<PatchKey, PatchSums>> folded;
     std::vector<std::array<double, 2>> corrections;
+    // Per folded patch (the slab's ring of one interface): integrals of delta,
+    // 2H and the area, for the second-order volume term.
+    std::array<double, 3> ring{};
+    auto second_order = [&] {
+      if (!corrections.empty() && ring[2] > 0) {
+        corrections.back()[0] += ring[0] * ring[0] * ring[1] / (3 * ring[2] * ring[2]);
+      }
+      ring = {};
+    };
     for (const auto& [key, sums] : slab.patches) {
       const auto [dv, da] = blur_correction(sums);
+      const mc::CurvatureSums c = sums.curvature_total();
       if (folded.empty() || folded.back().first.object != key.object ||
           folded.back().first.background != key.background) {
+        second_order();
         folded.emplace_back(PatchKey{key.object, key.background, 0}, sums);
         folded.back().second.curvature = {};
         corrections.push_back({dv, da});
+        ring = {c.shift, c.mean_curvature, sums.area};
         continue;
       }
       PatchSums tile = sums;
@@ -924,7 +997,11 @@ struct StreamingMeasurer::Impl {
       folded.back().second.merge(tile);
       corrections.back()[0] += dv;
       corrections.back()[1] += da;
+      ring[0] += c.shift;
+      ring[1] += c.mean_curvature;
+      ring[2] += sums.area;
     }
+    second_order();
     slab.patches = std::move(folded);
     slab.corrections = std::move(corrections);
     slab.folded = true;
@@ -938,10 +1015,11 @@ struct StreamingMeasurer::Impl {
   // the curvature is local but averaged over a few voxels (a per-edge product
   // would square the mesh's noise). Sign: a cavity is concave seen from the
   // material, its delta is negative and the correction enlarges it.
-  static std::pair<double, double> blur_correction(const PatchSums& patch) {
+  std::pair<double, double> blur_correction(const PatchSums& patch) const {
     const mc::CurvatureSums c = patch.curvature_total();
     if (!(patch.area > 0)) return {c.shift, 0.0};
-    const double area = c.mean_curvature / patch.area * c.shift;
+    double area = c.mean_curvature / patch.area * c.shift;
+    if (roughness) area -= roughness->excess(patch);
     const double chord_gap = mc::contract(c.shape, c.chords) / patch.area;
     return {c.shift + chord_gap, area};
   }

@@ -65,6 +65,62 @@ TEST(EstimateIso, ClippingDoesNotBiasThePlateau) {
   EXPECT_GT(std::abs(sum / n - 240), std::abs(e.plateau - 240));
 }
 
+// Photon-limited (20 photons, PMT excess noise 1.2) so that about half the
+// plateau clips at 255: the plateau mean from the clipped 8-bit data matches
+// the mean of the same voxels rendered in 16 bits (nothing clipped), and the
+// values restore_clipped() gives the clipped voxels match theirs, deep and on
+// the blurred rim (where the plateau's clipped mean would read high).
+TEST(EstimateIso, ClippedVoxelsAreRestoredToTheirMean) {
+  testing::PhantomSpec spec;
+  spec.width = spec.height = 56;
+  spec.depth = 40;
+  spec.psf_sigma_xy_um = 0.106;
+  spec.psf_sigma_z_um = 0.297;
+  spec.photons_at_plateau = 20;
+  spec.excess_noise_factor = 1.2;
+  testing::Ellipsoid e;
+  e.center_um = {5.4, 5.4, 5.2};
+  e.semi_axes_um = {4.2, 3.6, 3.9};
+  const auto ph8 = testing::render(spec, {e});
+  spec.bits = 16;
+  const auto ph16 = testing::render(spec, {e});  // the same noise, unclipped
+  const IsoEstimate est8 = estimate_iso(views(ph8), 2), est16 = estimate_iso(views(ph16), 2);
+  ASSERT_TRUE(est8.valid);
+  ASSERT_FALSE(est8.clip_table_local.empty());
+  EXPECT_GT(est8.clipped_mean, 280);
+  // The old Gaussian tail model read about 3 levels low here.
+  EXPECT_NEAR(est8.plateau_mean, est16.plateau_mean, 2.0);
+  EXPECT_NEAR(est16.plateau_mean, 250, 2.0);
+  const std::size_t n = std::size_t(spec.width) * spec.height;
+  std::vector<float> restored(n);
+  double deep_true = 0, deep_restored = 0, rim_true = 0, rim_restored = 0;
+  int deep = 0, rim = 0;
+  for (int k = 0; k < spec.depth; ++k) {
+    restore_clipped(est8, 8, ph8.slices8[k].data(), spec.width, spec.height, restored.data());
+    for (std::size_t p = 0; p < n; ++p) {
+      if (ph8.slices8[k][p] < 255) {
+        ASSERT_EQ(restored[p], float(ph8.slices8[k][p]));
+        continue;
+      }
+      const double c = ph8.coverage[k * n + p];
+      if (c > 0.999) {
+        deep_true += ph16.slices16[k][p];
+        deep_restored += restored[p];
+        ++deep;
+      } else if (c > 0.6 && c < 0.9) {
+        rim_true += ph16.slices16[k][p];
+        rim_restored += restored[p];
+        ++rim;
+      }
+    }
+  }
+  ASSERT_GT(deep, 1000);
+  ASSERT_GT(rim, 200);
+  EXPECT_NEAR(deep_restored / deep, deep_true / deep, 3.0);
+  EXPECT_NEAR(rim_restored / rim, rim_true / rim, 8.0);
+  EXPECT_GT(est8.clipped_mean - rim_true / rim, 12.0);  // what one value for all would do
+}
+
 TEST(EstimateIso, ConstantDataIsInvalid) {
   testing::PhantomSpec spec;
   spec.width = spec.height = 8;
@@ -83,15 +139,18 @@ TEST(EstimateIso, RejectsMixedSlices) {
 
 
 // The plateau and background classes on bit masks equal the plain per-voxel
-// definition (3x3x3 neighbourhood clipped to the stack: all bright / none
-// bright), on random two-phase stacks of odd sizes, 8- and 16-bit, tight and
-// strided: the same histograms give the same estimate, field by field.
+// definition (3 x 3 x (2 reach_z + 1) neighbourhood clipped to the stack:
+// plateau = all bright but for the voxel itself, which may be anything;
+// background = none bright), on random two-phase stacks of odd sizes, 8- and
+// 16-bit, tight and strided, reach_z 1 to 3: the same histograms give the
+// same estimate, field by field.
 TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
   std::mt19937 rng(11);
   int compared = 0;
   for (int trial = 0; trial < 24; ++trial) {
     const int w = 1 + int(rng() % 90), h = 1 + int(rng() % 16), d = 1 + int(rng() % 7);
     const int bits = trial % 2 ? 16 : 8;
+    const int reach = 1 + trial % 3;
     const int stride_pad = trial % 3 == 0 ? 5 : 0;  // extra bytes a row
     const int bytes = bits / 8;
     const std::size_t row_bytes = std::size_t(w) * bytes + stride_pad;
@@ -101,7 +160,8 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
     for (int z = 0; z < d; ++z) {
       for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
-          const bool bright = (x / 9 + y / 5 + z / 2) % 2 == 0 || rng() % 40 == 0;
+          // Two phases with isolated voxels of the other phase in each.
+          const bool bright = ((x / 9 + y / 5 + z / 2) % 2 == 0) != (rng() % 30 == 0);
           const std::uint32_t v = (bright ? hi : lo) + std::uint32_t(rng() % 30);
           value[(std::size_t(z) * h + y) * w + x] = v;
           if (bits == 8) {
@@ -117,7 +177,7 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
     for (int z = 0; z < d; ++z) {
       v.push_back(SliceView{w, h, bits, data[z].data(), stride_pad ? row_bytes : 0});
     }
-    const IsoEstimate e = estimate_iso(v);
+    const IsoEstimate e = estimate_iso(v, reach);
     if (e.split == 0) continue;
     // Reference: the per-voxel classes and their medians.
     auto at = [&](int x, int y, int z) { return value[(std::size_t(z) * h + y) * w + x]; };
@@ -126,11 +186,11 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
       for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
           bool all = true, none = true;
-          for (int zz = std::max(0, z - 1); zz <= std::min(d - 1, z + 1); ++zz) {
+          for (int zz = std::max(0, z - reach); zz <= std::min(d - 1, z + reach); ++zz) {
             for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy) {
               for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
                 const bool b = at(xx, yy, zz) >= e.split;
-                all = all && b;
+                all = all && (b || (xx == x && yy == y && zz == z));
                 none = none && !b;
               }
             }
@@ -151,6 +211,9 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
     double sum = 0;
     for (std::uint32_t b : background) sum += b;
     EXPECT_DOUBLE_EQ(e.background_mean, sum / double(background.size()));
+    sum = 0;  // nothing is clipped: the plateau mean is the plain mean
+    for (std::uint32_t b : plateau) sum += b;
+    EXPECT_NEAR(e.plateau_mean, sum / double(plateau.size()), 1e-9 * e.plateau_mean);
     ++compared;
   }
   EXPECT_GE(compared, 12);  // most stacks have both classes
