@@ -33,6 +33,7 @@ struct MeasureArgs {
   double min_object_um3 = 0.0;
   double axial_scale = 1.0;
   int auto_iso_stride = 1;
+  int threads = 1;
   bool json = false;
   std::string mesh;     // output .ply / .stl; empty = none
   int mesh_object = -1; // only this object's surface; -1 = all
@@ -123,6 +124,7 @@ processing::MeasureSettings settings_of(const MeasureArgs& a) {
   s.axial_scale = a.axial_scale;
   s.keep_mesh = !a.mesh.empty();
   s.auto_iso_stride = a.auto_iso_stride;
+  s.threads = a.threads;
   return s;
 }
 
@@ -250,6 +252,10 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   cmd->add_option("--auto-iso-stride", args->auto_iso_stride,
                   "iso auto from every N-th plane (N passes: a multi-pass scan's live level)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args->threads,
+                  "threads measuring slabs in parallel (the numbers do not depend on it)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   cmd->add_flag("--json", args->json, "print the report as JSON (the schema of pinhole scan)");
   cmd->callback([&action, args] {
     action = [args] {

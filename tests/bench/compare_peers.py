@@ -16,6 +16,9 @@ from pinhole's estimator, unless --iso is given), it times:
   vtkMarchingCubes the same flags, warm
   scikit-image     marching_cubes (Lewiner) + mesh_surface_area, warm
 
+and pinhole again with --parallel N threads (default 2), against its own one
+thread: the only multi-threaded row.
+
 Every timing excludes starting the interpreter, importing, and reading the
 file: all tools get the stack already in memory. Volume and area are computed
 outside the timings for the peers (VTK: vtkMassProperties of the output;
@@ -167,6 +170,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=5, help="warm runs per tool")
     ap.add_argument("--fresh", type=int, default=3, help="fresh processes for the VTK first call")
     ap.add_argument("--truth", nargs=2, type=float, metavar=("V", "A"), help="true volume (um3) and area (um2)")
+    ap.add_argument("--parallel", type=int, default=2, metavar="N",
+                    help="also time pinhole with MeasureSettings::threads N, against its one thread (0: skip)")
     ap.add_argument("--json", help="also write the figures here")
     ap.add_argument("--worker-vtk-first", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -182,6 +187,10 @@ def main():
         cmd += ["--iso", repr(args.iso)]
     ph = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
     iso = ph["iso"]
+    parallel = None
+    if args.parallel > 1:
+        out = subprocess.run(cmd + ["--threads", str(args.parallel)], check=True, capture_output=True, text=True)
+        parallel = json.loads(out.stdout)
 
     firsts = []
     for _ in range(args.fresh):
@@ -209,6 +218,10 @@ def main():
         ("skimage marching_cubes + mesh_surface_area, warm", median(sk_runs, 0), median(sk_runs, 1), sk_v, sk_a),
     ]
 
+    if parallel:
+        rows.insert(2, (f"pinhole StreamingMeasurer, {args.parallel} threads, warm", statistics.median(parallel["warm_s"]),
+                        statistics.median(parallel["warm_cpu_s"]), parallel["volume_um3"], parallel["area_um2"]))
+
     nz, ny, nx = volume.shape
     voxels = nx * ny * nz
     print(f"stack {args.stack}: {nx} x {ny} x {nz} ({voxels / 1e6:.1f} Mvoxel), {volume.dtype}, "
@@ -230,15 +243,20 @@ def main():
         print(line)
 
     fe_warm = median(fe_runs, 0)
-    fe_fresh = rows[2][1]
+    fe_fresh = next(r[1] for r in rows if r[0].startswith("vtkFlyingEdges3D, first call"))
     print(f"pinhole warm vs vtkFlyingEdges3D warm: {fe_warm / ph_warm:.2f}x (target >= 2); "
           f"vs its fresh-process first call: {fe_fresh / ph_warm:.2f}x warm, "
           f"{fe_fresh / ph['first_s']:.2f}x pinhole's own first call (target >= 10)")
+    if parallel:
+        same = parallel["volume_um3"] == ph["volume_um3"] and parallel["area_um2"] == ph["area_um2"]
+        print(f"pinhole {args.parallel} threads vs 1, warm wall time: "
+              f"{ph_warm / statistics.median(parallel['warm_s']):.2f}x (target >= 1.8 with 2 threads); "
+              f"numbers {'identical' if same else 'DIFFER'}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"stack": args.stack, "iso": iso, "voxels": voxels, "load_average": os.getloadavg(),
                        "rows": [dict(zip(("tool", "wall_s", "cpu_s", "volume_um3", "area_um2"), r)) for r in rows],
-                       "pinhole": ph, "vtk_first": firsts}, f, indent=2)
+                       "pinhole": ph, "pinhole_parallel": parallel, "vtk_first": firsts}, f, indent=2)
     return 0
 
 

@@ -1,7 +1,7 @@
 // pinhole's side of tests/bench/compare_peers.py: reads a stack into memory
 // (not timed), then times complete measurements of it, the way the peers'
 // surface extraction is timed:
-//   measure_timer STACK [--iso X] [--repeat N]
+//   measure_timer STACK [--iso X] [--repeat N] [--threads N]
 // Prints one JSON object: the iso (the stack's half-maximum unless given),
 // the first measurement in this process (first_s, cold caches and heap), the
 // following ones (warm_s), thread CPU time beside wall time, and the volume
@@ -9,7 +9,8 @@
 // whole stack). A timing covers: constructing the StreamingMeasurer, pushing
 // every slice (copy, classification, 2-D labels, polygonisation, surface
 // integrals, object joins) and result(). z is uniform (the file's voxel
-// size), as the peers get it.
+// size), as the peers get it. --threads sets MeasureSettings::threads (1 by
+// default, like the peers); beyond 1 only the wall time means anything.
 
 #include <chrono>
 #include <cstdio>
@@ -33,14 +34,16 @@ double thread_cpu_s() {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N]\n");
+    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N]\n");
     return 2;
   }
   std::optional<double> iso;
   int repeat = 5;
+  int threads = 1;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     else {
       std::fprintf(stderr, "measure_timer: unknown option %s\n", argv[i]);
       return 2;
@@ -52,10 +55,12 @@ int main(int argc, char** argv) {
   pinhole::processing::MeasureSettings settings;
   settings.prefilter = pinhole::processing::Prefilter::None;
   settings.iso = iso ? *iso : pinhole::bench::half_max_iso(stack);
+  settings.threads = threads;
 
   nlohmann::json out;
   out["iso"] = *settings.iso;
   out["voxels"] = stack.voxels();
+  out["threads"] = threads;
   nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
   pinhole::processing::MeasurementResult result;
   for (int r = 0; r < 1 + repeat; ++r) {

@@ -132,7 +132,7 @@ TEST_F(DemoScan, ImageJGetsThePixelSize) {
 }
 
 // `pinhole measure` with the settings the live measurement used, taken from its report.
-json measure_json(const std::string& stack_path, const json& live) {
+json measure_json(const std::string& stack_path, const json& live, const std::string& extra = "") {
   const json& s = live["settings"];
   std::string options = " --min-object-um3 " + s["min_object_um3"].dump() + " --prefilter " +
                         s["prefilter"].get<std::string>() + " --auto-iso-stride " + s["auto_iso_stride"].dump();
@@ -144,7 +144,7 @@ json measure_json(const std::string& stack_path, const json& live) {
     const auto& b = s["blur_sigma_um"];
     options += " --blur-sigma-um " + b[0].dump() + "," + b[1].dump() + "," + b[2].dump();
   }
-  const auto r = run_command(kPinhole + " measure --json" + options + " " + stack_path);
+  const auto r = run_command(kPinhole + " measure --json" + options + extra + " " + stack_path);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return r.exit_code == 0 ? json::parse(r.out) : json();
 }
@@ -161,6 +161,10 @@ void expect_same_objects(const json& live, const json& measured) {
 
 TEST_F(DemoScan, MeasuringTheWrittenStackGivesTheLiveNumbers) {
   expect_same_objects(*report_, measure_json(stack(), *report_));
+}
+
+TEST_F(DemoScan, MeasuringWithSeveralThreadsGivesTheLiveNumbers) {
+  expect_same_objects(*report_, measure_json(stack(), *report_, " --threads 3"));
 }
 
 TEST_F(DemoScan, MeasuringTheStackRewrittenByTifffileGivesTheLiveNumbers) {
