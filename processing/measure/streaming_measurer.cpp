@@ -335,8 +335,8 @@ struct StreamingMeasurer::Impl {
       break;
     }
 
-    // Stage A: keep a compact copy.
-    bits = v.bits;
+    // Stage A: keep a compact copy. (bits is set once: workers read it.)
+    if (bits == 0) bits = v.bits;
     SliceRecord& rec = slices[k];
     const std::size_t stride = v.row_stride_bytes ? v.row_stride_bytes : row_bytes;
     const auto* src = static_cast<const std::uint8_t*>(v.data);
