@@ -14,16 +14,13 @@
 #include <random>
 
 #include "support/measure_phantom.hpp"
+#include "support/sweep_case.hpp"
 
 namespace pinhole::processing {
 namespace {
 
 using testing::Ellipsoid;
 using testing::PhantomSpec;
-
-const double kFwhm = 2 * std::sqrt(2 * std::log(2.0));
-// The notes' confocal PSF: lateral FWHM 0.25 um, axial 0.70 um.
-const double kPsfXy = 0.25 / kFwhm, kPsfZ = 0.70 / kFwhm;
 
 enum class Pipeline {
   Raw,        // iso at the known half-maximum, no prefilter, no correction
@@ -38,9 +35,12 @@ struct Row {
   double step_z_um;
   double max_ratio;  // longest / shortest semi-axis (1 = balls)
   Pipeline pipeline;
-  double volume_bound_pct, area_bound_pct;  // < 0: report only
+  double volume_bound_pct, area_bound_pct;  // checked; < 0: report only
   bool bead = false;  // the report's 15 um bead instead of 2-3 um semi-axes
   double photons_lo = 0, photons_hi = 0;  // photons in the interior (0: noise-free)
+  // Issue 3's target when the checked bound is only a regression limit (the
+  // target is not met yet): printed as met / NOT MET, not checked.
+  double issue_volume_pct = -1, issue_area_pct = -1;
 };
 
 struct Stats {
@@ -59,34 +59,11 @@ Stats run_row(const Row& row) {
   std::uniform_real_distribution<double> u(0, 1);
   for (int centre = 0; centre < 8; ++centre) {
     for (int orientation = 0; orientation < 8; ++orientation) {
-      // Shortest semi-axis >= 10 lateral voxels; longest up to max_ratio x that.
-      const double shortest = row.bead ? 7.5 : 2.0 + u(rng);
-      Ellipsoid e;
-      const double ratio = 1 + (row.max_ratio - 1) * (orientation + u(rng)) / 8.0;
-      e.semi_axes_um = {shortest * ratio, shortest * (1 + (ratio - 1) * u(rng)), shortest};
-      e.rotation = testing::random_rotation(rng);
-      PhantomSpec spec;
-      spec.step_z_um = row.step_z_um;
-      spec.psf_sigma_xy_um = kPsfXy;
-      spec.psf_sigma_z_um = kPsfZ;
-      spec.supersampling = 3;
-      if (row.photons_hi > 0) {
-        spec.photons_at_plateau = row.photons_lo + (row.photons_hi - row.photons_lo) * u(rng);
-        spec.excess_noise_factor = 1.2;  // PMT
-        spec.noise_seed = 1000 * centre + orientation + 1;
-      }
-      double extent[3];
-      for (int i = 0; i < 3; ++i) {
-        double s2 = 0;
-        for (int j = 0; j < 3; ++j) s2 += std::pow(e.rotation[i][j] * e.semi_axes_um[j], 2);
-        extent[i] = std::sqrt(s2) + 1.2;  // margin for the blur
-      }
-      spec.width = int(std::ceil(2 * extent[0] / spec.pixel_x_um)) + 2;
-      spec.height = int(std::ceil(2 * extent[1] / spec.pixel_y_um)) + 2;
-      spec.depth = int(std::ceil(2 * extent[2] / spec.step_z_um)) + 2;
-      // Random sub-voxel centre.
-      e.center_um = {extent[0] + u(rng) * spec.pixel_x_um, extent[1] + u(rng) * spec.pixel_y_um,
-                     extent[2] + u(rng) * spec.step_z_um};
+      const testing::SweepCase c = testing::sweep_case(
+          {row.step_z_um, row.max_ratio, row.bead, row.photons_lo, row.photons_hi}, centre,
+          orientation, rng, u);
+      const Ellipsoid& e = c.ellipsoid;
+      const PhantomSpec& spec = c.spec;
       const auto ph = testing::render(spec, {e});
       MeasureSettings s;
       if (row.pipeline != Pipeline::Default) s.iso = 0.5 * (spec.background + spec.plateau);
@@ -129,6 +106,15 @@ TEST_P(AccuracySweep, WorstCaseWithinBounds) {
   if (row.area_bound_pct > 0) {
     EXPECT_LE(st.worst_a, row.area_bound_pct);
   }
+  if (row.issue_volume_pct > 0) {
+    std::printf("issue 3 volume target %.2f %%: %s (worst %.3f %%)\n", row.issue_volume_pct,
+                st.worst_v <= row.issue_volume_pct ? "met" : "NOT MET", st.worst_v);
+    RecordProperty("issue3_volume_target_met", st.worst_v <= row.issue_volume_pct ? "yes" : "no");
+  }
+  if (row.issue_area_pct > 0) {
+    std::printf("issue 3 area target %.2f %%: %s (worst %.3f %%)\n", row.issue_area_pct,
+                st.worst_a <= row.issue_area_pct ? "met" : "NOT MET", st.worst_a);
+  }
 }
 
 // Issue 3's bounds. Noise-free blurred objects: <= 0.25 % volume, <= 0.3 %
@@ -152,10 +138,13 @@ INSTANTIATE_TEST_SUITE_P(
             true, 16, 30},
         Row{"bead 15 um, 16-30 photons, dz 0.1311, recommended", 0.1311, 1.0, Pipeline::Default, 0.5, 1.0,
             true, 16, 30},
-        // Not yet met for the small ellipsoids (2-3 um shortest semi-axis):
-        // worst +1.15 % volume, +1.36 % area; these are regression limits.
+        // The small ellipsoids (2-3 um shortest semi-axis): area meets issue
+        // 3's 1.0 % (worst 0.731 %); volume does not meet its 0.5 % (worst
+        // 0.722 %, at about the floor of a plateau taken from the object's
+        // interior, see docs/measurement.md): 0.8 % is a regression limit and
+        // the test prints the target as NOT MET.
         Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5, Pipeline::Default,
-            1.3, 1.5, false, 16, 30}));
+            0.8, 1.0, false, 16, 30, 0.5, 1.0}));
 
 }  // namespace
 }  // namespace pinhole::processing
