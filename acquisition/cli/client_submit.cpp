@@ -39,7 +39,8 @@ CLI::App* add_submit_command(CLI::App& app, Action& action) {
       // A series (a plan with a `scans:` list) is queued as one scan per entry.
       const nlohmann::json body = reply.json();
       std::vector<std::string> ids;
-      if (body.contains("series")) {
+      // (A single scan's status carries "series": null.)
+      if (!body.contains("id") && body.contains("series") && body["series"].is_object()) {
         for (const auto& id : body["series"]["scans"]) ids.push_back(id.get<std::string>());
       } else {
         ids.push_back(body.value("id", ""));
