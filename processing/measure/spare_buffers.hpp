@@ -39,7 +39,9 @@ using SliceBuffer = std::vector<T, UninitialisedAllocator<T>>;
 template <class T>
 class SpareBuffers {
  public:
-  static constexpr std::size_t kKept = 4;
+  static constexpr std::size_t kKept = 4;  // by default: what one thread keeps in use
+  // More for the measurer's parallel mode, which has more slices in flight.
+  void keep(std::size_t count) { kept_ = count; }
 
   SliceBuffer<T> take() {
     if (spare_.empty()) return {};
@@ -49,7 +51,7 @@ class SpareBuffers {
   }
   // Takes v's storage (v is left empty and without capacity either way).
   void give(SliceBuffer<T>& v) {
-    if (v.capacity() > 0 && spare_.size() < kKept) {
+    if (v.capacity() > 0 && spare_.size() < kept_) {
       v.clear();
       spare_.push_back(std::move(v));
     }
@@ -58,6 +60,7 @@ class SpareBuffers {
 
  private:
   std::vector<SliceBuffer<T>> spare_;
+  std::size_t kept_ = kKept;
 };
 
 }  // namespace pinhole::processing::mc

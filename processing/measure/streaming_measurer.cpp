@@ -97,6 +97,9 @@ struct PatchKeyHash {
 constexpr int kCurvatureTileCubes = 4;
 
 constexpr int kMaxThreads = 64;  // MeasureSettings::threads
+// Parallel mode: tasks in flight per thread before push() waits for the
+// oldest. Enough that the workers never run dry between pushes.
+constexpr int kTasksPerThread = 8;
 
 // A slice once classified and labelled (stage B). Its samples stay where
 // they are (SliceRecord), read in padded coordinates through samples.
@@ -112,9 +115,6 @@ struct SliceRecord {
   mc::SliceBuffer<std::uint8_t> raw8;
   mc::SliceBuffer<std::uint16_t> raw16;
   std::unique_ptr<PreparedSlice> prepared;
-  // Parallel mode: the preparation a worker is filling in, until committed.
-  PreparedSlice* preparing = nullptr;
-  std::shared_future<void> prepare_done;
   bool released = false;
   // Mesh edges lying in this slice, from the slab below / above it, waiting
   // for the other slab (only with the blur correction).
@@ -135,7 +135,8 @@ struct MeshTriangle {
 };
 
 struct SlabRecord {
-  bool started = false;  // computed, or being computed
+  bool started = false;    // both slices present: to be measured
+  bool submitted = false;  // parallel mode: its task is on the pool
   bool measured = false;
   std::vector<std::pair<PatchKey, PatchSums>> patches;  // sorted by key
   // With the blur correction: once every edge of the slab is paired, its
@@ -265,7 +266,14 @@ struct StreamingMeasurer::Impl {
     slices.resize(grid.depth);
     slabs.resize(grid.depth + 1);
     iso = settings.iso;
-    if (settings.threads > 1) pool = std::make_unique<mc::WorkerPool>(settings.threads - 1);
+    if (settings.threads > 1) {
+      pool = std::make_unique<mc::WorkerPool>(settings.threads - 1);
+      // Slices in flight are released later than one thread's: keep as many
+      // buffers for reuse, or each new one costs its page faults again.
+      spares_kept = mc::SpareBuffers<std::uint8_t>::kKept + std::size_t(kTasksPerThread * settings.threads);
+      spare8.keep(spares_kept);
+      spare16.keep(spares_kept);
+    }
   }
 
   // Background value of the padding: below every iso, and 0 (no signal) when
@@ -546,6 +554,7 @@ struct StreamingMeasurer::Impl {
   // Prepared slices are recycled once released: their masks and run lists
   // keep their capacity, so steady-state streaming allocates nothing there.
   std::vector<std::unique_ptr<PreparedSlice>> spare_prepared;
+  std::size_t spares_kept = mc::SpareBuffers<std::uint8_t>::kKept;
   std::unique_ptr<PreparedSlice> take_prepared_buffers() {
     if (spare_prepared.empty()) return std::make_unique<PreparedSlice>();
     std::unique_ptr<PreparedSlice> p = std::move(spare_prepared.back());
@@ -554,7 +563,7 @@ struct StreamingMeasurer::Impl {
   }
   void release_slice(int k) {
     SliceRecord& rec = slices[k];
-    if (rec.prepared && spare_prepared.size() < 4) spare_prepared.push_back(std::move(rec.prepared));
+    if (rec.prepared && spare_prepared.size() < spares_kept) spare_prepared.push_back(std::move(rec.prepared));
     rec.prepared.reset();
     spare8.give(rec.raw8);
     spare16.give(rec.raw16);
@@ -860,9 +869,11 @@ struct StreamingMeasurer::Impl {
   // Scheduling: stages B and C run at once on the caller's thread, or, with
   // MeasureSettings::threads > 1, as tasks on a worker pool (threads - 1 of
   // its own, plus the caller whenever it would wait), their results
-  // committed on the caller's thread in the order they were started.
-  // Every result is a function of its inputs alone and every commit is
-  // order-independent (as for any arrival order), so the bits are the same.
+  // committed on the caller's thread in the order they were started. A slab
+  // is started once both its slices' preparations are committed, so no task
+  // ever waits for another. Every result is a function of its inputs alone
+  // and every commit is order-independent (as for any arrival order), so the
+  // bits are the same.
   struct Task {
     bool is_slab = false;
     int index = 0;  // grid index (preparation) or lower slice (slab)
@@ -879,45 +890,48 @@ struct StreamingMeasurer::Impl {
       return;
     }
     PreparedSlice* target = p.get();
-    SliceRecord& rec = slices[k];
-    rec.preparing = target;
-    rec.prepare_done = pool->run([this, k, target] { classify_and_label(k, *target); });
-    queue(Task{false, k, rec.prepare_done, std::move(p), nullptr});
+    std::shared_future<void> done = pool->run([this, k, target] { classify_and_label(k, *target); });
+    in_flight.push_back(Task{false, k, std::move(done), std::move(p), nullptr});
+    limit_in_flight();
   }
 
-  // Slice k as a slab task reads it, and the preparation it must wait for.
-  std::pair<const PreparedSlice*, std::shared_future<void>> prepared_for_slab(int k) {
-    if (k < 0 || k >= grid.depth) return {&virtual_prepared(), {}};
-    const SliceRecord& rec = slices[k];
-    if (rec.prepared) return {rec.prepared.get(), {}};
-    return {rec.preparing, rec.prepare_done};
+  const PreparedSlice* prepared_slice(int k) {
+    if (k < 0 || k >= grid.depth) return &virtual_prepared();
+    return slices[k].prepared.get();  // null until committed
   }
 
+  // Slab s can be measured (both slices present and final): now, or on the
+  // pool as soon as both slices are prepared.
   void start_slab(int s) {
     slabs[s + 1].started = true;
-    std::unique_ptr<SlabWork> w = take_slab_work();
-    const auto [lower, lower_done] = prepared_for_slab(s);
-    const auto [upper, upper_done] = prepared_for_slab(s + 1);
     if (!pool) {
-      compute_slab(s, *lower, *upper, *w);
+      std::unique_ptr<SlabWork> w = take_slab_work();
+      compute_slab(s, *prepared_slice(s), *prepared_slice(s + 1), *w);
       commit_slab(s, *w);
       spare_work.push_back(std::move(w));
       return;
     }
+    submit_slab_if_prepared(s);
+    limit_in_flight();
+  }
+  void submit_slab_if_prepared(int s) {
+    if (s < -1 || s > grid.depth - 1) return;
+    SlabRecord& slab = slabs[s + 1];
+    if (!slab.started || slab.submitted) return;
+    const PreparedSlice* lower = prepared_slice(s);
+    const PreparedSlice* upper = prepared_slice(s + 1);
+    if (!lower || !upper) return;
+    slab.submitted = true;
+    std::unique_ptr<SlabWork> w = take_slab_work();
     SlabWork* target = w.get();
     std::shared_future<void> done =
-        pool->run([this, s, lower, upper, lower_done, upper_done, target] {
-          if (lower_done.valid()) lower_done.get();
-          if (upper_done.valid()) upper_done.get();
-          compute_slab(s, *lower, *upper, *target);
-        });
-    queue(Task{true, s, std::move(done), nullptr, std::move(w)});
+        pool->run([this, s, lower, upper, target] { compute_slab(s, *lower, *upper, *target); });
+    in_flight.push_back(Task{true, s, std::move(done), nullptr, std::move(w)});
   }
 
   // At most a few tasks per thread in flight: the slices they hold stay bounded.
-  void queue(Task task) {
-    in_flight.push_back(std::move(task));
-    while (in_flight.size() > std::size_t(4 * settings.threads)) commit_oldest();
+  void limit_in_flight() {
+    while (in_flight.size() > std::size_t(kTasksPerThread * settings.threads)) commit_oldest();
   }
   static bool finished(const Task& task) {
     return task.done.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
@@ -933,10 +947,9 @@ struct StreamingMeasurer::Impl {
       commit_slab(task.index, *task.work);
       spare_work.push_back(std::move(task.work));
     } else {
-      SliceRecord& rec = slices[task.index];
-      rec.preparing = nullptr;
-      rec.prepare_done = {};
       commit_prepared(task.index, std::move(task.prepared));
+      submit_slab_if_prepared(task.index - 1);
+      submit_slab_if_prepared(task.index);
     }
   }
   void commit_finished() {

@@ -4,11 +4,8 @@
 // (MeasureSettings::threads). The thread that queues the tasks takes part:
 // rather than wait for a result it runs the oldest queued task itself
 // (run_one()), so a pool for N threads has N - 1 of its own.
-//
-// Tasks may wait for tasks queued before them (a slab waits for its slices'
-// preparation): with first-in-first-out dispatch such a dependency is already
-// running or done when the waiting task starts, so no thread ever waits for a
-// task that nobody will pick up.
+// The measurer queues only tasks whose inputs are ready: no task waits for
+// another.
 
 #include <condition_variable>
 #include <deque>
