@@ -35,15 +35,19 @@ test-asan: deps
 # The engine, frame bus, storage and daemon tests under ThreadSanitizer (the
 # threaded parts: sink workers, the scan queue, HTTP handlers, event followers).
 TSAN_BUILD ?= build-tsan
-TSAN_TESTS ?= acquisition_unit_tests|daemon_unit_tests|daemon_integration_tests|reliability_integration_tests
+TSAN_TESTS ?= unit/acquisition/acquisition_unit_tests unit/acquisition/daemon/daemon_unit_tests \
+  integration/daemon/daemon_integration_tests integration/reliability/reliability_integration_tests \
+  unit/processing/processing_parallel_measure_test
 tsan-build: deps
 	cmake -S . -B $(TSAN_BUILD) -DPINHOLE_WERROR=ON -DPINHOLE_TSAN=ON $(CMAKE_ARGS)
-	cmake --build $(TSAN_BUILD) -j$(JOBS) --target acquisition_unit_tests daemon_unit_tests \
-	  daemon_integration_tests reliability_integration_tests pinhole pinholed
+	cmake --build $(TSAN_BUILD) -j$(JOBS) --target $(notdir $(TSAN_TESTS)) pinhole pinholed
+# The binaries themselves, not a ctest label selection: the labels also select
+# tests of binaries this build does not make.
 test-tsan: tsan-build
-	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-	  ctest --test-dir $(TSAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800 -L 'acquisition|daemon|reliability' \
-	  -E 'Aravis|V4l2|Apt'
+	set -e; for t in $(TSAN_TESTS); do \
+	  (cd $(TSAN_BUILD)/tests/$$(dirname $$t) && \
+	   TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ./$$(basename $$t) --gtest_filter='-*Aravis*:*V4l2*:*Apt*'); \
+	done
 
 # libFuzzer (clang, ASan + UBSan): every target for FUZZ_SECONDS from its seed
 # corpus (tests/fuzz/corpus/NAME) and regression inputs (tests/fuzz/regressions/NAME).
