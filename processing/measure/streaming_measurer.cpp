@@ -193,13 +193,18 @@ struct StreamingMeasurer::Impl {
     std::array<double, 3> d{};      // D_i, grey^2 / um^2
     std::array<double, 3> sigma2{}; // Sigma's diagonal, um^2 (prefilter z at its nominal sigma)
     double scale = 0;               // pi / C^2 (the 1/2 and the 2 pi)
+    // The term is first order in E|grad_t h|^2: where the noise is so strong
+    // that it would take more than kMaxShare of the patch's area (tiny, faint
+    // objects; the fuzzer found areas driven negative), the model does not
+    // hold and the excess is held at that share.
+    static constexpr double kMaxShare = 0.25;
     double excess(const PatchSums& p) const {
       double grad = 0, normal = 0;
       for (int i = 0; i < 3; ++i) {
         grad += d[i] * (p.area - p.nn[i]);
         normal += sigma2[i] * p.nn[i];
       }
-      return scale * grad * normal / p.area;
+      return std::min(scale * grad * normal / p.area, kMaxShare * p.area);
     }
   };
   std::optional<Roughness> roughness;
