@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "measure_options.hpp"
 #include "run_command.hpp"
 #include "temp_file.hpp"
 
@@ -150,16 +151,8 @@ TEST_F(DemoScan, ImageJGetsThePixelSize) {
 // `pinhole measure` with the settings the live measurement used, taken from its report.
 json measure_json(const std::string& stack_path, const json& live, const std::string& extra = "") {
   const json& s = live["settings"];
-  std::string options = " --min-object-um3 " + s["min_object_um3"].dump() + " --prefilter " +
-                        s["prefilter"].get<std::string>() + " --auto-iso-stride " + s["auto_iso_stride"].dump();
-  if (s["prefilter"] == "gaussian-3d") {
-    const auto& g = s["gaussian_sigma_um"];
-    options += " --gaussian-sigma-um " + g[0].dump() + "," + g[1].dump() + "," + g[2].dump();
-  }
-  if (!s["blur_sigma_um"].is_null()) {
-    const auto& b = s["blur_sigma_um"];
-    options += " --blur-sigma-um " + b[0].dump() + "," + b[1].dump() + "," + b[2].dump();
-  }
+  const std::string options = " --min-object-um3 " + s["min_object_um3"].dump() + " --auto-iso-stride " +
+                              s["auto_iso_stride"].dump() + pinhole::test::prefilter_and_blur_options(s);
   const auto r = run_command(kPinhole + " measure --json" + options + extra + " " + stack_path);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return r.exit_code == 0 ? json::parse(r.out) : json();

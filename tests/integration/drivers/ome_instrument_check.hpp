@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "measure_options.hpp"
 #include "run_command.hpp"
 
 namespace pinhole::test {
@@ -30,16 +31,8 @@ inline nlohmann::json ome_instrument_of(const std::filesystem::path& stack, cons
 inline nlohmann::json measure_like_live(const std::string& pinhole, const std::filesystem::path& stack,
                                         const nlohmann::json& report) {
   const nlohmann::json& s = report["settings"];
-  std::string options = " --iso " + s["iso"].dump() + " --min-object-um3 " + s["min_object_um3"].dump() +
-                        " --prefilter " + s["prefilter"].get<std::string>();
-  if (s["prefilter"] == "gaussian-3d") {
-    const auto& g = s["gaussian_sigma_um"];
-    options += " --gaussian-sigma-um " + g[0].dump() + "," + g[1].dump() + "," + g[2].dump();
-  }
-  if (!s["blur_sigma_um"].is_null()) {
-    const auto& b = s["blur_sigma_um"];
-    options += " --blur-sigma-um " + b[0].dump() + "," + b[1].dump() + "," + b[2].dump();
-  }
+  const std::string options = " --iso " + s["iso"].dump() + " --min-object-um3 " + s["min_object_um3"].dump() +
+                              pinhole::test::prefilter_and_blur_options(s);
   const auto r = run_command(pinhole + " measure --json" + options + " " + stack.string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
