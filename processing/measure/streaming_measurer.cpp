@@ -487,12 +487,12 @@ struct StreamingMeasurer::Impl {
     const double h[3] = {grid.pixel_x_um, grid.pixel_y_um, dz};
     const double sigma[3] = {sg[0], sg[1], sg[2]};
     double var = 0.5 * (iso_estimate->background_variance + iso_estimate->plateau_variance);
-    for (int i = 0; i < 3; ++i) var *= h[i] / (2 * std::sqrt(3.14159265358979323846) * sigma[i]);
+    for (int i = 0; i < 3; ++i) var *= h[i] / (2 * std::sqrt(std::numbers::pi) * sigma[i]);
     Roughness r;
     for (int i = 0; i < 3; ++i) r.d[i] = var / (2 * sigma[i] * sigma[i]);
     r.sigma2 = *blur_variance;
     r.sigma2[2] += sigma[2] * sigma[2];
-    r.scale = 3.14159265358979323846 / (contrast * contrast);
+    r.scale = std::numbers::pi / (contrast * contrast);
     roughness = r;
   }
 
