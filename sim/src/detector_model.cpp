@@ -58,51 +58,31 @@ double DetectorModel::frame_time_s(const drivers::DetectorSettings& s) const {
 void DetectorModel::digitize(const std::vector<float>& expected, const drivers::DetectorSettings& s,
                              std::uint64_t noise_key, std::vector<std::uint8_t>& pixels) const {
   const bool wide = s.format == drivers::PixelFormat::Mono16;
-  const double max_value = wide ? 65535.0 : 255.0;
-  const double gain = adu_per_photon(s);
-  const double read_noise = params_.read_noise_adu * (wide ? 256.0 : 1.0);
-  const double dark = params_.dark_counts_per_s * 1e-6 * dwell_us(s);
-  const double excess = params_.excess_noise_factor - 1.0;
-  pixels.assign(expected.size() * (wide ? 2 : 1), 0);
-  double last_mean = -1.0, last_exp = 1.0;
-  auto electrons_to_adu = [&](CounterRng& rng, double expected_photons) {
-    const double mean = std::max(0.0, expected_photons) + dark;
-    long long n;
-    if (mean < 12.0) {
-      if (mean != last_mean) {  // background pixels share one mean: reuse its exp
-        last_mean = mean;
-        last_exp = std::exp(-mean);
-      }
-      n = rng.poisson_small(mean, last_exp);
-    } else {
-      n = rng.poisson(mean);
-    }
-    if (n == 0) return 0.0;
-    const double electrons = static_cast<double>(n);
-    return excess > 0 ? gain * excess * rng.gamma(electrons / excess) : gain * electrons;
-  };
-  auto store = [&](std::size_t i, double value) {
-    value = std::clamp(std::round(value), 0.0, max_value);
-    if (wide) {
-      const auto v = static_cast<std::uint16_t>(value);
+  const int max_value = wide ? 65535 : 255;
+  PixelNoise noise(*this, s);
+  pixels.resize(expected.size() * (wide ? 2 : 1));
+  // Every pixel draws from its own stream, keyed by the pixel's index: its noise
+  // depends on nothing else (not on the order of rendering, nor on threads).
+  // Background pixels share one mean: PixelNoise keeps its exp(-mean).
+  if (wide) {
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      CounterRng rng(combine(noise_key, i));
+      const auto v = static_cast<std::uint16_t>(adc_round(noise.sample(rng, expected[i]), max_value));
       std::memcpy(pixels.data() + 2 * i, &v, 2);
-    } else {
-      pixels[i] = static_cast<std::uint8_t>(value);
     }
-  };
-  // Pixels go in pairs so one Box-Muller draw gives both their read noise.
-  for (std::size_t i = 0; i < expected.size(); i += 2) {
-    CounterRng rng(combine(noise_key, i));
-    double noise_a = 0.0, noise_b = 0.0;
-    if (read_noise > 0) {
-      const double r = read_noise * std::sqrt(-2.0 * std::log(rng.uniform()));
-      const double angle = 2.0 * M_PI * rng.uniform();
-      noise_a = r * std::cos(angle);
-      noise_b = r * std::sin(angle);
+  } else {
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      CounterRng rng(combine(noise_key, i));
+      pixels[i] = static_cast<std::uint8_t>(adc_round(noise.sample(rng, expected[i]), max_value));
     }
-    store(i, s.offset + electrons_to_adu(rng, expected[i]) + noise_a);
-    if (i + 1 < expected.size()) store(i + 1, s.offset + electrons_to_adu(rng, expected[i + 1]) + noise_b);
   }
 }
+
+DetectorModel::PixelNoise::PixelNoise(const DetectorModel& model, const drivers::DetectorSettings& s)
+    : offset_(s.offset),
+      gain_(model.adu_per_photon(s)),
+      read_noise_(model.params().read_noise_adu * (s.format == drivers::PixelFormat::Mono16 ? 256.0 : 1.0)),
+      dark_(model.params().dark_counts_per_s * 1e-6 * model.dwell_us(s)),
+      excess_(model.params().excess_noise_factor - 1.0) {}
 
 }  // namespace pinhole::sim

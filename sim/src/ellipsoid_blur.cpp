@@ -19,26 +19,85 @@ const QuadratureRule& exact_rule() {
   return rule;
 }
 
+// erf(x) from a table of Taylor expansions: nodes every 1/32 on [0, 6], each
+// with erf's first eight Taylor coefficients there (erf^(m)(x) = (2/sqrt(pi))
+// (-1)^(m-1) H_(m-1)(x) exp(-x^2), H the physicists' Hermite polynomials), so
+// |x - node| <= 1/64 and the degree-7 remainder is below 1e-16: within a few
+// units in the last place of std::erf, at a fraction of its cost (no exp, no
+// division, no branch but the range). Beyond 6, erf is 1 in double precision.
+class ErfTable {
+ public:
+  static constexpr int kPerUnit = 32;
+  static constexpr int kNodes = 6 * kPerUnit + 1;
+  static constexpr int kTerms = 8;
+
+  ErfTable() {
+    for (int k = 0; k < kNodes; ++k) {
+      const double x = static_cast<double>(k) / kPerUnit;
+      double* c = coefficients_ + k * kTerms;
+      c[0] = std::erf(x);
+      // H_0 = 1, H_1 = 2x, H_(n+1) = 2x H_n - 2n H_(n-1).
+      const double g = 2.0 / std::sqrt(M_PI) * std::exp(-x * x);
+      double h_prev = 0.0, h = 1.0, factorial = 1.0;
+      for (int m = 1; m < kTerms; ++m) {
+        factorial *= m;
+        c[m] = ((m - 1) % 2 == 0 ? 1.0 : -1.0) * g * h / factorial;
+        const double h_next = 2.0 * x * h - 2.0 * (m - 1) * h_prev;
+        h_prev = h;
+        h = h_next;
+      }
+    }
+  }
+
+  double operator()(double x) const {
+    const double a = std::abs(x);
+    if (!(a < 6.0)) return std::isnan(x) ? x : (x < 0 ? -1.0 : 1.0);
+    const int k = static_cast<int>(a * kPerUnit + 0.5);
+    const double d = a - static_cast<double>(k) * (1.0 / kPerUnit);
+    const double* c = coefficients_ + k * kTerms;
+    // Estrin's scheme: shorter dependency chains than Horner.
+    const double d2 = d * d, d4 = d2 * d2;
+    const double v = (c[0] + c[1] * d) + (c[2] + c[3] * d) * d2 +
+                     ((c[4] + c[5] * d) + (c[6] + c[7] * d) * d2) * d4;
+    return x < 0 ? -v : v;
+  }
+
+ private:
+  alignas(64) double coefficients_[kNodes * kTerms];
+};
+
+const ErfTable& erf_table() {
+  static const ErfTable table;
+  return table;
+}
+
 // E[Phi(delta - (k1 a^2 + k2 b^2)/2)] - E[Phi(delta - h (a^2 + b^2)/2)], h = (k1 + k2)/2,
 // over standard normal a, b: how much a paraboloid with principal curvatures k1, k2
 // (in units of 1/sigma) differs from the umbilic one with the same mean curvature.
 double anisotropy_correction(double delta, double k1, double k2) {
   // 10-point Gauss-Hermite (probabilists'), symmetric: nodes and weights for x >= 0.
-  static constexpr double x[5] = {0.4849357075154977, 1.465989094391158, 2.484325841638955,
-                                  3.581823483551927, 4.859462828332312};
+  static constexpr double x2[5] = {0.4849357075154977 * 0.4849357075154977,
+                                   1.465989094391158 * 1.465989094391158,
+                                   2.484325841638955 * 2.484325841638955,
+                                   3.581823483551927 * 3.581823483551927,
+                                   4.859462828332312 * 4.859462828332312};
   static constexpr double w[5] = {0.3446423349320191, 0.1354837029802677, 0.01911158050077029,
                                   7.58070934312218e-4, 4.310652630718287e-6};
+  const ErfTable& erf = erf_table();
   const double h = 0.5 * (k1 + k2);
+  // Phi(t) = (1 + erf(t / sqrt 2)) / 2; the 1/2s cancel in the difference.
+  const double d = delta * M_SQRT1_2, c1 = 0.5 * k1 * M_SQRT1_2, c2 = 0.5 * k2 * M_SQRT1_2,
+               ch = 0.5 * h * M_SQRT1_2;
   double sum = 0.0;
   for (int i = 0; i < 5; ++i) {
-    for (int j = 0; j < 5; ++j) {
-      const double a2 = x[i] * x[i], b2 = x[j] * x[j];
-      const double aniso = delta - 0.5 * (k1 * a2 + k2 * b2);
-      const double umbilic = delta - 0.5 * h * (a2 + b2);
-      sum += w[i] * w[j] * 0.5 * (std::erf(aniso / std::sqrt(2.0)) - std::erf(umbilic / std::sqrt(2.0)));
-    }
+    double row = 0.0;
+    for (int j = 0; j < 5; ++j) row += w[j] * erf(d - c1 * x2[i] - c2 * x2[j]);
+    // The umbilic term depends on a^2 + b^2 only: (i, j) and (j, i) agree.
+    double umbilic = w[i] * erf(d - ch * (x2[i] + x2[i]));
+    for (int j = i + 1; j < 5; ++j) umbilic += 2.0 * w[j] * erf(d - ch * (x2[i] + x2[j]));
+    sum += w[i] * (row - umbilic);
   }
-  return 4.0 * sum;  // the four sign quadrants of (a, b)
+  return 2.0 * sum;  // the four sign quadrants of (a, b), times the 1/2 of Phi
 }
 }  // namespace
 

@@ -10,12 +10,14 @@
 // units; a Mono16 frame digitises the same signal 256 times finer (G and the read
 // noise scale by 256, the offset is in the output's own units).
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/detector.hpp"
+#include "pinhole/sim/rng.hpp"
 
 namespace pinhole::sim {
 
@@ -60,6 +62,47 @@ class DetectorModel {
   // Noise is a pure function of `noise_key` and the pixel index.
   void digitize(const std::vector<float>& expected_photons, const drivers::DetectorSettings& s,
                 std::uint64_t noise_key, std::vector<std::uint8_t>& pixels) const;
+
+  // One pixel's signal before the ADC rounds and clips it, in output ADU:
+  //   offset + G * excess * Gamma(n / excess) (0 when n = 0) + read_noise * N(0, 1),
+  // n ~ Poisson(expected photons + dark counts), excess = F - 1 (F = 1: G * n).
+  // Draws, in this order, from `rng`: the Poisson count, the gain's gamma, the
+  // read noise. digitize() gives each pixel a stream of its own.
+  class PixelNoise {
+   public:
+    PixelNoise(const DetectorModel& model, const drivers::DetectorSettings& s);
+    double sample(CounterRng& rng, double expected_photons) {
+      const double mean = (expected_photons > 0.0 ? expected_photons : 0.0) + dark_;
+      long long n;
+      if (mean < 12.0) {
+        if (mean != last_mean_) {  // background pixels share one mean: reuse its exp
+          last_mean_ = mean;
+          last_exp_ = std::exp(-mean);
+        }
+        n = rng.poisson_small(mean, last_exp_);
+      } else {
+        n = rng.poisson(mean);
+      }
+      double value = offset_;
+      if (n > 0) {
+        const double electrons = static_cast<double>(n);
+        value += excess_ > 0.0 ? gain_ * excess_ * rng.gamma(electrons / excess_) : gain_ * electrons;
+      }
+      if (read_noise_ > 0.0) value += read_noise_ * rng.ziggurat_normal();
+      return value;
+    }
+
+   private:
+    double offset_, gain_, read_noise_, dark_, excess_;
+    double last_mean_ = -1.0, last_exp_ = 1.0;
+  };
+
+  // The ADC: rounds half away from zero and clips to [0, max_value].
+  static int adc_round(double value, int max_value) {
+    if (!(value >= 0.5)) return 0;  // also NaN
+    if (value >= static_cast<double>(max_value)) return max_value;
+    return static_cast<int>(value + 0.5);  // value + 0.5 >= 1: truncation is floor
+  }
 
  private:
   DetectorModelParams params_;

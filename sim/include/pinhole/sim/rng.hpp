@@ -28,21 +28,58 @@ constexpr std::uint64_t hash_text(std::string_view text) {
   return h;
 }
 
+namespace detail {
+// The 256-layer ziggurat of exp(-x^2/2) (sim/tools/ziggurat_tables.py): layer
+// i < 256 is [0, kZigX[i]] x [kZigF[i], kZigF[i+1]]; layer 0 is the base strip,
+// whose part beyond kZigX[1] = R stands for the tail.
+extern const double kZigX[257];
+extern const double kZigF[257];
+}  // namespace detail
+
 class CounterRng {
  public:
   explicit CounterRng(std::uint64_t key) : key_(key) {}
   std::uint64_t next_u64() { return mix64(key_ + 0xD1B54A32D192ED03ull * ++counter_); }
   // Uniform in (0, 1): never exactly 0, so log() is safe.
   double uniform() { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
+  // Standard normal by Box-Muller (two uniforms, a log and a cosine). The
+  // specimen's and the stage's draws use it, so seeded geometry stays as it was.
   double normal();
+  // Standard normal by the ziggurat (Marsaglia and Tsang 2000), exact: 98.5 % of
+  // draws take one 64-bit value and no transcendental function. The layer comes
+  // from bits 0-7, the sign from bit 8, the abscissa from bits 11-63 (disjoint
+  // bits, so the layer and the position in it are independent).
+  double ziggurat_normal() {
+    const std::uint64_t bits = next_u64();
+    const unsigned layer = static_cast<unsigned>(bits & 0xFF);
+    const double x = (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53 * detail::kZigX[layer];
+    if (x < detail::kZigX[layer + 1]) return (bits & 0x100) ? -x : x;
+    return ziggurat_edge(layer, x, (bits & 0x100) != 0);
+  }
   // Exact Poisson variate: inversion for small means, PTRS (Hoermann 1993) above.
   long long poisson(double mean);
   // The same for mean < 12 with exp(-mean) precomputed by the caller.
-  long long poisson_small(double mean, double exp_minus_mean);
-  // Gamma(shape, 1) for shape >= 1 (Marsaglia and Tsang 2000).
+  long long poisson_small(double mean, double exp_minus_mean) {
+    // Sequential search of the cumulative distribution: one uniform per draw.
+    double p = exp_minus_mean;
+    double cumulative = p;
+    const double u = uniform();
+    long long k = 0;
+    while (u > cumulative && k < 1000) {
+      ++k;
+      p *= mean / static_cast<double>(k);
+      cumulative += p;
+    }
+    return k;
+  }
+  // Gamma(shape, 1) for shape >= 1 (Marsaglia and Tsang 2000; its normals from
+  // the ziggurat).
   double gamma(double shape);
 
  private:
+  // The ziggurat's rare cases: a point of a layer's wedge, or the tail.
+  double ziggurat_edge(unsigned layer, double x, bool negative);
+
   std::uint64_t key_;
   std::uint64_t counter_ = 0;
 };
