@@ -10,10 +10,15 @@
 // units; a Mono16 frame digitises the same signal 256 times finer (G and the read
 // noise scale by 256, the offset is in the output's own units).
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/detector.hpp"
@@ -97,11 +102,16 @@ class DetectorModel {
     double last_mean_ = -1.0, last_exp_ = 1.0;
   };
 
-  // The ADC: rounds half away from zero and clips to [0, max_value].
+  // The ADC: rounds half up and clips to [0, max_value] (NaN gives 0). Without
+  // branches: with read noise, which side of 0 a dark pixel falls is a coin toss.
   static int adc_round(double value, int max_value) {
-    if (!(value >= 0.5)) return 0;  // also NaN
-    if (value >= static_cast<double>(max_value)) return max_value;
-    return static_cast<int>(value + 0.5);  // value + 0.5 >= 1: truncation is floor
+#if defined(__SSE2__)
+    __m128d v = _mm_max_sd(_mm_set_sd(value + 0.5), _mm_setzero_pd());  // NaN: the 0
+    v = _mm_min_sd(v, _mm_set_sd(static_cast<double>(max_value)));
+    return _mm_cvttsd_si32(v);
+#else
+    return static_cast<int>(std::min(std::max(0.0, value + 0.5), static_cast<double>(max_value)));
+#endif
   }
 
  private:

@@ -3,6 +3,7 @@
 // so a plane's noise depends only on what identifies that exposure, never on how
 // many planes were rendered before it or in which order.
 
+#include <bit>
 #include <cstdint>
 #include <string_view>
 
@@ -53,7 +54,10 @@ class CounterRng {
     const std::uint64_t bits = next_u64();
     const unsigned layer = static_cast<unsigned>(bits & 0xFF);
     const double x = (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53 * detail::kZigX[layer];
-    if (x < detail::kZigX[layer + 1]) return (bits & 0x100) ? -x : x;
+    if (x < detail::kZigX[layer + 1]) [[likely]] {
+      // Bit 8 into the sign bit: a branch here would be mispredicted half the time.
+      return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ ((bits & 0x100) << 55));
+    }
     return ziggurat_edge(layer, x, (bits & 0x100) != 0);
   }
   // Exact Poisson variate: inversion for small means, PTRS (Hoermann 1993) above.
