@@ -7,6 +7,7 @@ pinhole_add_test(pinhole_sim_tests
     blur_test.cpp
     devices_test.cpp
     faults_test.cpp
+    noise_test.cpp
     physics_test.cpp
     specimen_test.cpp
     truth_test.cpp
