@@ -10,3 +10,7 @@ pinhole_add_test(processing_measure_accuracy_sweep_test
 # (docs/measurement.md, Accuracy), run by hand.
 add_executable(processing_measure_accuracy_diagnosis ../measure_accuracy_diagnosis.cpp)
 target_link_libraries(processing_measure_accuracy_diagnosis PRIVATE pinhole_processing_test_support)
+# Not a test: how much the blurred rim could tell about the contrast, on the
+# same row (docs/measurement.md, Accuracy), run by hand.
+add_executable(processing_measure_rim_information_diagnosis ../measure_rim_information_diagnosis.cpp)
+target_link_libraries(processing_measure_rim_information_diagnosis PRIVATE pinhole_processing_test_support)
