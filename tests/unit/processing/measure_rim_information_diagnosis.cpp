@@ -12,6 +12,11 @@
 //             has to hold the blur halo), V the measured (blur-corrected)
 //             volume, 4 fixed-point iterations from the interior's C;
 //   blend     C = the mean of interior and selfcons;
+//   gradient  C from the steps of the smoothed data across the iso with the
+//             blur known (gradient_contrast(); no shape needed);
+//   grad+int  C = the mean of gradient and interior (nearly independent);
+//   g+i,unb   the same with the gradient's noise-free bias divided out, known
+//             only from the phantom: what a model of that bias could reach;
 // and the volume error's noise share at other levels B + a C (the interior's
 // C), as measured minus noise-free at the true 10 + 240 a: how much a level
 // below half-maximum would cut the contrast's leverage (a != 1/2 would need a
@@ -19,8 +24,10 @@
 //
 //   build/tests/unit/processing/accuracy/processing_measure_rim_information_diagnosis
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <optional>
 #include <random>
 #include <vector>
@@ -62,6 +69,84 @@ struct Summary {
                 std::sqrt(std::max(0.0, sum2 / n - mean * mean)), n);
   }
 };
+
+
+// The contrast from the smoothed data's steps across the iso, with the blur
+// known: a grid edge along axis i crossing the iso of a planar edge (normal n,
+// sigma_n^2 = n^T Sigma n, Sigma = the PSF's plus the smoothing's) at a
+// uniform offset steps on average by C g(h |n_i| / sigma_n),
+// g(r) = 2 Phi(r) - 1 + 2 (phi(r) - phi(0)) / r; C = sum |step| / sum g, the
+// normal from the smoothed data's central differences, 3 fixed-point
+// iterations of the level. Planar model: on a curved object the gradient at
+// the half-maximum is lower (a ball of radius R under an isotropic blur sigma:
+// by sigma^2 / (2 R^2)), which is not modelled here. A plain sampled Gaussian
+// (sigma 0.25 um, the measurer's default), not the measurer's smoother.
+double gradient_contrast(const Phantom& ph, double b, double c0, double step_z) {
+  const int W = ph.grid.width, H = ph.grid.height, D = ph.grid.depth;
+  const std::size_t plane = std::size_t(W) * H;
+  const double hs[3] = {ph.grid.pixel_x_um, ph.grid.pixel_y_um, step_z};
+  std::vector<double> S(plane * D), T(S.size());
+  for (int k = 0; k < D; ++k)
+    for (std::size_t p = 0; p < plane; ++p) S[k * plane + p] = ph.slices16[k][p];
+  const int dims[3] = {W, H, D};
+  const std::size_t strides[3] = {1, std::size_t(W), plane};
+  const double sg = 0.25;
+  for (int ax = 0; ax < 3; ++ax) {
+    const double sv = sg / hs[ax];
+    const int rad = int(std::ceil(4 * sv));
+    std::vector<double> kw(2 * rad + 1);
+    double ks = 0;
+    for (int j = -rad; j <= rad; ++j) ks += kw[j + rad] = std::exp(-0.5 * j * j / (sv * sv));
+    for (double& x : kw) x /= ks;
+    for (std::size_t at = 0; at < S.size(); ++at) {
+      const int c = int((at / strides[ax]) % std::size_t(dims[ax]));
+      double acc = 0;
+      for (int j = -rad; j <= rad; ++j) {
+        const int cc = std::clamp(c + j, 0, dims[ax] - 1);
+        acc += kw[j + rad] * S[at + (long(cc) - c) * long(strides[ax])];
+      }
+      T[at] = acc;
+    }
+    S.swap(T);
+  }
+  double var[3];
+  for (int i = 0; i < 3; ++i) var[i] = ph.blur_sigma_um[i] * ph.blur_sigma_um[i] + sg * sg;
+  auto Phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  auto phi = [](double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi); };
+  auto grad = [&](std::size_t at, double* g) {
+    for (int i = 0; i < 3; ++i) g[i] = (S[at + strides[i]] - S[at - strides[i]]) / (2 * hs[i]);
+  };
+  double c = c0;
+  for (int it = 0; it < 3; ++it) {
+    const double t = b + 0.5 * c;
+    double num = 0, den = 0;
+    for (int k = 2; k + 2 < D; ++k)
+      for (int y = 2; y + 2 < H; ++y)
+        for (int x = 2; x + 2 < W; ++x) {
+          const std::size_t at = k * plane + std::size_t(y) * W + x;
+          for (int i = 0; i < 3; ++i) {
+            const double s0 = S[at], s1 = S[at + strides[i]];
+            if ((s0 - t) * (s1 - t) >= 0) continue;
+            double g0[3], g1[3], g[3], gg = 0;
+            grad(at, g0);
+            grad(at + strides[i], g1);
+            for (int j = 0; j < 3; ++j) {
+              g[j] = 0.5 * (g0[j] + g1[j]);
+              gg += g[j] * g[j];
+            }
+            if (!(gg > 0)) continue;
+            double sn2 = 0;
+            for (int j = 0; j < 3; ++j) sn2 += g[j] * g[j] / gg * var[j];
+            const double r = hs[i] * std::abs(g[i]) / std::sqrt(gg) / std::sqrt(sn2);
+            if (r < 0.05) continue;  // an edge nearly in the surface: no step to speak of
+            num += std::abs(s1 - s0);
+            den += 2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r;
+          }
+        }
+    c = num / den;
+  }
+  return c;
+}
 
 }  // namespace
 
@@ -112,6 +197,28 @@ int main() {
                             volume_error(ph, e, b + 0.5 * c_shape), dv_self,
                             volume_error(ph, e, b + 0.25 * (c_interior + c_self))};
       for (int i = 0; i < 4; ++i) fits[i].add(dv[i]);
+      {
+        static Summary gs{"gradient"};
+        const double cg0 = gradient_contrast(clean, 10, 240, row.step_z_um);
+        const double cg = gradient_contrast(ph, b, c_interior, row.step_z_um);
+        const double dvg = volume_error(ph, e, b + 0.5 * cg);
+        // Averaged with the interior's (the two are nearly independent); and
+        // the same with the gradient's noise-free bias taken out (known only
+        // from the phantom: what a model of that bias could reach).
+        const double dvm = volume_error(ph, e, b + 0.25 * (cg + c_interior));
+        const double dvo = volume_error(ph, e, b + 0.25 * (cg * 240 / cg0 + c_interior));
+        static Summary ms{"grad+int"}, os{"g+i,unb"};
+        gs.add(dvg);
+        ms.add(dvm);
+        os.add(dvo);
+        std::printf("GR clean C %.2f noisy C %.2f (interior %.2f) dV %+.3f mean %+.3f unbiased %+.3f\n",
+                    cg0, cg, c_interior, dvg, dvm, dvo);
+        if (centre == 7 && orientation == 7) {
+          gs.print();
+          ms.print();
+          os.print();
+        }
+      }
       std::printf("%d.%d | %+.3f %+.3f %+.3f %+.3f |", centre, orientation, dv[0], dv[1], dv[2], dv[3]);
       for (int j = 0; j < 4; ++j) {
         const double share = volume_error(ph, e, b + levels[j] * c_interior) -
