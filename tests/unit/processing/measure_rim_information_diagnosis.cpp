@@ -17,6 +17,8 @@
 //   grad+int  C = the mean of gradient and interior (nearly independent);
 //   g+i,unb   the same with the gradient's noise-free bias divided out, known
 //             only from the phantom: what a model of that bias could reach;
+//   g(H)+int  grad+int with the ball's curvature reduction of the gradient
+//             (1 - sigma_n^2 H^2 / 2, H from the smoothed level set per edge);
 // and the volume error's noise share at other levels B + a C (the interior's
 // C), as measured minus noise-free at the true 10 + 240 a: how much a level
 // below half-maximum would cut the contrast's leverage (a != 1/2 would need a
@@ -79,9 +81,10 @@ struct Summary {
 // normal from the smoothed data's central differences, 3 fixed-point
 // iterations of the level. Planar model: on a curved object the gradient at
 // the half-maximum is lower (a ball of radius R under an isotropic blur sigma:
-// by sigma^2 / (2 R^2)), which is not modelled here. A plain sampled Gaussian
+// by sigma^2 / (2 R^2)); curvature = true divides that out per edge. A plain sampled Gaussian
 // (sigma 0.25 um, the measurer's default), not the measurer's smoother.
-double gradient_contrast(const Phantom& ph, double b, double c0, double step_z) {
+double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
+                         bool curvature = false) {
   const int W = ph.grid.width, H = ph.grid.height, D = ph.grid.depth;
   const std::size_t plane = std::size_t(W) * H;
   const double hs[3] = {ph.grid.pixel_x_um, ph.grid.pixel_y_um, step_z};
@@ -139,8 +142,33 @@ double gradient_contrast(const Phantom& ph, double b, double c0, double step_z) 
             for (int j = 0; j < 3; ++j) sn2 += g[j] * g[j] / gg * var[j];
             const double r = hs[i] * std::abs(g[i]) / std::sqrt(gg) / std::sqrt(sn2);
             if (r < 0.05) continue;  // an edge nearly in the surface: no step to speak of
+            double factor = 1;
+            if (curvature) {
+              // The ball's reduction 1 - sigma_n^2 H^2 / 2 with H from the level
+              // set at the edge: 2 H = -(tr Hs - n Hs n) / |g| (convex > 0).
+              double tr = 0, nhn = 0;
+              for (int a = 0; a < 3; ++a) {
+                for (int c2 = 0; c2 < 3; ++c2) {
+                  double hab = 0;
+                  for (std::size_t end : {at, at + strides[i]}) {
+                    if (a == c2) {
+                      hab += (S[end + strides[a]] - 2 * S[end] + S[end - strides[a]]) / (hs[a] * hs[a]);
+                    } else {
+                      hab += (S[end + strides[a] + strides[c2]] - S[end + strides[a] - strides[c2]] -
+                              S[end - strides[a] + strides[c2]] + S[end - strides[a] - strides[c2]]) /
+                             (4 * hs[a] * hs[c2]);
+                    }
+                  }
+                  hab *= 0.5;
+                  if (a == c2) tr += hab;
+                  nhn += g[a] * hab * g[c2] / gg;
+                }
+              }
+              const double h_mean = -0.5 * (tr - nhn) / std::sqrt(gg);
+              factor = 1 - 0.5 * sn2 * h_mean * h_mean;
+            }
             num += std::abs(s1 - s0);
-            den += 2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r;
+            den += factor * (2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r);
           }
         }
     c = num / den;
@@ -200,6 +228,14 @@ int main() {
       {
         static Summary gs{"gradient"};
         const double cg0 = gradient_contrast(clean, 10, 240, row.step_z_um);
+        const double cgc = gradient_contrast(clean, 10, 240, row.step_z_um, true);
+        const double cgk = gradient_contrast(ph, b, c_interior, row.step_z_um, true);
+        const double dvk = volume_error(ph, e, b + 0.25 * (cgk + c_interior));
+        static Summary ks{"g(H)+int"};
+        ks.add(dvk);
+        std::printf("GRC clean C %.2f curvature-corrected %.2f noisy %.2f dV (with interior) %+.3f\n", cg0,
+                    cgc, cgk, dvk);
+        if (centre == 7 && orientation == 7) ks.print();
         const double cg = gradient_contrast(ph, b, c_interior, row.step_z_um);
         const double dvg = volume_error(ph, e, b + 0.5 * cg);
         // Averaged with the interior's (the two are nearly independent); and
