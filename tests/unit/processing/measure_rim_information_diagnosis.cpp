@@ -83,8 +83,8 @@ struct Summary {
 // the half-maximum is lower (a ball of radius R under an isotropic blur sigma:
 // by sigma^2 / (2 R^2)); curvature = true divides that out per edge. A plain sampled Gaussian
 // (sigma 0.25 um, the measurer's default), not the measurer's smoother.
-double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
-                         bool curvature = false) {
+// The 16-bit data smoothed by a sampled Gaussian of sigma_um per axis.
+std::vector<double> smoothed(const Phantom& ph, double step_z, double sigma_um) {
   const int W = ph.grid.width, H = ph.grid.height, D = ph.grid.depth;
   const std::size_t plane = std::size_t(W) * H;
   const double hs[3] = {ph.grid.pixel_x_um, ph.grid.pixel_y_um, step_z};
@@ -93,9 +93,8 @@ double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
     for (std::size_t p = 0; p < plane; ++p) S[k * plane + p] = ph.slices16[k][p];
   const int dims[3] = {W, H, D};
   const std::size_t strides[3] = {1, std::size_t(W), plane};
-  const double sg = 0.25;
   for (int ax = 0; ax < 3; ++ax) {
-    const double sv = sg / hs[ax];
+    const double sv = sigma_um / hs[ax];
     const int rad = int(std::ceil(4 * sv));
     std::vector<double> kw(2 * rad + 1);
     double ks = 0;
@@ -112,12 +111,27 @@ double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
     }
     S.swap(T);
   }
+  return S;
+}
+
+// Normals and curvature from normals_from's smoothed data when given (the
+// noise-free phantom: is the noise's bias in the normals or in the steps?),
+// else from ph's; steps always from ph's.
+double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
+                         bool curvature = false, const Phantom* normals_from = nullptr) {
+  const int W = ph.grid.width, H = ph.grid.height, D = ph.grid.depth;
+  const std::size_t plane = std::size_t(W) * H;
+  const double hs[3] = {ph.grid.pixel_x_um, ph.grid.pixel_y_um, step_z};
+  const std::size_t strides[3] = {1, std::size_t(W), plane};
+  const double sg = 0.25;
+  const std::vector<double> S = smoothed(ph, step_z, sg);
+  const std::vector<double> N = normals_from ? smoothed(*normals_from, step_z, sg) : S;
   double var[3];
   for (int i = 0; i < 3; ++i) var[i] = ph.blur_sigma_um[i] * ph.blur_sigma_um[i] + sg * sg;
   auto Phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
   auto phi = [](double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi); };
   auto grad = [&](std::size_t at, double* g) {
-    for (int i = 0; i < 3; ++i) g[i] = (S[at + strides[i]] - S[at - strides[i]]) / (2 * hs[i]);
+    for (int i = 0; i < 3; ++i) g[i] = (N[at + strides[i]] - N[at - strides[i]]) / (2 * hs[i]);
   };
   double c = c0;
   for (int it = 0; it < 3; ++it) {
@@ -152,10 +166,10 @@ double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
                   double hab = 0;
                   for (std::size_t end : {at, at + strides[i]}) {
                     if (a == c2) {
-                      hab += (S[end + strides[a]] - 2 * S[end] + S[end - strides[a]]) / (hs[a] * hs[a]);
+                      hab += (N[end + strides[a]] - 2 * N[end] + N[end - strides[a]]) / (hs[a] * hs[a]);
                     } else {
-                      hab += (S[end + strides[a] + strides[c2]] - S[end + strides[a] - strides[c2]] -
-                              S[end - strides[a] + strides[c2]] + S[end - strides[a] - strides[c2]]) /
+                      hab += (N[end + strides[a] + strides[c2]] - N[end + strides[a] - strides[c2]] -
+                              N[end - strides[a] + strides[c2]] + N[end - strides[a] - strides[c2]]) /
                              (4 * hs[a] * hs[c2]);
                     }
                   }
@@ -231,6 +245,9 @@ int main() {
         const double cgc = gradient_contrast(clean, 10, 240, row.step_z_um, true);
         const double cgk = gradient_contrast(ph, b, c_interior, row.step_z_um, true);
         const double dvk = volume_error(ph, e, b + 0.25 * (cgk + c_interior));
+        const double cgn = gradient_contrast(ph, b, c_interior, row.step_z_um, false, &clean);
+        const double cgkn = gradient_contrast(ph, b, c_interior, row.step_z_um, true, &clean);
+        std::printf("GRN noisy, noise-free normals: planar %.2f curvature-reduced %.2f\n", cgn, cgkn);
         static Summary ks{"g(H)+int"};
         ks.add(dvk);
         std::printf("GRC clean C %.2f curvature-corrected %.2f noisy %.2f dV (with interior) %+.3f\n", cg0,
