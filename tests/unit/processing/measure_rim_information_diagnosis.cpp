@@ -118,7 +118,8 @@ std::vector<double> smoothed(const Phantom& ph, double step_z, double sigma_um) 
 // noise-free phantom: is the noise's bias in the normals or in the steps?),
 // else from ph's; steps always from ph's.
 double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
-                         bool curvature = false, const Phantom* normals_from = nullptr) {
+                         bool curvature = false, const Phantom* normals_from = nullptr,
+                         double noise_variance = 0) {
   const int W = ph.grid.width, H = ph.grid.height, D = ph.grid.depth;
   const std::size_t plane = std::size_t(W) * H;
   const double hs[3] = {ph.grid.pixel_x_um, ph.grid.pixel_y_um, step_z};
@@ -133,10 +134,19 @@ double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
   auto grad = [&](std::size_t at, double* g) {
     for (int i = 0; i < 3; ++i) g[i] = (N[at + strides[i]] - N[at - strides[i]]) / (2 * hs[i]);
   };
+  // The noise's share: on a linear profile with stationary noise, the steps
+  // of all crossing edges (the noise's extra crossings too) sum on average to
+  // (G h)^2 + v_d over G h each, v_d the variance of the smoothed noise's
+  // difference between neighbours along the axis: 2 var_s (1 - rho_i),
+  // rho_i = exp(-h_i^2 / (4 sigma_g^2)), var_s = v prod h_j / (2 sqrt(pi) sigma_g).
+  double var_s = noise_variance;
+  for (int j = 0; j < 3; ++j) var_s *= hs[j] / (2 * std::sqrt(std::numbers::pi) * sg);
+  double v_d[3];
+  for (int j = 0; j < 3; ++j) v_d[j] = 2 * var_s * (1 - std::exp(-hs[j] * hs[j] / (4 * sg * sg)));
   double c = c0;
   for (int it = 0; it < 3; ++it) {
     const double t = b + 0.5 * c;
-    double num = 0, den = 0;
+    double num = 0, den = 0, excess = 0;
     for (int k = 2; k + 2 < D; ++k)
       for (int y = 2; y + 2 < H; ++y)
         for (int x = 2; x + 2 < W; ++x) {
@@ -181,11 +191,14 @@ double gradient_contrast(const Phantom& ph, double b, double c0, double step_z,
               const double h_mean = -0.5 * (tr - nhn) / std::sqrt(gg);
               factor = 1 - 0.5 * sn2 * h_mean * h_mean;
             }
+            const double g_r = factor * (2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r);
             num += std::abs(s1 - s0);
-            den += factor * (2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r);
+            den += g_r;
+            excess += v_d[i] / g_r;
           }
         }
-    c = num / den;
+    // c den + excess / c = num
+    c = (num + std::sqrt(std::max(0.0, num * num - 4 * den * excess))) / (2 * den);
   }
   return c;
 }
@@ -248,6 +261,19 @@ int main() {
         const double cgn = gradient_contrast(ph, b, c_interior, row.step_z_um, false, &clean);
         const double cgkn = gradient_contrast(ph, b, c_interior, row.step_z_um, true, &clean);
         std::printf("GRN noisy, noise-free normals: planar %.2f curvature-reduced %.2f\n", cgn, cgkn);
+        const double nv = 0.5 * (est.background_variance + est.plateau_variance);
+        const double cgv = gradient_contrast(ph, b, c_interior, row.step_z_um, false, nullptr, nv);
+        const double cgkv = gradient_contrast(ph, b, c_interior, row.step_z_um, true, nullptr, nv);
+        const double dvv = volume_error(ph, e, b + 0.25 * (cgv + c_interior));
+        const double dvkv = volume_error(ph, e, b + 0.25 * (cgkv + c_interior));
+        static Summary vs{"gv+int"}, kvs{"g(H)v+int"};
+        vs.add(dvv);
+        kvs.add(dvkv);
+        std::printf("GRV noise share out: planar %.2f curvature-reduced %.2f dV %+.3f %+.3f\n", cgv, cgkv, dvv, dvkv);
+        if (centre == 7 && orientation == 7) {
+          vs.print();
+          kvs.print();
+        }
         static Summary ks{"g(H)+int"};
         ks.add(dvk);
         std::printf("GRC clean C %.2f curvature-corrected %.2f noisy %.2f dV (with interior) %+.3f\n", cg0,
