@@ -469,17 +469,10 @@ struct StreamingMeasurer::Impl {
       // The smoothed data are local means: the level between the mean
       // background and the plateau, clipped voxels restored to their mean.
       clip_level = bits == 8 ? 255.0f : 65535.0f;
-      // With the blur known, the contrast combines the interior's and the
-      // rim's (the steps across the iso), whose noise is nearly independent,
-      // weighted by their inverse variances.
+      // With the blur known, the contrast is the mean of the interior's and
+      // the rim's (the steps across the iso): nearly independent noise.
       double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
-      if (const auto c = rim_contrast()) {
-        const double var_interior = iso_estimate->plateau_variance / iso_estimate->plateau_count;
-        if (var_interior > 0 && c->variance > 0) {
-          const double wi = 1 / var_interior, wr = 1 / c->variance;
-          contrast = (wi * contrast + wr * c->contrast) / (wi + wr);
-        }
-      }
+      if (const auto c = rim_contrast()) contrast = 0.5 * (contrast + *c);
       iso = iso_estimate->background_mean + 0.5 * contrast;
       set_roughness(contrast);
     }
@@ -489,7 +482,7 @@ struct StreamingMeasurer::Impl {
   // (threshold/step_contrast.hpp), smoothed as the measurement smooths them;
   // nullopt without the blur, without smoothing or without crossings. Holds the
   // smoothed sample slices while it runs (the auto iso holds them anyway).
-  std::optional<threshold::StepContrast> rim_contrast() const {
+  std::optional<double> rim_contrast() const {
     const auto& sg = settings.gaussian_sigma_um;
     if (!settings.blur_sigma_um || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0)) return std::nullopt;
     const int n = samples_total();
@@ -532,9 +525,7 @@ struct StreamingMeasurer::Impl {
     in.background = iso_estimate->background_mean;
     in.start = iso_estimate->plateau_mean - iso_estimate->background_mean;
     const auto c = threshold::step_contrast(in);
-    if (!c || !(c->contrast > 0) || !std::isfinite(c->contrast) || !std::isfinite(c->variance)) {
-      return std::nullopt;
-    }
+    if (!c || !(*c > 0) || !std::isfinite(*c)) return std::nullopt;
     return c;
   }
 

@@ -304,7 +304,6 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
     est.note = "objects too thin for a clean plateau; used the Otsu classes";
   }
   est.plateau = median(plateau_h, plateau_n);
-  est.plateau_count = double(plateau_n);
   {
     double sum = 0;
     for (std::size_t v = 0; v < levels; ++v) sum += double(v) * double(background_h[v]);

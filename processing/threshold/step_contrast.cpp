@@ -1,11 +1,9 @@
 #include "threshold/step_contrast.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstddef>
 #include <numbers>
-#include <vector>
 
 namespace pinhole::processing::threshold {
 namespace {
@@ -20,7 +18,7 @@ double mean_step(double r) { return 2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r; 
 
 }  // namespace
 
-std::optional<StepContrast> step_contrast(const StepContrastInput& in) {
+std::optional<double> step_contrast(const StepContrastInput& in) {
   const auto& s = *in.slices;
   const auto& z = *in.z_um;
   const int w = in.width, h = in.height, d = int(s.size());
@@ -28,14 +26,10 @@ std::optional<StepContrast> step_contrast(const StepContrastInput& in) {
   const std::size_t sx = 1, sy = std::size_t(w);
   auto at = [&](int k, std::size_t p) { return double(s[std::size_t(k)][p]); };
   double c = in.start;
-  std::optional<StepContrast> out;
-  // Per block (8 x 8 pixels x 4 slices): sums of steps and expected steps.
-  const int bx = (w + 7) / 8, by = (h + 7) / 8, bz = (d + 3) / 4;
-  std::vector<std::array<double, 2>> blocks;
+  std::optional<double> out;
   for (int iteration = 0; iteration < 3; ++iteration) {
     const double t = in.background + 0.5 * c;
     double steps = 0, expected = 0, excess = 0;
-    blocks.assign(std::size_t(bx) * by * bz, {0.0, 0.0});
     // Gradient and Hessian of the smoothed data at (k, p), central differences.
     auto derivatives = [&](int k, std::size_t p, double g[3], double hs[3][3]) {
       const double hx = in.pixel_x_um, hy = in.pixel_y_um;
@@ -94,9 +88,6 @@ std::optional<StepContrast> step_contrast(const StepContrastInput& in) {
             if (!(g_r > 0)) continue;
             steps += std::abs(s1 - s0);
             expected += g_r;
-            auto& block = blocks[(std::size_t(k / 4) * by + std::size_t(y / 8)) * bx + std::size_t(x / 8)];
-            block[0] += std::abs(s1 - s0);
-            block[1] += g_r;
             // Noise: on a linear profile the steps of all crossing edges sum on
             // average to ((G h)^2 + v) / (G h), v the step noise's variance.
             excess += in.step_noise_variance[std::size_t(i)] / g_r;
@@ -108,9 +99,7 @@ std::optional<StepContrast> step_contrast(const StepContrastInput& in) {
     // c expected + excess / c = steps
     const double disc = steps * steps - 4 * expected * excess;
     c = (steps + std::sqrt(std::max(0.0, disc))) / (2 * expected);
-    double var = 0;
-    for (const auto& b : blocks) var += (b[0] - c * b[1]) * (b[0] - c * b[1]);
-    out = StepContrast{c, var / (expected * expected)};
+    out = c;
   }
   return out;
 }

@@ -25,16 +25,8 @@ struct StepContrastInput {
   double start = 0;       // the first C (the interior's)
 };
 
-struct StepContrast {
-  double contrast = 0;
-  // Its variance, from blocks of 8 x 8 pixels x 4 slices (larger than the
-  // smoothing's correlation) as independent samples: sum over blocks of
-  // (steps_b - C expected_b)^2 / (sum expected)^2.
-  double variance = 0;
-};
-
 // C from the steps |s1 - s0| of the grid edges that cross B + C/2 (3
 // fixed-point iterations of the level); nullopt without crossing edges.
-std::optional<StepContrast> step_contrast(const StepContrastInput& in);
+std::optional<double> step_contrast(const StepContrastInput& in);
 
 }  // namespace pinhole::processing::threshold

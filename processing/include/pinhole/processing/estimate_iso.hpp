@@ -29,7 +29,6 @@ struct IsoEstimate {
   double background_mean = 0;
   double clipped_mean = 0;
   double plateau_mean = 0;  // mean of the plateau voxels, clipped ones as clipped_mean
-  double plateau_count = 0;  // how many plateau voxels (plateau_mean's variance: plateau_variance / this)
   // Variances of the background voxels and of the plateau voxels (clipped
   // ones by the model's E[X^2 | clipped]): the noise the smoothing leaves.
   double background_variance = 0, plateau_variance = 0;
