@@ -55,7 +55,6 @@
 #include "measure/surface_integrals.hpp"
 #include "measure/worker_pool.hpp"
 #include "pinhole/processing/estimate_iso.hpp"
-#include "threshold/step_contrast.hpp"
 
 namespace pinhole::processing {
 
@@ -468,74 +467,19 @@ struct StreamingMeasurer::Impl {
     if (settings.prefilter == Prefilter::Gaussian3D && iso_estimate->valid) {
       // The smoothed data are local means: the level between the mean
       // background and the plateau, clipped voxels restored to their mean.
+      iso = 0.5 * (iso_estimate->background_mean + iso_estimate->plateau_mean);
       clip_level = bits == 8 ? 255.0f : 65535.0f;
-      // With the blur known, the contrast is the mean of the interior's and
-      // the rim's (the steps across the iso): nearly independent noise.
-      double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
-      if (const auto c = rim_contrast()) contrast = 0.5 * (contrast + *c);
-      iso = iso_estimate->background_mean + 0.5 * contrast;
-      set_roughness(contrast);
+      set_roughness();
     }
-  }
-
-  // The contrast from the sample slices' steps across the iso
-  // (threshold/step_contrast.hpp), smoothed as the measurement smooths them;
-  // nullopt without the blur, without smoothing or without crossings. Holds the
-  // smoothed sample slices while it runs (the auto iso holds them anyway).
-  std::optional<double> rim_contrast() const {
-    const auto& sg = settings.gaussian_sigma_um;
-    if (!settings.blur_sigma_um || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0)) return std::nullopt;
-    const int n = samples_total();
-    filters::SliceSmoother sm(grid.width, grid.height, n, grid.pixel_x_um, grid.pixel_y_um, sg);
-    std::vector<std::vector<float>> smoothed(static_cast<std::size_t>(n));
-    std::vector<double> z(static_cast<std::size_t>(n));
-    for (int j = 0; j < n; ++j) {
-      const SliceRecord& r = slices[std::size_t(j) * settings.auto_iso_stride];
-      z[std::size_t(j)] = r.z_um;
-      std::vector<float> values(std::size_t(grid.width) * grid.height);
-      restore_clipped(*iso_estimate, bits,
-                      bits == 8 ? static_cast<const void*>(r.raw8.data()) : r.raw16.data(),
-                      grid.width, grid.height, values.data());
-      for (int f : sm.add(j, r.z_um, std::move(values))) smoothed[std::size_t(f)] = sm.take(f);
-    }
-    const auto& psf = *settings.blur_sigma_um;
-    const double psf_z = psf[2] * settings.axial_scale;
-    double var_z = 0;
-    for (int j = 0; j < n; ++j) var_z += sm.variance_z_um2(j);
-    var_z /= n;
-    const double dz = (z.back() - z.front()) / (n - 1);
-    // The smoothed noise at the iso (as set_roughness()) and the variance of
-    // its difference between neighbours along each axis: 2 var (1 - rho),
-    // rho = exp(-h^2 / (4 sigma^2)) for a Gaussian of sigma.
-    const double h[3] = {grid.pixel_x_um, grid.pixel_y_um, dz};
-    double var = 0.5 * (iso_estimate->background_variance + iso_estimate->plateau_variance);
-    for (int i = 0; i < 3; ++i) var *= h[i] / (2 * std::sqrt(std::numbers::pi) * sg[i]);
-    threshold::StepContrastInput in;
-    in.slices = &smoothed;
-    in.z_um = &z;
-    in.width = grid.width;
-    in.height = grid.height;
-    in.pixel_x_um = grid.pixel_x_um;
-    in.pixel_y_um = grid.pixel_y_um;
-    in.blur_variance_um2 = {psf[0] * psf[0] + sm.variance_x_um2(), psf[1] * psf[1] + sm.variance_y_um2(),
-                            psf_z * psf_z + var_z};
-    for (int i = 0; i < 3; ++i) {
-      in.step_noise_variance[std::size_t(i)] = 2 * var * (1 - std::exp(-h[i] * h[i] / (4 * sg[i] * sg[i])));
-    }
-    in.background = iso_estimate->background_mean;
-    in.start = iso_estimate->plateau_mean - iso_estimate->background_mean;
-    const auto c = threshold::step_contrast(in);
-    if (!c || !(*c > 0) || !std::isfinite(*c)) return std::nullopt;
-    return c;
   }
 
   // The noise at the iso (shot noise: its variance half-way between the
   // background's and the plateau's), smoothed by the separable Gaussian of
   // sigma_i (um) on voxels h_i: variance v prod_i h_i / (2 sqrt(pi) sigma_i),
-  // its gradient along i that over 2 sigma_i^2. contrast: the level's own
-  // (plateau - background), the same C the iso is built from.
-  void set_roughness(double contrast) {
+  // its gradient along i that over 2 sigma_i^2.
+  void set_roughness() {
     const auto& sg = settings.gaussian_sigma_um;
+    const double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
     if (!blur_variance || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0) || !(contrast > 0)) return;
     // Mean z step from the sample slices (the only ones sure to be present).
     const int n = samples_total(), last = (n - 1) * settings.auto_iso_stride;
