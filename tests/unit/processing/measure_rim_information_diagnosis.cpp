@@ -1,5 +1,5 @@
 // How much could the blurred rim tell about the contrast? (Not a test; run by
-// hand, about 20 s.) On the 64 cases of the sweep's photon-limited ellipsoid
+// hand, about 30 s.) On the 64 cases of the sweep's photon-limited ellipsoid
 // row, the noise rendered in 16 bits (nothing clips), the recommended pipeline
 // (gaussian-3d, the phantom's blur) at an iso background + C / 2 from:
 //   interior  C = the auto iso's plateau mean - background mean (as auto16 of
@@ -19,6 +19,10 @@
 //             only from the phantom: what a model of that bias could reach;
 //   g(H)+int  grad+int with the ball's curvature reduction of the gradient
 //             (1 - sigma_n^2 H^2 / 2, H from the smoothed level set per edge);
+//   gv+int, g(H)v+int  the same two with the noise's share of the steps taken
+//             out (step_noise in gradient_contrast());
+// (GRN lines: the steps' C with normals and curvature from the noise-free
+// phantom, to tell the normals' share of the noise bias from the steps');
 // and the volume error's noise share at other levels B + a C (the interior's
 // C), as measured minus noise-free at the true 10 + 240 a: how much a level
 // below half-maximum would cut the contrast's leverage (a != 1/2 would need a
