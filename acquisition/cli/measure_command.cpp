@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <vector>
 #include <cstdio>
@@ -197,13 +198,14 @@ int measure(const MeasureArgs& args) {
   std::optional<processing::IsoSeriesMeasurer> others;
   if (levels.size() > 1) others.emplace(grid, settings, std::vector<double>(levels.begin() + 1, levels.end()));
   for (int z = 0; z < info.size_z; ++z) {
-    const drivers::Frame plane = reader.read_plane(c, z);
-    processing::SliceView view{static_cast<int>(plane.width), static_cast<int>(plane.height),
-                               plane.format == drivers::PixelFormat::Mono16 ? 16 : 8,
-                               plane.pixels.data(), 0};
+    // Shared with the measurer, which keeps the planes it still needs instead of copies.
+    const auto plane = std::make_shared<const drivers::Frame>(reader.read_plane(c, z));
+    processing::SliceView view{static_cast<int>(plane->width), static_cast<int>(plane->height),
+                               plane->format == drivers::PixelFormat::Mono16 ? 16 : 8,
+                               plane->pixels.data(), 0};
     // Exact per-plane z from the file when it has it (pinhole writes the stage read-back).
     const double z_um = info.plane_position_z_um(c, z).value_or(z * voxel[2]);
-    measurer.push(z, z_um, view);
+    measurer.push(z, z_um, view, plane);
     if (others) others->push(z, z_um, view);
   }
   if (!args.mesh.empty()) write_mesh(args, measurer);

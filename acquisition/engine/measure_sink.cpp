@@ -63,14 +63,15 @@ void MeasureSink::consume(const FramePtr& frame) {
   {
     std::lock_guard lock(mutex_);
     if (coarse_measurer_ && m.pass == 0) {
-      coarse_measurer_->push(m.grid_index / pass_count_, m.z_readback_um, view);
+      coarse_measurer_->push(m.grid_index / pass_count_, m.z_readback_um, view, frame);
       if (coarse_measurer_->complete()) {
         coarse_ = coarse_measurer_->result();
         coarse_done = coarse_;
         coarse_measurer_.reset();  // its slices are no longer needed
       }
     }
-    full_.push(m.grid_index, m.z_readback_um, view);
+    // The frames are immutable and shared: the measurers keep them, not copies.
+    full_.push(m.grid_index, m.z_readback_um, view, frame);
     if (full_.complete() && !final_) {
       final_ = full_.result();
       final_at_ = std::chrono::steady_clock::now();

@@ -97,9 +97,6 @@ struct PatchKeyHash {
 constexpr int kCurvatureTileCubes = 4;
 
 constexpr int kMaxThreads = 64;  // MeasureSettings::threads
-// Parallel mode: tasks in flight per thread before push() waits for the
-// oldest. Enough that the workers never run dry between pushes.
-constexpr int kTasksPerThread = 8;
 
 // A slice once classified and labelled (stage B). Its samples stay where
 // they are (SliceRecord), read in padded coordinates through samples.
@@ -114,6 +111,14 @@ struct SliceRecord {
   double z_um = 0;  // scaled by axial_scale
   mc::SliceBuffer<std::uint8_t> raw8;
   mc::SliceBuffer<std::uint16_t> raw16;
+  // Or, pushed with an owner (StreamingMeasurer::push's keep_alive): the
+  // caller's pixels, tightly packed, kept alive instead of copied.
+  std::shared_ptr<const void> owner;
+  const void* shared_pixels = nullptr;
+  bool range_pending = false;  // parallel mode: its preparation finds the range
+  const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
+  const std::uint16_t* pixels16() const { return shared_pixels ? static_cast<const std::uint16_t*>(shared_pixels) : raw16.data(); }
+  const void* pixels(int bits) const { return bits == 8 ? static_cast<const void*>(pixels8()) : pixels16(); }
   std::unique_ptr<PreparedSlice> prepared;
   bool released = false;
   // Mesh edges lying in this slice, from the slab below / above it, waiting
@@ -275,7 +280,7 @@ struct StreamingMeasurer::Impl {
       pool = std::make_unique<mc::WorkerPool>(settings.threads - 1);
       // Slices in flight are released later than one thread's: keep as many
       // buffers for reuse, or each new one costs its page faults again.
-      spares_kept = mc::SpareBuffers<std::uint8_t>::kKept + std::size_t(kTasksPerThread * settings.threads);
+      spares_kept = mc::SpareBuffers<std::uint8_t>::kKept + std::size_t(kSlicesInFlightPerThread * settings.threads);
       spare8.keep(spares_kept);
       spare16.keep(spares_kept);
     }
@@ -311,7 +316,7 @@ struct StreamingMeasurer::Impl {
     return true;
   }
 
-  void push(int k, double z_um, const SliceView& v) {
+  void push(int k, double z_um, const SliceView& v, std::shared_ptr<const void> owner) {
     if (k < 0 || k >= grid.depth) {
       bad_input("grid index ", k, " out of range [0, ", grid.depth, ")");
     }
@@ -348,39 +353,24 @@ struct StreamingMeasurer::Impl {
       break;
     }
 
-    // Stage A: keep a compact copy. (bits is set once: workers read it.)
+    // Stage A: keep the pixels, shared when the caller hands them over
+    // tightly packed, else as a compact copy (prefiltered with the 2-D
+    // median). (bits is set once: workers read it.)
     if (bits == 0) bits = v.bits;
     SliceRecord& rec = slices[k];
-    const std::size_t stride = v.row_stride_bytes ? v.row_stride_bytes : row_bytes;
-    const auto* src = static_cast<const std::uint8_t*>(v.data);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    if (bits == 8) {
-      rec.raw8 = spare8.take();
-      rec.raw8.resize(std::size_t(v.width) * v.height);
-      for (int y = 0; y < v.height; ++y) {
-        std::memcpy(&rec.raw8[std::size_t(y) * v.width], src + stride * y, row_bytes);
-      }
-      if (settings.prefilter == Prefilter::Median2D) {
-        mc::SliceBuffer<std::uint8_t> filtered(rec.raw8.size());
-        median_3x3(rec.raw8.data(), filtered.data(), v.width, v.height);
-        rec.raw8.swap(filtered);
-      }
-      std::tie(lo, hi) = mc::sample_range(rec.raw8.data(), rec.raw8.size());
+    if (owner && (v.row_stride_bytes == 0 || v.row_stride_bytes == row_bytes) &&
+        settings.prefilter != Prefilter::Median2D) {
+      rec.owner = std::move(owner);
+      rec.shared_pixels = v.data;
+    } else if (bits == 8) {
+      copy_in(v, rec.raw8, spare8);
     } else {
-      rec.raw16 = spare16.take();
-      rec.raw16.resize(std::size_t(v.width) * v.height);
-      for (int y = 0; y < v.height; ++y) {
-        std::memcpy(&rec.raw16[std::size_t(y) * v.width], src + stride * y, row_bytes);
-      }
-      if (settings.prefilter == Prefilter::Median2D) {
-        mc::SliceBuffer<std::uint16_t> filtered(rec.raw16.size());
-        median_3x3(rec.raw16.data(), filtered.data(), v.width, v.height);
-        rec.raw16.swap(filtered);
-      }
-      std::tie(lo, hi) = mc::sample_range(rec.raw16.data(), rec.raw16.size());
+      copy_in(v, rec.raw16, spare16);
     }
-    data_min = std::min(data_min, lo);
-    data_max = std::max(data_max, hi);
+    // Its range: here, or in parallel mode by the task that prepares it when
+    // it is prepared at once (the iso known, no 3-D prefilter).
+    rec.range_pending = pool && iso && !smoother;
+    if (!rec.range_pending) add_range(range_of(k));
     rec.present = true;
     rec.z_um = z;
     ++received;
@@ -391,7 +381,8 @@ struct StreamingMeasurer::Impl {
     if (!iso) return;
     // Slices now usable downstream: this one, or those it let the smoother
     // finish (every slice present once an auto iso is resolved).
-    std::vector<int> usable;
+    std::vector<int>& usable = usable_scratch;
+    usable.clear();
     for (int j = resolving ? 0 : k; j <= (resolving ? grid.depth - 1 : k); ++j) {
       if (!slices[j].present) continue;
       if (smoother) {
@@ -415,12 +406,41 @@ struct StreamingMeasurer::Impl {
         if (slab_ready(s)) start_slab(s);
       }
       drain();  // the result is final when the last push returns
-    } else {
+    } else if (pool) {
+      form_chunks(in_flight.empty());
       commit_finished();
     }
   }
+  std::vector<int> usable_scratch;
 
   bool complete_now() const { return received == grid.depth; }
+
+  template <class T>
+  void copy_in(const SliceView& v, mc::SliceBuffer<T>& buffer, mc::SpareBuffers<T>& spare) {
+    const std::size_t row_bytes = std::size_t(v.width) * sizeof(T);
+    const std::size_t stride = v.row_stride_bytes ? v.row_stride_bytes : row_bytes;
+    const auto* src = static_cast<const std::uint8_t*>(v.data);
+    buffer = spare.take();
+    buffer.resize(std::size_t(v.width) * v.height);
+    for (int y = 0; y < v.height; ++y) {
+      std::memcpy(&buffer[std::size_t(y) * v.width], src + stride * y, row_bytes);
+    }
+    if (settings.prefilter == Prefilter::Median2D) {
+      mc::SliceBuffer<T> filtered(buffer.size());
+      median_3x3(buffer.data(), filtered.data(), v.width, v.height);
+      buffer.swap(filtered);
+    }
+  }
+  // The smallest and largest sample of slice k (as kept: after a 2-D median).
+  std::pair<double, double> range_of(int k) const {
+    const std::size_t n = std::size_t(grid.width) * grid.height;
+    const SliceRecord& rec = slices[k];
+    return bits == 8 ? mc::sample_range(rec.pixels8(), n) : mc::sample_range(rec.pixels16(), n);
+  }
+  void add_range(std::pair<double, double> range) {
+    data_min = std::min(data_min, range.first);
+    data_max = std::max(data_max, range.second);
+  }
   // Slices the auto iso is estimated from: grid indices 0, stride, 2 stride, ...
   int samples_total() const { return (grid.depth + settings.auto_iso_stride - 1) / settings.auto_iso_stride; }
 
@@ -430,16 +450,15 @@ struct StreamingMeasurer::Impl {
     SliceRecord& rec = slices[k];
     std::vector<float> values = smoother->buffer(std::size_t(grid.width) * grid.height);
     if (iso_estimate && std::isfinite(clip_level)) {
-      restore_clipped(*iso_estimate, bits,
-                      bits == 8 ? static_cast<const void*>(rec.raw8.data()) : rec.raw16.data(),
-                      grid.width, grid.height, values.data());
+      restore_clipped(*iso_estimate, bits, rec.pixels(bits), grid.width, grid.height, values.data());
+    } else if (bits == 8) {
+      const std::uint8_t* px = rec.pixels8();
+      for (std::size_t p = 0; p < values.size(); ++p) values[p] = float(px[p]);
     } else {
-      for (std::size_t p = 0; p < values.size(); ++p) {
-        values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
-      }
+      const std::uint16_t* px = rec.pixels16();
+      for (std::size_t p = 0; p < values.size(); ++p) values[p] = float(px[p]);
     }
-    spare8.give(rec.raw8);
-    spare16.give(rec.raw16);
+    drop_pixels(rec);
     for (int j : smoother->add(k, rec.z_um, std::move(values))) {
       slices[j].smoothed = smoother->take(j);
       slices[j].smoothed_ready = true;
@@ -455,10 +474,7 @@ struct StreamingMeasurer::Impl {
     std::vector<SliceView> views;
     for (int k = 0; k < grid.depth; k += settings.auto_iso_stride) {
       const SliceRecord& r = slices[k];
-      views.push_back(SliceView{grid.width, grid.height, bits,
-                                bits == 8 ? static_cast<const void*>(r.raw8.data())
-                                          : static_cast<const void*>(r.raw16.data()),
-                                0});
+      views.push_back(SliceView{grid.width, grid.height, bits, r.pixels(bits), 0});
     }
     iso_estimate = estimate_iso(views, plateau_reach_z());
     // An invalid estimate (no contrast) still gives a level: above the data,
@@ -545,10 +561,10 @@ struct StreamingMeasurer::Impl {
       out.data = rec.smoothed.data();
       out.type = mc::SliceSamples::Type::F32;
     } else if (bits == 8) {
-      out.data = rec.raw8.data();
+      out.data = rec.pixels8();
       out.type = mc::SliceSamples::Type::U8;
     } else {
-      out.data = rec.raw16.data();
+      out.data = rec.pixels16();
       out.type = mc::SliceSamples::Type::U16;
     }
     return out;
@@ -566,12 +582,17 @@ struct StreamingMeasurer::Impl {
     spare_prepared.pop_back();
     return p;
   }
+  void drop_pixels(SliceRecord& rec) {
+    spare8.give(rec.raw8);
+    spare16.give(rec.raw16);
+    rec.owner.reset();
+    rec.shared_pixels = nullptr;
+  }
   void release_slice(int k) {
     SliceRecord& rec = slices[k];
     if (rec.prepared && spare_prepared.size() < spares_kept) spare_prepared.push_back(std::move(rec.prepared));
     rec.prepared.reset();
-    spare8.give(rec.raw8);
-    spare16.give(rec.raw16);
+    drop_pixels(rec);
     if (smoother) smoother->recycle(rec.smoothed);
     rec.released = true;
   }
@@ -874,69 +895,141 @@ struct StreamingMeasurer::Impl {
   // Scheduling: stages B and C run at once on the caller's thread, or, with
   // MeasureSettings::threads > 1, as tasks on a worker pool (threads - 1 of
   // its own, plus the caller whenever it would wait), their results
-  // committed on the caller's thread in the order they were started. A slab
-  // is started once both its slices' preparations are committed, so no task
-  // ever waits for another. Every result is a function of its inputs alone
-  // and every commit is order-independent (as for any arrival order), so the
-  // bits are the same.
+  // committed on the caller's thread in the order they were started.
+  // A task is a chunk: a run of consecutive slices, present and final, that
+  // it prepares, with the slabs between them. Its slices stay in one core's
+  // cache, and it is long enough (about half a millisecond at 512 x 512) that
+  // queueing it costs nothing next to it. A slab between two chunks (or
+  // beyond the stack) is a task of its own once both its slices' chunks are
+  // committed, so no task ever waits for another. Every result is a function
+  // of its inputs alone and every commit is order-independent (as for any
+  // arrival order), so the bits are the same however the slices were grouped.
+  static constexpr int kChunkSlices = 8;
+  // Slices held by tasks in flight, per thread, before push() waits.
+  static constexpr int kSlicesInFlightPerThread = 3 * kChunkSlices;
+
+  struct Chunk {
+    int first = 0, count = 0;  // slices [first, first + count), or one slab `first` when count = 0
+    std::vector<std::unique_ptr<PreparedSlice>> prepared;
+    std::vector<std::pair<double, double>> ranges;  // of the slices whose range_pending
+    std::vector<std::unique_ptr<SlabWork>> slabs;   // slab first + i, i < count - 1 (or the one slab)
+    const PreparedSlice *lower = nullptr, *upper = nullptr;  // the one slab's slices
+  };
   struct Task {
-    bool is_slab = false;
-    int index = 0;  // grid index (preparation) or lower slice (slab)
+    std::unique_ptr<Chunk> chunk;
     std::shared_future<void> done;
-    std::unique_ptr<PreparedSlice> prepared;
-    std::unique_ptr<SlabWork> work;
   };
 
-  void start_prepare(int k) {
-    std::unique_ptr<PreparedSlice> p = take_prepared_buffers();
-    if (!pool) {
-      classify_and_label(k, *p);
-      commit_prepared(k, std::move(p));
+  // What a chunk's task does; reads only its slices and what is fixed once the
+  // iso is known, writes only the chunk.
+  void run_chunk(Chunk& c) const {
+    if (c.count == 0) {
+      compute_slab(c.first, *c.lower, *c.upper, *c.slabs[0]);
       return;
     }
-    PreparedSlice* target = p.get();
-    std::shared_future<void> done = pool->run([this, k, target] { classify_and_label(k, *target); });
-    in_flight.push_back(Task{false, k, std::move(done), std::move(p), nullptr});
+    for (int i = 0; i < c.count; ++i) {
+      if (slices[c.first + i].range_pending) c.ranges[i] = range_of(c.first + i);
+      classify_and_label(c.first + i, *c.prepared[i]);
+    }
+    for (int i = 0; i + 1 < c.count; ++i) {
+      compute_slab(c.first + i, *c.prepared[i], *c.prepared[i + 1], *c.slabs[i]);
+    }
+  }
+
+  void start_prepare(int k) {
+    if (pool) {
+      awaiting.push_back(k);  // chunked by form_chunks()
+      return;
+    }
+    std::unique_ptr<PreparedSlice> p = take_prepared_buffers();
+    classify_and_label(k, *p);
+    commit_prepared(k, std::move(p));
+  }
+
+  // Parallel mode: slices present and final, in no chunk yet.
+  std::vector<int> awaiting;
+  int slices_in_flight = 0;
+
+  // Queues the full chunks among the awaiting slices: runs of kChunkSlices
+  // consecutive ones, or, when `all`, every run however short (the stack is
+  // complete, a snapshot is asked for, or the pool is idle and a short chunk
+  // now beats a full one later).
+  void form_chunks(bool all) {
+    if (awaiting.empty()) return;
+    std::sort(awaiting.begin(), awaiting.end());
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < awaiting.size();) {
+      std::size_t j = i + 1;
+      while (j < awaiting.size() && awaiting[j] == awaiting[j - 1] + 1 && int(j - i) < kChunkSlices) ++j;
+      if (all || int(j - i) == kChunkSlices) {
+        submit_chunk(awaiting[i], int(j - i));
+      } else {
+        for (std::size_t m = i; m < j; ++m) awaiting[kept++] = awaiting[m];
+      }
+      i = j;
+    }
+    awaiting.resize(kept);
+  }
+
+  void submit_chunk(int first, int count) {
+    auto c = std::make_unique<Chunk>();
+    c->first = first;
+    c->count = count;
+    for (int i = 0; i < count; ++i) c->prepared.push_back(take_prepared_buffers());
+    c->ranges.resize(std::size_t(count));
+    for (int i = 0; i + 1 < count; ++i) {
+      SlabRecord& slab = slabs[first + i + 1];  // slab first + i
+      slab.started = slab.submitted = true;
+      c->slabs.push_back(take_slab_work());
+    }
+    slices_in_flight += count;
+    submit(std::move(c));
     limit_in_flight();
   }
 
-  const PreparedSlice* prepared_slice(int k) {
+  void submit(std::unique_ptr<Chunk> c) {
+    Chunk* target = c.get();
+    std::shared_future<void> done = pool->run([this, target] { run_chunk(*target); });
+    in_flight.push_back(Task{std::move(c), std::move(done)});
+  }
+
+  const PreparedSlice* prepared_or_virtual(int k) {
     if (k < 0 || k >= grid.depth) return &virtual_prepared();
     return slices[k].prepared.get();  // null until committed
   }
 
-  // Slab s can be measured (both slices present and final): now, or on the
-  // pool as soon as both slices are prepared.
+  // Slab s can be measured (both slices present and final): now, or, in
+  // parallel mode, in its slices' chunk or on its own once both are prepared.
   void start_slab(int s) {
     slabs[s + 1].started = true;
     if (!pool) {
       std::unique_ptr<SlabWork> w = take_slab_work();
-      compute_slab(s, *prepared_slice(s), *prepared_slice(s + 1), *w);
+      compute_slab(s, *prepared_or_virtual(s), *prepared_or_virtual(s + 1), *w);
       commit_slab(s, *w);
       spare_work.push_back(std::move(w));
       return;
     }
     submit_slab_if_prepared(s);
-    limit_in_flight();
   }
   void submit_slab_if_prepared(int s) {
     if (s < -1 || s > grid.depth - 1) return;
     SlabRecord& slab = slabs[s + 1];
     if (!slab.started || slab.submitted) return;
-    const PreparedSlice* lower = prepared_slice(s);
-    const PreparedSlice* upper = prepared_slice(s + 1);
+    const PreparedSlice* lower = prepared_or_virtual(s);
+    const PreparedSlice* upper = prepared_or_virtual(s + 1);
     if (!lower || !upper) return;
     slab.submitted = true;
-    std::unique_ptr<SlabWork> w = take_slab_work();
-    SlabWork* target = w.get();
-    std::shared_future<void> done =
-        pool->run([this, s, lower, upper, target] { compute_slab(s, *lower, *upper, *target); });
-    in_flight.push_back(Task{true, s, std::move(done), nullptr, std::move(w)});
+    auto c = std::make_unique<Chunk>();
+    c->first = s;
+    c->lower = lower;
+    c->upper = upper;
+    c->slabs.push_back(take_slab_work());
+    submit(std::move(c));
   }
 
-  // At most a few tasks per thread in flight: the slices they hold stay bounded.
+  // The slices tasks hold stay bounded.
   void limit_in_flight() {
-    while (in_flight.size() > std::size_t(kTasksPerThread * settings.threads)) commit_oldest();
+    while (slices_in_flight > kSlicesInFlightPerThread * settings.threads) commit_oldest();
   }
   static bool finished(const Task& task) {
     return task.done.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
@@ -948,19 +1041,33 @@ struct StreamingMeasurer::Impl {
     Task task = std::move(in_flight.front());
     in_flight.pop_front();
     task.done.get();  // waits; rethrows the task's exception, if it threw
-    if (task.is_slab) {
-      commit_slab(task.index, *task.work);
-      spare_work.push_back(std::move(task.work));
-    } else {
-      commit_prepared(task.index, std::move(task.prepared));
-      submit_slab_if_prepared(task.index - 1);
-      submit_slab_if_prepared(task.index);
+    Chunk& c = *task.chunk;
+    if (c.count == 0) {
+      commit_slab(c.first, *c.slabs[0]);
+      spare_work.push_back(std::move(c.slabs[0]));
+      return;
     }
+    slices_in_flight -= c.count;
+    for (int i = 0; i < c.count; ++i) {
+      SliceRecord& rec = slices[c.first + i];
+      if (rec.range_pending) add_range(c.ranges[i]);
+      rec.range_pending = false;
+      commit_prepared(c.first + i, std::move(c.prepared[i]));
+    }
+    for (int i = 0; i + 1 < c.count; ++i) {
+      commit_slab(c.first + i, *c.slabs[i]);
+      spare_work.push_back(std::move(c.slabs[i]));
+    }
+    // The slabs at its ends (beyond the stack too: slab -1 and depth - 1).
+    submit_slab_if_prepared(c.first - 1);
+    submit_slab_if_prepared(c.first + c.count - 1);
   }
   void commit_finished() {
     while (!in_flight.empty() && finished(in_flight.front())) commit_oldest();
   }
   void drain() {
+    if (!pool) return;
+    form_chunks(true);
     while (!in_flight.empty()) commit_oldest();
   }
 
@@ -1223,7 +1330,13 @@ StreamingMeasurer::StreamingMeasurer(StreamingMeasurer&&) noexcept = default;
 StreamingMeasurer& StreamingMeasurer::operator=(StreamingMeasurer&&) noexcept = default;
 
 void StreamingMeasurer::push(int grid_index, double z_um, const SliceView& slice) {
-  impl_->push(grid_index, z_um, slice);
+  impl_->push(grid_index, z_um, slice, nullptr);
+}
+
+void StreamingMeasurer::push(int grid_index, double z_um, const SliceView& slice,
+                             std::shared_ptr<const void> keep_alive) {
+  if (!keep_alive) throw std::invalid_argument("StreamingMeasurer: push without an owner for the pixels");
+  impl_->push(grid_index, z_um, slice, std::move(keep_alive));
 }
 
 bool StreamingMeasurer::complete() const { return impl_->complete_now(); }

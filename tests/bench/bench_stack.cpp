@@ -66,12 +66,21 @@ double half_max_iso(const BenchStack& stack) {
 
 processing::MeasurementResult measure(const BenchStack& stack,
                                       const processing::MeasureSettings& settings,
-                                      const std::vector<int>& order) {
+                                      const std::vector<int>& order, Intake intake) {
   processing::StreamingMeasurer m(stack.grid, settings);
+  auto push = [&](int k) {
+    const processing::SliceView view = stack.view(k);
+    if (intake == Intake::Copy) {
+      m.push(k, stack.z_um[k], view);
+    } else {
+      // The stack owns the pixels and outlives m: an owner that frees nothing.
+      m.push(k, stack.z_um[k], view, std::shared_ptr<const void>(view.data, [](const void*) {}));
+    }
+  };
   if (order.empty()) {
-    for (int k = 0; k < stack.grid.depth; ++k) m.push(k, stack.z_um[k], stack.view(k));
+    for (int k = 0; k < stack.grid.depth; ++k) push(k);
   } else {
-    for (int k : order) m.push(k, stack.z_um[k], stack.view(k));
+    for (int k : order) push(k);
   }
   return m.result();
 }

@@ -40,11 +40,16 @@ std::filesystem::path stack_path(const std::string& name);
 // every tool of a comparison is given.
 double half_max_iso(const BenchStack& stack);
 
+// How a measurement is handed its slices: copied by push(), or shared with
+// it (push() with an owner; the stack outlives the measurement).
+enum class Intake { Copy, Shared };
+
 // One complete measurement: construct, push every slice (in `order` of grid
 // indices, or 0..depth-1 when empty), result().
 processing::MeasurementResult measure(const BenchStack& stack,
                                       const processing::MeasureSettings& settings,
-                                      const std::vector<int>& order = {});
+                                      const std::vector<int>& order = {},
+                                      Intake intake = Intake::Copy);
 
 // Grid indices in the order a dual-pass scan delivers them: 0, 2, 4, ..., then 1, 3, 5, ...
 std::vector<int> dual_pass_order(int depth);

@@ -1,7 +1,7 @@
 // pinhole's side of tests/bench/compare_peers.py: reads a stack into memory
 // (not timed), then times complete measurements of it, the way the peers'
 // surface extraction is timed:
-//   measure_timer STACK [--iso X] [--repeat N] [--threads N]
+//   measure_timer STACK [--iso X] [--repeat N] [--threads N] [--intake copy|shared]
 // Prints one JSON object: the iso (the stack's half-maximum unless given),
 // the first measurement in this process (first_s, cold caches and heap), the
 // following ones (warm_s), thread CPU time beside wall time, and the volume
@@ -11,6 +11,8 @@
 // integrals, object joins) and result(). z is uniform (the file's voxel
 // size), as the peers get it. --threads sets MeasureSettings::threads (1 by
 // default, like the peers); beyond 1 only the wall time means anything.
+// --intake shared hands the measurer the slices without a copy (push() with
+// an owner), as the peers read the array in place; copy is the default.
 
 #include <chrono>
 #include <cstdio>
@@ -34,16 +36,19 @@ double thread_cpu_s() {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N]\n");
+    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--intake copy|shared]\n");
     return 2;
   }
   std::optional<double> iso;
   int repeat = 5;
   int threads = 1;
+  pinhole::bench::Intake intake = pinhole::bench::Intake::Copy;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "copy")) intake = pinhole::bench::Intake::Copy;
+    else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "shared")) intake = pinhole::bench::Intake::Shared;
     else {
       std::fprintf(stderr, "measure_timer: unknown option %s\n", argv[i]);
       return 2;
@@ -61,12 +66,13 @@ int main(int argc, char** argv) {
   out["iso"] = *settings.iso;
   out["voxels"] = stack.voxels();
   out["threads"] = threads;
+  out["intake"] = intake == pinhole::bench::Intake::Copy ? "copy" : "shared";
   nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
   pinhole::processing::MeasurementResult result;
   for (int r = 0; r < 1 + repeat; ++r) {
     const double c0 = thread_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
-    result = pinhole::bench::measure(stack, settings);
+    result = pinhole::bench::measure(stack, settings, {}, intake);
     const auto t1 = std::chrono::steady_clock::now();
     wall.push_back(std::chrono::duration<double>(t1 - t0).count());
     cpu.push_back(thread_cpu_s() - c0);

@@ -1,11 +1,13 @@
 // The measurer's parallel mode (MeasureSettings::threads): the same bits as
-// one thread for every prefilter, iso mode, arrival order and thread count;
-// final when the last push returns; live snapshots; bad thread counts.
+// one thread for every prefilter, iso mode, arrival order, thread count and
+// intake (slices copied or shared); final when the last push returns; live
+// snapshots; shared slices let go of; bad thread counts.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <stdexcept>
 
@@ -70,10 +72,34 @@ struct Measured {
   SurfaceMesh mesh;
 };
 
-Measured measure_all(const Phantom& ph, MeasureSettings settings, const std::vector<int>& order) {
+enum class Intake { Copy, Shared };
+
+// Slice k in a buffer of its own that only the measurer keeps: a read after
+// the measurer let go of it is a use after free (the sanitizer builds).
+std::shared_ptr<const std::vector<std::uint8_t>> own_copy(const Phantom& ph, int k, SliceView& view) {
+  view = testing::view_of(ph, k);
+  const auto* bytes = static_cast<const std::uint8_t*>(view.data);
+  auto copy = std::make_shared<const std::vector<std::uint8_t>>(
+      bytes, bytes + std::size_t(view.width) * view.height * (view.bits / 8));
+  view.data = copy->data();
+  return copy;
+}
+
+void push(StreamingMeasurer& m, const Phantom& ph, int k, Intake intake) {
+  if (intake == Intake::Copy) {
+    m.push(k, ph.z_um[k], testing::view_of(ph, k));
+    return;
+  }
+  SliceView view;
+  auto owner = own_copy(ph, k, view);
+  m.push(k, ph.z_um[k], view, std::move(owner));
+}
+
+Measured measure_all(const Phantom& ph, MeasureSettings settings, const std::vector<int>& order,
+                     Intake intake = Intake::Copy) {
   settings.keep_mesh = true;
   StreamingMeasurer m(ph.grid, settings);
-  for (int k : order) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+  for (int k : order) push(m, ph, k, intake);
   // Final the moment the last push returns: nothing left to wait for.
   EXPECT_TRUE(m.complete());
   Measured out{m.result(), m.mesh()};
@@ -153,11 +179,83 @@ TEST(ParallelMeasure, EveryThreadCountGivesTheSameBitsAsOneThread) {
       MeasureSettings parallel = settings;
       parallel.threads = threads;
       for (std::size_t o = 0; o < orders.size(); ++o) {
-        SCOPED_TRACE("threads " + std::to_string(threads) + ", order " + std::to_string(o));
-        expect_same_bits(serial, measure_all(ph, parallel, orders[o]));
+        for (Intake intake : {Intake::Copy, Intake::Shared}) {
+          SCOPED_TRACE("threads " + std::to_string(threads) + ", order " + std::to_string(o) +
+                       (intake == Intake::Shared ? ", shared slices" : ", copied slices"));
+          expect_same_bits(serial, measure_all(ph, parallel, orders[o], intake));
+        }
       }
     }
+    expect_same_bits(serial, measure_all(ph, settings, orders[3], Intake::Shared));
   }
+}
+
+TEST(ParallelMeasure, SharedSlicesAreLetGoOfOnceMeasured) {
+  const Phantom ph = field();
+  for (int threads : {1, 2, 3}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    MeasureSettings settings;
+    settings.iso = 130;
+    settings.threads = threads;
+    StreamingMeasurer m(ph.grid, settings);
+    std::vector<std::weak_ptr<const std::vector<std::uint8_t>>> kept;
+    std::size_t most_alive = 0;
+    for (int k = 0; k < ph.grid.depth; ++k) {
+      SliceView view;
+      auto owner = own_copy(ph, k, view);
+      kept.push_back(owner);
+      m.push(k, ph.z_um[k], view, std::move(owner));
+      const auto alive = std::count_if(kept.begin(), kept.end(), [](const auto& w) { return !w.expired(); });
+      most_alive = std::max(most_alive, std::size_t(alive));
+    }
+    // In z order one thread holds the newest slice and its neighbour at most;
+    // more threads hold the slices of the tasks in flight, a bounded number.
+    if (threads == 1) {
+      EXPECT_LE(most_alive, 2u);
+    }
+    EXPECT_LT(most_alive, std::size_t(ph.grid.depth));
+    // Complete: every slice measured, none kept.
+    for (std::size_t k = 0; k < kept.size(); ++k) EXPECT_TRUE(kept[k].expired()) << "slice " << k;
+  }
+}
+
+TEST(ParallelMeasure, SharedSlicesAreCopiedWhenTheyMustBe) {
+  // The 2-D median keeps its output, not the input; strided rows are packed.
+  const Phantom ph = field();
+  MeasureSettings settings;
+  settings.iso = 130;
+  settings.prefilter = Prefilter::Median2D;
+  const Measured copied = measure_all(ph, settings, testing::in_order(ph.grid.depth));
+  StreamingMeasurer m(ph.grid, settings);
+  for (int k = 0; k < ph.grid.depth; ++k) {
+    SliceView view;
+    auto owner = own_copy(ph, k, view);
+    std::weak_ptr<const std::vector<std::uint8_t>> watch = owner;
+    m.push(k, ph.z_um[k], view, std::move(owner));
+    EXPECT_TRUE(watch.expired()) << "slice " << k;
+  }
+  EXPECT_TRUE(same_bits(copied.result.objects.at(0).volume_um3, m.result().objects.at(0).volume_um3));
+
+  settings.prefilter = Prefilter::None;
+  const Measured packed = measure_all(ph, settings, testing::in_order(ph.grid.depth));
+  StreamingMeasurer strided(ph.grid, settings);
+  for (int k = 0; k < ph.grid.depth; ++k) {
+    SliceView view = testing::view_of(ph, k);
+    const std::size_t row = std::size_t(view.width), stride = row + 5;
+    auto rows = std::make_shared<std::vector<std::uint8_t>>(stride * view.height, 0xEE);
+    for (int y = 0; y < view.height; ++y) {
+      std::memcpy(rows->data() + stride * y, static_cast<const std::uint8_t*>(view.data) + row * y, row);
+    }
+    view.data = rows->data();
+    view.row_stride_bytes = stride;
+    std::weak_ptr<std::vector<std::uint8_t>> watch = rows;
+    strided.push(k, ph.z_um[k], view, std::move(rows));
+    EXPECT_TRUE(watch.expired()) << "slice " << k;
+  }
+  EXPECT_TRUE(same_bits(packed.result.objects.at(0).volume_um3, strided.result().objects.at(0).volume_um3));
+
+  StreamingMeasurer fresh(ph.grid, settings);
+  EXPECT_THROW(fresh.push(0, ph.z_um[0], testing::view_of(ph, 0), nullptr), std::invalid_argument);
 }
 
 TEST(ParallelMeasure, LiveSnapshotsEqualOneThreadsAtEveryPush) {

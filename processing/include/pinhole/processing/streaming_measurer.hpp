@@ -31,6 +31,11 @@ class StreamingMeasurer {
   // std::invalid_argument on wrong size, bits mismatch, duplicate index, index
   // out of range, non-finite z, or z not strictly increasing with grid index.
   void push(int grid_index, double z_um, const SliceView& slice);
+  // The same without the copy: keeps keep_alive, which owns slice.data, for
+  // as long as it reads the pixels, which must not change meanwhile. (It
+  // copies after all when the rows are not tightly packed or the prefilter is
+  // the 2-D median, whose output it keeps instead.)
+  void push(int grid_index, double z_um, const SliceView& slice, std::shared_ptr<const void> keep_alive);
 
   bool complete() const;
   MeasurementResult snapshot() const;  // live: what is measured so far
