@@ -116,6 +116,7 @@ struct SliceRecord {
   std::shared_ptr<const void> owner;
   const void* shared_pixels = nullptr;
   bool range_pending = false;  // parallel mode: its preparation finds the range
+  bool usable = false;         // final (3-D prefilter done) and handed to stage B
   const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
   const std::uint16_t* pixels16() const { return shared_pixels ? static_cast<const std::uint16_t*>(shared_pixels) : raw16.data(); }
   const void* pixels(int bits) const { return bits == 8 ? static_cast<const void*>(pixels8()) : pixels16(); }
@@ -127,7 +128,6 @@ struct SliceRecord {
   // gaussian-3d: the smoothed slice (until prepared) and the z variance the
   // smoothing added here.
   std::vector<float> smoothed;
-  bool smoothed_ready = false;
   double smoothing_variance_z = 0;
 };
 
@@ -290,10 +290,7 @@ struct StreamingMeasurer::Impl {
   // the iso allows it.
   double pad_value() const { return *iso > 0 ? 0.0 : *iso - 1.0; }
 
-  bool slice_ready(int k) const {
-    return k < 0 || k >= grid.depth ||
-           (slices[k].present && (!smoother || slices[k].smoothed_ready));
-  }
+  bool slice_ready(int k) const { return k < 0 || k >= grid.depth || slices[k].usable; }
   // The blur variance at slice k (the virtual slices take their neighbour's).
   double smoothing_variance_z(int k) const {
     return slices[std::clamp(k, 0, grid.depth - 1)].smoothing_variance_z;
@@ -380,26 +377,19 @@ struct StreamingMeasurer::Impl {
     if (resolving) resolve_auto_iso();
     if (!iso) return;
     // Slices now usable downstream: this one, or those it let the smoother
-    // finish (every slice present once an auto iso is resolved).
-    std::vector<int>& usable = usable_scratch;
-    usable.clear();
+    // finish (every slice present once an auto iso is resolved: one at a
+    // time, each measured as far as it goes before the next is smoothed, so
+    // that what is held stays the smoother's window, not the stack).
     for (int j = resolving ? 0 : k; j <= (resolving ? grid.depth - 1 : k); ++j) {
       if (!slices[j].present) continue;
+      std::vector<int>& usable = usable_scratch;
+      usable.clear();
       if (smoother) {
         smooth(j, usable);
       } else {
         usable.push_back(j);
       }
-    }
-    // Prepared at once, not when a slab first needs them: in a dual-pass scan
-    // a pass-1 slice waits for its pass-2 neighbours, and preparing it then
-    // would put three slices' work into one pass-2 push.
-    for (int j : usable) start_prepare(j);
-    // Slabs they (or this z) may have completed.
-    for (int j : usable) {
-      for (int s : {-1, j - 1, j, grid.depth - 1}) {
-        if (slab_ready(s)) start_slab(s);
-      }
+      advance(usable);
     }
     if (complete_now()) {
       for (int s = -1; s < grid.depth; ++s) {
@@ -412,6 +402,20 @@ struct StreamingMeasurer::Impl {
     }
   }
   std::vector<int> usable_scratch;
+
+  // Prepares the usable slices at once, not when a slab first needs them: in
+  // a dual-pass scan a pass-1 slice waits for its pass-2 neighbours, and
+  // preparing it then would put three slices' work into one pass-2 push.
+  // Then starts the slabs they (or this z) may have completed.
+  void advance(const std::vector<int>& usable) {
+    for (int j : usable) start_prepare(j);
+    for (int j : usable) {
+      for (int s : {-1, j - 1, j, grid.depth - 1}) {
+        if (slab_ready(s)) start_slab(s);
+      }
+    }
+    if (pool) form_chunks(false);
+  }
 
   bool complete_now() const { return received == grid.depth; }
 
@@ -461,7 +465,6 @@ struct StreamingMeasurer::Impl {
     drop_pixels(rec);
     for (int j : smoother->add(k, rec.z_um, std::move(values))) {
       slices[j].smoothed = smoother->take(j);
-      slices[j].smoothed_ready = true;
       slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
       usable.push_back(j);
     }
@@ -937,6 +940,7 @@ struct StreamingMeasurer::Impl {
   }
 
   void start_prepare(int k) {
+    slices[k].usable = true;
     if (pool) {
       awaiting.push_back(k);  // chunked by form_chunks()
       return;

@@ -64,23 +64,24 @@ double half_max_iso(const BenchStack& stack) {
   return e.iso;
 }
 
+void push_slice(processing::StreamingMeasurer& m, const BenchStack& stack, int k, Intake intake) {
+  const processing::SliceView view = stack.view(k);
+  if (intake == Intake::Copy) {
+    m.push(k, stack.z_um[k], view);
+  } else {
+    // The stack owns the pixels and outlives m: an owner that frees nothing.
+    m.push(k, stack.z_um[k], view, std::shared_ptr<const void>(view.data, [](const void*) {}));
+  }
+}
+
 processing::MeasurementResult measure(const BenchStack& stack,
                                       const processing::MeasureSettings& settings,
                                       const std::vector<int>& order, Intake intake) {
   processing::StreamingMeasurer m(stack.grid, settings);
-  auto push = [&](int k) {
-    const processing::SliceView view = stack.view(k);
-    if (intake == Intake::Copy) {
-      m.push(k, stack.z_um[k], view);
-    } else {
-      // The stack owns the pixels and outlives m: an owner that frees nothing.
-      m.push(k, stack.z_um[k], view, std::shared_ptr<const void>(view.data, [](const void*) {}));
-    }
-  };
   if (order.empty()) {
-    for (int k = 0; k < stack.grid.depth; ++k) push(k);
+    for (int k = 0; k < stack.grid.depth; ++k) push_slice(m, stack, k, intake);
   } else {
-    for (int k : order) push(k);
+    for (int k : order) push_slice(m, stack, k, intake);
   }
   return m.result();
 }

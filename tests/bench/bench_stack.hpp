@@ -12,6 +12,7 @@
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/processing/slice.hpp"
+#include "pinhole/processing/streaming_measurer.hpp"
 
 namespace pinhole::bench {
 
@@ -43,6 +44,9 @@ double half_max_iso(const BenchStack& stack);
 // How a measurement is handed its slices: copied by push(), or shared with
 // it (push() with an owner; the stack outlives the measurement).
 enum class Intake { Copy, Shared };
+
+// Pushes slice k of the stack into m, as intake says.
+void push_slice(processing::StreamingMeasurer& m, const BenchStack& stack, int k, Intake intake);
 
 // One complete measurement: construct, push every slice (in `order` of grid
 // indices, or 0..depth-1 when empty), result().

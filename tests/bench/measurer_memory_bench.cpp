@@ -4,7 +4,9 @@
 // benchmark's own buffers (allocated before the baseline), so peak_MB is what
 // the measurer allocates while it is pushed the whole stack and gives its
 // result, counted exactly by counting_allocator.cpp. Fixed (half-maximum)
-// iso as in a plan with a number, and auto iso as in the demo plan.
+// iso as in a plan with a number, and auto iso as in the demo plan; slices
+// copied by push() or shared with it (as the engine hands over its frames:
+// then what an auto iso holds is the input itself, not a copy of it).
 
 #include <benchmark/benchmark.h>
 
@@ -20,7 +22,7 @@ using pinhole::processing::Prefilter;
 namespace heap = pinhole::bench::heap;
 
 void run(benchmark::State& state, const std::string& stack_name, Prefilter prefilter,
-         bool auto_iso) {
+         bool auto_iso, pinhole::bench::Intake intake) {
   const auto& stack = pinhole::bench::cached_stack(stack_name);
   MeasureSettings settings;
   settings.prefilter = prefilter;
@@ -32,7 +34,7 @@ void run(benchmark::State& state, const std::string& stack_name, Prefilter prefi
     const std::size_t baseline = heap::live_bytes();
     const std::size_t calls = heap::allocations();
     {
-      const auto result = pinhole::bench::measure(stack, settings);
+      const auto result = pinhole::bench::measure(stack, settings, {}, intake);
       benchmark::DoNotOptimize(result.objects.data());
     }
     peak_mb = double(heap::peak_bytes() - baseline) / (1024.0 * 1024.0);
@@ -47,12 +49,15 @@ const bool registered = [] {
   for (const char* stack : {"bead-70", "bead-140", "bead-1000"}) {
     for (Prefilter f : {Prefilter::None, Prefilter::Median2D, Prefilter::Gaussian3D}) {
       for (bool auto_iso : {false, true}) {
-        const std::string name = std::string("BM_MeasurerMemory/") + stack + "/" +
-                                 std::string(pinhole::processing::to_string(f)) +
-                                 (auto_iso ? "/auto-iso" : "/fixed-iso");
-        benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) {
-          run(st, stack, f, auto_iso);
-        })->Unit(benchmark::kMillisecond)->Iterations(1);
+        for (auto intake : {pinhole::bench::Intake::Copy, pinhole::bench::Intake::Shared}) {
+          const std::string name = std::string("BM_MeasurerMemory/") + stack + "/" +
+                                   std::string(pinhole::processing::to_string(f)) +
+                                   (auto_iso ? "/auto-iso" : "/fixed-iso") +
+                                   (intake == pinhole::bench::Intake::Shared ? "/shared" : "/copied");
+          benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) {
+            run(st, stack, f, auto_iso, intake);
+          })->Unit(benchmark::kMillisecond)->Iterations(1);
+        }
       }
     }
   }

@@ -1,6 +1,7 @@
 // Measurer throughput (voxels/s) on whole stacks held in memory, one thread
-// (BM_Measure) and MeasureSettings::threads 1 and 2 (BM_MeasureParallel):
-// construct, push every slice in z order, result(). Per vertex mode and prefilter,
+// (BM_Measure) and MeasureSettings::threads 1 and 2 (BM_MeasureParallel, the
+// slices copied by push() or shared with it): construct, push every slice in
+// z order, result(). Per vertex mode and prefilter,
 // at the stack's half-maximum iso (fixed, so every mode measures the same surface);
 // `auto-iso` adds the estimate (what the demo plan uses).
 //   measurer_throughput_bench --benchmark_filter=bead-140
@@ -20,12 +21,12 @@ using pinhole::processing::Prefilter;
 using pinhole::processing::VertexMode;
 
 void run(benchmark::State& state, const std::string& stack_name, MeasureSettings settings,
-         bool auto_iso) {
+         bool auto_iso, pinhole::bench::Intake intake = pinhole::bench::Intake::Copy) {
   const auto& stack = pinhole::bench::cached_stack(stack_name);
   if (!auto_iso) settings.iso = pinhole::bench::half_max_iso(stack);
   std::size_t objects = 0;
   for (auto _ : state) {
-    const auto result = pinhole::bench::measure(stack, settings);
+    const auto result = pinhole::bench::measure(stack, settings, {}, intake);
     objects = result.objects.size();
     benchmark::DoNotOptimize(result.objects.data());
   }
@@ -67,17 +68,20 @@ const bool registered = [] {
   // Parallel mode against one thread, both in wall time (the CPU time of the
   // pushing thread alone would flatter the parallel runs).
   for (const char* mode : {"none", "gaussian-3d", "auto-iso"}) {
-    for (int threads : {1, 2}) {
-      MeasureSettings s = raw;
-      s.threads = threads;
-      const bool auto_iso = std::string(mode) == "auto-iso";
-      if (std::string(mode) == "gaussian-3d") s.prefilter = Prefilter::Gaussian3D;
-      const std::string name = std::string("BM_MeasureParallel/bead-140/exact/") + mode +
-                               "/threads:" + std::to_string(threads);
-      auto* p = benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) {
-        run(st, "bead-140", s, auto_iso);
-      });
-      p->Unit(benchmark::kMillisecond)->UseRealTime();
+    for (auto intake : {pinhole::bench::Intake::Copy, pinhole::bench::Intake::Shared}) {
+      for (int threads : {1, 2}) {
+        MeasureSettings s = raw;
+        s.threads = threads;
+        const bool auto_iso = std::string(mode) == "auto-iso";
+        if (std::string(mode) == "gaussian-3d") s.prefilter = Prefilter::Gaussian3D;
+        const std::string name = std::string("BM_MeasureParallel/bead-140/exact/") + mode +
+                                 (intake == pinhole::bench::Intake::Shared ? "/shared" : "/copied") +
+                                 "/threads:" + std::to_string(threads);
+        auto* p = benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) {
+          run(st, "bead-140", s, auto_iso, intake);
+        });
+        p->Unit(benchmark::kMillisecond)->UseRealTime();
+      }
     }
   }
   return true;

@@ -3,7 +3,10 @@
 // dual-pass order (0, 2, 4, ... then 1, 3, ...), one thread. Each iteration
 // pushes the whole stack; the counters are percentiles over every push of
 // every iteration (p50_us, p99_us, max_us), with thread CPU time beside the
-// wall time (cpu_p99_us) because the development machine is shared.
+// wall time (cpu_p99_us) because the development machine is shared. The
+// slices are copied by push() or shared with it (push() with an owner, as the
+// engine hands over its frames); in the dual-pass order an auto iso comes from
+// pass 1 (auto_iso_stride 2), as the engine sets it.
 // Google Benchmark's own time is the whole stack's.
 
 #include <benchmark/benchmark.h>
@@ -33,12 +36,15 @@ double percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
-// range(0): 0 = z order, 1 = dual-pass order; range(1): prefilter; range(2): 1 = auto iso.
+// range(0): 0 = z order, 1 = dual-pass order; range(1): prefilter; range(2): 1 = auto iso;
+// range(3): 1 = shared slices.
 void BM_SliceLatency(benchmark::State& state) {
   const auto& stack = pinhole::bench::cached_stack("bead-140");
   MeasureSettings settings;
   settings.prefilter = static_cast<Prefilter>(state.range(1));
   if (state.range(2) == 0) settings.iso = pinhole::bench::half_max_iso(stack);
+  if (state.range(2) == 1 && state.range(0) == 1) settings.auto_iso_stride = 2;
+  const auto intake = state.range(3) ? pinhole::bench::Intake::Shared : pinhole::bench::Intake::Copy;
   std::vector<int> order;
   if (state.range(0)) {
     order = pinhole::bench::dual_pass_order(stack.grid.depth);
@@ -53,7 +59,7 @@ void BM_SliceLatency(benchmark::State& state) {
     for (int k : order) {
       const double c0 = thread_cpu_us();
       const auto t0 = std::chrono::steady_clock::now();
-      m.push(k, stack.z_um[k], stack.view(k));
+      pinhole::bench::push_slice(m, stack, k, intake);
       const auto t1 = std::chrono::steady_clock::now();
       cpu_us.push_back(thread_cpu_us() - c0);
       wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
@@ -70,12 +76,15 @@ void BM_SliceLatency(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SliceLatency)
-    ->ArgNames({"dual_pass", "prefilter", "auto_iso"})
-    ->Args({0, int(Prefilter::None), 0})
-    ->Args({1, int(Prefilter::None), 0})
-    ->Args({0, int(Prefilter::Median2D), 0})
-    ->Args({0, int(Prefilter::Gaussian3D), 0})
-    ->Args({0, int(Prefilter::None), 1})
+    ->ArgNames({"dual_pass", "prefilter", "auto_iso", "shared"})
+    ->Args({0, int(Prefilter::None), 0, 0})
+    ->Args({1, int(Prefilter::None), 0, 0})
+    ->Args({0, int(Prefilter::Median2D), 0, 0})
+    ->Args({0, int(Prefilter::Gaussian3D), 0, 0})
+    ->Args({0, int(Prefilter::None), 1, 0})
+    ->Args({0, int(Prefilter::None), 0, 1})
+    ->Args({1, int(Prefilter::None), 0, 1})
+    ->Args({1, int(Prefilter::Gaussian3D), 1, 1})  // the demo's pipeline, as the engine runs it
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
