@@ -15,10 +15,10 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "measure/edge_curvature.hpp"
+#include "measure/flat_map.hpp"
 
 namespace pinhole::processing::mc {
 
@@ -47,12 +47,13 @@ class SlabEdgePairs {
   // on_pair(first, second) is called when the second half arrives.
   template <class OnPair>
   void add(const HalfEdge& h, OnPair&& on_pair) {
-    auto [it, inserted] = open_.try_emplace(Key{h.v0, h.v1}, h);
+    const auto [slot, inserted] = open_.try_emplace(Key{h.v0, h.v1}, h);
     if (inserted) return;
-    on_pair(it->second, h);
-    open_.erase(it);
+    on_pair(open_.value(slot), h);
+    open_.erase(slot);
   }
   std::size_t unpaired() const { return open_.size(); }
+  void clear() { open_.clear(); }
 
  private:
   struct Key {
@@ -61,10 +62,10 @@ class SlabEdgePairs {
   };
   struct KeyHash {
     std::size_t operator()(const Key& k) const {
-      return std::hash<std::uint64_t>()(k.v0 * 0x9E3779B97F4A7C15ull ^ k.v1);
+      return std::size_t(mix_bits(k.v0 * 0x9E3779B97F4A7C15ull ^ k.v1));
     }
   };
-  std::unordered_map<Key, HalfEdge, KeyHash> open_;
+  FlatMap<Key, HalfEdge, KeyHash> open_;
 };
 
 // Pairs the half-edges lying in one slice: `below` from the slab under it,

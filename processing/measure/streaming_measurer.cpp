@@ -45,6 +45,7 @@
 
 #include "filters/slice_median_3d.hpp"
 #include "filters/slice_smoother.hpp"
+#include "measure/flat_map.hpp"
 #include "measure/label_forest.hpp"
 #include "measure/mesh_edges.hpp"
 #include "measure/release_storage.hpp"
@@ -86,8 +87,7 @@ struct PatchKey {
 };
 struct PatchKeyHash {
   std::size_t operator()(const PatchKey& k) const {
-    return std::hash<std::uint64_t>()((k.object * 0x9E3779B97F4A7C15ull ^ k.background) * 31 +
-                                      k.tile);
+    return std::size_t(mc::mix_bits((k.object * 0x9E3779B97F4A7C15ull ^ k.background) * 31 + k.tile));
   }
 };
 
@@ -702,7 +702,7 @@ struct StreamingMeasurer::Impl {
   struct SlabWork {
     std::vector<std::pair<int, int>> joins;  // (lower label, upper label), sorted, unique
     std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;  // label keys
-    std::unordered_map<PatchKey, std::size_t, PatchKeyHash> patch_index;
+    mc::FlatMap<PatchKey, std::uint32_t, PatchKeyHash> patch_index;
     std::vector<std::pair<PatchKey, PatchSums>> patches;  // in order of first use
     std::vector<std::pair<PatchKey, PatchSums>> sorted;   // the same in key order
     std::vector<std::uint32_t> order, rank;
@@ -766,7 +766,9 @@ struct StreamingMeasurer::Impl {
     patches.clear();
     side_joins.clear();
     w.mesh.clear();
-    w.edges = SlabEdges{};
+    w.edges.inside.clear();  // cleared, not replaced: their storage is reused
+    w.edges.lower_slice.clear();
+    w.edges.upper_slice.clear();
     PatchKey last_key{~0ull, ~0ull};
     std::size_t last_index = 0;
     const std::array<double, 3> slab_variance =
@@ -788,7 +790,7 @@ struct StreamingMeasurer::Impl {
           const PatchKey key{LabelForest::key(in_slice, in_label),
                              LabelForest::key(out_slice, out_label), tile};
           if (!(key == last_key)) {
-            auto [it, inserted] = index.try_emplace(key, patches.size());
+            const auto [slot, inserted] = index.try_emplace(key, std::uint32_t(patches.size()));
             if (inserted) {
               PatchSums sums;
               sums.origin = {in.x0_um + loop.cube_x * in.pixel_x_um,
@@ -796,7 +798,7 @@ struct StreamingMeasurer::Impl {
               patches.emplace_back(key, sums);
             }
             last_key = key;
-            last_index = it->second;
+            last_index = index.value(slot);
           }
           PatchSums& sums = patches[last_index].second;
           const auto& vtx = *loop.vertex;
