@@ -104,7 +104,7 @@ drivers::Roi read_roi(const ConfigNode& node) {
 
 processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf) {
   node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale", "prefilter",
-                   "gaussian_sigma_um", "blur_correction", "mesh"});
+                   "gaussian_sigma_um", "blur_correction", "mesh", "threads"});
   processing::MeasureSettings m;
   m.prefilter = *processing::parse_prefilter(
       node.choice_or("prefilter", {"none", "median-2d", "median-3d", "gaussian-3d"}, "gaussian-3d"));
@@ -148,6 +148,8 @@ processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from
   m.min_object_um3 = node.has("min_object_um3") ? node.number_in("min_object_um3", 0, 1e12) : 0.0;
   m.axial_scale = node.has("axial_scale") ? node.number_in("axial_scale", 0.2, 5.0) : 1.0;
   m.keep_mesh = node.has("mesh") && node.child("mesh").as_bool();
+  // Threads of the measurer's parallel mode (the numbers are the same bits for any count).
+  m.threads = static_cast<int>(node.has("threads") ? node.integer_in("threads", 1, 64) : 1);
   return m;
 }
 

@@ -3,6 +3,7 @@
 // Stage A - intake. push() validates a slice, records its z (times the axial
 // scale) and keeps a compact copy of its pixels, prefiltered (2-D median) if
 // asked: everything downstream, the auto iso included, sees the filtered data.
+// Or it keeps the caller's pixels themselves, with their owner, when handed one.
 // Stage B - slice preparation, once the iso-level is known and a slab needs the
 // slice: the pixels, read as if padded by one background pixel all round
 // (slice_samples.hpp), are classified into a bit mask (in = value >= iso,
@@ -116,6 +117,7 @@ struct SliceRecord {
   std::shared_ptr<const void> owner;
   const void* shared_pixels = nullptr;
   bool range_pending = false;  // parallel mode: its preparation finds the range
+  bool fed = false;            // handed to the 3-D prefilter or to stage B
   bool usable = false;         // final (3-D prefilter done) and handed to stage B
   const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
   const std::uint16_t* pixels16() const { return shared_pixels ? static_cast<const std::uint16_t*>(shared_pixels) : raw16.data(); }
@@ -376,20 +378,24 @@ struct StreamingMeasurer::Impl {
     const bool resolving = !iso && samples_received == samples_total();
     if (resolving) resolve_auto_iso();
     if (!iso) return;
-    // Slices now usable downstream: this one, or those it let the smoother
-    // finish (every slice present once an auto iso is resolved: one at a
-    // time, each measured as far as it goes before the next is smoothed, so
-    // that what is held stays the smoother's window, not the stack).
-    for (int j = resolving ? 0 : k; j <= (resolving ? grid.depth - 1 : k); ++j) {
-      if (!slices[j].present) continue;
-      std::vector<int>& usable = usable_scratch;
-      usable.clear();
+    // Hand the slice downstream: to stage B, or to the 3-D prefilter, whose
+    // output is usable once its window is complete. Slices held until an
+    // auto iso resolved go to the prefilter only once both their neighbours
+    // are present: in a dual-pass scan pass 1's slices are then smoothed
+    // during pass 2, a couple per push, instead of all in the push that
+    // resolves the iso. (The prefilter's output does not depend on the order
+    // in which it is given the slices.)
+    if (!resolving) {
+      feed(k);
       if (smoother) {
-        smooth(j, usable);
-      } else {
-        usable.push_back(j);
+        for (int j : {k - 1, k + 1}) {
+          if (held(j) && neighbours_present(j)) feed(j);
+        }
       }
-      advance(usable);
+    } else {
+      for (int j = 0; j < grid.depth; ++j) {
+        if (held(j) && (!smoother || neighbours_present(j))) feed(j);
+      }
     }
     if (complete_now()) {
       for (int s = -1; s < grid.depth; ++s) {
@@ -402,6 +408,24 @@ struct StreamingMeasurer::Impl {
     }
   }
   std::vector<int> usable_scratch;
+
+  // Present, but not yet handed downstream (the iso was not known).
+  bool held(int j) const { return j >= 0 && j < grid.depth && slices[j].present && !slices[j].fed; }
+  bool neighbours_present(int j) const {
+    return (j == 0 || slices[j - 1].present) && (j == grid.depth - 1 || slices[j + 1].present);
+  }
+  // Slice j downstream, with whatever that makes usable.
+  void feed(int j) {
+    slices[j].fed = true;
+    std::vector<int>& usable = usable_scratch;
+    usable.clear();
+    if (smoother) {
+      smooth(j, usable);
+    } else {
+      usable.push_back(j);
+    }
+    advance(usable);
+  }
 
   // Prepares the usable slices at once, not when a slab first needs them: in
   // a dual-pass scan a pass-1 slice waits for its pass-2 neighbours, and

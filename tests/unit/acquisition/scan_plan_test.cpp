@@ -145,6 +145,16 @@ TEST(ScanPlan, MeasureSettingsAreChecked) {
               HasSubstr("channels[0].measure.iso must be a number (got 'high')"));
   EXPECT_THAT(error_of(plan_text("", "    measure: {vertices: cubic}\n")),
               HasSubstr("channels[0].measure.vertices must be one of exact, midpoint (got 'cubic')"));
+  EXPECT_THAT(error_of(plan_text("", "    measure: {threads: 0}\n")),
+              HasSubstr("channels[0].measure.threads must be between 1 and 64 (got 0)"));
+  EXPECT_THAT(error_of(plan_text("", "    measure: {threads: 1.5}\n")), HasSubstr("channels[0].measure.threads"));
+}
+
+TEST(ScanPlan, MeasureThreads) {
+  pinhole::test::TempDir dir;
+  EXPECT_EQ(load_plan(dir.write("one.yaml", plan_text())).channels[0].measure_settings.threads, 1);
+  const auto file = dir.write("two.yaml", plan_text("", "    measure: {threads: 2}\n"));
+  EXPECT_EQ(load_plan(file).channels[0].measure_settings.threads, 2);
 }
 
 TEST(ScanPlan, UnsafeNameIsRefused) {
