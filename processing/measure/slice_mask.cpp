@@ -1,5 +1,7 @@
 #include "measure/slice_mask.hpp"
 
+#include "measure/sample_range.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -94,28 +96,33 @@ void SliceMask::resize(int padded_width, int padded_height) {
 
 void SliceMask::clear(int padded_width, int padded_height) { resize(padded_width, padded_height); }
 
-void SliceMask::classify(const SliceSamples& s, double iso) {
+void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, unsigned>* range) {
   resize(s.width + 2, s.height + 2);
   // Integer thresholds, clamped to what the type can hold (beyond: all or none in).
   const long max_value = s.type == SliceSamples::Type::U8 ? 255 : 65535;
   const double c = std::ceil(iso);
   const long threshold = c <= 0 ? 0 : c > double(max_value) ? max_value + 1 : long(c);
   const float fthreshold = float_threshold(iso);
+  unsigned lo = ~0u, hi = 0;
+  auto widen = [&](std::pair<unsigned, unsigned> r) {
+    lo = std::min(lo, r.first);
+    hi = std::max(hi, r.second);
+  };
   for (int y = 0; y < s.height; ++y) {
     std::uint64_t* words = bits_.data() + std::size_t(y + 1) * words_;
     switch (s.type) {
-      case SliceSamples::Type::U8:
-        if (threshold <= max_value) {
-          classify_row_int(static_cast<const std::uint8_t*>(s.data) + std::size_t(y) * s.width,
-                           s.width, threshold, words);
-        }
+      case SliceSamples::Type::U8: {
+        const auto* row = static_cast<const std::uint8_t*>(s.data) + std::size_t(y) * s.width;
+        if (threshold <= max_value) classify_row_int(row, s.width, threshold, words);
+        if (range) widen(sample_range(row, std::size_t(s.width)));
         break;
-      case SliceSamples::Type::U16:
-        if (threshold <= max_value) {
-          classify_row_int(static_cast<const std::uint16_t*>(s.data) + std::size_t(y) * s.width,
-                           s.width, threshold, words);
-        }
+      }
+      case SliceSamples::Type::U16: {
+        const auto* row = static_cast<const std::uint16_t*>(s.data) + std::size_t(y) * s.width;
+        if (threshold <= max_value) classify_row_int(row, s.width, threshold, words);
+        if (range) widen(sample_range(row, std::size_t(s.width)));
         break;
+      }
       case SliceSamples::Type::F32:
         classify_row_float(static_cast<const float*>(s.data) + std::size_t(y) * s.width, s.width,
                            fthreshold, words);
@@ -123,6 +130,7 @@ void SliceMask::classify(const SliceSamples& s, double iso) {
     }
     for (int w = 0; w < words_ && !any_; ++w) any_ = words[w] != 0;
   }
+  if (range) *range = {lo, hi};
 }
 
 }  // namespace pinhole::processing::mc

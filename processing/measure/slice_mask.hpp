@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "measure/slice_samples.hpp"
@@ -16,7 +17,9 @@ namespace pinhole::processing::mc {
 class SliceMask {
  public:
   // Classifies samples (not virtual) against iso; reuses this mask's storage.
-  void classify(const SliceSamples& samples, double iso);
+  // range, when given, receives the smallest and largest sample (integer
+  // samples only), found row by row while each row is in the cache.
+  void classify(const SliceSamples& samples, double iso, std::pair<unsigned, unsigned>* range = nullptr);
   // A mask with no in-pixel (the virtual slices beyond the stack).
   void clear(int padded_width, int padded_height);
 

@@ -105,6 +105,7 @@ struct PreparedSlice {
   mc::SliceSamples samples;
   mc::SliceMask in;
   mc::SliceLabels labels;
+  std::optional<std::pair<unsigned, unsigned>> range;  // of the samples, when pending (range_pending)
 };
 
 struct SliceRecord {
@@ -116,7 +117,7 @@ struct SliceRecord {
   // caller's pixels, tightly packed, kept alive instead of copied.
   std::shared_ptr<const void> owner;
   const void* shared_pixels = nullptr;
-  bool range_pending = false;  // parallel mode: its preparation finds the range
+  bool range_pending = false;  // its classification finds the range
   bool fed = false;            // handed to the 3-D prefilter or to stage B
   bool usable = false;         // final (3-D prefilter done) and handed to stage B
   const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
@@ -366,9 +367,9 @@ struct StreamingMeasurer::Impl {
     } else {
       copy_in(v, rec.raw16, spare16);
     }
-    // Its range: here, or in parallel mode by the task that prepares it when
-    // it is prepared at once (the iso known, no 3-D prefilter).
-    rec.range_pending = pool && iso && !smoother;
+    // Its range: here, or while it is classified when that is next (the iso
+    // known, no 3-D prefilter): one pass over the pixels, not two.
+    rec.range_pending = iso && !smoother;
     if (!rec.range_pending) add_range(range_of(k));
     rec.present = true;
     rec.z_um = z;
@@ -555,10 +556,19 @@ struct StreamingMeasurer::Impl {
   // the iso is known, so any thread may run it.
   void classify_and_label(int k, PreparedSlice& p) const {
     p.samples = samples_of(k);
-    p.in.classify(p.samples, *iso);
+    p.range.reset();
+    if (slices[k].range_pending) {
+      std::pair<unsigned, unsigned> range;
+      p.in.classify(p.samples, *iso, &range);
+      p.range = range;
+    } else {
+      p.in.classify(p.samples, *iso);
+    }
     mc::label_slice(p.in, p.samples, *iso, settings.ambiguity, p.labels);
   }
   void commit_prepared(int k, std::unique_ptr<PreparedSlice> p) {
+    if (p->range) add_range(*p->range);
+    slices[k].range_pending = false;
     register_labels(k, p->labels, k == 0 || k == grid.depth - 1);
     slices[k].prepared = std::move(p);
   }
@@ -940,7 +950,6 @@ struct StreamingMeasurer::Impl {
   struct Chunk {
     int first = 0, count = 0;  // slices [first, first + count), or one slab `first` when count = 0
     std::vector<std::unique_ptr<PreparedSlice>> prepared;
-    std::vector<std::pair<double, double>> ranges;  // of the slices whose range_pending
     std::vector<std::unique_ptr<SlabWork>> slabs;   // slab first + i, i < count - 1 (or the one slab)
     const PreparedSlice *lower = nullptr, *upper = nullptr;  // the one slab's slices
   };
@@ -956,10 +965,7 @@ struct StreamingMeasurer::Impl {
       compute_slab(c.first, *c.lower, *c.upper, *c.slabs[0]);
       return;
     }
-    for (int i = 0; i < c.count; ++i) {
-      if (slices[c.first + i].range_pending) c.ranges[i] = range_of(c.first + i);
-      classify_and_label(c.first + i, *c.prepared[i]);
-    }
+    for (int i = 0; i < c.count; ++i) classify_and_label(c.first + i, *c.prepared[i]);
     for (int i = 0; i + 1 < c.count; ++i) {
       compute_slab(c.first + i, *c.prepared[i], *c.prepared[i + 1], *c.slabs[i]);
     }
@@ -1006,7 +1012,6 @@ struct StreamingMeasurer::Impl {
     c->first = first;
     c->count = count;
     for (int i = 0; i < count; ++i) c->prepared.push_back(take_prepared_buffers());
-    c->ranges.resize(std::size_t(count));
     for (int i = 0; i + 1 < count; ++i) {
       SlabRecord& slab = slabs[first + i + 1];  // slab first + i
       slab.started = slab.submitted = true;
@@ -1078,12 +1083,7 @@ struct StreamingMeasurer::Impl {
       return;
     }
     slices_in_flight -= c.count;
-    for (int i = 0; i < c.count; ++i) {
-      SliceRecord& rec = slices[c.first + i];
-      if (rec.range_pending) add_range(c.ranges[i]);
-      rec.range_pending = false;
-      commit_prepared(c.first + i, std::move(c.prepared[i]));
-    }
+    for (int i = 0; i < c.count; ++i) commit_prepared(c.first + i, std::move(c.prepared[i]));
     for (int i = 0; i + 1 < c.count; ++i) {
       commit_slab(c.first + i, *c.slabs[i]);
       spare_work.push_back(std::move(c.slabs[i]));
