@@ -3,6 +3,7 @@
 // Stage A - intake. push() validates a slice, records its z (times the axial
 // scale) and keeps a compact copy of its pixels, prefiltered (2-D median) if
 // asked: everything downstream, the auto iso included, sees the filtered data.
+// Or it keeps the caller's pixels themselves, with their owner, when handed one.
 // Stage B - slice preparation, once the iso-level is known and a slab needs the
 // slice: the pixels, read as if padded by one background pixel all round
 // (slice_samples.hpp), are classified into a bit mask (in = value >= iso,
@@ -45,6 +46,7 @@
 
 #include "filters/slice_median_3d.hpp"
 #include "filters/slice_smoother.hpp"
+#include "measure/flat_map.hpp"
 #include "measure/label_forest.hpp"
 #include "measure/mesh_edges.hpp"
 #include "measure/release_storage.hpp"
@@ -86,8 +88,7 @@ struct PatchKey {
 };
 struct PatchKeyHash {
   std::size_t operator()(const PatchKey& k) const {
-    return std::hash<std::uint64_t>()((k.object * 0x9E3779B97F4A7C15ull ^ k.background) * 31 +
-                                      k.tile);
+    return std::size_t(mc::mix_bits((k.object * 0x9E3779B97F4A7C15ull ^ k.background) * 31 + k.tile));
   }
 };
 
@@ -97,9 +98,6 @@ struct PatchKeyHash {
 constexpr int kCurvatureTileCubes = 4;
 
 constexpr int kMaxThreads = 64;  // MeasureSettings::threads
-// Parallel mode: tasks in flight per thread before push() waits for the
-// oldest. Enough that the workers never run dry between pushes.
-constexpr int kTasksPerThread = 8;
 
 // A slice once classified and labelled (stage B). Its samples stay where
 // they are (SliceRecord), read in padded coordinates through samples.
@@ -107,6 +105,7 @@ struct PreparedSlice {
   mc::SliceSamples samples;
   mc::SliceMask in;
   mc::SliceLabels labels;
+  std::optional<std::pair<unsigned, unsigned>> range;  // of the samples, when pending (range_pending)
 };
 
 struct SliceRecord {
@@ -114,6 +113,16 @@ struct SliceRecord {
   double z_um = 0;  // scaled by axial_scale
   mc::SliceBuffer<std::uint8_t> raw8;
   mc::SliceBuffer<std::uint16_t> raw16;
+  // Or, pushed with an owner (StreamingMeasurer::push's keep_alive): the
+  // caller's pixels, tightly packed, kept alive instead of copied.
+  std::shared_ptr<const void> owner;
+  const void* shared_pixels = nullptr;
+  bool range_pending = false;  // its classification finds the range
+  bool fed = false;            // handed to the 3-D prefilter or to stage B
+  bool usable = false;         // final (3-D prefilter done) and handed to stage B
+  const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
+  const std::uint16_t* pixels16() const { return shared_pixels ? static_cast<const std::uint16_t*>(shared_pixels) : raw16.data(); }
+  const void* pixels(int bits) const { return bits == 8 ? static_cast<const void*>(pixels8()) : pixels16(); }
   std::unique_ptr<PreparedSlice> prepared;
   bool released = false;
   // Mesh edges lying in this slice, from the slab below / above it, waiting
@@ -122,7 +131,6 @@ struct SliceRecord {
   // gaussian-3d: the smoothed slice (until prepared) and the z variance the
   // smoothing added here.
   std::vector<float> smoothed;
-  bool smoothed_ready = false;
   double smoothing_variance_z = 0;
 };
 
@@ -275,7 +283,7 @@ struct StreamingMeasurer::Impl {
       pool = std::make_unique<mc::WorkerPool>(settings.threads - 1);
       // Slices in flight are released later than one thread's: keep as many
       // buffers for reuse, or each new one costs its page faults again.
-      spares_kept = mc::SpareBuffers<std::uint8_t>::kKept + std::size_t(kTasksPerThread * settings.threads);
+      spares_kept = mc::SpareBuffers<std::uint8_t>::kKept + std::size_t(kSlicesInFlightPerThread * settings.threads);
       spare8.keep(spares_kept);
       spare16.keep(spares_kept);
     }
@@ -285,10 +293,7 @@ struct StreamingMeasurer::Impl {
   // the iso allows it.
   double pad_value() const { return *iso > 0 ? 0.0 : *iso - 1.0; }
 
-  bool slice_ready(int k) const {
-    return k < 0 || k >= grid.depth ||
-           (slices[k].present && (!smoother || slices[k].smoothed_ready));
-  }
+  bool slice_ready(int k) const { return k < 0 || k >= grid.depth || slices[k].usable; }
   // The blur variance at slice k (the virtual slices take their neighbour's).
   double smoothing_variance_z(int k) const {
     return slices[std::clamp(k, 0, grid.depth - 1)].smoothing_variance_z;
@@ -311,7 +316,7 @@ struct StreamingMeasurer::Impl {
     return true;
   }
 
-  void push(int k, double z_um, const SliceView& v) {
+  void push(int k, double z_um, const SliceView& v, std::shared_ptr<const void> owner) {
     if (k < 0 || k >= grid.depth) {
       bad_input("grid index ", k, " out of range [0, ", grid.depth, ")");
     }
@@ -348,39 +353,24 @@ struct StreamingMeasurer::Impl {
       break;
     }
 
-    // Stage A: keep a compact copy. (bits is set once: workers read it.)
+    // Stage A: keep the pixels, shared when the caller hands them over
+    // tightly packed, else as a compact copy (prefiltered with the 2-D
+    // median). (bits is set once: workers read it.)
     if (bits == 0) bits = v.bits;
     SliceRecord& rec = slices[k];
-    const std::size_t stride = v.row_stride_bytes ? v.row_stride_bytes : row_bytes;
-    const auto* src = static_cast<const std::uint8_t*>(v.data);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    if (bits == 8) {
-      rec.raw8 = spare8.take();
-      rec.raw8.resize(std::size_t(v.width) * v.height);
-      for (int y = 0; y < v.height; ++y) {
-        std::memcpy(&rec.raw8[std::size_t(y) * v.width], src + stride * y, row_bytes);
-      }
-      if (settings.prefilter == Prefilter::Median2D) {
-        mc::SliceBuffer<std::uint8_t> filtered(rec.raw8.size());
-        median_3x3(rec.raw8.data(), filtered.data(), v.width, v.height);
-        rec.raw8.swap(filtered);
-      }
-      std::tie(lo, hi) = mc::sample_range(rec.raw8.data(), rec.raw8.size());
+    if (owner && (v.row_stride_bytes == 0 || v.row_stride_bytes == row_bytes) &&
+        settings.prefilter != Prefilter::Median2D) {
+      rec.owner = std::move(owner);
+      rec.shared_pixels = v.data;
+    } else if (bits == 8) {
+      copy_in(v, rec.raw8, spare8);
     } else {
-      rec.raw16 = spare16.take();
-      rec.raw16.resize(std::size_t(v.width) * v.height);
-      for (int y = 0; y < v.height; ++y) {
-        std::memcpy(&rec.raw16[std::size_t(y) * v.width], src + stride * y, row_bytes);
-      }
-      if (settings.prefilter == Prefilter::Median2D) {
-        mc::SliceBuffer<std::uint16_t> filtered(rec.raw16.size());
-        median_3x3(rec.raw16.data(), filtered.data(), v.width, v.height);
-        rec.raw16.swap(filtered);
-      }
-      std::tie(lo, hi) = mc::sample_range(rec.raw16.data(), rec.raw16.size());
+      copy_in(v, rec.raw16, spare16);
     }
-    data_min = std::min(data_min, lo);
-    data_max = std::max(data_max, hi);
+    // Its range: here, or while it is classified when that is next (the iso
+    // known, no 3-D prefilter): one pass over the pixels, not two.
+    rec.range_pending = iso && !smoother;
+    if (!rec.range_pending) add_range(range_of(k));
     rec.present = true;
     rec.z_um = z;
     ++received;
@@ -389,25 +379,23 @@ struct StreamingMeasurer::Impl {
     const bool resolving = !iso && samples_received == samples_total();
     if (resolving) resolve_auto_iso();
     if (!iso) return;
-    // Slices now usable downstream: this one, or those it let the smoother
-    // finish (every slice present once an auto iso is resolved).
-    std::vector<int> usable;
-    for (int j = resolving ? 0 : k; j <= (resolving ? grid.depth - 1 : k); ++j) {
-      if (!slices[j].present) continue;
+    // Hand the slice downstream: to stage B, or to the 3-D prefilter, whose
+    // output is usable once its window is complete. Slices held until an
+    // auto iso resolved go to the prefilter only once both their neighbours
+    // are present: in a dual-pass scan pass 1's slices are then smoothed
+    // during pass 2, a couple per push, instead of all in the push that
+    // resolves the iso. (The prefilter's output does not depend on the order
+    // in which it is given the slices.)
+    if (!resolving) {
+      feed(k);
       if (smoother) {
-        smooth(j, usable);
-      } else {
-        usable.push_back(j);
+        for (int j : {k - 1, k + 1}) {
+          if (held(j) && neighbours_present(j)) feed(j);
+        }
       }
-    }
-    // Prepared at once, not when a slab first needs them: in a dual-pass scan
-    // a pass-1 slice waits for its pass-2 neighbours, and preparing it then
-    // would put three slices' work into one pass-2 push.
-    for (int j : usable) start_prepare(j);
-    // Slabs they (or this z) may have completed.
-    for (int j : usable) {
-      for (int s : {-1, j - 1, j, grid.depth - 1}) {
-        if (slab_ready(s)) start_slab(s);
+    } else {
+      for (int j = 0; j < grid.depth; ++j) {
+        if (held(j) && (!smoother || neighbours_present(j))) feed(j);
       }
     }
     if (complete_now()) {
@@ -415,12 +403,73 @@ struct StreamingMeasurer::Impl {
         if (slab_ready(s)) start_slab(s);
       }
       drain();  // the result is final when the last push returns
-    } else {
+    } else if (pool) {
+      form_chunks(in_flight.empty());
       commit_finished();
     }
   }
+  std::vector<int> usable_scratch;
+
+  // Present, but not yet handed downstream (the iso was not known).
+  bool held(int j) const { return j >= 0 && j < grid.depth && slices[j].present && !slices[j].fed; }
+  bool neighbours_present(int j) const {
+    return (j == 0 || slices[j - 1].present) && (j == grid.depth - 1 || slices[j + 1].present);
+  }
+  // Slice j downstream, with whatever that makes usable.
+  void feed(int j) {
+    slices[j].fed = true;
+    std::vector<int>& usable = usable_scratch;
+    usable.clear();
+    if (smoother) {
+      smooth(j, usable);
+    } else {
+      usable.push_back(j);
+    }
+    advance(usable);
+  }
+
+  // Prepares the usable slices at once, not when a slab first needs them: in
+  // a dual-pass scan a pass-1 slice waits for its pass-2 neighbours, and
+  // preparing it then would put three slices' work into one pass-2 push.
+  // Then starts the slabs they (or this z) may have completed.
+  void advance(const std::vector<int>& usable) {
+    for (int j : usable) start_prepare(j);
+    for (int j : usable) {
+      for (int s : {-1, j - 1, j, grid.depth - 1}) {
+        if (slab_ready(s)) start_slab(s);
+      }
+    }
+    if (pool) form_chunks(false);
+  }
 
   bool complete_now() const { return received == grid.depth; }
+
+  template <class T>
+  void copy_in(const SliceView& v, mc::SliceBuffer<T>& buffer, mc::SpareBuffers<T>& spare) {
+    const std::size_t row_bytes = std::size_t(v.width) * sizeof(T);
+    const std::size_t stride = v.row_stride_bytes ? v.row_stride_bytes : row_bytes;
+    const auto* src = static_cast<const std::uint8_t*>(v.data);
+    buffer = spare.take();
+    buffer.resize(std::size_t(v.width) * v.height);
+    for (int y = 0; y < v.height; ++y) {
+      std::memcpy(&buffer[std::size_t(y) * v.width], src + stride * y, row_bytes);
+    }
+    if (settings.prefilter == Prefilter::Median2D) {
+      mc::SliceBuffer<T> filtered(buffer.size());
+      median_3x3(buffer.data(), filtered.data(), v.width, v.height);
+      buffer.swap(filtered);
+    }
+  }
+  // The smallest and largest sample of slice k (as kept: after a 2-D median).
+  std::pair<double, double> range_of(int k) const {
+    const std::size_t n = std::size_t(grid.width) * grid.height;
+    const SliceRecord& rec = slices[k];
+    return bits == 8 ? mc::sample_range(rec.pixels8(), n) : mc::sample_range(rec.pixels16(), n);
+  }
+  void add_range(std::pair<double, double> range) {
+    data_min = std::min(data_min, range.first);
+    data_max = std::max(data_max, range.second);
+  }
   // Slices the auto iso is estimated from: grid indices 0, stride, 2 stride, ...
   int samples_total() const { return (grid.depth + settings.auto_iso_stride - 1) / settings.auto_iso_stride; }
 
@@ -430,19 +479,17 @@ struct StreamingMeasurer::Impl {
     SliceRecord& rec = slices[k];
     std::vector<float> values = smoother->buffer(std::size_t(grid.width) * grid.height);
     if (iso_estimate && std::isfinite(clip_level)) {
-      restore_clipped(*iso_estimate, bits,
-                      bits == 8 ? static_cast<const void*>(rec.raw8.data()) : rec.raw16.data(),
-                      grid.width, grid.height, values.data());
+      restore_clipped(*iso_estimate, bits, rec.pixels(bits), grid.width, grid.height, values.data());
+    } else if (bits == 8) {
+      const std::uint8_t* px = rec.pixels8();
+      for (std::size_t p = 0; p < values.size(); ++p) values[p] = float(px[p]);
     } else {
-      for (std::size_t p = 0; p < values.size(); ++p) {
-        values[p] = bits == 8 ? float(rec.raw8[p]) : float(rec.raw16[p]);
-      }
+      const std::uint16_t* px = rec.pixels16();
+      for (std::size_t p = 0; p < values.size(); ++p) values[p] = float(px[p]);
     }
-    spare8.give(rec.raw8);
-    spare16.give(rec.raw16);
+    drop_pixels(rec);
     for (int j : smoother->add(k, rec.z_um, std::move(values))) {
       slices[j].smoothed = smoother->take(j);
-      slices[j].smoothed_ready = true;
       slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
       usable.push_back(j);
     }
@@ -455,10 +502,7 @@ struct StreamingMeasurer::Impl {
     std::vector<SliceView> views;
     for (int k = 0; k < grid.depth; k += settings.auto_iso_stride) {
       const SliceRecord& r = slices[k];
-      views.push_back(SliceView{grid.width, grid.height, bits,
-                                bits == 8 ? static_cast<const void*>(r.raw8.data())
-                                          : static_cast<const void*>(r.raw16.data()),
-                                0});
+      views.push_back(SliceView{grid.width, grid.height, bits, r.pixels(bits), 0});
     }
     iso_estimate = estimate_iso(views, plateau_reach_z());
     // An invalid estimate (no contrast) still gives a level: above the data,
@@ -512,10 +556,19 @@ struct StreamingMeasurer::Impl {
   // the iso is known, so any thread may run it.
   void classify_and_label(int k, PreparedSlice& p) const {
     p.samples = samples_of(k);
-    p.in.classify(p.samples, *iso);
+    p.range.reset();
+    if (slices[k].range_pending) {
+      std::pair<unsigned, unsigned> range;
+      p.in.classify(p.samples, *iso, &range);
+      p.range = range;
+    } else {
+      p.in.classify(p.samples, *iso);
+    }
     mc::label_slice(p.in, p.samples, *iso, settings.ambiguity, p.labels);
   }
   void commit_prepared(int k, std::unique_ptr<PreparedSlice> p) {
+    if (p->range) add_range(*p->range);
+    slices[k].range_pending = false;
     register_labels(k, p->labels, k == 0 || k == grid.depth - 1);
     slices[k].prepared = std::move(p);
   }
@@ -545,10 +598,10 @@ struct StreamingMeasurer::Impl {
       out.data = rec.smoothed.data();
       out.type = mc::SliceSamples::Type::F32;
     } else if (bits == 8) {
-      out.data = rec.raw8.data();
+      out.data = rec.pixels8();
       out.type = mc::SliceSamples::Type::U8;
     } else {
-      out.data = rec.raw16.data();
+      out.data = rec.pixels16();
       out.type = mc::SliceSamples::Type::U16;
     }
     return out;
@@ -566,12 +619,17 @@ struct StreamingMeasurer::Impl {
     spare_prepared.pop_back();
     return p;
   }
+  void drop_pixels(SliceRecord& rec) {
+    spare8.give(rec.raw8);
+    spare16.give(rec.raw16);
+    rec.owner.reset();
+    rec.shared_pixels = nullptr;
+  }
   void release_slice(int k) {
     SliceRecord& rec = slices[k];
     if (rec.prepared && spare_prepared.size() < spares_kept) spare_prepared.push_back(std::move(rec.prepared));
     rec.prepared.reset();
-    spare8.give(rec.raw8);
-    spare16.give(rec.raw16);
+    drop_pixels(rec);
     if (smoother) smoother->recycle(rec.smoothed);
     rec.released = true;
   }
@@ -678,7 +736,7 @@ struct StreamingMeasurer::Impl {
   struct SlabWork {
     std::vector<std::pair<int, int>> joins;  // (lower label, upper label), sorted, unique
     std::vector<std::pair<std::uint64_t, std::uint64_t>> side_joins;  // label keys
-    std::unordered_map<PatchKey, std::size_t, PatchKeyHash> patch_index;
+    mc::FlatMap<PatchKey, std::uint32_t, PatchKeyHash> patch_index;
     std::vector<std::pair<PatchKey, PatchSums>> patches;  // in order of first use
     std::vector<std::pair<PatchKey, PatchSums>> sorted;   // the same in key order
     std::vector<std::uint32_t> order, rank;
@@ -742,7 +800,9 @@ struct StreamingMeasurer::Impl {
     patches.clear();
     side_joins.clear();
     w.mesh.clear();
-    w.edges = SlabEdges{};
+    w.edges.inside.clear();  // cleared, not replaced: their storage is reused
+    w.edges.lower_slice.clear();
+    w.edges.upper_slice.clear();
     PatchKey last_key{~0ull, ~0ull};
     std::size_t last_index = 0;
     const std::array<double, 3> slab_variance =
@@ -764,7 +824,7 @@ struct StreamingMeasurer::Impl {
           const PatchKey key{LabelForest::key(in_slice, in_label),
                              LabelForest::key(out_slice, out_label), tile};
           if (!(key == last_key)) {
-            auto [it, inserted] = index.try_emplace(key, patches.size());
+            const auto [slot, inserted] = index.try_emplace(key, std::uint32_t(patches.size()));
             if (inserted) {
               PatchSums sums;
               sums.origin = {in.x0_um + loop.cube_x * in.pixel_x_um,
@@ -772,7 +832,7 @@ struct StreamingMeasurer::Impl {
               patches.emplace_back(key, sums);
             }
             last_key = key;
-            last_index = it->second;
+            last_index = index.value(slot);
           }
           PatchSums& sums = patches[last_index].second;
           const auto& vtx = *loop.vertex;
@@ -874,69 +934,137 @@ struct StreamingMeasurer::Impl {
   // Scheduling: stages B and C run at once on the caller's thread, or, with
   // MeasureSettings::threads > 1, as tasks on a worker pool (threads - 1 of
   // its own, plus the caller whenever it would wait), their results
-  // committed on the caller's thread in the order they were started. A slab
-  // is started once both its slices' preparations are committed, so no task
-  // ever waits for another. Every result is a function of its inputs alone
-  // and every commit is order-independent (as for any arrival order), so the
-  // bits are the same.
+  // committed on the caller's thread in the order they were started.
+  // A task is a chunk: a run of consecutive slices, present and final, that
+  // it prepares, with the slabs between them. Its slices stay in one core's
+  // cache, and it is long enough (about half a millisecond at 512 x 512) that
+  // queueing it costs nothing next to it. A slab between two chunks (or
+  // beyond the stack) is a task of its own once both its slices' chunks are
+  // committed, so no task ever waits for another. Every result is a function
+  // of its inputs alone and every commit is order-independent (as for any
+  // arrival order), so the bits are the same however the slices were grouped.
+  static constexpr int kChunkSlices = 8;
+  // Slices held by tasks in flight, per thread, before push() waits.
+  static constexpr int kSlicesInFlightPerThread = 3 * kChunkSlices;
+
+  struct Chunk {
+    int first = 0, count = 0;  // slices [first, first + count), or one slab `first` when count = 0
+    std::vector<std::unique_ptr<PreparedSlice>> prepared;
+    std::vector<std::unique_ptr<SlabWork>> slabs;   // slab first + i, i < count - 1 (or the one slab)
+    const PreparedSlice *lower = nullptr, *upper = nullptr;  // the one slab's slices
+  };
   struct Task {
-    bool is_slab = false;
-    int index = 0;  // grid index (preparation) or lower slice (slab)
+    std::unique_ptr<Chunk> chunk;
     std::shared_future<void> done;
-    std::unique_ptr<PreparedSlice> prepared;
-    std::unique_ptr<SlabWork> work;
   };
 
-  void start_prepare(int k) {
-    std::unique_ptr<PreparedSlice> p = take_prepared_buffers();
-    if (!pool) {
-      classify_and_label(k, *p);
-      commit_prepared(k, std::move(p));
+  // What a chunk's task does; reads only its slices and what is fixed once the
+  // iso is known, writes only the chunk.
+  void run_chunk(Chunk& c) const {
+    if (c.count == 0) {
+      compute_slab(c.first, *c.lower, *c.upper, *c.slabs[0]);
       return;
     }
-    PreparedSlice* target = p.get();
-    std::shared_future<void> done = pool->run([this, k, target] { classify_and_label(k, *target); });
-    in_flight.push_back(Task{false, k, std::move(done), std::move(p), nullptr});
+    for (int i = 0; i < c.count; ++i) classify_and_label(c.first + i, *c.prepared[i]);
+    for (int i = 0; i + 1 < c.count; ++i) {
+      compute_slab(c.first + i, *c.prepared[i], *c.prepared[i + 1], *c.slabs[i]);
+    }
+  }
+
+  void start_prepare(int k) {
+    slices[k].usable = true;
+    if (pool) {
+      awaiting.push_back(k);  // chunked by form_chunks()
+      return;
+    }
+    std::unique_ptr<PreparedSlice> p = take_prepared_buffers();
+    classify_and_label(k, *p);
+    commit_prepared(k, std::move(p));
+  }
+
+  // Parallel mode: slices present and final, in no chunk yet.
+  std::vector<int> awaiting;
+  int slices_in_flight = 0;
+
+  // Queues the full chunks among the awaiting slices: runs of kChunkSlices
+  // consecutive ones, or, when `all`, every run however short (the stack is
+  // complete, a snapshot is asked for, or the pool is idle and a short chunk
+  // now beats a full one later).
+  void form_chunks(bool all) {
+    if (awaiting.empty()) return;
+    std::sort(awaiting.begin(), awaiting.end());
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < awaiting.size();) {
+      std::size_t j = i + 1;
+      while (j < awaiting.size() && awaiting[j] == awaiting[j - 1] + 1 && int(j - i) < kChunkSlices) ++j;
+      if (all || int(j - i) == kChunkSlices) {
+        submit_chunk(awaiting[i], int(j - i));
+      } else {
+        for (std::size_t m = i; m < j; ++m) awaiting[kept++] = awaiting[m];
+      }
+      i = j;
+    }
+    awaiting.resize(kept);
+  }
+
+  void submit_chunk(int first, int count) {
+    auto c = std::make_unique<Chunk>();
+    c->first = first;
+    c->count = count;
+    for (int i = 0; i < count; ++i) c->prepared.push_back(take_prepared_buffers());
+    for (int i = 0; i + 1 < count; ++i) {
+      SlabRecord& slab = slabs[first + i + 1];  // slab first + i
+      slab.started = slab.submitted = true;
+      c->slabs.push_back(take_slab_work());
+    }
+    slices_in_flight += count;
+    submit(std::move(c));
     limit_in_flight();
   }
 
-  const PreparedSlice* prepared_slice(int k) {
+  void submit(std::unique_ptr<Chunk> c) {
+    Chunk* target = c.get();
+    std::shared_future<void> done = pool->run([this, target] { run_chunk(*target); });
+    in_flight.push_back(Task{std::move(c), std::move(done)});
+  }
+
+  const PreparedSlice* prepared_or_virtual(int k) {
     if (k < 0 || k >= grid.depth) return &virtual_prepared();
     return slices[k].prepared.get();  // null until committed
   }
 
-  // Slab s can be measured (both slices present and final): now, or on the
-  // pool as soon as both slices are prepared.
+  // Slab s can be measured (both slices present and final): now, or, in
+  // parallel mode, in its slices' chunk or on its own once both are prepared.
   void start_slab(int s) {
     slabs[s + 1].started = true;
     if (!pool) {
       std::unique_ptr<SlabWork> w = take_slab_work();
-      compute_slab(s, *prepared_slice(s), *prepared_slice(s + 1), *w);
+      compute_slab(s, *prepared_or_virtual(s), *prepared_or_virtual(s + 1), *w);
       commit_slab(s, *w);
       spare_work.push_back(std::move(w));
       return;
     }
     submit_slab_if_prepared(s);
-    limit_in_flight();
   }
   void submit_slab_if_prepared(int s) {
     if (s < -1 || s > grid.depth - 1) return;
     SlabRecord& slab = slabs[s + 1];
     if (!slab.started || slab.submitted) return;
-    const PreparedSlice* lower = prepared_slice(s);
-    const PreparedSlice* upper = prepared_slice(s + 1);
+    const PreparedSlice* lower = prepared_or_virtual(s);
+    const PreparedSlice* upper = prepared_or_virtual(s + 1);
     if (!lower || !upper) return;
     slab.submitted = true;
-    std::unique_ptr<SlabWork> w = take_slab_work();
-    SlabWork* target = w.get();
-    std::shared_future<void> done =
-        pool->run([this, s, lower, upper, target] { compute_slab(s, *lower, *upper, *target); });
-    in_flight.push_back(Task{true, s, std::move(done), nullptr, std::move(w)});
+    auto c = std::make_unique<Chunk>();
+    c->first = s;
+    c->lower = lower;
+    c->upper = upper;
+    c->slabs.push_back(take_slab_work());
+    submit(std::move(c));
   }
 
-  // At most a few tasks per thread in flight: the slices they hold stay bounded.
+  // The slices tasks hold stay bounded.
   void limit_in_flight() {
-    while (in_flight.size() > std::size_t(kTasksPerThread * settings.threads)) commit_oldest();
+    while (slices_in_flight > kSlicesInFlightPerThread * settings.threads) commit_oldest();
   }
   static bool finished(const Task& task) {
     return task.done.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
@@ -948,19 +1076,28 @@ struct StreamingMeasurer::Impl {
     Task task = std::move(in_flight.front());
     in_flight.pop_front();
     task.done.get();  // waits; rethrows the task's exception, if it threw
-    if (task.is_slab) {
-      commit_slab(task.index, *task.work);
-      spare_work.push_back(std::move(task.work));
-    } else {
-      commit_prepared(task.index, std::move(task.prepared));
-      submit_slab_if_prepared(task.index - 1);
-      submit_slab_if_prepared(task.index);
+    Chunk& c = *task.chunk;
+    if (c.count == 0) {
+      commit_slab(c.first, *c.slabs[0]);
+      spare_work.push_back(std::move(c.slabs[0]));
+      return;
     }
+    slices_in_flight -= c.count;
+    for (int i = 0; i < c.count; ++i) commit_prepared(c.first + i, std::move(c.prepared[i]));
+    for (int i = 0; i + 1 < c.count; ++i) {
+      commit_slab(c.first + i, *c.slabs[i]);
+      spare_work.push_back(std::move(c.slabs[i]));
+    }
+    // The slabs at its ends (beyond the stack too: slab -1 and depth - 1).
+    submit_slab_if_prepared(c.first - 1);
+    submit_slab_if_prepared(c.first + c.count - 1);
   }
   void commit_finished() {
     while (!in_flight.empty() && finished(in_flight.front())) commit_oldest();
   }
   void drain() {
+    if (!pool) return;
+    form_chunks(true);
     while (!in_flight.empty()) commit_oldest();
   }
 
@@ -1223,7 +1360,13 @@ StreamingMeasurer::StreamingMeasurer(StreamingMeasurer&&) noexcept = default;
 StreamingMeasurer& StreamingMeasurer::operator=(StreamingMeasurer&&) noexcept = default;
 
 void StreamingMeasurer::push(int grid_index, double z_um, const SliceView& slice) {
-  impl_->push(grid_index, z_um, slice);
+  impl_->push(grid_index, z_um, slice, nullptr);
+}
+
+void StreamingMeasurer::push(int grid_index, double z_um, const SliceView& slice,
+                             std::shared_ptr<const void> keep_alive) {
+  if (!keep_alive) throw std::invalid_argument("StreamingMeasurer: push without an owner for the pixels");
+  impl_->push(grid_index, z_um, slice, std::move(keep_alive));
 }
 
 bool StreamingMeasurer::complete() const { return impl_->complete_now(); }

@@ -12,6 +12,7 @@
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/processing/slice.hpp"
+#include "pinhole/processing/streaming_measurer.hpp"
 
 namespace pinhole::bench {
 
@@ -40,11 +41,19 @@ std::filesystem::path stack_path(const std::string& name);
 // every tool of a comparison is given.
 double half_max_iso(const BenchStack& stack);
 
+// How a measurement is handed its slices: copied by push(), or shared with
+// it (push() with an owner; the stack outlives the measurement).
+enum class Intake { Copy, Shared };
+
+// Pushes slice k of the stack into m, as intake says.
+void push_slice(processing::StreamingMeasurer& m, const BenchStack& stack, int k, Intake intake);
+
 // One complete measurement: construct, push every slice (in `order` of grid
 // indices, or 0..depth-1 when empty), result().
 processing::MeasurementResult measure(const BenchStack& stack,
                                       const processing::MeasureSettings& settings,
-                                      const std::vector<int>& order = {});
+                                      const std::vector<int>& order = {},
+                                      Intake intake = Intake::Copy);
 
 // Grid indices in the order a dual-pass scan delivers them: 0, 2, 4, ..., then 1, 3, 5, ...
 std::vector<int> dual_pass_order(int depth);
