@@ -17,7 +17,9 @@ from pinhole's estimator, unless --iso is given), it times:
   scikit-image     marching_cubes (Lewiner) + mesh_surface_area, warm
 
 and pinhole again with --parallel N threads (default 2), against its own one
-thread: the only multi-threaded row.
+thread: the only multi-threaded row. --intake shared hands pinhole the slices
+without a copy (as the engine hands over its frames, and as the peers read the
+array in place); copy, the default, has push() copy each slice.
 
 Every timing excludes starting the interpreter, importing, and reading the
 file: all tools get the stack already in memory. Volume and area are computed
@@ -172,6 +174,8 @@ def main():
     ap.add_argument("--truth", nargs=2, type=float, metavar=("V", "A"), help="true volume (um3) and area (um2)")
     ap.add_argument("--parallel", type=int, default=2, metavar="N",
                     help="also time pinhole with MeasureSettings::threads N, against its one thread (0: skip)")
+    ap.add_argument("--intake", choices=["copy", "shared"], default="copy",
+                    help="pinhole's slices copied by push() (default) or shared with it")
     ap.add_argument("--json", help="also write the figures here")
     ap.add_argument("--worker-vtk-first", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -182,7 +186,7 @@ def main():
     if not args.measure_timer:
         ap.error("--measure-timer is required")
 
-    cmd = [args.measure_timer, args.stack, "--repeat", str(args.repeat)]
+    cmd = [args.measure_timer, args.stack, "--repeat", str(args.repeat), "--intake", args.intake]
     if args.iso is not None:
         cmd += ["--iso", repr(args.iso)]
     ph = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
