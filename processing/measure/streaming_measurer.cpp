@@ -118,7 +118,6 @@ struct SliceRecord {
   std::shared_ptr<const void> owner;
   const void* shared_pixels = nullptr;
   bool range_pending = false;  // its classification finds the range
-  bool fed = false;            // handed to the 3-D prefilter or to stage B
   bool usable = false;         // final (3-D prefilter done) and handed to stage B
   const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
   const std::uint16_t* pixels16() const { return shared_pixels ? static_cast<const std::uint16_t*>(shared_pixels) : raw16.data(); }
@@ -380,22 +379,18 @@ struct StreamingMeasurer::Impl {
     if (resolving) resolve_auto_iso();
     if (!iso) return;
     // Hand the slice downstream: to stage B, or to the 3-D prefilter, whose
-    // output is usable once its window is complete. Slices held until an
-    // auto iso resolved go to the prefilter only once both their neighbours
-    // are present: in a dual-pass scan pass 1's slices are then smoothed
-    // during pass 2, a couple per push, instead of all in the push that
-    // resolves the iso. (The prefilter's output does not depend on the order
-    // in which it is given the slices.)
+    // output is usable once its window is complete; once an auto iso
+    // resolves, every slice held for it, one at a time, each measured as far
+    // as it goes before the next. (Held slices whose neighbours are missing,
+    // pass 1 of a dual pass, could wait for them to spread the smoothing over
+    // pass 2, but then pass 2's pushes cost more than the simulator's frames
+    // and the measurer ends the scan several frames behind: docs/performance.md,
+    // "Final result after the last frame".)
     if (!resolving) {
       feed(k);
-      if (smoother) {
-        for (int j : {k - 1, k + 1}) {
-          if (held(j) && neighbours_present(j)) feed(j);
-        }
-      }
     } else {
       for (int j = 0; j < grid.depth; ++j) {
-        if (held(j) && (!smoother || neighbours_present(j))) feed(j);
+        if (slices[j].present) feed(j);
       }
     }
     if (complete_now()) {
@@ -410,14 +405,8 @@ struct StreamingMeasurer::Impl {
   }
   std::vector<int> usable_scratch;
 
-  // Present, but not yet handed downstream (the iso was not known).
-  bool held(int j) const { return j >= 0 && j < grid.depth && slices[j].present && !slices[j].fed; }
-  bool neighbours_present(int j) const {
-    return (j == 0 || slices[j - 1].present) && (j == grid.depth - 1 || slices[j + 1].present);
-  }
   // Slice j downstream, with whatever that makes usable.
   void feed(int j) {
-    slices[j].fed = true;
     std::vector<int>& usable = usable_scratch;
     usable.clear();
     if (smoother) {
