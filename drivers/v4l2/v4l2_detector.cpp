@@ -245,6 +245,10 @@ void V4l2Detector::configure(const DetectorSettings& s) {
   } else if (s.gain != 0.0) {
     fail(fmt::format("gain {}", s.gain), "device has no gain control; use gain 0 in the plan");
   }
+  // V4L2 has no control that means a black-level offset in ADC units (brightness is not one).
+  if (s.offset != 0.0) {
+    fail(fmt::format("offset {}", s.offset), "V4L2 devices take no black-level offset; use offset 0 in the plan");
+  }
   settings_ = s;
   configured_ = true;
 }

@@ -198,6 +198,16 @@ TEST(V4l2, WithoutControlsGainMustBeZero) {
   EXPECT_NO_THROW(cam.configure(s));
 }
 
+TEST(V4l2, AnOffsetIsRefusedNotIgnored) {
+  auto dev = std::make_shared<FakeV4l2Device>();
+  V4l2Detector cam(config(), dev);
+  auto s = settings(64, 48);
+  s.offset = 8;
+  EXPECT_THAT(device_error([&] { cam.configure(s); }), HasSubstr("offset 8 | V4L2 devices take no black-level offset"));
+  s.offset = 0;
+  EXPECT_NO_THROW(cam.configure(s));
+}
+
 TEST(V4l2Config, StrictProfileErrors) {
   auto message = [](const std::string& body) {
     try {
