@@ -8,7 +8,7 @@
 //   fake_interface: false             # enable Aravis's in-process Fake camera ("Fake_1")
 //   buffers: 16                       # stream buffers
 //   trigger: plan                     # plan (the plan's choice), software, free-run
-//   frame_rate_hz: 0                  # free-run rate; 0 leaves the camera's setting
+//   frame_rate_hz: 30                 # free-run rate, 0.001-1e6 Hz; absent leaves the camera's setting
 //   gv: {packet_resend: true, packet_size: 0, packet_timeout_ms: 20, frame_retention_ms: 200}
 //
 // Frames are checked against the configured size and format before they are
@@ -35,7 +35,7 @@ struct AravisConfig {
   bool fake_interface = false;
   int buffers = 16;
   std::optional<TriggerMode> trigger;  // empty: the plan decides
-  double frame_rate_hz = 0.0;
+  double frame_rate_hz = 0.0;  // 0: not given, the camera keeps its own
   bool packet_resend = true;
   int packet_size = 0;
   int packet_timeout_ms = 0;     // 0: Aravis default
