@@ -279,7 +279,7 @@ struct StreamingMeasurer::Impl {
     slabs.resize(grid.depth + 1);
     iso = settings.iso;
     if (settings.threads > 1) {
-      pool = std::make_unique<mc::WorkerPool>(settings.threads - 1);
+      pool = &mc::shared_worker_pool(settings.threads - 1);
       // Slices in flight are released later than one thread's: keep as many
       // buffers for reuse, or each new one costs its page faults again.
       spares_kept = mc::SpareBuffers<std::uint8_t>::kKept + std::size_t(kSlicesInFlightPerThread * settings.threads);
@@ -1337,9 +1337,17 @@ struct StreamingMeasurer::Impl {
   }
 
   std::deque<Task> in_flight;  // started on the pool, in start order
-  // Last, so that it is destroyed first: its threads finish the queued tasks
-  // while everything they read still exists.
-  std::unique_ptr<mc::WorkerPool> pool;
+  mc::WorkerPool* pool = nullptr;  // the process's, in parallel mode
+
+  // The pool outlives this measurer: its tasks finish while everything they
+  // read still exists (their exceptions no longer matter).
+  ~Impl() {
+    for (Task& task : in_flight) {
+      while (!finished(task) && pool->run_one()) {
+      }
+      task.done.wait();
+    }
+  }
 };
 
 StreamingMeasurer::StreamingMeasurer(Grid grid, MeasureSettings settings)

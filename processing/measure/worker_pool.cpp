@@ -4,9 +4,11 @@
 
 namespace pinhole::processing::mc {
 
-WorkerPool::WorkerPool(int own_threads) {
-  threads_.reserve(std::size_t(own_threads));
-  for (int i = 0; i < own_threads; ++i) threads_.emplace_back([this] { work(); });
+WorkerPool::WorkerPool(int own_threads) { grow_to(own_threads); }
+
+void WorkerPool::grow_to(int own_threads) {
+  std::lock_guard lock(mutex_);
+  while (int(threads_.size()) < own_threads) threads_.emplace_back([this] { work(); });
 }
 
 WorkerPool::~WorkerPool() {
@@ -55,6 +57,12 @@ void WorkerPool::work() {
     }
     task();
   }
+}
+
+WorkerPool& shared_worker_pool(int own_threads) {
+  static WorkerPool pool;
+  pool.grow_to(own_threads);
+  return pool;
 }
 
 }  // namespace pinhole::processing::mc

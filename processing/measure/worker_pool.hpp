@@ -1,11 +1,11 @@
 #pragma once
 
 // Threads that run tasks first in, first out: the measurer's parallel mode
-// (MeasureSettings::threads). The thread that queues the tasks takes part:
-// rather than wait for a result it runs the oldest queued task itself
-// (run_one()), so a pool for N threads has N - 1 of its own.
+// (MeasureSettings::threads). A thread that queues tasks takes part: rather
+// than wait for a result it runs the oldest queued task itself (run_one()),
+// so N threads of work need N - 1 of the pool's own.
 // The measurer queues only tasks whose inputs are ready: no task waits for
-// another.
+// another, so tasks of several measurers can share one pool.
 
 #include <condition_variable>
 #include <deque>
@@ -19,12 +19,14 @@ namespace pinhole::processing::mc {
 
 class WorkerPool {
  public:
-  explicit WorkerPool(int own_threads);
+  explicit WorkerPool(int own_threads = 0);
   // Runs every task already queued, then joins the threads.
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
+  // Starts threads until the pool has at least own_threads; never stops any.
+  void grow_to(int own_threads);
   // Queues a task. The future carries its exception, if any.
   std::shared_future<void> run(std::function<void()> task);
   // Runs the oldest queued task on the calling thread; false if none is queued.
@@ -39,5 +41,10 @@ class WorkerPool {
   bool stopping_ = false;
   std::vector<std::thread> threads_;
 };
+
+// The process's pool, shared by every measurer in parallel mode, grown to
+// own_threads on the way: a measurer costs no thread start (70-500 us each on
+// a VM) and its workers keep their warm caches and malloc arenas.
+WorkerPool& shared_worker_pool(int own_threads);
 
 }  // namespace pinhole::processing::mc

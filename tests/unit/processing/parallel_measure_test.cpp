@@ -10,6 +10,7 @@
 #include <memory>
 #include <random>
 #include <stdexcept>
+#include <thread>
 
 #include "pinhole/processing/streaming_measurer.hpp"
 #include "support/measure_phantom.hpp"
@@ -305,8 +306,8 @@ TEST(ParallelMeasure, SixteenBitStacksToo) {
 }
 
 TEST(ParallelMeasure, DestroyedWithWorkInFlight) {
-  // The pool finishes the queued tasks before the slices they read go away
-  // (checked by the sanitizer builds).
+  // The measurer waits for its queued tasks before the slices they read go
+  // away; the pool lives on (checked by the sanitizer builds).
   const Phantom ph = field();
   for (int stop : {1, 5, ph.grid.depth / 2, ph.grid.depth - 1}) {
     MeasureSettings settings;
@@ -316,6 +317,32 @@ TEST(ParallelMeasure, DestroyedWithWorkInFlight) {
     StreamingMeasurer m(ph.grid, settings);
     for (int k = 0; k < stop; ++k) m.push(k, ph.z_um[k], testing::view_of(ph, k));
     EXPECT_FALSE(m.complete());
+  }
+}
+
+TEST(ParallelMeasure, MeasurersOnSeveralThreadsShareOnePool) {
+  // Every measurer in parallel mode queues on the process's one pool, and a
+  // measurer that would wait runs whatever task is oldest, another's too:
+  // four scans measured at once, with different thread counts and pipelines,
+  // still give one thread's bits each.
+  const Phantom ph = field();
+  const std::vector<MeasureSettings> pipelines = every_pipeline(ph);
+  const std::vector<int> order = arrival_orders(ph.grid.depth)[2];
+  std::vector<Measured> serial;
+  for (int i = 0; i < 4; ++i) serial.push_back(measure_all(ph, pipelines[std::size_t(i) % pipelines.size()], order));
+  std::vector<Measured> parallel(4);
+  std::vector<std::thread> scans;
+  for (int i = 0; i < 4; ++i) {
+    scans.emplace_back([&, i] {
+      MeasureSettings settings = pipelines[std::size_t(i) % pipelines.size()];
+      settings.threads = 2 + i % 3;
+      for (int repeat = 0; repeat < 3; ++repeat) parallel[std::size_t(i)] = measure_all(ph, settings, order, Intake::Shared);
+    });
+  }
+  for (std::thread& t : scans) t.join();
+  for (int i = 0; i < 4; ++i) {
+    SCOPED_TRACE("scan " + std::to_string(i));
+    expect_same_bits(serial[std::size_t(i)], parallel[std::size_t(i)]);
   }
 }
 
