@@ -8,6 +8,7 @@ add_library(pinhole_processing
   measure/slice_mask.cpp
   measure/streaming_measurer.cpp
   measure/worker_pool.cpp
+  runtime/heap_policy.cpp
   mesh/mesh_files.cpp
   mesh/surface_mesh.cpp
   threshold/estimate_iso.cpp

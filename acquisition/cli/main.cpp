@@ -9,8 +9,11 @@
 
 #include "commands.hpp"
 #include "pinhole/acquisition/version.hpp"
+#include "pinhole/processing/heap_policy.hpp"
 
 int main(int argc, char** argv) {
+  // Scans and measurements reuse freed slice buffers rather than fault in fresh pages.
+  pinhole::processing::keep_freed_heap_for_reuse();
   // A file-size limit (RLIMIT_FSIZE) must fail the write (EFBIG, reported as a
   // full disk) rather than kill the process and lose the report.
   std::signal(SIGXFSZ, SIG_IGN);

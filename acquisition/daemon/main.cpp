@@ -25,6 +25,7 @@
 #include "pinhole/acquisition/version.hpp"
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/device_error.hpp"
+#include "pinhole/processing/heap_policy.hpp"
 #include "pinhole/sim/sim.hpp"
 
 #if defined(__SANITIZE_THREAD__)
@@ -122,6 +123,9 @@ int main(int argc, char** argv) {
   // The hot allocations are a frame per slice, so two arenas do not contend.
   // MALLOC_ARENA_MAX in the environment still wins.
   if (!std::getenv("MALLOC_ARENA_MAX")) mallopt(M_ARENA_MAX, 2);
+  // Each scan reuses the freed slice buffers of the last rather than fault in
+  // fresh pages; at most 64 MB per arena stays in the process for it.
+  pinhole::processing::keep_freed_heap_for_reuse();
 
   // SIGTERM and SIGINT are taken by one thread with sigwait, so no handler runs inside a scan.
   // A file-size limit must fail the write (reported as a full disk), not kill the daemon.

@@ -1,5 +1,6 @@
 #include "measure/worker_pool.hpp"
 
+#include <chrono>
 #include <utility>
 
 namespace pinhole::processing::mc {
@@ -28,6 +29,7 @@ std::shared_future<void> WorkerPool::run(std::function<void()> task) {
   {
     std::lock_guard lock(mutex_);
     queue_.push_back(std::move(packaged));
+    queued_.store(int(queue_.size()), std::memory_order_relaxed);
   }
   wake_.notify_one();
   return done;
@@ -40,6 +42,7 @@ bool WorkerPool::run_one() {
     if (queue_.empty()) return false;
     task = std::move(queue_.front());
     queue_.pop_front();
+    queued_.store(int(queue_.size()), std::memory_order_relaxed);
   }
   task();  // an exception lands in the task's future
   return true;
@@ -48,12 +51,19 @@ bool WorkerPool::run_one() {
 void WorkerPool::work() {
   for (;;) {
     std::packaged_task<void()> task;
+    // A measurer queues its next task within microseconds of the last one
+    // finishing; waking a sleeping thread costs more than that on a VM.
+    const auto spin_until = std::chrono::steady_clock::now() + kSpinBeforeSleep;
+    while (queued_.load(std::memory_order_relaxed) == 0 && std::chrono::steady_clock::now() < spin_until) {
+      std::this_thread::yield();
+    }
     {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping, nothing left
       task = std::move(queue_.front());
       queue_.pop_front();
+      queued_.store(int(queue_.size()), std::memory_order_relaxed);
     }
     task();
   }

@@ -7,6 +7,8 @@
 // The measurer queues only tasks whose inputs are ready: no task waits for
 // another, so tasks of several measurers can share one pool.
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -35,7 +37,10 @@ class WorkerPool {
  private:
   void work();
 
+  static constexpr std::chrono::microseconds kSpinBeforeSleep{200};
+
   std::mutex mutex_;
+  std::atomic<int> queued_{0};  // queue_.size(), readable without the lock
   std::condition_variable wake_;
   std::deque<std::packaged_task<void()>> queue_;
   bool stopping_ = false;

@@ -43,8 +43,11 @@ add_executable(slice_latency_bench slice_latency_bench.cpp)
 # Its own global operator new/delete: only this binary counts allocations.
 add_executable(measurer_memory_bench measurer_memory_bench.cpp counting_allocator.cpp)
 add_executable(engine_overhead_bench engine_overhead_bench.cpp)
+# Google Benchmark's main, after the heap policy pinhole and pinholed start with.
+add_library(pinhole_bench_main STATIC bench_main.cpp)
+target_link_libraries(pinhole_bench_main PUBLIC pinhole_processing benchmark::benchmark)
 foreach(b measurer_throughput_bench slice_latency_bench measurer_memory_bench engine_overhead_bench)
-  target_link_libraries(${b} PRIVATE pinhole_bench_stack benchmark::benchmark_main)
+  target_link_libraries(${b} PRIVATE pinhole_bench_stack pinhole_bench_main)
 endforeach()
 
 # pinhole's timer for compare_peers.py (plain main: one JSON line out).

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_stack.hpp"
+#include "pinhole/processing/heap_policy.hpp"
 
 namespace {
 
@@ -35,6 +36,7 @@ double thread_cpu_s() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pinhole::processing::keep_freed_heap_for_reuse();  // as pinhole and pinholed do
   if (argc < 2) {
     std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--intake copy|shared]\n");
     return 2;
