@@ -23,3 +23,7 @@ target_include_directories(pinhole_processing
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(pinhole_processing PUBLIC cxx_std_20)
 target_link_libraries(pinhole_processing PRIVATE Threads::Threads)
+# No fused multiply-add contraction: the measurer's bits must not depend on
+# which vector width the CPU dispatch picks (filters/slice_smoother.cpp) or on
+# the target's FMA.
+target_compile_options(pinhole_processing PRIVATE -ffp-contract=off)

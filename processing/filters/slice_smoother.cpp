@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 
 namespace pinhole::processing::filters {
@@ -23,55 +25,131 @@ std::vector<float> gaussian_kernel(double sigma_px, double& variance_px2) {
   return out;
 }
 
-// One pass along x or y, renormalised at the image border so a flat image
-// stays flat. Each output sums kernel[j] * input[i + j] in increasing j, as a
-// plain per-pixel loop would; the loops run across pixels innermost (a row at
-// a time, y included), which the compiler vectorises, and the border weights
-// are summed only where the kernel is cut.
-void blur_line_pass(const std::vector<float>& kernel, const float* src, float* dst, int width,
-                    int height, bool along_x) {
+// The hot loops are compiled for AVX-512 and AVX2 as well as the baseline
+// and chosen at load time by the CPU (GCC's function multiversioning), so one
+// binary runs everywhere and uses the machine's vector width. Only wider
+// registers, not fused multiply-adds, which round differently: the library
+// is built with -ffp-contract=off, so every version gives the same bits.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define PINHOLE_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define PINHOLE_VECTOR_CLONES
+#endif
+
+float kernel_sum(const std::vector<float>& kernel, int lo, int hi) {
   const int r = int(kernel.size() / 2);
-  float full_sum = 0;
-  for (float k : kernel) full_sum += k;
-  auto cut_sum = [&](int lo, int hi) {
-    float wsum = 0;
-    for (int j = lo; j <= hi; ++j) wsum += kernel[j + r];
-    return wsum;
-  };
-  std::vector<float> acc(static_cast<std::size_t>(width));
-  if (along_x) {
-    for (int y = 0; y < height; ++y) {
-      const float* s = src + std::size_t(y) * width;
-      float* d = dst + std::size_t(y) * width;
-      const int first = std::min(r, width), last = std::max(first, width - r);  // full kernel
-      for (int i = first; i < last; ++i) acc[i] = 0;
-      for (int j = -r; j <= r; ++j) {
-        const float k = kernel[j + r];
-        for (int i = first; i < last; ++i) acc[i] += k * s[i + j];
-      }
-      for (int i = first; i < last; ++i) d[i] = acc[i] / full_sum;
-      for (int i = 0; i < width; ++i) {
-        if (i == first) i = last;
-        if (i >= width) break;
-        const int lo = std::max(-r, -i), hi = std::min(r, width - 1 - i);
-        float a = 0;
-        for (int j = lo; j <= hi; ++j) a += kernel[j + r] * s[i + j];
-        d[i] = a / cut_sum(lo, hi);
-      }
-    }
-    return;
+  float sum = 0;
+  for (int j = lo; j <= hi; ++j) sum += kernel[j + r];
+  return sum;
+}
+
+// One row along x, renormalised at the ends so a flat row stays flat. Each
+// output sums kernel[j] * s[i + j] in increasing j, as a plain per-pixel loop
+// would; the loop runs across pixels innermost, which the compiler
+// vectorises, and the border weights are summed only where the kernel is cut.
+PINHOLE_VECTOR_CLONES
+void blur_row_x(const std::vector<float>& kernel, const float* s, float* d, int width, float* acc) {
+  const int r = int(kernel.size() / 2);
+  const int first = std::min(r, width), last = std::max(first, width - r);  // full kernel
+  for (int i = first; i < last; ++i) acc[i] = 0;
+  for (int j = -r; j <= r; ++j) {
+    const float k = kernel[j + r];
+    for (int i = first; i < last; ++i) acc[i] += k * s[i + j];
   }
-  for (int y = 0; y < height; ++y) {
-    const int lo = std::max(-r, -y), hi = std::min(r, height - 1 - y);
-    std::fill(acc.begin(), acc.end(), 0.0f);
-    for (int j = lo; j <= hi; ++j) {
-      const float k = kernel[j + r];
-      const float* s = src + std::size_t(y + j) * width;
-      for (int x = 0; x < width; ++x) acc[x] += k * s[x];
+  const float full = kernel_sum(kernel, -r, r);
+  for (int i = first; i < last; ++i) d[i] = acc[i] / full;
+  for (int i = 0; i < width; ++i) {
+    if (i == first) i = last;
+    if (i >= width) break;
+    const int lo = std::max(-r, -i), hi = std::min(r, width - 1 - i);
+    float a = 0;
+    for (int j = lo; j <= hi; ++j) a += kernel[j + r] * s[i + j];
+    d[i] = a / kernel_sum(kernel, lo, hi);
+  }
+}
+
+// Output row d along y from the rows[0..hi-lo] at offsets lo..hi, the same way.
+PINHOLE_VECTOR_CLONES
+void blur_row_y(const std::vector<float>& kernel, int lo, int hi, const float* const* rows, float* d,
+                int width, float* acc) {
+  const int r = int(kernel.size() / 2);
+  std::fill(acc, acc + width, 0.0f);
+  for (int j = lo; j <= hi; ++j) {
+    const float k = kernel[j + r];
+    const float* s = rows[j - lo];
+    for (int x = 0; x < width; ++x) acc[x] += k * s[x];
+  }
+  const float wsum = kernel_sum(kernel, lo, hi);
+  for (int x = 0; x < width; ++x) d[x] = acc[x] / wsum;
+}
+
+}  // namespace
+
+// The lateral blur of one slice, in place: along x, then along y. The
+// x-blurred rows go through a ring of 2 r + 1 rows (r: the y kernel's
+// radius), each computed just before the y pass first needs it, and row y of
+// the slice is overwritten only after the ring has taken it: no second
+// slice-sized buffer, and the rows are still in L1 when read again.
+void SliceSmoother::blur_laterally(float* slice) {
+  const int r = int(kernel_y_.size() / 2);
+  const int ring_rows = 2 * r + 1;
+  ring_.resize(std::size_t(ring_rows) * width_);
+  row_acc_.resize(std::size_t(width_));
+  auto ring_row = [&](int y) { return ring_.data() + std::size_t(y % ring_rows) * width_; };
+  std::vector<const float*> rows(static_cast<std::size_t>(ring_rows));
+  int next = 0;  // the next row to blur along x into the ring
+  for (int y = 0; y < height_; ++y) {
+    for (; next <= std::min(height_ - 1, y + r); ++next) {
+      blur_row_x(kernel_x_, slice + std::size_t(next) * width_, ring_row(next), width_, row_acc_.data());
     }
-    const float wsum = lo == -r && hi == r ? full_sum : cut_sum(lo, hi);
-    float* d = dst + std::size_t(y) * width;
-    for (int x = 0; x < width; ++x) d[x] = acc[x] / wsum;
+    const int lo = std::max(-r, -y), hi = std::min(r, height_ - 1 - y);
+    for (int j = lo; j <= hi; ++j) rows[std::size_t(j - lo)] = ring_row(y + j);
+    blur_row_y(kernel_y_, lo, hi, rows.data(), slice + std::size_t(y) * width_, width_, row_acc_.data());
+  }
+}
+
+namespace {
+
+PINHOLE_VECTOR_CLONES
+void store_scaled(float* __restrict dst, const std::uint16_t* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] = w * float(src[p]);
+}
+PINHOLE_VECTOR_CLONES
+void add_scaled(float* __restrict dst, const std::uint16_t* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] += w * float(src[p]);
+}
+// dst = round(src * scale), src in [0, 65536 / scale) (the top rounds down).
+PINHOLE_VECTOR_CLONES
+void quantise(std::uint16_t* __restrict dst, const float* __restrict src, float scale, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] = std::uint16_t(int(std::min(src[p] * scale + 0.5f, 65535.0f)));
+}
+// The largest of values >= 0. Compared as their bit patterns, which order
+// non-negative floats as the floats do: a float max does not vectorise
+// (without -ffast-math the compiler must keep NaNs' and -0's order).
+PINHOLE_VECTOR_CLONES
+float largest(const float* __restrict v, std::size_t n) {
+  std::int32_t m = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    std::int32_t bits;
+    std::memcpy(&bits, &v[p], sizeof bits);
+    m = std::max(m, bits);
+  }
+  float out;
+  std::memcpy(&out, &m, sizeof out);
+  return out;
+}
+
+// dst = sum over j of weight[j] * src[j], per pixel in increasing j, the first
+// term stored rather than added to 0 (the same bits: the samples are >= 0).
+// Block by block, so that dst stays in the cache while every source streams
+// past once, instead of dst going through the cache once per source.
+void weighted_sum(const std::vector<const std::uint16_t*>& src, const std::vector<float>& weight,
+                  float* dst, std::size_t n) {
+  constexpr std::size_t kBlock = 16384;  // 64 KB of dst
+  for (std::size_t begin = 0; begin < n; begin += kBlock) {
+    const std::size_t count = std::min(n - begin, kBlock);
+    store_scaled(dst + begin, src[0] + begin, weight[0], count);
+    for (std::size_t j = 1; j < src.size(); ++j) add_scaled(dst + begin, src[j] + begin, weight[j], count);
   }
 }
 
@@ -113,21 +191,17 @@ void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
     wsum += weight.back();
   }
   double mean = 0, second = 0;
+  std::vector<const std::uint16_t*> sources;
+  std::vector<float> factors;
   for (int j = w[0]; j <= w[1]; ++j) {
     const double f = weight[j - w[0]] / wsum;
     const double d = slices_[j].z - s.z;
     mean += f * d;
     second += f * d * d;
-    const float fw = float(f);
-    const float* src = slices_[j].lateral.data();
-    float* dst = s.done.data();
-    // The first term is stored, not added to 0: the same bits (the samples are >= 0).
-    if (j == w[0]) {
-      for (std::size_t p = 0; p < n; ++p) dst[p] = fw * src[p];
-    } else {
-      for (std::size_t p = 0; p < n; ++p) dst[p] += fw * src[p];
-    }
+    sources.push_back(slices_[j].lateral.data());
+    factors.push_back(float(f / slices_[j].scale));  // exact: the scale is a power of two
   }
+  weighted_sum(sources, factors, s.done.data(), n);
   s.variance_z = second - mean * mean;
   s.finished = true;
 }
@@ -140,7 +214,22 @@ void SliceSmoother::drop_unneeded(int i) {
   for (int k = (*w)[0]; k <= (*w)[1]; ++k) {
     if (!slices_[k].finished) return;
   }
-  recycle(s.lateral);
+  if (spare_lateral_.size() < kSpareLateral) spare_lateral_.push_back(std::move(s.lateral));
+  s.lateral = {};
+}
+
+void SliceSmoother::keep_lateral(Slice& s, const std::vector<float>& blurred) {
+  const float top = largest(blurred.data(), blurred.size());
+  // The largest power of two that keeps top * scale within 16 bits.
+  int exponent = 0;
+  std::frexp(double(top), &exponent);  // top < 2^exponent
+  s.scale = top > 0 ? std::ldexp(1.0, 16 - exponent) : 1.0;
+  if (!spare_lateral_.empty()) {
+    s.lateral = std::move(spare_lateral_.back());
+    spare_lateral_.pop_back();
+  }
+  s.lateral.resize(blurred.size());
+  quantise(s.lateral.data(), blurred.data(), float(s.scale), blurred.size());
 }
 
 std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> values) {
@@ -150,44 +239,42 @@ std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> value
   Slice& s = slices_[k];
   s.present = true;
   s.z = z_um;
-  s.lateral = buffer(values.size());
-  blur_line_pass(kernel_x_, values.data(), s.lateral.data(), width_, height_, true);
-  blur_line_pass(kernel_y_, s.lateral.data(), values.data(), width_, height_, false);
-  s.lateral.swap(values);
+  blur_laterally(values.data());
+  keep_lateral(s, values);
   recycle(values);
 
   // Slices whose window this one may complete: k itself, and on each side
   // those j for which every slice between j and k lies within reach of j
   // (windows are contiguous, so k is then inside j's window or just beyond it).
-  std::vector<int> finished;
-  auto try_finish = [&](int j) {
-    if (slices_[j].finished) return;
-    if (const auto w = window(j)) {
-      finish(j, *w);
-      finished.push_back(j);
+  std::vector<int> ready;
+  auto try_ready = [&](int j) {
+    if (slices_[j].ready) return;
+    if (window(j)) {
+      slices_[j].ready = true;
+      ready.push_back(j);
     }
   };
-  try_finish(k);
+  try_ready(k);
   for (int dir : {-1, 1}) {
     const int near = k + dir;
     for (int j = near; j >= 0 && j < depth_ && slices_[j].present; j += dir) {
       if (j != near && std::abs(slices_[j].z - slices_[near].z) > reach_z_) break;
-      try_finish(j);
+      try_ready(j);
     }
   }
-  std::sort(finished.begin(), finished.end());
-  for (int j : finished) {
-    if (const auto w = window(j)) {
-      for (int i = (*w)[0]; i <= (*w)[1]; ++i) drop_unneeded(i);
-    }
-  }
-  return finished;
+  std::sort(ready.begin(), ready.end());
+  return ready;
 }
 
+// The z pass runs here, not in add(): a push that completes several windows
+// at once (the stack's last slice completes the last reach's worth) holds
+// one finished slice at a time if the caller takes them one at a time.
 std::vector<float> SliceSmoother::take(int k) {
   Slice& s = slices_[k];
-  if (!s.finished || s.taken) throw std::logic_error("SliceSmoother: slice not ready or taken");
-  s.taken = true;
+  if (!s.ready || s.finished) throw std::logic_error("SliceSmoother: slice not ready or taken");
+  const std::array<int, 2> w = *window(k);
+  finish(k, w);
+  for (int i = w[0]; i <= w[1]; ++i) drop_unneeded(i);
   return std::move(s.done);
 }
 

@@ -8,14 +8,21 @@
 // 3 sigma_z of it, weights exp(-(z_j - z_k)^2 / (2 sigma_z^2)) from the exact
 // z positions (non-uniform z is fine), renormalised over the slices that
 // exist (so the stack's first and last slices use a one-sided window). Slice
-// k is finished as soon as every slice of its window is present - known once
-// a present slice lies beyond 3 sigma_z on each side, or the stack ends - so
-// the result does not depend on the arrival order, and a laterally blurred
-// slice is dropped once every slice that needs it is finished: memory is the
-// window (a few slices), not the stack.
+// k is ready as soon as every slice of its window is present - known once a
+// present slice lies beyond 3 sigma_z on each side, or the stack ends - and
+// is finished when taken, so the result does not depend on the arrival
+// order, and a laterally blurred slice is dropped once every slice that
+// needs it is finished: memory is the window (a few slices), not the stack.
+//
+// The window is held as 16-bit fixed point, each slice with its own
+// power-of-two scale that puts its largest value in the top bit (a step of
+// max / 32768 to max / 65536: 0.004-0.008 grey levels for 8-bit data), not as
+// floats: half the memory, and the z pass, which streams the whole window per
+// finished slice, reads half the bytes.
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -29,8 +36,9 @@ class SliceSmoother final : public StackFilter {
   SliceSmoother(int width, int height, int depth, double pixel_x_um, double pixel_y_um,
                 std::array<double, 3> sigma_um);
 
-  // Adds slice k (values row-major, width x height). Returns the slices that
-  // this completed, in increasing order; take() hands each one over once.
+  // Adds slice k (values row-major, width x height). Returns the slices whose
+  // windows this completed, in increasing order; take() finishes each one and
+  // hands it over, once.
   std::vector<int> add(int k, double z_um, std::vector<float> values) override;
   std::vector<float> take(int k) override;
 
@@ -43,23 +51,31 @@ class SliceSmoother final : public StackFilter {
 
  private:
   struct Slice {
-    bool present = false, finished = false, taken = false;
+    bool present = false;
+    bool ready = false;     // every slice of its window is present
+    bool finished = false;  // taken: its window no longer needs to be held for it
     double z = 0;
-    std::vector<float> lateral;  // blurred in x and y; dropped when no longer needed
-    std::vector<float> done;     // finished, until taken
+    std::vector<std::uint16_t> lateral;  // blurred in x and y, times scale; dropped when no longer needed
+    double scale = 1;                     // a power of two
+    std::vector<float> done;     // being finished by take()
     double variance_z = 0;
   };
   // [first, last] slices within 3 sigma_z of slice k, if all are known.
   std::optional<std::array<int, 2>> window(int k) const;
   void finish(int k, const std::array<int, 2>& w);
   void drop_unneeded(int k);
+  void blur_laterally(float* slice);
+  void keep_lateral(Slice& s, const std::vector<float>& blurred);
 
   int width_, height_, depth_;
   double reach_z_;  // 3 sigma_z
   double sigma_z_;
   std::vector<float> kernel_x_, kernel_y_;
+  std::vector<float> ring_, row_acc_;  // blur_laterally()'s rows
   double variance_x_ = 0, variance_y_ = 0;
   std::vector<Slice> slices_;
+  static constexpr std::size_t kSpareLateral = 2;
+  std::vector<std::vector<std::uint16_t>> spare_lateral_;  // dropped window slices, for reuse
 };
 
 }  // namespace pinhole::processing::filters

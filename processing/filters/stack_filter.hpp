@@ -42,7 +42,7 @@ class StackFilter {
   }
 
  private:
-  static constexpr std::size_t kSpareBuffers = 4;
+  static constexpr std::size_t kSpareBuffers = 2;
   std::vector<std::vector<float>> spare_;
 };
 

@@ -421,9 +421,16 @@ struct StreamingMeasurer::Impl {
   // a dual-pass scan a pass-1 slice waits for its pass-2 neighbours, and
   // preparing it then would put three slices' work into one pass-2 push.
   // Then starts the slabs they (or this z) may have completed.
+  // A 3-D prefilter's slices are taken from it here, one at a time, each
+  // measured before the next is finished: the stack's last push completes
+  // the last few windows at once.
   void advance(const std::vector<int>& usable) {
-    for (int j : usable) start_prepare(j);
     for (int j : usable) {
+      if (smoother) {
+        slices[j].smoothed = smoother->take(j);
+        slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
+      }
+      start_prepare(j);
       for (int s : {-1, j - 1, j, grid.depth - 1}) {
         if (slab_ready(s)) start_slab(s);
       }
@@ -463,7 +470,7 @@ struct StreamingMeasurer::Impl {
   int samples_total() const { return (grid.depth + settings.auto_iso_stride - 1) / settings.auto_iso_stride; }
 
   // gaussian-3d: hands slice k to the smoother (its raw copy is no longer
-  // needed) and collects the slices this finished.
+  // needed) and collects the slices this made ready (advance() takes them).
   void smooth(int k, std::vector<int>& usable) {
     SliceRecord& rec = slices[k];
     std::vector<float> values = smoother->buffer(std::size_t(grid.width) * grid.height);
@@ -477,11 +484,7 @@ struct StreamingMeasurer::Impl {
       for (std::size_t p = 0; p < values.size(); ++p) values[p] = float(px[p]);
     }
     drop_pixels(rec);
-    for (int j : smoother->add(k, rec.z_um, std::move(values))) {
-      slices[j].smoothed = smoother->take(j);
-      slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
-      usable.push_back(j);
-    }
+    for (int j : smoother->add(k, rec.z_um, std::move(values))) usable.push_back(j);
   }
 
   // Auto iso: resolved from the sample slices (every auto_iso_stride-th, all

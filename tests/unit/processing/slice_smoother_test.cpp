@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <random>
@@ -69,6 +71,93 @@ TEST(SliceSmoother, FlatStaysFlatAndVarianceIsTheKernels) {
   EXPECT_NEAR(s.variance_x_um2(), 0.04, 0.004);
   EXPECT_NEAR(s.variance_z_um2(2), 0.04, 0.004);  // interior slice: full window
   EXPECT_LT(s.variance_z_um2(0), s.variance_z_um2(2));  // one-sided at the end
+}
+
+// The separable Gaussian in double precision, straight from the definition
+// (kernels truncated at 3 sigma and renormalised where cut, z weights from
+// the exact positions): what the smoother approximates with float sums and
+// its 16-bit window.
+std::vector<std::vector<double>> reference_smoothing(const std::vector<std::vector<float>>& in,
+                                                     const std::vector<double>& z, int w, int h,
+                                                     double px, std::array<double, 3> sigma) {
+  const int d = int(in.size());
+  auto blur_1d = [](const std::vector<double>& line, double sigma_px) {
+    const int r = int(std::ceil(3 * sigma_px)), n = int(line.size());
+    std::vector<double> out(line.size());
+    for (int i = 0; i < n; ++i) {
+      double sum = 0, wsum = 0;
+      for (int j = std::max(-r, -i); j <= std::min(r, n - 1 - i); ++j) {
+        const double k = std::exp(-0.5 * j * j / (sigma_px * sigma_px));
+        sum += k * line[std::size_t(i + j)];
+        wsum += k;
+      }
+      out[std::size_t(i)] = sum / wsum;
+    }
+    return out;
+  };
+  std::vector<std::vector<double>> lateral(in.size(), std::vector<double>(std::size_t(w * h)));
+  for (int k = 0; k < d; ++k) {
+    std::vector<double> rows(in[k].begin(), in[k].end());
+    for (int y = 0; y < h; ++y) {
+      std::vector<double> line(rows.begin() + y * w, rows.begin() + (y + 1) * w);
+      line = blur_1d(line, sigma[0] / px);
+      std::copy(line.begin(), line.end(), rows.begin() + y * w);
+    }
+    for (int x = 0; x < w; ++x) {
+      std::vector<double> line(static_cast<std::size_t>(h));
+      for (int y = 0; y < h; ++y) line[std::size_t(y)] = rows[std::size_t(y * w + x)];
+      line = blur_1d(line, sigma[1] / px);
+      for (int y = 0; y < h; ++y) lateral[k][std::size_t(y * w + x)] = line[std::size_t(y)];
+    }
+  }
+  std::vector<std::vector<double>> out(in.size(), std::vector<double>(std::size_t(w * h), 0.0));
+  for (int k = 0; k < d; ++k) {
+    double wsum = 0;
+    for (int j = 0; j < d; ++j) {
+      if (std::abs(z[j] - z[k]) > 3 * sigma[2]) continue;
+      const double f = std::exp(-0.5 * (z[j] - z[k]) * (z[j] - z[k]) / (sigma[2] * sigma[2]));
+      wsum += f;
+      for (std::size_t p = 0; p < out[k].size(); ++p) out[k][p] += f * lateral[j][p];
+    }
+    for (double& v : out[k]) v /= wsum;
+  }
+  return out;
+}
+
+TEST(SliceSmoother, MatchesTheDoublePrecisionGaussianWithinItsSixteenBitWindow) {
+  // Non-uniform z (a stage's read-back), values up to 310 (clipped 8-bit voxels
+  // come back above 255), every arrival order giving the same bits anyway.
+  constexpr int w = 40, h = 31, d = 24;
+  const std::array<double, 3> sigma{0.25, 0.25, 0.25};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02);
+  std::uniform_real_distribution<float> value(0.0f, 310.0f);
+  std::vector<double> z(d);
+  std::vector<std::vector<float>> in(d, std::vector<float>(std::size_t(w * h)));
+  for (int k = 0; k < d; ++k) {
+    z[std::size_t(k)] = 0.1311 * k + jitter(rng);
+    for (float& v : in[std::size_t(k)]) v = value(rng);
+  }
+  const auto ref = reference_smoothing(in, z, w, h, 0.1946, sigma);
+  std::vector<int> order(d);
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  SliceSmoother s(w, h, d, 0.1946, 0.1946, sigma);
+  std::vector<std::vector<float>> out(d);
+  for (int k : order) {
+    for (int j : s.add(k, z[std::size_t(k)], in[std::size_t(k)])) out[std::size_t(j)] = s.take(j);
+  }
+  // The window's step is at most 310 / 32768; float sums add a few ulps.
+  const double tolerance = 310.0 / 32768 / 2 + 1e-4;
+  double worst = 0;
+  for (int k = 0; k < d; ++k) {
+    ASSERT_EQ(out[std::size_t(k)].size(), std::size_t(w * h)) << k;
+    for (std::size_t p = 0; p < out[std::size_t(k)].size(); ++p) {
+      worst = std::max(worst, std::abs(double(out[std::size_t(k)][p]) - ref[std::size_t(k)][p]));
+    }
+  }
+  EXPECT_LE(worst, tolerance);
+  EXPECT_GT(worst, 0.0);  // it is the 16-bit window being checked, not an exact copy
 }
 
 }  // namespace
