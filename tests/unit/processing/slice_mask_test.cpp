@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -10,13 +11,14 @@ namespace pinhole::processing {
 namespace {
 
 // Every bit equals the rule of the rest of the measurer, double(v) >= iso,
-// the ring is out, and the spare bits beyond the row are clear: for each
+// the ring is out, the spare bits beyond the row are clear, and the range
+// asked for is the samples' smallest and largest: for each
 // sample type, widths around the 16-pixel SIMD blocks and the 64-bit words,
 // and levels below, inside and above the type's range.
 template <class T>
 void check_classification(mc::SliceSamples::Type type, double max_value, std::mt19937& rng) {
   for (int trial = 0; trial < 80; ++trial) {
-    const int w = 1 + int(rng() % 140), h = 1 + int(rng() % 5);
+    const int w = 1 + int(rng() % 200), h = 1 + int(rng() % 5);
     std::vector<T> v(std::size_t(w) * h);
     for (T& x : v) x = T(std::floor(std::uniform_real_distribution<double>(0, max_value + 1)(rng)));
     if constexpr (std::is_floating_point_v<T>) {
@@ -31,7 +33,14 @@ void check_classification(mc::SliceSamples::Type type, double max_value, std::mt
     s.width = w;
     s.height = h;
     mc::SliceMask mask;
-    mask.classify(s, iso);
+    std::pair<unsigned, unsigned> range{0, 0};
+    const bool integer = !std::is_floating_point_v<T>;
+    mask.classify(s, iso, integer ? &range : nullptr);
+    if (integer) {
+      const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+      EXPECT_EQ(range.first, unsigned(*lo)) << "width " << w;
+      EXPECT_EQ(range.second, unsigned(*hi)) << "width " << w;
+    }
     bool any = false;
     for (int y = 0; y < h + 2; ++y) {
       for (int x = 0; x < mask.words_per_row() * 64; ++x) {
