@@ -185,7 +185,12 @@ void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
   Slice& s = slices_[k];
   const std::size_t n = std::size_t(width_) * height_;
   s.done = buffer(n);
-  std::vector<double> weight;
+  std::vector<double>& weight = z_weights_;
+  std::vector<const std::uint16_t*>& sources = z_sources_;
+  std::vector<float>& factors = z_factors_;
+  weight.clear();
+  sources.clear();
+  factors.clear();
   double wsum = 0;
   for (int j = w[0]; j <= w[1]; ++j) {
     const double d = slices_[j].z - s.z;
@@ -193,8 +198,6 @@ void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
     wsum += weight.back();
   }
   double mean = 0, second = 0;
-  std::vector<const std::uint16_t*> sources;
-  std::vector<float> factors;
   for (int j = w[0]; j <= w[1]; ++j) {
     const double f = weight[j - w[0]] / wsum;
     const double d = slices_[j].z - s.z;

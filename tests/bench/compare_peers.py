@@ -17,7 +17,8 @@ from pinhole's estimator, unless --iso is given), it times:
   scikit-image     marching_cubes (Lewiner) + mesh_surface_area, warm
 
 and pinhole again with --parallel N threads (default 2), against its own one
-thread: the only multi-threaded row. --intake shared hands pinhole the slices
+thread, each warm run paired with a one-thread run in alternating order (the
+machine's speed drifts): the only multi-threaded row. --intake shared hands pinhole the slices
 without a copy (as the engine hands over its frames, and as the peers read the
 array in place); copy, the default, has push() copy each slice.
 
@@ -189,12 +190,14 @@ def main():
     cmd = [args.measure_timer, args.stack, "--repeat", str(args.repeat), "--intake", args.intake]
     if args.iso is not None:
         cmd += ["--iso", repr(args.iso)]
+    if args.parallel > 1:
+        cmd += ["--paired-threads", str(args.parallel)]  # interleaved with the 1-thread runs
     ph = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
     iso = ph["iso"]
     parallel = None
     if args.parallel > 1:
-        out = subprocess.run(cmd + ["--threads", str(args.parallel)], check=True, capture_output=True, text=True)
-        parallel = json.loads(out.stdout)
+        parallel = {"warm_s": ph["paired_warm_s"], "warm_cpu_s": ph["paired_warm_cpu_s"],
+                    "volume_um3": ph["paired_volume_um3"], "area_um2": ph["paired_area_um2"]}
 
     firsts = []
     for _ in range(args.fresh):
@@ -253,8 +256,10 @@ def main():
           f"{fe_fresh / ph['first_s']:.2f}x pinhole's own first call (target >= 10)")
     if parallel:
         same = parallel["volume_um3"] == ph["volume_um3"] and parallel["area_um2"] == ph["area_um2"]
+        pairs = [one / many for one, many in zip(ph["warm_s"], parallel["warm_s"])]
         print(f"pinhole {args.parallel} threads vs 1, warm wall time: "
               f"{ph_warm / statistics.median(parallel['warm_s']):.2f}x (target >= 1.8 with 2 threads); "
+              f"median of the {len(pairs)} interleaved pairs' ratios {statistics.median(pairs):.2f}x; "
               f"numbers {'identical' if same else 'DIFFER'}")
     if args.json:
         with open(args.json, "w") as f:

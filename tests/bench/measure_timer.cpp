@@ -13,6 +13,10 @@
 // default, like the peers); beyond 1 only the wall time means anything.
 // --intake shared hands the measurer the slices without a copy (push() with
 // an owner), as the peers read the array in place; copy is the default.
+// --paired-threads N times each warm run a second time with N threads, the
+// two in alternating order (paired_warm_s): on a machine whose speed drifts
+// from one second to the next, their ratio is the parallel speed-up, where
+// two separate runs would compare two different machines.
 
 #include <chrono>
 #include <cstdio>
@@ -38,17 +42,20 @@ double thread_cpu_s() {
 int main(int argc, char** argv) {
   pinhole::processing::keep_freed_heap_for_reuse();  // as pinhole and pinholed do
   if (argc < 2) {
-    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--intake copy|shared]\n");
+    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--paired-threads N] "
+                 "[--intake copy|shared]\n");
     return 2;
   }
   std::optional<double> iso;
   int repeat = 5;
   int threads = 1;
+  int paired_threads = 0;
   pinhole::bench::Intake intake = pinhole::bench::Intake::Copy;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--paired-threads")) paired_threads = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "copy")) intake = pinhole::bench::Intake::Copy;
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "shared")) intake = pinhole::bench::Intake::Shared;
     else {
@@ -70,14 +77,27 @@ int main(int argc, char** argv) {
   out["threads"] = threads;
   out["intake"] = intake == pinhole::bench::Intake::Copy ? "copy" : "shared";
   nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
-  pinhole::processing::MeasurementResult result;
+  nlohmann::json paired_wall = nlohmann::json::array(), paired_cpu = nlohmann::json::array();
+  pinhole::processing::MeasureSettings paired = settings;
+  paired.threads = paired_threads;
+  pinhole::processing::MeasurementResult result, paired_result;
+  auto time_paired = [&] {
+    const double c0 = thread_cpu_s();
+    const auto t0 = std::chrono::steady_clock::now();
+    paired_result = pinhole::bench::measure(stack, paired, {}, intake);
+    paired_wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    paired_cpu.push_back(thread_cpu_s() - c0);
+  };
   for (int r = 0; r < 1 + repeat; ++r) {
+    const bool pair = paired_threads > 0 && r > 0;
+    if (pair && r % 2 == 0) time_paired();
     const double c0 = thread_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
     result = pinhole::bench::measure(stack, settings, {}, intake);
     const auto t1 = std::chrono::steady_clock::now();
     wall.push_back(std::chrono::duration<double>(t1 - t0).count());
     cpu.push_back(thread_cpu_s() - c0);
+    if (pair && r % 2 == 1) time_paired();
   }
   double volume = 0, area = 0;
   for (const auto& o : result.objects) {
@@ -91,6 +111,18 @@ int main(int argc, char** argv) {
   out["volume_um3"] = volume;
   out["area_um2"] = area;
   out["objects"] = result.objects.size();
+  if (paired_threads > 0) {
+    double paired_volume = 0, paired_area = 0;
+    for (const auto& o : paired_result.objects) {
+      paired_volume += o.volume_um3;
+      paired_area += o.area_um2;
+    }
+    out["paired_threads"] = paired_threads;
+    out["paired_warm_s"] = paired_wall;
+    out["paired_warm_cpu_s"] = paired_cpu;
+    out["paired_volume_um3"] = paired_volume;
+    out["paired_area_um2"] = paired_area;
+  }
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }
