@@ -29,6 +29,13 @@ void run(benchmark::State& state, const std::string& stack_name, Prefilter prefi
   if (!auto_iso) settings.iso = pinhole::bench::half_max_iso(stack);
   double peak_mb = 0;
   double allocations = 0;
+  // What a process builds once for every measurer (the case tables, 1.15 MB)
+  // is not any one measurer's: built before the first baseline.
+  static const bool process_state_built = [&] {
+    pinhole::bench::measure(stack, settings, {}, intake);
+    return true;
+  }();
+  (void)process_state_built;
   for (auto _ : state) {
     heap::reset_peak();
     const std::size_t baseline = heap::live_bytes();
