@@ -114,7 +114,11 @@ FtdiPort::FtdiPort(const FtdiOptions& options, std::string device_name)
   {
     DeviceList devices(usb_->context.ctx);
     std::vector<std::string> seen;
-    for (ssize_t i = 0; i < devices.count && !usb_->handle; ++i) {
+    // Without a serial every match is looked at: with two controllers
+    // attached, opening whichever enumerates first could drive the wrong
+    // stage, so that is refused below.
+    std::vector<std::string> matches;
+    for (ssize_t i = 0; i < devices.count && (!usb_->handle || options.serial.empty()); ++i) {
       libusb_device* dev = devices.list[i];
       libusb_device_descriptor desc{};
       if (libusb_get_device_descriptor(dev, &desc) != 0) continue;
@@ -132,6 +136,11 @@ FtdiPort::FtdiPort(const FtdiOptions& options, std::string device_name)
         libusb_close(h);
         continue;
       }
+      matches.push_back(fmt::format("serial {}", info.serial.empty() ? "(none)" : info.serial));
+      if (usb_->handle) {
+        libusb_close(h);
+        continue;
+      }
       usb_->handle = h;
       info_ = std::move(info);
     }
@@ -139,6 +148,11 @@ FtdiPort::FtdiPort(const FtdiOptions& options, std::string device_name)
       throw DeviceError(name_, open_command,
                         seen.empty() ? std::string("no such USB device attached")
                                      : fmt::format("not found; attached {}: {}", id, fmt::join(seen, ", ")));
+    }
+    if (matches.size() > 1) {
+      throw DeviceError(name_, open_command,
+                        fmt::format("{} devices {} attached ({}); give the one to use as `serial`", matches.size(),
+                                    id, fmt::join(matches, ", ")));
     }
   }
   libusb_device_handle* h = usb_->handle;

@@ -250,6 +250,26 @@ TEST_F(AptStageTest, FindsTheControllerBySerialAmongSeveral) {
   ASSERT_EQ(listed.size(), 2u);
 }
 
+TEST_F(AptStageTest, WithoutASerialTwoControllersAreRefusedNotGuessed) {
+  plug();
+  test::AptModelBehaviour other;
+  other.serial = "83999999";
+  other.apt_serial = 83999999;
+  test::FtdiAptDevice second(bed_, 3, other);
+  try {
+    AptStage stage(config());
+    FAIL() << "opened one of two controllers without a serial";
+  } catch (const drivers::DeviceError& e) {
+    EXPECT_THAT(e.command(), HasSubstr("open 0403:faf0"));
+    EXPECT_THAT(e.reply(), HasSubstr("2 devices 0403:faf0 attached"));
+    EXPECT_THAT(e.reply(), HasSubstr("serial 83000001"));
+    EXPECT_THAT(e.reply(), HasSubstr("serial 83999999"));
+    EXPECT_THAT(e.reply(), HasSubstr("`serial`"));
+  }
+  // The serial settles it, and a single controller needs none.
+  EXPECT_EQ(AptStage(config("serial: \"83000001\"\n")).usb_device().serial, "83000001");
+}
+
 TEST_F(AptStageTest, AMissingSerialListsWhatIsAttached) {
   plug();
   try {
