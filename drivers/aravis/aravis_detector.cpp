@@ -101,13 +101,29 @@ std::pair<int, int> AravisDetector::stream_buffers() const {
 
 AravisDetector::AravisDetector(const AravisConfig& config)
     : CameraDetector(config.name), config_(config), impl_(std::make_unique<Impl>()) {
-  std::string open_name;  // what arv_camera_new gets; empty: the first camera
+  std::string open_name;  // what arv_camera_new gets
   const char* how = "";
   {
     std::lock_guard lock(list_mutex());
     if (config_.fake_interface) arv_enable_interface("Fake");
     switch (config_.select) {
-      case AravisConfig::Select::First: how = "first camera"; break;
+      case AravisConfig::Select::First: {
+        // The only camera there is: with several, opening whichever Aravis
+        // lists first could acquire from the wrong microscope's detector.
+        how = "the one camera";
+        arv_update_device_list();
+        std::vector<std::string> seen;
+        for (unsigned i = 0; i < arv_get_n_devices(); ++i) {
+          seen.push_back(fmt::format("{} (serial {})", text(arv_get_device_id(i)), text(arv_get_device_serial_nbr(i))));
+        }
+        if (seen.empty()) fail("open the one camera", "no cameras found");
+        if (seen.size() > 1) {
+          fail("open the one camera", fmt::format("{} cameras found: {}; give `device: {{serial: ...}}` (or id, "
+                                                  "address)", seen.size(), fmt::join(seen, ", ")));
+        }
+        open_name = text(arv_get_device_id(0));
+        break;
+      }
       case AravisConfig::Select::Id: how = "id"; open_name = config_.device; break;
       case AravisConfig::Select::Address: how = "address"; open_name = config_.device; break;
       case AravisConfig::Select::Serial: {

@@ -78,6 +78,30 @@ TEST_F(AravisGv, OpensByAddressIdAndSerial) {
   EXPECT_EQ(by_serial.device_id(), device_id);
 }
 
+TEST_F(AravisGv, WithoutADeviceOneCameraIsOpenedAndTwoAreRefused) {
+  start_camera();
+  if (IsSkipped()) return;
+  auto any_camera = [](bool with_fake) {
+    return AravisConfig::from_config(drivers::ConfigNode::parse(
+        std::string("driver: aravis\nname: gv\nbuffers: 8\n") + (with_fake ? "fake_interface: true\n" : ""),
+        "gv.yaml"));
+  };
+  {
+    AravisDetector only(any_camera(false));
+    EXPECT_EQ(only.serial(), "GVTEST01");
+  }
+  // Aravis's in-process Fake camera beside the GigE Vision one: two cameras.
+  try {
+    AravisDetector ambiguous(any_camera(true));
+    FAIL() << "opened " << ambiguous.serial() << " of two cameras without a device";
+  } catch (const drivers::DeviceError& e) {
+    EXPECT_THAT(e.reply(), HasSubstr("2 cameras found"));
+    EXPECT_THAT(e.reply(), HasSubstr("GVTEST01"));
+    EXPECT_THAT(e.reply(), HasSubstr("Fake_1"));
+    EXPECT_THAT(e.reply(), HasSubstr("device: {serial: ...}"));
+  }
+}
+
 TEST_F(AravisGv, SoftwareTriggerGivesOneFramePerTrigger) {
   start_camera();
   if (IsSkipped()) return;
