@@ -26,6 +26,14 @@ nlohmann::json devices_json(const Instrument& instrument) {
   if (const auto& l = instrument.light_path) {
     devices["light_path"] = identity_json(l->driver(), l->name(), l->identity());
   }
+  // Not a device that identifies itself: what the hardware profile says of
+  // the lens, as the stack's OME Instrument records it.
+  if (const auto& o = instrument.objective) {
+    devices["objective"] = {{"manufacturer", o->manufacturer}, {"model", o->model},
+                            {"serial", o->serial},             {"magnification", o->magnification},
+                            {"na", o->na},                     {"immersion", o->immersion},
+                            {"correction", o->correction}};
+  }
   return devices;
 }
 

@@ -85,6 +85,15 @@ TEST_F(AptCli, ScanWithTheAptStageAndAnAravisCamera) {
   EXPECT_EQ(stage["serial"], "83000001");
   EXPECT_EQ(stage["firmware"], "1.0.3");
   EXPECT_THAT(stage["connection"].get<std::string>(), HasSubstr("(0403:faf0)"));
+  // And the lens, as the profile describes it (the same as the OME Objective below).
+  const json& lens = r.report["devices"]["objective"];
+  EXPECT_EQ(lens["manufacturer"], "Nikon");
+  EXPECT_EQ(lens["model"], "CFI Plan Apo Lambda 60X Oil");
+  EXPECT_EQ(lens["serial"], "512345");
+  EXPECT_EQ(lens["magnification"], 60);
+  EXPECT_EQ(lens["na"], 1.4);
+  EXPECT_EQ(lens["correction"], "PlanApo");
+  EXPECT_FALSE(lens["immersion"].get<std::string>().empty());
   EXPECT_FALSE(r.report.contains("truth")) << "a camera's images have no simulated truth";
   // The stack's OME Instrument: the camera as its Detector, the controller in
   // the Instrument's annotation, the profile's objective as its Objective.
