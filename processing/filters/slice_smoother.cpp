@@ -98,7 +98,8 @@ void SliceSmoother::blur_laterally(float* slice) {
   ring_.resize(std::size_t(ring_rows) * width_);
   row_acc_.resize(std::size_t(width_));
   auto ring_row = [&](int y) { return ring_.data() + std::size_t(y % ring_rows) * width_; };
-  std::vector<const float*> rows(static_cast<std::size_t>(ring_rows));
+  std::vector<const float*>& rows = ring_row_pointers_;
+  rows.resize(std::size_t(ring_rows));
   int next = 0;  // the next row to blur along x into the ring
   for (int y = 0; y < height_; ++y) {
     for (; next <= std::min(height_ - 1, y + r); ++next) {
@@ -120,10 +121,13 @@ PINHOLE_VECTOR_CLONES
 void add_scaled(float* __restrict dst, const std::uint16_t* __restrict src, float w, std::size_t n) {
   for (std::size_t p = 0; p < n; ++p) dst[p] += w * float(src[p]);
 }
-// dst = round(src * scale), src in [0, 65536 / scale) (the top rounds down).
+// dst = round(src * scale) for src in [0, 65536 / scale) (the top rounds
+// down; the samples are never negative, and would be clamped to 0).
 PINHOLE_VECTOR_CLONES
 void quantise(std::uint16_t* __restrict dst, const float* __restrict src, float scale, std::size_t n) {
-  for (std::size_t p = 0; p < n; ++p) dst[p] = std::uint16_t(int(std::min(src[p] * scale + 0.5f, 65535.0f)));
+  for (std::size_t p = 0; p < n; ++p) {
+    dst[p] = std::uint16_t(int(std::clamp(src[p] * scale + 0.5f, 0.0f, 65535.0f)));
+  }
 }
 // The largest of values >= 0. Compared as their bit patterns, which order
 // non-negative floats as the floats do: a float max does not vectorise
