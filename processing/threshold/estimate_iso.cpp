@@ -1,6 +1,7 @@
 #include "pinhole/processing/estimate_iso.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "measure/slice_mask.hpp"
@@ -41,6 +43,29 @@ mc::SliceSamples tight_samples(const SliceView& s, std::vector<std::vector<std::
 template <class T>
 void add_to_histogram(const T* v, std::size_t n, Histogram& h) {
   for (std::size_t i = 0; i < n; ++i) ++h[v[i]];
+}
+// 8-bit samples into four histograms in turn, summed at the end: most voxels
+// hold the same few background values, and one counter incremented for each
+// waits on its own last store (about 5 cycles a voxel: 80 ms for the bead
+// stack, most of an auto iso's resolution).
+void add_to_histogram(const std::uint8_t* v, std::size_t n, Histogram& h) {
+  std::array<std::array<std::uint32_t, 256>, 4> part{};
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    ++part[0][v[i]];
+    ++part[1][v[i + 1]];
+    ++part[2][v[i + 2]];
+    ++part[3][v[i + 3]];
+    if ((i & 0x3fffffff) == 0x3ffffffc) {  // before a 32-bit count can overflow
+      for (auto& p : part) {
+        for (std::size_t b = 0; b < 256; ++b) h[b] += std::exchange(p[b], 0);
+      }
+    }
+  }
+  for (; i < n; ++i) ++h[v[i]];
+  for (const auto& p : part) {
+    for (std::size_t b = 0; b < 256; ++b) h[b] += p[b];
+  }
 }
 void add_to_histogram(const mc::SliceSamples& s, Histogram& h) {
   const std::size_t n = std::size_t(s.width) * s.height;
