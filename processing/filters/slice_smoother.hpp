@@ -40,6 +40,9 @@ class SliceSmoother final : public StackFilter {
   double variance_y_um2() const override { return variance_y_; }
   double variance_z_um2(int k) const override { return slices_[k].variance_z; }
   std::size_t slices_held() const override;  // laterally blurred slices in memory
+  // The lateral kernels (normalised weights, in pixels).
+  std::vector<double> kernel_x() const { return normalised(kernel_x_); }
+  std::vector<double> kernel_y() const { return normalised(kernel_y_); }
 
  private:
   struct Slice {
@@ -51,6 +54,13 @@ class SliceSmoother final : public StackFilter {
   };
   // [first, last] slices within 3 sigma_z of slice k, if all are known.
   std::optional<std::array<int, 2>> window(int k) const;
+  static std::vector<double> normalised(const std::vector<float>& k) {
+    double sum = 0;
+    for (float x : k) sum += x;
+    std::vector<double> out;
+    for (float x : k) out.push_back(x / sum);
+    return out;
+  }
   void finish(int k, const std::array<int, 2>& w);
   void drop_unneeded(int k);
 

@@ -14,3 +14,7 @@ target_link_libraries(processing_measure_accuracy_diagnosis PRIVATE pinhole_proc
 # same row (docs/measurement.md, Accuracy), run by hand.
 add_executable(processing_measure_rim_information_diagnosis ../measure_rim_information_diagnosis.cpp)
 target_link_libraries(processing_measure_rim_information_diagnosis PRIVATE pinhole_processing_test_support)
+# Not a test: each correction of the step contrast on its own (noise-free
+# curvature, noise share on large objects), run by hand.
+add_executable(processing_measure_step_contrast_diagnosis ../measure_step_contrast_diagnosis.cpp)
+target_link_libraries(processing_measure_step_contrast_diagnosis PRIVATE pinhole_processing_test_support)

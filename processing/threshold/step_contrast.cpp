@@ -1,0 +1,279 @@
+#include "threshold/step_contrast.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+namespace pinhole::processing::threshold {
+namespace {
+
+double Phi(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
+double phi(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi); }
+
+}  // namespace
+
+double mean_step(double r) {
+  if (!(r > 0)) return 0;
+  if (r < 1e-4) return phi(0) * r;  // 2 (phi(r) - phi(0)) / r loses its digits
+  return 2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r;
+}
+
+double curvature_reduction(const std::array<double, 3>& n, const std::array<std::array<double, 3>, 3>& k,
+                           const std::array<double, 3>& sigma2) {
+  double sn2 = 0;
+  for (int i = 0; i < 3; ++i) sn2 += n[i] * n[i] * sigma2[i];
+  if (!(sn2 > 0)) return 0;
+  // u = P Sigma n, M = P Sigma P, C = M - u u^T / sigma_n^2.
+  double u[3], c[3][3];
+  for (int i = 0; i < 3; ++i) u[i] = sigma2[i] * n[i] - n[i] * sn2;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      // (P Sigma P)_ij = Sigma_ij - n_i (Sigma n)_j - (Sigma n)_i n_j + n_i n_j sigma_n^2
+      const double m = (i == j ? sigma2[i] : 0.0) - n[i] * sigma2[j] * n[j] - sigma2[i] * n[i] * n[j] +
+                       n[i] * n[j] * sn2;
+      c[i][j] = m - u[i] * u[j] / sn2;
+    }
+  }
+  double kc[3][3] = {};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int l = 0; l < 3; ++l) kc[i][j] += k[i][l] * c[l][j];
+  double tr2 = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) tr2 += kc[i][j] * kc[j][i];
+  // a^T K C K a with a = u / sigma_n^2.
+  double ka[3] = {}, ckka[3] = {};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) ka[i] += k[i][j] * u[j] / sn2;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) ckka[i] += c[i][j] * ka[j];
+  double akcka = 0;
+  for (int i = 0; i < 3; ++i) akcka += ka[i] * ckka[i];
+  return tr2 / (4 * sn2) - akcka;
+}
+
+StepAccumulator::StepAccumulator(StepSettings settings) : s_(settings) {
+  s_.bins = std::max(1, s_.bins);
+  bin_width_ = (s_.level_hi - s_.level_lo) / s_.bins;
+  const std::size_t n = std::size_t(s_.bins) + 1;
+  d_steps_.assign(n, 0.0);
+  d_expected_.assign(n, 0.0);
+  d_excess_.assign(n, 0.0);
+  d_edges_.assign(n, 0.0);
+}
+
+std::size_t StepAccumulator::slices_held() const { return window_.size(); }
+
+std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z_um2, std::vector<float> values) {
+  if (window_.size() == 4) {
+    std::rotate(window_.begin(), window_.begin() + 1, window_.end());
+    window_.back().v.swap(values);  // values now holds the oldest slice's buffer
+    window_.back().z = z_um;
+    window_.back().variance_z = smoothing_variance_z_um2;
+  } else {
+    window_.push_back(Slice{z_um, smoothing_variance_z_um2, std::move(values)});
+    values = {};
+  }
+  ++added_;
+  // Window slices 0..3 = k - 1 .. k + 2: the in-plane edges of k and the z
+  // edges between k and k + 1 have the derivatives of both their ends.
+  if (window_.size() == 4 && bin_width_ > 0 && s_.width >= 5 && s_.height >= 5) {
+    edges_in_plane(1);
+    edges_along_z();
+  }
+  return values;
+}
+
+std::array<double, 3> step_noise_variances(double variance, const std::array<std::vector<double>, 3>& kernels) {
+  std::array<double, 3> squares{}, differences{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& w = kernels[i];
+    double prev = 0;
+    for (double x : w) {
+      squares[i] += x * x;
+      differences[i] += (x - prev) * (x - prev);
+      prev = x;
+    }
+    differences[i] += prev * prev;
+  }
+  std::array<double, 3> out{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    out[i] = variance * differences[i];
+    for (std::size_t j = 0; j < 3; ++j) {
+      if (j != i) out[i] *= squares[j];
+    }
+  }
+  return out;
+}
+
+std::vector<double> uniform_z_weights(double sigma_um, double dz_um) {
+  if (!(sigma_um > 0) || !(dz_um > 0)) return {1.0};
+  const int r = int(std::floor(3 * sigma_um / dz_um));
+  std::vector<double> w(std::size_t(2 * r + 1));
+  double sum = 0;
+  for (int j = -r; j <= r; ++j) {
+    const double d = j * dz_um;
+    sum += w[std::size_t(j + r)] = std::exp(-0.5 * d * d / (sigma_um * sigma_um));
+  }
+  for (double& x : w) x /= sum;
+  return w;
+}
+
+void StepAccumulator::derivatives(int k, std::size_t p, double g[3], double hs[3][3]) const {
+  const auto& lo = window_[std::size_t(k - 1)].v;
+  const auto& mid = window_[std::size_t(k)].v;
+  const auto& up = window_[std::size_t(k + 1)].v;
+  const double zm = window_[std::size_t(k)].z - window_[std::size_t(k - 1)].z;
+  const double zp = window_[std::size_t(k + 1)].z - window_[std::size_t(k)].z;
+  const std::size_t st[2] = {1, std::size_t(s_.width)};
+  const double hh[2] = {s_.pixel_x_um, s_.pixel_y_um};
+  const double c = mid[p];
+  for (int a = 0; a < 2; ++a) {
+    const double plus = mid[p + st[a]], minus = mid[p - st[a]];
+    g[a] = (plus - minus) / (2 * hh[a]);
+    hs[a][a] = (plus - 2 * c + minus) / (hh[a] * hh[a]);
+    hs[a][2] = hs[2][a] = ((double(up[p + st[a]]) - up[p - st[a]]) - (double(lo[p + st[a]]) - lo[p - st[a]])) /
+                          (2 * hh[a] * (zm + zp));
+  }
+  hs[0][1] = hs[1][0] = (double(mid[p + st[0] + st[1]]) - mid[p + st[0] - st[1]] - mid[p - st[0] + st[1]] +
+                         mid[p - st[0] - st[1]]) /
+                        (4 * hh[0] * hh[1]);
+  g[2] = (double(up[p]) - lo[p]) / (zm + zp);
+  hs[2][2] = 2 * ((up[p] - c) / zp - (c - lo[p]) / zm) / (zm + zp);
+}
+
+void StepAccumulator::add_sums(double lo, double hi, double step, double expected, double excess) {
+  // Bin b stands for the level lo + (b + 1/2) w; the edge counts where lo < it < hi.
+  const double a = (lo - s_.level_lo) / bin_width_ - 0.5, b = (hi - s_.level_lo) / bin_width_ - 0.5;
+  const double first = std::floor(a) + 1, last = std::ceil(b) - 1;
+  const int f = int(std::max(0.0, first));
+  const int l = int(std::min(double(s_.bins - 1), last));
+  if (f > l) return;
+  d_steps_[std::size_t(f)] += step;
+  d_steps_[std::size_t(l) + 1] -= step;
+  d_expected_[std::size_t(f)] += expected;
+  d_expected_[std::size_t(l) + 1] -= expected;
+  d_excess_[std::size_t(f)] += excess;
+  d_excess_[std::size_t(l) + 1] -= excess;
+  d_edges_[std::size_t(f)] += 1;
+  d_edges_[std::size_t(l) + 1] -= 1;
+}
+
+void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p1) {
+  const double s0 = window_[std::size_t(k)].v[p], s1 = window_[std::size_t(k1)].v[p1];
+  const double lo = std::min(s0, s1), hi = std::max(s0, s1);
+  if (!(hi > s_.level_lo && lo < s_.level_hi)) return;
+  // Normal and shape operator at the edge: the mean of its ends' derivatives.
+  double g[3] = {0, 0, 0}, hs[3][3] = {};
+  for (int end = 0; end < 2; ++end) {
+    double ge[3], he[3][3];
+    derivatives(end ? k1 : k, end ? p1 : p, ge, he);
+    for (int a = 0; a < 3; ++a) {
+      g[a] += 0.5 * ge[a];
+      for (int b = 0; b < 3; ++b) hs[a][b] += 0.5 * he[a][b];
+    }
+  }
+  const double gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+  if (!(gg > 0)) return;
+  const double gn = std::sqrt(gg);
+  // Outward (the object is the bright phase): n = -grad s / |grad s|.
+  const std::array<double, 3> n{-g[0] / gn, -g[1] / gn, -g[2] / gn};
+  std::array<double, 3> sigma2 = s_.blur_variance_um2;
+  sigma2[2] += 0.5 * (window_[std::size_t(k)].variance_z + window_[std::size_t(k1)].variance_z);
+  double sn2 = 0;
+  for (int a = 0; a < 3; ++a) sn2 += n[a] * n[a] * sigma2[a];
+  const double length = axis == 0   ? s_.pixel_x_um
+                        : axis == 1 ? s_.pixel_y_um
+                                    : window_[std::size_t(k1)].z - window_[std::size_t(k)].z;
+  double r = length * std::abs(n[std::size_t(axis)]) / std::sqrt(sn2);
+  if (r < 0.05) return;  // an edge nearly in the surface: no step to speak of
+  double scale = 1;
+  if (s_.curvature != StepSettings::Curvature::None) {
+    // Shape operator of the level set, convex > 0: K = -P Hs P / |grad s|.
+    std::array<std::array<double, 3>, 3> kk{};
+    double ph[3][3] = {};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        double x = 0;
+        for (int c = 0; c < 3; ++c) x += ((a == c) - n[a] * n[c]) * hs[c][b];
+        ph[a][b] = x;
+      }
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        double x = 0;
+        for (int c = 0; c < 3; ++c) x += ph[a][c] * ((c == b) - n[c] * n[b]);
+        kk[std::size_t(a)][std::size_t(b)] = -x / gn;
+      }
+    if (s_.curvature == StepSettings::Curvature::Ball) {
+      const double h = 0.5 * (kk[0][0] + kk[1][1] + kk[2][2]);
+      scale = 1 - 0.5 * sn2 * h * h;
+    } else {
+      const double rho = std::clamp(curvature_reduction(n, kk, sigma2), -0.5, 0.5);
+      if (s_.curvature == StepSettings::Curvature::Scale) {
+        scale = 1 - rho;
+      } else {
+        // The profile is wider by the gradient's reduction: sigma_n / (1 - rho).
+        r *= 1 - rho;
+      }
+    }
+  }
+  const double expected = scale * mean_step(r);
+  if (!(expected > 0)) return;
+  add_sums(lo, hi, hi - lo, expected, s_.step_noise_variance[std::size_t(axis)] / expected);
+}
+
+void StepAccumulator::edges_in_plane(int k) {
+  const int w = s_.width, h = s_.height;
+  for (int y = 1; y + 2 < h; ++y) {
+    for (int x = 1; x + 2 < w; ++x) {
+      const std::size_t p = std::size_t(y) * std::size_t(w) + std::size_t(x);
+      edge(k, p, 0, k, p + 1);
+      edge(k, p, 1, k, p + std::size_t(w));
+    }
+  }
+}
+
+void StepAccumulator::edges_along_z() {
+  const int w = s_.width, h = s_.height;
+  for (int y = 1; y + 2 < h; ++y) {
+    for (int x = 1; x + 2 < w; ++x) {
+      const std::size_t p = std::size_t(y) * std::size_t(w) + std::size_t(x);
+      edge(1, p, 2, 2, p);
+    }
+  }
+}
+
+std::optional<StepSums> StepAccumulator::at(double level) const {
+  if (!(bin_width_ > 0)) return std::nullopt;
+  const double b = std::floor((level - s_.level_lo) / bin_width_);
+  if (!(b >= 0 && b < s_.bins)) return std::nullopt;
+  StepSums out;
+  for (int i = 0; i <= int(b); ++i) {
+    out.steps += d_steps_[std::size_t(i)];
+    out.expected += d_expected_[std::size_t(i)];
+    out.excess += d_excess_[std::size_t(i)];
+    out.edges += d_edges_[std::size_t(i)];
+  }
+  return out;
+}
+
+std::optional<double> StepAccumulator::contrast(double background, double start) const {
+  double c = start;
+  std::optional<double> out;
+  for (int iteration = 0; iteration < 16; ++iteration) {
+    const auto sums = at(background + 0.5 * c);
+    if (!sums || !(sums->expected > 0) || !(sums->edges >= 1)) return std::nullopt;
+    // c sum g + sum (v_d / g) / c = sum |step|
+    const double disc = sums->steps * sums->steps - 4 * sums->expected * sums->excess;
+    const double next = (sums->steps + std::sqrt(std::max(0.0, disc))) / (2 * sums->expected);
+    if (!std::isfinite(next) || !(next > 0)) return std::nullopt;
+    const bool same = out && next == c;
+    c = next;
+    out = c;
+    if (same) break;
+  }
+  return out;
+}
+
+}  // namespace pinhole::processing::threshold

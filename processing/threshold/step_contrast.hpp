@@ -1,0 +1,127 @@
+#pragma once
+
+// The contrast C (plateau - background) from the rim's slope (auto iso with
+// gaussian-3d and a known blur; docs/measurement.md, "Auto iso with
+// gaussian-3d", "The step contrast"): with the blur known, the smoothed
+// data's steps across the level B + C/2 tell C without the object's interior,
+// whose shot noise limits a plateau taken from it on small objects.
+//
+// A grid edge of length h along axis i that crosses the half-maximum of a
+// blurred planar edge (normal n, sigma_n^2 = n^T Sigma n) at a uniform offset
+// steps on average by C g(h |n_i| / sigma_n), g() = mean_step(). Two
+// corrections, each derived and checked on its own (step_contrast_test.cpp):
+//   curvature: on a curved surface the profile across the half-maximum is
+//     wider: the gradient there is lower by the relative amount
+//     curvature_reduction() (second order in the curvature, anisotropic blur,
+//     principal curvatures), taken as a wider sigma_n;
+//   noise: with stationary noise the steps of all the edges a grid line's
+//     crossing involves sum on average to ((C g)^2 + v_d) / (C g), v_d the
+//     variance of the smoothed noise's difference between neighbours along
+//     the axis (the noise's extra crossings included: integrate over offsets).
+// So C solves C sum g + sum(v_d / g) / C = sum |step| over the crossing edges.
+//
+// Streaming: StepAccumulator takes the smoothed slices in z order and keeps
+// four of them; every edge whose value range meets a window of levels around
+// a provisional level adds its step, g and v_d / g to difference arrays over
+// level bins, so that the sums at any level in the window are read off (at
+// the bins' resolution) once the last slice is in. Memory: four slices and the
+// bins, whatever the stack's depth. The sums are added in a fixed order (z,
+// then y, then x), so the result does not depend on how the slices arrived.
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+namespace pinhole::processing::threshold {
+
+// g(r) = 2 Phi(r) - 1 + 2 (phi(r) - phi(0)) / r: the mean step, over a uniform
+// offset, of an edge of length r (in sigma_n) that crosses the half-maximum
+// of a unit Gaussian-blurred step (-> phi(0) r for small r).
+double mean_step(double r);
+
+// Relative reduction of the gradient at the half-maximum of a blurred curved
+// surface, to second order in its curvature:
+//   rho = tr((K C)^2) / (4 sigma_n^2) - a^T K C K a,
+// n the unit normal, K the shape operator (3 x 3, symmetric, in the tangent
+// plane, convex > 0), Sigma = diag(sigma2) the blur, sigma_n^2 = n^T Sigma n,
+// C = P Sigma P - (P Sigma n)(P Sigma n)^T / sigma_n^2 the blur's tangential
+// covariance given its normal component, a = P Sigma n / sigma_n^2. (A ball of
+// radius R under an isotropic blur sigma: sigma^2 / (2 R^2).)
+double curvature_reduction(const std::array<double, 3>& n, const std::array<std::array<double, 3>, 3>& k,
+                           const std::array<double, 3>& sigma2);
+
+// The variance of the smoothed noise's difference between neighbours along
+// each axis, v_d, for white noise of variance `variance` smoothed by the
+// separable kernels (normalised weights per axis, in voxels):
+// variance * sum_m (w_i(m) - w_i(m - 1))^2 * prod_{j != i} sum_m w_j(m)^2.
+std::array<double, 3> step_noise_variances(double variance, const std::array<std::vector<double>, 3>& kernels);
+
+// The z weights SliceSmoother gives a slice in a stack of uniform spacing dz
+// (exp(-d^2 / (2 sigma^2)) for |d| <= 3 sigma, normalised).
+std::vector<double> uniform_z_weights(double sigma_um, double dz_um);
+
+struct StepSettings {
+  int width = 0, height = 0;
+  double pixel_x_um = 0, pixel_y_um = 0;
+  // The blur's variance per axis (the PSF's plus the smoothing's), um^2; z
+  // without the smoothing's, which comes with each slice.
+  std::array<double, 3> blur_variance_um2{};
+  // v_d per axis, grey^2 (0: no noise term).
+  std::array<double, 3> step_noise_variance{};
+  // The window of levels the sums are kept for, and its bins.
+  double level_lo = 0, level_hi = 0;
+  int bins = 4096;
+  // How the curvature enters (the others are for the diagnosis and tests):
+  // Width: sigma_n / (1 - rho), rho = curvature_reduction() (the default);
+  // Scale: g (1 - rho); Ball: g (1 - sigma_n^2 H^2 / 2), the ball's formula
+  // with the mean curvature H; None: the planar model.
+  enum class Curvature { Width, Scale, Ball, None } curvature = Curvature::Width;
+};
+
+struct StepSums {
+  double steps = 0;     // sum |step|
+  double expected = 0;  // sum g (curvature-corrected)
+  double excess = 0;    // sum v_d / g
+  double edges = 0;     // how many
+};
+
+class StepAccumulator {
+ public:
+  explicit StepAccumulator(StepSettings settings);
+
+  // The next smoothed slice (z order) at z_um, with the z variance the
+  // smoothing gave it. Returns a buffer no longer needed (empty until the
+  // window is full), for reuse.
+  std::vector<float> add(double z_um, double smoothing_variance_z_um2, std::vector<float> values);
+
+  // The sums over the edges that cross `level` (the centre of its bin);
+  // nullopt outside the window.
+  std::optional<StepSums> at(double level) const;
+
+  // C from the edges crossing B + C/2, by fixed-point iteration from start;
+  // nullopt when the level leaves the window or no edge crosses.
+  std::optional<double> contrast(double background, double start) const;
+
+  std::size_t slices_held() const;
+
+ private:
+  struct Slice {
+    double z = 0, variance_z = 0;
+    std::vector<float> v;
+  };
+  void edges_in_plane(int k);   // x and y edges of window slice k (1 or 2)
+  void edges_along_z();         // z edges between window slices 1 and 2
+  void edge(int k, std::size_t p, int axis, int k1, std::size_t p1);
+  void derivatives(int k, std::size_t p, double g[3], double h[3][3]) const;
+  void add_sums(double lo, double hi, double step, double expected, double excess);
+
+  StepSettings s_;
+  std::vector<Slice> window_;  // up to four consecutive slices, lowest first
+  int added_ = 0;
+  double bin_width_ = 0;
+  // Difference arrays over bins: value at bin b = prefix sum to b.
+  std::vector<double> d_steps_, d_expected_, d_excess_, d_edges_;
+};
+
+}  // namespace pinhole::processing::threshold
