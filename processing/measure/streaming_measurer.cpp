@@ -57,6 +57,7 @@
 #include "measure/surface_integrals.hpp"
 #include "measure/worker_pool.hpp"
 #include "pinhole/processing/estimate_iso.hpp"
+#include "threshold/step_contrast.hpp"
 
 namespace pinhole::processing {
 
@@ -500,19 +501,74 @@ struct StreamingMeasurer::Impl {
     if (settings.prefilter == Prefilter::Gaussian3D && iso_estimate->valid) {
       // The smoothed data are local means: the level between the mean
       // background and the plateau, clipped voxels restored to their mean.
-      iso = 0.5 * (iso_estimate->background_mean + iso_estimate->plateau_mean);
       clip_level = bits == 8 ? 255.0f : 65535.0f;
-      set_roughness();
+      // With the blur known, the contrast is the mean of the interior's and
+      // the rim's (the steps across the level): their noise is nearly
+      // independent (docs/measurement.md, "The step contrast").
+      double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
+      step_contrast = rim_contrast(contrast);
+      if (step_contrast) contrast = 0.5 * (contrast + *step_contrast);
+      iso = iso_estimate->background_mean + 0.5 * contrast;
+      set_roughness(contrast);
     }
+  }
+  std::optional<double> step_contrast;  // the rim's contrast, when it was used
+
+  // The contrast from the sample slices' steps across the level
+  // (threshold/step_contrast.hpp), smoothed as the measurement smooths them
+  // (for stride 1 the very values it measures). One pass in z order: each
+  // sample slice restored and smoothed, the accumulator keeping four smoothed
+  // slices and its level bins (a window of +-C/8 around the interior's level,
+  // beyond which the rim's contrast is not used). nullopt without the blur,
+  // without smoothing, or when the level leaves the window.
+  std::optional<double> rim_contrast(double c0) const {
+    const auto& sg = settings.gaussian_sigma_um;
+    if (!settings.blur_sigma_um || !blur_variance || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0) || !(c0 > 0)) {
+      return std::nullopt;
+    }
+    const int n = samples_total(), stride = settings.auto_iso_stride;
+    if (n < 4 || grid.width < 5 || grid.height < 5) return std::nullopt;
+    filters::SliceSmoother sm(grid.width, grid.height, n, grid.pixel_x_um, grid.pixel_y_um, sg);
+    const int last = (n - 1) * stride;
+    const double dz = (slices[last].z_um - slices[0].z_um) / (n - 1);
+    threshold::StepSettings ss;
+    ss.width = grid.width;
+    ss.height = grid.height;
+    ss.pixel_x_um = grid.pixel_x_um;
+    ss.pixel_y_um = grid.pixel_y_um;
+    ss.blur_variance_um2 = *blur_variance;  // PSF + the smoother's lateral part
+    // The raw noise at the level: half-way between background and plateau.
+    const double variance = 0.5 * (iso_estimate->background_variance + iso_estimate->plateau_variance);
+    ss.noise = threshold::step_noise(variance,
+                                     {sm.kernel_x(), sm.kernel_y(), threshold::uniform_z_weights(sg[2], dz)},
+                                     {grid.pixel_x_um, grid.pixel_y_um, dz});
+    ss.provisional_contrast = c0;
+    const double b = iso_estimate->background_mean, level = b + 0.5 * c0;
+    ss.level_lo = level - c0 / 8;
+    ss.level_hi = level + c0 / 8;
+    threshold::StepAccumulator acc(ss);
+    const std::size_t plane = std::size_t(grid.width) * grid.height;
+    for (int j = 0; j < n; ++j) {
+      const SliceRecord& r = slices[std::size_t(j) * stride];
+      std::vector<float> values = sm.buffer(plane);
+      restore_clipped(*iso_estimate, bits, r.pixels(bits), grid.width, grid.height, values.data());
+      for (int f : sm.add(j, r.z_um, std::move(values))) {
+        std::vector<float> spare = acc.add(slices[std::size_t(f) * stride].z_um, sm.variance_z_um2(f), sm.take(f));
+        sm.recycle(spare);
+      }
+    }
+    const auto c = acc.contrast(b, c0);
+    if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;
+    return c;
   }
 
   // The noise at the iso (shot noise: its variance half-way between the
   // background's and the plateau's), smoothed by the separable Gaussian of
   // sigma_i (um) on voxels h_i: variance v prod_i h_i / (2 sqrt(pi) sigma_i),
   // its gradient along i that over 2 sigma_i^2.
-  void set_roughness() {
+  // contrast: the level's own (plateau - background), the C the iso is built from.
+  void set_roughness(double contrast) {
     const auto& sg = settings.gaussian_sigma_um;
-    const double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
     if (!blur_variance || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0) || !(contrast > 0)) return;
     // Mean z step from the sample slices (the only ones sure to be present).
     const int n = samples_total(), last = (n - 1) * settings.auto_iso_stride;

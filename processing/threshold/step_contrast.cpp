@@ -85,23 +85,35 @@ std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z
   return values;
 }
 
-std::array<double, 3> step_noise_variances(double variance, const std::array<std::vector<double>, 3>& kernels) {
-  std::array<double, 3> squares{}, differences{};
+StepNoise step_noise(double variance, const std::array<std::vector<double>, 3>& kernels,
+                     const std::array<double, 3>& h_um) {
+  // The kernel's autocorrelation along each axis, lags 0..3.
+  std::array<std::array<double, 4>, 3> a{};
   for (std::size_t i = 0; i < 3; ++i) {
     const auto& w = kernels[i];
-    double prev = 0;
-    for (double x : w) {
-      squares[i] += x * x;
-      differences[i] += (x - prev) * (x - prev);
-      prev = x;
+    for (std::size_t m = 0; m < 4; ++m) {
+      for (std::size_t k = 0; k + m < w.size(); ++k) a[i][m] += w[k] * w[k + m];
     }
-    differences[i] += prev * prev;
   }
-  std::array<double, 3> out{};
-  for (std::size_t i = 0; i < 3; ++i) {
-    out[i] = variance * differences[i];
+  auto others = [&](std::size_t i) {
+    double x = variance;
     for (std::size_t j = 0; j < 3; ++j) {
-      if (j != i) out[i] *= squares[j];
+      if (j != i) x *= a[j][0];
+    }
+    return x;
+  };
+  StepNoise out;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double h = h_um[i], o = others(i);
+    out.step_variance[i] = o * 2 * (a[i][0] - a[i][1]);
+    // (s2 + s1 - s0 - s-1) / 4h with the step s1 - s0.
+    out.gradient_step_covariance[i] = o * (a[i][0] - a[i][2]) / (2 * h);
+    out.gradient_variance[i][i] = o * (4 * a[i][0] + 2 * a[i][1] - 4 * a[i][2] - 2 * a[i][3]) / (16 * h * h);
+    for (std::size_t j = 0; j < 3; ++j) {
+      if (j == i) continue;
+      // A central difference along j, averaged over two neighbours along i.
+      const double central = others(j) * 2 * (a[j][0] - a[j][2]) / (4 * h_um[j] * h_um[j]);
+      out.gradient_variance[i][j] = 0.5 * central * (1 + a[i][1] / a[i][0]);
     }
   }
   return out;
@@ -218,9 +230,38 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
       }
     }
   }
-  const double expected = scale * mean_step(r);
+  double expected = scale * mean_step(r);
   if (!(expected > 0)) return;
-  add_sums(lo, hi, hi - lo, expected, s_.step_noise_variance[std::size_t(axis)] / expected);
+  if (s_.normal_noise && s_.provisional_contrast > 0) {
+    // g from the noisy gradient G: E g(G + e) = g(G) + 1/2 sum_j var_j d2g/dG_j^2
+    // + dg/dG_i E[e_i | crossing], E[e_i | crossing] = cov(e_i, step) / (C g)
+    // in the direction of G_i (the chance to cross grows with the step).
+    // Planar g(G) = mean_step(h |G_i| / sqrt(G^T Sigma G)); derivatives by
+    // central differences, the bias taken out relatively.
+    const auto& var = s_.noise.gradient_variance[std::size_t(axis)];
+    auto planar = [&](const double* q) {
+      const double qq = q[0] * q[0] * sigma2[0] + q[1] * q[1] * sigma2[1] + q[2] * q[2] * sigma2[2];
+      return mean_step(length * std::abs(q[axis]) / std::sqrt(qq));
+    };
+    const double g0 = planar(g);
+    const double eps = 0.02 * gn;
+    double bias = 0;
+    for (int j = 0; j < 3; ++j) {
+      double q[3] = {g[0], g[1], g[2]};
+      q[j] = g[j] + eps;
+      const double up = planar(q);
+      q[j] = g[j] - eps;
+      const double down = planar(q);
+      bias += 0.5 * var[std::size_t(j)] * (up - 2 * g0 + down) / (eps * eps);
+      if (j == axis) {
+        const double lean = s_.noise.gradient_step_covariance[std::size_t(axis)] /
+                            (s_.provisional_contrast * expected);
+        bias += (up - down) / (2 * eps) * (g[j] > 0 ? lean : -lean);
+      }
+    }
+    if (g0 > 0) expected *= std::clamp(1 - bias / g0, 0.5, 1.5);
+  }
+  add_sums(lo, hi, hi - lo, expected, s_.noise.step_variance[std::size_t(axis)] / expected);
 }
 
 void StepAccumulator::edges_in_plane(int k) {

@@ -51,15 +51,25 @@ double mean_step(double r);
 double curvature_reduction(const std::array<double, 3>& n, const std::array<std::array<double, 3>, 3>& k,
                            const std::array<double, 3>& sigma2);
 
-// The variance of the smoothed noise's difference between neighbours along
-// each axis, v_d, for white noise of variance `variance` smoothed by the
-// separable kernels (normalised weights per axis, in voxels):
-// variance * sum_m (w_i(m) - w_i(m - 1))^2 * prod_{j != i} sum_m w_j(m)^2.
-std::array<double, 3> step_noise_variances(double variance, const std::array<std::vector<double>, 3>& kernels);
-
 // The z weights SliceSmoother gives a slice in a stack of uniform spacing dz
 // (exp(-d^2 / (2 sigma^2)) for |d| <= 3 sigma, normalised).
 std::vector<double> uniform_z_weights(double sigma_um, double dz_um);
+
+// What the smoothed noise (white noise of variance `variance` through the
+// separable kernels, voxel sizes h) does to an edge along each axis i:
+struct StepNoise {
+  // v_d: the variance of the step (the difference between neighbours along i).
+  std::array<double, 3> step_variance{};
+  // The variance of the edge's gradient estimate (the mean of its two ends'
+  // central differences), component j, for an edge along i: [i][j].
+  std::array<std::array<double, 3>, 3> gradient_variance{};
+  // The covariance of the gradient estimate's component i with the step
+  // along i: an edge crosses the level with a chance that grows with its
+  // step, so the crossing edges' gradients lean that way.
+  std::array<double, 3> gradient_step_covariance{};
+};
+StepNoise step_noise(double variance, const std::array<std::vector<double>, 3>& kernels,
+                     const std::array<double, 3>& h_um);
 
 struct StepSettings {
   int width = 0, height = 0;
@@ -67,16 +77,21 @@ struct StepSettings {
   // The blur's variance per axis (the PSF's plus the smoothing's), um^2; z
   // without the smoothing's, which comes with each slice.
   std::array<double, 3> blur_variance_um2{};
-  // v_d per axis, grey^2 (0: no noise term).
-  std::array<double, 3> step_noise_variance{};
+  // The noise (zero: no noise terms), and the provisional contrast the
+  // gradients' lean is scaled by (the step of a crossing edge ~ C g).
+  StepNoise noise{};
+  double provisional_contrast = 0;
+  // Off: the noise's share of the steps only, normals taken as they come (for
+  // the diagnosis).
+  bool normal_noise = true;
   // The window of levels the sums are kept for, and its bins.
   double level_lo = 0, level_hi = 0;
   int bins = 4096;
   // How the curvature enters (the others are for the diagnosis and tests):
-  // Width: sigma_n / (1 - rho), rho = curvature_reduction() (the default);
-  // Scale: g (1 - rho); Ball: g (1 - sigma_n^2 H^2 / 2), the ball's formula
-  // with the mean curvature H; None: the planar model.
-  enum class Curvature { Width, Scale, Ball, None } curvature = Curvature::Width;
+  // Scale: g (1 - rho), rho = curvature_reduction() (the default); Width: a
+  // wider profile, sigma_n / (1 - rho); Ball: g (1 - sigma_n^2 H^2 / 2), the
+  // ball's formula with the mean curvature H; None: the planar model.
+  enum class Curvature { Scale, Width, Ball, None } curvature = Curvature::Scale;
 };
 
 struct StepSums {

@@ -49,7 +49,8 @@ struct Summary {
 };
 
 // C from the steps of ph (16 bits) smoothed at 0.25 um.
-double step_c(const Phantom& ph, StepSettings::Curvature mode, double noise_variance, double b, double c0) {
+double step_c(const Phantom& ph, StepSettings::Curvature mode, double noise_variance, double b, double c0,
+              bool normal_noise = true) {
   const std::array<double, 3> sg{0.25, 0.25, 0.25};
   const int w = ph.grid.width, h = ph.grid.height, d = ph.grid.depth;
   filters::SliceSmoother sm(w, h, d, ph.grid.pixel_x_um, ph.grid.pixel_y_um, sg);
@@ -63,8 +64,11 @@ double step_c(const Phantom& ph, StepSettings::Curvature mode, double noise_vari
                          psf[2] * psf[2]};
   const double dz = (ph.z_um.back() - ph.z_um.front()) / (d - 1);
   if (noise_variance > 0) {
-    s.step_noise_variance = threshold::step_noise_variances(
-        noise_variance, {sm.kernel_x(), sm.kernel_y(), threshold::uniform_z_weights(sg[2], dz)});
+    s.noise = threshold::step_noise(noise_variance,
+                                    {sm.kernel_x(), sm.kernel_y(), threshold::uniform_z_weights(sg[2], dz)},
+                                    {ph.grid.pixel_x_um, ph.grid.pixel_y_um, dz});
+    s.provisional_contrast = c0;
+    s.normal_noise = normal_noise;
   }
   s.level_lo = b + 0.5 * c0 - c0 / 8;
   s.level_hi = b + 0.5 * c0 + c0 / 8;
@@ -92,8 +96,8 @@ int main(int argc, char** argv) {
     std::uniform_real_distribution<double> u(0, 1);
     Summary planar{"clean ellipsoids, planar"}, ball{"clean ellipsoids, ball formula"},
         scale{"clean ellipsoids, general, scale"}, width{"clean ellipsoids, general, width"};
-    Summary raw{"noisy ellipsoids, share, no term"}, term{"noisy ellipsoids, share, term"},
-        pred{"noisy ellipsoids, term's prediction"}, all{"noisy ellipsoids, C/240-1"},
+    Summary raw{"noisy ellipsoids, share, no term"}, term{"noisy ellipsoids, share, both terms"},
+        pred{"noisy ellipsoids, share, steps' term only"}, all{"noisy ellipsoids, C/240-1"},
         interior{"noisy ellipsoids, interior C/240-1"}, mean{"noisy ellipsoids, mean C/240-1"};
     int done = 0;
     for (int centre = 0; centre < 8; ++centre) {
@@ -118,10 +122,10 @@ int main(int argc, char** argv) {
         const double b = est.background_mean, ci = est.plateau_mean - b;
         const double nv = 0.5 * (est.background_variance + est.plateau_variance);
         const double cn = step_c(ph, M::Width, 0, b, ci), ct = step_c(ph, M::Width, nv, b, ci);
-        // The term's own prediction: C^2 sum g = C sum|step| - sum v/g at the clean C.
+        const double cs_only = step_c(ph, M::Width, nv, b, ci, false);
         raw.add(100 * (cn / cw - 1));
         term.add(100 * (ct / cw - 1));
-        pred.add(100 * (cn / ct - 1));
+        pred.add(100 * (cs_only / cw - 1));
         all.add(100 * (ct / 240 - 1));
         interior.add(100 * (ci / 240 - 1));
         mean.add(100 * (0.5 * (ct + ci) / 240 - 1));
@@ -137,7 +141,7 @@ int main(int argc, char** argv) {
     std::mt19937_64 rng(1998);
     std::uniform_real_distribution<double> u(0, 1);
     Summary clean_w{"clean beads, general, width"}, raw{"noisy beads, share, no term"},
-        term{"noisy beads, share, term"}, pred{"noisy beads, term's prediction"};
+        term{"noisy beads, share, both terms"}, pred{"noisy beads, share, steps' term only"};
     int done = 0;
     const int bead_cases = std::min(cases, 16);
     for (int centre = 0; centre < 8; ++centre) {
@@ -157,10 +161,11 @@ int main(int argc, char** argv) {
         const double b = est.background_mean, ci = est.plateau_mean - b;
         const double nv = 0.5 * (est.background_variance + est.plateau_variance);
         const double cn = step_c(ph, M::Width, 0, b, ci), ct = step_c(ph, M::Width, nv, b, ci);
+        const double cs_only = step_c(ph, M::Width, nv, b, ci, false);
         clean_w.add(100 * (cw / 240 - 1));
         raw.add(100 * (cn / cw - 1));
         term.add(100 * (ct / cw - 1));
-        pred.add(100 * (cn / ct - 1));
+        pred.add(100 * (cs_only / cw - 1));
         std::printf("bead %d.%d clean %.3f noisy %.3f %.3f interior %.3f\n", centre, orientation, cw, cn, ct, ci);
         std::fflush(stdout);
       }
