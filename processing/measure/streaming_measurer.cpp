@@ -506,6 +506,7 @@ struct StreamingMeasurer::Impl {
       // the rim's (the steps across the level): their noise is nearly
       // independent (docs/measurement.md, "The step contrast").
       double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
+      contrast_interior = contrast;
       step_contrast = rim_contrast(contrast);
       if (step_contrast) contrast = 0.5 * (contrast + *step_contrast);
       iso = iso_estimate->background_mean + 0.5 * contrast;
@@ -513,6 +514,7 @@ struct StreamingMeasurer::Impl {
     }
   }
   std::optional<double> step_contrast;  // the rim's contrast, when it was used
+  double contrast_interior = 0;         // the interior's (gaussian-3d only)
 
   // The contrast from the sample slices' steps across the level
   // (threshold/step_contrast.hpp), smoothed as the measurement smooths them
@@ -1233,6 +1235,8 @@ struct StreamingMeasurer::Impl {
     res.slabs_total = grid.depth + 1;
     res.final = final;
     res.iso_resolved = iso.has_value();
+    res.contrast_interior = contrast_interior;
+    res.contrast_steps = step_contrast.value_or(0.0);
     res.iso = iso.value_or(0.0);
     if (received > 0) {
       res.data_min = data_min;

@@ -138,13 +138,13 @@ INSTANTIATE_TEST_SUITE_P(
             true, 16, 30},
         Row{"bead 15 um, 16-30 photons, dz 0.1311, recommended", 0.1311, 1.0, Pipeline::Default, 0.5, 1.0,
             true, 16, 30},
-        // The small ellipsoids (2-3 um shortest semi-axis): area meets issue
-        // 3's 1.0 % (worst 0.731 %); volume does not meet its 0.5 % (worst
-        // 0.722 %, at about the floor of a plateau taken from the object's
-        // interior, see docs/measurement.md): 0.8 % is a regression limit and
-        // the test prints the target as NOT MET.
+        // The small ellipsoids (2-3 um shortest semi-axis): issue 3's bounds,
+        // met with the rim's step contrast in the auto iso (worst volume
+        // 0.496 %, area 0.571 %; the interior's contrast alone, 0.722 %, is at
+        // about the floor of a plateau taken from the object's interior, see
+        // docs/measurement.md).
         Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5, Pipeline::Default,
-            0.8, 1.0, false, 16, 30, 0.5, 1.0}));
+            0.5, 1.0, false, 16, 30}));
 
 }  // namespace
 }  // namespace pinhole::processing

@@ -11,8 +11,10 @@
 #include <numbers>
 #include <random>
 
+#include "filters/slice_smoother.hpp"
 #include "pinhole/processing/estimate_iso.hpp"
 #include "support/measure_phantom.hpp"
+#include "threshold/step_contrast.hpp"
 
 namespace pinhole::processing {
 namespace {
@@ -398,9 +400,49 @@ TEST(StreamingMeasurer, RowStrideIsHonoured) {
   EXPECT_NEAR(r.objects[0].centroid_um[1], 1.0, 1e-12);
 }
 
+// The rim's step contrast over the sample slices (every stride-th) as the
+// measurer's contract says: restored and smoothed as measured, the blur the
+// PSF's plus the smoothing's, the noise half-way between the estimate's
+// background and plateau variances, levels within C/8 of the interior's.
+double expected_step_contrast(const Phantom& ph, const MeasureSettings& s, const IsoEstimate& e, int stride) {
+  std::vector<int> ks;
+  for (int k = 0; k < ph.grid.depth; k += stride) ks.push_back(k);
+  const int n = int(ks.size());
+  const auto& sg = s.gaussian_sigma_um;
+  filters::SliceSmoother sm(ph.grid.width, ph.grid.height, n, ph.grid.pixel_x_um, ph.grid.pixel_y_um, sg);
+  const double dz = (ph.z_um[std::size_t(ks.back())] - ph.z_um[0]) / (n - 1);
+  threshold::StepSettings ss;
+  ss.width = ph.grid.width;
+  ss.height = ph.grid.height;
+  ss.pixel_x_um = ph.grid.pixel_x_um;
+  ss.pixel_y_um = ph.grid.pixel_y_um;
+  const auto& psf = *s.blur_sigma_um;
+  ss.blur_variance_um2 = {psf[0] * psf[0] + sm.variance_x_um2(), psf[1] * psf[1] + sm.variance_y_um2(),
+                          psf[2] * psf[2]};
+  ss.noise = threshold::step_noise(0.5 * (e.background_variance + e.plateau_variance),
+                                   {sm.kernel_x(), sm.kernel_y(), threshold::uniform_z_weights(sg[2], dz)},
+                                   {ph.grid.pixel_x_um, ph.grid.pixel_y_um, dz});
+  const double c0 = e.plateau_mean - e.background_mean;
+  ss.provisional_contrast = c0;
+  ss.level_lo = e.background_mean + 0.5 * c0 - c0 / 8;
+  ss.level_hi = e.background_mean + 0.5 * c0 + c0 / 8;
+  threshold::StepAccumulator acc(ss);
+  for (int j = 0; j < n; ++j) {
+    std::vector<float> v(std::size_t(ph.grid.width) * ph.grid.height);
+    const SliceView view = testing::view_of(ph, ks[std::size_t(j)]);
+    restore_clipped(e, view.bits, view.data, ph.grid.width, ph.grid.height, v.data());
+    for (int f : sm.add(j, ph.z_um[std::size_t(ks[std::size_t(j)])], std::move(v))) {
+      acc.add(ph.z_um[std::size_t(ks[std::size_t(f)])], sm.variance_z_um2(f), sm.take(f));
+    }
+  }
+  return acc.contrast(e.background_mean, c0).value_or(0.0);
+}
+
 // Dual-pass arrival (even grid indices, then odd) with the auto iso taken from
 // pass 1: the level is known once pass 1 ends, pass 2's slabs are measured as
-// they arrive, and the bits do not depend on the arrival order.
+// they arrive, and the bits do not depend on the arrival order. With
+// gaussian-3d and the blur known, the level's contrast is the mean of the
+// interior's and the rim's step contrast, both from pass 1's slices.
 TEST(StreamingMeasurer, AutoIsoFromPassOneStreamsPassTwo) {
   PhantomSpec spec = small_spec();
   spec.photons_at_plateau = 40;
@@ -441,7 +483,23 @@ TEST(StreamingMeasurer, AutoIsoFromPassOneStreamsPassTwo) {
     if (told_blur) {
       EXPECT_NE(e.plateau_mean, estimate_iso(pass1).plateau_mean);
     }
-    EXPECT_EQ(dual_result.iso, filter == Prefilter::Gaussian3D ? 0.5 * (e.background_mean + e.plateau_mean) : e.iso);
+    if (filter != Prefilter::Gaussian3D) {
+      EXPECT_EQ(dual_result.iso, e.iso);
+      EXPECT_EQ(dual_result.contrast_interior, 0.0);
+      EXPECT_EQ(dual_result.contrast_steps, 0.0);
+    } else if (!told_blur) {
+      // Without the blur there are no steps to read: the interior's level.
+      EXPECT_EQ(dual_result.iso, e.background_mean + 0.5 * (e.plateau_mean - e.background_mean));
+      EXPECT_EQ(dual_result.contrast_interior, e.plateau_mean - e.background_mean);
+      EXPECT_EQ(dual_result.contrast_steps, 0.0);
+    } else {
+      const double interior = e.plateau_mean - e.background_mean;
+      const double steps = expected_step_contrast(ph, s, e, 2);
+      EXPECT_EQ(dual_result.contrast_interior, interior);
+      EXPECT_EQ(dual_result.contrast_steps, steps);
+      EXPECT_NEAR(steps / interior, 1, 0.05);
+      EXPECT_EQ(dual_result.iso, e.background_mean + 0.5 * (0.5 * (interior + steps)));
+    }
     std::vector<int> order = testing::in_order(d);
     std::mt19937 rng(5);
     std::shuffle(order.begin(), order.end(), rng);

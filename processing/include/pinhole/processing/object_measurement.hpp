@@ -30,6 +30,10 @@ struct MeasurementResult {
   int small_objects = 0;                   // counted, not listed
   double iso = 0;                          // the level actually used
   bool iso_resolved = false;               // false while an auto iso still waits for data
+  // An auto iso with gaussian-3d: the contrasts (plateau - background) the
+  // level is built from, the interior's and the rim's steps'
+  // (docs/measurement.md, "The step contrast"); 0 when not used.
+  double contrast_interior = 0, contrast_steps = 0;
   int slices_received = 0, slabs_measured = 0, slabs_total = 0;
   bool final = false;
   double data_min = 0, data_max = 0;  // over the slices received so far

@@ -1,0 +1,224 @@
+// The step contrast's pieces against analytic cases: the mean step g(r), the
+// curvature reduction against numerically blurred balls and cylinders under
+// an anisotropic blur, the smoothed noise's statistics against their
+// continuous limit, and the accumulator on planar edges with and without
+// white noise (docs/measurement.md, "The step contrast").
+
+#include "threshold/step_contrast.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "filters/slice_smoother.hpp"
+
+namespace pinhole::processing::threshold {
+namespace {
+
+double Phi(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
+double phi(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi); }
+
+TEST(StepContrast, MeanStepIsTheOffsetAverageOfTheBlurredStep) {
+  EXPECT_NEAR(mean_step(1e-6), phi(0) * 1e-6, 1e-12);
+  for (double r : {0.05, 0.3, 0.8, 2.0}) {
+    // (1/r) int_{-r}^{0} Phi(x + r) - Phi(x) dx by the midpoint rule.
+    const int n = 20000;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = -r + (i + 0.5) * r / n;
+      sum += Phi(x + r) - Phi(x);
+    }
+    EXPECT_NEAR(mean_step(r), sum / n, 1e-8) << r;
+  }
+}
+
+TEST(StepContrast, CurvatureReductionOfAnIsotropicallyBlurredBall) {
+  const double sigma = 0.3, r = 2.0;
+  std::array<std::array<double, 3>, 3> k{};
+  k[0][0] = k[1][1] = 1 / r;
+  EXPECT_NEAR(curvature_reduction({0, 0, 1}, k, {sigma * sigma, sigma * sigma, sigma * sigma}),
+              sigma * sigma / (2 * r * r), 1e-15);
+}
+
+// The gradient at the half-maximum along the outward normal n (in the x-z
+// plane) of a ball (cylinder = false) of radius R centred at 0, or of a
+// cylinder of radius R along y, blurred by diag(s2), relative to the planar
+// phi(0) / sigma_n: 1 - rho.
+double relative_gradient(bool cylinder, double radius, const std::array<double, 3>& s2, double theta) {
+  const double nx = std::sin(theta), nz = std::cos(theta);
+  const double sx = std::sqrt(s2[0]), sy = std::sqrt(s2[1]), sz = std::sqrt(s2[2]);
+  // s at p = (R + u) n: inside iff (p + e) within the object; e_x analytically.
+  const int m = cylinder ? 1 : 161, mz = 161;
+  const double span = 7.5;
+  auto value = [&](double u) {
+    const double px = (radius + u) * nx, pz = (radius + u) * nz;
+    double total = 0, wsum = 0;
+    for (int a = 0; a < m; ++a) {
+      const double ey = cylinder ? 0 : sy * (-span + 2 * span * a / (m - 1));
+      const double wy = cylinder ? 1 : phi(ey / sy);
+      for (int b = 0; b < mz; ++b) {
+        const double ez = sz * (-span + 2 * span * b / (mz - 1));
+        const double w = wy * phi(ez / sz);
+        const double q2 = radius * radius - ey * ey - (pz + ez) * (pz + ez);
+        if (q2 > 0) {
+          const double q = std::sqrt(q2);
+          total += w * (Phi((q - px) / sx) - Phi((-q - px) / sx));
+        }
+        wsum += w;
+      }
+    }
+    return total / wsum;
+  };
+  double lo = -6 * sz, hi = 6 * sz;  // value(lo) > 1/2 > value(hi)
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (value(mid) > 0.5 ? lo : hi) = mid;
+  }
+  const double u = 0.5 * (lo + hi), du = 1e-3 * sx;
+  const double gradient = (value(u - du) - value(u + du)) / (2 * du);
+  const double sn = std::sqrt(nx * nx * s2[0] + nz * nz * s2[2]);
+  return gradient * sn / phi(0);
+}
+
+TEST(StepContrast, CurvatureReductionAgainstBlurredBallsAndCylinders) {
+  // Anisotropic (axial sigma 2.3 x the lateral, as a confocal PSF with the
+  // smoothing), R = 4 um: rho ~ 0.1 - 1 %, the third order ~ sigma / R of it.
+  const std::array<double, 3> s2{0.15 * 0.15, 0.15 * 0.15, 0.35 * 0.35};
+  const double radius = 4;
+  for (bool cylinder : {false, true}) {
+    for (double theta_deg : {0.0, 30.0, 60.0, 90.0}) {
+      const double theta = theta_deg * std::numbers::pi / 180;
+      const std::array<double, 3> n{std::sin(theta), 0, std::cos(theta)};
+      std::array<std::array<double, 3>, 3> k{};
+      const std::array<double, 3> t{std::cos(theta), 0, -std::sin(theta)};  // curved tangent
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          k[i][j] = t[i] * t[j] / radius;
+          if (!cylinder && i == 1 && j == 1) k[i][j] += 1 / radius;
+        }
+      }
+      const double rho = curvature_reduction(n, k, s2);
+      const double measured = 1 - relative_gradient(cylinder, radius, s2, theta);
+      EXPECT_NEAR(measured, rho, 0.12 * rho + 2e-5)
+          << (cylinder ? "cylinder" : "ball") << " at " << theta_deg << " deg";
+      if (!cylinder && theta_deg == 90) {
+        // The ball's formula sigma_n^2 H^2 / 2 is off by an order of magnitude here.
+        const double sn2 = s2[0];
+        EXPECT_GT(rho, 5 * 0.5 * sn2 / (radius * radius));
+      }
+    }
+  }
+}
+
+TEST(StepContrast, NoiseStatisticsApproachTheContinuousLimit) {
+  // Kernels of sigma = 4 voxels: the continuous formulas hold.
+  const double sigma = 4, h = 1, v = 9;
+  std::vector<double> w = uniform_z_weights(sigma, h);
+  double wsum = 0;
+  for (double x : w) wsum += x;
+  ASSERT_NEAR(wsum, 1, 1e-12);
+  const StepNoise sn = step_noise(v, {w, w, w}, {h, h, h});
+  const double var1 = h / (2 * std::sqrt(std::numbers::pi) * sigma);  // per axis
+  const double var_s = v * var1 * var1 * var1;
+  const double rho1 = std::exp(-h * h / (4 * sigma * sigma)), rho2 = std::exp(-h * h / (sigma * sigma));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(sn.step_variance[i], 2 * var_s * (1 - rho1), 0.02 * 2 * var_s * (1 - rho1)) << i;
+    EXPECT_NEAR(sn.gradient_step_covariance[i], var_s * (1 - rho2) / (2 * h), 0.02 * var_s * (1 - rho2) / (2 * h));
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(sn.gradient_variance[i][j], var_s / (2 * sigma * sigma), 0.03 * var_s / (2 * sigma * sigma))
+          << i << " " << j;
+    }
+  }
+}
+
+// A tilted planar edge B + C Phi(-(n.x - d) / sigma_n) under the blur
+// diag(psf2), plus white Gaussian noise of sd `noise`, smoothed by the
+// measurer's smoother (sigma 0.25 um) and fed to the accumulator.
+struct PlaneCase {
+  double noise = 0;
+  bool noise_terms = true;
+  int bins = 4096;
+  std::uint64_t seed = 1;
+};
+
+double plane_contrast(const PlaneCase& pc, double c0) {
+  const int w = 72, h = 72, d = 56;
+  const double px = 0.1946, dz = 0.2622, b = 10, c = 240;
+  const std::array<double, 3> psf2{0.11 * 0.11, 0.11 * 0.11, 0.3 * 0.3};
+  const std::array<double, 3> sg{0.25, 0.25, 0.25};
+  std::array<double, 3> n{0.5, 0.3, 0.8};
+  const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (double& x : n) x /= nn;
+  const double sn = std::sqrt(n[0] * n[0] * psf2[0] + n[1] * n[1] * psf2[1] + n[2] * n[2] * psf2[2]);
+  const double offset = 0.5 * (n[0] * w * px + n[1] * h * px + n[2] * d * dz);
+  filters::SliceSmoother sm(w, h, d, px, px, sg);
+  StepSettings s;
+  s.width = w;
+  s.height = h;
+  s.pixel_x_um = s.pixel_y_um = px;
+  s.blur_variance_um2 = {psf2[0] + sm.variance_x_um2(), psf2[1] + sm.variance_y_um2(), psf2[2]};
+  if (pc.noise > 0 && pc.noise_terms) {
+    s.noise = step_noise(pc.noise * pc.noise, {sm.kernel_x(), sm.kernel_y(), uniform_z_weights(sg[2], dz)},
+                         {px, px, dz});
+    s.provisional_contrast = c0;
+  }
+  s.level_lo = b + 0.5 * c0 - c0 / 8;
+  s.level_hi = b + 0.5 * c0 + c0 / 8;
+  s.bins = pc.bins;
+  StepAccumulator acc(s);
+  std::mt19937_64 rng(pc.seed);
+  std::normal_distribution<double> gauss(0, 1);
+  std::size_t held = 0;
+  for (int k = 0; k < d; ++k) {
+    std::vector<float> v(std::size_t(w) * h);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const double u = n[0] * x * px + n[1] * y * px + n[2] * k * dz - offset;
+        v[std::size_t(y) * w + x] = float(b + c * Phi(-u / sn) + pc.noise * gauss(rng));
+      }
+    }
+    for (int f : sm.add(k, k * dz, std::move(v))) {
+      std::vector<float> spare = acc.add(f * dz, sm.variance_z_um2(f), sm.take(f));
+      sm.recycle(spare);
+      held = std::max(held, acc.slices_held());
+    }
+  }
+  EXPECT_LE(held, 4u);
+  EXPECT_FALSE(acc.at(s.level_hi + 1).has_value());
+  return acc.contrast(b, c0).value_or(NAN);
+}
+
+TEST(StepContrast, PlanarEdgeWithoutNoise) {
+  const double c = plane_contrast({}, 240 * 1.03);
+  EXPECT_NEAR(c / 240, 1, 1e-3);
+  // The bins' resolution does not matter at this level.
+  PlaneCase fine;
+  fine.bins = 65536;
+  EXPECT_NEAR(plane_contrast(fine, 240 * 1.03) / c, 1, 2e-4);
+}
+
+TEST(StepContrast, PlanarEdgeWithWhiteNoise) {
+  // sd 40 grey levels raw (~5 after smoothing): the steps alone read C high by
+  // about v_d / (C g)^2 on average; both noise terms take it out. Means over
+  // seeds, so that the noise's own spread (~0.15 % per plane) averages down.
+  double raw = 0, corrected = 0;
+  const int seeds = 6;
+  for (int i = 0; i < seeds; ++i) {
+    PlaneCase pc;
+    pc.noise = 40;
+    pc.seed = 11 + std::uint64_t(i);
+    pc.noise_terms = false;
+    raw += plane_contrast(pc, 240) / 240 - 1;
+    pc.noise_terms = true;
+    corrected += plane_contrast(pc, 240) / 240 - 1;
+  }
+  raw /= seeds;
+  corrected /= seeds;
+  EXPECT_GT(raw, 0.004) << "the noise's share should show";
+  EXPECT_NEAR(corrected, 0, 0.15 * raw);
+}
+
+}  // namespace
+}  // namespace pinhole::processing::threshold
