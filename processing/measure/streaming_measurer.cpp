@@ -541,9 +541,13 @@ struct StreamingMeasurer::Impl {
     ss.blur_variance_um2 = *blur_variance;  // PSF + the smoother's lateral part
     // The raw noise at the level: half-way between background and plateau.
     const double variance = 0.5 * (iso_estimate->background_variance + iso_estimate->plateau_variance);
-    ss.noise = threshold::step_noise(variance,
-                                     {sm.kernel_x(), sm.kernel_y(), threshold::uniform_z_weights(sg[2], dz)},
-                                     {grid.pixel_x_um, grid.pixel_y_um, dz});
+    const std::vector<double> kx = sm.kernel_x(), ky = sm.kernel_y(), kz = threshold::uniform_z_weights(sg[2], dz);
+    // The profile is taken as Gaussian (fourth cumulants left at 0): the
+    // smoother's discrete kernels are not, but with the data's own sampling
+    // (a point-sampled PSF or a partial-volume box) the first-order
+    // (Edgeworth) term is right in one case and wrong in the other
+    // (docs/measurement.md, "The step contrast", profile shape).
+    ss.noise = threshold::step_noise(variance, {kx, ky, kz}, {grid.pixel_x_um, grid.pixel_y_um, dz});
     ss.provisional_contrast = c0;
     const double b = iso_estimate->background_mean, level = b + 0.5 * c0;
     ss.level_lo = level - c0 / 8;

@@ -19,6 +19,23 @@ double mean_step(double r) {
   return 2 * Phi(r) - 1 + 2 * (phi(r) - phi(0)) / r;
 }
 
+double mean_step(double r, double excess) {
+  if (!(r > 0)) return 0;
+  const double edgeworth = r < 1e-4 ? 3 * phi(0) * r : 2 / r * (phi(r) * (r * r - 1) + phi(0));
+  return mean_step(r) + excess / 24 * edgeworth;
+}
+
+double fourth_cumulant(const std::vector<double>& weights, double h_um) {
+  const double c = 0.5 * (double(weights.size()) - 1);
+  double m2 = 0, m4 = 0;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    const double d = (double(i) - c) * h_um;
+    m2 += weights[i] * d * d;
+    m4 += weights[i] * d * d * d * d;
+  }
+  return m4 - 3 * m2 * m2;
+}
+
 double curvature_reduction(const std::array<double, 3>& n, const std::array<std::array<double, 3>, 3>& k,
                            const std::array<double, 3>& sigma2) {
   double sn2 = 0;
@@ -230,7 +247,9 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
       }
     }
   }
-  double expected = scale * mean_step(r);
+  double kappa = 0;
+  for (int a = 0; a < 3; ++a) kappa += n[a] * n[a] * n[a] * n[a] * s_.fourth_cumulant_um4[std::size_t(a)];
+  double expected = scale * mean_step(r, kappa / (sn2 * sn2));
   if (!(expected > 0)) return;
   if (s_.normal_noise && s_.provisional_contrast > 0) {
     // g from the noisy gradient G: E g(G + e) = g(G) + 1/2 sum_j var_j d2g/dG_j^2

@@ -39,6 +39,14 @@ namespace pinhole::processing::threshold {
 // offset, of an edge of length r (in sigma_n) that crosses the half-maximum
 // of a unit Gaussian-blurred step (-> phi(0) r for small r).
 double mean_step(double r);
+// The same for a blurred step whose profile has excess kurtosis `excess`
+// (fourth cumulant / sigma_n^4; the discrete smoothing kernels' is not 0), to
+// first order in it (Edgeworth): g(r) + excess / 24 * (2 / r) (phi(r) (r^2 - 1) + phi(0)).
+double mean_step(double r, double excess);
+
+// The fourth cumulant (um^4) of a symmetric discrete kernel (normalised
+// weights, centre in the middle) on a grid of spacing h_um.
+double fourth_cumulant(const std::vector<double>& weights, double h_um);
 
 // Relative reduction of the gradient at the half-maximum of a blurred curved
 // surface, to second order in its curvature:
@@ -77,6 +85,10 @@ struct StepSettings {
   // The blur's variance per axis (the PSF's plus the smoothing's), um^2; z
   // without the smoothing's, which comes with each slice.
   std::array<double, 3> blur_variance_um2{};
+  // The smoothing kernels' fourth cumulants per axis, um^4 (the PSF is taken
+  // as Gaussian): the profile's excess kurtosis along n is
+  // sum_a n_a^4 kappa_a / sigma_n^4.
+  std::array<double, 3> fourth_cumulant_um4{};
   // The noise (zero: no noise terms), and the provisional contrast the
   // gradients' lean is scaled by (the step of a crossing edge ~ C g).
   StepNoise noise{};

@@ -63,6 +63,11 @@ double step_c(const Phantom& ph, StepSettings::Curvature mode, double noise_vari
   s.blur_variance_um2 = {psf[0] * psf[0] + sm.variance_x_um2(), psf[1] * psf[1] + sm.variance_y_um2(),
                          psf[2] * psf[2]};
   const double dz = (ph.z_um.back() - ph.z_um.front()) / (d - 1);
+  if (std::getenv("PINHOLE_STEP_KURTOSIS")) {  // the smoother's kurtosis (not used by the measurer)
+    s.fourth_cumulant_um4 = {threshold::fourth_cumulant(sm.kernel_x(), ph.grid.pixel_x_um),
+                             threshold::fourth_cumulant(sm.kernel_y(), ph.grid.pixel_y_um),
+                             threshold::fourth_cumulant(threshold::uniform_z_weights(sg[2], dz), dz)};
+  }
   if (noise_variance > 0) {
     s.noise = threshold::step_noise(noise_variance,
                                     {sm.kernel_x(), sm.kernel_y(), threshold::uniform_z_weights(sg[2], dz)},

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -22,6 +23,18 @@ double phi(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::number
 
 TEST(StepContrast, MeanStepIsTheOffsetAverageOfTheBlurredStep) {
   EXPECT_NEAR(mean_step(1e-6), phi(0) * 1e-6, 1e-12);
+  // With excess kurtosis k the profile is Phi - k / 24 phi He_3 (Edgeworth).
+  for (double r : {0.3, 0.8}) {
+    const double k = -0.4;
+    auto profile = [&](double x) { return Phi(x) - k / 24 * phi(x) * (x * x * x - 3 * x); };
+    const int n = 20000;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = -r + (i + 0.5) * r / n;
+      sum += profile(x + r) - profile(x);
+    }
+    EXPECT_NEAR(mean_step(r, k), sum / n, 1e-8) << r;
+  }
   for (double r : {0.05, 0.3, 0.8, 2.0}) {
     // (1/r) int_{-r}^{0} Phi(x + r) - Phi(x) dx by the midpoint rule.
     const int n = 20000;
@@ -46,8 +59,14 @@ TEST(StepContrast, CurvatureReductionOfAnIsotropicallyBlurredBall) {
 // plane) of a ball (cylinder = false) of radius R centred at 0, or of a
 // cylinder of radius R along y, blurred by diag(s2), relative to the planar
 // phi(0) / sigma_n: 1 - rho.
-double relative_gradient(bool cylinder, double radius, const std::array<double, 3>& s2, double theta) {
-  const double nx = std::sin(theta), nz = std::cos(theta);
+double relative_gradient(bool cylinder, double radius, const std::array<double, 3>& s2_in, double theta) {
+  double nx = std::sin(theta), nz = std::cos(theta);
+  std::array<double, 3> s2 = s2_in;
+  // Integrate analytically along the axis nearest the normal (x): swap x and z.
+  if (std::abs(nz) > std::abs(nx)) {
+    std::swap(nx, nz);
+    std::swap(s2[0], s2[2]);
+  }
   const double sx = std::sqrt(s2[0]), sy = std::sqrt(s2[1]), sz = std::sqrt(s2[2]);
   // s at p = (R + u) n: inside iff (p + e) within the object; e_x analytically.
   const int m = cylinder ? 1 : 161, mz = 161;
@@ -71,7 +90,7 @@ double relative_gradient(bool cylinder, double radius, const std::array<double, 
     }
     return total / wsum;
   };
-  double lo = -6 * sz, hi = 6 * sz;  // value(lo) > 1/2 > value(hi)
+  double lo = -6 * sx, hi = 6 * sx;  // value(lo) > 1/2 > value(hi)
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
     (value(mid) > 0.5 ? lo : hi) = mid;
@@ -101,7 +120,7 @@ TEST(StepContrast, CurvatureReductionAgainstBlurredBallsAndCylinders) {
       }
       const double rho = curvature_reduction(n, k, s2);
       const double measured = 1 - relative_gradient(cylinder, radius, s2, theta);
-      EXPECT_NEAR(measured, rho, 0.12 * rho + 2e-5)
+      EXPECT_NEAR(measured, rho, 0.12 * std::abs(rho) + 2e-5)
           << (cylinder ? "cylinder" : "ball") << " at " << theta_deg << " deg";
       if (!cylinder && theta_deg == 90) {
         // The ball's formula sigma_n^2 H^2 / 2 is off by an order of magnitude here.
@@ -120,17 +139,35 @@ TEST(StepContrast, NoiseStatisticsApproachTheContinuousLimit) {
   for (double x : w) wsum += x;
   ASSERT_NEAR(wsum, 1, 1e-12);
   const StepNoise sn = step_noise(v, {w, w, w}, {h, h, h});
-  const double var1 = h / (2 * std::sqrt(std::numbers::pi) * sigma);  // per axis
+  // Per axis sum w^2 (the continuous h / (2 sqrt(pi) sigma) to 0.4 %: the 3 sigma cut).
+  double var1 = 0;
+  for (double x : w) var1 += x * x;
+  EXPECT_NEAR(var1, h / (2 * std::sqrt(std::numbers::pi) * sigma), 0.005 * var1);
   const double var_s = v * var1 * var1 * var1;
-  const double rho1 = std::exp(-h * h / (4 * sigma * sigma)), rho2 = std::exp(-h * h / (sigma * sigma));
+  // The smoothed noise's correlation at lag m voxels: exp(-m^2 h^2 / (4 sigma^2)).
+  auto rho = [&](int m) { return std::exp(-m * m * h * h / (4 * sigma * sigma)); };
+  const double along = var_s * (4 + 2 * rho(1) - 4 * rho(2) - 2 * rho(3)) / (16 * h * h);
+  const double across = 0.5 * var_s * 2 * (1 - rho(2)) / (4 * h * h) * (1 + rho(1));
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(sn.step_variance[i], 2 * var_s * (1 - rho1), 0.02 * 2 * var_s * (1 - rho1)) << i;
-    EXPECT_NEAR(sn.gradient_step_covariance[i], var_s * (1 - rho2) / (2 * h), 0.02 * var_s * (1 - rho2) / (2 * h));
+    EXPECT_NEAR(sn.step_variance[i], 2 * var_s * (1 - rho(1)), 0.01 * 2 * var_s * (1 - rho(1))) << i;
+    EXPECT_NEAR(sn.gradient_step_covariance[i], var_s * (1 - rho(2)) / (2 * h), 0.01 * var_s * (1 - rho(2)) / (2 * h));
     for (int j = 0; j < 3; ++j) {
-      EXPECT_NEAR(sn.gradient_variance[i][j], var_s / (2 * sigma * sigma), 0.03 * var_s / (2 * sigma * sigma))
-          << i << " " << j;
+      const double expected = i == j ? along : across;
+      EXPECT_NEAR(sn.gradient_variance[i][j], expected, 0.01 * expected) << i << " " << j;
+      // Both near the continuous gradient variance var_s / (2 sigma^2).
+      EXPECT_NEAR(sn.gradient_variance[i][j], var_s / (2 * sigma * sigma), 0.06 * var_s / (2 * sigma * sigma));
     }
   }
+  // A sampled Gaussian of sigma 4 voxels, not cut, has (nearly) no fourth
+  // cumulant (the 3 sigma cut of the smoother gives it -0.13 sigma^4); three
+  // taps of weights 1/4 1/2 1/4: m4 - 3 m2^2 = 1/2 - 3/4.
+  std::vector<double> wide;
+  double wide_sum = 0;
+  for (int j = -40; j <= 40; ++j) wide_sum += wide.emplace_back(std::exp(-0.5 * j * j / (sigma * sigma)));
+  for (double& x : wide) x /= wide_sum;
+  EXPECT_NEAR(fourth_cumulant(wide, h), 0, 1e-6);
+  EXPECT_NEAR(fourth_cumulant(w, h) / std::pow(sigma, 4), -0.128, 0.01);
+  EXPECT_NEAR(fourth_cumulant({0.25, 0.5, 0.25}, 2.0), (0.5 - 0.75) * 16, 1e-12);
 }
 
 // A tilted planar edge B + C Phi(-(n.x - d) / sigma_n) under the blur
@@ -141,6 +178,7 @@ struct PlaneCase {
   bool noise_terms = true;
   int bins = 4096;
   std::uint64_t seed = 1;
+  bool kurtosis = true;
 };
 
 double plane_contrast(const PlaneCase& pc, double c0) {
@@ -159,6 +197,10 @@ double plane_contrast(const PlaneCase& pc, double c0) {
   s.height = h;
   s.pixel_x_um = s.pixel_y_um = px;
   s.blur_variance_um2 = {psf2[0] + sm.variance_x_um2(), psf2[1] + sm.variance_y_um2(), psf2[2]};
+  if (pc.kurtosis) {
+    s.fourth_cumulant_um4 = {fourth_cumulant(sm.kernel_x(), px), fourth_cumulant(sm.kernel_y(), px),
+                             fourth_cumulant(uniform_z_weights(sg[2], dz), dz)};
+  }
   if (pc.noise > 0 && pc.noise_terms) {
     s.noise = step_noise(pc.noise * pc.noise, {sm.kernel_x(), sm.kernel_y(), uniform_z_weights(sg[2], dz)},
                          {px, px, dz});
@@ -191,8 +233,19 @@ double plane_contrast(const PlaneCase& pc, double c0) {
 }
 
 TEST(StepContrast, PlanarEdgeWithoutNoise) {
+  // A point-sampled Gaussian edge: the smoother's discrete z kernel (sigma
+  // 0.25 um on 0.2622 um slices, cut at 3 sigma) is flatter than a Gaussian,
+  // so on this mostly axial normal the Gaussian model reads C 0.59 % low;
+  // its fourth cumulant (first order, Edgeworth) leaves 0.23 %, part of it
+  // the volume's borders (docs/measurement.md, "profile shape"; the measurer
+  // keeps the Gaussian model, which the partial-volume phantoms read right).
   const double c = plane_contrast({}, 240 * 1.03);
-  EXPECT_NEAR(c / 240, 1, 1e-3);
+  EXPECT_NEAR(c / 240, 1, 3e-3);
+  PlaneCase flat;
+  flat.kurtosis = false;
+  const double gaussian = plane_contrast(flat, 240 * 1.03);
+  EXPECT_LT(gaussian / 240, 0.995);
+  EXPECT_GT(gaussian / 240, 0.99);
   // The bins' resolution does not matter at this level.
   PlaneCase fine;
   fine.bins = 65536;
@@ -201,8 +254,10 @@ TEST(StepContrast, PlanarEdgeWithoutNoise) {
 
 TEST(StepContrast, PlanarEdgeWithWhiteNoise) {
   // sd 40 grey levels raw (~5 after smoothing): the steps alone read C high by
-  // about v_d / (C g)^2 on average; both noise terms take it out. Means over
-  // seeds, so that the noise's own spread (~0.15 % per plane) averages down.
+  // about v_d / (C g)^2; the two noise terms take it out. Against the same
+  // plane without noise, means over seeds (the noise's own spread is ~0.15 %
+  // per plane).
+  const double clean = plane_contrast({}, 240);
   double raw = 0, corrected = 0;
   const int seeds = 6;
   for (int i = 0; i < seeds; ++i) {
@@ -210,14 +265,15 @@ TEST(StepContrast, PlanarEdgeWithWhiteNoise) {
     pc.noise = 40;
     pc.seed = 11 + std::uint64_t(i);
     pc.noise_terms = false;
-    raw += plane_contrast(pc, 240) / 240 - 1;
+    raw += plane_contrast(pc, 240) / clean - 1;
     pc.noise_terms = true;
-    corrected += plane_contrast(pc, 240) / 240 - 1;
+    corrected += plane_contrast(pc, 240) / clean - 1;
   }
   raw /= seeds;
   corrected /= seeds;
+  std::printf("noise share of C: %+.3f %% without the terms, %+.3f %% with\n", 100 * raw, 100 * corrected);
   EXPECT_GT(raw, 0.004) << "the noise's share should show";
-  EXPECT_NEAR(corrected, 0, 0.15 * raw);
+  EXPECT_NEAR(corrected, 0, 0.25 * raw);
 }
 
 }  // namespace

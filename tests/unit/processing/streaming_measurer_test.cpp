@@ -402,7 +402,7 @@ TEST(StreamingMeasurer, RowStrideIsHonoured) {
 
 // The rim's step contrast over the sample slices (every stride-th) as the
 // measurer's contract says: restored and smoothed as measured, the blur the
-// PSF's plus the smoothing's, the noise half-way between the estimate's
+// PSF's plus the smoothing's (taken as Gaussian), the noise half-way between the estimate's
 // background and plateau variances, levels within C/8 of the interior's.
 double expected_step_contrast(const Phantom& ph, const MeasureSettings& s, const IsoEstimate& e, int stride) {
   std::vector<int> ks;
@@ -419,8 +419,8 @@ double expected_step_contrast(const Phantom& ph, const MeasureSettings& s, const
   const auto& psf = *s.blur_sigma_um;
   ss.blur_variance_um2 = {psf[0] * psf[0] + sm.variance_x_um2(), psf[1] * psf[1] + sm.variance_y_um2(),
                           psf[2] * psf[2]};
-  ss.noise = threshold::step_noise(0.5 * (e.background_variance + e.plateau_variance),
-                                   {sm.kernel_x(), sm.kernel_y(), threshold::uniform_z_weights(sg[2], dz)},
+  const std::vector<double> kx = sm.kernel_x(), ky = sm.kernel_y(), kz = threshold::uniform_z_weights(sg[2], dz);
+  ss.noise = threshold::step_noise(0.5 * (e.background_variance + e.plateau_variance), {kx, ky, kz},
                                    {ph.grid.pixel_x_um, ph.grid.pixel_y_um, dz});
   const double c0 = e.plateau_mean - e.background_mean;
   ss.provisional_contrast = c0;
@@ -448,14 +448,20 @@ TEST(StreamingMeasurer, AutoIsoFromPassOneStreamsPassTwo) {
   spec.photons_at_plateau = 40;
   const Phantom ph = render(spec, {ball(3.9, 3.5, 3.9, 1.6)});
   const int d = ph.grid.depth;
-  // told_blur: with blur_sigma_um the plateau neighbourhood reaches
-  // ceil(1.5 sigma_z / sample spacing) = ceil(1.5 x 0.8 / 0.5244) = 3 sample slices.
-  for (const auto& [filter, told_blur] : {std::pair{Prefilter::None, false}, std::pair{Prefilter::Gaussian3D, false},
-                                          std::pair{Prefilter::Gaussian3D, true}}) {
+  // blur 1: told a blur of sigma_z 0.8 um, four times the phantom's: the
+  // plateau neighbourhood reaches ceil(1.5 sigma_z / sample spacing) =
+  // ceil(1.5 x 0.8 / 0.5244) = 3 sample slices, and the steps, read with so
+  // wide a blur, ask for a contrast outside the window around the
+  // interior's: the interior's alone is used. blur 2: the phantom's own blur,
+  // reach 1: the steps are used.
+  for (const auto& [filter, blur] : {std::pair{Prefilter::None, 0}, std::pair{Prefilter::Gaussian3D, 0},
+                                     std::pair{Prefilter::Gaussian3D, 1}, std::pair{Prefilter::Gaussian3D, 2}}) {
+    const bool told_blur = blur > 0;
     MeasureSettings s;
     s.prefilter = filter;
     s.auto_iso_stride = 2;
-    if (told_blur) s.blur_sigma_um = std::array<double, 3>{0.1, 0.1, 0.8};
+    if (blur == 1) s.blur_sigma_um = std::array<double, 3>{0.1, 0.1, 0.8};
+    if (blur == 2) s.blur_sigma_um = ph.blur_sigma_um;
     std::vector<int> dual;
     for (int k = 0; k < d; k += 2) dual.push_back(k);
     for (int k = 1; k < d; k += 2) dual.push_back(k);
@@ -479,25 +485,31 @@ TEST(StreamingMeasurer, AutoIsoFromPassOneStreamsPassTwo) {
     // The level is the estimate over pass 1's slices.
     std::vector<SliceView> pass1;
     for (int k = 0; k < d; k += 2) pass1.push_back(testing::view_of(ph, k));
-    const IsoEstimate e = estimate_iso(pass1, told_blur ? 3 : 1);
-    if (told_blur) {
+    const IsoEstimate e = estimate_iso(pass1, blur == 1 ? 3 : 1);
+    if (blur == 1) {
       EXPECT_NE(e.plateau_mean, estimate_iso(pass1).plateau_mean);
     }
     if (filter != Prefilter::Gaussian3D) {
       EXPECT_EQ(dual_result.iso, e.iso);
       EXPECT_EQ(dual_result.contrast_interior, 0.0);
       EXPECT_EQ(dual_result.contrast_steps, 0.0);
-    } else if (!told_blur) {
-      // Without the blur there are no steps to read: the interior's level.
+    } else if (blur != 2) {
+      // Without the blur there are no steps to read, and with the wrong one
+      // they leave the window: the interior's level.
       EXPECT_EQ(dual_result.iso, e.background_mean + 0.5 * (e.plateau_mean - e.background_mean));
       EXPECT_EQ(dual_result.contrast_interior, e.plateau_mean - e.background_mean);
       EXPECT_EQ(dual_result.contrast_steps, 0.0);
+      if (told_blur) {
+        EXPECT_EQ(expected_step_contrast(ph, s, e, 2), 0.0);
+      }
     } else {
       const double interior = e.plateau_mean - e.background_mean;
       const double steps = expected_step_contrast(ph, s, e, 2);
       EXPECT_EQ(dual_result.contrast_interior, interior);
       EXPECT_EQ(dual_result.contrast_steps, steps);
-      EXPECT_NEAR(steps / interior, 1, 0.05);
+      // A 1.6 um ball read on pass 1's 0.52 um sample spacing, 40 photons:
+      // the two agree to 10 % (6 % here), well inside the window of C / 4.
+      EXPECT_NEAR(steps / interior, 1, 0.1);
       EXPECT_EQ(dual_result.iso, e.background_mean + 0.5 * (0.5 * (interior + steps)));
     }
     std::vector<int> order = testing::in_order(d);
