@@ -255,27 +255,30 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
     // g from the noisy gradient G: E g(G + e) = g(G) + 1/2 sum_j var_j d2g/dG_j^2
     // + dg/dG_i E[e_i | crossing], E[e_i | crossing] = cov(e_i, step) / (C g)
     // in the direction of G_i (the chance to cross grows with the step).
-    // Planar g(G) = mean_step(h |G_i| / sqrt(G^T Sigma G)); derivatives by
-    // central differences, the bias taken out relatively.
+    // Planar g(r(G)), r = h |G_i| / sqrt(Q), Q = G^T Sigma G; g' and g''
+    // in closed form: g' = -2 (phi(r) - phi(0)) / r^2,
+    // g'' = 2 phi(r) / r + 4 (phi(r) - phi(0)) / r^3. The bias is taken out
+    // relatively.
     const auto& var = s_.noise.gradient_variance[std::size_t(axis)];
-    auto planar = [&](const double* q) {
-      const double qq = q[0] * q[0] * sigma2[0] + q[1] * q[1] * sigma2[1] + q[2] * q[2] * sigma2[2];
-      return mean_step(length * std::abs(q[axis]) / std::sqrt(qq));
-    };
-    const double g0 = planar(g);
-    const double eps = 0.02 * gn;
+    const double q = g[0] * g[0] * sigma2[0] + g[1] * g[1] * sigma2[1] + g[2] * g[2] * sigma2[2];
+    const double gi = std::abs(g[axis]), sgn = g[axis] > 0 ? 1.0 : -1.0;
+    const double r0 = length * gi / std::sqrt(q);
+    const double g0 = mean_step(r0);
+    const double pr = phi(r0) - phi(0);
+    const double d1 = -2 * pr / (r0 * r0), d2 = 2 * phi(r0) / r0 + 4 * pr / (r0 * r0 * r0);
+    const double q12 = 1 / std::sqrt(q), q32 = q12 / q, q52 = q32 / q;
     double bias = 0;
     for (int j = 0; j < 3; ++j) {
-      double q[3] = {g[0], g[1], g[2]};
-      q[j] = g[j] + eps;
-      const double up = planar(q);
-      q[j] = g[j] - eps;
-      const double down = planar(q);
-      bias += 0.5 * var[std::size_t(j)] * (up - 2 * g0 + down) / (eps * eps);
+      const double sj = sigma2[std::size_t(j)], gj = g[j];
+      const double own = j == axis ? 1.0 : 0.0;
+      const double dr = length * (own * sgn * q12 - gi * sj * gj * q32);
+      const double ddr =
+          length * (-2 * own * sgn * sj * gj * q32 - gi * sj * q32 + 3 * gi * sj * sj * gj * gj * q52);
+      bias += 0.5 * var[std::size_t(j)] * (d2 * dr * dr + d1 * ddr);
       if (j == axis) {
         const double lean = s_.noise.gradient_step_covariance[std::size_t(axis)] /
                             (s_.provisional_contrast * expected);
-        bias += (up - down) / (2 * eps) * (g[j] > 0 ? lean : -lean);
+        bias += d1 * dr * sgn * lean;
       }
     }
     if (g0 > 0) expected *= std::clamp(1 - bias / g0, 0.5, 1.5);
@@ -283,23 +286,33 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
   add_sums(lo, hi, hi - lo, expected, s_.noise.step_variance[std::size_t(axis)] / expected);
 }
 
+// Most edges lie far from the window of levels: the test is inlined here
+// and edge() (derivatives, curvature, noise) runs only for the others.
 void StepAccumulator::edges_in_plane(int k) {
   const int w = s_.width, h = s_.height;
+  const float* v = window_[std::size_t(k)].v.data();
+  const float lo = float(s_.level_lo), hi = float(s_.level_hi);
+  auto meets = [&](float a, float b) { return std::max(a, b) > lo && std::min(a, b) < hi; };
   for (int y = 1; y + 2 < h; ++y) {
+    const std::size_t row = std::size_t(y) * std::size_t(w);
     for (int x = 1; x + 2 < w; ++x) {
-      const std::size_t p = std::size_t(y) * std::size_t(w) + std::size_t(x);
-      edge(k, p, 0, k, p + 1);
-      edge(k, p, 1, k, p + std::size_t(w));
+      const std::size_t p = row + std::size_t(x);
+      if (meets(v[p], v[p + 1])) edge(k, p, 0, k, p + 1);
+      if (meets(v[p], v[p + std::size_t(w)])) edge(k, p, 1, k, p + std::size_t(w));
     }
   }
 }
 
 void StepAccumulator::edges_along_z() {
   const int w = s_.width, h = s_.height;
+  const float* a = window_[1].v.data();
+  const float* b = window_[2].v.data();
+  const float lo = float(s_.level_lo), hi = float(s_.level_hi);
   for (int y = 1; y + 2 < h; ++y) {
+    const std::size_t row = std::size_t(y) * std::size_t(w);
     for (int x = 1; x + 2 < w; ++x) {
-      const std::size_t p = std::size_t(y) * std::size_t(w) + std::size_t(x);
-      edge(1, p, 2, 2, p);
+      const std::size_t p = row + std::size_t(x);
+      if (std::max(a[p], b[p]) > lo && std::min(a[p], b[p]) < hi) edge(1, p, 2, 2, p);
     }
   }
 }
