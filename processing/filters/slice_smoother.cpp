@@ -287,6 +287,11 @@ std::vector<float> SliceSmoother::take(int k) {
   return std::move(s.done);
 }
 
+double SliceSmoother::variance_z_um2(int k) const {
+  if (!slices_[k].finished) throw std::logic_error("SliceSmoother: z variance asked before the slice was taken");
+  return slices_[k].variance_z;
+}
+
 std::size_t SliceSmoother::slices_held() const {
   std::size_t n = 0;
   for (const Slice& s : slices_) n += !s.lateral.empty();

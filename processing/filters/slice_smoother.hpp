@@ -46,7 +46,7 @@ class SliceSmoother final : public StackFilter {
   // and z at slice k (once finished; depends on the local z spacing).
   double variance_x_um2() const override { return variance_x_; }
   double variance_y_um2() const override { return variance_y_; }
-  double variance_z_um2(int k) const override { return slices_[k].variance_z; }
+  double variance_z_um2(int k) const override;  // after take(k): refused before
   std::size_t slices_held() const override;  // laterally blurred slices in memory
   // The lateral kernels (normalised weights, in pixels).
   std::vector<double> kernel_x() const { return normalised(kernel_x_); }

@@ -562,7 +562,8 @@ struct StreamingMeasurer::Impl {
       std::vector<float> values = sm.buffer(plane);
       restore_clipped(*iso_estimate, bits, r.pixels(bits), grid.width, grid.height, values.data());
       for (int f : sm.add(j, r.z_um, std::move(values))) {
-        std::vector<float> spare = acc.add(slices[std::size_t(f) * stride].z_um, sm.variance_z_um2(f), sm.take(f));
+        std::vector<float> smoothed = sm.take(f);  // finishes it: its z variance is known after
+        std::vector<float> spare = acc.add(slices[std::size_t(f) * stride].z_um, sm.variance_z_um2(f), std::move(smoothed));
         sm.recycle(spare);
       }
     }

@@ -83,7 +83,8 @@ double step_c(const Phantom& ph, StepSettings::Curvature mode, double noise_vari
     std::vector<float> v(std::size_t(w) * h);
     for (std::size_t p = 0; p < v.size(); ++p) v[p] = float(ph.slices16[std::size_t(k)][p]);
     for (int f : sm.add(k, ph.z_um[std::size_t(k)], std::move(v))) {
-      auto out = acc.add(ph.z_um[std::size_t(f)], sm.variance_z_um2(f), sm.take(f));
+      std::vector<float> smoothed = sm.take(f);  // before its z variance, which take() computes
+      auto out = acc.add(ph.z_um[std::size_t(f)], sm.variance_z_um2(f), std::move(smoothed));
       sm.recycle(out);
     }
   }

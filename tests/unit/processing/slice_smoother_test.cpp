@@ -10,6 +10,7 @@
 #include <cstring>
 #include <numeric>
 #include <random>
+#include <stdexcept>
 
 namespace pinhole::processing::filters {
 namespace {
@@ -64,6 +65,8 @@ TEST(SliceSmoother, FlatStaysFlatAndVarianceIsTheKernels) {
     for (int j : s.add(k, 0.2 * k, std::vector<float>(kW * kH, 42.0f))) done.push_back(j);
   }
   ASSERT_EQ(done.size(), 5u);
+  // Ready, but finished only when taken: its z variance is not known before.
+  EXPECT_THROW(s.variance_z_um2(0), std::logic_error);
   for (int k = 0; k < 5; ++k) {
     for (float v : s.take(k)) ASSERT_NEAR(v, 42.0f, 1e-4);
   }

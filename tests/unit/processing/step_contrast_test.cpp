@@ -222,7 +222,8 @@ double plane_contrast(const PlaneCase& pc, double c0) {
       }
     }
     for (int f : sm.add(k, k * dz, std::move(v))) {
-      std::vector<float> spare = acc.add(f * dz, sm.variance_z_um2(f), sm.take(f));
+      std::vector<float> smoothed = sm.take(f);  // before its z variance, which take() computes
+      std::vector<float> spare = acc.add(f * dz, sm.variance_z_um2(f), std::move(smoothed));
       sm.recycle(spare);
       held = std::max(held, acc.slices_held());
     }

@@ -432,7 +432,8 @@ double expected_step_contrast(const Phantom& ph, const MeasureSettings& s, const
     const SliceView view = testing::view_of(ph, ks[std::size_t(j)]);
     restore_clipped(e, view.bits, view.data, ph.grid.width, ph.grid.height, v.data());
     for (int f : sm.add(j, ph.z_um[std::size_t(ks[std::size_t(j)])], std::move(v))) {
-      acc.add(ph.z_um[std::size_t(ks[std::size_t(f)])], sm.variance_z_um2(f), sm.take(f));
+      std::vector<float> smoothed = sm.take(f);  // before its z variance, which take() computes
+      acc.add(ph.z_um[std::size_t(ks[std::size_t(f)])], sm.variance_z_um2(f), std::move(smoothed));
     }
   }
   return acc.contrast(e.background_mean, c0).value_or(0.0);
