@@ -9,9 +9,11 @@
 
 #include <cstdlib>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "support/measure_phantom.hpp"
 #include "support/sweep_case.hpp"
@@ -41,6 +43,9 @@ struct Row {
   // Issue 3's target when the checked bound is only a regression limit (the
   // target is not met yet): printed as met / NOT MET, not checked.
   double issue_volume_pct = -1, issue_area_pct = -1;
+  // > 1: fields of this many separate objects measured together (one auto
+  // level for the field), each object a case (see run_field_row()).
+  int objects_per_field = 1;
 };
 
 struct Stats {
@@ -51,6 +56,23 @@ struct Stats {
 void print_header() {
   std::printf("| configuration | cases | worst volume err %% | mean volume err %% | worst area err %% "
               "| mean area err %% |\n|---|---|---|---|---|---|\n");
+}
+
+MeasureSettings row_settings(const Row& row, const PhantomSpec& spec, const testing::Phantom& ph) {
+  MeasureSettings s;
+  if (row.pipeline != Pipeline::Default) s.iso = 0.5 * (spec.background + spec.plateau);
+  if (row.pipeline != Pipeline::Raw) s.blur_sigma_um = ph.blur_sigma_um;
+  // The noise-free rows measure the surface itself; the default rows, the defaults.
+  s.prefilter = row.pipeline == Pipeline::Default ? Prefilter::Gaussian3D : Prefilter::None;
+  return s;
+}
+
+void add_case(Stats& st, double dv, double da) {
+  ++st.cases;
+  st.worst_v = std::max(st.worst_v, std::abs(dv));
+  st.worst_a = std::max(st.worst_a, std::abs(da));
+  st.sum_v += dv;
+  st.sum_a += da;
 }
 
 Stats run_row(const Row& row) {
@@ -65,12 +87,7 @@ Stats run_row(const Row& row) {
       const Ellipsoid& e = c.ellipsoid;
       const PhantomSpec& spec = c.spec;
       const auto ph = testing::render(spec, {e});
-      MeasureSettings s;
-      if (row.pipeline != Pipeline::Default) s.iso = 0.5 * (spec.background + spec.plateau);
-      if (row.pipeline != Pipeline::Raw) s.blur_sigma_um = ph.blur_sigma_um;
-      // The noise-free rows measure the surface itself; the default rows, the defaults.
-      s.prefilter = row.pipeline == Pipeline::Default ? Prefilter::Gaussian3D : Prefilter::None;
-      const auto r = testing::measure(ph, s);
+      const auto r = testing::measure(ph, row_settings(row, spec, ph));
       EXPECT_EQ(r.objects.size(), 1u);
       if (r.objects.size() != 1) continue;
       const double dv = 100 * (r.objects[0].volume_um3 / testing::ellipsoid_volume(e.semi_axes_um) - 1);
@@ -80,11 +97,70 @@ Stats run_row(const Row& row) {
                     centre, orientation, e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2],
                     spec.photons_at_plateau, r.iso, dv, da);
       }
-      ++st.cases;
-      st.worst_v = std::max(st.worst_v, std::abs(dv));
-      st.worst_a = std::max(st.worst_a, std::abs(da));
-      st.sum_v += dv;
-      st.sum_a += da;
+      add_case(st, dv, da);
+    }
+  }
+  std::printf("| %s | %d | %.3f | %+.3f | %.3f | %+.3f |\n", row.name, st.cases, st.worst_v,
+              st.sum_v / st.cases, st.worst_a, st.sum_a / st.cases);
+  std::fflush(stdout);
+  return st;
+}
+
+// Several separate objects in one field: 16 fields of 4, each drawn as a
+// sweep case of the row's shape and put in its own cell of a 2 x 2 layout
+// (every cell keeps the case's blur margin, so the objects are separate),
+// with the first case's photons and noise seed for the whole field. The
+// field is measured once, as a scan would be (one auto level for all), and
+// each truth is matched to the measured object whose centroid is nearest.
+Stats run_field_row(const Row& row) {
+  Stats st;
+  std::mt19937_64 rng(1999);
+  std::uniform_real_distribution<double> u(0, 1);
+  const int per_field = row.objects_per_field;
+  for (int field = 0; field < 64 / per_field; ++field) {
+    std::vector<testing::SweepCase> cases;
+    for (int i = 0; i < per_field; ++i) {
+      cases.push_back(testing::sweep_case({row.step_z_um, row.max_ratio, row.bead, row.photons_lo, row.photons_hi},
+                                          field % 8, per_field * (field / 8) + i, rng, u));
+    }
+    PhantomSpec spec = cases[0].spec;
+    int cell_w = 0, cell_h = 0;
+    spec.depth = 0;
+    for (const auto& c : cases) {
+      cell_w = std::max(cell_w, c.spec.width);
+      cell_h = std::max(cell_h, c.spec.height);
+      spec.depth = std::max(spec.depth, c.spec.depth);
+    }
+    spec.width = 2 * cell_w;
+    spec.height = ((per_field + 1) / 2) * cell_h;
+    std::vector<Ellipsoid> truth;
+    for (int i = 0; i < per_field; ++i) {
+      Ellipsoid e = cases[std::size_t(i)].ellipsoid;
+      e.center_um[0] += (i % 2) * cell_w * spec.pixel_x_um;
+      e.center_um[1] += (i / 2) * cell_h * spec.pixel_y_um;
+      truth.push_back(e);
+    }
+    const auto ph = testing::render(spec, truth);
+    const auto r = testing::measure(ph, row_settings(row, spec, ph));
+    EXPECT_EQ(r.objects.size(), std::size_t(per_field)) << "field " << field;
+    if (r.objects.size() != std::size_t(per_field)) continue;
+    for (const Ellipsoid& e : truth) {
+      const ObjectMeasurement* nearest = nullptr;
+      double best = 1e300;
+      for (const ObjectMeasurement& o : r.objects) {
+        double d2 = 0;
+        for (int k = 0; k < 3; ++k) d2 += std::pow(o.centroid_um[std::size_t(k)] - e.center_um[std::size_t(k)], 2);
+        if (d2 < best) best = d2, nearest = &o;
+      }
+      EXPECT_LT(std::sqrt(best), 0.1) << "field " << field << ": no object at a truth's centre";
+      const double dv = 100 * (nearest->volume_um3 / testing::ellipsoid_volume(e.semi_axes_um) - 1);
+      const double da = 100 * (nearest->area_um2 / testing::ellipsoid_area(e.semi_axes_um) - 1);
+      if (std::getenv("PINHOLE_SWEEP_CASES")) {  // one line per object, for diagnosis
+        std::printf("field %d semi-axes %.2f %.2f %.2f photons %.1f iso %.2f: dV %+.3f %% dA %+.3f %%\n", field,
+                    e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2], spec.photons_at_plateau, r.iso, dv,
+                    da);
+      }
+      add_case(st, dv, da);
     }
   }
   std::printf("| %s | %d | %.3f | %+.3f | %.3f | %+.3f |\n", row.name, st.cases, st.worst_v,
@@ -98,7 +174,7 @@ class AccuracySweep : public ::testing::TestWithParam<Row> {};
 TEST_P(AccuracySweep, WorstCaseWithinBounds) {
   const Row row = GetParam();
   print_header();
-  const Stats st = run_row(row);
+  const Stats st = row.objects_per_field > 1 ? run_field_row(row) : run_row(row);
   EXPECT_GE(st.cases, 64);
   if (row.volume_bound_pct > 0) {
     EXPECT_LE(st.worst_v, row.volume_bound_pct);
@@ -126,7 +202,9 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"balls, dz 0.2622, blur-corrected", 0.2622, 1.0, Pipeline::Corrected, 0.25, 0.3},
         Row{"ellipsoids <= 3:1, dz 0.2622, uncorrected", 0.2622, 3.0, Pipeline::Raw, -1, -1},
         Row{"ellipsoids <= 3:1, dz 0.2622, blur-corrected", 0.2622, 3.0, Pipeline::Corrected, 0.25, 0.3},
-        Row{"ellipsoids <= 3:1, dz 0.1311, blur-corrected", 0.1311, 3.0, Pipeline::Corrected, 0.25, 0.3}));
+        Row{"ellipsoids <= 3:1, dz 0.1311, blur-corrected", 0.1311, 3.0, Pipeline::Corrected, 0.25, 0.3},
+        Row{"fields of 4 ellipsoids <= 3:1, dz 0.2622, blur-corrected", 0.2622, 3.0, Pipeline::Corrected, 0.25,
+            0.3, false, 0, 0, -1, -1, 4}));
 
 // Photon-limited (16-30 photons in the interior, Poisson with PMT excess
 // noise, 8-bit), the default pipeline, no per-case tuning: issue 3 asks
@@ -144,7 +222,14 @@ INSTANTIATE_TEST_SUITE_P(
         // about the floor of a plateau taken from the object's interior, see
         // docs/measurement.md).
         Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5, Pipeline::Default,
-            0.5, 1.0, false, 16, 30}));
+            0.5, 1.0, false, 16, 30},
+        // Several separate objects in one field, one level for all of them.
+        // Issue 3's volume bound is not met here (worst 0.725 %: one object
+        // at 18.8 photons, -0.45 % from its field's mean, the rest within
+        // 0.43 %), so 0.8 % is checked as a regression limit and the target
+        // printed.
+        Row{"fields of 4 ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5,
+            Pipeline::Default, 0.8, 1.0, false, 16, 30, 0.5, -1, 4}));
 
 }  // namespace
 }  // namespace pinhole::processing
