@@ -32,7 +32,9 @@ std::vector<float> gaussian_kernel(double sigma_px, double& variance_px2) {
 // 131-144 ms against AVX2's 118-133, SSE2 only 225-250.) Only wider
 // registers, not fused multiply-adds, which round differently: the library
 // is built with -ffp-contract=off, so every version gives the same bits.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// Not under ThreadSanitizer: the clones' resolver runs at load time, before
+// TSan's runtime is up, and the instrumented binary crashed at start.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
 #define PINHOLE_VECTOR_CLONES __attribute__((target_clones("avx2", "sse4.2", "default")))
 #else
 #define PINHOLE_VECTOR_CLONES
