@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "pinhole/processing/estimate_iso.hpp"
+#include "support/error_summary.hpp"
 #include "support/measure_phantom.hpp"
 #include "support/sweep_case.hpp"
 
@@ -59,20 +60,9 @@ double volume_error(const Phantom& ph, const Ellipsoid& e, double iso, double* v
   return 100 * (r.objects[0].volume_um3 / ellipsoid_volume(e.semi_axes_um) - 1);
 }
 
-struct Summary {
-  const char* name;
-  double worst = 0, sum = 0, sum2 = 0;
-  int n = 0;
-  void add(double x) {
-    worst = std::max(worst, std::abs(x));
-    sum += x;
-    sum2 += x * x;
-    ++n;
-  }
+struct Summary : ErrorSummary {
   void print() const {
-    const double mean = sum / n;
-    std::printf("%-9s worst volume %.3f mean %+.3f sd %.3f (%d cases)\n", name, worst, mean,
-                std::sqrt(std::max(0.0, sum2 / n - mean * mean)), n);
+    std::printf("%-9s worst volume %.3f mean %+.3f sd %.3f (%d cases)\n", name, worst, mean(), sd(), n);
   }
 };
 

@@ -21,6 +21,7 @@
 
 #include "filters/slice_smoother.hpp"
 #include "pinhole/processing/estimate_iso.hpp"
+#include "support/error_summary.hpp"
 #include "support/measure_phantom.hpp"
 #include "support/sweep_case.hpp"
 #include "threshold/step_contrast.hpp"
@@ -31,21 +32,8 @@ using threshold::StepSettings;
 
 namespace {
 
-struct Summary {
-  const char* name;
-  double worst = 0, sum = 0, sum2 = 0;
-  int n = 0;
-  void add(double x) {
-    worst = std::max(worst, std::abs(x));
-    sum += x;
-    sum2 += x * x;
-    ++n;
-  }
-  void print() const {
-    const double mean = sum / n;
-    std::printf("%-34s mean %+.3f %% sd %.3f %% worst %.3f %% (%d)\n", name, mean,
-                std::sqrt(std::max(0.0, sum2 / n - mean * mean)), worst, n);
-  }
+struct Summary : ErrorSummary {
+  void print() const { std::printf("%-34s mean %+.3f %% sd %.3f %% worst %.3f %% (%d)\n", name, mean(), sd(), worst, n); }
 };
 
 // C from the steps of ph (16 bits) smoothed at 0.25 um.
@@ -93,6 +81,33 @@ double step_c(const Phantom& ph, StepSettings::Curvature mode, double noise_vari
 
 }  // namespace
 
+// One sweep case in 16 bits, noisy and noise-free: the noise-free step
+// contrast (general curvature, as a wider profile), the noisy one without the
+// noise terms, with both and with the steps' term only, and the interior's.
+struct CaseContrasts {
+  Phantom noisy, clean;
+  double clean_width = 0, noisy_none = 0, noisy_both = 0, noisy_steps_only = 0, interior = 0;
+};
+CaseContrasts case_contrasts(const SweepCase& c) {
+  using M = StepSettings::Curvature;
+  PhantomSpec s16 = c.spec;
+  s16.bits = 16;
+  PhantomSpec s0 = s16;
+  s0.photons_at_plateau = 0;
+  CaseContrasts out{render(s16, {c.ellipsoid}), render(s0, {c.ellipsoid})};
+  out.clean_width = step_c(out.clean, M::Width, 0, 10, 240);
+  std::vector<SliceView> views;
+  for (int k = 0; k < out.noisy.grid.depth; ++k) views.push_back(view_of(out.noisy, k));
+  const IsoEstimate est = estimate_iso(views, 2);
+  const double b = est.background_mean;
+  out.interior = est.plateau_mean - b;
+  const double nv = 0.5 * (est.background_variance + est.plateau_variance);
+  out.noisy_none = step_c(out.noisy, M::Width, 0, b, out.interior);
+  out.noisy_both = step_c(out.noisy, M::Width, nv, b, out.interior);
+  out.noisy_steps_only = step_c(out.noisy, M::Width, nv, b, out.interior, false);
+  return out;
+}
+
 int main(int argc, char** argv) {
   const int cases = argc > 1 ? std::atoi(argv[1]) : 64;
   using M = StepSettings::Curvature;
@@ -110,25 +125,14 @@ int main(int argc, char** argv) {
       for (int orientation = 0; orientation < 8; ++orientation) {
         const SweepCase c = sweep_case(row, centre, orientation, rng, u);
         if (done++ >= cases) continue;
-        PhantomSpec s16 = c.spec;
-        s16.bits = 16;
-        const Phantom ph = render(s16, {c.ellipsoid});
-        PhantomSpec s0 = s16;
-        s0.photons_at_plateau = 0;
-        const Phantom clean = render(s0, {c.ellipsoid});
-        const double cp = step_c(clean, M::None, 0, 10, 240), cb = step_c(clean, M::Ball, 0, 10, 240),
-                     cs = step_c(clean, M::Scale, 0, 10, 240), cw = step_c(clean, M::Width, 0, 10, 240);
+        const CaseContrasts k = case_contrasts(c);
+        const double cp = step_c(k.clean, M::None, 0, 10, 240), cb = step_c(k.clean, M::Ball, 0, 10, 240),
+                     cs = step_c(k.clean, M::Scale, 0, 10, 240), cw = k.clean_width;
+        const double ci = k.interior, cn = k.noisy_none, ct = k.noisy_both, cs_only = k.noisy_steps_only;
         planar.add(100 * (cp / 240 - 1));
         ball.add(100 * (cb / 240 - 1));
         scale.add(100 * (cs / 240 - 1));
         width.add(100 * (cw / 240 - 1));
-        std::vector<SliceView> views;
-        for (int k = 0; k < ph.grid.depth; ++k) views.push_back(view_of(ph, k));
-        const IsoEstimate est = estimate_iso(views, 2);
-        const double b = est.background_mean, ci = est.plateau_mean - b;
-        const double nv = 0.5 * (est.background_variance + est.plateau_variance);
-        const double cn = step_c(ph, M::Width, 0, b, ci), ct = step_c(ph, M::Width, nv, b, ci);
-        const double cs_only = step_c(ph, M::Width, nv, b, ci, false);
         raw.add(100 * (cn / cw - 1));
         term.add(100 * (ct / cw - 1));
         pred.add(100 * (cs_only / cw - 1));
@@ -154,20 +158,9 @@ int main(int argc, char** argv) {
       for (int orientation = 0; orientation < 8; ++orientation) {
         const SweepCase c = sweep_case(row, centre, orientation, rng, u);
         if (done++ >= bead_cases) continue;
-        PhantomSpec s16 = c.spec;
-        s16.bits = 16;
-        const Phantom ph = render(s16, {c.ellipsoid});
-        PhantomSpec s0 = s16;
-        s0.photons_at_plateau = 0;
-        const Phantom clean = render(s0, {c.ellipsoid});
-        const double cw = step_c(clean, M::Width, 0, 10, 240);
-        std::vector<SliceView> views;
-        for (int k = 0; k < ph.grid.depth; ++k) views.push_back(view_of(ph, k));
-        const IsoEstimate est = estimate_iso(views, 2);
-        const double b = est.background_mean, ci = est.plateau_mean - b;
-        const double nv = 0.5 * (est.background_variance + est.plateau_variance);
-        const double cn = step_c(ph, M::Width, 0, b, ci), ct = step_c(ph, M::Width, nv, b, ci);
-        const double cs_only = step_c(ph, M::Width, nv, b, ci, false);
+        const CaseContrasts k = case_contrasts(c);
+        const double cw = k.clean_width, ci = k.interior, cn = k.noisy_none, ct = k.noisy_both,
+                     cs_only = k.noisy_steps_only;
         clean_w.add(100 * (cw / 240 - 1));
         raw.add(100 * (cn / cw - 1));
         term.add(100 * (ct / cw - 1));
