@@ -66,9 +66,10 @@ AravisConfig AravisConfig::from_config(const ConfigNode& s) {
   return c;
 }
 
-std::vector<AravisDeviceListing> list_aravis_cameras(bool include_fake) {
-  std::lock_guard lock(list_mutex());
-  if (include_fake) arv_enable_interface("Fake");
+namespace {
+
+// Aravis's device list, updated now; the caller holds list_mutex().
+std::vector<AravisDeviceListing> listed_cameras() {
   arv_update_device_list();
   std::vector<AravisDeviceListing> out;
   const unsigned n = arv_get_n_devices();
@@ -78,6 +79,21 @@ std::vector<AravisDeviceListing> list_aravis_cameras(bool include_fake) {
                    text(arv_get_device_protocol(i))});
   }
   return out;
+}
+
+// "id (serial s), ..." for an error message.
+std::string ids_and_serials(const std::vector<AravisDeviceListing>& cameras) {
+  std::vector<std::string> each;
+  for (const auto& c : cameras) each.push_back(fmt::format("{} (serial {})", c.id, c.serial));
+  return fmt::format("{}", fmt::join(each, ", "));
+}
+
+}  // namespace
+
+std::vector<AravisDeviceListing> list_aravis_cameras(bool include_fake) {
+  std::lock_guard lock(list_mutex());
+  if (include_fake) arv_enable_interface("Fake");
+  return listed_cameras();
 }
 
 struct AravisDetector::Impl {
@@ -111,33 +127,26 @@ AravisDetector::AravisDetector(const AravisConfig& config)
         // The only camera there is: with several, opening whichever Aravis
         // lists first could acquire from the wrong microscope's detector.
         how = "the one camera";
-        arv_update_device_list();
-        std::vector<std::string> seen;
-        for (unsigned i = 0; i < arv_get_n_devices(); ++i) {
-          seen.push_back(fmt::format("{} (serial {})", text(arv_get_device_id(i)), text(arv_get_device_serial_nbr(i))));
-        }
-        if (seen.empty()) fail("open the one camera", "no cameras found");
-        if (seen.size() > 1) {
+        const auto cameras = listed_cameras();
+        if (cameras.empty()) fail("open the one camera", "no cameras found");
+        if (cameras.size() > 1) {
           fail("open the one camera", fmt::format("{} cameras found: {}; give `device: {{serial: ...}}` (or id, "
-                                                  "address)", seen.size(), fmt::join(seen, ", ")));
+                                                  "address)", cameras.size(), ids_and_serials(cameras)));
         }
-        open_name = text(arv_get_device_id(0));
+        open_name = cameras[0].id;
         break;
       }
       case AravisConfig::Select::Id: how = "id"; open_name = config_.device; break;
       case AravisConfig::Select::Address: how = "address"; open_name = config_.device; break;
       case AravisConfig::Select::Serial: {
         how = "serial";
-        arv_update_device_list();
-        std::vector<std::string> seen;
-        for (unsigned i = 0; i < arv_get_n_devices(); ++i) {
-          const std::string serial = text(arv_get_device_serial_nbr(i));
-          if (serial == config_.device) open_name = text(arv_get_device_id(i));
-          seen.push_back(fmt::format("{} (serial {})", text(arv_get_device_id(i)), serial));
+        const auto cameras = listed_cameras();
+        for (const auto& c : cameras) {
+          if (c.serial == config_.device) open_name = c.id;
         }
         if (open_name.empty()) {
           fail(fmt::format("open serial {}", config_.device),
-               seen.empty() ? "no cameras found" : fmt::format("not found; cameras: {}", fmt::join(seen, ", ")));
+               cameras.empty() ? "no cameras found" : "not found; cameras: " + ids_and_serials(cameras));
         }
         break;
       }
