@@ -23,6 +23,7 @@
 #include <cstring>
 #include <ctime>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -76,50 +77,51 @@ int main(int argc, char** argv) {
   out["voxels"] = stack.voxels();
   out["threads"] = threads;
   out["intake"] = intake == pinhole::bench::Intake::Copy ? "copy" : "shared";
-  nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
-  nlohmann::json paired_wall = nlohmann::json::array(), paired_cpu = nlohmann::json::array();
+  // One timed measurement: wall and thread CPU time appended, the result kept.
+  struct Timings {
+    nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
+    pinhole::processing::MeasurementResult result;
+  };
+  auto time_one = [&](const pinhole::processing::MeasureSettings& with, Timings& t) {
+    const double c0 = thread_cpu_s();
+    const auto t0 = std::chrono::steady_clock::now();
+    t.result = pinhole::bench::measure(stack, with, {}, intake);
+    t.wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    t.cpu.push_back(thread_cpu_s() - c0);
+  };
+  // The volume and area summed over every object (the peers measure one surface).
+  auto totals = [](const pinhole::processing::MeasurementResult& r) {
+    double volume = 0, area = 0;
+    for (const auto& o : r.objects) {
+      volume += o.volume_um3;
+      area += o.area_um2;
+    }
+    return std::pair{volume, area};
+  };
   pinhole::processing::MeasureSettings paired = settings;
   paired.threads = paired_threads;
-  pinhole::processing::MeasurementResult result, paired_result;
-  auto time_paired = [&] {
-    const double c0 = thread_cpu_s();
-    const auto t0 = std::chrono::steady_clock::now();
-    paired_result = pinhole::bench::measure(stack, paired, {}, intake);
-    paired_wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    paired_cpu.push_back(thread_cpu_s() - c0);
-  };
+  Timings main_runs, paired_runs;
   for (int r = 0; r < 1 + repeat; ++r) {
     const bool pair = paired_threads > 0 && r > 0;
-    if (pair && r % 2 == 0) time_paired();
-    const double c0 = thread_cpu_s();
-    const auto t0 = std::chrono::steady_clock::now();
-    result = pinhole::bench::measure(stack, settings, {}, intake);
-    const auto t1 = std::chrono::steady_clock::now();
-    wall.push_back(std::chrono::duration<double>(t1 - t0).count());
-    cpu.push_back(thread_cpu_s() - c0);
-    if (pair && r % 2 == 1) time_paired();
+    if (pair && r % 2 == 0) time_one(paired, paired_runs);
+    time_one(settings, main_runs);
+    if (pair && r % 2 == 1) time_one(paired, paired_runs);
   }
-  double volume = 0, area = 0;
-  for (const auto& o : result.objects) {
-    volume += o.volume_um3;
-    area += o.area_um2;
-  }
+  const auto& wall = main_runs.wall;
+  const auto& cpu = main_runs.cpu;
+  const auto [volume, area] = totals(main_runs.result);
   out["first_s"] = wall[0];
   out["first_cpu_s"] = cpu[0];
   out["warm_s"] = nlohmann::json(std::vector<double>(wall.begin() + 1, wall.end()));
   out["warm_cpu_s"] = nlohmann::json(std::vector<double>(cpu.begin() + 1, cpu.end()));
   out["volume_um3"] = volume;
   out["area_um2"] = area;
-  out["objects"] = result.objects.size();
+  out["objects"] = main_runs.result.objects.size();
   if (paired_threads > 0) {
-    double paired_volume = 0, paired_area = 0;
-    for (const auto& o : paired_result.objects) {
-      paired_volume += o.volume_um3;
-      paired_area += o.area_um2;
-    }
+    const auto [paired_volume, paired_area] = totals(paired_runs.result);
     out["paired_threads"] = paired_threads;
-    out["paired_warm_s"] = paired_wall;
-    out["paired_warm_cpu_s"] = paired_cpu;
+    out["paired_warm_s"] = paired_runs.wall;
+    out["paired_warm_cpu_s"] = paired_runs.cpu;
     out["paired_volume_um3"] = paired_volume;
     out["paired_area_um2"] = paired_area;
   }
