@@ -17,6 +17,7 @@
 
 #include "support/measure_phantom.hpp"
 #include "support/sweep_case.hpp"
+#include "support/sweep_field.hpp"
 
 namespace pinhole::processing {
 namespace {
@@ -118,28 +119,10 @@ Stats run_field_row(const Row& row) {
   std::uniform_real_distribution<double> u(0, 1);
   const int per_field = row.objects_per_field;
   for (int field = 0; field < 64 / per_field; ++field) {
-    std::vector<testing::SweepCase> cases;
-    for (int i = 0; i < per_field; ++i) {
-      cases.push_back(testing::sweep_case({row.step_z_um, row.max_ratio, row.bead, row.photons_lo, row.photons_hi},
-                                          field % 8, per_field * (field / 8) + i, rng, u));
-    }
-    PhantomSpec spec = cases[0].spec;
-    int cell_w = 0, cell_h = 0;
-    spec.depth = 0;
-    for (const auto& c : cases) {
-      cell_w = std::max(cell_w, c.spec.width);
-      cell_h = std::max(cell_h, c.spec.height);
-      spec.depth = std::max(spec.depth, c.spec.depth);
-    }
-    spec.width = 2 * cell_w;
-    spec.height = ((per_field + 1) / 2) * cell_h;
-    std::vector<Ellipsoid> truth;
-    for (int i = 0; i < per_field; ++i) {
-      Ellipsoid e = cases[std::size_t(i)].ellipsoid;
-      e.center_um[0] += (i % 2) * cell_w * spec.pixel_x_um;
-      e.center_um[1] += (i / 2) * cell_h * spec.pixel_y_um;
-      truth.push_back(e);
-    }
+    const testing::SweepField f = testing::sweep_field(
+        {row.step_z_um, row.max_ratio, row.bead, row.photons_lo, row.photons_hi}, field, per_field, rng, u);
+    const PhantomSpec& spec = f.spec;
+    const std::vector<Ellipsoid>& truth = f.truth;
     const auto ph = testing::render(spec, truth);
     const auto r = testing::measure(ph, row_settings(row, spec, ph));
     EXPECT_EQ(r.objects.size(), std::size_t(per_field)) << "field " << field;

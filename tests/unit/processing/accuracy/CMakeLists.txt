@@ -18,3 +18,7 @@ target_link_libraries(processing_measure_rim_information_diagnosis PRIVATE pinho
 # curvature, noise share on large objects), run by hand.
 add_executable(processing_measure_step_contrast_diagnosis ../measure_step_contrast_diagnosis.cpp)
 target_link_libraries(processing_measure_step_contrast_diagnosis PRIVATE pinhole_processing_test_support)
+# Not a test: does the photon-limited fields row's miss come from the one
+# level a field shares? Each object in its field and cropped alone, run by hand.
+add_executable(processing_measure_fields_diagnosis ../measure_fields_diagnosis.cpp)
+target_link_libraries(processing_measure_fields_diagnosis PRIVATE pinhole_processing_test_support)
