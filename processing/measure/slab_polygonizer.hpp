@@ -42,6 +42,9 @@ struct SlabInput {
   double iso = 0;
   VertexMode vertices = VertexMode::Exact;
   AmbiguityMode ambiguity = AmbiguityMode::Asymptotic;
+  // Also each vertex's derivative in the iso (exact vertices only): a vertex
+  // on an edge from p0 (value a) to p1 (value b) moves by (p1 - p0) / (b - a).
+  bool level_derivative = false;
 };
 
 // One loop of one cube, as handed to the caller.
@@ -52,6 +55,8 @@ struct CubeLoop {
   // By edge id (valid for crossed edges); id CaseEntry::kLoopCenter holds this
   // loop's centroid when the loop has one.
   const std::array<Vec3, 13>* vertex = nullptr;
+  // With SlabInput::level_derivative: d vertex / d iso, by the same ids.
+  const std::array<Vec3, 13>* vertex_derivative = nullptr;
 };
 
 namespace detail {
@@ -91,7 +96,8 @@ template <class T, class OnLoop, class OnSideFace>
 void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_side_face) {
   const CaseTable& table = CaseTable::instance();
   const int ph = in.lower_in->padded_height(), words = in.lower_in->words_per_row();
-  std::array<Vec3, 13> vertex;
+  std::array<Vec3, 13> vertex, dvertex;
+  const bool derivative = in.level_derivative && in.vertices == VertexMode::Exact;
   for (int cy = 0; cy + 1 < ph; ++cy) {
     const std::uint64_t* l0 = in.lower_in->row(cy);
     const std::uint64_t* l1 = in.lower_in->row(cy + 1);
@@ -144,7 +150,8 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
           const int gx = cx + kCornerOffset[lo][0], gy = cy + kCornerOffset[lo][1];
           Vec3 p{in.x0_um + gx * in.pixel_x_um, in.y0_um + gy * in.pixel_y_um,
                  kCornerOffset[lo][2] ? in.z_upper_um : in.z_lower_um};
-          switch (edge_axis(e)) {
+          const int axis = edge_axis(e);
+          switch (axis) {
             case 0:
               p.x = in.x0_um + (gx + t) * in.pixel_x_um;
               break;
@@ -156,6 +163,11 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
               break;
           }
           vertex[e] = p;
+          if (derivative) {
+            const double length = axis == 0 ? in.pixel_x_um : axis == 1 ? in.pixel_y_um : in.z_upper_um - in.z_lower_um;
+            const double dp = length / (v[hi] - v[lo]);
+            dvertex[e] = {axis == 0 ? dp : 0.0, axis == 1 ? dp : 0.0, axis == 2 ? dp : 0.0};
+          }
         }
 
         // Stage 5: hand over the loops.
@@ -170,8 +182,18 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
               center.z += p.z;
             }
             vertex[CaseEntry::kLoopCenter] = {center.x / n, center.y / n, center.z / n};
+            if (derivative) {
+              Vec3 d;
+              for (int i = entry.loop_begin[l]; i < entry.loop_begin[l + 1]; ++i) {
+                const Vec3& q = dvertex[entry.loop_edges[i]];
+                d.x += q.x;
+                d.y += q.y;
+                d.z += q.z;
+              }
+              dvertex[CaseEntry::kLoopCenter] = {d.x / n, d.y / n, d.z / n};
+            }
           }
-          on_loop(CubeLoop{cx, cy, &entry, l, &vertex});
+          on_loop(CubeLoop{cx, cy, &entry, l, &vertex, derivative ? &dvertex : nullptr});
         }
       }
     }

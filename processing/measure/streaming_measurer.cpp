@@ -132,6 +132,11 @@ struct SliceRecord {
   // smoothing added here.
   std::vector<float> smoothed;
   double smoothing_variance_z = 0;
+  // Per-object levels: the rim's step sums of the components the auto iso's
+  // step pass found in this slice, by their brightest pixel (y * width + x),
+  // until the slice is labelled; then by the label that pixel has.
+  std::vector<threshold::ComponentSteps> step_anchors;
+  std::vector<std::pair<std::int32_t, threshold::StepSums>> step_labels;
 };
 
 // One triangle kept for mesh(): its vertices by global name (mesh_edges.hpp)
@@ -510,14 +515,49 @@ struct StreamingMeasurer::Impl {
       // independent (docs/measurement.md, "The step contrast").
       double contrast = iso_estimate->plateau_mean - iso_estimate->background_mean;
       contrast_interior = contrast;
-      step_contrast = rim_contrast(contrast);
-      if (step_contrast) contrast = 0.5 * (contrast + *step_contrast);
+      std::vector<threshold::ComponentSteps> components;
+      step_contrast = rim_contrast(contrast, &components);
+      if (step_contrast) {
+        contrast = 0.5 * (contrast + *step_contrast);
+        set_object_levels(std::move(components));
+      }
       iso = iso_estimate->background_mean + 0.5 * contrast;
       set_roughness(contrast);
     }
   }
   std::optional<double> step_contrast;  // the rim's contrast, when it was used
   double contrast_interior = 0;         // the interior's (gaussian-3d only)
+
+  // Per-object levels (docs/measurement.md, "Per-object level"): the level
+  // is B + (C_interior + C_steps) / 2 for the whole channel, but the rim's
+  // step contrast is also read per object, from the edges of its own rim:
+  // each object's level is moved by (C_object - C_all) / 4, both at the step
+  // pass's attribution level, and its volume and area follow to first order
+  // (dV/diso, dA/diso summed per patch). The interior's contrast stays the
+  // channel's: its noise is not what the object's rim noise moves.
+  bool object_levels = false;
+  double steps_all = 0;  // C_all: the contrast of every attributed edge together
+  void set_object_levels(std::vector<threshold::ComponentSteps> components) {
+    if (settings.vertices != VertexMode::Exact) return;
+    threshold::StepSums all;
+    for (const auto& c : components) all.add(c.sums);
+    const auto c_all = threshold::contrast_of(all);
+    if (!c_all) return;
+    steps_all = *c_all;
+    for (auto& c : components) {
+      const int k = c.slice * settings.auto_iso_stride;
+      slices[std::size_t(k)].step_anchors.push_back(c);
+    }
+    object_levels = true;
+  }
+  // The level shift of an object with these step sums (0 when its own
+  // contrast is unknown or more than an eighth off the channel's: beyond the
+  // step pass's window, and beyond a first-order correction).
+  double object_level_shift(const threshold::StepSums& sums) const {
+    const auto c = threshold::contrast_of(sums);
+    if (!c || !(std::abs(*c - steps_all) <= steps_all / 8)) return 0;
+    return 0.25 * (*c - steps_all);
+  }
 
   // The contrast from the sample slices' steps across the level
   // (threshold/step_contrast.hpp), smoothed as the measurement smooths them
@@ -526,7 +566,9 @@ struct StreamingMeasurer::Impl {
   // slices and its level bins (a window of +-C/8 around the interior's level,
   // beyond which the rim's contrast is not used). nullopt without the blur,
   // without smoothing, or when the level leaves the window.
-  std::optional<double> rim_contrast(double c0) const {
+  // components: with per-object levels, the step sums of each 2-D component at
+  // the interior's level (StepSettings::attribute_level).
+  std::optional<double> rim_contrast(double c0, std::vector<threshold::ComponentSteps>* components) const {
     const auto& sg = settings.gaussian_sigma_um;
     if (!settings.blur_sigma_um || !blur_variance || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0) || !(c0 > 0)) {
       return std::nullopt;
@@ -555,6 +597,7 @@ struct StreamingMeasurer::Impl {
     const double b = iso_estimate->background_mean, level = b + 0.5 * c0;
     ss.level_lo = level - c0 / 8;
     ss.level_hi = level + c0 / 8;
+    if (components) ss.attribute_level = level;
     threshold::StepAccumulator acc(ss);
     const std::size_t plane = std::size_t(grid.width) * grid.height;
     for (int j = 0; j < n; ++j) {
@@ -569,6 +612,7 @@ struct StreamingMeasurer::Impl {
     }
     const auto c = acc.contrast(b, c0);
     if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;
+    if (components) *components = acc.components();
     return c;
   }
 
@@ -690,6 +734,17 @@ struct StreamingMeasurer::Impl {
   }
 
   void register_labels(int k, const mc::SliceLabels& labels, bool end_slice) {
+    if (k >= 0 && k < grid.depth && !slices[k].step_anchors.empty()) {
+      // Each anchor to the label its pixel has here (an anchor the final
+      // level leaves out belongs to no object).
+      SliceRecord& rec = slices[k];
+      for (const auto& a : rec.step_anchors) {
+        const int x = int(a.anchor % std::size_t(grid.width)), y = int(a.anchor / std::size_t(grid.width));
+        const int l = labels.label_at(x + 1, y + 1);
+        if (labels.is_in[std::size_t(l)]) rec.step_labels.emplace_back(l, a.sums);
+      }
+      rec.step_anchors = {};
+    }
     for (int l = 0; l < labels.count; ++l) {
       const int node = forest.add(LabelForest::key(k, l));
       if (std::size_t(node) >= node_info.size()) {
@@ -841,6 +896,7 @@ struct StreamingMeasurer::Impl {
     in.iso = *iso;
     in.vertices = settings.vertices;
     in.ambiguity = settings.ambiguity;
+    in.level_derivative = object_levels;
 
     auto label_at = [&](int cx, int cy, int corner) {
       const int* o = mc::kCornerOffset[corner];
@@ -895,6 +951,10 @@ struct StreamingMeasurer::Impl {
                t < loop.entry->loop_triangle_begin[loop.loop + 1]; ++t) {
             const auto& tri = loop.entry->triangles[t];
             sums.add_triangle(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+            if (loop.vertex_derivative) {
+              const auto& d = *loop.vertex_derivative;
+              sums.add_level_derivative(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]], d[tri[0]], d[tri[1]], d[tri[2]]);
+            }
             if (settings.keep_mesh) {
               w.mesh.push_back(MeshTriangle{key.object,
                                             {vertex_name(s, loop, tri[0]), vertex_name(s, loop, tri[1]),
@@ -1294,6 +1354,7 @@ struct StreamingMeasurer::Impl {
       mc::Vec3 origin;
       double volume = 0;
       std::map<std::uint64_t, Shell> shells;  // by background root key
+      threshold::StepSums steps;  // its rim's, with per-object levels
     };
     std::map<std::uint64_t, Object> objects;  // by root key: (min z, raster order)
     for (std::size_t node = 0; node < forest.size(); ++node) {
@@ -1304,6 +1365,13 @@ struct StreamingMeasurer::Impl {
       o.border = o.border || info.edge;
       const int k = LabelForest::slice_of(forest.key_of(int(node)));
       if (!slabs[k].measured || !slabs[k + 1].measured) o.open = true;
+    }
+    if (object_levels) {
+      for (int k = 0; k < grid.depth; ++k) {
+        for (const auto& [label, sums] : slices[k].step_labels) {
+          objects[forest.root_key(LabelForest::key(k, label))].steps.add(sums);
+        }
+      }
     }
     for (const SlabRecord& slab : slabs) {
       if (!slab.measured) continue;
@@ -1347,6 +1415,18 @@ struct StreamingMeasurer::Impl {
           outer_dv = shell.volume_correction;
           outer_da = shell.area_correction;
         }
+      }
+      m.iso = *iso;
+      if (object_levels) {
+        // Its own level, to first order (counted with the corrections: the
+        // mesh is the surface at the channel's level).
+        const double shift = object_level_shift(o.steps);
+        double dvolume = 0;
+        for (const auto& [bg, shell] : o.shells) dvolume += shell.sums.dvolume;
+        m.iso += shift;
+        m.volume_correction_um3 += dvolume * shift;
+        outer_dv += outer->sums.dvolume * shift;
+        outer_da += outer->sums.darea * shift;
       }
       m.volume_um3 = volume + m.volume_correction_um3;
       m.enclosed_volume_um3 = outer->sums.volume + outer_dv;

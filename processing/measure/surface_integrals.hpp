@@ -17,6 +17,11 @@
 // Area: sum |N| / 2. Normal spread: nn_i = sum A n_i^2, so that the integral
 // of the normal variance n^T diag(sigma^2) n over the patch is sum sigma_i^2
 // nn_i for any axis-aligned blur (the curvature-bias correction).
+// Level derivatives (a per-object iso, docs/measurement.md "Per-object
+// level"): with each vertex's dp/diso, dV = sum N . (dp_a + dp_b + dp_c) / 6
+// (dV/dp_v = sum of N / 6 over the triangles at v on a closed surface, the
+// origin drops out) and dA = sum n . dN / 2, dN = d(b - a) x (c - a) +
+// (b - a) x d(c - a). Both translation-free, so merge() just adds them.
 // Everything in double precision.
 
 #include <algorithm>
@@ -42,6 +47,7 @@ struct PatchSums {
                            -std::numeric_limits<double>::infinity(),
                            -std::numeric_limits<double>::infinity()};
   std::uint64_t triangles = 0;
+  double dvolume = 0, darea = 0;  // d volume / d iso, d area / d iso (add_level_derivative)
   // Half of the curvature of every edge of the patch's triangles (the other
   // half belongs to the triangle across the edge), kept apart by where the
   // edge lies - inside the slab, in its lower slice, in its upper slice - as
@@ -88,6 +94,23 @@ struct PatchSums {
     ++triangles;
   }
 
+  // The triangle's share of dvolume and darea, from its vertices' dp/diso.
+  void add_level_derivative(const Vec3& pa, const Vec3& pb, const Vec3& pc, const Vec3& da, const Vec3& db,
+                            const Vec3& dc) {
+    const double ab[3] = {pb.x - pa.x, pb.y - pa.y, pb.z - pa.z};
+    const double ac[3] = {pc.x - pa.x, pc.y - pa.y, pc.z - pa.z};
+    const double dab[3] = {db.x - da.x, db.y - da.y, db.z - da.z};
+    const double dac[3] = {dc.x - da.x, dc.y - da.y, dc.z - da.z};
+    const double n[3] = {ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+                         ab[0] * ac[1] - ab[1] * ac[0]};
+    const double dn[3] = {dab[1] * ac[2] - dab[2] * ac[1] + ab[1] * dac[2] - ab[2] * dac[1],
+                          dab[2] * ac[0] - dab[0] * ac[2] + ab[2] * dac[0] - ab[0] * dac[2],
+                          dab[0] * ac[1] - dab[1] * ac[0] + ab[0] * dac[1] - ab[1] * dac[0]};
+    dvolume += (n[0] * (da.x + db.x + dc.x) + n[1] * (da.y + db.y + dc.y) + n[2] * (da.z + db.z + dc.z)) / 6.0;
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (len > 0) darea += 0.5 * (n[0] * dn[0] + n[1] * dn[1] + n[2] * dn[2]) / len;
+  }
+
   // Adds `other` after moving it to this patch's origin.
   void merge(const PatchSums& other) {
     const double d[3] = {origin.x - other.origin.x, origin.y - other.origin.y,
@@ -103,6 +126,8 @@ struct PatchSums {
       hi[i] = std::max(hi[i], other.hi[i]);
     }
     triangles += other.triangles;
+    dvolume += other.dvolume;
+    darea += other.darea;
     for (int i = 0; i < 3; ++i) curvature[i].add(other.curvature[i]);
   }
 };

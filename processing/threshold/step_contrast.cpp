@@ -85,13 +85,16 @@ std::size_t StepAccumulator::slices_held() const { return window_.size(); }
 std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z_um2, std::vector<float> values) {
   if (window_.size() == 4) {
     std::rotate(window_.begin(), window_.begin() + 1, window_.end());
+    retire(window_.back());  // the oldest slice: every edge of its components is in
     window_.back().v.swap(values);  // values now holds the oldest slice's buffer
     window_.back().z = z_um;
     window_.back().variance_z = smoothing_variance_z_um2;
   } else {
-    window_.push_back(Slice{z_um, smoothing_variance_z_um2, std::move(values)});
+    window_.push_back(Slice{z_um, smoothing_variance_z_um2, std::move(values), 0, {}, {}});
     values = {};
   }
+  window_.back().index = added_;
+  if (s_.attribute_level) label_components(window_.back());
   ++added_;
   // Window slices 0..3 = k - 1 .. k + 2: the in-plane edges of k and the z
   // edges between k and k + 1 have the derivatives of both their ends.
@@ -100,6 +103,90 @@ std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z
     edges_along_z();
   }
   return values;
+}
+
+// 4-connected components of the pixels >= attribute_level, numbered in
+// raster order of their first pixel (union-find on the row above and the
+// pixel before, roots the smallest index), each with its brightest pixel.
+void StepAccumulator::label_components(Slice& s) const {
+  const float level = float(*s_.attribute_level);
+  const std::size_t w = std::size_t(s_.width), n = w * std::size_t(s_.height);
+  std::vector<std::int32_t>& label = s.label;
+  label.assign(n, -1);
+  std::vector<std::int32_t> parent;
+  auto find = [&](std::int32_t a) {
+    while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
+    return a;
+  };
+  auto unite = [&](std::int32_t a, std::int32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+  };
+  for (std::size_t p = 0; p < n; ++p) {
+    if (!(s.v[p] >= level)) continue;
+    const bool left = p % w != 0 && label[p - 1] >= 0, up = p >= w && label[p - w] >= 0;
+    if (left) {
+      label[p] = label[p - 1];
+      if (up) unite(label[p], label[p - w]);
+    } else if (up) {
+      label[p] = label[p - w];
+    } else {
+      label[p] = std::int32_t(parent.size());
+      parent.push_back(label[p]);
+    }
+  }
+  // Provisional labels are created in raster order of their first pixel and
+  // roots are the smallest, so the roots in creation order are that order too.
+  std::vector<std::int32_t> final_label(parent.size(), -1);
+  std::int32_t count = 0;
+  for (std::size_t i = 0; i < parent.size(); ++i) {
+    const std::int32_t r = find(std::int32_t(i));
+    if (std::size_t(r) == i) final_label[i] = count++;
+  }
+  s.components.assign(std::size_t(count), Component{});
+  std::vector<std::uint8_t> seen(std::size_t(count), 0);
+  for (std::size_t p = 0; p < n; ++p) {
+    if (label[p] < 0) continue;
+    const std::int32_t l = final_label[std::size_t(find(label[p]))];
+    label[p] = l;
+    Component& c = s.components[std::size_t(l)];
+    if (!seen[std::size_t(l)] || s.v[p] > c.brightest) {
+      c.anchor = p;
+      c.brightest = s.v[p];
+      seen[std::size_t(l)] = 1;
+    }
+  }
+}
+
+void StepAccumulator::retire(Slice& s) {
+  for (const Component& c : s.components) {
+    if (c.sums.edges > 0) done_.push_back(ComponentSteps{s.index, c.anchor, c.sums});
+  }
+  s.components.clear();
+}
+
+std::vector<ComponentSteps> StepAccumulator::components() const {
+  std::vector<ComponentSteps> out = done_;
+  for (const Slice& s : window_) {
+    for (const Component& c : s.components) {
+      if (c.sums.edges > 0) out.push_back(ComponentSteps{s.index, c.anchor, c.sums});
+    }
+  }
+  return out;
+}
+
+void StepAccumulator::attribute(int k, std::size_t p, int k1, std::size_t p1, double step, double expected,
+                                double excess) {
+  Slice& a = window_[std::size_t(k)];
+  Slice& b = window_[std::size_t(k1)];
+  const bool first = a.v[p] >= b.v[p1];
+  const std::int32_t l = first ? a.label[p] : b.label[p1];
+  if (l < 0) return;
+  StepSums& sums = (first ? a : b).components[std::size_t(l)].sums;
+  sums.steps += step;
+  sums.expected += expected;
+  sums.excess += excess;
+  sums.edges += 1;
 }
 
 StepNoise step_noise(double variance, const std::array<std::vector<double>, 3>& kernels,
@@ -283,7 +370,11 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
     }
     if (g0 > 0) expected *= std::clamp(1 - bias / g0, 0.5, 1.5);
   }
-  add_sums(lo, hi, hi - lo, expected, s_.noise.step_variance[std::size_t(axis)] / expected);
+  const double excess = s_.noise.step_variance[std::size_t(axis)] / expected;
+  add_sums(lo, hi, hi - lo, expected, excess);
+  if (s_.attribute_level && lo < *s_.attribute_level && *s_.attribute_level < hi) {
+    attribute(k, p, k1, p1, hi - lo, expected, excess);
+  }
 }
 
 // Most edges lie far from the window of levels: the test is inlined here
@@ -331,18 +422,25 @@ std::optional<StepSums> StepAccumulator::at(double level) const {
   return out;
 }
 
+std::optional<double> contrast_of(const StepSums& sums) {
+  if (!(sums.expected > 0) || !(sums.edges >= 1)) return std::nullopt;
+  // c sum g + sum (v_d / g) / c = sum |step|
+  const double disc = sums.steps * sums.steps - 4 * sums.expected * sums.excess;
+  const double c = (sums.steps + std::sqrt(std::max(0.0, disc))) / (2 * sums.expected);
+  if (!std::isfinite(c) || !(c > 0)) return std::nullopt;
+  return c;
+}
+
 std::optional<double> StepAccumulator::contrast(double background, double start) const {
   double c = start;
   std::optional<double> out;
   for (int iteration = 0; iteration < 16; ++iteration) {
     const auto sums = at(background + 0.5 * c);
-    if (!sums || !(sums->expected > 0) || !(sums->edges >= 1)) return std::nullopt;
-    // c sum g + sum (v_d / g) / c = sum |step|
-    const double disc = sums->steps * sums->steps - 4 * sums->expected * sums->excess;
-    const double next = (sums->steps + std::sqrt(std::max(0.0, disc))) / (2 * sums->expected);
-    if (!std::isfinite(next) || !(next > 0)) return std::nullopt;
-    const bool same = out && next == c;
-    c = next;
+    if (!sums) return std::nullopt;
+    const auto next = contrast_of(*sums);
+    if (!next) return std::nullopt;
+    const bool same = out && *next == c;
+    c = *next;
     out = c;
     if (same) break;
   }

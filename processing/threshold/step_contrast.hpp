@@ -27,9 +27,17 @@
 // the bins' resolution) once the last slice is in. Memory: four slices and the
 // bins, whatever the stack's depth. The sums are added in a fixed order (z,
 // then y, then x), so the result does not depend on how the slices arrived.
+//
+// Per object (StepSettings::attribute_level): every edge that crosses that
+// level is also added to the 2-D component (4-connected, >= the level) of
+// its brighter end, in that end's slice; each component's sums come out with
+// its brightest pixel as an anchor, by which the measurer finds the object
+// it lies in (docs/measurement.md, "Per-object level"). Memory: the labels of
+// the four slices held and their components' sums.
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -104,6 +112,9 @@ struct StepSettings {
   // wider profile, sigma_n / (1 - rho); Ball: g (1 - sigma_n^2 H^2 / 2), the
   // ball's formula with the mean curvature H; None: the planar model.
   enum class Curvature { Scale, Width, Ball, None } curvature = Curvature::Scale;
+  // Set: the edges crossing this level are summed per 2-D component too
+  // (StepAccumulator::components()).
+  std::optional<double> attribute_level;
 };
 
 struct StepSums {
@@ -111,6 +122,23 @@ struct StepSums {
   double expected = 0;  // sum g (curvature-corrected)
   double excess = 0;    // sum v_d / g
   double edges = 0;     // how many
+  void add(const StepSums& o) {
+    steps += o.steps;
+    expected += o.expected;
+    excess += o.excess;
+    edges += o.edges;
+  }
+};
+
+// C from sums at one level: the root of C sum g + sum (v_d / g) / C = sum |step|;
+// nullopt without edges.
+std::optional<double> contrast_of(const StepSums& sums);
+
+// The edges of one 2-D component at StepSettings::attribute_level.
+struct ComponentSteps {
+  int slice = 0;           // the accumulator's slice count (0 = the first added)
+  std::size_t anchor = 0;  // its brightest pixel (first in raster order on a tie), y * width + x
+  StepSums sums;
 };
 
 class StepAccumulator {
@@ -132,16 +160,31 @@ class StepAccumulator {
 
   std::size_t slices_held() const;
 
+  // With attribute_level: the components with edges, slice by slice, then in
+  // raster order of their first pixel. Complete once the last slice is added.
+  std::vector<ComponentSteps> components() const;
+
  private:
+  struct Component {
+    std::size_t anchor = 0;
+    float brightest = 0;
+    StepSums sums;
+  };
   struct Slice {
     double z = 0, variance_z = 0;
     std::vector<float> v;
+    int index = 0;                      // count of slices added before it
+    std::vector<std::int32_t> label;    // attribution: component per pixel, -1 below the level
+    std::vector<Component> components;
   };
+  void label_components(Slice& s) const;
+  void retire(Slice& s);  // its components into done_
   void edges_in_plane(int k);   // x and y edges of window slice k (1 or 2)
   void edges_along_z();         // z edges between window slices 1 and 2
   void edge(int k, std::size_t p, int axis, int k1, std::size_t p1);
   void derivatives(int k, std::size_t p, double g[3], double h[3][3]) const;
   void add_sums(double lo, double hi, double step, double expected, double excess);
+  void attribute(int k, std::size_t p, int k1, std::size_t p1, double step, double expected, double excess);
 
   StepSettings s_;
   std::vector<Slice> window_;  // up to four consecutive slices, lowest first
@@ -149,6 +192,7 @@ class StepAccumulator {
   double bin_width_ = 0;
   // Difference arrays over bins: value at bin b = prefix sum to b.
   std::vector<double> d_steps_, d_expected_, d_excess_, d_edges_;
+  std::vector<ComponentSteps> done_;  // components of the slices that left the window
 };
 
 }  // namespace pinhole::processing::threshold

@@ -23,6 +23,11 @@ struct ObjectMeasurement {
   // Blur-bias corrections already included in volume_um3 and area_um2 (0
   // unless MeasureSettings::blur_sigma_um is set).
   double volume_correction_um3 = 0, area_correction_um2 = 0;
+  // The level its numbers are for: MeasurementResult::iso, or with an auto
+  // iso whose rim step contrast is read per object, the object's own
+  // (docs/measurement.md, "Per-object level"; the move to it is in the
+  // corrections above).
+  double iso = 0;
 };
 
 struct MeasurementResult {
