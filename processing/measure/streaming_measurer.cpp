@@ -1419,13 +1419,20 @@ struct StreamingMeasurer::Impl {
       m.iso = *iso;
       if (object_levels) {
         // Its own level, to first order (counted with the corrections: the
-        // mesh is the surface at the channel's level).
+        // mesh is the surface at the channel's level). The blur correction
+        // follows the surface's size: for a ball it is proportional to the
+        // radius, so it moves by dA / 2A of itself (its area part, ~ integral
+        // of H^2, not at all).
         const double shift = object_level_shift(o.steps);
+        auto dvolume_of = [](const Shell& sh) {
+          const double size = sh.sums.area > 0 ? sh.sums.darea / (2 * sh.sums.area) : 0.0;
+          return sh.sums.dvolume + sh.volume_correction * size;
+        };
         double dvolume = 0;
-        for (const auto& [bg, shell] : o.shells) dvolume += shell.sums.dvolume;
+        for (const auto& [bg, shell] : o.shells) dvolume += dvolume_of(shell);
         m.iso += shift;
         m.volume_correction_um3 += dvolume * shift;
-        outer_dv += outer->sums.dvolume * shift;
+        outer_dv += dvolume_of(*outer) * shift;
         outer_da += outer->sums.darea * shift;
       }
       m.volume_um3 = volume + m.volume_correction_um3;

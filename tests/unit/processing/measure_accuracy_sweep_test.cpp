@@ -206,13 +206,13 @@ INSTANTIATE_TEST_SUITE_P(
         // docs/measurement.md).
         Row{"ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5, Pipeline::Default,
             0.5, 1.0, false, 16, 30},
-        // Several separate objects in one field, one level for all of them.
-        // Issue 3's volume bound is not met here (worst 0.725 %: one object
-        // at 18.8 photons, -0.45 % from its field's mean, the rest within
-        // 0.43 %), so 0.8 % is checked as a regression limit and the target
-        // printed.
+        // Several separate objects in one field: issue 3's bounds, met with
+        // a level per object (the rim's step contrast read per object; worst
+        // volume 0.491 %, area 0.468 %). With one level for the field, the
+        // worst was 0.725 % (an object whose own rim read low; see
+        // docs/measurement.md, "Per-object level").
         Row{"fields of 4 ellipsoids <= 2.5:1, 16-30 photons, dz 0.2622, recommended", 0.2622, 2.5,
-            Pipeline::Default, 0.8, 1.0, false, 16, 30, 0.5, -1, 4}));
+            Pipeline::Default, 0.5, 1.0, false, 16, 30, -1, -1, 4}));
 
 }  // namespace
 }  // namespace pinhole::processing
