@@ -17,11 +17,16 @@
 // two in alternating order (paired_warm_s): on a machine whose speed drifts
 // from one second to the next, their ratio is the parallel speed-up, where
 // two separate runs would compare two different machines.
+// --recommended X,Y,Z times the recommended pipeline instead of the peers'
+// raw one: auto iso, gaussian-3d, blur_sigma_um = X,Y,Z (the PSF's sigmas,
+// um); --auto-iso-stride N with it (1 by default: the whole stack).
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -44,7 +49,7 @@ int main(int argc, char** argv) {
   pinhole::processing::keep_freed_heap_for_reuse();  // as pinhole and pinholed do
   if (argc < 2) {
     std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--paired-threads N] "
-                 "[--intake copy|shared]\n");
+                 "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N]\n");
     return 2;
   }
   std::optional<double> iso;
@@ -52,10 +57,20 @@ int main(int argc, char** argv) {
   int threads = 1;
   int paired_threads = 0;
   pinhole::bench::Intake intake = pinhole::bench::Intake::Copy;
+  std::optional<std::array<double, 3>> recommended_blur;
+  int auto_iso_stride = 1;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--recommended")) {
+      std::array<double, 3> b{};
+      if (std::sscanf(argv[i + 1], "%lf,%lf,%lf", &b[0], &b[1], &b[2]) != 3) {
+        std::fprintf(stderr, "measure_timer: --recommended wants X,Y,Z\n");
+        return 2;
+      }
+      recommended_blur = b;
+    } else if (!std::strcmp(argv[i], "--auto-iso-stride")) auto_iso_stride = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--paired-threads")) paired_threads = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "copy")) intake = pinhole::bench::Intake::Copy;
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "shared")) intake = pinhole::bench::Intake::Shared;
@@ -71,9 +86,16 @@ int main(int argc, char** argv) {
   settings.prefilter = pinhole::processing::Prefilter::None;
   settings.iso = iso ? *iso : pinhole::bench::half_max_iso(stack);
   settings.threads = threads;
+  if (recommended_blur) {
+    settings.prefilter = pinhole::processing::Prefilter::Gaussian3D;
+    settings.iso.reset();
+    settings.blur_sigma_um = recommended_blur;
+    settings.auto_iso_stride = auto_iso_stride;
+  }
 
   nlohmann::json out;
-  out["iso"] = *settings.iso;
+  out["iso"] = settings.iso.value_or(0.0);  // 0: auto (the level is "result_iso")
+  out["pipeline"] = recommended_blur ? "recommended" : "raw";
   out["voxels"] = stack.voxels();
   out["threads"] = threads;
   out["intake"] = intake == pinhole::bench::Intake::Copy ? "copy" : "shared";
@@ -117,6 +139,7 @@ int main(int argc, char** argv) {
   out["volume_um3"] = volume;
   out["area_um2"] = area;
   out["objects"] = main_runs.result.objects.size();
+  out["result_iso"] = main_runs.result.iso;
   if (paired_threads > 0) {
     const auto [paired_volume, paired_area] = totals(paired_runs.result);
     out["paired_threads"] = paired_threads;
