@@ -2,7 +2,9 @@
 // test; built with it, run by hand): does its miss come from the one auto
 // level a field shares? For each of the row's 64 objects (16 fields of 4,
 // the sweep's draws), volume / area errors (%) of:
-//   field   the field measured once, as the sweep does (one level for all four);
+//   field   the field measured once, as the sweep does (one auto level for the
+//           field, and each object moved to its own by the measurer's
+//           per-object level, ObjectMeasurement::iso);
 //   alone   the object's cell cropped from the same field (the same noise,
 //           blur and photons) and measured alone: its own auto level;
 // with both levels and the crop's two contrasts (interior, steps). Then the
@@ -139,24 +141,25 @@ int main() {
   ErrorSummary v_field{"field"}, v_alone{"alone"};
   ErrorSummary a_field{"field"}, a_alone{"alone"};
   ErrorSummary from_field_mean{"field - its field's mean"}, alone_from_field_mean{"alone - the field's alone mean"};
-  // Regression of (alone - field) volume error on (alone - field) level.
+  // Regression of (alone - field) volume error on (alone - field's one) level.
   double sxx = 0, sxy = 0, syy = 0;
   int n = 0;
   // Other levels for each object: its cell of the restored field (above) at
   // that level, as a number (volume only: a numeric iso has no roughness term).
-  Candidate cand[6] = {{{"field level (check: = the field column)"}},
+  Candidate cand[7] = {{{"the field's one level (MeasurementResult::iso)"}},
+                       {{"the measurer's own level for it (check: ~ field)"}},
                        {{"own level (~ the alone column; restored as the field)"}},
                        {{"B_f + (interior_f + steps_own) / 2"}},
                        {{"B_f + (interior_own + steps_f) / 2"}},
                        {{"B_f + steps_own / 2"}},
                        {{"true level 130 (the rim's noise only)"}}};
-  ErrorSummary check_field{"restored at the field level - field"};
+  ErrorSummary check_field{"at the measurer's own level - field"};
   // A first-order correction instead of a second measurement: the field-level
   // volume moved by its slope (central difference, +-0.25 grey levels on the
   // restored cell) to the level B_f + (interior_f + steps_own) / 2.
   ErrorSummary first_order{"first order to B_f + (interior_f + steps_own) / 2"};
   ErrorSummary linearity{"  its difference from the measured one"};
-  std::printf("field obj semi-axes photons | iso field alone | C interior steps (alone) | "
+  std::printf("field obj semi-axes photons | iso field own-in-field alone | C interior steps (alone) | "
               "field dV dA | alone dV dA\n");
   for (int fi = 0; fi < 64 / per_field; ++fi) {
     const SweepField f = sweep_field(row, fi, per_field, rng, u);
@@ -176,27 +179,28 @@ int main() {
       MeasurementResult ra;
       ea[i] = alone_errors(cell, e, shift, std::nullopt, &ra);
       const Phantom cell16 = crop(ph16, x0, y0, f.cell_w, f.cell_h);
-      const double levels[6] = {rf.iso,
+      const double levels[7] = {rf.iso,
+                                o ? o->iso : NAN,
                                 ra.iso,
                                 bf + 0.5 * (rf.contrast_interior + ra.contrast_steps) / 2,
                                 bf + 0.5 * (ra.contrast_interior + rf.contrast_steps) / 2,
                                 bf + 0.5 * ra.contrast_steps,
                                 130.0};
-      double at[6];
-      for (int c = 0; c < 6; ++c) cand[c].v.add(at[c] = alone_errors(cell16, e, shift, 16 * levels[c]).dv);
-      check_field.add(at[0] - ef[i].dv);
+      double at[7];
+      for (int c = 0; c < 7; ++c) cand[c].v.add(at[c] = alone_errors(cell16, e, shift, 16 * levels[c]).dv);
+      check_field.add(at[1] - ef[i].dv);
       const double slope = 2 * (alone_errors(cell16, e, shift, 16 * (rf.iso + 0.25)).dv -
                                 alone_errors(cell16, e, shift, 16 * (rf.iso - 0.25)).dv);
-      const double predicted = at[0] + slope * (levels[2] - rf.iso);
+      const double predicted = at[0] + slope * (levels[3] - rf.iso);
       first_order.add(predicted);
-      linearity.add(predicted - at[2]);
+      linearity.add(predicted - at[3]);
       v_field.add(ef[i].dv), a_field.add(ef[i].da);
       v_alone.add(ea[i].dv), a_alone.add(ea[i].da);
       const double dx = ra.iso - rf.iso, dy = ea[i].dv - ef[i].dv;
       sxx += dx * dx, sxy += dx * dy, syy += dy * dy, ++n;
-      std::printf("%2d %d %.2f %.2f %.2f %.1f | %.2f %.2f | %.2f %.2f | %+.3f %+.3f | %+.3f %+.3f\n",
+      std::printf("%2d %d %.2f %.2f %.2f %.1f | %.2f %.2f %.2f | %.2f %.2f | %+.3f %+.3f | %+.3f %+.3f\n",
                   fi, i, e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2], f.spec.photons_at_plateau,
-                  rf.iso, ra.iso, ra.contrast_interior, ra.contrast_steps, ef[i].dv, ef[i].da, ea[i].dv, ea[i].da);
+                  rf.iso, levels[1], ra.iso, ra.contrast_interior, ra.contrast_steps, ef[i].dv, ef[i].da, ea[i].dv, ea[i].da);
       std::fflush(stdout);
     }
     double mf = 0, ma = 0;
