@@ -141,7 +141,8 @@ int main() {
   ErrorSummary v_field{"field"}, v_alone{"alone"};
   ErrorSummary a_field{"field"}, a_alone{"alone"};
   ErrorSummary from_field_mean{"field - its field's mean"}, alone_from_field_mean{"alone - the field's alone mean"};
-  // Regression of (alone - field) volume error on (alone - field's one) level.
+  // Regression of (alone - at the field's one level) volume error on the
+  // level difference.
   double sxx = 0, sxy = 0, syy = 0;
   int n = 0;
   // Other levels for each object: its cell of the restored field (above) at
@@ -196,7 +197,9 @@ int main() {
       linearity.add(predicted - at[3]);
       v_field.add(ef[i].dv), a_field.add(ef[i].da);
       v_alone.add(ea[i].dv), a_alone.add(ea[i].da);
-      const double dx = ra.iso - rf.iso, dy = ea[i].dv - ef[i].dv;
+      // Against the field's one level (at[0]: the field's volume without the
+      // per-object level).
+      const double dx = ra.iso - rf.iso, dy = ea[i].dv - at[0];
       sxx += dx * dx, sxy += dx * dy, syy += dy * dy, ++n;
       std::printf("%2d %d %.2f %.2f %.2f %.1f | %.2f %.2f %.2f | %.2f %.2f | %+.3f %+.3f | %+.3f %+.3f\n",
                   fi, i, e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2], f.spec.photons_at_plateau,
@@ -224,6 +227,6 @@ int main() {
     std::printf("  %-42s %.3f %+.3f %.3f\n", x->name, x->worst, x->mean(), x->sd());
   }
   const double slope = sxy / sxx, r = sxy / std::sqrt(sxx * syy);
-  std::printf("alone - field: volume error = %.4f %% per grey level of (alone - field) level, r = %.2f, "
+  std::printf("alone - at the field's level: volume error = %.4f %% per grey level of (alone - field) level, r = %.2f, "
               "level difference sd %.3f grey levels\n", slope, r, std::sqrt(sxx / n));
 }

@@ -279,3 +279,68 @@ TEST(StepContrast, PlanarEdgeWithWhiteNoise) {
 
 }  // namespace
 }  // namespace pinhole::processing::threshold
+
+namespace pinhole::processing::threshold {
+namespace {
+
+// Per-object attribution: two blobs, the edges crossing the attribution level
+// summed per 2-D component. The components' sums add up to the channel's at
+// that level (the same edges), and each component's anchor is its brightest
+// pixel, on its own blob.
+TEST(StepContrast, ComponentsShareOutTheEdgesCrossingTheAttributionLevel) {
+  const int w = 40, h = 20, d = 16;
+  const double px = 0.2, dz = 0.25, b = 10, c = 240;
+  StepSettings s;
+  s.width = w;
+  s.height = h;
+  s.pixel_x_um = s.pixel_y_um = px;
+  s.blur_variance_um2 = {0.04, 0.04, 0.09};
+  s.level_lo = b + 0.5 * c - c / 8;
+  s.level_hi = b + 0.5 * c + c / 8;
+  s.bins = 64;
+  // A bin centre: at() then counts exactly the edges that attribution does.
+  const double width = (s.level_hi - s.level_lo) / s.bins, level = s.level_lo + 32.5 * width;
+  s.attribute_level = level;
+  StepAccumulator acc(s);
+  const double centres[2][3] = {{2.0, 2.0, 2.0}, {6.0, 2.1, 1.9}};
+  for (int k = 0; k < d; ++k) {
+    std::vector<float> v(std::size_t(w) * h);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        double f = b;
+        for (const auto& q : centres) {
+          const double r2 = std::pow(x * px - q[0], 2) + std::pow(y * px - q[1], 2) + std::pow(k * dz - q[2], 2);
+          f += c * std::exp(-r2 / (2 * 0.8 * 0.8));
+        }
+        v[std::size_t(y) * w + x] = float(f);
+      }
+    }
+    acc.add(k * dz, 0.0, std::move(v));
+  }
+  const std::vector<ComponentSteps> parts = acc.components();
+  ASSERT_FALSE(parts.empty());
+  StepSums total, left, right;
+  int last_slice = -1;
+  for (const ComponentSteps& p : parts) {
+    EXPECT_GE(p.slice, last_slice);  // slice by slice
+    last_slice = p.slice;
+    total.add(p.sums);
+    const double x_um = double(p.anchor % std::size_t(w)) * px;
+    (x_um < 4.0 ? left : right).add(p.sums);
+    // The anchor is the brightest pixel of its component: near its blob's centre.
+    const double y_um = double(p.anchor / std::size_t(w)) * px;
+    EXPECT_LT(std::min(std::abs(x_um - 2.0), std::abs(x_um - 6.0)), 0.21);
+    EXPECT_LT(std::abs(y_um - 2.05), 0.21);
+  }
+  const auto all = acc.at(level);
+  ASSERT_TRUE(all.has_value());
+  EXPECT_EQ(total.edges, all->edges);
+  EXPECT_NEAR(total.steps, all->steps, 1e-9 * all->steps);
+  EXPECT_NEAR(total.expected, all->expected, 1e-9 * all->expected);
+  // The two blobs are alike: about half the edges each.
+  EXPECT_GT(left.edges, 0.4 * total.edges);
+  EXPECT_GT(right.edges, 0.4 * total.edges);
+}
+
+}  // namespace
+}  // namespace pinhole::processing::threshold
