@@ -161,6 +161,26 @@ TEST(ObjectLevel, EachObjectAtItsOwnLevelToFirstOrder) {
   // a tenth of a grey level (its volume by about 0.03 %).
   EXPECT_GT(moved, 0.1);
 
+  // A dual-pass scan (even slices, then odd; the level from pass 1, stride 2)
+  // measured live and its file measured afterwards in z order with the same
+  // stride: the same bits, and the objects still get their own levels.
+  MeasureSettings pass_one = s;
+  pass_one.auto_iso_stride = 2;
+  std::vector<int> dual;
+  for (int k = 0; k < ph.grid.depth; k += 2) dual.push_back(k);
+  for (int k = 1; k < ph.grid.depth; k += 2) dual.push_back(k);
+  const MeasurementResult live = testing::measure(ph, pass_one, dual), file = testing::measure(ph, pass_one);
+  ASSERT_EQ(live.objects.size(), 2u);
+  ASSERT_EQ(file.objects.size(), 2u);
+  double moved_dual = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(live.objects[i].iso, file.objects[i].iso);
+    EXPECT_EQ(live.objects[i].volume_um3, file.objects[i].volume_um3);
+    EXPECT_EQ(live.objects[i].area_um2, file.objects[i].area_um2);
+    moved_dual = std::max(moved_dual, std::abs(live.objects[i].iso - live.iso));
+  }
+  EXPECT_GT(moved_dual, 0.05);
+
   // The same bits in reverse order and on two threads.
   std::vector<int> reverse = testing::in_order(ph.grid.depth);
   std::reverse(reverse.begin(), reverse.end());
