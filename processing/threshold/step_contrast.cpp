@@ -108,11 +108,13 @@ std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z
 // 4-connected components of the pixels >= attribute_level, numbered in
 // raster order of their first pixel (union-find on the row above and the
 // pixel before, roots the smallest index), each with its brightest pixel.
+// Only pixels at or above the level get a label, and only they are read (an
+// edge's brighter end is above it), so the labels need no clearing.
 void StepAccumulator::label_components(Slice& s) const {
   const float level = float(*s_.attribute_level);
-  const std::size_t w = std::size_t(s_.width), n = w * std::size_t(s_.height);
+  const std::size_t w = std::size_t(s_.width), h = std::size_t(s_.height);
   std::vector<std::int32_t>& label = s.label;
-  label.assign(n, -1);
+  label.resize(w * h);
   std::vector<std::int32_t> parent;
   auto find = [&](std::int32_t a) {
     while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
@@ -122,38 +124,48 @@ void StepAccumulator::label_components(Slice& s) const {
     a = find(a), b = find(b);
     if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
   };
-  for (std::size_t p = 0; p < n; ++p) {
-    if (!(s.v[p] >= level)) continue;
-    const bool left = p % w != 0 && label[p - 1] >= 0, up = p >= w && label[p - w] >= 0;
-    if (left) {
-      label[p] = label[p - 1];
-      if (up) unite(label[p], label[p - w]);
-    } else if (up) {
-      label[p] = label[p - w];
-    } else {
-      label[p] = std::int32_t(parent.size());
-      parent.push_back(label[p]);
+  const float* v = s.v.data();
+  std::size_t first_row = h, last_row = 0;
+  for (std::size_t y = 0; y < h; ++y) {
+    const std::size_t row = y * w;
+    bool any = false;
+    for (std::size_t x = 0; x < w; ++x) {
+      const std::size_t p = row + x;
+      if (!(v[p] >= level)) continue;
+      any = true;
+      const bool left = x > 0 && v[p - 1] >= level, up = y > 0 && v[p - w] >= level;
+      if (left) {
+        label[p] = label[p - 1];
+        if (up) unite(label[p], label[p - w]);
+      } else if (up) {
+        label[p] = label[p - w];
+      } else {
+        label[p] = std::int32_t(parent.size());
+        parent.push_back(label[p]);
+      }
     }
+    if (any) first_row = std::min(first_row, y), last_row = y;
   }
   // Provisional labels are created in raster order of their first pixel and
   // roots are the smallest, so the roots in creation order are that order too.
   std::vector<std::int32_t> final_label(parent.size(), -1);
   std::int32_t count = 0;
   for (std::size_t i = 0; i < parent.size(); ++i) {
-    const std::int32_t r = find(std::int32_t(i));
-    if (std::size_t(r) == i) final_label[i] = count++;
+    if (find(std::int32_t(i)) == std::int32_t(i)) final_label[i] = count++;
   }
   s.components.assign(std::size_t(count), Component{});
   std::vector<std::uint8_t> seen(std::size_t(count), 0);
-  for (std::size_t p = 0; p < n; ++p) {
-    if (label[p] < 0) continue;
-    const std::int32_t l = final_label[std::size_t(find(label[p]))];
-    label[p] = l;
-    Component& c = s.components[std::size_t(l)];
-    if (!seen[std::size_t(l)] || s.v[p] > c.brightest) {
-      c.anchor = p;
-      c.brightest = s.v[p];
-      seen[std::size_t(l)] = 1;
+  for (std::size_t y = first_row; y <= last_row && y < h; ++y) {
+    for (std::size_t p = y * w; p < (y + 1) * w; ++p) {
+      if (!(v[p] >= level)) continue;
+      const std::int32_t l = final_label[std::size_t(find(label[p]))];
+      label[p] = l;
+      Component& c = s.components[std::size_t(l)];
+      if (!seen[std::size_t(l)] || v[p] > c.brightest) {
+        c.anchor = p;
+        c.brightest = v[p];
+        seen[std::size_t(l)] = 1;
+      }
     }
   }
 }
@@ -180,8 +192,8 @@ void StepAccumulator::attribute(int k, std::size_t p, int k1, std::size_t p1, do
   Slice& a = window_[std::size_t(k)];
   Slice& b = window_[std::size_t(k1)];
   const bool first = a.v[p] >= b.v[p1];
+  // The brighter end is above the level (the edge crosses it): labelled.
   const std::int32_t l = first ? a.label[p] : b.label[p1];
-  if (l < 0) return;
   StepSums& sums = (first ? a : b).components[std::size_t(l)].sums;
   sums.steps += step;
   sums.expected += expected;

@@ -174,7 +174,7 @@ class StepAccumulator {
     double z = 0, variance_z = 0;
     std::vector<float> v;
     int index = 0;                      // count of slices added before it
-    std::vector<std::int32_t> label;    // attribution: component per pixel, -1 below the level
+    std::vector<std::int32_t> label;    // attribution: component per pixel (only those >= the level)
     std::vector<Component> components;
   };
   void label_components(Slice& s) const;
