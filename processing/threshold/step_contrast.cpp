@@ -1,6 +1,7 @@
 #include "threshold/step_contrast.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <utility>
@@ -125,18 +126,25 @@ void StepAccumulator::label_components(Slice& s) const {
     if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
   };
   const float* v = s.v.data();
+  const std::int32_t level_bits = std::bit_cast<std::int32_t>(level);
   std::size_t first_row = h, last_row = 0;
   for (std::size_t y = 0; y < h; ++y) {
     const std::size_t row = y * w;
-    bool any = false;
+    // Most rows lie wholly below the level: a test that vectorises first.
+    // For a level > 0, a float's bits as an int order like the float
+    // wherever it matters (negative values, sign bit set, are below).
+    if (level > 0) {
+      std::int32_t top = 0;
+      for (std::size_t x = 0; x < w; ++x) top = std::max(top, std::bit_cast<std::int32_t>(v[row + x]));
+      if (top < level_bits) continue;
+    }
     for (std::size_t x = 0; x < w; ++x) {
       const std::size_t p = row + x;
       if (!(v[p] >= level)) continue;
-      any = true;
       const bool left = x > 0 && v[p - 1] >= level, up = y > 0 && v[p - w] >= level;
       if (left) {
         label[p] = label[p - 1];
-        if (up) unite(label[p], label[p - w]);
+        if (up && label[p - w] != label[p]) unite(label[p], label[p - w]);
       } else if (up) {
         label[p] = label[p - w];
       } else {
@@ -144,7 +152,7 @@ void StepAccumulator::label_components(Slice& s) const {
         parent.push_back(label[p]);
       }
     }
-    if (any) first_row = std::min(first_row, y), last_row = y;
+    first_row = std::min(first_row, y), last_row = y;
   }
   // Provisional labels are created in raster order of their first pixel and
   // roots are the smallest, so the roots in creation order are that order too.
