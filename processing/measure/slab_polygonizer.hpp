@@ -14,6 +14,7 @@
 // Ambiguous side faces (-x, -y) are reported too, so the caller can join
 // diagonal voxels exactly where the surface joins them.
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstdint>
@@ -97,7 +98,14 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
     const std::uint64_t* l1 = in.lower_in->row(cy + 1);
     const std::uint64_t* u0 = in.upper_in->row(cy);
     const std::uint64_t* u1 = in.upper_in->row(cy + 1);
-    for (int w = 0; w < words; ++w) {
+    // Only the words where some of the four rows has in-bits can hold a cut
+    // cube, and the word before them (its bit-63 cube reaches into theirs).
+    int first = words, end = 0;
+    for (const SliceMask::Span sp : {in.lower_in->span(cy), in.lower_in->span(cy + 1),
+                                     in.upper_in->span(cy), in.upper_in->span(cy + 1)}) {
+      if (sp.first < sp.end) first = std::min(first, sp.first), end = std::max(end, sp.end);
+    }
+    for (int w = std::max(first - 1, 0); w < end; ++w) {
       // Cube cx has corners at x = cx, cx + 1 of the four rows: it is cut by
       // the surface when some of those bits are set and not all.
       const std::uint64_t any = l0[w] | l1[w] | u0[w] | u1[w];

@@ -65,8 +65,11 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
   for (int y = 0; y < ph; ++y) {
     out.row_begin.push_back(std::int32_t(out.runs.size()));
     const std::uint64_t* bits = mask.row(y);
-    int x = 0;
-    bool in = false;
+    const SliceMask::Span span = mask.span(y);
+    out.runs.push_back({0, 0});
+    if (span.first == span.end) continue;  // all out: the one run
+    int x = next_bit(bits, span.first << 6, pw, true);
+    bool in = true;
     while (x < pw) {
       out.runs.push_back({x, 0});
       x = next_bit(bits, x, pw, !in);
@@ -93,7 +96,14 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
     // with a == c != b == d, found 64 at a time.
     const std::uint64_t* up = mask.row(y - 1);
     const std::uint64_t* lo = mask.row(y);
-    for (int w = 0; w < words; ++w) {
+    // Both rows are 0 outside their spans: only the words of the spans, and
+    // the word after them (its bit 0 pairs with their bit 63), hold blocks.
+    const SliceMask::Span su = mask.span(y - 1), sl = mask.span(y);
+    const bool eu = su.first == su.end, el = sl.first == sl.end;
+    if (eu && el) continue;
+    const int first = eu ? sl.first : el ? su.first : std::min(su.first, sl.first);
+    const int end = std::min(words, 1 + (eu ? sl.end : el ? su.end : std::max(su.end, sl.end)));
+    for (int w = first; w < end; ++w) {
       const std::uint64_t u = up[w], l = lo[w];
       const std::uint64_t u1 = (u << 1) | (w ? up[w - 1] >> 63 : 0);  // bit x = up[x - 1]
       const std::uint64_t l1 = (l << 1) | (w ? lo[w - 1] >> 63 : 0);

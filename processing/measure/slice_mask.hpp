@@ -16,6 +16,12 @@ namespace pinhole::processing::mc {
 // empty and solid stretches of a slice cost almost nothing.
 class SliceMask {
  public:
+  // Words [first, end) of a row: the ones that hold its in-bits (first ==
+  // end when it has none), so the stages can skip the empty rest of a row.
+  struct Span {
+    int first = 0, end = 0;
+  };
+
   // Classifies samples (not virtual) against iso; reuses this mask's storage.
   // range, when given, receives the smallest and largest sample (integer
   // samples only), found row by row while each row is in the cache.
@@ -29,6 +35,7 @@ class SliceMask {
   const std::uint64_t* row(int y) const { return bits_.data() + std::size_t(y) * words_; }
   bool in(int x, int y) const { return (row(y)[x >> 6] >> (x & 63)) & 1; }
   bool any() const { return any_; }
+  Span span(int y) const { return spans_[std::size_t(y)]; }
 
  private:
   void resize(int padded_width, int padded_height);
@@ -38,6 +45,7 @@ class SliceMask {
   // One spare word per row beyond the padded width (always 0), so that a
   // cube's +x corner bit can be read from the next word without a bounds test.
   std::vector<std::uint64_t> bits_;
+  std::vector<Span> spans_;  // one per padded row
 };
 
 }  // namespace pinhole::processing::mc

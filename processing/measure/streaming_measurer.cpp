@@ -891,10 +891,17 @@ struct StreamingMeasurer::Impl {
           }
           PatchSums& sums = patches[last_index].second;
           const auto& vtx = *loop.vertex;
-          for (int t = loop.entry->loop_triangle_begin[loop.loop];
-               t < loop.entry->loop_triangle_begin[loop.loop + 1]; ++t) {
-            const auto& tri = loop.entry->triangles[t];
-            sums.add_triangle(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+          const mc::CaseEntry& entry = *loop.entry;
+          for (int i = entry.loop_begin[loop.loop]; i < entry.loop_begin[loop.loop + 1]; ++i) {
+            sums.add_extent(vtx[entry.loop_edges[i]]);  // a loop's centre lies within its vertices
+          }
+          for (int t = entry.loop_triangle_begin[loop.loop]; t < entry.loop_triangle_begin[loop.loop + 1]; ++t) {
+            const auto& tri = entry.triangles[t];
+            if (blur_variance) {  // the normal spread: for the roughness term
+              sums.add_triangle<true>(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+            } else {
+              sums.add_triangle<false>(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
+            }
             if (settings.keep_mesh) {
               w.mesh.push_back(MeshTriangle{key.object,
                                             {vertex_name(s, loop, tri[0]), vertex_name(s, loop, tri[1]),

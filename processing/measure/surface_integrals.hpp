@@ -14,7 +14,7 @@
 //   Q_i = sum N_i / 24 * (a_i^2 + b_i^2 + c_i^2 + a_i b_i + b_i c_i + c_i a_i),
 // translated with R_i = sum N_i (a_i + b_i + c_i) / 6 = int (x_i - o_i) n_i dA:
 //   Q_i(O) = Q_i(o) - d_i R_i + d_i^2 S_i / 4,  d = O - o.
-// Area: sum |N| / 2. Normal spread: nn_i = sum A n_i^2, so that the integral
+// Area: sum |N| / 2. Extent: the bounding box of the vertices. Normal spread: nn_i = sum A n_i^2, so that the integral
 // of the normal variance n^T diag(sigma^2) n over the patch is sum sigma_i^2
 // nn_i for any axis-aligned blur (the curvature-bias correction).
 // Everything in double precision.
@@ -56,7 +56,13 @@ struct PatchSums {
     return c;
   }
 
+  // One triangle's integrals (not its corners' extent: add_extent()). The
+  // constant factors are multiplications, and the normal spread (one division)
+  // is taken only when the blur correction needs it: this runs for every
+  // triangle of every slab.
+  template <bool NormalSpread>
   void add_triangle(const Vec3& pa, const Vec3& pb, const Vec3& pc) {
+    constexpr double kSixth = 1.0 / 6.0, kTwentyFourth = 1.0 / 24.0;
     const double a[3] = {pa.x - origin.x, pa.y - origin.y, pa.z - origin.z};
     const double b[3] = {pb.x - origin.x, pb.y - origin.y, pb.z - origin.z};
     const double c[3] = {pc.x - origin.x, pc.y - origin.y, pc.z - origin.z};
@@ -66,26 +72,30 @@ struct PatchSums {
                          ab[0] * ac[1] - ab[1] * ac[0]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     area += 0.5 * len;
-    if (len > 0) {
-      for (int i = 0; i < 3; ++i) nn[i] += 0.5 * n[i] * n[i] / len;  // A n_i^2
-    }
-    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
-               a[2] * (b[0] * c[1] - b[1] * c[0])) /
-              6.0;
-    for (int i = 0; i < 3; ++i) {
-      s[i] += n[i];
-      r[i] += n[i] * (a[i] + b[i] + c[i]) / 6.0;
-      q[i] += n[i] / 24.0 *
-              (a[i] * a[i] + b[i] * b[i] + c[i] * c[i] + a[i] * b[i] + b[i] * c[i] + c[i] * a[i]);
-    }
-    for (const Vec3* p : {&pa, &pb, &pc}) {
-      const double xyz[3] = {p->x, p->y, p->z};
-      for (int i = 0; i < 3; ++i) {
-        lo[i] = std::min(lo[i], xyz[i]);
-        hi[i] = std::max(hi[i], xyz[i]);
+    if constexpr (NormalSpread) {
+      if (len > 0) {
+        const double half_over_len = 0.5 / len;
+        for (int i = 0; i < 3; ++i) nn[i] += n[i] * n[i] * half_over_len;  // A n_i^2
       }
     }
+    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
+               a[2] * (b[0] * c[1] - b[1] * c[0])) *
+              kSixth;
+    for (int i = 0; i < 3; ++i) {
+      s[i] += n[i];
+      r[i] += n[i] * (a[i] + b[i] + c[i]) * kSixth;
+      q[i] += n[i] * kTwentyFourth *
+              (a[i] * a[i] + b[i] * b[i] + c[i] * c[i] + a[i] * b[i] + b[i] * c[i] + c[i] * a[i]);
+    }
     ++triangles;
+  }
+
+  // Widens the extent to a point: once per vertex of a loop, not per
+  // triangle corner.
+  void add_extent(const Vec3& p) {
+    lo[0] = std::min(lo[0], p.x), hi[0] = std::max(hi[0], p.x);
+    lo[1] = std::min(lo[1], p.y), hi[1] = std::max(hi[1], p.y);
+    lo[2] = std::min(lo[2], p.z), hi[2] = std::max(hi[2], p.z);
   }
 
   // Adds `other` after moving it to this patch's origin.
