@@ -3,123 +3,181 @@
 #include "measure/sample_range.hpp"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <type_traits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define PINHOLE_AVX2_KERNEL 1
 #endif
 
 namespace pinhole::processing::mc {
 namespace {
 
-// A row is classified 64 samples at a time into one whole mask word: no
-// read-modify-write of the words, and the row's running min and max (8-bit)
-// taken from the same loads.
-template <class T>
-struct Threshold {
-  double scalar = 0;  // v >= scalar, exactly the rule of the vector compare
-#if defined(__SSE2__)
-  __m128i vi{};       // integer samples
-  __m128 vf{};        // float samples
-#endif
-};
+// A row is classified in two steps: a kernel turns each whole chunk of 64
+// samples into one word of in-bits (bit i: sample i >= the threshold), then
+// the words are shifted into the padded row (pixel x is bit x + 1). Every
+// word is written, so nothing is cleared first. Classification is the
+// largest per-slice cost of the measurer, so the 8-bit kernel has an AVX2
+// version besides the SSE2 baseline, chosen once at run time.
 
-struct RunningRange {
-#if defined(__SSE2__)
-  __m128i mn = _mm_set1_epi8(char(0xff)), mx = _mm_setzero_si128();
-#endif
-  unsigned lo = ~0u, hi = 0;
-  void add(unsigned v) {
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  void finish() {
-#if defined(__SSE2__)
-    alignas(16) std::uint8_t a[16], b[16];
-    _mm_store_si128(reinterpret_cast<__m128i*>(a), mn);
-    _mm_store_si128(reinterpret_cast<__m128i*>(b), mx);
-    for (int k = 0; k < 16; ++k) {
-      if (a[k] <= b[k]) add(a[k]), add(b[k]);  // lanes never loaded stay at (255, 0)
+// The running min and max of 8-bit samples, lane by lane (32 lanes: the
+// widest kernel's), reduced once per slice.
+struct ByteRange {
+  alignas(32) std::array<std::uint8_t, 32> mn, mx;
+  unsigned lo = ~0u, hi = 0;  // the scalar tails' samples
+  ByteRange() { mn.fill(0xff), mx.fill(0); }
+  void add(unsigned v) { lo = std::min(lo, v), hi = std::max(hi, v); }
+  std::pair<unsigned, unsigned> result() const {
+    unsigned l = lo, h = hi;
+    for (int k = 0; k < 32; ++k) {
+      if (mn[std::size_t(k)] <= mx[std::size_t(k)]) {  // a lane never loaded stays at (255, 0)
+        l = std::min(l, unsigned(mn[std::size_t(k)]));
+        h = std::max(h, unsigned(mx[std::size_t(k)]));
+      }
     }
-#endif
+    return {l, h};
   }
 };
 
-// Bit i: p[i] >= the threshold, for i < 64. Range: p's min and max into r.
-template <bool Range, class T>
-inline std::uint64_t in_bits64(const T* p, const Threshold<T>& t, RunningRange& r) {
-  std::uint64_t m = 0;
+template <bool Range>
+void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t threshold, std::uint64_t* out,
+                        ByteRange& r) {
 #if defined(__SSE2__)
-  for (int k = 0; k < 4; ++k) {
-    int bits16 = 0;
-    if constexpr (sizeof(T) == 1) {
+  const __m128i t = _mm_set1_epi8(char(threshold));
+  __m128i mn = _mm_load_si128(reinterpret_cast<const __m128i*>(r.mn.data()));
+  __m128i mx = _mm_load_si128(reinterpret_cast<const __m128i*>(r.mx.data()));
+  for (int c = 0; c < chunks; ++c) {
+    const std::uint8_t* p = row + 64 * c;
+    std::uint64_t m = 0;
+    for (int k = 0; k < 4; ++k) {
       const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * k));
       // max(v, t) == v  <=>  v >= t, unsigned.
-      bits16 = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t.vi), v));
-      if constexpr (Range) {
-        r.mn = _mm_min_epu8(r.mn, v);
-        r.mx = _mm_max_epu8(r.mx, v);
-      }
-    } else if constexpr (std::is_same_v<T, std::uint16_t>) {
-      const __m128i zero = _mm_setzero_si128();
+      m |= std::uint64_t(std::uint32_t(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t), v)))) << (16 * k);
+      if constexpr (Range) mn = _mm_min_epu8(mn, v), mx = _mm_max_epu8(mx, v);
+    }
+    out[c] = m;
+  }
+  _mm_store_si128(reinterpret_cast<__m128i*>(r.mn.data()), mn);
+  _mm_store_si128(reinterpret_cast<__m128i*>(r.mx.data()), mx);
+#else
+  for (int c = 0; c < chunks; ++c) {
+    std::uint64_t m = 0;
+    for (int i = 0; i < 64; ++i) {
+      const std::uint8_t v = row[64 * c + i];
+      if (v >= threshold) m |= std::uint64_t(1) << i;
+      if constexpr (Range) r.add(v);
+    }
+    out[c] = m;
+  }
+#endif
+}
+
+#if defined(PINHOLE_AVX2_KERNEL)
+template <bool Range>
+__attribute__((target("avx2"))) void chunk_bits_u8_avx2(const std::uint8_t* row, int chunks, std::uint8_t threshold,
+                                                       std::uint64_t* out, ByteRange& r) {
+  const __m256i t = _mm256_set1_epi8(char(threshold));
+  __m256i mn = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mn.data()));
+  __m256i mx = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mx.data()));
+  for (int c = 0; c < chunks; ++c) {
+    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c));
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c + 32));
+    const std::uint32_t ma = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(a, t), a)));
+    const std::uint32_t mb = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(b, t), b)));
+    out[c] = std::uint64_t(ma) | (std::uint64_t(mb) << 32);
+    if constexpr (Range) {
+      mn = _mm256_min_epu8(mn, _mm256_min_epu8(a, b));
+      mx = _mm256_max_epu8(mx, _mm256_max_epu8(a, b));
+    }
+  }
+  _mm256_store_si256(reinterpret_cast<__m256i*>(r.mn.data()), mn);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(r.mx.data()), mx);
+}
+
+bool cpu_has_avx2() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+}
+#endif
+
+template <bool Range>
+void chunk_bits(const std::uint8_t* row, int chunks, std::uint8_t threshold, std::uint64_t* out, ByteRange& r) {
+#if defined(PINHOLE_AVX2_KERNEL)
+  if (cpu_has_avx2()) return chunk_bits_u8_avx2<Range>(row, chunks, threshold, out, r);
+#endif
+  chunk_bits_u8_sse2<Range>(row, chunks, threshold, out, r);
+}
+
+void chunk_bits(const std::uint16_t* row, int chunks, std::uint16_t threshold, std::uint64_t* out) {
+  for (int c = 0; c < chunks; ++c) {
+    const std::uint16_t* p = row + 64 * c;
+    std::uint64_t m = 0;
+#if defined(__SSE2__)
+    const __m128i t = _mm_set1_epi16(short(threshold)), zero = _mm_setzero_si128();
+    for (int k = 0; k < 4; ++k) {
       const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * k));
       const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * k + 8));
       // t -sat v == 0  <=>  v >= t, unsigned; packs keeps 0 / -1 per lane.
-      const __m128i ia = _mm_cmpeq_epi16(_mm_subs_epu16(t.vi, a), zero);
-      const __m128i ib = _mm_cmpeq_epi16(_mm_subs_epu16(t.vi, b), zero);
-      bits16 = _mm_movemask_epi8(_mm_packs_epi16(ia, ib));
-    } else {
-      static_assert(!Range, "float slices carry no range");
-      __m128i q[4];
-      for (int i = 0; i < 4; ++i) {
-        q[i] = _mm_castps_si128(_mm_cmpge_ps(_mm_loadu_ps(p + 16 * k + 4 * i), t.vf));
-      }
-      bits16 = _mm_movemask_epi8(_mm_packs_epi16(_mm_packs_epi32(q[0], q[1]), _mm_packs_epi32(q[2], q[3])));
+      const __m128i ia = _mm_cmpeq_epi16(_mm_subs_epu16(t, a), zero);
+      const __m128i ib = _mm_cmpeq_epi16(_mm_subs_epu16(t, b), zero);
+      m |= std::uint64_t(std::uint32_t(_mm_movemask_epi8(_mm_packs_epi16(ia, ib)))) << (16 * k);
     }
-    m |= std::uint64_t(std::uint32_t(bits16)) << (16 * k);
-  }
 #else
-  for (int i = 0; i < 64; ++i) {
-    if (double(p[i]) >= t.scalar) m |= std::uint64_t(1) << i;
-    if constexpr (Range) r.add(unsigned(p[i]));
-  }
+    for (int i = 0; i < 64; ++i) m |= std::uint64_t(p[i] >= threshold) << i;
 #endif
-  return m;
+    out[c] = m;
+  }
 }
 
-// One row of samples into one padded mask row (pixel x is bit x + 1; every
-// word written: the ring bits and the spare word are 0). none_in: the
-// threshold is beyond the type, no sample is in. Returns the span of words
-// holding in-bits, [first, end), empty as (0, 0).
-template <bool Range, class T>
-SliceMask::Span classify_row(const T* row, int width, const Threshold<T>& t, bool none_in,
-                             std::uint64_t* words, int word_count, RunningRange& r) {
-  SliceMask::Span span{word_count, 0};
-  std::uint64_t carry = 0;  // the previous 64 samples' last bit: this word's bit 0
-  int x = 0, w = 0;
-  auto put = [&](std::uint64_t m) {
-    if (none_in) m = 0;
-    const std::uint64_t word = (m << 1) | carry;
-    carry = m >> 63;
-    words[w] = word;
-    if (word) {
-      span.first = std::min(span.first, w);
-      span.end = w + 1;
+void chunk_bits(const float* row, int chunks, float threshold, std::uint64_t* out) {
+  for (int c = 0; c < chunks; ++c) {
+    const float* p = row + 64 * c;
+    std::uint64_t m = 0;
+#if defined(__SSE2__)
+    const __m128 t = _mm_set1_ps(threshold);
+    for (int k = 0; k < 4; ++k) {
+      __m128i q[4];
+      for (int i = 0; i < 4; ++i) q[i] = _mm_castps_si128(_mm_cmpge_ps(_mm_loadu_ps(p + 16 * k + 4 * i), t));
+      const __m128i lo = _mm_packs_epi32(q[0], q[1]), hi = _mm_packs_epi32(q[2], q[3]);
+      m |= std::uint64_t(std::uint32_t(_mm_movemask_epi8(_mm_packs_epi16(lo, hi)))) << (16 * k);
     }
-    ++w;
-  };
-  for (; x + 64 <= width; x += 64) put(in_bits64<Range>(row + x, t, r));
-  std::uint64_t tail = 0;  // fewer than 64 samples: nothing carries out of it
-  for (int i = 0; x + i < width; ++i) {
-    if (double(row[x + i]) >= t.scalar) tail |= std::uint64_t(1) << i;
-    if constexpr (Range) r.add(unsigned(row[x + i]));
+#else
+    for (int i = 0; i < 64; ++i) m |= std::uint64_t(p[i] >= threshold) << i;
+#endif
+    out[c] = m;
   }
-  put(tail);
-  for (; w < word_count; ++w) words[w] = 0;
-  return span.first < span.end ? span : SliceMask::Span{};
+}
+
+// The chunks' bits (in place in words[0, chunks)) and the tail's, into the
+// padded row, words [0, chunks]; returns the span of words holding in-bits.
+// The words beyond stay 0 (SliceMask::resize()).
+SliceMask::Span assemble_row(std::uint64_t* words, int chunks, std::uint64_t tail, bool none_in) {
+  std::uint64_t carry = 0;  // the previous chunk's last bit: this word's bit 0
+  std::uint64_t nonzero = 0;  // bit w: word w holds in-bits (rows of up to 64 words)
+  int first = chunks + 1, end = 0;
+  for (int w = 0; w <= chunks; ++w) {
+    const std::uint64_t m = none_in ? 0 : w < chunks ? words[w] : tail;
+    const std::uint64_t word = (m << 1) | carry;
+    carry = m >> 63;  // the tail has fewer than 64 bits: nothing carries out of it
+    words[w] = word;
+    if (w < 64) {
+      nonzero |= std::uint64_t(word != 0) << w;
+    } else if (word) {
+      first = std::min(first, w), end = w + 1;
+    }
+  }
+  if (nonzero) first = std::countr_zero(nonzero), end = std::max(end, 64 - std::countl_zero(nonzero));
+  return first < end ? SliceMask::Span{first, end} : SliceMask::Span{};
 }
 
 // The smallest float f with double(f) >= iso: float(v) >= it exactly when
@@ -133,42 +191,26 @@ float float_threshold(double iso) {
   return f;
 }
 
-// Every inner row; Range: the samples' min and max into r (8-bit: from the
-// classifying loads; 16-bit: a second look at each row while it is in the cache).
-template <bool Range, class T>
-void classify_rows(const SliceSamples& s, const Threshold<T>& t, bool none_in, std::uint64_t* bits,
-                   int words, std::vector<SliceMask::Span>& spans, RunningRange& r) {
-  constexpr bool fused = Range && sizeof(T) == 1;
-  for (int y = 0; y < s.height; ++y) {
-    const T* row = static_cast<const T*>(s.data) + std::size_t(y) * s.width;
-    std::uint64_t* out = bits + std::size_t(y + 1) * words;
-    spans[std::size_t(y) + 1] = classify_row<fused>(row, s.width, t, none_in, out, words, r);
-    if constexpr (Range && !fused) {
-      const auto [lo, hi] = sample_range(row, std::size_t(s.width));
-      r.add(lo);
-      r.add(hi);
-    }
-  }
-  if constexpr (fused) r.finish();
-}
-
 }  // namespace
 
 void SliceMask::resize(int padded_width, int padded_height) {
+  any_ = false;
+  if (padded_width == pw_ && padded_height == ph_) return;
+  // A new shape: everything 0. The same shape again: the storage as it is,
+  // since classify() rewrites every word and span that can be non-zero (the
+  // inner rows' words up to the last pixel's); the ring rows and the words
+  // beyond stay 0.
   pw_ = padded_width;
   ph_ = padded_height;
   words_ = (pw_ + 63) / 64 + 1;
-  // Storage reused as is: classify() writes every word of the inner rows.
-  bits_.resize(std::size_t(words_) * ph_);
-  std::fill_n(bits_.begin(), words_, 0);
-  std::fill_n(bits_.end() - words_, words_, 0);
+  bits_.assign(std::size_t(words_) * ph_, 0);
   spans_.assign(std::size_t(ph_), Span{});
-  any_ = false;
 }
 
 void SliceMask::clear(int padded_width, int padded_height) {
   resize(padded_width, padded_height);
   std::fill(bits_.begin(), bits_.end(), 0);
+  std::fill(spans_.begin(), spans_.end(), Span{});
 }
 
 void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, unsigned>* range) {
@@ -178,44 +220,52 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
   const double c = std::ceil(iso);
   const long threshold = c <= 0 ? 0 : c > double(max_value) ? max_value + 1 : long(c);
   const bool none_in = s.type != SliceSamples::Type::F32 && threshold > max_value;
-  RunningRange r;
-  switch (s.type) {
-    case SliceSamples::Type::U8: {
-      Threshold<std::uint8_t> t{double(threshold)};
-#if defined(__SSE2__)
-      t.vi = _mm_set1_epi8(char(threshold));
-#endif
-      if (range) {
-        classify_rows<true>(s, t, none_in, bits_.data(), words_, spans_, r);
-      } else {
-        classify_rows<false>(s, t, none_in, bits_.data(), words_, spans_, r);
+  const float fthreshold = float_threshold(iso);
+  const int chunks = s.width / 64, tail_begin = 64 * chunks;
+  ByteRange bytes;
+  std::pair<unsigned, unsigned> wide{~0u, 0};  // 16-bit samples
+  for (int y = 0; y < s.height; ++y) {
+    std::uint64_t* words = bits_.data() + std::size_t(y + 1) * words_;
+    std::uint64_t tail = 0;
+    auto tail_bits = [&](const auto* row, auto t) {
+      for (int x = tail_begin; x < s.width; ++x) tail |= std::uint64_t(row[x] >= t) << (x - tail_begin);
+    };
+    const std::size_t offset = std::size_t(y) * s.width;
+    switch (s.type) {
+      case SliceSamples::Type::U8: {
+        const auto* row = static_cast<const std::uint8_t*>(s.data) + offset;
+        const auto t = std::uint8_t(std::min(threshold, 255L));
+        if (range) {
+          chunk_bits<true>(row, chunks, t, words, bytes);
+          for (int x = tail_begin; x < s.width; ++x) bytes.add(row[x]);
+        } else {
+          chunk_bits<false>(row, chunks, t, words, bytes);
+        }
+        tail_bits(row, t);
+        break;
       }
-      break;
-    }
-    case SliceSamples::Type::U16: {
-      Threshold<std::uint16_t> t{double(threshold)};
-#if defined(__SSE2__)
-      t.vi = _mm_set1_epi16(short(threshold));
-#endif
-      if (range) {
-        classify_rows<true>(s, t, none_in, bits_.data(), words_, spans_, r);
-      } else {
-        classify_rows<false>(s, t, none_in, bits_.data(), words_, spans_, r);
+      case SliceSamples::Type::U16: {
+        const auto* row = static_cast<const std::uint16_t*>(s.data) + offset;
+        const auto t = std::uint16_t(std::min(threshold, 65535L));
+        chunk_bits(row, chunks, t, words);
+        tail_bits(row, t);
+        if (range) {  // while the row is in the cache
+          const auto [lo, hi] = sample_range(row, std::size_t(s.width));
+          wide = {std::min(wide.first, lo), std::max(wide.second, hi)};
+        }
+        break;
       }
-      break;
+      case SliceSamples::Type::F32: {
+        const auto* row = static_cast<const float*>(s.data) + offset;
+        chunk_bits(row, chunks, fthreshold, words);
+        tail_bits(row, fthreshold);
+        break;
+      }
     }
-    case SliceSamples::Type::F32: {
-      const float f = float_threshold(iso);
-      Threshold<float> t{double(f)};
-#if defined(__SSE2__)
-      t.vf = _mm_set1_ps(f);
-#endif
-      classify_rows<false>(s, t, none_in, bits_.data(), words_, spans_, r);
-      break;
-    }
+    spans_[std::size_t(y) + 1] = assemble_row(words, chunks, tail, none_in);
+    any_ = any_ || spans_[std::size_t(y) + 1].first < spans_[std::size_t(y) + 1].end;
   }
-  for (const Span& sp : spans_) any_ = any_ || sp.first < sp.end;
-  if (range) *range = {r.lo, r.hi};
+  if (range) *range = s.type == SliceSamples::Type::U8 ? bytes.result() : wide;
 }
 
 }  // namespace pinhole::processing::mc
