@@ -38,9 +38,11 @@
 #include "measure/case_table.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <stdexcept>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "measure/cube_geometry.hpp"
 
@@ -79,38 +81,49 @@ bool crossed(int cube_case, int e) {
                          " join mask " + std::to_string(join_mask) + ": " + what);
 }
 
-// True when edges a and b lie on a common cube face.
-bool share_face(int a, int b) {
+// Bit b of kSharedFace[a]: edges a and b lie on a common cube face. The
+// triangulation asks this for every candidate diagonal of every loop of all
+// 256 x 2^(ambiguous faces) entries, so it is a look-up.
+constexpr std::array<std::uint16_t, 12> shared_face_masks() {
+  std::array<std::uint16_t, 12> masks{};
   for (int f = 0; f < 6; ++f) {
-    bool has_a = false, has_b = false;
     for (int i = 0; i < 4; ++i) {
-      has_a = has_a || kFaceEdges[f][i] == a;
-      has_b = has_b || kFaceEdges[f][i] == b;
+      for (int j = 0; j < 4; ++j) masks[kFaceEdges[f][i]] |= std::uint16_t(1u << kFaceEdges[f][j]);
     }
-    if (has_a && has_b) return true;
   }
-  return false;
+  return masks;
 }
+constexpr std::array<std::uint16_t, 12> kSharedFace = shared_face_masks();
+bool share_face(int a, int b) { return (kSharedFace[a] >> b) & 1; }
 
-// Triangulates the polygon poly[0..n) (edge ids, in loop order) so that no
-// diagonal joins two vertices on a common face; appends to out. False if none.
-bool triangulate_polygon(const std::vector<int>& poly, std::vector<std::array<int, 3>>& out) {
-  const int n = int(poly.size());
+// A loop's vertices (edge ids) in loop order, without the heap: the search
+// below recurses on sub-polygons of at most 12.
+struct Polygon {
+  std::array<int, 12> v{};
+  int size = 0;
+  void push(int e) { v[size++] = e; }
+};
+using Triangles = std::vector<std::array<int, 3>>;
+
+// Triangulates poly so that no diagonal joins two vertices on a common face;
+// appends to out. False if none.
+bool triangulate_polygon(const Polygon& poly, Triangles& out) {
+  const int n = poly.size;
   if (n == 3) {
-    out.push_back({poly[0], poly[1], poly[2]});
+    out.push_back({poly.v[0], poly.v[1], poly.v[2]});
     return true;
   }
-  // The triangle on side (poly[0], poly[1]) has its third vertex at some k >= 2.
+  // The triangle on side (v[0], v[1]) has its third vertex at some k >= 2.
   for (int k = 2; k < n; ++k) {
-    if (k != 2 && share_face(poly[1], poly[k])) continue;
-    if (k != n - 1 && share_face(poly[0], poly[k])) continue;
+    if (k != 2 && share_face(poly.v[1], poly.v[k])) continue;
+    if (k != n - 1 && share_face(poly.v[0], poly.v[k])) continue;
     const std::size_t mark = out.size();
-    out.push_back({poly[0], poly[1], poly[k]});
-    const std::vector<int> right(poly.begin() + 1, poly.begin() + k + 1);
-    std::vector<int> left(poly.begin() + k, poly.end());
-    left.push_back(poly[0]);
-    if ((right.size() < 3 || triangulate_polygon(right, out)) &&
-        (left.size() < 3 || triangulate_polygon(left, out))) {
+    out.push_back({poly.v[0], poly.v[1], poly.v[k]});
+    Polygon right, left;
+    for (int i = 1; i <= k; ++i) right.push(poly.v[i]);
+    for (int i = k; i < n; ++i) left.push(poly.v[i]);
+    left.push(poly.v[0]);
+    if ((right.size < 3 || triangulate_polygon(right, out)) && (left.size < 3 || triangulate_polygon(left, out))) {
       return true;
     }
     out.resize(mark);
@@ -119,38 +132,38 @@ bool triangulate_polygon(const std::vector<int>& poly, std::vector<std::array<in
 }
 
 // Rotates loop[0..size) so that the apex comes first and returns its triangles.
-std::vector<std::array<int, 3>> triangulate(std::array<int, 12>& loop, int size, int cube_case,
-                                            int join_mask) {
+Triangles triangulate(std::array<int, 12>& loop, int size) {
   int highest = 0;
   for (int i = 1; i < size; ++i) {
     if (loop[i] > loop[highest]) highest = i;
   }
   const int preferred = (highest + size - 1) % size;
+  auto rotated = [&](int first) {
+    Polygon poly;
+    for (int i = 0; i < size; ++i) poly.push(loop[(first + i) % size]);
+    return poly;
+  };
   for (int shift = 0; shift < size; ++shift) {
-    const int apex = (preferred + shift) % size;
-    std::vector<int> poly(size);
-    for (int i = 0; i < size; ++i) poly[i] = loop[(apex + i) % size];
+    const Polygon poly = rotated((preferred + shift) % size);
     bool fan_ok = true;
-    for (int i = 2; i + 1 < size; ++i) fan_ok = fan_ok && !share_face(poly[0], poly[i]);
+    for (int i = 2; i + 1 < size; ++i) fan_ok = fan_ok && !share_face(poly.v[0], poly.v[i]);
     if (!fan_ok) continue;
-    std::copy(poly.begin(), poly.end(), loop.begin());
-    std::vector<std::array<int, 3>> tris;
-    for (int i = 1; i + 1 < size; ++i) tris.push_back({poly[0], poly[i], poly[i + 1]});
+    std::copy(poly.v.begin(), poly.v.begin() + size, loop.begin());
+    Triangles tris;
+    for (int i = 1; i + 1 < size; ++i) tris.push_back({poly.v[0], poly.v[i], poly.v[i + 1]});
     return tris;
   }
+  Triangles tris;
   for (int shift = 0; shift < size; ++shift) {
-    std::vector<int> poly(size);
-    for (int i = 0; i < size; ++i) poly[i] = loop[(preferred + shift + i) % size];
-    std::vector<std::array<int, 3>> tris;
+    const Polygon poly = rotated((preferred + shift) % size);
+    tris.clear();
     if (triangulate_polygon(poly, tris)) {
-      std::copy(poly.begin(), poly.end(), loop.begin());
+      std::copy(poly.v.begin(), poly.v.begin() + size, loop.begin());
       return tris;
     }
   }
   // Centroid fan: vertex id kLoopCenter stands for the mean of the loop's vertices.
-  (void)cube_case;
-  (void)join_mask;
-  std::vector<std::array<int, 3>> tris;
+  tris.clear();
   for (int i = 0; i < size; ++i) tris.push_back({CaseEntry::kLoopCenter, loop[i], loop[(i + 1) % size]});
   return tris;
 }
@@ -169,7 +182,8 @@ std::uint8_t ambiguous_faces(int cube_case) {
 }
 
 CaseEntry build_case(int cube_case, int join_mask) {
-  join_mask &= ambiguous_faces(cube_case);
+  const std::uint8_t ambiguous = ambiguous_faces(cube_case);
+  join_mask &= ambiguous;
   // Stage 2 + 3: directed segments, next[e] = the edge the loop goes to from e.
   std::array<int, 12> next, prev;
   next.fill(-1);
@@ -188,7 +202,7 @@ CaseEntry build_case(int cube_case, int join_mask) {
   for (int f = 0; f < 6; ++f) {
     const int* fc = kFaceCorners[f];
     const int* fe = kFaceEdges[f];
-    if ((ambiguous_faces(cube_case) >> f) & 1) {
+    if ((ambiguous >> f) & 1) {
       // Ambiguous: cut off the corners of the class that is not joined. Corner i
       // of the face lies between face edges i-1 and i.
       const bool join_in = ((join_mask >> f) & 1) != 0;
@@ -228,7 +242,7 @@ CaseEntry build_case(int cube_case, int join_mask) {
     }
     if (size < 3) fail(cube_case, join_mask, "degenerate loop");
     // Stage 5: triangulate (the loop is rotated so that the chosen apex comes first).
-    const std::vector<std::array<int, 3>> tris = triangulate(loop, size, cube_case, join_mask);
+    const Triangles tris = triangulate(loop, size);
     for (int i = 0; i < size; ++i) entry.loop_edges[edge_count++] = std::uint8_t(loop[i]);
     entry.loop_in_corner[l] = std::uint8_t(in_end(cube_case, loop[0]));
     entry.loop_out_corner[l] = std::uint8_t(out_end(cube_case, loop[0]));
