@@ -120,7 +120,10 @@ TEST(DiskSpace, DiskFillingUpMidScanAbortsWithTheDataSoFarIntactAndRecoverable) 
       dir, kPinhole + " scan " + plan.string() + " -q --out $T/out > " + (keep / "scan.out").string() + " 2>&1 &\n" +
                "pid=$!\n"
                "while [ \"$(stat -c %s $T/out/full.ome.tif.partial 2>/dev/null || echo 0)\" -lt 163840 ]; do sleep 0.001; done\n"
-               "fallocate -l $(( $(stat -f -c '%a * %S' $T) )) $T/filler || true\n"
+               // Written until the disk is full: a fallocate of the free space
+               // read a moment before fails outright when the scan writes in
+               // between (under load), and the scan then completes.
+               "dd if=/dev/zero of=$T/filler bs=64k 2>/dev/null || true\n"
                "set +e; wait $pid; echo rc=$?; set -e\n"
                "cp $T/out/* " + keep.string() + "/\n"
                "rm $T/filler\n" + kPinhole + " recover $T/out/full.ome.tif.partial > " + (keep / "recover.out").string() +
