@@ -3,7 +3,8 @@
 // dual-pass order (0, 2, 4, ... then 1, 3, ...), one thread. Each iteration
 // pushes the whole stack; the counters are percentiles over every push of
 // every iteration (p50_us, p99_us, max_us), with thread CPU time beside the
-// wall time (cpu_p99_us) because the development machine is shared. The
+// wall time (cpu_p99_us) because the development machine is shared; in the
+// dual-pass order also the CPU p50 and p90 of pass 2's pushes alone. The
 // slices are copied by push() or shared with it (push() with an owner, as the
 // engine hands over its frames); in the dual-pass order an auto iso comes from
 // pass 1 (auto_iso_stride 2), as the engine sets it.
@@ -52,16 +53,19 @@ void BM_SliceLatency(benchmark::State& state) {
     for (int k = 0; k < stack.grid.depth; ++k) order.push_back(k);
   }
   std::vector<double> wall_us, cpu_us;
+  std::vector<double> pass2_cpu_us;  // dual-pass order: the pushes that complete slabs
   wall_us.reserve(order.size() * 64);
   cpu_us.reserve(order.size() * 64);
   for (auto _ : state) {
     pinhole::processing::StreamingMeasurer m(stack.grid, settings);
-    for (int k : order) {
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const int k = order[i];
       const double c0 = thread_cpu_us();
       const auto t0 = std::chrono::steady_clock::now();
       pinhole::bench::push_slice(m, stack, k, intake);
       const auto t1 = std::chrono::steady_clock::now();
       cpu_us.push_back(thread_cpu_us() - c0);
+      if (state.range(0) && i >= order.size() / 2) pass2_cpu_us.push_back(cpu_us.back());
       wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
     benchmark::DoNotOptimize(m.complete());
@@ -72,6 +76,12 @@ void BM_SliceLatency(benchmark::State& state) {
   state.counters["cpu_p50_us"] = percentile(cpu_us, 0.50);
   state.counters["cpu_p99_us"] = percentile(cpu_us, 0.99);
   state.counters["cpu_max_us"] = *std::max_element(cpu_us.begin(), cpu_us.end());
+  if (!pass2_cpu_us.empty()) {
+    // A pass-2 push classifies its slice and completes two slabs; pass 1's
+    // only classify. The p99 over all pushes is the tail of these.
+    state.counters["pass2_cpu_p50_us"] = percentile(pass2_cpu_us, 0.50);
+    state.counters["pass2_cpu_p90_us"] = percentile(pass2_cpu_us, 0.90);
+  }
   state.counters["pushes"] = double(wall_us.size());
 }
 
