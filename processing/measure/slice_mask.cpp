@@ -30,7 +30,8 @@ namespace {
 // The running min and max of 8-bit samples, lane by lane (32 lanes: the
 // widest kernel's), reduced once per slice.
 struct ByteRange {
-  alignas(32) std::array<std::uint8_t, 32> mn, mx;
+  alignas(32) std::array<std::uint8_t, 32> mn;
+  alignas(32) std::array<std::uint8_t, 32> mx;
   unsigned lo = ~0u, hi = 0;  // the scalar tails' samples
   ByteRange() { mn.fill(0xff), mx.fill(0); }
   void add(unsigned v) { lo = std::min(lo, v), hi = std::max(hi, v); }
