@@ -14,9 +14,10 @@
 //   Q_i = sum N_i / 24 * (a_i^2 + b_i^2 + c_i^2 + a_i b_i + b_i c_i + c_i a_i),
 // translated with R_i = sum N_i (a_i + b_i + c_i) / 6 = int (x_i - o_i) n_i dA:
 //   Q_i(O) = Q_i(o) - d_i R_i + d_i^2 S_i / 4,  d = O - o.
-// Area: sum |N| / 2. Extent: the bounding box of the vertices. Normal spread: nn_i = sum A n_i^2, so that the integral
+// Area: sum |N| / 2. Extent: the bounding box of the vertices. Normal spread
+// (with the blur correction only): nn_i = sum A n_i^2, so that the integral
 // of the normal variance n^T diag(sigma^2) n over the patch is sum sigma_i^2
-// nn_i for any axis-aligned blur (the curvature-bias correction).
+// nn_i for any axis-aligned blur (the noise-roughness term).
 // Everything in double precision.
 
 #include <algorithm>
