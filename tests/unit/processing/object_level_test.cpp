@@ -84,7 +84,7 @@ mc::PatchSums integrate(const std::vector<float>& values, int w, int h, int d, d
           for (int t = loop.entry->loop_triangle_begin[loop.loop]; t < loop.entry->loop_triangle_begin[loop.loop + 1];
                ++t) {
             const auto& tri = loop.entry->triangles[t];
-            sums.add_triangle(p[tri[0]], p[tri[1]], p[tri[2]]);
+            sums.add_triangle<false>(p[tri[0]], p[tri[1]], p[tri[2]]);
             sums.add_level_derivative(p[tri[0]], p[tri[1]], p[tri[2]], dp[tri[0]], dp[tri[1]], dp[tri[2]]);
           }
         },
