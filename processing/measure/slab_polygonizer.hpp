@@ -93,12 +93,14 @@ inline void cube_samples(const SlabInput& in, int cx, int cy, double v[8]) {
   }
 }
 
-template <class T, class OnLoop, class OnSideFace>
+// Derivative: SlabInput::level_derivative with exact vertices, a template
+// parameter so that the usual path carries none of it.
+template <class T, bool Derivative, class OnLoop, class OnSideFace>
 void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_side_face) {
   const CaseTable& table = CaseTable::instance();
   const int ph = in.lower_in->padded_height(), words = in.lower_in->words_per_row();
   std::array<Vec3, 13> vertex, dvertex;
-  const bool derivative = in.level_derivative && in.vertices == VertexMode::Exact;
+  constexpr bool derivative = Derivative;
   for (int cy = 0; cy + 1 < ph; ++cy) {
     const std::uint64_t* l0 = in.lower_in->row(cy);
     const std::uint64_t* l1 = in.lower_in->row(cy + 1);
@@ -171,7 +173,7 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
               break;
           }
           vertex[e] = p;
-          if (derivative) {
+          if constexpr (derivative) {
             const double length = axis == 0 ? in.pixel_x_um : axis == 1 ? in.pixel_y_um : in.z_upper_um - in.z_lower_um;
             const double dp = length / (v[hi] - v[lo]);
             dvertex[e] = {axis == 0 ? dp : 0.0, axis == 1 ? dp : 0.0, axis == 2 ? dp : 0.0};
@@ -190,7 +192,7 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
               center.z += p.z;
             }
             vertex[CaseEntry::kLoopCenter] = {center.x / n, center.y / n, center.z / n};
-            if (derivative) {
+            if constexpr (derivative) {
               Vec3 d;
               for (int i = entry.loop_begin[l]; i < entry.loop_begin[l + 1]; ++i) {
                 const Vec3& q = dvertex[entry.loop_edges[i]];
@@ -218,14 +220,21 @@ void polygonize_slab(const SlabInput& in, OnLoop&& on_loop, OnSideFace&& on_side
   const bool typed = !in.lower.is_virtual() && !in.upper.is_virtual() &&
                      in.lower.type == in.upper.type;
   using Type = SliceSamples::Type;
+  auto as = [&]<class T>() {
+    if (in.level_derivative && in.vertices == VertexMode::Exact) {
+      detail::polygonize_slab_as<T, true>(in, on_loop, on_side_face);
+    } else {
+      detail::polygonize_slab_as<T, false>(in, on_loop, on_side_face);
+    }
+  };
   if (typed && in.lower.type == Type::U8) {
-    detail::polygonize_slab_as<std::uint8_t>(in, on_loop, on_side_face);
+    as.template operator()<std::uint8_t>();
   } else if (typed && in.lower.type == Type::U16) {
-    detail::polygonize_slab_as<std::uint16_t>(in, on_loop, on_side_face);
+    as.template operator()<std::uint16_t>();
   } else if (typed) {
-    detail::polygonize_slab_as<float>(in, on_loop, on_side_face);
+    as.template operator()<float>();
   } else {
-    detail::polygonize_slab_as<void>(in, on_loop, on_side_face);
+    as.template operator()<void>();
   }
 }
 

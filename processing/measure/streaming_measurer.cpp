@@ -951,6 +951,7 @@ struct StreamingMeasurer::Impl {
           for (int i = entry.loop_begin[loop.loop]; i < entry.loop_begin[loop.loop + 1]; ++i) {
             sums.add_extent(vtx[entry.loop_edges[i]]);  // a loop's centre lies within its vertices
           }
+          const auto* dvtx = loop.vertex_derivative;  // with per-object levels
           for (int t = entry.loop_triangle_begin[loop.loop]; t < entry.loop_triangle_begin[loop.loop + 1]; ++t) {
             const auto& tri = entry.triangles[t];
             if (blur_variance) {  // the normal spread: for the roughness term
@@ -958,8 +959,8 @@ struct StreamingMeasurer::Impl {
             } else {
               sums.add_triangle<false>(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]]);
             }
-            if (loop.vertex_derivative) {
-              const auto& d = *loop.vertex_derivative;
+            if (dvtx) {
+              const auto& d = *dvtx;
               sums.add_level_derivative(vtx[tri[0]], vtx[tri[1]], vtx[tri[2]], d[tri[0]], d[tri[1]], d[tri[2]]);
             }
             if (settings.keep_mesh) {
