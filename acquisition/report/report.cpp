@@ -22,6 +22,9 @@ json object_json(const std::string& channel, const processing::ObjectMeasurement
               {"sphericity", o.sphericity},
               {"touches_border", o.touches_border},
               {"closed", o.closed},
+              // The level the numbers are for: the channel's, or the object's
+              // own when the auto iso reads its rim (docs/measurement.md).
+              {"iso", o.iso},
               // What the blur-bias correction added (already in volume/area): the
               // iso-surface itself (e.g. a mesh file) holds the numbers without it.
               {"volume_correction_um3", o.volume_correction_um3},

@@ -161,7 +161,7 @@ json measure_json(const std::string& stack_path, const json& live, const std::st
 void expect_same_objects(const json& live, const json& measured) {
   ASSERT_EQ(live["objects"].size(), measured["objects"].size());
   for (std::size_t i = 0; i < live["objects"].size(); ++i) {
-    for (const char* key : {"volume_um3", "enclosed_volume_um3", "area_um2", "centroid_um", "voxels"}) {
+    for (const char* key : {"volume_um3", "enclosed_volume_um3", "area_um2", "centroid_um", "voxels", "iso"}) {
       EXPECT_EQ(live["objects"][i][key], measured["objects"][i][key]) << key;  // to the bit
     }
   }
