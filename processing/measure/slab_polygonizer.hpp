@@ -108,12 +108,11 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
     const std::uint64_t* u1 = in.upper_in->row(cy + 1);
     // Only the words where some of the four rows has in-bits can hold a cut
     // cube, and the word before them (its bit-63 cube reaches into theirs).
-    int first = words, end = 0;
-    for (const SliceMask::Span sp : {in.lower_in->span(cy), in.lower_in->span(cy + 1),
-                                     in.upper_in->span(cy), in.upper_in->span(cy + 1)}) {
-      if (sp.first < sp.end) first = std::min(first, sp.first), end = std::max(end, sp.end);
-    }
-    for (int w = std::max(first - 1, 0); w < end; ++w) {
+    const SliceMask::Span rows = in.lower_in->span(cy)
+                                     .cover(in.lower_in->span(cy + 1))
+                                     .cover(in.upper_in->span(cy))
+                                     .cover(in.upper_in->span(cy + 1));
+    for (int w = std::max(rows.first - 1, 0); w < rows.end; ++w) {
       // Cube cx has corners at x = cx, cx + 1 of the four rows: it is cut by
       // the surface when some of those bits are set and not all.
       const std::uint64_t any = l0[w] | l1[w] | u0[w] | u1[w];
@@ -183,25 +182,20 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
         // Stage 5: hand over the loops.
         for (int l = 0; l < entry.loop_count; ++l) {
           if ((entry.loop_has_center >> l) & 1) {
-            Vec3 center;
-            const int n = entry.loop_begin[l + 1] - entry.loop_begin[l];
-            for (int i = entry.loop_begin[l]; i < entry.loop_begin[l + 1]; ++i) {
-              const Vec3& p = vertex[entry.loop_edges[i]];
-              center.x += p.x;
-              center.y += p.y;
-              center.z += p.z;
-            }
-            vertex[CaseEntry::kLoopCenter] = {center.x / n, center.y / n, center.z / n};
-            if constexpr (derivative) {
-              Vec3 d;
+            // The centre is the mean of the loop's vertices, and moves with their mean.
+            auto set_loop_mean = [&](std::array<Vec3, 13>& v) {
+              Vec3 sum;
+              const int n = entry.loop_begin[l + 1] - entry.loop_begin[l];
               for (int i = entry.loop_begin[l]; i < entry.loop_begin[l + 1]; ++i) {
-                const Vec3& q = dvertex[entry.loop_edges[i]];
-                d.x += q.x;
-                d.y += q.y;
-                d.z += q.z;
+                const Vec3& p = v[entry.loop_edges[i]];
+                sum.x += p.x;
+                sum.y += p.y;
+                sum.z += p.z;
               }
-              dvertex[CaseEntry::kLoopCenter] = {d.x / n, d.y / n, d.z / n};
-            }
+              v[CaseEntry::kLoopCenter] = {sum.x / n, sum.y / n, sum.z / n};
+            };
+            set_loop_mean(vertex);
+            if constexpr (derivative) set_loop_mean(dvertex);
           }
           on_loop(CubeLoop{cx, cy, &entry, l, &vertex, derivative ? &dvertex : nullptr});
         }

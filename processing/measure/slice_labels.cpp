@@ -67,7 +67,7 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
     const std::uint64_t* bits = mask.row(y);
     const SliceMask::Span span = mask.span(y);
     out.runs.push_back({0, 0});
-    if (span.first == span.end) continue;  // all out: the one run
+    if (span.empty()) continue;  // all out: the one run
     int x = next_bit(bits, span.first << 6, pw, true);
     bool in = true;
     while (x < pw) {
@@ -98,12 +98,9 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
     const std::uint64_t* lo = mask.row(y);
     // Both rows are 0 outside their spans: only the words of the spans, and
     // the word after them (its bit 0 pairs with their bit 63), hold blocks.
-    const SliceMask::Span su = mask.span(y - 1), sl = mask.span(y);
-    const bool eu = su.first == su.end, el = sl.first == sl.end;
-    if (eu && el) continue;
-    const int first = eu ? sl.first : el ? su.first : std::min(su.first, sl.first);
-    const int end = std::min(words, 1 + (eu ? sl.end : el ? su.end : std::max(su.end, sl.end)));
-    for (int w = first; w < end; ++w) {
+    const SliceMask::Span rows = mask.span(y - 1).cover(mask.span(y));
+    if (rows.empty()) continue;
+    for (int w = rows.first; w < std::min(words, rows.end + 1); ++w) {
       const std::uint64_t u = up[w], l = lo[w];
       const std::uint64_t u1 = (u << 1) | (w ? up[w - 1] >> 63 : 0);  // bit x = up[x - 1]
       const std::uint64_t l1 = (l << 1) | (w ? lo[w - 1] >> 63 : 0);

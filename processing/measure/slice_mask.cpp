@@ -264,7 +264,7 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
       }
     }
     spans_[std::size_t(y) + 1] = assemble_row(words, chunks, tail, none_in);
-    any_ = any_ || spans_[std::size_t(y) + 1].first < spans_[std::size_t(y) + 1].end;
+    any_ = any_ || !spans_[std::size_t(y) + 1].empty();
   }
   if (range) *range = s.type == SliceSamples::Type::U8 ? bytes.result() : wide;
 }

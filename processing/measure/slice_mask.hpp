@@ -20,6 +20,13 @@ class SliceMask {
   // end when it has none), so the stages can skip the empty rest of a row.
   struct Span {
     int first = 0, end = 0;
+    bool empty() const { return first >= end; }
+    // The smallest span holding both (an empty one adds nothing).
+    Span cover(Span other) const {
+      if (other.empty()) return *this;
+      if (empty()) return other;
+      return {first < other.first ? first : other.first, end > other.end ? end : other.end};
+    }
   };
 
   // Classifies samples (not virtual) against iso; reuses this mask's storage.
