@@ -9,6 +9,7 @@ add_library(pinhole_processing
   measure/streaming_measurer.cpp
   measure/worker_pool.cpp
   runtime/heap_policy.cpp
+  runtime/spill_store.cpp
   mesh/mesh_files.cpp
   mesh/surface_mesh.cpp
   threshold/estimate_iso.cpp

@@ -2,6 +2,7 @@
 // and the same report schema as a live scan.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -20,6 +21,24 @@
 namespace pinhole::cli {
 
 namespace {
+
+// The slices an auto iso waits for are in the file already: the measurer
+// keeps none of them and reads each back from the file (memory: a few planes,
+// however deep the stack).
+class StackFileStore final : public processing::SliceStore {
+ public:
+  StackFileStore(acquisition::StackReader& reader, int channel) : reader_(reader), channel_(channel) {}
+  void keep(int, const processing::SliceView&) override {}
+  void load(int k, void* out, std::size_t bytes) override {
+    const drivers::Frame plane = reader_.read_plane(channel_, k);
+    if (plane.pixels.size() != bytes) throw std::runtime_error("plane " + std::to_string(k) + " changed size on a second read");
+    std::memcpy(out, plane.pixels.data(), bytes);
+  }
+
+ private:
+  acquisition::StackReader& reader_;
+  int channel_;
+};
 
 struct MeasureArgs {
   std::string stack;
@@ -194,7 +213,8 @@ int measure(const MeasureArgs& args) {
   const std::vector<double> levels = iso_levels(args.iso);
   if (levels.size() > 1 && !args.mesh.empty()) throw BadInput("--mesh needs a single --iso level");
   // The first level is the report's; the others come from the same pass over the file.
-  processing::StreamingMeasurer measurer(grid, settings);
+  processing::StreamingMeasurer measurer(
+      grid, settings, settings.iso ? nullptr : std::make_unique<StackFileStore>(reader, c));
   std::optional<processing::IsoSeriesMeasurer> others;
   if (levels.size() > 1) others.emplace(grid, settings, std::vector<double>(levels.begin() + 1, levels.end()));
   for (int z = 0; z < info.size_z; ++z) {

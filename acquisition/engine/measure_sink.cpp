@@ -27,6 +27,14 @@ processing::MeasureSettings full_settings(const ScanPlan& plan, int channel_inde
   return settings;
 }
 
+// Only a level that waits for the whole stack needs the store: a multi-pass
+// plan's comes from pass 1, whose frames the full grid needs in memory anyway.
+std::unique_ptr<processing::SliceStore> spill_store_for(const processing::MeasureSettings& settings,
+                                                         const std::filesystem::path& directory) {
+  if (settings.iso || settings.auto_iso_stride > 1 || directory.empty()) return nullptr;
+  return processing::make_spill_store(directory);
+}
+
 // The coarse result is a preview: it never keeps a mesh.
 processing::MeasureSettings coarse_settings(processing::MeasureSettings settings) {
   settings.keep_mesh = false;
@@ -42,13 +50,15 @@ processing::Grid MeasureSink::grid_of(const ScanPlan& plan, double pixel_x_um, d
 }
 
 MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um,
-                         double pixel_y_um, ResultCallback on_result)
+                         double pixel_y_um, ResultCallback on_result,
+                         const std::filesystem::path& spill_directory)
     : channel_(plan.channels.at(channel_index).name),
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
       settings_(full_settings(plan, channel_index)),
       on_result_(std::move(on_result)),
-      full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_) {
+      full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_,
+            spill_store_for(settings_, spill_directory)) {
   if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
                              coarse_settings(plan.channels[channel_index].measure_settings));

@@ -4,6 +4,8 @@
 // scale) and keeps a compact copy of its pixels, prefiltered (2-D median) if
 // asked: everything downstream, the auto iso included, sees the filtered data.
 // Or it keeps the caller's pixels themselves, with their owner, when handed one.
+// A slice that must wait for an auto iso goes to the SliceStore instead, when
+// there is one, and is read back once the level is known.
 // Stage B - slice preparation, once the iso-level is known and a slab needs the
 // slice: the pixels, read as if padded by one background pixel all round
 // (slice_samples.hpp), are classified into a bit mask (in = value >= iso,
@@ -119,6 +121,7 @@ struct SliceRecord {
   std::shared_ptr<const void> owner;
   const void* shared_pixels = nullptr;
   bool range_pending = false;  // its classification finds the range
+  bool in_store = false;       // held for the auto iso in the SliceStore, not here
   bool usable = false;         // final (3-D prefilter done) and handed to stage B
   const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
   const std::uint16_t* pixels16() const { return shared_pixels ? static_cast<const std::uint16_t*>(shared_pixels) : raw16.data(); }
@@ -222,7 +225,10 @@ struct StreamingMeasurer::Impl {
   };
   std::optional<Roughness> roughness;
 
-  Impl(Grid g, MeasureSettings s) : grid(g), settings(std::move(s)) {
+  // Where slices held for the auto iso wait (slice_store.hpp); null: here.
+  std::unique_ptr<SliceStore> store;
+  Impl(Grid g, MeasureSettings s, std::unique_ptr<SliceStore> held)
+      : grid(g), settings(std::move(s)), store(std::move(held)) {
     if (grid.width < 1 || grid.height < 1) {
       bad_input("grid must be at least 1x1 pixels (got ", grid.width, "x", grid.height, ")");
     }
@@ -382,6 +388,12 @@ struct StreamingMeasurer::Impl {
 
     if (k % settings.auto_iso_stride == 0) ++samples_received;
     const bool resolving = !iso && samples_received == samples_total();
+    if (!iso && !resolving && store) {
+      // Held until the level is known: in the store, read back then.
+      store->keep(k, v);
+      rec.in_store = true;
+      drop_pixels(rec);
+    }
     if (resolving) resolve_auto_iso();
     if (!iso) return;
     // Hand the slice downstream: to stage B, or to the 3-D prefilter, whose
@@ -396,8 +408,11 @@ struct StreamingMeasurer::Impl {
       feed(k);
     } else {
       for (int j = 0; j < grid.depth; ++j) {
-        if (slices[j].present) feed(j);
+        if (!slices[j].present) continue;
+        if (slices[j].in_store) restore_from_store(j);
+        feed(j);
       }
+      store.reset();  // nothing waits for the level any more (a spill file goes now)
     }
     if (complete_now()) {
       for (int s = -1; s < grid.depth; ++s) {
@@ -475,6 +490,42 @@ struct StreamingMeasurer::Impl {
   // Slices the auto iso is estimated from: grid indices 0, stride, 2 stride, ...
   int samples_total() const { return (grid.depth + settings.auto_iso_stride - 1) / settings.auto_iso_stride; }
 
+  // Slice k's samples as kept (after a 2-D median): here, or read back from
+  // the store into a buffer of their own.
+  ReadSlice held_samples(int k) const {
+    const SliceRecord& rec = slices[k];
+    if (!rec.in_store) return {SliceView{grid.width, grid.height, bits, rec.pixels(bits), 0}, nullptr};
+    const std::size_t n = std::size_t(grid.width) * grid.height, bytes = n * std::size_t(bits / 8);
+    auto buffer = std::make_shared<std::vector<std::uint8_t>>(bytes);
+    store->load(k, buffer->data(), bytes);
+    if (settings.prefilter == Prefilter::Median2D) {
+      auto filtered = std::make_shared<std::vector<std::uint8_t>>(bytes);
+      if (bits == 8) {
+        median_3x3(buffer->data(), filtered->data(), grid.width, grid.height);
+      } else {
+        median_3x3(reinterpret_cast<const std::uint16_t*>(buffer->data()),
+                   reinterpret_cast<std::uint16_t*>(filtered->data()), grid.width, grid.height);
+      }
+      buffer = std::move(filtered);
+    }
+    return {SliceView{grid.width, grid.height, bits, buffer->data(), 0}, buffer};
+  }
+  // Slice k back from the store, kept as push() keeps a copy.
+  void restore_from_store(int k) {
+    SliceRecord& rec = slices[k];
+    const std::size_t bytes = std::size_t(grid.width) * grid.height * std::size_t(bits / 8);
+    store_buffer.resize(bytes);
+    store->load(k, store_buffer.data(), bytes);
+    const SliceView v{grid.width, grid.height, bits, store_buffer.data(), 0};
+    if (bits == 8) {
+      copy_in(v, rec.raw8, spare8);
+    } else {
+      copy_in(v, rec.raw16, spare16);
+    }
+    rec.in_store = false;
+  }
+  std::vector<std::uint8_t> store_buffer;  // restore_from_store()'s
+
   // gaussian-3d: hands slice k to the smoother (its raw copy is no longer
   // needed) and collects the slices this made ready (advance() takes them).
   void smooth(int k, std::vector<int>& usable) {
@@ -497,12 +548,9 @@ struct StreamingMeasurer::Impl {
   // by default) once they are all present, so that it is the same for every
   // arrival order (correctness over latency: slices are held until then).
   void resolve_auto_iso() {
-    std::vector<SliceView> views;
-    for (int k = 0; k < grid.depth; k += settings.auto_iso_stride) {
-      const SliceRecord& r = slices[k];
-      views.push_back(SliceView{grid.width, grid.height, bits, r.pixels(bits), 0});
-    }
-    iso_estimate = estimate_iso(views, plateau_reach_z());
+    const int stride = settings.auto_iso_stride;
+    iso_estimate = estimate_iso(
+        samples_total(), [&](int j) { return held_samples(j * stride); }, plateau_reach_z());
     // An invalid estimate (no contrast) still gives a level: above the data,
     // so the result is an empty, flagged one.
     iso = iso_estimate->valid ? iso_estimate->iso : data_max + 1.0;
@@ -603,7 +651,8 @@ struct StreamingMeasurer::Impl {
     for (int j = 0; j < n; ++j) {
       const SliceRecord& r = slices[std::size_t(j) * stride];
       std::vector<float> values = sm.buffer(plane);
-      restore_clipped(*iso_estimate, bits, r.pixels(bits), grid.width, grid.height, values.data());
+      const ReadSlice samples = held_samples(j * stride);
+      restore_clipped(*iso_estimate, bits, samples.view.data, grid.width, grid.height, values.data());
       for (int f : sm.add(j, r.z_um, std::move(values))) {
         std::vector<float> smoothed = sm.take(f);  // finishes it: its z variance is known after
         std::vector<float> spare = acc.add(slices[std::size_t(f) * stride].z_um, sm.variance_z_um2(f), std::move(smoothed));
@@ -1513,8 +1562,8 @@ struct StreamingMeasurer::Impl {
   }
 };
 
-StreamingMeasurer::StreamingMeasurer(Grid grid, MeasureSettings settings)
-    : impl_(std::make_unique<Impl>(grid, std::move(settings))) {}
+StreamingMeasurer::StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store)
+    : impl_(std::make_unique<Impl>(grid, std::move(settings), std::move(store))) {}
 StreamingMeasurer::~StreamingMeasurer() = default;
 StreamingMeasurer::StreamingMeasurer(StreamingMeasurer&&) noexcept = default;
 StreamingMeasurer& StreamingMeasurer::operator=(StreamingMeasurer&&) noexcept = default;

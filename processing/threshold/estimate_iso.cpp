@@ -225,25 +225,42 @@ std::size_t otsu(const Histogram& h) {
 }  // namespace
 
 IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
+  return estimate_iso(int(slices.size()), [&](int z) { return ReadSlice{slices[std::size_t(z)], nullptr}; },
+                      reach_z);
+}
+
+IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int reach_z) {
   IsoEstimate est;
-  if (slices.empty()) {
+  if (d <= 0) {
     est.note = "no slices";
     return est;
   }
-  const int w = slices[0].width, h = slices[0].height, bits = slices[0].bits;
-  for (const SliceView& s : slices) {
+  // A slice as tightly packed samples (a strided view copied), with what
+  // keeps it alive; every slice checked against the first.
+  struct Loaded {
+    ReadSlice slice;
+    std::vector<std::vector<std::uint8_t>> packed;
+    mc::SliceSamples samples;
+  };
+  int w = 0, h = 0, bits = 0;
+  auto load = [&](int z, Loaded& out) {
+    out.slice = read(z);
+    const SliceView& s = out.slice.view;
+    if (bits == 0) w = s.width, h = s.height, bits = s.bits;
     if (s.width != w || s.height != h || s.bits != bits || !s.data || (bits != 8 && bits != 16)) {
       throw std::invalid_argument("estimate_iso: slices must share size and bit depth (8 or 16)");
     }
+    out.packed.clear();
+    out.samples = tight_samples(s, out.packed);
+  };
+  Histogram all;
+  for (int z = 0; z < d; ++z) {
+    Loaded l;
+    load(z, l);
+    if (z == 0) all.assign(bits == 8 ? 256 : 65536, 0);
+    add_to_histogram(l.samples, all);
   }
-  const std::size_t levels = bits == 8 ? 256 : 65536;
-  // The slices as tightly packed samples (a strided view is copied once).
-  std::vector<std::vector<std::uint8_t>> packed;
-  std::vector<mc::SliceSamples> samples;
-  for (const SliceView& s : slices) samples.push_back(tight_samples(s, packed));
-
-  Histogram all(levels, 0);
-  for (const mc::SliceSamples& s : samples) add_to_histogram(s, all);
+  const std::size_t levels = all.size();
   const std::size_t split = otsu(all);
   est.split = double(split);
   if (split == 0) {
@@ -292,12 +309,20 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
   // background: none of it bright.
   Histogram plateau_h(levels, 0), background_h(levels, 0), near_h(levels, 0);
   std::uint64_t plateau_n = 0, background_n = 0, near_n = 0;
-  const int d = int(samples.size());
   const int r = std::max(1, reach_z), ring = 2 * r + 1;
   std::vector<PlaneMasks> masks(static_cast<std::size_t>(ring));
-  for (int z = 0; z < std::min(d, r + 1); ++z) plane_masks(samples[z], masks[z % ring]);
+  // Slices z .. z + r: the masks reach r ahead of the values they select.
+  std::vector<Loaded> values(static_cast<std::size_t>(r + 1));
+  auto at = [&](int z) -> const mc::SliceSamples& { return values[std::size_t(z % (r + 1))].samples; };
+  for (int z = 0; z < std::min(d, r + 1); ++z) {
+    load(z, values[std::size_t(z % (r + 1))]);
+    plane_masks(at(z), masks[z % ring]);
+  }
   for (int z = 0; z < d; ++z) {
-    if (z + r < d) plane_masks(samples[z + r], masks[(z + r) % ring]);
+    if (z + r < d) {
+      if (z > 0) load(z + r, values[std::size_t((z + r) % (r + 1))]);  // in the place of z - 1
+      plane_masks(at(z + r), masks[(z + r) % ring]);
+    }
     for (int y = 1; y <= h; ++y) {
       for (int i = 0; i < words; ++i) {
         std::uint64_t deep_in = real[i], far_out = real[i];
@@ -309,10 +334,10 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
           deep_in &= zz == z ? m.ring_bright[at] : m.all_bright[at];
           far_out &= ~m.any_bright[at];
         }
-        plateau_n += add_bits_to_histogram(samples[z], y, i, deep_in, plateau_h);
+        plateau_n += add_bits_to_histogram(at(z), y, i, deep_in, plateau_h);
         // Most voxels are background: count the few that are not, and
         // subtract them from the histogram of all voxels below.
-        near_n += add_bits_to_histogram(samples[z], y, i, real[i] & ~far_out, near_h);
+        near_n += add_bits_to_histogram(at(z), y, i, real[i] & ~far_out, near_h);
       }
     }
   }

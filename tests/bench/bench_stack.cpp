@@ -76,8 +76,9 @@ void push_slice(processing::StreamingMeasurer& m, const BenchStack& stack, int k
 
 processing::MeasurementResult measure(const BenchStack& stack,
                                       const processing::MeasureSettings& settings,
-                                      const std::vector<int>& order, Intake intake) {
-  processing::StreamingMeasurer m(stack.grid, settings);
+                                      const std::vector<int>& order, Intake intake,
+                                      std::unique_ptr<processing::SliceStore> store) {
+  processing::StreamingMeasurer m(stack.grid, settings, std::move(store));
   if (order.empty()) {
     for (int k = 0; k < stack.grid.depth; ++k) push_slice(m, stack, k, intake);
   } else {

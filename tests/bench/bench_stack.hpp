@@ -48,12 +48,14 @@ enum class Intake { Copy, Shared };
 // Pushes slice k of the stack into m, as intake says.
 void push_slice(processing::StreamingMeasurer& m, const BenchStack& stack, int k, Intake intake);
 
-// One complete measurement: construct, push every slice (in `order` of grid
-// indices, or 0..depth-1 when empty), result().
+// One complete measurement: construct (with `store` for the slices an auto
+// iso holds, processing/slice_store.hpp), push every slice (in `order` of
+// grid indices, or 0..depth-1 when empty), result().
 processing::MeasurementResult measure(const BenchStack& stack,
                                       const processing::MeasureSettings& settings,
                                       const std::vector<int>& order = {},
-                                      Intake intake = Intake::Copy);
+                                      Intake intake = Intake::Copy,
+                                      std::unique_ptr<processing::SliceStore> store = nullptr);
 
 // Grid indices in the order a dual-pass scan delivers them: 0, 2, 4, ..., then 1, 3, 5, ...
 std::vector<int> dual_pass_order(int depth);

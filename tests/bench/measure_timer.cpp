@@ -20,6 +20,9 @@
 // --recommended X,Y,Z times the recommended pipeline instead of the peers'
 // raw one: auto iso, gaussian-3d, blur_sigma_um = X,Y,Z (the PSF's sigmas,
 // um); --auto-iso-stride N with it (1 by default: the whole stack).
+// --paired-spill DIR pairs each warm run, the same way, with one whose auto
+// iso holds its slices in a spill store in DIR (processing/slice_store.hpp):
+// what the store costs a single-pass scan's measurement after its last frame.
 
 #include <array>
 #include <chrono>
@@ -49,7 +52,7 @@ int main(int argc, char** argv) {
   pinhole::processing::keep_freed_heap_for_reuse();  // as pinhole and pinholed do
   if (argc < 2) {
     std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--paired-threads N] "
-                 "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N]\n");
+                 "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N] [--paired-spill DIR]\n");
     return 2;
   }
   std::optional<double> iso;
@@ -59,6 +62,7 @@ int main(int argc, char** argv) {
   pinhole::bench::Intake intake = pinhole::bench::Intake::Copy;
   std::optional<std::array<double, 3>> recommended_blur;
   int auto_iso_stride = 1;
+  std::string spill_dir;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
       recommended_blur = b;
     } else if (!std::strcmp(argv[i], "--auto-iso-stride")) auto_iso_stride = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--paired-threads")) paired_threads = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--paired-spill")) spill_dir = argv[i + 1];
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "copy")) intake = pinhole::bench::Intake::Copy;
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "shared")) intake = pinhole::bench::Intake::Shared;
     else {
@@ -104,10 +109,11 @@ int main(int argc, char** argv) {
     nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
     pinhole::processing::MeasurementResult result;
   };
-  auto time_one = [&](const pinhole::processing::MeasureSettings& with, Timings& t) {
+  auto time_one = [&](const pinhole::processing::MeasureSettings& with, Timings& t, bool spill) {
     const double c0 = thread_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
-    t.result = pinhole::bench::measure(stack, with, {}, intake);
+    t.result = pinhole::bench::measure(stack, with, {}, intake,
+                                       spill ? pinhole::processing::make_spill_store(spill_dir) : nullptr);
     t.wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     t.cpu.push_back(thread_cpu_s() - c0);
   };
@@ -121,13 +127,14 @@ int main(int argc, char** argv) {
     return std::pair{volume, area};
   };
   pinhole::processing::MeasureSettings paired = settings;
-  paired.threads = paired_threads;
+  if (paired_threads > 0) paired.threads = paired_threads;
+  const bool spill = !spill_dir.empty();
   Timings main_runs, paired_runs;
   for (int r = 0; r < 1 + repeat; ++r) {
-    const bool pair = paired_threads > 0 && r > 0;
-    if (pair && r % 2 == 0) time_one(paired, paired_runs);
-    time_one(settings, main_runs);
-    if (pair && r % 2 == 1) time_one(paired, paired_runs);
+    const bool pair = (paired_threads > 0 || spill) && r > 0;
+    if (pair && r % 2 == 0) time_one(paired, paired_runs, spill);
+    time_one(settings, main_runs, false);
+    if (pair && r % 2 == 1) time_one(paired, paired_runs, spill);
   }
   const auto& wall = main_runs.wall;
   const auto& cpu = main_runs.cpu;
@@ -140,9 +147,10 @@ int main(int argc, char** argv) {
   out["area_um2"] = area;
   out["objects"] = main_runs.result.objects.size();
   out["result_iso"] = main_runs.result.iso;
-  if (paired_threads > 0) {
+  if (paired_threads > 0 || spill) {
     const auto [paired_volume, paired_area] = totals(paired_runs.result);
-    out["paired_threads"] = paired_threads;
+    out["paired_threads"] = paired.threads;
+    out["paired_spill"] = spill;
     out["paired_warm_s"] = paired_runs.wall;
     out["paired_warm_cpu_s"] = paired_runs.cpu;
     out["paired_volume_um3"] = paired_volume;

@@ -6,10 +6,13 @@
 // result, counted exactly by counting_allocator.cpp. Fixed (half-maximum)
 // iso as in a plan with a number, and auto iso as in the demo plan; slices
 // copied by push() or shared with it (as the engine hands over its frames:
-// then what an auto iso holds is the input itself, not a copy of it).
+// then what an auto iso holds is the input itself, not a copy of it), and
+// auto iso with the held slices in a spill store (`/spilled`: as a
+// single-pass scan runs it; the store's file is on disk, not counted).
 
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
 #include <string>
 
 #include "bench_stack.hpp"
@@ -22,7 +25,7 @@ using pinhole::processing::Prefilter;
 namespace heap = pinhole::bench::heap;
 
 void run(benchmark::State& state, const std::string& stack_name, Prefilter prefilter,
-         bool auto_iso, pinhole::bench::Intake intake) {
+         bool auto_iso, pinhole::bench::Intake intake, bool spilled = false) {
   const auto& stack = pinhole::bench::cached_stack(stack_name);
   MeasureSettings settings;
   settings.prefilter = prefilter;
@@ -41,7 +44,9 @@ void run(benchmark::State& state, const std::string& stack_name, Prefilter prefi
     const std::size_t baseline = heap::live_bytes();
     const std::size_t calls = heap::allocations();
     {
-      const auto result = pinhole::bench::measure(stack, settings, {}, intake);
+      const auto result = pinhole::bench::measure(
+          stack, settings, {}, intake,
+          spilled ? pinhole::processing::make_spill_store(std::filesystem::temp_directory_path()) : nullptr);
       benchmark::DoNotOptimize(result.objects.data());
     }
     peak_mb = double(heap::peak_bytes() - baseline) / (1024.0 * 1024.0);
@@ -66,6 +71,11 @@ const bool registered = [] {
           })->Unit(benchmark::kMillisecond)->Iterations(1);
         }
       }
+      const std::string spilled = std::string("BM_MeasurerMemory/") + stack + "/" +
+                                  std::string(pinhole::processing::to_string(f)) + "/auto-iso/spilled";
+      benchmark::RegisterBenchmark(spilled.c_str(), [=](benchmark::State& st) {
+        run(st, stack, f, true, pinhole::bench::Intake::Shared, true);
+      })->Unit(benchmark::kMillisecond)->Iterations(1);
     }
   }
   return true;

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <memory>
 #include <random>
 
 #include "support/measure_phantom.hpp"
@@ -217,6 +219,44 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
     ++compared;
   }
   EXPECT_GE(compared, 12);  // most stacks have both classes
+}
+
+// Read one slice at a time (a stack held in a SliceStore): the same bits as
+// the whole stack at once, each slice read twice, and no more than
+// reach_z + 1 of them alive at once (each read's owner counts itself).
+TEST(EstimateIso, SlicesReadOneAtATimeGiveTheSameEstimate) {
+  testing::PhantomSpec spec;
+  spec.width = spec.height = 44;
+  spec.depth = 30;
+  spec.psf_sigma_xy_um = 0.1;
+  spec.psf_sigma_z_um = 0.3;
+  spec.photons_at_plateau = 20;  // clipped plateau voxels: the clip model too
+  spec.excess_noise_factor = 1.2;
+  const auto ph = testing::render(spec, {ball(2.6)});
+  for (int reach : {1, 2, 3}) {
+    SCOPED_TRACE("reach_z " + std::to_string(reach));
+    const IsoEstimate whole = estimate_iso(views(ph), reach);
+    int reads = 0, alive = 0, most_alive = 0;
+    const IsoEstimate one_by_one = estimate_iso(
+        ph.grid.depth,
+        [&](int z) {
+          ++reads;
+          most_alive = std::max(most_alive, ++alive);
+          std::shared_ptr<const void> owner(nullptr, [&](const void*) { --alive; });
+          return ReadSlice{testing::view_of(ph, z), owner};
+        },
+        reach);
+    EXPECT_EQ(reads, 2 * ph.grid.depth);
+    EXPECT_LE(most_alive, reach + 2);  // the one being read, and reach + 1 kept
+    for (double IsoEstimate::*field : {&IsoEstimate::iso, &IsoEstimate::background, &IsoEstimate::plateau,
+                                        &IsoEstimate::split, &IsoEstimate::background_mean,
+                                        &IsoEstimate::clipped_mean, &IsoEstimate::plateau_mean,
+                                        &IsoEstimate::background_variance, &IsoEstimate::plateau_variance}) {
+      EXPECT_EQ(std::memcmp(&(whole.*field), &(one_by_one.*field), sizeof(double)), 0);
+    }
+    EXPECT_NE(whole.clipped_mean, 255.0);  // the clip model was exercised
+    EXPECT_EQ(whole.clip_table_value, one_by_one.clip_table_value);
+  }
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // The measurer's parallel mode (MeasureSettings::threads): the same bits as
 // one thread for every prefilter, iso mode, arrival order, thread count and
-// intake (slices copied or shared); final when the last push returns; live
-// snapshots; shared slices let go of; bad thread counts.
+// intake (slices copied or shared, or held for the auto iso in a SliceStore);
+// final when the last push returns; live snapshots; shared slices let go of;
+// bad thread counts.
 
 #include <gtest/gtest.h>
 
@@ -24,8 +25,11 @@ using testing::PhantomSpec;
 
 // Several objects of different sizes, one cut by the border, one hollow
 // (a cavity): every kind of join, shell and border the assembly has.
-Phantom field() {
+// photons > 0: photon noise (clipped at the top of the range in 8 bits).
+Phantom field(int bits = 8, double photons = 0) {
   PhantomSpec spec;
+  spec.bits = bits;
+  spec.photons_at_plateau = photons;
   spec.width = 56;
   spec.height = 48;
   spec.depth = 36;
@@ -97,9 +101,9 @@ void push(StreamingMeasurer& m, const Phantom& ph, int k, Intake intake) {
 }
 
 Measured measure_all(const Phantom& ph, MeasureSettings settings, const std::vector<int>& order,
-                     Intake intake = Intake::Copy) {
+                     Intake intake = Intake::Copy, std::unique_ptr<SliceStore> store = nullptr) {
   settings.keep_mesh = true;
-  StreamingMeasurer m(ph.grid, settings);
+  StreamingMeasurer m(ph.grid, settings, std::move(store));
   for (int k : order) push(m, ph, k, intake);
   // Final the moment the last push returns: nothing left to wait for.
   EXPECT_TRUE(m.complete());
@@ -188,6 +192,78 @@ TEST(ParallelMeasure, EveryThreadCountGivesTheSameBitsAsOneThread) {
       }
     }
     expect_same_bits(serial, measure_all(ph, settings, orders[3], Intake::Shared));
+  }
+}
+
+// A spill store that counts what passes through it: a test of the store
+// cannot pass with the store left out.
+class CountingStore final : public SliceStore {
+ public:
+  CountingStore(int& keeps, int& loads) : inner_(make_spill_store(::testing::TempDir())), keeps_(keeps), loads_(loads) {}
+  void keep(int k, const SliceView& slice) override {
+    ++keeps_;
+    inner_->keep(k, slice);
+  }
+  void load(int k, void* out, std::size_t bytes) override {
+    ++loads_;
+    inner_->load(k, out, bytes);
+  }
+
+ private:
+  std::unique_ptr<SliceStore> inner_;
+  int &keeps_, &loads_;
+};
+
+void expect_the_same_bits_with_a_store(const Phantom& ph) {
+  const auto orders = arrival_orders(ph.grid.depth);
+  std::vector<MeasureSettings> pipelines = every_pipeline(ph);
+  for (Prefilter prefilter : {Prefilter::None, Prefilter::Median2D, Prefilter::Median3D}) {
+    MeasureSettings plain_auto;  // the level's own passes over the store without a smoother
+    plain_auto.prefilter = prefilter;
+    pipelines.push_back(plain_auto);
+  }
+  for (const MeasureSettings& settings : pipelines) {
+    SCOPED_TRACE(to_string(settings));
+    const Measured in_memory = measure_all(ph, settings, orders[0]);
+    for (int threads : {1, 2}) {
+      MeasureSettings s = settings;
+      s.threads = threads;
+      for (std::size_t o = 0; o < orders.size(); ++o) {
+        for (Intake intake : {Intake::Copy, Intake::Shared}) {
+          SCOPED_TRACE("threads " + std::to_string(threads) + ", order " + std::to_string(o) +
+                       (intake == Intake::Shared ? ", shared slices" : ", copied slices"));
+          int keeps = 0, loads = 0;
+          expect_same_bits(in_memory,
+                           measure_all(ph, s, orders[o], intake, std::make_unique<CountingStore>(keeps, loads)));
+          if (settings.iso) {
+            EXPECT_EQ(keeps, 0);  // nothing waits for a numeric level
+          } else {
+            // Every slice before the level resolves; each read back once
+            // to be measured, and sample slices more for the level.
+            EXPECT_GT(keeps, 0);
+            EXPECT_GE(loads, keeps);
+            if (o == 0 && settings.auto_iso_stride == 1) {
+              EXPECT_EQ(keeps, ph.grid.depth - 1);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(ParallelMeasure, SlicesHeldInAStoreGiveTheSameBits) {
+  {
+    SCOPED_TRACE("noise-free, 8 bits");
+    expect_the_same_bits_with_a_store(field());
+  }
+  {
+    SCOPED_TRACE("20 photons, 8 bits (clipped plateau voxels)");
+    expect_the_same_bits_with_a_store(field(8, 20));
+  }
+  {
+    SCOPED_TRACE("200 photons, 16 bits");
+    expect_the_same_bits_with_a_store(field(16, 200));
   }
 }
 

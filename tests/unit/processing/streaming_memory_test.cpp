@@ -42,16 +42,17 @@ namespace pinhole::processing {
 namespace {
 
 // A bright column through the whole stack: one object open from first slice to last.
-long long peak_while_measuring(int depth, Prefilter prefilter) {
+// auto_iso: iso auto; spill: that too, the slices held for it in a spill store.
+long long peak_while_measuring(int depth, Prefilter prefilter, bool spill = false, bool auto_iso = false) {
   constexpr int kW = 96, kH = 80;
   std::vector<std::uint8_t> slice(kW * kH, 10);
   for (int y = 30; y < 50; ++y) {
     for (int x = 40; x < 60; ++x) slice[y * kW + x] = 250;
   }
   MeasureSettings s;
-  s.iso = 130;
+  if (!spill && !auto_iso) s.iso = 130;
   s.prefilter = prefilter;
-  StreamingMeasurer m(Grid{kW, kH, depth, 0.2, 0.2}, s);
+  StreamingMeasurer m(Grid{kW, kH, depth, 0.2, 0.2}, s, spill ? make_spill_store(::testing::TempDir()) : nullptr);
   const long long before = live_bytes.load();
   peak_bytes = before;
   for (int k = 0; k < depth; ++k) m.push(k, 0.25 * k, SliceView{kW, kH, 8, slice.data(), 0});
@@ -71,6 +72,21 @@ TEST(StreamingMemory, HeldMemoryDoesNotGrowWithTheNumberOfSlices) {
     // left behind would be 7.7 KB (8-bit) or 31 KB (float) a slice on top.
     const long long per_slab_allowance = 2000;
     EXPECT_LT(long_stack - short_stack, 360 * per_slab_allowance) << short_stack << " -> " << long_stack;
+  }
+}
+
+// iso auto in a single pass: the level needs the last slice, so every slice
+// waits for it - in the store, not in memory.
+TEST(StreamingMemory, SlicesHeldForTheAutoIsoInAStoreDoNotGrowMemory) {
+  for (Prefilter prefilter : {Prefilter::None, Prefilter::Median2D, Prefilter::Gaussian3D}) {
+    SCOPED_TRACE(std::string(to_string(prefilter)));
+    const long long short_stack = peak_while_measuring(40, prefilter, true);
+    const long long long_stack = peak_while_measuring(400, prefilter, true);
+    EXPECT_LT(long_stack - short_stack, 360 * 2000) << short_stack << " -> " << long_stack;
+    // Without the store, the 360 slices more wait in memory (7.7 KB each).
+    const long long held = peak_while_measuring(400, prefilter, false, true) -
+                           peak_while_measuring(40, prefilter, false, true);
+    EXPECT_GT(held, 360 * 7680) << "the measurement above would not see slices held in memory";
   }
 }
 

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <ostream>
 #include <span>
 #include <string>
@@ -68,6 +70,18 @@ void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int wi
 // (see above). Falls back to the medians of the two Otsu classes when no
 // voxel qualifies.
 IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z = 1);
+
+// One slice as estimate_iso's reader hands it over: the view, and whatever
+// keeps its pixels alive (empty when they outlive the estimate).
+struct ReadSlice {
+  SliceView view;
+  std::shared_ptr<const void> owner;
+};
+// The same estimate (the same bits) from `depth` slices read one at a time,
+// in z order, through read(z): every slice is read twice (its histogram, then
+// its neighbourhoods), and at most reach_z + 1 of them are kept at once, so a
+// stack held outside memory (slice_store.hpp) is estimated in a few slices.
+IsoEstimate estimate_iso(int depth, const std::function<ReadSlice(int)>& read, int reach_z = 1);
 
 std::ostream& operator<<(std::ostream& os, const IsoEstimate& estimate);
 

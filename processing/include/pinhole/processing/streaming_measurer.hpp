@@ -6,6 +6,7 @@
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/processing/slice.hpp"
+#include "pinhole/processing/slice_store.hpp"
 #include "pinhole/processing/surface_mesh.hpp"
 
 namespace pinhole::processing {
@@ -20,8 +21,10 @@ namespace pinhole::processing {
 class StreamingMeasurer {
  public:
   // Throws std::invalid_argument on an unusable grid or settings (depth < 2,
-  // non-positive pixel size, non-finite iso, ...).
-  StreamingMeasurer(Grid grid, MeasureSettings settings);
+  // non-positive pixel size, non-finite iso, ...). store: where the slices
+  // held for an auto iso wait (slice_store.hpp); without one, in memory. The
+  // numbers are the same bits either way.
+  StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store = nullptr);
   ~StreamingMeasurer();
   StreamingMeasurer(StreamingMeasurer&&) noexcept;
   StreamingMeasurer& operator=(StreamingMeasurer&&) noexcept;
@@ -29,7 +32,8 @@ class StreamingMeasurer {
   // grid_index in [0, depth); z_um = the exact z of that slice (stage
   // read-back), possibly non-uniform. Copies what it needs. Throws
   // std::invalid_argument on wrong size, bits mismatch, duplicate index, index
-  // out of range, non-finite z, or z not strictly increasing with grid index.
+  // out of range, non-finite z, or z not strictly increasing with grid index;
+  // std::runtime_error when the store fails (the measurer is then unusable).
   void push(int grid_index, double z_um, const SliceView& slice);
   // The same without the copy: keeps keep_alive, which owns slice.data, for
   // as long as it reads the pixels, which must not change meanwhile. (It

@@ -6,6 +6,7 @@
 // the moment the last frame of the channel lands.
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <mutex>
 #include <optional>
@@ -21,8 +22,12 @@ class MeasureSink final : public FrameSink {
   using ResultCallback = std::function<void(const std::string& channel, bool coarse,
                                             const processing::MeasurementResult&)>;
 
+  // spill_directory: where a single-pass scan with `iso: auto` keeps the
+  // frames that wait for the level (the level needs the last frame): an
+  // unlinked file there, gone once the level is known, instead of memory
+  // that grows with the slice count. Empty: in memory.
   MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um, double pixel_y_um,
-              ResultCallback on_result = {});
+              ResultCallback on_result = {}, const std::filesystem::path& spill_directory = {});
 
   std::string name() const override { return "measure:" + channel_; }
   void consume(const FramePtr& frame) override;

@@ -1,0 +1,39 @@
+#pragma once
+
+// Where a StreamingMeasurer keeps the slices it cannot measure yet.
+//
+// With `iso: auto` a slice can only be measured once the level is known, and
+// the level needs every sample slice (MeasureSettings::auto_iso_stride): in a
+// single-pass scan, every slice up to the last. Without a store they wait in
+// memory, so memory grows with the slice count. With one, the measurer hands
+// each such slice to the store as it arrives, keeps nothing of it, and reads
+// it back when the level resolves, one slice at a time in z order (the level's
+// own passes, then the measurement): its memory stays a few slices whatever
+// the slice count, and the numbers are the same bits as without a store.
+
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+
+#include "pinhole/processing/slice.hpp"
+
+namespace pinhole::processing {
+
+class SliceStore {
+ public:
+  virtual ~SliceStore() = default;
+  // Slice k as pushed (any row stride). Called at most once per slice, from
+  // the thread calling push(). Throws std::runtime_error when it cannot keep it.
+  virtual void keep(int k, const SliceView& slice) = 0;
+  // Slice k's samples back into out, tightly packed (width * height samples of
+  // the pushed bit depth: `bytes` of them). Throws std::runtime_error on failure.
+  virtual void load(int k, void* out, std::size_t bytes) = 0;
+};
+
+// A store on disk: one unlinked temporary file in `directory` (removed by the
+// system when the store goes, even after a crash), slice k at k times the slice
+// size. Throws std::runtime_error when the directory takes no file; a write
+// that finds the disk full says "disk full".
+std::unique_ptr<SliceStore> make_spill_store(const std::filesystem::path& directory);
+
+}  // namespace pinhole::processing
