@@ -27,11 +27,23 @@ processing::MeasureSettings full_settings(const ScanPlan& plan, int channel_inde
   return settings;
 }
 
-// Only a level that waits for the whole stack needs the store: a multi-pass
-// plan's comes from pass 1, whose frames the full grid needs in memory anyway.
-std::unique_ptr<processing::SliceStore> spill_store_for(const processing::MeasureSettings& settings,
+// Frames that wait in the measurer: a single pass with iso auto holds every
+// frame for the level; a multi-pass plan holds pass 1 for its neighbours from
+// pass 2. In a spill file they cost no memory. For the single pass that is
+// free (its whole measurement follows the last frame anyway); in a multi-pass
+// scan each pass-2 frame then brings a pass-1 frame back and prepares it, so
+// only pass 1s beyond this size go there.
+constexpr std::uint64_t kMultiPassHeldInMemoryBytes = std::uint64_t(256) << 20;
+
+std::unique_ptr<processing::SliceStore> spill_store_for(const ScanPlan& plan, int channel_index,
+                                                         const processing::MeasureSettings& settings,
                                                          const std::filesystem::path& directory) {
-  if (settings.iso || settings.auto_iso_stride > 1 || directory.empty()) return nullptr;
+  if (directory.empty()) return nullptr;
+  if (plan.passes.count == 1) return settings.iso ? nullptr : processing::make_spill_store(directory);
+  const auto& detector = plan.channels.at(channel_index).detector;
+  const std::uint64_t frame = std::uint64_t(detector.roi.width) * detector.roi.height *
+                              drivers::bytes_per_pixel(detector.format);
+  if (frame * std::uint64_t(coarse_slices(plan)) <= kMultiPassHeldInMemoryBytes) return nullptr;
   return processing::make_spill_store(directory);
 }
 
@@ -58,7 +70,7 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
       settings_(full_settings(plan, channel_index)),
       on_result_(std::move(on_result)),
       full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_,
-            spill_store_for(settings_, spill_directory)) {
+            spill_store_for(plan, channel_index, settings_, spill_directory)) {
   if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
                              coarse_settings(plan.channels[channel_index].measure_settings));

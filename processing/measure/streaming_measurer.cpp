@@ -388,8 +388,10 @@ struct StreamingMeasurer::Impl {
 
     if (k % settings.auto_iso_stride == 0) ++samples_received;
     const bool resolving = !iso && samples_received == samples_total();
-    if (!iso && !resolving && store) {
-      // Held until the level is known: in the store, read back then.
+    // With a store, a slice that would wait goes there: for the level, or,
+    // the level known, for a neighbour (pass 1 of a multi-pass scan). Read
+    // back when the level resolves and a neighbour is present.
+    if (store && !resolving && !complete_now() && (!iso || !neighbour_present(k))) {
       store->keep(k, v);
       rec.in_store = true;
       drop_pixels(rec);
@@ -399,22 +401,34 @@ struct StreamingMeasurer::Impl {
     // Hand the slice downstream: to stage B, or to the 3-D prefilter, whose
     // output is usable once its window is complete; once an auto iso
     // resolves, every slice held for it, one at a time, each measured as far
-    // as it goes before the next. (Held slices whose neighbours are missing,
-    // pass 1 of a dual pass, could wait for them to spread the smoothing over
-    // pass 2, but then pass 2's pushes cost more than the simulator's frames
-    // and the measurer ends the scan several frames behind: docs/performance.md,
-    // "Final result after the last frame".)
+    // as it goes before the next. (Without a store, held slices whose
+    // neighbours are missing, pass 1 of a dual pass, are fed at once too:
+    // waiting for them would spread the smoothing over pass 2, but then pass
+    // 2's pushes cost more than the simulator's frames and the measurer ends
+    // the scan several frames behind: docs/performance.md, "Final result after
+    // the last frame". With a store that is the price of the memory bound.)
     if (!resolving) {
-      feed(k);
+      if (!rec.in_store) feed(k);
+      for (int j : {k - 1, k + 1}) {
+        if (j >= 0 && j < grid.depth && slices[j].in_store) feed_from_store(j);
+      }
     } else {
       for (int j = 0; j < grid.depth; ++j) {
         if (!slices[j].present) continue;
-        if (slices[j].in_store) restore_from_store(j);
-        feed(j);
+        if (!slices[j].in_store) {
+          feed(j);
+        } else if (!complete_now() && !neighbour_present(j)) {
+          continue;  // waits for a neighbour, still in the store
+        } else {
+          feed_from_store(j);
+        }
       }
-      store.reset();  // nothing waits for the level any more (a spill file goes now)
     }
     if (complete_now()) {
+      for (int j = 0; j < grid.depth; ++j) {
+        if (slices[j].in_store) feed_from_store(j);  // (none: each went back with its first neighbour)
+      }
+      store.reset();  // nothing waits any more (a spill file goes now)
       for (int s = -1; s < grid.depth; ++s) {
         if (slab_ready(s)) start_slab(s);
       }
@@ -509,6 +523,13 @@ struct StreamingMeasurer::Impl {
       buffer = std::move(filtered);
     }
     return {SliceView{grid.width, grid.height, bits, buffer->data(), 0}, buffer};
+  }
+  bool neighbour_present(int k) const {
+    return (k > 0 && slices[k - 1].present) || (k + 1 < grid.depth && slices[k + 1].present);
+  }
+  void feed_from_store(int k) {
+    restore_from_store(k);
+    feed(k);
   }
   // Slice k back from the store, kept as push() keeps a copy.
   void restore_from_store(int k) {

@@ -8,12 +8,15 @@
 // copied by push() or shared with it (as the engine hands over its frames:
 // then what an auto iso holds is the input itself, not a copy of it), and
 // auto iso with the held slices in a spill store (`/spilled`: as a
-// single-pass scan runs it; the store's file is on disk, not counted).
+// single-pass scan runs it; the store's file is on disk, not counted). And
+// the dual-pass order (0, 2, 4, ... then 1, 3, ...; auto iso from pass 1),
+// where pass 1 waits for pass 2: in memory, or in a spill store.
 
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "bench_stack.hpp"
 #include "counting_allocator.hpp"
@@ -25,11 +28,13 @@ using pinhole::processing::Prefilter;
 namespace heap = pinhole::bench::heap;
 
 void run(benchmark::State& state, const std::string& stack_name, Prefilter prefilter,
-         bool auto_iso, pinhole::bench::Intake intake, bool spilled = false) {
+         bool auto_iso, pinhole::bench::Intake intake, bool spilled = false, bool dual_pass = false) {
   const auto& stack = pinhole::bench::cached_stack(stack_name);
   MeasureSettings settings;
   settings.prefilter = prefilter;
   if (!auto_iso) settings.iso = pinhole::bench::half_max_iso(stack);
+  if (auto_iso && dual_pass) settings.auto_iso_stride = 2;
+  const std::vector<int> order = dual_pass ? pinhole::bench::dual_pass_order(stack.grid.depth) : std::vector<int>{};
   double peak_mb = 0;
   double allocations = 0;
   // What a process builds once for every measurer (the case tables, 1.15 MB)
@@ -45,7 +50,7 @@ void run(benchmark::State& state, const std::string& stack_name, Prefilter prefi
     const std::size_t calls = heap::allocations();
     {
       const auto result = pinhole::bench::measure(
-          stack, settings, {}, intake,
+          stack, settings, order, intake,
           spilled ? pinhole::processing::make_spill_store(std::filesystem::temp_directory_path()) : nullptr);
       benchmark::DoNotOptimize(result.objects.data());
     }
@@ -76,6 +81,14 @@ const bool registered = [] {
       benchmark::RegisterBenchmark(spilled.c_str(), [=](benchmark::State& st) {
         run(st, stack, f, true, pinhole::bench::Intake::Shared, true);
       })->Unit(benchmark::kMillisecond)->Iterations(1);
+      for (bool spill : {false, true}) {
+        const std::string dual = std::string("BM_MeasurerMemory/") + stack + "/" +
+                                 std::string(pinhole::processing::to_string(f)) + "/auto-iso/shared/dual-pass" +
+                                 (spill ? "/spilled" : "");
+        benchmark::RegisterBenchmark(dual.c_str(), [=](benchmark::State& st) {
+          run(st, stack, f, true, pinhole::bench::Intake::Shared, spill, true);
+        })->Unit(benchmark::kMillisecond)->Iterations(1);
+      }
     }
   }
   return true;

@@ -7,7 +7,10 @@
 // dual-pass order also the CPU p50 and p90 of pass 2's pushes alone. The
 // slices are copied by push() or shared with it (push() with an owner, as the
 // engine hands over its frames); in the dual-pass order an auto iso comes from
-// pass 1 (auto_iso_stride 2), as the engine sets it.
+// pass 1 (auto_iso_stride 2), as the engine sets it. `spilled`: the
+// measurer has a spill store (processing/slice_store.hpp), so slices that
+// wait (pass 1, or every slice for a single pass's auto iso) go to disk and
+// come back when a neighbour arrives.
 // Google Benchmark's own time is the whole stack's.
 
 #include <benchmark/benchmark.h>
@@ -15,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <filesystem>
 #include <vector>
 
 #include "bench_stack.hpp"
@@ -38,7 +42,7 @@ double percentile(std::vector<double> v, double q) {
 }
 
 // range(0): 0 = z order, 1 = dual-pass order; range(1): prefilter; range(2): 1 = auto iso;
-// range(3): 1 = shared slices.
+// range(3): 1 = shared slices; range(4): 1 = a spill store.
 void BM_SliceLatency(benchmark::State& state) {
   const auto& stack = pinhole::bench::cached_stack("bead-140");
   MeasureSettings settings;
@@ -57,7 +61,9 @@ void BM_SliceLatency(benchmark::State& state) {
   wall_us.reserve(order.size() * 64);
   cpu_us.reserve(order.size() * 64);
   for (auto _ : state) {
-    pinhole::processing::StreamingMeasurer m(stack.grid, settings);
+    pinhole::processing::StreamingMeasurer m(
+        stack.grid, settings,
+        state.range(4) ? pinhole::processing::make_spill_store(std::filesystem::temp_directory_path()) : nullptr);
     for (std::size_t i = 0; i < order.size(); ++i) {
       const int k = order[i];
       const double c0 = thread_cpu_us();
@@ -86,15 +92,17 @@ void BM_SliceLatency(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SliceLatency)
-    ->ArgNames({"dual_pass", "prefilter", "auto_iso", "shared"})
-    ->Args({0, int(Prefilter::None), 0, 0})
-    ->Args({1, int(Prefilter::None), 0, 0})
-    ->Args({0, int(Prefilter::Median2D), 0, 0})
-    ->Args({0, int(Prefilter::Gaussian3D), 0, 0})
-    ->Args({0, int(Prefilter::None), 1, 0})
-    ->Args({0, int(Prefilter::None), 0, 1})
-    ->Args({1, int(Prefilter::None), 0, 1})
-    ->Args({1, int(Prefilter::Gaussian3D), 1, 1})  // the demo's pipeline, as the engine runs it
+    ->ArgNames({"dual_pass", "prefilter", "auto_iso", "shared", "spilled"})
+    ->Args({0, int(Prefilter::None), 0, 0, 0})
+    ->Args({1, int(Prefilter::None), 0, 0, 0})
+    ->Args({0, int(Prefilter::Median2D), 0, 0, 0})
+    ->Args({0, int(Prefilter::Gaussian3D), 0, 0, 0})
+    ->Args({0, int(Prefilter::None), 1, 0, 0})
+    ->Args({0, int(Prefilter::None), 0, 1, 0})
+    ->Args({1, int(Prefilter::None), 0, 1, 0})
+    ->Args({1, int(Prefilter::None), 0, 1, 1})
+    ->Args({1, int(Prefilter::Gaussian3D), 1, 1, 0})  // the demo's pipeline, as the engine runs it
+    ->Args({1, int(Prefilter::Gaussian3D), 1, 1, 1})  // the same, pass 1 spilled (a pass 1 over 256 MiB)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

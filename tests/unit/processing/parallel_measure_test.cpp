@@ -235,16 +235,19 @@ void expect_the_same_bits_with_a_store(const Phantom& ph) {
           int keeps = 0, loads = 0;
           expect_same_bits(in_memory,
                            measure_all(ph, s, orders[o], intake, std::make_unique<CountingStore>(keeps, loads)));
-          if (settings.iso) {
-            EXPECT_EQ(keeps, 0);  // nothing waits for a numeric level
-          } else {
-            // Every slice before the level resolves; each read back once
-            // to be measured, and sample slices more for the level.
-            EXPECT_GT(keeps, 0);
-            EXPECT_GE(loads, keeps);
-            if (o == 0 && settings.auto_iso_stride == 1) {
-              EXPECT_EQ(keeps, ph.grid.depth - 1);
-            }
+          // Each slice kept is read back once to be measured, and sample
+          // slices more for the level. What is kept: with a numeric level,
+          // what arrives with no neighbour (in z order only the first
+          // slice; the dual pass's pass 1); with auto, also every slice
+          // before the level resolves (in z order all before the last
+          // sample slice).
+          EXPECT_GE(loads, keeps);
+          const int stride = settings.auto_iso_stride, last_sample = (ph.grid.depth - 1) / stride * stride;
+          if (o == 0) {
+            EXPECT_EQ(keeps, settings.iso ? 1 : last_sample);
+          }
+          if (o == 2) {
+            EXPECT_GE(keeps, ph.grid.depth / 2 - 1);
           }
         }
       }

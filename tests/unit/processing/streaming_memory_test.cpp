@@ -42,20 +42,26 @@ namespace pinhole::processing {
 namespace {
 
 // A bright column through the whole stack: one object open from first slice to last.
-// auto_iso: iso auto; spill: that too, the slices held for it in a spill store.
-long long peak_while_measuring(int depth, Prefilter prefilter, bool spill = false, bool auto_iso = false) {
+// auto_iso: iso auto; spill: slices that wait (for the level, or for a
+// neighbour) in a spill store; dual_pass: the even slices, then the odd ones.
+long long peak_while_measuring(int depth, Prefilter prefilter, bool spill = false, bool auto_iso = false,
+                               bool dual_pass = false) {
   constexpr int kW = 96, kH = 80;
   std::vector<std::uint8_t> slice(kW * kH, 10);
   for (int y = 30; y < 50; ++y) {
     for (int x = 40; x < 60; ++x) slice[y * kW + x] = 250;
   }
   MeasureSettings s;
-  if (!spill && !auto_iso) s.iso = 130;
+  if (!auto_iso) s.iso = 130;
+  if (dual_pass) s.auto_iso_stride = 2;  // the level from pass 1, as a dual-pass scan has it
   s.prefilter = prefilter;
   StreamingMeasurer m(Grid{kW, kH, depth, 0.2, 0.2}, s, spill ? make_spill_store(::testing::TempDir()) : nullptr);
   const long long before = live_bytes.load();
   peak_bytes = before;
-  for (int k = 0; k < depth; ++k) m.push(k, 0.25 * k, SliceView{kW, kH, 8, slice.data(), 0});
+  std::vector<int> order;
+  for (int k = 0; k < depth; k += dual_pass ? 2 : 1) order.push_back(k);
+  for (int k = 1; dual_pass && k < depth; k += 2) order.push_back(k);
+  for (int k : order) m.push(k, 0.25 * k, SliceView{kW, kH, 8, slice.data(), 0});
   EXPECT_EQ(m.result().objects.size(), 1u);
   return peak_bytes.load() - before;
 }
@@ -80,13 +86,30 @@ TEST(StreamingMemory, HeldMemoryDoesNotGrowWithTheNumberOfSlices) {
 TEST(StreamingMemory, SlicesHeldForTheAutoIsoInAStoreDoNotGrowMemory) {
   for (Prefilter prefilter : {Prefilter::None, Prefilter::Median2D, Prefilter::Gaussian3D}) {
     SCOPED_TRACE(std::string(to_string(prefilter)));
-    const long long short_stack = peak_while_measuring(40, prefilter, true);
-    const long long long_stack = peak_while_measuring(400, prefilter, true);
+    const long long short_stack = peak_while_measuring(40, prefilter, true, true);
+    const long long long_stack = peak_while_measuring(400, prefilter, true, true);
     EXPECT_LT(long_stack - short_stack, 360 * 2000) << short_stack << " -> " << long_stack;
     // Without the store, the 360 slices more wait in memory (7.7 KB each).
     const long long held = peak_while_measuring(400, prefilter, false, true) -
                            peak_while_measuring(40, prefilter, false, true);
     EXPECT_GT(held, 360 * 7680) << "the measurement above would not see slices held in memory";
+  }
+}
+
+// A dual pass: pass 1 waits for its neighbours from pass 2 - in the store,
+// not in memory, for a numeric level and for an auto one from pass 1.
+TEST(StreamingMemory, Pass1OfADualPassInAStoreDoesNotGrowMemory) {
+  for (Prefilter prefilter : {Prefilter::None, Prefilter::Gaussian3D}) {
+    for (bool auto_iso : {false, true}) {
+      SCOPED_TRACE(std::string(to_string(prefilter)) + (auto_iso ? ", auto iso" : ", fixed iso"));
+      const long long short_stack = peak_while_measuring(40, prefilter, true, auto_iso, true);
+      const long long long_stack = peak_while_measuring(400, prefilter, true, auto_iso, true);
+      EXPECT_LT(long_stack - short_stack, 360 * 2000) << short_stack << " -> " << long_stack;
+      // Without the store, the 180 pass-1 slices more wait in memory.
+      const long long held = peak_while_measuring(400, prefilter, false, auto_iso, true) -
+                             peak_while_measuring(40, prefilter, false, auto_iso, true);
+      EXPECT_GT(held, 180 * 7680) << "the measurement above would not see slices held in memory";
+    }
   }
 }
 

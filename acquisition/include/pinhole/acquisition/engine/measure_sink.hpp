@@ -22,10 +22,12 @@ class MeasureSink final : public FrameSink {
   using ResultCallback = std::function<void(const std::string& channel, bool coarse,
                                             const processing::MeasurementResult&)>;
 
-  // spill_directory: where a single-pass scan with `iso: auto` keeps the
-  // frames that wait for the level (the level needs the last frame): an
-  // unlinked file there, gone once the level is known, instead of memory
-  // that grows with the slice count. Empty: in memory.
+  // spill_directory: where frames that wait in the measurer go, instead of
+  // memory that grows with the slice count (an unlinked file, gone when the
+  // channel is complete): in a single-pass scan with `iso: auto` every frame
+  // waits for the level; in a multi-pass scan pass 1 waits for pass 2, which
+  // goes there once it passes 256 MiB (below, memory keeps pass 2 fast).
+  // Empty: always in memory.
   MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um, double pixel_y_um,
               ResultCallback on_result = {}, const std::filesystem::path& spill_directory = {});
 
