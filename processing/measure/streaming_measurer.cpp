@@ -4,8 +4,8 @@
 // scale) and keeps a compact copy of its pixels, prefiltered (2-D median) if
 // asked: everything downstream, the auto iso included, sees the filtered data.
 // Or it keeps the caller's pixels themselves, with their owner, when handed one.
-// A slice that must wait for an auto iso goes to the SliceStore instead, when
-// there is one, and is read back once the level is known.
+// A slice that must wait (for an auto iso, or for a neighbour) goes to the
+// SliceStore instead, when there is one, and is read back once it can be used.
 // Stage B - slice preparation, once the iso-level is known and a slab needs the
 // slice: the pixels, read as if padded by one background pixel all round
 // (slice_samples.hpp), are classified into a bit mask (in = value >= iso,
@@ -121,7 +121,7 @@ struct SliceRecord {
   std::shared_ptr<const void> owner;
   const void* shared_pixels = nullptr;
   bool range_pending = false;  // its classification finds the range
-  bool in_store = false;       // held for the auto iso in the SliceStore, not here
+  bool in_store = false;       // waiting in the SliceStore, not here
   bool usable = false;         // final (3-D prefilter done) and handed to stage B
   const std::uint8_t* pixels8() const { return shared_pixels ? static_cast<const std::uint8_t*>(shared_pixels) : raw8.data(); }
   const std::uint16_t* pixels16() const { return shared_pixels ? static_cast<const std::uint16_t*>(shared_pixels) : raw16.data(); }
@@ -225,7 +225,7 @@ struct StreamingMeasurer::Impl {
   };
   std::optional<Roughness> roughness;
 
-  // Where slices held for the auto iso wait (slice_store.hpp); null: here.
+  // Where slices that wait go (slice_store.hpp); null: they wait here.
   std::unique_ptr<SliceStore> store;
   Impl(Grid g, MeasureSettings s, std::unique_ptr<SliceStore> held)
       : grid(g), settings(std::move(s)), store(std::move(held)) {
@@ -531,21 +531,32 @@ struct StreamingMeasurer::Impl {
     restore_from_store(k);
     feed(k);
   }
-  // Slice k back from the store, kept as push() keeps a copy.
+  // Slice k back from the store, kept as push() keeps a copy (read straight
+  // into it, unless a 2-D median comes between).
   void restore_from_store(int k) {
     SliceRecord& rec = slices[k];
-    const std::size_t bytes = std::size_t(grid.width) * grid.height * std::size_t(bits / 8);
-    store_buffer.resize(bytes);
-    store->load(k, store_buffer.data(), bytes);
-    const SliceView v{grid.width, grid.height, bits, store_buffer.data(), 0};
-    if (bits == 8) {
-      copy_in(v, rec.raw8, spare8);
+    const std::size_t n = std::size_t(grid.width) * grid.height, bytes = n * std::size_t(bits / 8);
+    if (settings.prefilter == Prefilter::Median2D) {
+      store_buffer.resize(bytes);
+      store->load(k, store_buffer.data(), bytes);
+      const SliceView v{grid.width, grid.height, bits, store_buffer.data(), 0};
+      if (bits == 8) {
+        copy_in(v, rec.raw8, spare8);
+      } else {
+        copy_in(v, rec.raw16, spare16);
+      }
+    } else if (bits == 8) {
+      rec.raw8 = spare8.take();
+      rec.raw8.resize(n);
+      store->load(k, rec.raw8.data(), bytes);
     } else {
-      copy_in(v, rec.raw16, spare16);
+      rec.raw16 = spare16.take();
+      rec.raw16.resize(n);
+      store->load(k, rec.raw16.data(), bytes);
     }
     rec.in_store = false;
   }
-  std::vector<std::uint8_t> store_buffer;  // restore_from_store()'s
+  std::vector<std::uint8_t> store_buffer;  // restore_from_store()'s, for the 2-D median
 
   // gaussian-3d: hands slice k to the smoother (its raw copy is no longer
   // needed) and collects the slices this made ready (advance() takes them).

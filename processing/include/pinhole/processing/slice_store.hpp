@@ -4,12 +4,14 @@
 //
 // With `iso: auto` a slice can only be measured once the level is known, and
 // the level needs every sample slice (MeasureSettings::auto_iso_stride): in a
-// single-pass scan, every slice up to the last. Without a store they wait in
-// memory, so memory grows with the slice count. With one, the measurer hands
-// each such slice to the store as it arrives, keeps nothing of it, and reads
-// it back when the level resolves, one slice at a time in z order (the level's
-// own passes, then the measurement): its memory stays a few slices whatever
-// the slice count, and the numbers are the same bits as without a store.
+// single-pass scan, every slice up to the last. And a slice is measured with
+// its neighbours: in a multi-pass scan pass 1 waits for pass 2. Without a
+// store such slices wait in memory, so memory grows with the slice count.
+// With one, the measurer hands each to the store as it arrives, keeps nothing
+// of it, and reads it back once it can be used: when the level resolves (one
+// slice at a time in z order: the level's own passes, then the measurement)
+// and a neighbour is present. Its memory stays a few slices whatever the slice
+// count, and the numbers are the same bits as without a store.
 
 #include <cstddef>
 #include <filesystem>

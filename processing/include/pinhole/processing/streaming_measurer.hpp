@@ -21,9 +21,9 @@ namespace pinhole::processing {
 class StreamingMeasurer {
  public:
   // Throws std::invalid_argument on an unusable grid or settings (depth < 2,
-  // non-positive pixel size, non-finite iso, ...). store: where the slices
-  // held for an auto iso wait (slice_store.hpp); without one, in memory. The
-  // numbers are the same bits either way.
+  // non-positive pixel size, non-finite iso, ...). store: where slices that
+  // wait go (slice_store.hpp: for an auto iso, or for a neighbour); without
+  // one, they wait in memory. The numbers are the same bits either way.
   StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store = nullptr);
   ~StreamingMeasurer();
   StreamingMeasurer(StreamingMeasurer&&) noexcept;
