@@ -29,6 +29,7 @@ class StackFileStore final : public processing::SliceStore {
  public:
   StackFileStore(acquisition::StackReader& reader, int channel) : reader_(reader), channel_(channel) {}
   void keep(int, const processing::SliceView&) override {}
+  bool loads_pushed_slices() const override { return true; }
   void load(int k, void* out, std::size_t bytes) override {
     const drivers::Frame plane = reader_.read_plane(channel_, k);
     if (plane.pixels.size() != bytes) throw std::runtime_error("plane " + std::to_string(k) + " changed size on a second read");

@@ -392,7 +392,8 @@ struct StreamingMeasurer::Impl {
     // the level known, for a neighbour (pass 1 of a multi-pass scan). Read
     // back when the level resolves and a neighbour is present.
     if (store && !resolving && !complete_now() && (!iso || !neighbour_present(k))) {
-      store->keep(k, v);
+      // As kept: a 2-D median is not done again when it comes back.
+      store->keep(k, SliceView{grid.width, grid.height, bits, rec.pixels(bits), 0});
       rec.in_store = true;
       drop_pixels(rec);
     }
@@ -512,7 +513,7 @@ struct StreamingMeasurer::Impl {
     const std::size_t n = std::size_t(grid.width) * grid.height, bytes = n * std::size_t(bits / 8);
     auto buffer = std::make_shared<std::vector<std::uint8_t>>(bytes);
     store->load(k, buffer->data(), bytes);
-    if (settings.prefilter == Prefilter::Median2D) {
+    if (median_again()) {
       auto filtered = std::make_shared<std::vector<std::uint8_t>>(bytes);
       if (bits == 8) {
         median_3x3(buffer->data(), filtered->data(), grid.width, grid.height);
@@ -524,6 +525,8 @@ struct StreamingMeasurer::Impl {
     }
     return {SliceView{grid.width, grid.height, bits, buffer->data(), 0}, buffer};
   }
+  // A slice back from the store as pushed, not as kept (slice_store.hpp).
+  bool median_again() const { return settings.prefilter == Prefilter::Median2D && store->loads_pushed_slices(); }
   bool neighbour_present(int k) const {
     return (k > 0 && slices[k - 1].present) || (k + 1 < grid.depth && slices[k + 1].present);
   }
@@ -536,7 +539,7 @@ struct StreamingMeasurer::Impl {
   void restore_from_store(int k) {
     SliceRecord& rec = slices[k];
     const std::size_t n = std::size_t(grid.width) * grid.height, bytes = n * std::size_t(bits / 8);
-    if (settings.prefilter == Prefilter::Median2D) {
+    if (median_again()) {
       store_buffer.resize(bytes);
       store->load(k, store_buffer.data(), bytes);
       const SliceView v{grid.width, grid.height, bits, store_buffer.data(), 0};

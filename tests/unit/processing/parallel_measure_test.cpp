@@ -195,22 +195,28 @@ TEST(ParallelMeasure, EveryThreadCountGivesTheSameBitsAsOneThread) {
   }
 }
 
-// A spill store that counts what passes through it: a test of the store
-// cannot pass with the store left out.
+// A store that counts what passes through it (a test of the store cannot
+// pass with the store left out): a spill store, or, like `pinhole measure`'s,
+// one that keeps nothing and reads the pushed slices back from the stack.
 class CountingStore final : public SliceStore {
  public:
-  CountingStore(int& keeps, int& loads) : inner_(make_spill_store(::testing::TempDir())), keeps_(keeps), loads_(loads) {}
+  CountingStore(int& keeps, int& loads, const Phantom* stack = nullptr)
+      : inner_(stack ? nullptr : make_spill_store(::testing::TempDir())), stack_(stack), keeps_(keeps), loads_(loads) {}
   void keep(int k, const SliceView& slice) override {
     ++keeps_;
-    inner_->keep(k, slice);
+    if (inner_) inner_->keep(k, slice);
   }
   void load(int k, void* out, std::size_t bytes) override {
     ++loads_;
-    inner_->load(k, out, bytes);
+    if (inner_) return inner_->load(k, out, bytes);
+    ASSERT_EQ(bytes, std::size_t(stack_->grid.width) * stack_->grid.height * (stack_->slices8.empty() ? 2 : 1));
+    std::memcpy(out, testing::view_of(*stack_, k).data, bytes);
   }
+  bool loads_pushed_slices() const override { return stack_ != nullptr; }
 
  private:
   std::unique_ptr<SliceStore> inner_;
+  const Phantom* stack_;
   int &keeps_, &loads_;
 };
 
@@ -230,11 +236,13 @@ void expect_the_same_bits_with_a_store(const Phantom& ph) {
       s.threads = threads;
       for (std::size_t o = 0; o < orders.size(); ++o) {
         for (Intake intake : {Intake::Copy, Intake::Shared}) {
+          const bool rereads = (o + std::size_t(threads) + (intake == Intake::Shared)) % 2 == 1;
           SCOPED_TRACE("threads " + std::to_string(threads) + ", order " + std::to_string(o) +
-                       (intake == Intake::Shared ? ", shared slices" : ", copied slices"));
+                       (intake == Intake::Shared ? ", shared slices" : ", copied slices") +
+                       (rereads ? ", the stack read back" : ", a spill store"));
           int keeps = 0, loads = 0;
-          expect_same_bits(in_memory,
-                           measure_all(ph, s, orders[o], intake, std::make_unique<CountingStore>(keeps, loads)));
+          expect_same_bits(in_memory, measure_all(ph, s, orders[o], intake,
+                                                  std::make_unique<CountingStore>(keeps, loads, rereads ? &ph : nullptr)));
           // Each slice kept is read back once to be measured, and sample
           // slices more for the level. What is kept: with a numeric level,
           // what arrives with no neighbour (in z order only the first

@@ -24,12 +24,17 @@ namespace pinhole::processing {
 class SliceStore {
  public:
   virtual ~SliceStore() = default;
-  // Slice k as pushed (any row stride). Called at most once per slice, from
-  // the thread calling push(). Throws std::runtime_error when it cannot keep it.
+  // Slice k as the measurer keeps it (after its 2-D median, if it has one;
+  // any row stride). Called at most once per slice, from the thread calling
+  // push(). Throws std::runtime_error when it cannot keep it.
   virtual void keep(int k, const SliceView& slice) = 0;
   // Slice k's samples back into out, tightly packed (width * height samples of
   // the pushed bit depth: `bytes` of them). Throws std::runtime_error on failure.
   virtual void load(int k, void* out, std::size_t bytes) = 0;
+  // True when load() gives back the slice as it was pushed instead, whatever
+  // keep() was handed (a store that reads the stack file itself): the
+  // measurer then applies its 2-D median again.
+  virtual bool loads_pushed_slices() const { return false; }
 };
 
 // A store on disk: one unlinked temporary file in `directory` (removed by the
