@@ -386,7 +386,12 @@ struct StreamingMeasurer::Impl {
     rec.z_um = z;
     ++received;
 
-    if (k % settings.auto_iso_stride == 0) ++samples_received;
+    if (!iso && k % settings.auto_iso_stride == 0) {
+      ++samples_received;
+      // The level's histogram as the samples come: the resolving push then
+      // reads each sample slice once, not twice.
+      count_samples(SliceView{grid.width, grid.height, bits, rec.pixels(bits), 0}, sample_histogram);
+    }
     const bool resolving = !iso && samples_received == samples_total();
     // With a store, a slice that would wait goes there: for the level, or,
     // the level known, for a neighbour (pass 1 of a multi-pass scan). Read
@@ -560,6 +565,7 @@ struct StreamingMeasurer::Impl {
     rec.in_store = false;
   }
   std::vector<std::uint8_t> store_buffer;  // restore_from_store()'s, for the 2-D median
+  std::vector<std::uint64_t> sample_histogram;  // of the auto iso's sample slices so far
 
   // gaussian-3d: hands slice k to the smoother (its raw copy is no longer
   // needed) and collects the slices this made ready (advance() takes them).
@@ -585,7 +591,8 @@ struct StreamingMeasurer::Impl {
   void resolve_auto_iso() {
     const int stride = settings.auto_iso_stride;
     iso_estimate = estimate_iso(
-        samples_total(), [&](int j) { return held_samples(j * stride); }, plateau_reach_z());
+        samples_total(), [&](int j) { return held_samples(j * stride); }, plateau_reach_z(), &sample_histogram);
+    sample_histogram = {};
     // An invalid estimate (no contrast) still gives a level: above the data,
     // so the result is an empty, flagged one.
     iso = iso_estimate->valid ? iso_estimate->iso : data_max + 1.0;

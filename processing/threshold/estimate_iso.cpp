@@ -229,7 +229,17 @@ IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
                       reach_z);
 }
 
-IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int reach_z) {
+void count_samples(const SliceView& slice, std::vector<std::uint64_t>& histogram) {
+  if (slice.bits != 8 && slice.bits != 16) throw std::invalid_argument("count_samples: bits must be 8 or 16");
+  const std::size_t levels = slice.bits == 8 ? 256 : 65536;
+  if (histogram.empty()) histogram.assign(levels, 0);
+  if (histogram.size() != levels) throw std::invalid_argument("count_samples: slices of another bit depth");
+  std::vector<std::vector<std::uint8_t>> packed;
+  add_to_histogram(tight_samples(slice, packed), histogram);
+}
+
+IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int reach_z,
+                         const std::vector<std::uint64_t>* counted) {
   IsoEstimate est;
   if (d <= 0) {
     est.note = "no slices";
@@ -243,22 +253,32 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
     mc::SliceSamples samples;
   };
   int w = 0, h = 0, bits = 0;
+  Histogram all;  // of every sample: the split
   auto load = [&](int z, Loaded& out) {
     out.slice = read(z);
     const SliceView& s = out.slice.view;
     if (bits == 0) w = s.width, h = s.height, bits = s.bits;
-    if (s.width != w || s.height != h || s.bits != bits || !s.data || (bits != 8 && bits != 16)) {
+    if (s.width != w || s.height != h || s.bits != bits || !s.data || (bits != 8 && bits != 16) ||
+        (!all.empty() && all.size() != (bits == 8 ? 256u : 65536u))) {
       throw std::invalid_argument("estimate_iso: slices must share size and bit depth (8 or 16)");
     }
     out.packed.clear();
     out.samples = tight_samples(s, out.packed);
   };
-  Histogram all;
-  for (int z = 0; z < d; ++z) {
-    Loaded l;
-    load(z, l);
-    if (z == 0) all.assign(bits == 8 ? 256 : 65536, 0);
-    add_to_histogram(l.samples, all);
+  Loaded first;  // with a counted histogram: slice 0, read for the size, kept for the masks
+  if (counted) {
+    if (counted->size() != 256 && counted->size() != 65536) {
+      throw std::invalid_argument("estimate_iso: a histogram of 256 or 65536 levels");
+    }
+    all = *counted;
+    load(0, first);
+  } else {
+    for (int z = 0; z < d; ++z) {
+      Loaded l;
+      load(z, l);
+      if (z == 0) all.assign(bits == 8 ? 256 : 65536, 0);
+      add_to_histogram(l.samples, all);
+    }
   }
   const std::size_t levels = all.size();
   const std::size_t split = otsu(all);
@@ -315,7 +335,11 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
   std::vector<Loaded> values(static_cast<std::size_t>(r + 1));
   auto at = [&](int z) -> const mc::SliceSamples& { return values[std::size_t(z % (r + 1))].samples; };
   for (int z = 0; z < std::min(d, r + 1); ++z) {
-    load(z, values[std::size_t(z % (r + 1))]);
+    if (z == 0 && counted) {
+      values[0] = std::move(first);
+    } else {
+      load(z, values[std::size_t(z % (r + 1))]);
+    }
     plane_masks(at(z), masks[z % ring]);
   }
   for (int z = 0; z < d; ++z) {

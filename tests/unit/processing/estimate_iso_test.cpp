@@ -256,7 +256,26 @@ TEST(EstimateIso, SlicesReadOneAtATimeGiveTheSameEstimate) {
     }
     EXPECT_NE(whole.clipped_mean, 255.0);  // the clip model was exercised
     EXPECT_EQ(whole.clip_table_value, one_by_one.clip_table_value);
+    // With the histogram counted as the slices came (here in reverse), each
+    // slice is read once.
+    std::vector<std::uint64_t> counted;
+    for (int z = ph.grid.depth - 1; z >= 0; --z) count_samples(testing::view_of(ph, z), counted);
+    reads = 0;
+    const IsoEstimate read_once = estimate_iso(
+        ph.grid.depth, [&](int z) { ++reads; return ReadSlice{testing::view_of(ph, z), nullptr}; }, reach, &counted);
+    EXPECT_EQ(reads, ph.grid.depth);
+    for (double IsoEstimate::*field : {&IsoEstimate::iso, &IsoEstimate::plateau_mean, &IsoEstimate::clipped_mean,
+                                        &IsoEstimate::background_variance}) {
+      EXPECT_EQ(std::memcmp(&(whole.*field), &(read_once.*field), sizeof(double)), 0);
+    }
   }
+  std::vector<std::uint64_t> h8;
+  count_samples(testing::view_of(ph, 0), h8);
+  std::vector<std::uint16_t> wide(44 * 44, 1);
+  EXPECT_THROW(count_samples(SliceView{44, 44, 16, wide.data(), 0}, h8), std::invalid_argument);
+  EXPECT_THROW(estimate_iso(
+                   2, [&](int) { return ReadSlice{SliceView{44, 44, 16, wide.data(), 0}, nullptr}; }, 1, &h8),
+               std::invalid_argument);  // an 8-bit histogram for 16-bit slices
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <ostream>
@@ -81,7 +82,15 @@ struct ReadSlice {
 // in z order, through read(z): every slice is read twice (its histogram, then
 // its neighbourhoods), and at most reach_z + 1 of them are kept at once, so a
 // stack held outside memory (slice_store.hpp) is estimated in a few slices.
-IsoEstimate estimate_iso(int depth, const std::function<ReadSlice(int)>& read, int reach_z = 1);
+// counted: the histogram of every sample of those slices, when the caller
+// counted them as they came (count_samples(), in any order: the same counts);
+// each slice is then read once.
+IsoEstimate estimate_iso(int depth, const std::function<ReadSlice(int)>& read, int reach_z = 1,
+                         const std::vector<std::uint64_t>* counted = nullptr);
+// Adds the samples of one slice to a histogram of 256 (8-bit) or 65536
+// (16-bit) levels, sized on first use; throws std::invalid_argument when the
+// bit depth changes.
+void count_samples(const SliceView& slice, std::vector<std::uint64_t>& histogram);
 
 std::ostream& operator<<(std::ostream& os, const IsoEstimate& estimate);
 
