@@ -32,18 +32,17 @@ processing::MeasureSettings full_settings(const ScanPlan& plan, int channel_inde
 // pass 2. In a spill file they cost no memory. For the single pass that is
 // free (its whole measurement follows the last frame anyway); in a multi-pass
 // scan each pass-2 frame then brings a pass-1 frame back and prepares it, so
-// only pass 1s beyond this size go there.
-constexpr std::uint64_t kMultiPassHeldInMemoryBytes = std::uint64_t(256) << 20;
-
+// only a pass 1 over the budget goes there.
 std::unique_ptr<processing::SliceStore> spill_store_for(const ScanPlan& plan, int channel_index,
                                                          const processing::MeasureSettings& settings,
-                                                         const std::filesystem::path& directory) {
+                                                         const std::filesystem::path& directory,
+                                                         std::uint64_t multi_pass_budget) {
   if (directory.empty()) return nullptr;
   if (plan.passes.count == 1) return settings.iso ? nullptr : processing::make_spill_store(directory);
   const auto& detector = plan.channels.at(channel_index).detector;
   const std::uint64_t frame = std::uint64_t(detector.roi.width) * detector.roi.height *
                               drivers::bytes_per_pixel(detector.format);
-  if (frame * std::uint64_t(coarse_slices(plan)) <= kMultiPassHeldInMemoryBytes) return nullptr;
+  if (frame * std::uint64_t(coarse_slices(plan)) <= multi_pass_budget) return nullptr;
   return processing::make_spill_store(directory);
 }
 
@@ -63,14 +62,15 @@ processing::Grid MeasureSink::grid_of(const ScanPlan& plan, double pixel_x_um, d
 
 MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um,
                          double pixel_y_um, ResultCallback on_result,
-                         const std::filesystem::path& spill_directory)
+                         const std::filesystem::path& spill_directory,
+                         std::uint64_t multi_pass_held_in_memory_bytes)
     : channel_(plan.channels.at(channel_index).name),
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
       settings_(full_settings(plan, channel_index)),
       on_result_(std::move(on_result)),
       full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_,
-            spill_store_for(plan, channel_index, settings_, spill_directory)) {
+            spill_store_for(plan, channel_index, settings_, spill_directory, multi_pass_held_in_memory_bytes)) {
   if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
                              coarse_settings(plan.channels[channel_index].measure_settings));

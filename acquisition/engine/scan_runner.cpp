@@ -132,7 +132,8 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   for (int c = 0; c < static_cast<int>(plan.channels.size()); ++c) {
     if (!plan.channels[c].measure) continue;
     auto sink = std::make_shared<MeasureSink>(plan, c, instrument.pixel_um, instrument.pixel_um,
-                                              options.on_measurement, options.out_dir);
+                                              options.on_measurement, options.out_dir,
+                                              options.multi_pass_held_in_memory_bytes);
     measurers.push_back(sink);
     bus.add_sink(sink, DeliveryPolicy::Lossless, 16);
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <mutex>
 
@@ -128,6 +129,38 @@ TEST(ScanRunner, TimingsGiveEachChannelsLagAndTheScans) {
   EXPECT_GE(lag, per_channel["red"].get<double>());
   EXPECT_LE(lag, worst);
   EXPECT_LT(lag, t["wall_s"].get<double>() * 1e3);
+}
+
+// A dual-pass scan whose pass 1 is over the memory budget keeps it in a spill
+// file until pass 2 (the budget is lowered here to take that path): the
+// coarse and final results are the same bits as with pass 1 in memory, and
+// nothing is left in the output directory but the stack and the report.
+TEST(ScanRunner, APass1OverTheMemoryBudgetWaitsInASpillFileWithTheSameResults) {
+  pinhole::test::TempDir dir;
+  ScanPlan plan = dual_pass_quick(true);
+  for (auto& c : plan.channels) c.measure = true;
+  std::map<std::string, nlohmann::json> results;
+  for (const char* run : {"memory", "spilled"}) {
+    Instrument instrument = open_instrument_for(plan, default_registry());
+    ScanOptions options;
+    options.out_dir = dir.path() / run;
+    if (std::string(run) == "spilled") options.multi_pass_held_in_memory_bytes = 0;
+    ScanControl control;
+    const ScanResult result = run_scan(plan, instrument, options, control);
+    ASSERT_EQ(result.outcome.state, ScanState::Completed) << result.outcome.reason;
+    const nlohmann::json measured = {result.report["objects"], result.report["small_objects"],
+                                     result.report["settings"], result.report["scan"]["coarse"]};
+    ASSERT_FALSE(result.report["objects"].empty());
+    ASSERT_FALSE(result.report["scan"]["coarse"].empty());
+    results[run] = measured;
+    int files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(options.out_dir)) {
+      ++files;
+      EXPECT_TRUE(entry.path() == result.stack_path || entry.path() == result.report_path) << entry.path();
+    }
+    EXPECT_EQ(files, 2);
+  }
+  EXPECT_EQ(results["memory"].dump(), results["spilled"].dump());
 }
 
 // A scan whose planned stack is over the classic-TIFF limit writes BigTIFF; the

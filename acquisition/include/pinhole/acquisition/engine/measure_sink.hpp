@@ -6,6 +6,7 @@
 // the moment the last frame of the channel lands.
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <mutex>
@@ -17,6 +18,10 @@
 
 namespace pinhole::acquisition {
 
+// Past this, a multi-pass scan's pass 1 waits for pass 2 in a spill file, not
+// in memory (see MeasureSink's constructor).
+inline constexpr std::uint64_t kMultiPassHeldInMemoryBytes = std::uint64_t(256) << 20;
+
 class MeasureSink final : public FrameSink {
  public:
   using ResultCallback = std::function<void(const std::string& channel, bool coarse,
@@ -26,10 +31,11 @@ class MeasureSink final : public FrameSink {
   // memory that grows with the slice count (an unlinked file, gone when the
   // channel is complete): in a single-pass scan with `iso: auto` every frame
   // waits for the level; in a multi-pass scan pass 1 waits for pass 2, which
-  // goes there once it passes 256 MiB (below, memory keeps pass 2 fast).
-  // Empty: always in memory.
+  // goes there once it passes multi_pass_held_in_memory_bytes (below, memory
+  // keeps pass 2 fast). Empty: always in memory.
   MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um, double pixel_y_um,
-              ResultCallback on_result = {}, const std::filesystem::path& spill_directory = {});
+              ResultCallback on_result = {}, const std::filesystem::path& spill_directory = {},
+              std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes);
 
   std::string name() const override { return "measure:" + channel_; }
   void consume(const FramePtr& frame) override;

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pinhole/acquisition/engine/engine.hpp"
+#include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 
@@ -42,6 +43,9 @@ struct ScanOptions {
   // The stack is written as BigTIFF when its planned size exceeds this (tests
   // lower it; storage/ome_tiff_writer.hpp).
   std::uint64_t classic_tiff_limit_bytes = kClassicTiffLimitBytes;
+  // A multi-pass scan's pass 1 larger than this waits for pass 2 in a spill
+  // file in out_dir, not in memory (engine/measure_sink.hpp; tests lower it).
+  std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes;
   std::function<void(const ScanProgress&)> on_progress;
   std::function<void(const std::string& channel, bool coarse,
                      const processing::MeasurementResult& result)>
