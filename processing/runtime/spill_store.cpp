@@ -1,4 +1,4 @@
-// make_spill_store(): held slices in an unlinked temporary file.
+// make_spill_store(): the slices a measurer makes wait, in an unlinked temporary file.
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -15,7 +15,8 @@
 namespace pinhole::processing {
 namespace {
 
-std::string error_text(int err) { return err == ENOSPC ? "disk full" : std::strerror(err); }
+// As the stack writer words it: the scan runner turns "disk full" into a disk_full fault.
+std::string error_text(int err) { return err == ENOSPC || err == EDQUOT ? "disk full" : std::strerror(err); }
 
 class SpillStore final : public SliceStore {
  public:
