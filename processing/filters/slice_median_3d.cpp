@@ -46,12 +46,14 @@ void SliceMedian3D::drop_unneeded(int k) {
   recycle(slices_[k].input);
 }
 
-std::vector<int> SliceMedian3D::add(int k, double /*z_um*/, std::vector<float> values) {
+std::vector<int> SliceMedian3D::add(int k, double /*z_um*/, SliceInput input) {
   if (k < 0 || k >= depth_ || slices_[k].present) {
     throw std::logic_error("SliceMedian3D: slice index out of range or added twice");
   }
   slices_[k].present = true;
-  slices_[k].input = std::move(values);
+  slices_[k].input = buffer(std::size_t(width_) * height_);
+  input.to_floats(slices_[k].input.data(), slices_[k].input.size());
+  released(k);
   std::vector<int> finished;
   for (int j = std::max(0, k - 1); j <= std::min(depth_ - 1, k + 1); ++j) {
     if (!slices_[j].finished && ready(j)) {

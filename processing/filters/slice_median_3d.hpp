@@ -17,7 +17,10 @@ class SliceMedian3D final : public StackFilter {
  public:
   SliceMedian3D(int width, int height, int depth);
 
-  std::vector<int> add(int k, double z_um, std::vector<float> values) override;
+  // Copies the input as floats (a median reads each slice three times, each
+  // time at every offset): the caller's samples are released at once.
+  std::vector<int> add(int k, double z_um, SliceInput input) override;
+  using StackFilter::add;
   std::vector<float> take(int k) override;
   double variance_x_um2() const override { return 0; }
   double variance_y_um2() const override { return 0; }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <stdexcept>
 
 namespace pinhole::processing::filters {
@@ -115,6 +114,15 @@ void SliceSmoother::blur_laterally(float* slice) {
 
 namespace {
 
+// dst = w * src and dst += w * src, for each sample type the window may hold.
+PINHOLE_VECTOR_CLONES
+void store_scaled(float* __restrict dst, const std::uint8_t* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] = w * float(src[p]);
+}
+PINHOLE_VECTOR_CLONES
+void add_scaled(float* __restrict dst, const std::uint8_t* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] += w * float(src[p]);
+}
 PINHOLE_VECTOR_CLONES
 void store_scaled(float* __restrict dst, const std::uint16_t* __restrict src, float w, std::size_t n) {
   for (std::size_t p = 0; p < n; ++p) dst[p] = w * float(src[p]);
@@ -123,41 +131,46 @@ PINHOLE_VECTOR_CLONES
 void add_scaled(float* __restrict dst, const std::uint16_t* __restrict src, float w, std::size_t n) {
   for (std::size_t p = 0; p < n; ++p) dst[p] += w * float(src[p]);
 }
-// dst = round(src * scale) for src in [0, 65536 / scale) (the top rounds
-// down; the samples are never negative, and would be clamped to 0).
 PINHOLE_VECTOR_CLONES
-void quantise(std::uint16_t* __restrict dst, const float* __restrict src, float scale, std::size_t n) {
-  for (std::size_t p = 0; p < n; ++p) {
-    dst[p] = std::uint16_t(int(std::clamp(src[p] * scale + 0.5f, 0.0f, 65535.0f)));
-  }
+void store_scaled(float* __restrict dst, const float* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] = w * src[p];
 }
-// The largest of values >= 0. Compared as their bit patterns, which order
-// non-negative floats as the floats do: a float max does not vectorise
-// (without -ffast-math the compiler must keep NaNs' and -0's order).
 PINHOLE_VECTOR_CLONES
-float largest(const float* __restrict v, std::size_t n) {
-  std::int32_t m = 0;
-  for (std::size_t p = 0; p < n; ++p) {
-    std::int32_t bits;
-    std::memcpy(&bits, &v[p], sizeof bits);
-    m = std::max(m, bits);
+void add_scaled(float* __restrict dst, const float* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] += w * src[p];
+}
+void scaled(const SliceInput& in, std::size_t begin, float* dst, float w, std::size_t n, bool first) {
+  switch (in.type) {
+    case SliceInput::Type::U8: {
+      const auto* src = static_cast<const std::uint8_t*>(in.samples()) + begin;
+      return first ? store_scaled(dst, src, w, n) : add_scaled(dst, src, w, n);
+    }
+    case SliceInput::Type::U16: {
+      const auto* src = static_cast<const std::uint16_t*>(in.samples()) + begin;
+      return first ? store_scaled(dst, src, w, n) : add_scaled(dst, src, w, n);
+    }
+    case SliceInput::Type::F32: {
+      const auto* src = static_cast<const float*>(in.samples()) + begin;
+      return first ? store_scaled(dst, src, w, n) : add_scaled(dst, src, w, n);
+    }
   }
-  float out;
-  std::memcpy(&out, &m, sizeof out);
-  return out;
 }
 
 // dst = sum over j of weight[j] * src[j], per pixel in increasing j, the first
-// term stored rather than added to 0 (the same bits: the samples are >= 0).
-// Block by block, so that dst stays in the cache while every source streams
-// past once, instead of dst going through the cache once per source.
-void weighted_sum(const std::vector<const std::uint16_t*>& src, const std::vector<float>& weight,
-                  float* dst, std::size_t n) {
+// term stored rather than added to 0 (the same bits: the samples are >= 0),
+// then each source's replaced samples, in increasing j: weight[j] * (value -
+// sample) added where they are. Block by block, so that dst stays in the
+// cache while every source streams past once, instead of dst going through
+// the cache once per source.
+void weighted_sum(const std::vector<const SliceInput*>& src, const std::vector<float>& weight, float* dst,
+                  std::size_t n) {
   constexpr std::size_t kBlock = 16384;  // 64 KB of dst
   for (std::size_t begin = 0; begin < n; begin += kBlock) {
     const std::size_t count = std::min(n - begin, kBlock);
-    store_scaled(dst + begin, src[0] + begin, weight[0], count);
-    for (std::size_t j = 1; j < src.size(); ++j) add_scaled(dst + begin, src[j] + begin, weight[j], count);
+    for (std::size_t j = 0; j < src.size(); ++j) scaled(*src[j], begin, dst + begin, weight[j], count, j == 0);
+  }
+  for (std::size_t j = 0; j < src.size(); ++j) {
+    for (const auto& [at, value] : src[j]->replaced) dst[at] += weight[j] * (value - src[j]->sample(at));
   }
 }
 
@@ -187,12 +200,11 @@ std::optional<std::array<int, 2>> SliceSmoother::window(int k) const {
   return w;
 }
 
-void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
+void SliceSmoother::finish(int k, const std::array<int, 2>& w, float* out) {
   Slice& s = slices_[k];
   const std::size_t n = std::size_t(width_) * height_;
-  s.done = buffer(n);
   std::vector<double>& weight = z_weights_;
-  std::vector<const std::uint16_t*>& sources = z_sources_;
+  std::vector<const SliceInput*>& sources = z_sources_;
   std::vector<float>& factors = z_factors_;
   weight.clear();
   sources.clear();
@@ -209,50 +221,35 @@ void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
     const double d = slices_[j].z - s.z;
     mean += f * d;
     second += f * d * d;
-    sources.push_back(slices_[j].lateral.data());
-    factors.push_back(float(f / slices_[j].scale));  // exact: the scale is a power of two
+    sources.push_back(&slices_[j].input);
+    factors.push_back(float(f));
   }
-  weighted_sum(sources, factors, s.done.data(), n);
+  weighted_sum(sources, factors, out, n);
+  blur_laterally(out);
   s.variance_z = second - mean * mean;
   s.finished = true;
 }
 
-void SliceSmoother::drop_unneeded(int i) {
+void SliceSmoother::release_unneeded(int i) {
   Slice& s = slices_[i];
-  if (s.lateral.empty()) return;
+  if (!s.input.held()) return;
   const auto w = window(i);
   if (!w) return;
   for (int k = (*w)[0]; k <= (*w)[1]; ++k) {
     if (!slices_[k].finished) return;
   }
-  if (spare_lateral_.size() < kSpareLateral) spare_lateral_.push_back(std::move(s.lateral));
-  s.lateral = {};
+  s.input.release();
+  released(i);
 }
 
-void SliceSmoother::keep_lateral(Slice& s, const std::vector<float>& blurred) {
-  const float top = largest(blurred.data(), blurred.size());
-  // The largest power of two that keeps top * scale within 16 bits.
-  int exponent = 0;
-  std::frexp(double(top), &exponent);  // top < 2^exponent
-  s.scale = top > 0 ? std::ldexp(1.0, 16 - exponent) : 1.0;
-  if (!spare_lateral_.empty()) {
-    s.lateral = std::move(spare_lateral_.back());
-    spare_lateral_.pop_back();
-  }
-  s.lateral.resize(blurred.size());
-  quantise(s.lateral.data(), blurred.data(), float(s.scale), blurred.size());
-}
-
-std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> values) {
+std::vector<int> SliceSmoother::add(int k, double z_um, SliceInput input) {
   if (k < 0 || k >= depth_ || slices_[k].present) {
     throw std::logic_error("SliceSmoother: slice index out of range or added twice");
   }
   Slice& s = slices_[k];
   s.present = true;
   s.z = z_um;
-  blur_laterally(values.data());
-  keep_lateral(s, values);
-  recycle(values);
+  s.input = std::move(input);
 
   // Slices whose window this one may complete: k itself, and on each side
   // those j for which every slice between j and k lies within reach of j
@@ -277,16 +274,17 @@ std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> value
   return ready;
 }
 
-// The z pass runs here, not in add(): a push that completes several windows
+// Both passes run here, not in add(): a push that completes several windows
 // at once (the stack's last slice completes the last reach's worth) holds
 // one finished slice at a time if the caller takes them one at a time.
 std::vector<float> SliceSmoother::take(int k) {
   Slice& s = slices_[k];
   if (!s.ready || s.finished) throw std::logic_error("SliceSmoother: slice not ready or taken");
   const std::array<int, 2> w = *window(k);
-  finish(k, w);
-  for (int i = w[0]; i <= w[1]; ++i) drop_unneeded(i);
-  return std::move(s.done);
+  std::vector<float> out = buffer(std::size_t(width_) * height_);
+  finish(k, w, out.data());
+  for (int i = w[0]; i <= w[1]; ++i) release_unneeded(i);
+  return out;
 }
 
 double SliceSmoother::variance_z_um2(int k) const {
@@ -296,7 +294,7 @@ double SliceSmoother::variance_z_um2(int k) const {
 
 std::size_t SliceSmoother::slices_held() const {
   std::size_t n = 0;
-  for (const Slice& s : slices_) n += !s.lateral.empty();
+  for (const Slice& s : slices_) n += s.input.held();
   return n;
 }
 

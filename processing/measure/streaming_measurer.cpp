@@ -195,7 +195,7 @@ struct StreamingMeasurer::Impl {
   std::optional<std::array<double, 3>> blur_variance;
   std::unique_ptr<filters::StackFilter> smoother;  // the 3-D prefilters only
   // gaussian-3d with auto iso: voxels at the top of the range (clip_level)
-  // enter the smoother as restore_clipped() gives them (their mean given the
+  // enter the smoother as restored_clipped() gives them (their mean given the
   // neighbours', IsoEstimate::clipped_mean_near).
   float clip_level = std::numeric_limits<float>::infinity();
   std::size_t unpaired_edges = 0;  // mesh edges without a partner (0 when closed)
@@ -470,6 +470,7 @@ struct StreamingMeasurer::Impl {
       if (smoother) {
         slices[j].smoothed = smoother->take(j);
         slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
+        drop_released();
       }
       start_prepare(j);
       for (int s : {-1, j - 1, j, grid.depth - 1}) {
@@ -567,22 +568,21 @@ struct StreamingMeasurer::Impl {
   std::vector<std::uint8_t> store_buffer;  // restore_from_store()'s, for the 2-D median
   std::vector<std::uint64_t> sample_histogram;  // of the auto iso's sample slices so far
 
-  // gaussian-3d: hands slice k to the smoother (its raw copy is no longer
-  // needed) and collects the slices this made ready (advance() takes them).
+  // A 3-D prefilter: hands slice k to it, its pixels read where they are
+  // (with gaussian-3d and an auto iso the clipped voxels restored), and
+  // collects the slices this made ready (advance() takes them). The pixels
+  // are dropped when the filter releases them (drop_released()).
   void smooth(int k, std::vector<int>& usable) {
-    SliceRecord& rec = slices[k];
-    std::vector<float> values = smoother->buffer(std::size_t(grid.width) * grid.height);
+    const SliceRecord& rec = slices[k];
+    filters::SliceInput input = filters::SliceInput::view(bits, rec.pixels(bits));
     if (iso_estimate && std::isfinite(clip_level)) {
-      restore_clipped(*iso_estimate, bits, rec.pixels(bits), grid.width, grid.height, values.data());
-    } else if (bits == 8) {
-      const std::uint8_t* px = rec.pixels8();
-      for (std::size_t p = 0; p < values.size(); ++p) values[p] = float(px[p]);
-    } else {
-      const std::uint16_t* px = rec.pixels16();
-      for (std::size_t p = 0; p < values.size(); ++p) values[p] = float(px[p]);
+      input.replaced = restored_clipped(*iso_estimate, bits, rec.pixels(bits), grid.width, grid.height);
     }
-    drop_pixels(rec);
-    for (int j : smoother->add(k, rec.z_um, std::move(values))) usable.push_back(j);
+    for (int j : smoother->add(k, rec.z_um, std::move(input))) usable.push_back(j);
+    drop_released();
+  }
+  void drop_released() {
+    for (int j : smoother->take_released()) drop_pixels(slices[j]);
   }
 
   // Auto iso: resolved from the sample slices (every auto_iso_stride-th, all
@@ -689,17 +689,21 @@ struct StreamingMeasurer::Impl {
     ss.level_hi = level + c0 / 8;
     if (components) ss.attribute_level = level;
     threshold::StepAccumulator acc(ss);
-    const std::size_t plane = std::size_t(grid.width) * grid.height;
+    // The sample slices, held here or read back from the store, are read in
+    // place until the smoother releases them (a store's copy is then let go).
+    std::vector<std::shared_ptr<const void>> owners(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) {
       const SliceRecord& r = slices[std::size_t(j) * stride];
-      std::vector<float> values = sm.buffer(plane);
       const ReadSlice samples = held_samples(j * stride);
-      restore_clipped(*iso_estimate, bits, samples.view.data, grid.width, grid.height, values.data());
-      for (int f : sm.add(j, r.z_um, std::move(values))) {
+      owners[std::size_t(j)] = samples.owner;
+      filters::SliceInput input = filters::SliceInput::view(bits, samples.view.data);
+      input.replaced = restored_clipped(*iso_estimate, bits, samples.view.data, grid.width, grid.height);
+      for (int f : sm.add(j, r.z_um, std::move(input))) {
         std::vector<float> smoothed = sm.take(f);  // finishes it: its z variance is known after
         std::vector<float> spare = acc.add(slices[std::size_t(f) * stride].z_um, sm.variance_z_um2(f), std::move(smoothed));
         sm.recycle(spare);
       }
+      for (int i : sm.take_released()) owners[std::size_t(i)].reset();
     }
     const auto c = acc.contrast(b, c0);
     if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;
@@ -819,8 +823,13 @@ struct StreamingMeasurer::Impl {
     SliceRecord& rec = slices[k];
     if (rec.prepared && spare_prepared.size() < spares_kept) spare_prepared.push_back(std::move(rec.prepared));
     rec.prepared.reset();
-    drop_pixels(rec);
-    if (smoother) smoother->recycle(rec.smoothed);
+    // A 3-D prefilter's input may still be in another slice's window: the
+    // filter releases it (drop_released()).
+    if (smoother) {
+      smoother->recycle(rec.smoothed);
+    } else {
+      drop_pixels(rec);
+    }
     rec.released = true;
   }
 

@@ -443,43 +443,52 @@ float IsoEstimate::clipped_mean_near(double local_mean) const {
 
 namespace {
 template <class T>
-void restore_clipped_samples(const IsoEstimate& e, const T* v, int w, int h, T top, float* out) {
+std::vector<std::pair<std::uint32_t, float>> clipped_samples(const IsoEstimate& e, const T* v, int w, int h, T top) {
   // First the plateau's clipped mean for every clipped voxel, then each one's
   // own from the mean of its eight neighbours so restored (an unbiased local
   // mean where the neighbours are plateau; a little high on a rim).
-  std::vector<float> first(std::size_t(w) * h);
-  for (std::size_t at = 0; at < first.size(); ++at) {
-    first[at] = v[at] < top ? float(v[at]) : float(e.clipped_mean);
-  }
+  const float clipped = float(e.clipped_mean);
+  auto first = [&](std::size_t at) { return v[at] < top ? float(v[at]) : clipped; };
+  std::vector<std::pair<std::uint32_t, float>> out;
   for (int y = 0; y < h; ++y) {
+    const T* row = v + std::size_t(y) * w;
     for (int x = 0; x < w; ++x) {
-      const std::size_t at = std::size_t(y) * w + x;
-      out[at] = first[at];
-      if (v[at] < top) continue;
+      if (row[x] < top) continue;
       double sum = 0;
       int n = 0;
       for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy) {
         for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
           if (xx == x && yy == y) continue;
-          sum += double(first[std::size_t(yy) * w + xx]);
+          sum += double(first(std::size_t(yy) * w + xx));
           ++n;
         }
       }
-      if (n) out[at] = e.clipped_mean_near(sum / n);
+      out.emplace_back(std::uint32_t(std::size_t(y) * w + x), n ? e.clipped_mean_near(sum / n) : clipped);
     }
   }
+  return out;
 }
 }  // namespace
 
+std::vector<std::pair<std::uint32_t, float>> restored_clipped(const IsoEstimate& e, int bits, const void* samples,
+                                                              int width, int height) {
+  if (bits == 8) {
+    return clipped_samples(e, static_cast<const std::uint8_t*>(samples), width, height, std::uint8_t(255));
+  }
+  return clipped_samples(e, static_cast<const std::uint16_t*>(samples), width, height, std::uint16_t(65535));
+}
+
 void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int width, int height,
                      float* out) {
+  const std::size_t n = std::size_t(width) * height;
   if (bits == 8) {
-    restore_clipped_samples(e, static_cast<const std::uint8_t*>(samples), width, height,
-                            std::uint8_t(255), out);
+    const auto* v = static_cast<const std::uint8_t*>(samples);
+    for (std::size_t p = 0; p < n; ++p) out[p] = float(v[p]);
   } else {
-    restore_clipped_samples(e, static_cast<const std::uint16_t*>(samples), width, height,
-                            std::uint16_t(65535), out);
+    const auto* v = static_cast<const std::uint16_t*>(samples);
+    for (std::size_t p = 0; p < n; ++p) out[p] = float(v[p]);
   }
+  for (const auto& [at, value] : restored_clipped(e, bits, samples, width, height)) out[at] = value;
 }
 
 std::ostream& operator<<(std::ostream& os, const IsoEstimate& e) {

@@ -280,11 +280,13 @@ TEST(ParallelMeasure, SlicesHeldInAStoreGiveTheSameBits) {
 
 TEST(ParallelMeasure, SharedSlicesAreLetGoOfOnceMeasured) {
   const Phantom ph = field();
-  for (int threads : {1, 2, 3}) {
-    SCOPED_TRACE("threads " + std::to_string(threads));
+  for (const auto& [prefilter, threads] : {std::pair{Prefilter::None, 1}, std::pair{Prefilter::Gaussian3D, 1},
+                                           std::pair{Prefilter::Gaussian3D, 2}, std::pair{Prefilter::Gaussian3D, 3}}) {
+    SCOPED_TRACE("threads " + std::to_string(threads) + ", " + std::string(to_string(prefilter)));
     MeasureSettings settings;
     settings.iso = 130;
     settings.threads = threads;
+    settings.prefilter = prefilter;
     StreamingMeasurer m(ph.grid, settings);
     std::vector<std::weak_ptr<const std::vector<std::uint8_t>>> kept;
     std::size_t most_alive = 0;
@@ -296,10 +298,15 @@ TEST(ParallelMeasure, SharedSlicesAreLetGoOfOnceMeasured) {
       const auto alive = std::count_if(kept.begin(), kept.end(), [](const auto& w) { return !w.expired(); });
       most_alive = std::max(most_alive, std::size_t(alive));
     }
-    // In z order one thread holds the newest slice and its neighbour at most;
-    // more threads hold the slices of the tasks in flight, a bounded number.
+    // In z order one thread holds the newest slice and its neighbour at most,
+    // or, with gaussian-3d, the smoother's window: the slices within 3 sigma_z
+    // on both sides of the slice it finishes, which it reads in place; more
+    // threads hold the slices of the tasks in flight, a bounded number.
     if (threads == 1) {
-      EXPECT_LE(most_alive, 2u);
+      int reach = 0;  // slices within 3 sigma_z above a slice, in the middle of the stack
+      const int mid = ph.grid.depth / 2;
+      while (ph.z_um[std::size_t(mid + reach + 1)] - ph.z_um[std::size_t(mid)] <= 3 * settings.gaussian_sigma_um[2]) ++reach;
+      EXPECT_LE(most_alive, prefilter == Prefilter::None ? 2u : std::size_t(2 * reach + 1));
     }
     EXPECT_LT(most_alive, std::size_t(ph.grid.depth));
     // Complete: every slice measured, none kept.

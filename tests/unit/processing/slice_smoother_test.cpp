@@ -78,8 +78,7 @@ TEST(SliceSmoother, FlatStaysFlatAndVarianceIsTheKernels) {
 
 // The separable Gaussian in double precision, straight from the definition
 // (kernels truncated at 3 sigma and renormalised where cut, z weights from
-// the exact positions): what the smoother approximates with float sums and
-// its 16-bit window.
+// the exact positions): what the smoother computes with float sums.
 std::vector<std::vector<double>> reference_smoothing(const std::vector<std::vector<float>>& in,
                                                      const std::vector<double>& z, int w, int h,
                                                      double px, std::array<double, 3> sigma) {
@@ -127,7 +126,7 @@ std::vector<std::vector<double>> reference_smoothing(const std::vector<std::vect
   return out;
 }
 
-TEST(SliceSmoother, MatchesTheDoublePrecisionGaussianWithinItsSixteenBitWindow) {
+TEST(SliceSmoother, MatchesTheDoublePrecisionGaussian) {
   // Non-uniform z (a stage's read-back), values up to 310 (clipped 8-bit voxels
   // come back above 255), every arrival order giving the same bits anyway.
   constexpr int w = 40, h = 31, d = 24;
@@ -150,8 +149,8 @@ TEST(SliceSmoother, MatchesTheDoublePrecisionGaussianWithinItsSixteenBitWindow) 
   for (int k : order) {
     for (int j : s.add(k, z[std::size_t(k)], in[std::size_t(k)])) out[std::size_t(j)] = s.take(j);
   }
-  // The window's step is at most 310 / 32768; float sums add a few ulps.
-  const double tolerance = 310.0 / 32768 / 2 + 1e-4;
+  // Float sums of a few dozen terms: a few ulps of 310.
+  const double tolerance = 1e-4;
   double worst = 0;
   for (int k = 0; k < d; ++k) {
     ASSERT_EQ(out[std::size_t(k)].size(), std::size_t(w * h)) << k;
@@ -160,7 +159,80 @@ TEST(SliceSmoother, MatchesTheDoublePrecisionGaussianWithinItsSixteenBitWindow) 
     }
   }
   EXPECT_LE(worst, tolerance);
-  EXPECT_GT(worst, 0.0);  // it is the 16-bit window being checked, not an exact copy
+}
+
+// The measurer's input: 8-bit samples read in place, a few replaced (the
+// clip restoration), and released once no unfinished slice needs them.
+TEST(SliceSmoother, ReadsItsInputInPlaceAndReleasesItOnceNoWindowNeedsIt) {
+  constexpr int w = 23, h = 17, d = 16;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> value(0, 255);
+  std::vector<std::vector<std::uint8_t>> raw(d, std::vector<std::uint8_t>(std::size_t(w * h)));
+  std::vector<std::vector<std::pair<std::uint32_t, float>>> replaced(d);
+  for (int k = 0; k < d; ++k) {
+    for (auto& v : raw[std::size_t(k)]) v = std::uint8_t(value(rng) < 230 ? value(rng) % 200 : 255);
+    for (std::size_t p = 0; p < raw[std::size_t(k)].size(); ++p) {
+      if (raw[std::size_t(k)][p] == 255) replaced[std::size_t(k)].emplace_back(std::uint32_t(p), 255.0f + float(p % 40));
+    }
+  }
+  const std::array<double, 3> sigma{0.25, 0.25, 0.3};
+  auto z = [](int k) { return 0.13 * k; };
+  // The same samples as floats, restored, owned by the filter.
+  SliceSmoother ref(w, h, d, 0.2, 0.2, sigma);
+  std::vector<std::vector<float>> expected(d);
+  for (int k = 0; k < d; ++k) {
+    std::vector<float> v(raw[std::size_t(k)].begin(), raw[std::size_t(k)].end());
+    for (const auto& [at, x] : replaced[std::size_t(k)]) v[at] = x;
+    for (int j : ref.add(k, z(k), std::move(v))) expected[std::size_t(j)] = ref.take(j);
+  }
+  for (bool with_replaced : {false, true}) {
+    SliceSmoother s(w, h, d, 0.2, 0.2, sigma);
+    std::vector<int> released;
+    std::vector<bool> taken(d, false);
+    for (int k = 0; k < d; ++k) {
+      SliceInput in = SliceInput::view(8, raw[std::size_t(k)].data());
+      if (with_replaced) in.replaced = replaced[std::size_t(k)];
+      for (int j : s.add(k, z(k), std::move(in))) {
+        const std::vector<float> out = s.take(j);
+        taken[std::size_t(j)] = true;
+        if (with_replaced) {
+          for (std::size_t p = 0; p < out.size(); ++p) {
+            ASSERT_NEAR(out[p], expected[std::size_t(j)][p], 1e-4) << j;
+          }
+        }
+      }
+      for (int r : s.take_released()) {
+        // Released only once every slice within 3 sigma_z of it is finished.
+        for (int j = 0; j < d; ++j) {
+          if (std::abs(z(j) - z(r)) <= 0.9) {
+            EXPECT_TRUE(taken[std::size_t(j)]) << r << " before " << j;
+          }
+        }
+        released.push_back(r);
+      }
+      EXPECT_LE(s.slices_held(), 15u);
+    }
+    std::sort(released.begin(), released.end());
+    std::vector<int> all(d);
+    std::iota(all.begin(), all.end(), 0);
+    EXPECT_EQ(released, all);
+    EXPECT_EQ(s.slices_held(), 0u);
+  }
+}
+
+TEST(SliceSmoother, EightBitSamplesInPlaceGiveTheBitsOfTheirFloats) {
+  SliceSmoother a(kW, kH, kD, 0.2, 0.2, {0.25, 0.25, 0.3}), b(kW, kH, kD, 0.2, 0.2, {0.25, 0.25, 0.3});
+  std::vector<std::vector<std::uint8_t>> raw(kD);
+  for (int k = 0; k < kD; ++k) {
+    const std::vector<float> v = slice_values(k);
+    raw[std::size_t(k)].assign(v.begin(), v.end());
+    std::vector<int> ra = a.add(k, 0.13 * k, v), rb = b.add(k, 0.13 * k, SliceInput::view(8, raw[std::size_t(k)].data()));
+    ASSERT_EQ(ra, rb);
+    for (int j : ra) {
+      const std::vector<float> x = a.take(j), y = b.take(j);
+      ASSERT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)), 0) << j;
+    }
+  }
 }
 
 }  // namespace

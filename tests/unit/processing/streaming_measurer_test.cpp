@@ -428,10 +428,10 @@ double expected_step_contrast(const Phantom& ph, const MeasureSettings& s, const
   ss.level_hi = e.background_mean + 0.5 * c0 + c0 / 8;
   threshold::StepAccumulator acc(ss);
   for (int j = 0; j < n; ++j) {
-    std::vector<float> v(std::size_t(ph.grid.width) * ph.grid.height);
     const SliceView view = testing::view_of(ph, ks[std::size_t(j)]);
-    restore_clipped(e, view.bits, view.data, ph.grid.width, ph.grid.height, v.data());
-    for (int f : sm.add(j, ph.z_um[std::size_t(ks[std::size_t(j)])], std::move(v))) {
+    filters::SliceInput in = filters::SliceInput::view(view.bits, view.data);
+    in.replaced = restored_clipped(e, view.bits, view.data, ph.grid.width, ph.grid.height);
+    for (int f : sm.add(j, ph.z_um[std::size_t(ks[std::size_t(j)])], std::move(in))) {
       std::vector<float> smoothed = sm.take(f);  // before its z variance, which take() computes
       acc.add(ph.z_um[std::size_t(ks[std::size_t(f)])], sm.variance_z_um2(f), std::move(smoothed));
     }

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pinhole/processing/slice.hpp"
@@ -51,6 +52,11 @@ struct IsoEstimate {
 // ones taken as clipped_mean). Per slice, so the same for any arrival order.
 void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int width, int height,
                      float* out);
+// The same, sparse: the clipped voxels only, as (pixel y * width + x, the
+// value restore_clipped() gives it), pixels increasing. What a linear filter
+// that reads the samples in place adds to them (filters/slice_input.hpp).
+std::vector<std::pair<std::uint32_t, float>> restored_clipped(const IsoEstimate& e, int bits, const void* samples,
+                                                              int width, int height);
 
 // Robust half-maximum level of a stack (slices in z order, all the same size
 // and bit depth; throws std::invalid_argument otherwise):
