@@ -46,44 +46,82 @@ float kernel_sum(const std::vector<float>& kernel, int lo, int hi) {
   return sum;
 }
 
-// One row along x, renormalised at the ends so a flat row stays flat. Each
-// output sums kernel[j] * s[i + j] in increasing j, as a plain per-pixel loop
-// would; the loop runs across pixels innermost, which the compiler
-// vectorises, and the border weights are summed only where the kernel is cut.
+// The kernels are symmetric (kernel[r - j] == kernel[r + j]): where the
+// whole kernel fits, an output is kernel[r] * s[i] plus, in increasing j,
+// kernel[r + j] * (s[i - j] + s[i + j]), half the multiplications. The sums
+// run kLanes pixels at a time, each lane its own pixel in that order, which
+// the compiler vectorises with the lanes' sums in registers across the taps
+// (not stored and reloaded once per tap); the pixels left over take the same
+// steps one at a time, so every pixel gets the same bits.
+constexpr int kLanes = 32;
+
+// One row along x, renormalised at the ends so a flat row stays flat; the
+// border weights are summed only where the kernel is cut.
 PINHOLE_VECTOR_CLONES
-void blur_row_x(const std::vector<float>& kernel, const float* s, float* d, int width, float* acc) {
+void blur_row_x(const std::vector<float>& kernel, const float* __restrict s, float* __restrict d, int width) {
   const int r = int(kernel.size() / 2);
   const int first = std::min(r, width), last = std::max(first, width - r);  // full kernel
-  for (int i = first; i < last; ++i) acc[i] = 0;
-  for (int j = -r; j <= r; ++j) {
-    const float k = kernel[j + r];
-    for (int i = first; i < last; ++i) acc[i] += k * s[i + j];
-  }
+  const float* k = kernel.data() + r;
   const float full = kernel_sum(kernel, -r, r);
-  for (int i = first; i < last; ++i) d[i] = acc[i] / full;
-  for (int i = 0; i < width; ++i) {
+  int i = first;
+  for (; i + kLanes <= last; i += kLanes) {
+    float a[kLanes];
+    for (int t = 0; t < kLanes; ++t) a[t] = k[0] * s[i + t];
+    for (int j = 1; j <= r; ++j) {
+      for (int t = 0; t < kLanes; ++t) a[t] += k[j] * (s[i + t - j] + s[i + t + j]);
+    }
+    for (int t = 0; t < kLanes; ++t) d[i + t] = a[t] / full;
+  }
+  for (; i < last; ++i) {
+    float a = k[0] * s[i];
+    for (int j = 1; j <= r; ++j) a += k[j] * (s[i - j] + s[i + j]);
+    d[i] = a / full;
+  }
+  for (i = 0; i < width; ++i) {
     if (i == first) i = last;
     if (i >= width) break;
     const int lo = std::max(-r, -i), hi = std::min(r, width - 1 - i);
     float a = 0;
-    for (int j = lo; j <= hi; ++j) a += kernel[j + r] * s[i + j];
+    for (int j = lo; j <= hi; ++j) a += k[j] * s[i + j];
     d[i] = a / kernel_sum(kernel, lo, hi);
   }
 }
 
-// Output row d along y from the rows[0..hi-lo] at offsets lo..hi, the same way.
+// d = k * s, d += k * (s + t), d += k * s, d /= w: blur_row_y's passes, each
+// its own function so that the compiler knows the rows apart (restrict on
+// parameters) and vectorises them without run-time overlap checks.
 PINHOLE_VECTOR_CLONES
-void blur_row_y(const std::vector<float>& kernel, int lo, int hi, const float* const* rows, float* d,
-                int width, float* acc) {
+void row_scaled(float* __restrict d, const float* __restrict s, float k, int n) {
+  for (int x = 0; x < n; ++x) d[x] = k * s[x];
+}
+PINHOLE_VECTOR_CLONES
+void row_add_pair(float* __restrict d, const float* __restrict s, const float* __restrict t, float k, int n) {
+  for (int x = 0; x < n; ++x) d[x] += k * (s[x] + t[x]);
+}
+PINHOLE_VECTOR_CLONES
+void row_add(float* __restrict d, const float* __restrict s, float k, int n) {
+  for (int x = 0; x < n; ++x) d[x] += k * s[x];
+}
+PINHOLE_VECTOR_CLONES
+void row_divide(float* __restrict d, float w, int n) {
+  for (int x = 0; x < n; ++x) d[x] /= w;
+}
+
+// Output row d along y from the rows at offsets lo..hi (rows[j - lo]), the
+// same way; cut at the slice's top and bottom, each row in increasing offset.
+// Summed in d itself (in L1), one row or pair of rows at a time.
+void blur_row_y(const std::vector<float>& kernel, int lo, int hi, const float* const* rows, float* d, int width) {
   const int r = int(kernel.size() / 2);
-  std::fill(acc, acc + width, 0.0f);
-  for (int j = lo; j <= hi; ++j) {
-    const float k = kernel[j + r];
-    const float* s = rows[j - lo];
-    for (int x = 0; x < width; ++x) acc[x] += k * s[x];
+  const float* k = kernel.data() + r;
+  const float* const* at = rows - lo;  // at[j]: the row at offset j
+  if (lo == -r && hi == r) {
+    row_scaled(d, at[0], k[0], width);
+    for (int j = 1; j <= r; ++j) row_add_pair(d, at[-j], at[j], k[j], width);
+  } else {
+    row_scaled(d, at[lo], k[lo], width);
+    for (int j = lo + 1; j <= hi; ++j) row_add(d, at[j], k[j], width);
   }
-  const float wsum = kernel_sum(kernel, lo, hi);
-  for (int x = 0; x < width; ++x) d[x] = acc[x] / wsum;
+  row_divide(d, kernel_sum(kernel, lo, hi), width);
 }
 
 }  // namespace
@@ -97,18 +135,17 @@ void SliceSmoother::blur_laterally(float* slice) {
   const int r = int(kernel_y_.size() / 2);
   const int ring_rows = 2 * r + 1;
   ring_.resize(std::size_t(ring_rows) * width_);
-  row_acc_.resize(std::size_t(width_));
   auto ring_row = [&](int y) { return ring_.data() + std::size_t(y % ring_rows) * width_; };
   std::vector<const float*>& rows = ring_row_pointers_;
   rows.resize(std::size_t(ring_rows));
   int next = 0;  // the next row to blur along x into the ring
   for (int y = 0; y < height_; ++y) {
     for (; next <= std::min(height_ - 1, y + r); ++next) {
-      blur_row_x(kernel_x_, slice + std::size_t(next) * width_, ring_row(next), width_, row_acc_.data());
+      blur_row_x(kernel_x_, slice + std::size_t(next) * width_, ring_row(next), width_);
     }
     const int lo = std::max(-r, -y), hi = std::min(r, height_ - 1 - y);
     for (int j = lo; j <= hi; ++j) rows[std::size_t(j - lo)] = ring_row(y + j);
-    blur_row_y(kernel_y_, lo, hi, rows.data(), slice + std::size_t(y) * width_, width_, row_acc_.data());
+    blur_row_y(kernel_y_, lo, hi, rows.data(), slice + std::size_t(y) * width_, width_);
   }
 }
 

@@ -80,7 +80,7 @@ class SliceSmoother final : public StackFilter {
   double reach_z_;  // 3 sigma_z
   double sigma_z_;
   std::vector<float> kernel_x_, kernel_y_;
-  std::vector<float> ring_, row_acc_;  // blur_laterally()'s rows
+  std::vector<float> ring_;  // blur_laterally()'s rows
   std::vector<const float*> ring_row_pointers_;
   std::vector<double> z_weights_;      // finish()'s, kept to reuse their storage
   std::vector<const SliceInput*> z_sources_;
