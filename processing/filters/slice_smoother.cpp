@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <stdexcept>
 
 namespace pinhole::processing::filters {
@@ -47,44 +46,82 @@ float kernel_sum(const std::vector<float>& kernel, int lo, int hi) {
   return sum;
 }
 
-// One row along x, renormalised at the ends so a flat row stays flat. Each
-// output sums kernel[j] * s[i + j] in increasing j, as a plain per-pixel loop
-// would; the loop runs across pixels innermost, which the compiler
-// vectorises, and the border weights are summed only where the kernel is cut.
+// The kernels are symmetric (kernel[r - j] == kernel[r + j]): where the
+// whole kernel fits, an output is kernel[r] * s[i] plus, in increasing j,
+// kernel[r + j] * (s[i - j] + s[i + j]), half the multiplications. The sums
+// run kLanes pixels at a time, each lane its own pixel in that order, which
+// the compiler vectorises with the lanes' sums in registers across the taps
+// (not stored and reloaded once per tap); the pixels left over take the same
+// steps one at a time, so every pixel gets the same bits.
+constexpr int kLanes = 32;
+
+// One row along x, renormalised at the ends so a flat row stays flat; the
+// border weights are summed only where the kernel is cut.
 PINHOLE_VECTOR_CLONES
-void blur_row_x(const std::vector<float>& kernel, const float* s, float* d, int width, float* acc) {
+void blur_row_x(const std::vector<float>& kernel, const float* __restrict s, float* __restrict d, int width) {
   const int r = int(kernel.size() / 2);
   const int first = std::min(r, width), last = std::max(first, width - r);  // full kernel
-  for (int i = first; i < last; ++i) acc[i] = 0;
-  for (int j = -r; j <= r; ++j) {
-    const float k = kernel[j + r];
-    for (int i = first; i < last; ++i) acc[i] += k * s[i + j];
-  }
+  const float* k = kernel.data() + r;
   const float full = kernel_sum(kernel, -r, r);
-  for (int i = first; i < last; ++i) d[i] = acc[i] / full;
-  for (int i = 0; i < width; ++i) {
+  int i = first;
+  for (; i + kLanes <= last; i += kLanes) {
+    float a[kLanes];
+    for (int t = 0; t < kLanes; ++t) a[t] = k[0] * s[i + t];
+    for (int j = 1; j <= r; ++j) {
+      for (int t = 0; t < kLanes; ++t) a[t] += k[j] * (s[i + t - j] + s[i + t + j]);
+    }
+    for (int t = 0; t < kLanes; ++t) d[i + t] = a[t] / full;
+  }
+  for (; i < last; ++i) {
+    float a = k[0] * s[i];
+    for (int j = 1; j <= r; ++j) a += k[j] * (s[i - j] + s[i + j]);
+    d[i] = a / full;
+  }
+  for (i = 0; i < width; ++i) {
     if (i == first) i = last;
     if (i >= width) break;
     const int lo = std::max(-r, -i), hi = std::min(r, width - 1 - i);
     float a = 0;
-    for (int j = lo; j <= hi; ++j) a += kernel[j + r] * s[i + j];
+    for (int j = lo; j <= hi; ++j) a += k[j] * s[i + j];
     d[i] = a / kernel_sum(kernel, lo, hi);
   }
 }
 
-// Output row d along y from the rows[0..hi-lo] at offsets lo..hi, the same way.
+// d = k * s, d += k * (s + t), d += k * s, d /= w: blur_row_y's passes, each
+// its own function so that the compiler knows the rows apart (restrict on
+// parameters) and vectorises them without run-time overlap checks.
 PINHOLE_VECTOR_CLONES
-void blur_row_y(const std::vector<float>& kernel, int lo, int hi, const float* const* rows, float* d,
-                int width, float* acc) {
+void row_scaled(float* __restrict d, const float* __restrict s, float k, int n) {
+  for (int x = 0; x < n; ++x) d[x] = k * s[x];
+}
+PINHOLE_VECTOR_CLONES
+void row_add_pair(float* __restrict d, const float* __restrict s, const float* __restrict t, float k, int n) {
+  for (int x = 0; x < n; ++x) d[x] += k * (s[x] + t[x]);
+}
+PINHOLE_VECTOR_CLONES
+void row_add(float* __restrict d, const float* __restrict s, float k, int n) {
+  for (int x = 0; x < n; ++x) d[x] += k * s[x];
+}
+PINHOLE_VECTOR_CLONES
+void row_divide(float* __restrict d, float w, int n) {
+  for (int x = 0; x < n; ++x) d[x] /= w;
+}
+
+// Output row d along y from the rows at offsets lo..hi (rows[j - lo]), the
+// same way; cut at the slice's top and bottom, each row in increasing offset.
+// Summed in d itself (in L1), one row or pair of rows at a time.
+void blur_row_y(const std::vector<float>& kernel, int lo, int hi, const float* const* rows, float* d, int width) {
   const int r = int(kernel.size() / 2);
-  std::fill(acc, acc + width, 0.0f);
-  for (int j = lo; j <= hi; ++j) {
-    const float k = kernel[j + r];
-    const float* s = rows[j - lo];
-    for (int x = 0; x < width; ++x) acc[x] += k * s[x];
+  const float* k = kernel.data() + r;
+  const float* const* at = rows - lo;  // at[j]: the row at offset j
+  if (lo == -r && hi == r) {
+    row_scaled(d, at[0], k[0], width);
+    for (int j = 1; j <= r; ++j) row_add_pair(d, at[-j], at[j], k[j], width);
+  } else {
+    row_scaled(d, at[lo], k[lo], width);
+    for (int j = lo + 1; j <= hi; ++j) row_add(d, at[j], k[j], width);
   }
-  const float wsum = kernel_sum(kernel, lo, hi);
-  for (int x = 0; x < width; ++x) d[x] = acc[x] / wsum;
+  row_divide(d, kernel_sum(kernel, lo, hi), width);
 }
 
 }  // namespace
@@ -98,23 +135,31 @@ void SliceSmoother::blur_laterally(float* slice) {
   const int r = int(kernel_y_.size() / 2);
   const int ring_rows = 2 * r + 1;
   ring_.resize(std::size_t(ring_rows) * width_);
-  row_acc_.resize(std::size_t(width_));
   auto ring_row = [&](int y) { return ring_.data() + std::size_t(y % ring_rows) * width_; };
   std::vector<const float*>& rows = ring_row_pointers_;
   rows.resize(std::size_t(ring_rows));
   int next = 0;  // the next row to blur along x into the ring
   for (int y = 0; y < height_; ++y) {
     for (; next <= std::min(height_ - 1, y + r); ++next) {
-      blur_row_x(kernel_x_, slice + std::size_t(next) * width_, ring_row(next), width_, row_acc_.data());
+      blur_row_x(kernel_x_, slice + std::size_t(next) * width_, ring_row(next), width_);
     }
     const int lo = std::max(-r, -y), hi = std::min(r, height_ - 1 - y);
     for (int j = lo; j <= hi; ++j) rows[std::size_t(j - lo)] = ring_row(y + j);
-    blur_row_y(kernel_y_, lo, hi, rows.data(), slice + std::size_t(y) * width_, width_, row_acc_.data());
+    blur_row_y(kernel_y_, lo, hi, rows.data(), slice + std::size_t(y) * width_, width_);
   }
 }
 
 namespace {
 
+// dst = w * src and dst += w * src, for each sample type the window may hold.
+PINHOLE_VECTOR_CLONES
+void store_scaled(float* __restrict dst, const std::uint8_t* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] = w * float(src[p]);
+}
+PINHOLE_VECTOR_CLONES
+void add_scaled(float* __restrict dst, const std::uint8_t* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] += w * float(src[p]);
+}
 PINHOLE_VECTOR_CLONES
 void store_scaled(float* __restrict dst, const std::uint16_t* __restrict src, float w, std::size_t n) {
   for (std::size_t p = 0; p < n; ++p) dst[p] = w * float(src[p]);
@@ -123,41 +168,46 @@ PINHOLE_VECTOR_CLONES
 void add_scaled(float* __restrict dst, const std::uint16_t* __restrict src, float w, std::size_t n) {
   for (std::size_t p = 0; p < n; ++p) dst[p] += w * float(src[p]);
 }
-// dst = round(src * scale) for src in [0, 65536 / scale) (the top rounds
-// down; the samples are never negative, and would be clamped to 0).
 PINHOLE_VECTOR_CLONES
-void quantise(std::uint16_t* __restrict dst, const float* __restrict src, float scale, std::size_t n) {
-  for (std::size_t p = 0; p < n; ++p) {
-    dst[p] = std::uint16_t(int(std::clamp(src[p] * scale + 0.5f, 0.0f, 65535.0f)));
-  }
+void store_scaled(float* __restrict dst, const float* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] = w * src[p];
 }
-// The largest of values >= 0. Compared as their bit patterns, which order
-// non-negative floats as the floats do: a float max does not vectorise
-// (without -ffast-math the compiler must keep NaNs' and -0's order).
 PINHOLE_VECTOR_CLONES
-float largest(const float* __restrict v, std::size_t n) {
-  std::int32_t m = 0;
-  for (std::size_t p = 0; p < n; ++p) {
-    std::int32_t bits;
-    std::memcpy(&bits, &v[p], sizeof bits);
-    m = std::max(m, bits);
+void add_scaled(float* __restrict dst, const float* __restrict src, float w, std::size_t n) {
+  for (std::size_t p = 0; p < n; ++p) dst[p] += w * src[p];
+}
+void scaled(const SliceInput& in, std::size_t begin, float* dst, float w, std::size_t n, bool first) {
+  switch (in.type) {
+    case SliceInput::Type::U8: {
+      const auto* src = static_cast<const std::uint8_t*>(in.samples()) + begin;
+      return first ? store_scaled(dst, src, w, n) : add_scaled(dst, src, w, n);
+    }
+    case SliceInput::Type::U16: {
+      const auto* src = static_cast<const std::uint16_t*>(in.samples()) + begin;
+      return first ? store_scaled(dst, src, w, n) : add_scaled(dst, src, w, n);
+    }
+    case SliceInput::Type::F32: {
+      const auto* src = static_cast<const float*>(in.samples()) + begin;
+      return first ? store_scaled(dst, src, w, n) : add_scaled(dst, src, w, n);
+    }
   }
-  float out;
-  std::memcpy(&out, &m, sizeof out);
-  return out;
 }
 
 // dst = sum over j of weight[j] * src[j], per pixel in increasing j, the first
-// term stored rather than added to 0 (the same bits: the samples are >= 0).
-// Block by block, so that dst stays in the cache while every source streams
-// past once, instead of dst going through the cache once per source.
-void weighted_sum(const std::vector<const std::uint16_t*>& src, const std::vector<float>& weight,
-                  float* dst, std::size_t n) {
+// term stored rather than added to 0 (the same bits: the samples are >= 0),
+// then each source's replaced samples, in increasing j: weight[j] * (value -
+// sample) added where they are. Block by block, so that dst stays in the
+// cache while every source streams past once, instead of dst going through
+// the cache once per source.
+void weighted_sum(const std::vector<const SliceInput*>& src, const std::vector<float>& weight, float* dst,
+                  std::size_t n) {
   constexpr std::size_t kBlock = 16384;  // 64 KB of dst
   for (std::size_t begin = 0; begin < n; begin += kBlock) {
     const std::size_t count = std::min(n - begin, kBlock);
-    store_scaled(dst + begin, src[0] + begin, weight[0], count);
-    for (std::size_t j = 1; j < src.size(); ++j) add_scaled(dst + begin, src[j] + begin, weight[j], count);
+    for (std::size_t j = 0; j < src.size(); ++j) scaled(*src[j], begin, dst + begin, weight[j], count, j == 0);
+  }
+  for (std::size_t j = 0; j < src.size(); ++j) {
+    for (const auto& [at, value] : src[j]->replaced) dst[at] += weight[j] * (value - src[j]->sample(at));
   }
 }
 
@@ -187,12 +237,11 @@ std::optional<std::array<int, 2>> SliceSmoother::window(int k) const {
   return w;
 }
 
-void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
+void SliceSmoother::finish(int k, const std::array<int, 2>& w, float* out) {
   Slice& s = slices_[k];
   const std::size_t n = std::size_t(width_) * height_;
-  s.done = buffer(n);
   std::vector<double>& weight = z_weights_;
-  std::vector<const std::uint16_t*>& sources = z_sources_;
+  std::vector<const SliceInput*>& sources = z_sources_;
   std::vector<float>& factors = z_factors_;
   weight.clear();
   sources.clear();
@@ -209,50 +258,35 @@ void SliceSmoother::finish(int k, const std::array<int, 2>& w) {
     const double d = slices_[j].z - s.z;
     mean += f * d;
     second += f * d * d;
-    sources.push_back(slices_[j].lateral.data());
-    factors.push_back(float(f / slices_[j].scale));  // exact: the scale is a power of two
+    sources.push_back(&slices_[j].input);
+    factors.push_back(float(f));
   }
-  weighted_sum(sources, factors, s.done.data(), n);
+  weighted_sum(sources, factors, out, n);
+  blur_laterally(out);
   s.variance_z = second - mean * mean;
   s.finished = true;
 }
 
-void SliceSmoother::drop_unneeded(int i) {
+void SliceSmoother::release_unneeded(int i) {
   Slice& s = slices_[i];
-  if (s.lateral.empty()) return;
+  if (!s.input.held()) return;
   const auto w = window(i);
   if (!w) return;
   for (int k = (*w)[0]; k <= (*w)[1]; ++k) {
     if (!slices_[k].finished) return;
   }
-  if (spare_lateral_.size() < kSpareLateral) spare_lateral_.push_back(std::move(s.lateral));
-  s.lateral = {};
+  s.input.release();
+  released(i);
 }
 
-void SliceSmoother::keep_lateral(Slice& s, const std::vector<float>& blurred) {
-  const float top = largest(blurred.data(), blurred.size());
-  // The largest power of two that keeps top * scale within 16 bits.
-  int exponent = 0;
-  std::frexp(double(top), &exponent);  // top < 2^exponent
-  s.scale = top > 0 ? std::ldexp(1.0, 16 - exponent) : 1.0;
-  if (!spare_lateral_.empty()) {
-    s.lateral = std::move(spare_lateral_.back());
-    spare_lateral_.pop_back();
-  }
-  s.lateral.resize(blurred.size());
-  quantise(s.lateral.data(), blurred.data(), float(s.scale), blurred.size());
-}
-
-std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> values) {
+std::vector<int> SliceSmoother::add(int k, double z_um, SliceInput input) {
   if (k < 0 || k >= depth_ || slices_[k].present) {
     throw std::logic_error("SliceSmoother: slice index out of range or added twice");
   }
   Slice& s = slices_[k];
   s.present = true;
   s.z = z_um;
-  blur_laterally(values.data());
-  keep_lateral(s, values);
-  recycle(values);
+  s.input = std::move(input);
 
   // Slices whose window this one may complete: k itself, and on each side
   // those j for which every slice between j and k lies within reach of j
@@ -277,16 +311,17 @@ std::vector<int> SliceSmoother::add(int k, double z_um, std::vector<float> value
   return ready;
 }
 
-// The z pass runs here, not in add(): a push that completes several windows
+// Both passes run here, not in add(): a push that completes several windows
 // at once (the stack's last slice completes the last reach's worth) holds
 // one finished slice at a time if the caller takes them one at a time.
 std::vector<float> SliceSmoother::take(int k) {
   Slice& s = slices_[k];
   if (!s.ready || s.finished) throw std::logic_error("SliceSmoother: slice not ready or taken");
   const std::array<int, 2> w = *window(k);
-  finish(k, w);
-  for (int i = w[0]; i <= w[1]; ++i) drop_unneeded(i);
-  return std::move(s.done);
+  std::vector<float> out = buffer(std::size_t(width_) * height_);
+  finish(k, w, out.data());
+  for (int i = w[0]; i <= w[1]; ++i) release_unneeded(i);
+  return out;
 }
 
 double SliceSmoother::variance_z_um2(int k) const {
@@ -296,7 +331,7 @@ double SliceSmoother::variance_z_um2(int k) const {
 
 std::size_t SliceSmoother::slices_held() const {
   std::size_t n = 0;
-  for (const Slice& s : slices_) n += !s.lateral.empty();
+  for (const Slice& s : slices_) n += s.input.held();
   return n;
 }
 
