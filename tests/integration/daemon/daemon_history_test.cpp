@@ -41,7 +41,11 @@ TEST(DaemonHistory, EndedScansPastTheHistoryAreUnlistedButStillServedById) {
   {
     DaemonProcess daemon(state, {"--history", "2"});
     auto client = daemon.client();
-    for (int i = 0; i < 4; ++i) ids.push_back(submit(client, small_plan("h" + std::to_string(i), 10)));
+    for (int i = 0; i < 4; ++i) {
+      std::string name = "h";  // not "h" + to_string(i): GCC 12 -O3 warns a false -Wrestrict there
+      name += std::to_string(i);
+      ids.push_back(submit(client, small_plan(name, 10)));
+    }
     for (const auto& id : ids) wait_for_state(client, id, "done");
 
     const json listed = json_of(client.Get("/api/v1/scans"));
