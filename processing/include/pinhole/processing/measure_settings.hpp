@@ -51,7 +51,8 @@ struct MeasureSettings {
   bool keep_mesh = false;
   // iso auto is estimated from the slices whose grid index is a multiple of
   // this, and resolved as soon as those are all present. 1 = the whole stack
-  // (every slice is held until the last one). A multi-pass scan gives its
+  // (every slice waits until the last one: in memory, or in the measurer's
+  // SliceStore). A multi-pass scan gives its
   // pass count: the level comes from pass 1, so pass 2's slabs are measured
   // as they arrive and the result is final right after the last slice.
   int auto_iso_stride = 1;
