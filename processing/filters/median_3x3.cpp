@@ -11,7 +11,7 @@ namespace {
 // middle of an even count): the border pixels.
 template <class T>
 T clipped_window_median(const T* src, int w, int h, int x, int y) {
-  std::array<T, 9> window;
+  std::array<T, 9> window{};  // (zeroed only to quiet a false maybe-uninitialized once inlined)
   int n = 0;
   for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy) {
     for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
@@ -34,11 +34,14 @@ T median_of_3(T a, T b, T c) {
 // share it.
 template <class T>
 void median(const T* src, T* dst, int w, int h) {
-  for (int y = 0; y < h; ++y) {
-    const bool border_row = y == 0 || y == h - 1;
-    for (int x = 0; x < w; ++x) {
-      if (border_row || x == 0 || x == w - 1) dst[std::size_t(y) * w + x] = clipped_window_median(src, w, h, x, y);
-    }
+  auto border = [&](int x, int y) { dst[std::size_t(y) * w + x] = clipped_window_median(src, w, h, x, y); };
+  for (int x = 0; x < w; ++x) {
+    border(x, 0);
+    if (h > 1) border(x, h - 1);
+  }
+  for (int y = 1; y + 1 < h; ++y) {
+    border(0, y);
+    if (w > 1) border(w - 1, y);
   }
   if (w < 3 || h < 3) return;
   std::vector<T> lo(static_cast<std::size_t>(w)), mid(lo), hi(lo);
