@@ -32,6 +32,7 @@
 #include "pinhole/processing/streaming_measurer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <chrono>
 #include <cstring>
@@ -107,6 +108,9 @@ constexpr int kMaxThreads = 64;  // MeasureSettings::threads
 struct PreparedSlice {
   mc::SliceSamples samples;
   mc::SliceMask in;
+  // The mask the slabs read: `in`, or, for a chunk's inner slices, a scratch
+  // mask of the thread that runs the chunk (null once its task is done).
+  const mc::SliceMask* mask = &in;
   mc::SliceLabels labels;
   std::optional<std::pair<unsigned, unsigned>> range;  // of the samples, when pending (range_pending)
 };
@@ -748,17 +752,19 @@ struct StreamingMeasurer::Impl {
 
   // Stage B for slice k, into p. Reads only slice k and what is fixed once
   // the iso is known, so any thread may run it.
-  void classify_and_label(int k, PreparedSlice& p) const {
+  void classify_and_label(int k, PreparedSlice& p) const { classify_and_label(k, p, p.in); }
+  void classify_and_label(int k, PreparedSlice& p, mc::SliceMask& mask) const {
     p.samples = samples_of(k);
     p.range.reset();
     if (slices[k].range_pending) {
       std::pair<unsigned, unsigned> range;
-      p.in.classify(p.samples, *iso, &range);
+      mask.classify(p.samples, *iso, &range);
       p.range = range;
     } else {
-      p.in.classify(p.samples, *iso);
+      mask.classify(p.samples, *iso);
     }
-    mc::label_slice(p.in, p.samples, *iso, settings.ambiguity, p.labels);
+    p.mask = &mask;
+    mc::label_slice(mask, p.samples, *iso, settings.ambiguity, p.labels);
   }
   void commit_prepared(int k, std::unique_ptr<PreparedSlice> p) {
     if (p->range) add_range(*p->range);
@@ -985,8 +991,8 @@ struct StreamingMeasurer::Impl {
     mc::SlabInput in;
     in.lower = lower.samples;
     in.upper = upper.samples;
-    in.lower_in = &lower.in;
-    in.upper_in = &upper.in;
+    in.lower_in = lower.mask;
+    in.upper_in = upper.mask;
     in.x0_um = -grid.pixel_x_um;
     in.y0_um = -grid.pixel_y_um;
     in.pixel_x_um = grid.pixel_x_um;
@@ -1081,7 +1087,7 @@ struct StreamingMeasurer::Impl {
           const int* fc = mc::kFaceCorners[face];
           auto corner_in = [&](int corner) {
             const int* o = mc::kCornerOffset[corner];
-            return (o[2] ? upper.in : lower.in).in(cx + o[0], cy + o[1]);
+            return (o[2] ? upper.mask : lower.mask)->in(cx + o[0], cy + o[1]);
           };
           const bool first_in = corner_in(fc[0]);
           const bool use_first = first_in == join_in;
@@ -1167,8 +1173,13 @@ struct StreamingMeasurer::Impl {
   // of its inputs alone and every commit is order-independent (as for any
   // arrival order), so the bits are the same however the slices were grouped.
   static constexpr int kChunkSlices = 8;
-  // Slices held by tasks in flight, per thread, before push() waits.
-  static constexpr int kSlicesInFlightPerThread = 3 * kChunkSlices;
+  // Slices held by tasks in flight, per thread, before push() waits. One
+  // chunk's worth: every slice in flight has buffers of its own, written by
+  // whichever thread runs it, and three chunks' worth (tried first) spread
+  // them over more memory than the caches hold: two threads were 1.54-1.62x
+  // one against 1.62-1.64x with one chunk (docs/performance.md, 22 Dec,
+  // session 9).
+  static constexpr int kSlicesInFlightPerThread = kChunkSlices;
 
   struct Chunk {
     int first = 0, count = 0;  // slices [first, first + count), or one slab `first` when count = 0
@@ -1188,10 +1199,19 @@ struct StreamingMeasurer::Impl {
       compute_slab(c.first, *c.lower, *c.upper, *c.slabs[0]);
       return;
     }
-    for (int i = 0; i < c.count; ++i) classify_and_label(c.first + i, *c.prepared[i]);
-    for (int i = 0; i + 1 < c.count; ++i) {
-      compute_slab(c.first + i, *c.prepared[i], *c.prepared[i + 1], *c.slabs[i]);
+    // Each slab right after its upper slice, while both are in the cache.
+    // The inner slices' masks are needed by their two slabs only, both in
+    // this chunk: two masks of this thread's serve them all, staying in its
+    // cache, instead of a mask of the chunk's own per slice; the end slices
+    // keep theirs for the slabs between chunks.
+    thread_local std::array<mc::SliceMask, 2> scratch;
+    for (int i = 0; i < c.count; ++i) {
+      PreparedSlice& p = *c.prepared[std::size_t(i)];
+      const bool end = i == 0 || i == c.count - 1;
+      classify_and_label(c.first + i, p, end ? p.in : scratch[std::size_t(i % 2)]);
+      if (i > 0) compute_slab(c.first + i - 1, *c.prepared[std::size_t(i - 1)], p, *c.slabs[std::size_t(i - 1)]);
     }
+    for (int i = 1; i + 1 < c.count; ++i) c.prepared[std::size_t(i)]->mask = nullptr;
   }
 
   void start_prepare(int k) {

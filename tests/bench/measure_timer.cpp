@@ -16,7 +16,9 @@
 // --paired-threads N times each warm run a second time with N threads, the
 // two in alternating order (paired_warm_s): on a machine whose speed drifts
 // from one second to the next, their ratio is the parallel speed-up, where
-// two separate runs would compare two different machines.
+// two separate runs would compare two different machines. Beside each
+// paired run's thread CPU time (the caller's), paired_warm_process_cpu_s is
+// every thread's: minus the caller's, what the pool's workers did (or spun).
 // --recommended X,Y,Z times the recommended pipeline instead of the peers'
 // raw one: auto iso, gaussian-3d, blur_sigma_um = X,Y,Z (the PSF's sigmas,
 // um); --auto-iso-stride N with it (1 by default: the whole stack).
@@ -40,11 +42,14 @@
 
 namespace {
 
-double thread_cpu_s() {
+double cpu_s(clockid_t clock) {
   timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  clock_gettime(clock, &t);
   return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
 }
+double thread_cpu_s() { return cpu_s(CLOCK_THREAD_CPUTIME_ID); }
+// Every thread's: the pool's workers with the caller.
+double process_cpu_s() { return cpu_s(CLOCK_PROCESS_CPUTIME_ID); }
 
 }  // namespace
 
@@ -106,16 +111,18 @@ int main(int argc, char** argv) {
   out["intake"] = intake == pinhole::bench::Intake::Copy ? "copy" : "shared";
   // One timed measurement: wall and thread CPU time appended, the result kept.
   struct Timings {
-    nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array();
+    nlohmann::json wall = nlohmann::json::array(), cpu = nlohmann::json::array(),
+                   process_cpu = nlohmann::json::array();
     pinhole::processing::MeasurementResult result;
   };
   auto time_one = [&](const pinhole::processing::MeasureSettings& with, Timings& t, bool spill) {
-    const double c0 = thread_cpu_s();
+    const double c0 = thread_cpu_s(), p0 = process_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
     t.result = pinhole::bench::measure(stack, with, {}, intake,
                                        spill ? pinhole::processing::make_spill_store(spill_dir) : nullptr);
     t.wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     t.cpu.push_back(thread_cpu_s() - c0);
+    t.process_cpu.push_back(process_cpu_s() - p0);
   };
   // The volume and area summed over every object (the peers measure one surface).
   auto totals = [](const pinhole::processing::MeasurementResult& r) {
@@ -153,6 +160,7 @@ int main(int argc, char** argv) {
     out["paired_spill"] = spill;
     out["paired_warm_s"] = paired_runs.wall;
     out["paired_warm_cpu_s"] = paired_runs.cpu;
+    out["paired_warm_process_cpu_s"] = paired_runs.process_cpu;
     out["paired_volume_um3"] = paired_volume;
     out["paired_area_um2"] = paired_area;
   }
