@@ -442,6 +442,24 @@ float IsoEstimate::clipped_mean_near(double local_mean) const {
 }
 
 namespace {
+// Whether a row holds the top of the range: most hold none, and a test of
+// fixed-size blocks, which the compiler vectorises, finds that out at a few
+// samples a cycle instead of one.
+template <class T>
+bool reaches(const T* row, int w, T top) {
+  constexpr int kBlock = 64;
+  int x = 0;
+  for (; x + kBlock <= w; x += kBlock) {
+    T m = 0;
+    for (int i = 0; i < kBlock; ++i) m = std::max(m, row[x + i]);
+    if (m == top) return true;
+  }
+  for (; x < w; ++x) {
+    if (row[x] == top) return true;
+  }
+  return false;
+}
+
 template <class T>
 std::vector<std::pair<std::uint32_t, float>> clipped_samples(const IsoEstimate& e, const T* v, int w, int h, T top) {
   // First the plateau's clipped mean for every clipped voxel, then each one's
@@ -452,6 +470,7 @@ std::vector<std::pair<std::uint32_t, float>> clipped_samples(const IsoEstimate& 
   std::vector<std::pair<std::uint32_t, float>> out;
   for (int y = 0; y < h; ++y) {
     const T* row = v + std::size_t(y) * w;
+    if (!reaches(row, w, top)) continue;
     for (int x = 0; x < w; ++x) {
       if (row[x] < top) continue;
       double sum = 0;

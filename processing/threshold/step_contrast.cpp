@@ -9,6 +9,19 @@
 namespace pinhole::processing::threshold {
 namespace {
 
+// Most edges lie far from the level (background, interior): the scans test
+// blocks of kEdgeBlock edges branch-free first, a fixed count that the
+// compiler vectorises, and visit the edges one at a time, in the same order
+// as without the test, only in a block where some edge may meet (lo, hi)
+// (a row's last few edges are always visited). The test is max(a, b) > lo
+// and min(a, b) < hi written per end, true wherever that is.
+constexpr int kEdgeBlock = 32;
+bool block_may_meet(const float* __restrict a, const float* __restrict b, float lo, float hi) {
+  int any = 0;
+  for (int x = 0; x < kEdgeBlock; ++x) any |= ((a[x] > lo) | (b[x] > lo)) & ((a[x] < hi) | (b[x] < hi));
+  return any != 0;
+}
+
 double Phi(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
 double phi(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi); }
 
@@ -406,10 +419,17 @@ void StepAccumulator::edges_in_plane(int k) {
   auto meets = [&](float a, float b) { return std::max(a, b) > lo && std::min(a, b) < hi; };
   for (int y = 1; y + 2 < h; ++y) {
     const std::size_t row = std::size_t(y) * std::size_t(w);
-    for (int x = 1; x + 2 < w; ++x) {
-      const std::size_t p = row + std::size_t(x);
-      if (meets(v[p], v[p + 1])) edge(k, p, 0, k, p + 1);
-      if (meets(v[p], v[p + std::size_t(w)])) edge(k, p, 1, k, p + std::size_t(w));
+    for (int x0 = 1; x0 + 2 < w; x0 += kEdgeBlock) {
+      const int x1 = std::min(x0 + kEdgeBlock, w - 2);
+      if (x1 - x0 == kEdgeBlock && !block_may_meet(v + row + x0, v + row + x0 + 1, lo, hi) &&
+          !block_may_meet(v + row + x0, v + row + x0 + std::size_t(w), lo, hi)) {
+        continue;
+      }
+      for (int x = x0; x < x1; ++x) {
+        const std::size_t p = row + std::size_t(x);
+        if (meets(v[p], v[p + 1])) edge(k, p, 0, k, p + 1);
+        if (meets(v[p], v[p + std::size_t(w)])) edge(k, p, 1, k, p + std::size_t(w));
+      }
     }
   }
 }
@@ -421,9 +441,13 @@ void StepAccumulator::edges_along_z() {
   const float lo = float(s_.level_lo), hi = float(s_.level_hi);
   for (int y = 1; y + 2 < h; ++y) {
     const std::size_t row = std::size_t(y) * std::size_t(w);
-    for (int x = 1; x + 2 < w; ++x) {
-      const std::size_t p = row + std::size_t(x);
-      if (std::max(a[p], b[p]) > lo && std::min(a[p], b[p]) < hi) edge(1, p, 2, 2, p);
+    for (int x0 = 1; x0 + 2 < w; x0 += kEdgeBlock) {
+      const int x1 = std::min(x0 + kEdgeBlock, w - 2);
+      if (x1 - x0 == kEdgeBlock && !block_may_meet(a + row + x0, b + row + x0, lo, hi)) continue;
+      for (int x = x0; x < x1; ++x) {
+        const std::size_t p = row + std::size_t(x);
+        if (std::max(a[p], b[p]) > lo && std::min(a[p], b[p]) < hi) edge(1, p, 2, 2, p);
+      }
     }
   }
 }
