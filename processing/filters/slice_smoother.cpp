@@ -194,20 +194,16 @@ void scaled(const SliceInput& in, std::size_t begin, float* dst, float w, std::s
 }
 
 // dst = sum over j of weight[j] * src[j], per pixel in increasing j, the first
-// term stored rather than added to 0 (the same bits: the samples are >= 0),
-// then each source's replaced samples, in increasing j: weight[j] * (value -
-// sample) added where they are. Block by block, so that dst stays in the
-// cache while every source streams past once, instead of dst going through
-// the cache once per source.
+// term stored rather than added to 0 (the same bits: the samples are >= 0).
+// Block by block, so that dst stays in the cache while every source streams
+// past once, instead of dst going through the cache once per source. (Their
+// replaced samples are added after the lateral pass: add_blurred_deltas().)
 void weighted_sum(const std::vector<const SliceInput*>& src, const std::vector<float>& weight, float* dst,
                   std::size_t n) {
   constexpr std::size_t kBlock = 16384;  // 64 KB of dst
   for (std::size_t begin = 0; begin < n; begin += kBlock) {
     const std::size_t count = std::min(n - begin, kBlock);
     for (std::size_t j = 0; j < src.size(); ++j) scaled(*src[j], begin, dst + begin, weight[j], count, j == 0);
-  }
-  for (std::size_t j = 0; j < src.size(); ++j) {
-    for (const auto& [at, value] : src[j]->replaced) dst[at] += weight[j] * (value - src[j]->sample(at));
   }
 }
 
@@ -264,7 +260,68 @@ void SliceSmoother::finish(int k, const std::array<int, 2>& w, float* out) {
   weighted_sum(sources, factors, out, n);
   blur_laterally(out);
   s.variance_z = second - mean * mean;
+  s.window_first = w[0];
+  s.z_factors = factors;
   s.finished = true;
+  // The inputs' replaced samples, as differences from the samples.
+  window_deltas_.resize(sources.size());
+  bool any = false;
+  for (std::size_t j = 0; j < sources.size(); ++j) {
+    Deltas& d = window_deltas_[j];
+    d.clear();
+    for (const auto& [at, value] : sources[j]->replaced) d.emplace_back(at, value - sources[j]->sample(at));
+    any = any || !d.empty();
+  }
+  if (any) {
+    add_blurred_deltas(k, [&](int j) { return &window_deltas_[std::size_t(j - w[0])]; }, out);
+  }
+}
+
+std::vector<float> SliceSmoother::border_sums(const std::vector<float>& kernel, int n) {
+  const int r = int(kernel.size() / 2);
+  std::vector<float> sums(std::size_t(std::max(n, 0)));
+  for (int i = 0; i < n; ++i) sums[std::size_t(i)] = kernel_sum(kernel, std::max(-r, -i), std::min(r, n - 1 - i));
+  return sums;
+}
+
+void SliceSmoother::add_blurred_deltas(int k, const std::function<const Deltas*(int)>& deltas, float* out) {
+  const Slice& s = slices_[k];
+  if (!s.finished) throw std::logic_error("SliceSmoother: deltas added before the slice was taken");
+  // Their weighted sum per pixel: in increasing input, then merged by pixel
+  // in that order (a stable sort keeps it).
+  std::vector<std::pair<std::uint32_t, float>>& sum = delta_sum_;
+  sum.clear();
+  for (std::size_t j = 0; j < s.z_factors.size(); ++j) {
+    const Deltas* d = deltas(s.window_first + int(j));
+    if (!d) continue;
+    for (const auto& [at, delta] : *d) sum.emplace_back(at, s.z_factors[j] * delta);
+  }
+  if (sum.empty()) return;
+  std::stable_sort(sum.begin(), sum.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < sum.size(); ++i) {
+    if (kept > 0 && sum[kept - 1].first == sum[i].first) {
+      sum[kept - 1].second += sum[i].second;
+    } else {
+      sum[kept++] = sum[i];
+    }
+  }
+  sum.resize(kept);
+  if (sum_x_.empty()) {
+    sum_x_ = border_sums(kernel_x_, width_);
+    sum_y_ = border_sums(kernel_y_, height_);
+  }
+  const int rx = int(kernel_x_.size() / 2), ry = int(kernel_y_.size() / 2);
+  for (const auto& [at, value] : sum) {
+    const int x0 = int(at % std::uint32_t(width_)), y0 = int(at / std::uint32_t(width_));
+    for (int y = std::max(0, y0 - ry); y <= std::min(height_ - 1, y0 + ry); ++y) {
+      const float wy = kernel_y_[std::size_t(y0 - y + ry)] / sum_y_[std::size_t(y)];
+      float* row = out + std::size_t(y) * std::size_t(width_);
+      for (int x = std::max(0, x0 - rx); x <= std::min(width_ - 1, x0 + rx); ++x) {
+        row[x] += value * wy * (kernel_x_[std::size_t(x0 - x + rx)] / sum_x_[std::size_t(x)]);
+      }
+    }
+  }
 }
 
 void SliceSmoother::release_unneeded(int i) {

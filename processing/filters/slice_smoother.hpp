@@ -19,12 +19,19 @@
 // z pass, not a laterally blurred copy of each slice: nothing is held per
 // window slice beyond what the measurer keeps anyway, and z first costs the
 // same number of lateral blurs (one per finished slice). The blur is linear,
-// so replaced samples (the clip restoration) enter as sparse corrections.
+// so replaced samples (the clip restoration) enter as sparse corrections:
+// a slice is the dense blur of its window's samples plus the blur of their
+// sparse differences (value - sample), added after the lateral pass
+// (add_blurred_deltas()). A caller that learns the replacements only later
+// (the auto iso's clip restoration, once the level is known) takes the dense
+// part as the slices come and adds the sparse part then: the same bits.
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "filters/stack_filter.hpp"
@@ -44,6 +51,17 @@ class SliceSmoother final : public StackFilter {
   using StackFilter::add;
   std::vector<float> take(int k) override;
 
+  // Sparse differences of one input slice: (pixel y * width + x, value -
+  // sample), pixels increasing.
+  using Deltas = std::vector<std::pair<std::uint32_t, float>>;
+  // Adds to out, slice k as take(k) gave it without them, the blur of the
+  // deltas of the inputs in its window (deltas(j) for input j, null for
+  // none): weighted as the z pass weighted those inputs, summed per pixel in
+  // increasing j, then spread by the lateral kernels as the lateral pass
+  // spreads a sample (renormalised at the borders alike). After take(k),
+  // whose own replaced samples were added this way.
+  void add_blurred_deltas(int k, const std::function<const Deltas*(int)>& deltas, float* out);
+
   // Variance (um^2) the filter adds along x, y (the discrete kernels, exact)
   // and z at slice k (once finished; depends on the local z spacing).
   double variance_x_um2() const override { return variance_x_; }
@@ -62,6 +80,9 @@ class SliceSmoother final : public StackFilter {
     double z = 0;
     SliceInput input;       // until released
     double variance_z = 0;
+    // Once finished: its window's first input and the z weights of the inputs.
+    int window_first = 0;
+    std::vector<float> z_factors;
   };
   // [first, last] slices within 3 sigma_z of slice k, if all are known.
   std::optional<std::array<int, 2>> window(int k) const;
@@ -75,6 +96,9 @@ class SliceSmoother final : public StackFilter {
   void finish(int k, const std::array<int, 2>& w, float* out);
   void release_unneeded(int k);
   void blur_laterally(float* slice);
+  // 1 / the lateral kernel's sum over the taps inside the slice, per output
+  // column (x) or row (y): what the lateral pass divides by.
+  static std::vector<float> border_sums(const std::vector<float>& kernel, int n);
 
   int width_, height_, depth_;
   double reach_z_;  // 3 sigma_z
@@ -85,6 +109,9 @@ class SliceSmoother final : public StackFilter {
   std::vector<double> z_weights_;      // finish()'s, kept to reuse their storage
   std::vector<const SliceInput*> z_sources_;
   std::vector<float> z_factors_;
+  std::vector<float> sum_x_, sum_y_;  // border_sums(), made on first use
+  std::vector<std::pair<std::uint32_t, float>> delta_sum_;  // add_blurred_deltas()'s
+  std::vector<Deltas> window_deltas_;  // finish()'s, from the inputs' replaced samples
   double variance_x_ = 0, variance_y_ = 0;
   std::vector<Slice> slices_;
 };

@@ -37,6 +37,7 @@
 #include <chrono>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <future>
 #include <limits>
 #include <map>
@@ -139,6 +140,13 @@ struct SliceRecord {
   // smoothing added here.
   std::vector<float> smoothed;
   double smoothing_variance_z = 0;
+  // gaussian-3d with auto iso: the clip restoration of its samples, as the
+  // smoother adds it (SliceSmoother::Deltas), until the smoother lets it go;
+  // and, live (Impl::live), its clipped voxels until the level is known and
+  // whether its smoothed slice (without the restoration) is in the store.
+  filters::SliceSmoother::Deltas clip_deltas;
+  ClippedVoxels clipped;
+  bool smoothed_in_store = false;
   // Per-object levels: the rim's step sums of the components the auto iso's
   // step pass found in this slice, by their brightest pixel (y * width + x),
   // until the slice is labelled; then by the label that pixel has.
@@ -198,9 +206,11 @@ struct StreamingMeasurer::Impl {
   // per slice (variance_at()).
   std::optional<std::array<double, 3>> blur_variance;
   std::unique_ptr<filters::StackFilter> smoother;  // the 3-D prefilters only
+  filters::SliceSmoother* gaussian = nullptr;      // smoother, when it is gaussian-3d
   // gaussian-3d with auto iso: voxels at the top of the range (clip_level)
-  // enter the smoother as restored_clipped() gives them (their mean given the
-  // neighbours', IsoEstimate::clipped_mean_near).
+  // read as restored_clipped() gives them (their mean given the neighbours',
+  // IsoEstimate::clipped_mean_near), added to the smoothed slices as sparse
+  // deltas (SliceSmoother::add_blurred_deltas()).
   float clip_level = std::numeric_limits<float>::infinity();
   std::size_t unpaired_edges = 0;  // mesh edges without a partner (0 when closed)
   // gaussian-3d with auto iso and the blur correction: the area the noise
@@ -278,9 +288,10 @@ struct StreamingMeasurer::Impl {
           bad_input("gaussian_sigma_um must be finite and >= 0 (got ", sigma, ")");
         }
       }
-      smoother = std::make_unique<filters::SliceSmoother>(grid.width, grid.height, grid.depth,
-                                                          grid.pixel_x_um, grid.pixel_y_um,
-                                                          settings.gaussian_sigma_um);
+      auto g = std::make_unique<filters::SliceSmoother>(grid.width, grid.height, grid.depth, grid.pixel_x_um,
+                                                        grid.pixel_y_um, settings.gaussian_sigma_um);
+      gaussian = g.get();
+      smoother = std::move(g);
       auto v = blur_variance.value_or(std::array<double, 3>{0, 0, 0});
       v[0] += smoother->variance_x_um2();
       v[1] += smoother->variance_y_um2();
@@ -474,6 +485,7 @@ struct StreamingMeasurer::Impl {
       if (smoother) {
         slices[j].smoothed = smoother->take(j);
         slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
+        add_clip_deltas(*gaussian, j, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, slices[j].smoothed);
         drop_released();
       }
       start_prepare(j);
@@ -577,16 +589,32 @@ struct StreamingMeasurer::Impl {
   // collects the slices this made ready (advance() takes them). The pixels
   // are dropped when the filter releases them (drop_released()).
   void smooth(int k, std::vector<int>& usable) {
-    const SliceRecord& rec = slices[k];
-    filters::SliceInput input = filters::SliceInput::view(bits, rec.pixels(bits));
-    if (iso_estimate && std::isfinite(clip_level)) {
-      input.replaced = restored_clipped(*iso_estimate, bits, rec.pixels(bits), grid.width, grid.height);
-    }
-    for (int j : smoother->add(k, rec.z_um, std::move(input))) usable.push_back(j);
+    SliceRecord& rec = slices[k];
+    if (restores_clipped()) rec.clip_deltas = clip_deltas(restored_clipped(*iso_estimate, bits, rec.pixels(bits), grid.width, grid.height));
+    for (int j : smoother->add(k, rec.z_um, filters::SliceInput::view(bits, rec.pixels(bits)))) usable.push_back(j);
     drop_released();
   }
   void drop_released() {
-    for (int j : smoother->take_released()) drop_pixels(slices[j]);
+    for (int j : smoother->take_released()) {
+      drop_pixels(slices[j]);
+      filters::SliceSmoother::Deltas().swap(slices[j].clip_deltas);
+    }
+  }
+  bool restores_clipped() const { return gaussian && iso_estimate && std::isfinite(clip_level); }
+  // The restored values of clipped samples as what they add to the samples.
+  filters::SliceSmoother::Deltas clip_deltas(const std::vector<std::pair<std::uint32_t, float>>& restored) const {
+    filters::SliceSmoother::Deltas d;
+    d.reserve(restored.size());
+    for (const auto& [at, value] : restored) d.emplace_back(at, value - clip_level);
+    return d;
+  }
+  // Slice k of a smoother, as taken: its window's clip restoration added.
+  // Every path (the level's step pass, the measurement, live or not) adds
+  // them this one way, after the smoothing: the same bits.
+  void add_clip_deltas(filters::SliceSmoother& sm, int k,
+                       const std::function<const filters::SliceSmoother::Deltas*(int)>& deltas,
+                       std::vector<float>& smoothed) const {
+    if (restores_clipped()) sm.add_blurred_deltas(k, deltas, smoothed.data());
   }
 
   // Auto iso: resolved from the sample slices (every auto_iso_stride-th, all
@@ -696,18 +724,23 @@ struct StreamingMeasurer::Impl {
     // The sample slices, held here or read back from the store, are read in
     // place until the smoother releases them (a store's copy is then let go).
     std::vector<std::shared_ptr<const void>> owners(static_cast<std::size_t>(n));
+    std::vector<filters::SliceSmoother::Deltas> deltas(static_cast<std::size_t>(n));
+    auto deltas_of = [&](int i) { return &deltas[std::size_t(i)]; };
     for (int j = 0; j < n; ++j) {
       const SliceRecord& r = slices[std::size_t(j) * stride];
       const ReadSlice samples = held_samples(j * stride);
       owners[std::size_t(j)] = samples.owner;
-      filters::SliceInput input = filters::SliceInput::view(bits, samples.view.data);
-      input.replaced = restored_clipped(*iso_estimate, bits, samples.view.data, grid.width, grid.height);
-      for (int f : sm.add(j, r.z_um, std::move(input))) {
+      deltas[std::size_t(j)] = clip_deltas(restored_clipped(*iso_estimate, bits, samples.view.data, grid.width, grid.height));
+      for (int f : sm.add(j, r.z_um, filters::SliceInput::view(bits, samples.view.data))) {
         std::vector<float> smoothed = sm.take(f);  // finishes it: its z variance is known after
+        add_clip_deltas(sm, f, deltas_of, smoothed);
         std::vector<float> spare = acc.add(slices[std::size_t(f) * stride].z_um, sm.variance_z_um2(f), std::move(smoothed));
         sm.recycle(spare);
       }
-      for (int i : sm.take_released()) owners[std::size_t(i)].reset();
+      for (int i : sm.take_released()) {
+        owners[std::size_t(i)].reset();
+        filters::SliceSmoother::Deltas().swap(deltas[std::size_t(i)]);
+      }
     }
     const auto c = acc.contrast(b, c0);
     if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;

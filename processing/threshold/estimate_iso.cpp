@@ -461,40 +461,58 @@ bool reaches(const T* row, int w, T top) {
 }
 
 template <class T>
-std::vector<std::pair<std::uint32_t, float>> clipped_samples(const IsoEstimate& e, const T* v, int w, int h, T top) {
-  // First the plateau's clipped mean for every clipped voxel, then each one's
-  // own from the mean of its eight neighbours so restored (an unbiased local
-  // mean where the neighbours are plateau; a little high on a rim).
-  const float clipped = float(e.clipped_mean);
-  auto first = [&](std::size_t at) { return v[at] < top ? float(v[at]) : clipped; };
-  std::vector<std::pair<std::uint32_t, float>> out;
+ClippedVoxels clipped_voxels_of(const T* v, int w, int h, T top) {
+  ClippedVoxels out;
+  out.bits = sizeof(T) * 8;
   for (int y = 0; y < h; ++y) {
     const T* row = v + std::size_t(y) * w;
     if (!reaches(row, w, top)) continue;
     for (int x = 0; x < w; ++x) {
       if (row[x] < top) continue;
-      double sum = 0;
-      int n = 0;
+      out.at.push_back(std::uint32_t(std::size_t(y) * w + x));
+      out.first.push_back(std::uint32_t(out.neighbours.size()));
       for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy) {
         for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
-          if (xx == x && yy == y) continue;
-          sum += double(first(std::size_t(yy) * w + xx));
-          ++n;
+          if (xx != x || yy != y) out.neighbours.push_back(v[std::size_t(yy) * w + xx]);
         }
       }
-      out.emplace_back(std::uint32_t(std::size_t(y) * w + x), n ? e.clipped_mean_near(sum / n) : clipped);
     }
   }
+  out.first.push_back(std::uint32_t(out.neighbours.size()));
   return out;
 }
 }  // namespace
 
+ClippedVoxels clipped_voxels(int bits, const void* samples, int width, int height) {
+  if (bits == 8) {
+    return clipped_voxels_of(static_cast<const std::uint8_t*>(samples), width, height, std::uint8_t(255));
+  }
+  return clipped_voxels_of(static_cast<const std::uint16_t*>(samples), width, height, std::uint16_t(65535));
+}
+
+std::vector<std::pair<std::uint32_t, float>> restored_clipped(const IsoEstimate& e, const ClippedVoxels& c) {
+  // First the plateau's clipped mean for every clipped voxel, then each one's
+  // own from the mean of its eight neighbours so restored (an unbiased local
+  // mean where the neighbours are plateau; a little high on a rim).
+  const float clipped = float(e.clipped_mean);
+  const unsigned top = c.bits == 8 ? 255u : 65535u;
+  std::vector<std::pair<std::uint32_t, float>> out;
+  out.reserve(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    double sum = 0;
+    const std::uint32_t n = c.first[i + 1] - c.first[i];
+    for (std::uint32_t j = c.first[i]; j < c.first[i + 1]; ++j) {
+      const unsigned v = c.neighbours[j];
+      sum += double(v < top ? float(v) : clipped);
+    }
+    out.emplace_back(c.at[i], n ? e.clipped_mean_near(sum / n) : clipped);
+  }
+  return out;
+}
+
 std::vector<std::pair<std::uint32_t, float>> restored_clipped(const IsoEstimate& e, int bits, const void* samples,
                                                               int width, int height) {
-  if (bits == 8) {
-    return clipped_samples(e, static_cast<const std::uint8_t*>(samples), width, height, std::uint8_t(255));
-  }
-  return clipped_samples(e, static_cast<const std::uint16_t*>(samples), width, height, std::uint16_t(65535));
+  return restored_clipped(e, clipped_voxels(bits, samples, width, height));
 }
 
 void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int width, int height,

@@ -58,6 +58,20 @@ void restore_clipped(const IsoEstimate& e, int bits, const void* samples, int wi
 std::vector<std::pair<std::uint32_t, float>> restored_clipped(const IsoEstimate& e, int bits, const void* samples,
                                                               int width, int height);
 
+// What restored_clipped() reads of a slice, taken before the estimate is
+// known: its clipped voxels, each with the samples of its in-plane
+// neighbours (clipped to the slice) in raster order.
+struct ClippedVoxels {
+  int bits = 8;
+  std::vector<std::uint32_t> at;            // pixel y * width + x, increasing
+  std::vector<std::uint32_t> first;         // neighbours of voxel i: [first[i], first[i + 1])
+  std::vector<std::uint16_t> neighbours;
+  std::size_t size() const { return at.size(); }
+};
+ClippedVoxels clipped_voxels(int bits, const void* samples, int width, int height);
+// restored_clipped() of the slice they were taken from: the same bits.
+std::vector<std::pair<std::uint32_t, float>> restored_clipped(const IsoEstimate& e, const ClippedVoxels& clipped);
+
 // Robust half-maximum level of a stack (slices in z order, all the same size
 // and bit depth; throws std::invalid_argument otherwise):
 //   1. split: Otsu's threshold of the histogram of all voxels;
