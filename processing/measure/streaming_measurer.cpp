@@ -241,6 +241,23 @@ struct StreamingMeasurer::Impl {
 
   // Where slices that wait go (slice_store.hpp); null: they wait here.
   std::unique_ptr<SliceStore> store;
+  // Live smoothing: a single pass (slices in z order) with gaussian-3d, an
+  // auto iso from every slice and a store that gives another
+  // (SliceStore::another()). Each slice is smoothed as soon as its window is
+  // complete, without the clip restoration (which needs the level), and waits
+  // in smoothed_store as floats; its clipped voxels are noted. Once the level
+  // is known only the restoration's sparse deltas, the step pass and the
+  // measurement are left after the last frame, instead of two smoothings of
+  // the whole stack. The smoother's window is all it holds of the slices.
+  // A slice out of z order, or more clipped voxels than kLiveClippedBudget,
+  // ends it (abandon_live()): the slices then wait unsmoothed, as without it.
+  // Either way the same bits: the restoration is added after the smoothing
+  // on every path (add_clip_deltas()).
+  bool live = false;
+  std::unique_ptr<SliceStore> smoothed_store;
+  int live_next = 0;              // the grid index live smoothing takes next
+  std::size_t live_clipped = 0;   // clipped voxels noted
+  static constexpr std::size_t kLiveClippedBudget = std::size_t(1) << 20;  // about 24 MB of notes
   Impl(Grid g, MeasureSettings s, std::unique_ptr<SliceStore> held)
       : grid(g), settings(std::move(s)), store(std::move(held)) {
     if (grid.width < 1 || grid.height < 1) {
@@ -305,6 +322,10 @@ struct StreamingMeasurer::Impl {
     slices.resize(grid.depth);
     slabs.resize(grid.depth + 1);
     iso = settings.iso;
+    if (store && gaussian && !iso && settings.auto_iso_stride == 1) {
+      smoothed_store = store->another();
+      live = smoothed_store != nullptr;
+    }
     if (settings.threads > 1) {
       pool = &mc::shared_worker_pool(settings.threads - 1);
       // Slices in flight are released later than one thread's: keep as many
@@ -411,12 +432,14 @@ struct StreamingMeasurer::Impl {
     // With a store, a slice that would wait goes there: for the level, or,
     // the level known, for a neighbour (pass 1 of a multi-pass scan). Read
     // back when the level resolves and a neighbour is present.
+    if (live && k != live_next) abandon_live();
     if (store && !resolving && !complete_now() && (!iso || !neighbour_present(k))) {
       // As kept: a 2-D median is not done again when it comes back.
       store->keep(k, SliceView{grid.width, grid.height, bits, rec.pixels(bits), 0});
       rec.in_store = true;
-      drop_pixels(rec);
+      if (!live) drop_pixels(rec);  // (live: the smoother reads them until it lets them go)
     }
+    if (live && !smooth_live(k)) abandon_live();
     if (resolving) resolve_auto_iso();
     if (!iso) return;
     // Hand the slice downstream: to stage B, or to the 3-D prefilter, whose
@@ -433,6 +456,8 @@ struct StreamingMeasurer::Impl {
       for (int j : {k - 1, k + 1}) {
         if (j >= 0 && j < grid.depth && slices[j].in_store) feed_from_store(j);
       }
+    } else if (live) {
+      measure_live();
     } else {
       for (int j = 0; j < grid.depth; ++j) {
         if (!slices[j].present) continue;
@@ -450,6 +475,7 @@ struct StreamingMeasurer::Impl {
         if (slices[j].in_store) feed_from_store(j);  // (none: each went back with its first neighbour)
       }
       store.reset();  // nothing waits any more (a spill file goes now)
+      smoothed_store.reset();
       for (int s = -1; s < grid.depth; ++s) {
         if (slab_ready(s)) start_slab(s);
       }
@@ -488,12 +514,74 @@ struct StreamingMeasurer::Impl {
         add_clip_deltas(*gaussian, j, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, slices[j].smoothed);
         drop_released();
       }
-      start_prepare(j);
-      for (int s : {-1, j - 1, j, grid.depth - 1}) {
-        if (slab_ready(s)) start_slab(s);
-      }
+      measure_from(j);
     }
     if (pool) form_chunks(false);
+  }
+  // Slice j is final: prepared, with the slabs it completes.
+  void measure_from(int j) {
+    start_prepare(j);
+    for (int s : {-1, j - 1, j, grid.depth - 1}) {
+      if (slab_ready(s)) start_slab(s);
+    }
+  }
+
+  // Live smoothing of slice k, the next in z order: the slices it completes
+  // smoothed (without the clip restoration) into smoothed_store. False, and
+  // nothing done, when its clipped voxels would exceed the budget.
+  bool smooth_live(int k) {
+    SliceRecord& rec = slices[k];
+    ClippedVoxels clipped = clipped_voxels(bits, rec.pixels(bits), grid.width, grid.height);
+    if (live_clipped + clipped.size() > kLiveClippedBudget) return false;
+    live_clipped += clipped.size();
+    rec.clipped = std::move(clipped);
+    ++live_next;
+    for (int j : smoother->add(k, rec.z_um, filters::SliceInput::view(bits, rec.pixels(bits)))) {
+      std::vector<float> out = smoother->take(j);
+      slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
+      smoothed_store->keep(j, SliceView{grid.width * int(sizeof(float)), grid.height, 8, out.data(), 0});
+      slices[j].smoothed_in_store = true;
+      smoother->recycle(out);
+    }
+    drop_released();
+    return true;
+  }
+  // Back to waiting unsmoothed: a new smoother, the smoothed slices
+  // forgotten, the pixels the smoother held dropped (they are in the store).
+  void abandon_live() {
+    live = false;
+    smoothed_store.reset();
+    auto g = std::make_unique<filters::SliceSmoother>(grid.width, grid.height, grid.depth, grid.pixel_x_um,
+                                                      grid.pixel_y_um, settings.gaussian_sigma_um);
+    gaussian = g.get();
+    smoother = std::move(g);
+    for (SliceRecord& r : slices) {
+      r.smoothed_in_store = false;
+      r.clipped = {};
+      if (r.in_store) drop_pixels(r);
+    }
+  }
+  // Slice j from smoothed_store, its window's clip restoration added.
+  std::vector<float> load_live(int j) {
+    const std::size_t n = std::size_t(grid.width) * grid.height;
+    std::vector<float> v = smoother->buffer(n);
+    smoothed_store->load(j, v.data(), n * sizeof(float));
+    add_clip_deltas(*gaussian, j, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, v);
+    return v;
+  }
+  // The level known (the last slice in): every slice measured from
+  // smoothed_store, one at a time in z order.
+  void measure_live() {
+    for (int j = 0; j < grid.depth; ++j) {
+      SliceRecord& r = slices[j];
+      drop_pixels(r);  // (the last slice's, kept for the level)
+      r.in_store = false;
+      r.smoothed = load_live(j);
+      r.smoothed_in_store = false;
+      measure_from(j);
+    }
+    for (SliceRecord& r : slices) filters::SliceSmoother::Deltas().swap(r.clip_deltas);
+    live = false;
   }
 
   bool complete_now() const { return received == grid.depth; }
@@ -596,8 +684,9 @@ struct StreamingMeasurer::Impl {
   }
   void drop_released() {
     for (int j : smoother->take_released()) {
-      drop_pixels(slices[j]);
-      filters::SliceSmoother::Deltas().swap(slices[j].clip_deltas);
+      // (Live, the last slice is not in the store: the level still reads it.)
+      if (!live || slices[j].in_store) drop_pixels(slices[j]);
+      if (!live) filters::SliceSmoother::Deltas().swap(slices[j].clip_deltas);
     }
   }
   bool restores_clipped() const { return gaussian && iso_estimate && std::isfinite(clip_level); }
@@ -632,6 +721,12 @@ struct StreamingMeasurer::Impl {
       // The smoothed data are local means: the level between the mean
       // background and the plateau, clipped voxels restored to their mean.
       clip_level = bits == 8 ? 255.0f : 65535.0f;
+      if (live) {
+        for (SliceRecord& r : slices) {
+          r.clip_deltas = clip_deltas(restored_clipped(*iso_estimate, r.clipped));
+          r.clipped = {};
+        }
+      }
       // With the blur known, the contrast is the mean of the interior's and
       // the rim's (the steps across the level): their noise is nearly
       // independent (docs/measurement.md, "The step contrast").
@@ -690,7 +785,7 @@ struct StreamingMeasurer::Impl {
   // without smoothing, or when the level leaves the window.
   // components: with per-object levels, the step sums of each 2-D component at
   // the interior's level (StepSettings::attribute_level).
-  std::optional<double> rim_contrast(double c0, std::vector<threshold::ComponentSteps>* components) const {
+  std::optional<double> rim_contrast(double c0, std::vector<threshold::ComponentSteps>* components) {
     const auto& sg = settings.gaussian_sigma_um;
     if (!settings.blur_sigma_um || !blur_variance || !(sg[0] > 0 && sg[1] > 0 && sg[2] > 0) || !(c0 > 0)) {
       return std::nullopt;
@@ -721,8 +816,29 @@ struct StreamingMeasurer::Impl {
     ss.level_hi = level + c0 / 8;
     if (components) ss.attribute_level = level;
     threshold::StepAccumulator acc(ss);
-    // The sample slices, held here or read back from the store, are read in
-    // place until the smoother releases them (a store's copy is then let go).
+    if (live) {
+      // Stride 1: the sample slices are the slices, smoothed as the
+      // measurement smooths them (the same window and weights).
+      for (int j = 0; j < n; ++j) {
+        const SliceRecord& r = slices[std::size_t(j)];
+        std::vector<float> spare = acc.add(r.z_um, r.smoothing_variance_z, load_live(j));
+        smoother->recycle(spare);
+      }
+    } else {
+      step_pass_over_samples(sm, acc);
+    }
+    const auto c = acc.contrast(b, c0);
+    if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;
+    if (components) *components = acc.components();
+    return c;
+  }
+
+  // The step pass's slices: each sample slice restored and smoothed, in z
+  // order, into acc. The sample slices, held here or read back from the
+  // store, are read in place until the smoother releases them (a store's copy
+  // is then let go).
+  void step_pass_over_samples(filters::SliceSmoother& sm, threshold::StepAccumulator& acc) const {
+    const int n = samples_total(), stride = settings.auto_iso_stride;
     std::vector<std::shared_ptr<const void>> owners(static_cast<std::size_t>(n));
     std::vector<filters::SliceSmoother::Deltas> deltas(static_cast<std::size_t>(n));
     auto deltas_of = [&](int i) { return &deltas[std::size_t(i)]; };
@@ -742,10 +858,6 @@ struct StreamingMeasurer::Impl {
         filters::SliceSmoother::Deltas().swap(deltas[std::size_t(i)]);
       }
     }
-    const auto c = acc.contrast(b, c0);
-    if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;
-    if (components) *components = acc.components();
-    return c;
   }
 
   // The noise at the iso (shot noise: its variance half-way between the

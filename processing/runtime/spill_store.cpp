@@ -54,6 +54,8 @@ class SpillStore final : public SliceStore {
     kept_[std::size_t(k)] = true;
   }
 
+  std::unique_ptr<SliceStore> another() const override { return std::make_unique<SpillStore>(directory_); }
+
   void load(int k, void* out, std::size_t bytes) override {
     if (k < 0 || std::size_t(k) >= kept_.size() || !kept_[std::size_t(k)]) {
       throw std::runtime_error("spill store: slice " + std::to_string(k) + " was never kept");

@@ -200,8 +200,10 @@ TEST(ParallelMeasure, EveryThreadCountGivesTheSameBitsAsOneThread) {
 // one that keeps nothing and reads the pushed slices back from the stack.
 class CountingStore final : public SliceStore {
  public:
-  CountingStore(int& keeps, int& loads, const Phantom* stack = nullptr)
-      : inner_(stack ? nullptr : make_spill_store(::testing::TempDir())), stack_(stack), keeps_(keeps), loads_(loads) {}
+  // live_keeps, when given, counts the slices kept by the store another()
+  // gives (a spill store only): the smoothed slices of live smoothing.
+  CountingStore(int& keeps, int& loads, const Phantom* stack = nullptr, int* live_keeps = nullptr)
+      : CountingStore(keeps, loads, stack ? nullptr : make_spill_store(::testing::TempDir()), stack, live_keeps) {}
   void keep(int k, const SliceView& slice) override {
     ++keeps_;
     if (inner_) inner_->keep(k, slice);
@@ -213,11 +215,20 @@ class CountingStore final : public SliceStore {
     std::memcpy(out, testing::view_of(*stack_, k).data, bytes);
   }
   bool loads_pushed_slices() const override { return stack_ != nullptr; }
+  std::unique_ptr<SliceStore> another() const override {
+    if (!inner_) return nullptr;
+    int& keeps = live_keeps_ ? *live_keeps_ : uncounted_;
+    return std::unique_ptr<SliceStore>(new CountingStore(keeps, uncounted_, inner_->another(), nullptr, nullptr));
+  }
 
  private:
+  CountingStore(int& keeps, int& loads, std::unique_ptr<SliceStore> inner, const Phantom* stack, int* live_keeps)
+      : inner_(std::move(inner)), stack_(stack), keeps_(keeps), loads_(loads), live_keeps_(live_keeps) {}
   std::unique_ptr<SliceStore> inner_;
   const Phantom* stack_;
   int &keeps_, &loads_;
+  int* live_keeps_;
+  mutable int uncounted_ = 0;
 };
 
 void expect_the_same_bits_with_a_store(const Phantom& ph) {
@@ -240,9 +251,20 @@ void expect_the_same_bits_with_a_store(const Phantom& ph) {
           SCOPED_TRACE("threads " + std::to_string(threads) + ", order " + std::to_string(o) +
                        (intake == Intake::Shared ? ", shared slices" : ", copied slices") +
                        (rereads ? ", the stack read back" : ", a spill store"));
-          int keeps = 0, loads = 0;
+          int keeps = 0, loads = 0, live_keeps = 0;
           expect_same_bits(in_memory, measure_all(ph, s, orders[o], intake,
-                                                  std::make_unique<CountingStore>(keeps, loads, rereads ? &ph : nullptr)));
+                                                  std::make_unique<CountingStore>(keeps, loads, rereads ? &ph : nullptr,
+                                                                                  &live_keeps)));
+          // Live smoothing (gaussian-3d, auto iso from every slice, a spill
+          // store): in z order every slice is smoothed as it comes; in any
+          // other order it stops at the first slice out of order.
+          const bool live = !settings.iso && settings.prefilter == Prefilter::Gaussian3D &&
+                            settings.auto_iso_stride == 1 && !rereads;
+          if (o == 0) {
+            EXPECT_EQ(live_keeps, live ? ph.grid.depth : 0);
+          } else {
+            EXPECT_LT(live_keeps, ph.grid.depth);
+          }
           // Each slice kept is read back once to be measured, and sample
           // slices more for the level. What is kept: with a numeric level,
           // what arrives with no neighbour (in z order only the first

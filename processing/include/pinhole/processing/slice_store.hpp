@@ -35,6 +35,12 @@ class SliceStore {
   // keep() was handed (a store that reads the stack file itself): the
   // measurer then applies its 2-D median again.
   virtual bool loads_pushed_slices() const { return false; }
+  // A second, empty store of the same kind, or null. With one, a single pass
+  // with gaussian-3d and an auto iso smooths its slices as they come and
+  // keeps them there as floats (an opaque "8-bit" slice four times as wide):
+  // once the level is known only the step pass and the measurement are left,
+  // not two smoothings of the stack (streaming_measurer.cpp, "live").
+  virtual std::unique_ptr<SliceStore> another() const { return nullptr; }
 };
 
 // A store on disk: one unlinked temporary file in `directory` (removed by the
