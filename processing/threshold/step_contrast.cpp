@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <utility>
 
@@ -104,10 +105,11 @@ std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z
     window_.back().z = z_um;
     window_.back().variance_z = smoothing_variance_z_um2;
   } else {
-    window_.push_back(Slice{z_um, smoothing_variance_z_um2, std::move(values), 0, {}, {}});
+    window_.push_back(Slice{z_um, smoothing_variance_z_um2, std::move(values), 0, {}, {}, {}, {}});
     values = {};
   }
   window_.back().index = added_;
+  find_row_ranges(window_.back());
   if (s_.attribute_level) label_components(window_.back());
   ++added_;
   // Window slices 0..3 = k - 1 .. k + 2: the in-plane edges of k and the z
@@ -129,46 +131,54 @@ void StepAccumulator::label_components(Slice& s) const {
   const std::size_t w = std::size_t(s_.width), h = std::size_t(s_.height);
   std::vector<std::int32_t>& label = s.label;
   label.resize(w * h);
+  // Runs of pixels >= the level, row by row, each a provisional label
+  // joined with the runs it touches in the row above (4-connected). Labels
+  // are made in raster order of their run's first pixel and a root is its
+  // set's smallest, so the roots in order of making are the components in
+  // raster order of their first pixel.
+  std::vector<LevelRun>& runs = runs_;
+  runs.clear();
   std::vector<std::int32_t> parent;
   auto find = [&](std::int32_t a) {
     while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
     return a;
   };
-  auto unite = [&](std::int32_t a, std::int32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
-  };
   const float* v = s.v.data();
-  const std::int32_t level_bits = std::bit_cast<std::int32_t>(level);
-  std::size_t first_row = h, last_row = 0;
+  std::size_t above_first = 0, above_end = 0;  // the previous row's runs
   for (std::size_t y = 0; y < h; ++y) {
-    const std::size_t row = y * w;
-    // Most rows lie wholly below the level: a test that vectorises first.
-    // For a level > 0, a float's bits as an int order like the float
-    // wherever it matters (negative values, sign bit set, are below).
-    if (level > 0) {
-      std::int32_t top = 0;
-      for (std::size_t x = 0; x < w; ++x) top = std::max(top, std::bit_cast<std::int32_t>(v[row + x]));
-      if (top < level_bits) continue;
-    }
-    for (std::size_t x = 0; x < w; ++x) {
-      const std::size_t p = row + x;
-      if (!(v[p] >= level)) continue;
-      const bool left = x > 0 && v[p - 1] >= level, up = y > 0 && v[p - w] >= level;
-      if (left) {
-        label[p] = label[p - 1];
-        if (up && label[p - w] != label[p]) unite(label[p], label[p - w]);
-      } else if (up) {
-        label[p] = label[p - w];
-      } else {
-        label[p] = std::int32_t(parent.size());
-        parent.push_back(label[p]);
+    const float* row = v + y * w;
+    const std::size_t row_first = runs.size();
+    for (std::size_t x = 0; x < w;) {
+      // Most pixels lie below the level: blocks of them are passed over
+      // with a test the compiler vectorises.
+      if (x + kEdgeBlock <= w) {
+        int any = 0;
+        for (int t = 0; t < kEdgeBlock; ++t) any |= row[x + std::size_t(t)] >= level;
+        if (!any) {
+          x += kEdgeBlock;
+          continue;
+        }
       }
+      if (!(row[x] >= level)) {
+        ++x;
+        continue;
+      }
+      std::size_t end = x + 1;
+      while (end < w && row[end] >= level) ++end;
+      const auto id = std::int32_t(parent.size());
+      parent.push_back(id);
+      runs.push_back(LevelRun{std::uint32_t(y), std::uint32_t(x), std::uint32_t(end), id});
+      for (std::size_t i = above_first; i < above_end; ++i) {
+        const LevelRun& up = runs[i];
+        if (up.x1 <= x || up.x0 >= end) continue;
+        const std::int32_t ra = find(up.label), rb = find(id);
+        if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb);
+      }
+      x = end;
     }
-    first_row = std::min(first_row, y), last_row = y;
+    above_first = row_first;
+    above_end = runs.size();
   }
-  // Provisional labels are created in raster order of their first pixel and
-  // roots are the smallest, so the roots in creation order are that order too.
   std::vector<std::int32_t> final_label(parent.size(), -1);
   std::int32_t count = 0;
   for (std::size_t i = 0; i < parent.size(); ++i) {
@@ -176,12 +186,14 @@ void StepAccumulator::label_components(Slice& s) const {
   }
   s.components.assign(std::size_t(count), Component{});
   std::vector<std::uint8_t> seen(std::size_t(count), 0);
-  for (std::size_t y = first_row; y <= last_row && y < h; ++y) {
-    for (std::size_t p = y * w; p < (y + 1) * w; ++p) {
-      if (!(v[p] >= level)) continue;
-      const std::int32_t l = final_label[std::size_t(find(label[p]))];
+  // Each pixel its component; each component's brightest pixel, the first
+  // in raster order on a tie (the runs are in raster order).
+  for (const LevelRun& r : runs) {
+    const std::int32_t l = final_label[std::size_t(find(r.label))];
+    Component& c = s.components[std::size_t(l)];
+    const std::size_t row = std::size_t(r.y) * w;
+    for (std::size_t p = row + r.x0; p < row + r.x1; ++p) {
       label[p] = l;
-      Component& c = s.components[std::size_t(l)];
       if (!seen[std::size_t(l)] || v[p] > c.brightest) {
         c.anchor = p;
         c.brightest = v[p];
@@ -412,13 +424,49 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
 
 // Most edges lie far from the window of levels: the test is inlined here
 // and edge() (derivatives, curvature, noise) runs only for the others.
+void StepAccumulator::find_row_ranges(Slice& s) const {
+  const std::size_t w = std::size_t(s_.width), h = std::size_t(s_.height);
+  const float lo = float(s_.level_lo), hi = float(s_.level_hi);
+  s.row_above.resize(h);
+  s.row_below.resize(h);
+  for (std::size_t y = 0; y < h; ++y) {
+    const float* row = s.v.data() + y * w;
+    int above = 0, below = 0;
+    std::size_t x = 0;
+    for (; x + kEdgeBlock <= w; x += kEdgeBlock) {  // a fixed count, which the compiler vectorises
+      for (int t = 0; t < kEdgeBlock; ++t) {
+        above |= row[x + std::size_t(t)] > lo;
+        below |= row[x + std::size_t(t)] < hi;
+      }
+    }
+    for (; x < w; ++x) {
+      above |= row[x] > lo;
+      below |= row[x] < hi;
+    }
+    s.row_above[y] = std::uint8_t(above);
+    s.row_below[y] = std::uint8_t(below);
+  }
+}
+
+// True when no edge within row ya of a or row yb of b, or between them, can
+// meet the window: no value of either row lies above level_lo, or none
+// below level_hi. (An edge meets it only if one end lies above level_lo and
+// one below level_hi: a NaN end meets nothing but with the other inside.)
+bool StepAccumulator::rows_miss_window(const Slice& a, int ya, const Slice& b, int yb) const {
+  const std::size_t i = std::size_t(ya), j = std::size_t(yb);
+  return !(a.row_above[i] | b.row_above[j]) || !(a.row_below[i] | b.row_below[j]);
+}
+
 void StepAccumulator::edges_in_plane(int k) {
   const int w = s_.width, h = s_.height;
   const float* v = window_[std::size_t(k)].v.data();
   const float lo = float(s_.level_lo), hi = float(s_.level_hi);
   auto meets = [&](float a, float b) { return std::max(a, b) > lo && std::min(a, b) < hi; };
+  const Slice& s = window_[std::size_t(k)];
   for (int y = 1; y + 2 < h; ++y) {
     const std::size_t row = std::size_t(y) * std::size_t(w);
+    // Rows y and y + 1: the x edges of y, the y edges between them.
+    if (rows_miss_window(s, y, s, y + 1)) continue;
     for (int x0 = 1; x0 + 2 < w; x0 += kEdgeBlock) {
       const int x1 = std::min(x0 + kEdgeBlock, w - 2);
       if (x1 - x0 == kEdgeBlock && !block_may_meet(v + row + x0, v + row + x0 + 1, lo, hi) &&
@@ -441,6 +489,7 @@ void StepAccumulator::edges_along_z() {
   const float lo = float(s_.level_lo), hi = float(s_.level_hi);
   for (int y = 1; y + 2 < h; ++y) {
     const std::size_t row = std::size_t(y) * std::size_t(w);
+    if (rows_miss_window(window_[1], y, window_[2], y)) continue;
     for (int x0 = 1; x0 + 2 < w; x0 += kEdgeBlock) {
       const int x1 = std::min(x0 + kEdgeBlock, w - 2);
       if (x1 - x0 == kEdgeBlock && !block_may_meet(a + row + x0, b + row + x0, lo, hi)) continue;

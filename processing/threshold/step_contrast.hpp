@@ -176,7 +176,13 @@ class StepAccumulator {
     int index = 0;                      // count of slices added before it
     std::vector<std::int32_t> label;    // attribution: component per pixel (only those >= the level)
     std::vector<Component> components;
+    // Per row: whether some value lies above level_lo, and some below
+    // level_hi. The edge scans pass over rows wholly on one side of the
+    // window of levels.
+    std::vector<std::uint8_t> row_above, row_below;
   };
+  void find_row_ranges(Slice& s) const;
+  bool rows_miss_window(const Slice& a, int ya, const Slice& b, int yb) const;
   void label_components(Slice& s) const;
   void retire(Slice& s);  // its components into done_
   void edges_in_plane(int k);   // x and y edges of window slice k (1 or 2)
@@ -193,6 +199,12 @@ class StepAccumulator {
   // Difference arrays over bins: value at bin b = prefix sum to b.
   std::vector<double> d_steps_, d_expected_, d_excess_, d_edges_;
   std::vector<ComponentSteps> done_;  // components of the slices that left the window
+  // label_components()'s runs of pixels at or above the level (y, x0, x1, provisional label).
+  struct LevelRun {
+    std::uint32_t y, x0, x1;
+    std::int32_t label;
+  };
+  mutable std::vector<LevelRun> runs_;
 };
 
 }  // namespace pinhole::processing::threshold
