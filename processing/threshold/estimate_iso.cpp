@@ -79,9 +79,11 @@ void add_to_histogram(const mc::SliceSamples& s, Histogram& h) {
 // Counts the samples of padded row y, word i, whose bits are set; returns how many.
 std::uint64_t add_bits_to_histogram(const mc::SliceSamples& s, int y, int i, std::uint64_t bits,
                                     Histogram& h) {
-  const std::uint64_t count = std::uint64_t(std::popcount(bits));
+  // Counted as they are visited: std::popcount is a library call on the
+  // baseline x86-64, which has no popcnt instruction.
+  std::uint64_t count = 0;
   const long row = long(y - 1) * s.width - 1;  // + padded x = sample index
-  for (; bits; bits &= bits - 1) {
+  for (; bits; bits &= bits - 1, ++count) {
     const long at = row + long(i) * 64 + std::countr_zero(bits);
     ++h[s.type == mc::SliceSamples::Type::U8 ? static_cast<const std::uint8_t*>(s.data)[at]
                                               : static_cast<const std::uint16_t*>(s.data)[at]];

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <utility>
 
+#include "filters/vector_clones.hpp"
+
 namespace pinhole::processing::threshold {
 namespace {
 
@@ -424,27 +426,34 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
 
 // Most edges lie far from the window of levels: the test is inlined here
 // and edge() (derivatives, curvature, noise) runs only for the others.
+namespace {
+// Whether some value of a row lies above lo, and some below hi.
+PINHOLE_VECTOR_CLONES
+void row_sides(const float* __restrict row, std::size_t w, float lo, float hi, std::uint8_t& above,
+               std::uint8_t& below) {
+  int a = 0, b = 0;
+  std::size_t x = 0;
+  for (; x + kEdgeBlock <= w; x += kEdgeBlock) {  // a fixed count: vectorised at -O2 too
+    for (int t = 0; t < kEdgeBlock; ++t) {
+      a |= row[x + std::size_t(t)] > lo;
+      b |= row[x + std::size_t(t)] < hi;
+    }
+  }
+  for (; x < w; ++x) {
+    a |= row[x] > lo;
+    b |= row[x] < hi;
+  }
+  above = std::uint8_t(a);
+  below = std::uint8_t(b);
+}
+}  // namespace
+
 void StepAccumulator::find_row_ranges(Slice& s) const {
   const std::size_t w = std::size_t(s_.width), h = std::size_t(s_.height);
-  const float lo = float(s_.level_lo), hi = float(s_.level_hi);
   s.row_above.resize(h);
   s.row_below.resize(h);
   for (std::size_t y = 0; y < h; ++y) {
-    const float* row = s.v.data() + y * w;
-    int above = 0, below = 0;
-    std::size_t x = 0;
-    for (; x + kEdgeBlock <= w; x += kEdgeBlock) {  // a fixed count, which the compiler vectorises
-      for (int t = 0; t < kEdgeBlock; ++t) {
-        above |= row[x + std::size_t(t)] > lo;
-        below |= row[x + std::size_t(t)] < hi;
-      }
-    }
-    for (; x < w; ++x) {
-      above |= row[x] > lo;
-      below |= row[x] < hi;
-    }
-    s.row_above[y] = std::uint8_t(above);
-    s.row_below[y] = std::uint8_t(below);
+    row_sides(s.v.data() + y * w, w, float(s_.level_lo), float(s_.level_hi), s.row_above[y], s.row_below[y]);
   }
 }
 
