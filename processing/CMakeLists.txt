@@ -13,6 +13,7 @@ add_library(pinhole_processing
   mesh/mesh_files.cpp
   mesh/surface_mesh.cpp
   threshold/estimate_iso.cpp
+  threshold/neighbourhood_counts.cpp
   threshold/step_contrast.cpp
   filters/median_3x3.cpp
   filters/prefilter_names.cpp

@@ -42,6 +42,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <tuple>
 #include <stdexcept>
@@ -255,6 +256,12 @@ struct StreamingMeasurer::Impl {
   // on every path (add_clip_deltas()).
   bool live = false;
   std::unique_ptr<SliceStore> smoothed_store;
+  // Live with 8-bit slices: the auto iso's plateau and background classes
+  // counted as they come (NeighbourhoodCounts), from the second slice on,
+  // with the reach its z step gives: the estimate after the last frame then
+  // reads no slice back. Not used (the slices are read back) if the whole
+  // stack's mean step gives another reach.
+  std::optional<NeighbourhoodCounts> live_counts;
   int live_next = 0;              // the grid index live smoothing takes next
   std::size_t live_clipped = 0;   // clipped voxels noted
   static constexpr std::size_t kLiveClippedBudget = std::size_t(1) << 20;  // about 24 MB of notes
@@ -439,6 +446,7 @@ struct StreamingMeasurer::Impl {
       rec.in_store = true;
       if (!live) drop_pixels(rec);  // (live: the smoother reads them until it lets them go)
     }
+    if (live && bits == 8) count_live(k);
     if (live && !smooth_live(k)) abandon_live();
     if (resolving) resolve_auto_iso();
     if (!iso) return;
@@ -546,11 +554,20 @@ struct StreamingMeasurer::Impl {
     drop_released();
     return true;
   }
+  void count_live(int k) {
+    if (k == 0) return;  // (the reach needs the z step)
+    if (k == 1) {
+      live_counts.emplace(grid.width, grid.height, grid.depth, plateau_reach_z(slices[1].z_um - slices[0].z_um));
+      live_counts->add(static_cast<const std::uint8_t*>(held_samples(0).view.data));
+    }
+    live_counts->add(slices[k].pixels8());
+  }
   // Back to waiting unsmoothed: a new smoother, the smoothed slices
   // forgotten, the pixels the smoother held dropped (they are in the store).
   void abandon_live() {
     live = false;
     smoothed_store.reset();
+    live_counts.reset();
     auto g = std::make_unique<filters::SliceSmoother>(grid.width, grid.height, grid.depth, grid.pixel_x_um,
                                                       grid.pixel_y_um, settings.gaussian_sigma_um);
     gaussian = g.get();
@@ -711,8 +728,13 @@ struct StreamingMeasurer::Impl {
   // arrival order (correctness over latency: slices are held until then).
   void resolve_auto_iso() {
     const int stride = settings.auto_iso_stride;
-    iso_estimate = estimate_iso(
-        samples_total(), [&](int j) { return held_samples(j * stride); }, plateau_reach_z(), &sample_histogram);
+    if (live_counts && live_counts->complete() && live_counts->reach_z() == plateau_reach_z()) {
+      iso_estimate = estimate_iso(sample_histogram, *live_counts);
+    } else {
+      iso_estimate = estimate_iso(
+          samples_total(), [&](int j) { return held_samples(j * stride); }, plateau_reach_z(), &sample_histogram);
+    }
+    live_counts.reset();
     sample_histogram = {};
     // An invalid estimate (no contrast) still gives a level: above the data,
     // so the result is an empty, flagged one.
@@ -888,9 +910,12 @@ struct StreamingMeasurer::Impl {
   // known; the raw data the estimate sees carry no prefilter), at least 1.
   int plateau_reach_z() const {
     const int n = samples_total();
-    if (!settings.blur_sigma_um || n < 2) return 1;
+    if (n < 2) return 1;
     const int last = (n - 1) * settings.auto_iso_stride;
-    const double spacing = (slices[last].z_um - slices[0].z_um) / (n - 1);
+    return plateau_reach_z((slices[last].z_um - slices[0].z_um) / (n - 1));
+  }
+  int plateau_reach_z(double spacing) const {
+    if (!settings.blur_sigma_um) return 1;
     const double sigma = (*settings.blur_sigma_um)[2] * settings.axial_scale;
     return std::clamp(int(std::ceil(1.5 * sigma / spacing - 1e-9)), 1, 8);
   }

@@ -224,11 +224,101 @@ std::size_t otsu(const Histogram& h) {
   return best_t;
 }
 
+// Steps 2-4 from the classes: the plateau's histogram and count, and the
+// voxels near the bright phase (the background is every other voxel).
+void classes_to_estimate(IsoEstimate& est, const Histogram& all, std::size_t split, Histogram& plateau_h,
+                         std::uint64_t plateau_n, const Histogram& near_h, std::uint64_t near_n,
+                         std::uint64_t voxels) {
+  const std::size_t levels = all.size();
+  Histogram background_h(levels, 0);
+  std::uint64_t background_n = 0;
+  for (std::size_t v = 0; v < levels; ++v) background_h[v] = all[v] - near_h[v];
+  background_n = voxels - near_n;
+  if (plateau_n == 0 || background_n == 0) {
+    plateau_h.assign(levels, 0);
+    background_h.assign(levels, 0);
+    plateau_n = background_n = 0;
+    for (std::size_t v = 0; v < levels; ++v) {
+      (v >= split ? plateau_h : background_h)[v] = all[v];
+      (v >= split ? plateau_n : background_n) += all[v];
+    }
+    est.note = "objects too thin for a clean plateau; used the Otsu classes";
+  }
+  est.plateau = median(plateau_h, plateau_n);
+  {
+    double sum = 0;
+    for (std::size_t v = 0; v < levels; ++v) sum += double(v) * double(background_h[v]);
+    est.background_mean = sum / double(background_n);
+    // The clipped voxels' mean under a model of the plateau's distribution
+    // fitted to its unclipped lower part: Y = X^p Gaussian, centre = the
+    // median, spread = median - 15.87 % quantile (quantiles interpolated
+    // within the histogram's bins; both untouched by the clipping). p is the
+    // power that makes photon-counting data symmetric (symmetrising_power()).
+    const double top = double(levels - 1);
+    est.clipped_mean = top;
+    est.clipped_second_moment = top * top;
+    const double median_x = quantile(plateau_h, plateau_n, 0.5);
+    const double low_x = quantile(plateau_h, plateau_n, 0.158655);
+    if (plateau_h[levels - 1] > 0 && median_x > low_x && low_x > 0 && median_x < top - 0.5) {
+      const double p = symmetrising_power();
+      const double m = std::pow(median_x, p), sd = m - std::pow(low_x, p);
+      // Values >= top - 0.5 round to top.
+      est.clipped_mean = std::max(top, tail_mean(m, sd, std::pow(top - 0.5, p), p));
+      est.clipped_second_moment =
+          std::max(top * top, tail_mean(m, sd, std::pow(top - 0.5, p), p / 2));
+      build_clip_table(est, m, sd, p, top);
+    }
+    {
+      double bs = 0;
+      for (std::size_t v = 0; v < levels; ++v) {
+        bs += double(background_h[v]) * (double(v) - est.background_mean) * (double(v) - est.background_mean);
+      }
+      est.background_variance = bs / double(background_n);
+    }
+    double psum = 0;
+    for (std::size_t v = 0; v + 1 < levels; ++v) psum += double(v) * double(plateau_h[v]);
+    psum += est.clipped_mean * double(plateau_h[levels - 1]);
+    est.plateau_mean = psum / double(plateau_n);
+    // Its variance: clipped voxels as their model (second moment
+    // E[X^2 | clipped] from the same model), else the histogram's.
+    {
+      double s2 = 0;
+      for (std::size_t v = 0; v + 1 < levels; ++v) s2 += double(v) * double(v) * double(plateau_h[v]);
+      s2 += est.clipped_second_moment * double(plateau_h[levels - 1]);
+      est.plateau_variance = std::max(0.0, s2 / double(plateau_n) - est.plateau_mean * est.plateau_mean);
+    }
+  }
+  est.background = median(background_h, background_n);
+  est.iso = 0.5 * (est.background + est.plateau);
+  est.valid = est.plateau > est.background;
+  est.plateau_saturated = est.plateau >= double(levels - 1);
+  if (est.plateau_saturated) {
+    est.note = "more than half of the plateau is saturated: the iso-level reads low";
+  }
+}
+
 }  // namespace
 
 IsoEstimate estimate_iso(std::span<const SliceView> slices, int reach_z) {
   return estimate_iso(int(slices.size()), [&](int z) { return ReadSlice{slices[std::size_t(z)], nullptr}; },
                       reach_z);
+}
+
+IsoEstimate estimate_iso(const std::vector<std::uint64_t>& counted, const NeighbourhoodCounts& counts) {
+  if (counted.size() != 256) throw std::invalid_argument("estimate_iso: neighbourhood counts are of 8-bit slices");
+  if (!counts.complete()) throw std::logic_error("estimate_iso: neighbourhood counts before the last slice");
+  IsoEstimate est;
+  const std::size_t split = otsu(counted);
+  est.split = double(split);
+  if (split == 0) {
+    est.note = "the data has a single grey level: no object to threshold";
+    return est;
+  }
+  Histogram plateau_h, near_h;
+  std::uint64_t plateau_n = 0, near_n = 0;
+  counts.classes(split, plateau_h, plateau_n, near_h, near_n);
+  classes_to_estimate(est, counted, split, plateau_h, plateau_n, near_h, near_n, counts.voxels());
+  return est;
 }
 
 void count_samples(const SliceView& slice, std::vector<std::uint64_t>& histogram) {
@@ -329,8 +419,8 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
   };
   // plateau: the 3x3x3 neighbourhood (clipped to the stack) all bright;
   // background: none of it bright.
-  Histogram plateau_h(levels, 0), background_h(levels, 0), near_h(levels, 0);
-  std::uint64_t plateau_n = 0, background_n = 0, near_n = 0;
+  Histogram plateau_h(levels, 0), near_h(levels, 0);
+  std::uint64_t plateau_n = 0, near_n = 0;
   const int r = std::max(1, reach_z), ring = 2 * r + 1;
   std::vector<PlaneMasks> masks(static_cast<std::size_t>(ring));
   // Slices z .. z + r: the masks reach r ahead of the values they select.
@@ -367,69 +457,7 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
       }
     }
   }
-  for (std::size_t v = 0; v < levels; ++v) background_h[v] = all[v] - near_h[v];
-  background_n = std::uint64_t(w) * h * d - near_n;
-  if (plateau_n == 0 || background_n == 0) {
-    plateau_h.assign(levels, 0);
-    background_h.assign(levels, 0);
-    plateau_n = background_n = 0;
-    for (std::size_t v = 0; v < levels; ++v) {
-      (v >= split ? plateau_h : background_h)[v] = all[v];
-      (v >= split ? plateau_n : background_n) += all[v];
-    }
-    est.note = "objects too thin for a clean plateau; used the Otsu classes";
-  }
-  est.plateau = median(plateau_h, plateau_n);
-  {
-    double sum = 0;
-    for (std::size_t v = 0; v < levels; ++v) sum += double(v) * double(background_h[v]);
-    est.background_mean = sum / double(background_n);
-    // The clipped voxels' mean under a model of the plateau's distribution
-    // fitted to its unclipped lower part: Y = X^p Gaussian, centre = the
-    // median, spread = median - 15.87 % quantile (quantiles interpolated
-    // within the histogram's bins; both untouched by the clipping). p is the
-    // power that makes photon-counting data symmetric (symmetrising_power()).
-    const double top = double(levels - 1);
-    est.clipped_mean = top;
-    est.clipped_second_moment = top * top;
-    const double median_x = quantile(plateau_h, plateau_n, 0.5);
-    const double low_x = quantile(plateau_h, plateau_n, 0.158655);
-    if (plateau_h[levels - 1] > 0 && median_x > low_x && low_x > 0 && median_x < top - 0.5) {
-      const double p = symmetrising_power();
-      const double m = std::pow(median_x, p), sd = m - std::pow(low_x, p);
-      // Values >= top - 0.5 round to top.
-      est.clipped_mean = std::max(top, tail_mean(m, sd, std::pow(top - 0.5, p), p));
-      est.clipped_second_moment =
-          std::max(top * top, tail_mean(m, sd, std::pow(top - 0.5, p), p / 2));
-      build_clip_table(est, m, sd, p, top);
-    }
-    {
-      double bs = 0;
-      for (std::size_t v = 0; v < levels; ++v) {
-        bs += double(background_h[v]) * (double(v) - est.background_mean) * (double(v) - est.background_mean);
-      }
-      est.background_variance = bs / double(background_n);
-    }
-    double psum = 0;
-    for (std::size_t v = 0; v + 1 < levels; ++v) psum += double(v) * double(plateau_h[v]);
-    psum += est.clipped_mean * double(plateau_h[levels - 1]);
-    est.plateau_mean = psum / double(plateau_n);
-    // Its variance: clipped voxels as their model (second moment
-    // E[X^2 | clipped] from the same model), else the histogram's.
-    {
-      double s2 = 0;
-      for (std::size_t v = 0; v + 1 < levels; ++v) s2 += double(v) * double(v) * double(plateau_h[v]);
-      s2 += est.clipped_second_moment * double(plateau_h[levels - 1]);
-      est.plateau_variance = std::max(0.0, s2 / double(plateau_n) - est.plateau_mean * est.plateau_mean);
-    }
-  }
-  est.background = median(background_h, background_n);
-  est.iso = 0.5 * (est.background + est.plateau);
-  est.valid = est.plateau > est.background;
-  est.plateau_saturated = est.plateau >= double(levels - 1);
-  if (est.plateau_saturated) {
-    est.note = "more than half of the plateau is saturated: the iso-level reads low";
-  }
+  classes_to_estimate(est, all, split, plateau_h, plateau_n, near_h, near_n, std::uint64_t(w) * h * d);
   return est;
 }
 

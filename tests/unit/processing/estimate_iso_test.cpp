@@ -221,6 +221,72 @@ TEST(EstimateIso, MaskedClassesEqualThePerVoxelDefinition) {
   EXPECT_GE(compared, 12);  // most stacks have both classes
 }
 
+// Counted as 8-bit slices come in z order (NeighbourhoodCounts): the same
+// bits as the estimate from the slices, on stacks from 1 x 1 x 1 up, with a
+// phantom's clipped plateau and with random two-phase data whose splits fall
+// anywhere, for every reach.
+void expect_the_same_estimate_counted(const std::vector<std::vector<std::uint8_t>>& slices, int w, int h,
+                                      int reach) {
+  const int d = int(slices.size());
+  std::vector<SliceView> v;
+  for (const auto& s : slices) v.push_back(SliceView{w, h, 8, s.data(), 0});
+  const IsoEstimate whole = estimate_iso(v, reach);
+  NeighbourhoodCounts counts(w, h, d, reach);
+  std::vector<std::uint64_t> counted;
+  for (int z = 0; z < d; ++z) {
+    if (z + 1 < d) {
+      const std::vector<std::uint64_t> so_far = counted.empty() ? std::vector<std::uint64_t>(256) : counted;
+      EXPECT_THROW(estimate_iso(so_far, counts), std::logic_error);
+    }
+    counts.add(slices[std::size_t(z)].data());
+    count_samples(v[std::size_t(z)], counted);
+  }
+  EXPECT_THROW(counts.add(slices[0].data()), std::logic_error);
+  const IsoEstimate live = estimate_iso(counted, counts);
+  for (double IsoEstimate::*field : {&IsoEstimate::iso, &IsoEstimate::background, &IsoEstimate::plateau,
+                                      &IsoEstimate::split, &IsoEstimate::background_mean,
+                                      &IsoEstimate::clipped_mean, &IsoEstimate::plateau_mean,
+                                      &IsoEstimate::background_variance, &IsoEstimate::plateau_variance,
+                                      &IsoEstimate::clipped_second_moment}) {
+    EXPECT_EQ(std::memcmp(&(whole.*field), &(live.*field), sizeof(double)), 0);
+  }
+  EXPECT_EQ(whole.valid, live.valid);
+  EXPECT_EQ(whole.note, live.note);
+  EXPECT_EQ(whole.clip_table_value, live.clip_table_value);
+}
+
+TEST(EstimateIso, ClassesCountedAsTheSlicesComeGiveTheSameEstimate) {
+  testing::PhantomSpec spec;
+  spec.width = 44;
+  spec.height = 37;
+  spec.depth = 30;
+  spec.psf_sigma_xy_um = 0.1;
+  spec.psf_sigma_z_um = 0.3;
+  spec.photons_at_plateau = 20;  // clipped plateau voxels
+  spec.excess_noise_factor = 1.2;
+  const auto ph = testing::render(spec, {ball(2.6)});
+  for (int reach : {1, 2, 3, 8}) {
+    SCOPED_TRACE("phantom, reach_z " + std::to_string(reach));
+    expect_the_same_estimate_counted(ph.slices8, spec.width, spec.height, reach);
+  }
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int w = 1 + int(rng() % 40), h = 1 + int(rng() % 12), d = 1 + int(rng() % 9);
+    const int reach = 1 + trial % 4;
+    std::vector<std::vector<std::uint8_t>> slices(std::size_t(d), std::vector<std::uint8_t>(std::size_t(w) * h));
+    const unsigned hi = 100 + rng() % 156, lo = rng() % 60;
+    for (int z = 0; z < d; ++z) {
+      for (int p = 0; p < w * h; ++p) {
+        const bool bright = ((p % w) / 5 + p / w / 3 + z / 2) % 2 == 0 || rng() % 20 == 0;
+        slices[std::size_t(z)][std::size_t(p)] = std::uint8_t(std::min(255u, (bright ? hi : lo) + unsigned(rng() % 40)));
+      }
+    }
+    SCOPED_TRACE("random " + std::to_string(w) + " x " + std::to_string(h) + " x " + std::to_string(d) +
+                 ", reach_z " + std::to_string(reach));
+    expect_the_same_estimate_counted(slices, w, h, reach);
+  }
+}
+
 // Read one slice at a time (a stack held in a SliceStore): the same bits as
 // the whole stack at once, each slice read twice, and no more than
 // reach_z + 1 of them alive at once (each read's owner counts itself).

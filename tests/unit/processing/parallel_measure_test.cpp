@@ -270,8 +270,16 @@ void expect_the_same_bits_with_a_store(const Phantom& ph) {
           // what arrives with no neighbour (in z order only the first
           // slice; the dual pass's pass 1); with auto, also every slice
           // before the level resolves (in z order all before the last
-          // sample slice).
-          EXPECT_GE(loads, keeps);
+          // sample slice). Live, the smoothed slices are read from the
+          // other store, and with 8-bit slices the level's classes are
+          // counted as they come: only the first slice is read back, once
+          // the second gives the z step (the rest are kept in case the
+          // slices stop coming in z order).
+          if (live && o == 0 && !ph.slices8.empty()) {
+            EXPECT_EQ(loads, 1);
+          } else {
+            EXPECT_GE(loads, keeps);
+          }
           const int stride = settings.auto_iso_stride, last_sample = (ph.grid.depth - 1) / stride * stride;
           if (o == 0) {
             EXPECT_EQ(keeps, settings.iso ? 1 : last_sample);

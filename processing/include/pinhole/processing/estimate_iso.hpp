@@ -107,6 +107,41 @@ struct ReadSlice {
 // each slice is then read once.
 IsoEstimate estimate_iso(int depth, const std::function<ReadSlice(int)>& read, int reach_z = 1,
                          const std::vector<std::uint64_t>* counted = nullptr);
+// The plateau and background classes of estimate_iso (steps 2 and 3), for
+// any split, counted as 8-bit slices come in z order: per voxel, the smallest
+// sample of its neighbourhood without itself (a plateau voxel's is >= the
+// split) and the largest with itself (a background voxel's is below it),
+// each in a 256 x 256 histogram against the voxel's own value. A voxel is
+// counted once the slices reach_z above it are in (all of them, at the end
+// of the stack). Memory: 2 reach_z + 1 slices and the two histograms.
+class NeighbourhoodCounts {
+ public:
+  NeighbourhoodCounts(int width, int height, int depth, int reach_z);
+  // The next slice in z order: width * height samples, tightly packed.
+  // Throws std::logic_error beyond the depth.
+  void add(const std::uint8_t* samples);
+  int added() const { return added_; }
+  bool complete() const { return counted_ == depth_; }
+  int reach_z() const { return reach_; }
+  std::uint64_t voxels() const { return std::uint64_t(width_) * height_ * depth_; }
+  // With every slice added: the plateau's histogram (by value) and count,
+  // and those of the voxels whose neighbourhood holds a sample >= split.
+  void classes(std::size_t split, std::vector<std::uint64_t>& plateau, std::uint64_t& plateau_n,
+               std::vector<std::uint64_t>& near, std::uint64_t& near_n) const;
+
+ private:
+  void count(int z);  // slice z's voxels, its neighbourhood's slices all in
+  int width_, height_, depth_, reach_;
+  int added_ = 0, counted_ = 0;
+  std::vector<std::vector<std::uint8_t>> planes_;  // slice z at z % (2 reach + 1)
+  std::vector<std::uint8_t> z_max_, z_min_, box_max_, box_min_, row_, self_rows_;  // count()'s
+  std::vector<std::uint64_t> by_min_, by_max_;  // [neighbourhood min or max][value]
+};
+// estimate_iso() of the slices counted: the same bits. counted: the histogram
+// of all their samples (count_samples()). Throws std::logic_error before the
+// last slice.
+IsoEstimate estimate_iso(const std::vector<std::uint64_t>& counted, const NeighbourhoodCounts& counts);
+
 // Adds the samples of one slice to a histogram of 256 (8-bit) or 65536
 // (16-bit) levels, sized on first use; throws std::invalid_argument when the
 // bit depth changes.

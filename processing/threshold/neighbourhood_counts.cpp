@@ -1,0 +1,147 @@
+// NeighbourhoodCounts: estimate_iso's plateau and background classes, counted
+// as the slices come (estimate_iso.hpp).
+//
+// The neighbourhood of a voxel is the 3 x 3 in-plane box, reach_z slices up
+// and down, clipped to the stack. Its minimum without the voxel is the
+// minimum of the voxel's eight in-plane neighbours and of the in-plane 3 x 3
+// minimum of the other slices' samples taken at each pixel; its maximum, the
+// in-plane 3 x 3 maximum of the slices' per-pixel maximum. So a voxel is
+// plateau (every other sample of its box >= the split) exactly when its
+// minimum is >= the split, and background (no sample of its box >= the
+// split) exactly when its maximum is below it: the classes of any split are
+// sums over the two histograms.
+
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "pinhole/processing/estimate_iso.hpp"
+
+namespace pinhole::processing {
+namespace {
+
+// out[x] = the smallest (Min) or largest of in[x - 1 .. x + 1], clipped to the row.
+template <bool Min>
+void across3(const std::uint8_t* in, std::uint8_t* out, int w) {
+  auto pick = [](std::uint8_t a, std::uint8_t b) { return Min ? std::min(a, b) : std::max(a, b); };
+  if (w == 1) {
+    out[0] = in[0];
+    return;
+  }
+  out[0] = pick(in[0], in[1]);
+  for (int x = 1; x + 1 < w; ++x) out[x] = pick(pick(in[x - 1], in[x]), in[x + 1]);
+  out[w - 1] = pick(in[w - 2], in[w - 1]);
+}
+
+// The in-plane 3 x 3 minimum or maximum of a slice, clipped to it; row: a
+// scratch of 3 rows.
+template <bool Min>
+void box3(const std::uint8_t* in, std::uint8_t* out, int w, int h, std::vector<std::uint8_t>& row) {
+  auto pick = [](std::uint8_t a, std::uint8_t b) { return Min ? std::min(a, b) : std::max(a, b); };
+  row.resize(std::size_t(3) * w);
+  auto across = [&](int y) { return row.data() + std::size_t(y % 3) * w; };
+  across3<Min>(in, across(0), w);
+  for (int y = 0; y < h; ++y) {
+    if (y + 1 < h) across3<Min>(in + std::size_t(y + 1) * w, across(y + 1), w);  // (row y - 2's slot)
+    std::uint8_t* o = out + std::size_t(y) * w;
+    const std::uint8_t* mid = across(y);
+    for (int x = 0; x < w; ++x) o[x] = mid[x];
+    if (y > 0) {
+      const std::uint8_t* up = across(y - 1);
+      for (int x = 0; x < w; ++x) o[x] = pick(o[x], up[x]);
+    }
+    if (y + 1 < h) {
+      const std::uint8_t* down = across(y + 1);
+      for (int x = 0; x < w; ++x) o[x] = pick(o[x], down[x]);
+    }
+  }
+}
+
+}  // namespace
+
+NeighbourhoodCounts::NeighbourhoodCounts(int width, int height, int depth, int reach_z)
+    : width_(width), height_(height), depth_(depth), reach_(std::max(1, reach_z)) {
+  if (width < 1 || height < 1 || depth < 1) throw std::invalid_argument("NeighbourhoodCounts: empty stack");
+  const std::size_t n = std::size_t(width) * height;
+  planes_.assign(std::size_t(2 * reach_ + 1), std::vector<std::uint8_t>(n));
+  z_max_.resize(n);
+  z_min_.resize(n);
+  box_max_.resize(n);
+  box_min_.resize(n);
+  by_min_.assign(256 * 256, 0);
+  by_max_.assign(256 * 256, 0);
+}
+
+void NeighbourhoodCounts::add(const std::uint8_t* samples) {
+  if (added_ >= depth_) throw std::logic_error("NeighbourhoodCounts: more slices than the depth");
+  std::vector<std::uint8_t>& plane = planes_[std::size_t(added_ % (2 * reach_ + 1))];
+  std::copy(samples, samples + plane.size(), plane.begin());
+  ++added_;
+  // Slice z is counted once slice z + reach is in; at the end, the rest.
+  for (; counted_ < depth_ && (counted_ + reach_ < added_ || added_ == depth_); ++counted_) count(counted_);
+}
+
+void NeighbourhoodCounts::count(int z) {
+  const int w = width_, h = height_, ring = 2 * reach_ + 1;
+  const std::size_t n = std::size_t(w) * h;
+  const std::uint8_t* self = planes_[std::size_t(z % ring)].data();
+  // Per pixel over the slices of the box: the largest sample, and the
+  // smallest of the other slices' (255, which every split is <=, for none).
+  std::fill(z_max_.begin(), z_max_.end(), std::uint8_t(0));
+  std::fill(z_min_.begin(), z_min_.end(), std::uint8_t(255));
+  for (int zz = std::max(0, z - reach_); zz <= std::min(depth_ - 1, z + reach_); ++zz) {
+    const std::uint8_t* p = planes_[std::size_t(zz % ring)].data();
+    for (std::size_t i = 0; i < n; ++i) z_max_[i] = std::max(z_max_[i], p[i]);
+    if (zz == z) continue;
+    for (std::size_t i = 0; i < n; ++i) z_min_[i] = std::min(z_min_[i], p[i]);
+  }
+  box3<false>(z_max_.data(), box_max_.data(), w, h, row_);
+  box3<true>(z_min_.data(), box_min_.data(), w, h, row_);
+  // The voxel's own slice: its eight in-plane neighbours, the rows above and
+  // below across three pixels, and the pixels left and right.
+  self_rows_.resize(std::size_t(3) * w);
+  auto across = [&](int y) { return self_rows_.data() + std::size_t(y % 3) * w; };
+  across3<true>(self, across(0), w);
+  std::vector<std::uint8_t>& m = z_min_;  // (its plane is no longer needed)
+  for (int y = 0; y < h; ++y) {
+    if (y + 1 < h) across3<true>(self + std::size_t(y + 1) * w, across(y + 1), w);
+    const std::size_t at = std::size_t(y) * w;
+    std::uint8_t* mr = m.data() + at;
+    const std::uint8_t* row = self + at;
+    for (int x = 0; x < w; ++x) mr[x] = box_min_[at + x];
+    if (y > 0) {
+      const std::uint8_t* up = across(y - 1);
+      for (int x = 0; x < w; ++x) mr[x] = std::min(mr[x], up[x]);
+    }
+    if (y + 1 < h) {
+      const std::uint8_t* down = across(y + 1);
+      for (int x = 0; x < w; ++x) mr[x] = std::min(mr[x], down[x]);
+    }
+    for (int x = 1; x < w; ++x) mr[x] = std::min(mr[x], row[x - 1]);
+    for (int x = 0; x + 1 < w; ++x) mr[x] = std::min(mr[x], row[x + 1]);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned v = self[i];
+    ++by_min_[unsigned(m[i]) * 256 + v];
+    ++by_max_[unsigned(box_max_[i]) * 256 + v];
+  }
+}
+
+void NeighbourhoodCounts::classes(std::size_t split, std::vector<std::uint64_t>& plateau, std::uint64_t& plateau_n,
+                                  std::vector<std::uint64_t>& near, std::uint64_t& near_n) const {
+  if (counted_ < depth_) throw std::logic_error("NeighbourhoodCounts: classes before the last slice");
+  plateau.assign(256, 0);
+  near.assign(256, 0);
+  plateau_n = near_n = 0;
+  for (std::size_t m = std::min<std::size_t>(split, 256); m < 256; ++m) {
+    for (std::size_t v = 0; v < 256; ++v) {
+      plateau[v] += by_min_[m * 256 + v];
+      near[v] += by_max_[m * 256 + v];
+      plateau_n += by_min_[m * 256 + v];
+      near_n += by_max_[m * 256 + v];
+    }
+  }
+}
+
+}  // namespace pinhole::processing
