@@ -46,12 +46,37 @@ std::unique_ptr<processing::SliceStore> spill_store_for(const ScanPlan& plan, in
   return processing::make_spill_store(directory);
 }
 
+// What spill_store_for()'s file grows to: the frames that wait, and, with
+// gaussian-3d and an auto iso in a single pass, the smoothed slices as
+// floats (live smoothing, processing/slice_store.hpp).
+std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, std::uint64_t multi_pass_budget) {
+  const processing::MeasureSettings settings = full_settings(plan, channel_index);
+  const auto& detector = plan.channels.at(channel_index).detector;
+  const std::uint64_t pixels = std::uint64_t(detector.roi.width) * detector.roi.height;
+  const std::uint64_t frame = pixels * drivers::bytes_per_pixel(detector.format);
+  if (plan.passes.count == 1) {
+    if (settings.iso) return 0;
+    const bool smoothed = settings.prefilter == processing::Prefilter::Gaussian3D;
+    return std::uint64_t(plan.grid.slices) * (frame + (smoothed ? pixels * sizeof(float) : 0));
+  }
+  const std::uint64_t pass_one = frame * std::uint64_t(coarse_slices(plan));
+  return pass_one > multi_pass_budget ? pass_one : 0;
+}
+
 // The coarse result is a preview: it never keeps a mesh.
 processing::MeasureSettings coarse_settings(processing::MeasureSettings settings) {
   settings.keep_mesh = false;
   return settings;
 }
 }  // namespace
+
+std::uint64_t measure_spill_bytes(const ScanPlan& plan, std::uint64_t multi_pass_held_in_memory_bytes) {
+  std::uint64_t bytes = 0;
+  for (int c = 0; c < int(plan.channels.size()); ++c) {
+    if (plan.channels[std::size_t(c)].measure) bytes += spill_bytes_for(plan, c, multi_pass_held_in_memory_bytes);
+  }
+  return bytes;
+}
 
 processing::Grid MeasureSink::grid_of(const ScanPlan& plan, double pixel_x_um, double pixel_y_um,
                                       int slices) {

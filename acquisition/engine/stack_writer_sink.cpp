@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
 
@@ -37,7 +38,8 @@ bool plan_needs_bigtiff(const ScanPlan& plan, std::uint64_t classic_limit_bytes)
 }
 
 std::uint64_t planned_scan_bytes(const ScanPlan& plan, double pixel_um) {
-  return 2 * estimated_file_bytes(stack_layout_of(plan, pixel_um), TiffCompression::None) + kReportReserveBytes;
+  return 2 * estimated_file_bytes(stack_layout_of(plan, pixel_um), TiffCompression::None) + kReportReserveBytes +
+         measure_spill_bytes(plan);
 }
 
 StackWriterSink::StackWriterSink(std::filesystem::path path, const ScanPlan& plan, double pixel_um,

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/engine/scan_recovery.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
@@ -161,6 +162,29 @@ TEST(ScanRunner, APass1OverTheMemoryBudgetWaitsInASpillFileWithTheSameResults) {
     EXPECT_EQ(files, 2);
   }
   EXPECT_EQ(results["memory"].dump(), results["spilled"].dump());
+}
+
+// The free space a scan asks for counts what its measurers spill: a single
+// pass with iso auto keeps every frame until the last (1 byte a voxel here,
+// mono8) and, with gaussian-3d, its smoothed slices as floats (4 more); with a
+// numeric iso nothing waits; a dual pass spills pass 1 only over the budget.
+TEST(ScanRunner, TheSpaceAScanNeedsCountsTheMeasurersSpill) {
+  ScanPlan plan = load_plan(kConfig + "/scans/bead-quick.yaml");  // 128 x 128 x 38, mono8, auto, gaussian-3d
+  const std::uint64_t voxels = 128ull * 128 * 38;
+  EXPECT_EQ(measure_spill_bytes(plan), voxels * (1 + 4));
+  plan.channels[0].measure_settings.prefilter = pinhole::processing::Prefilter::None;
+  EXPECT_EQ(measure_spill_bytes(plan), voxels);
+  const std::uint64_t with_spill = planned_scan_bytes(plan, 0.1);
+  plan.channels[0].measure_settings.iso = 120;
+  EXPECT_EQ(measure_spill_bytes(plan), 0u);
+  EXPECT_EQ(planned_scan_bytes(plan, 0.1), with_spill - voxels);
+  plan.channels[0].measure_settings.iso.reset();
+  plan.channels[0].measure = false;
+  EXPECT_EQ(measure_spill_bytes(plan), 0u);
+  plan = dual_pass_quick(true);
+  for (auto& c : plan.channels) c.measure = true;
+  EXPECT_EQ(measure_spill_bytes(plan), 0u);  // pass 1 (19 frames) is held in memory
+  EXPECT_EQ(measure_spill_bytes(plan, 0), 128ull * 128 * 19);
 }
 
 // A scan whose planned stack is over the classic-TIFF limit writes BigTIFF; the

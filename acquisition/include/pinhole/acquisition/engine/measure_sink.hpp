@@ -22,6 +22,12 @@ namespace pinhole::acquisition {
 // in memory (see MeasureSink's constructor).
 inline constexpr std::uint64_t kMultiPassHeldInMemoryBytes = std::uint64_t(256) << 20;
 
+// The disk the measurers' spill files of a scan may take (at most; with the
+// out directory given): frames that wait for the level or for pass 2, and a
+// single pass's smoothed slices.
+std::uint64_t measure_spill_bytes(const ScanPlan& plan,
+                                  std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes);
+
 class MeasureSink final : public FrameSink {
  public:
   using ResultCallback = std::function<void(const std::string& channel, bool coarse,

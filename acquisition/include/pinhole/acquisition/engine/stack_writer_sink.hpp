@@ -20,7 +20,8 @@ StackLayout stack_layout_of(const ScanPlan& plan, double pixel_um);
 // addresses, or `classic_limit_bytes` in tests.
 bool plan_needs_bigtiff(const ScanPlan& plan, std::uint64_t classic_limit_bytes = kClassicTiffLimitBytes);
 // Bytes a scan needs free before it starts: the acquisition-order file, the
-// z-ordered copy close() makes of it (both exist for a moment), and the report.
+// z-ordered copy close() makes of it (both exist for a moment), the report,
+// and the measurers' spill files (measure_spill_bytes()).
 std::uint64_t planned_scan_bytes(const ScanPlan& plan, double pixel_um);
 inline constexpr std::size_t kReportReserveBytes = 1 << 20;
 
