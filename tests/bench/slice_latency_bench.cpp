@@ -10,7 +10,9 @@
 // pass 1 (auto_iso_stride 2), as the engine sets it. `spilled`: the
 // measurer has a spill store (processing/slice_store.hpp), so slices that
 // wait (pass 1, or every slice for a single pass's auto iso) go to disk and
-// come back when a neighbour arrives.
+// come back when a neighbour arrives; a single pass with gaussian-3d and an
+// auto iso is then smoothed as it comes (live smoothing), and its last push,
+// the max, is what follows the last frame.
 // Google Benchmark's own time is the whole stack's.
 
 #include <benchmark/benchmark.h>
@@ -103,6 +105,7 @@ BENCHMARK(BM_SliceLatency)
     ->Args({1, int(Prefilter::None), 0, 1, 1})
     ->Args({1, int(Prefilter::Gaussian3D), 1, 1, 0})  // the demo's pipeline, as the engine runs it
     ->Args({1, int(Prefilter::Gaussian3D), 1, 1, 1})  // the same, pass 1 spilled (a pass 1 over 256 MiB)
+    ->Args({0, int(Prefilter::Gaussian3D), 1, 1, 1})  // a single pass as the engine runs it: smoothed live, max = the last push
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
