@@ -16,14 +16,27 @@
 #include <stdexcept>
 #include <vector>
 
+#include "filters/vector_clones.hpp"
 #include "pinhole/processing/estimate_iso.hpp"
 
 namespace pinhole::processing {
 namespace {
 
+// acc[i] = min or max(acc[i], p[i]): restrict, so that the compiler
+// vectorises them (as one loop over the plane, aliasing unknown, they ran a
+// byte at a time: half of count()'s time).
+PINHOLE_VECTOR_CLONES
+void max_into(std::uint8_t* __restrict acc, const std::uint8_t* __restrict p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) acc[i] = std::max(acc[i], p[i]);
+}
+PINHOLE_VECTOR_CLONES
+void min_into(std::uint8_t* __restrict acc, const std::uint8_t* __restrict p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) acc[i] = std::min(acc[i], p[i]);
+}
+
 // out[x] = the smallest (Min) or largest of in[x - 1 .. x + 1], clipped to the row.
 template <bool Min>
-void across3(const std::uint8_t* in, std::uint8_t* out, int w) {
+void across3(const std::uint8_t* __restrict in, std::uint8_t* __restrict out, int w) {
   auto pick = [](std::uint8_t a, std::uint8_t b) { return Min ? std::min(a, b) : std::max(a, b); };
   if (w == 1) {
     out[0] = in[0];
@@ -38,23 +51,16 @@ void across3(const std::uint8_t* in, std::uint8_t* out, int w) {
 // scratch of 3 rows.
 template <bool Min>
 void box3(const std::uint8_t* in, std::uint8_t* out, int w, int h, std::vector<std::uint8_t>& row) {
-  auto pick = [](std::uint8_t a, std::uint8_t b) { return Min ? std::min(a, b) : std::max(a, b); };
   row.resize(std::size_t(3) * w);
   auto across = [&](int y) { return row.data() + std::size_t(y % 3) * w; };
+  auto fold = Min ? min_into : max_into;
   across3<Min>(in, across(0), w);
   for (int y = 0; y < h; ++y) {
     if (y + 1 < h) across3<Min>(in + std::size_t(y + 1) * w, across(y + 1), w);  // (row y - 2's slot)
     std::uint8_t* o = out + std::size_t(y) * w;
-    const std::uint8_t* mid = across(y);
-    for (int x = 0; x < w; ++x) o[x] = mid[x];
-    if (y > 0) {
-      const std::uint8_t* up = across(y - 1);
-      for (int x = 0; x < w; ++x) o[x] = pick(o[x], up[x]);
-    }
-    if (y + 1 < h) {
-      const std::uint8_t* down = across(y + 1);
-      for (int x = 0; x < w; ++x) o[x] = pick(o[x], down[x]);
-    }
+    std::copy(across(y), across(y) + w, o);
+    if (y > 0) fold(o, across(y - 1), std::size_t(w));
+    if (y + 1 < h) fold(o, across(y + 1), std::size_t(w));
   }
 }
 
@@ -92,9 +98,8 @@ void NeighbourhoodCounts::count(int z) {
   std::fill(z_min_.begin(), z_min_.end(), std::uint8_t(255));
   for (int zz = std::max(0, z - reach_); zz <= std::min(depth_ - 1, z + reach_); ++zz) {
     const std::uint8_t* p = planes_[std::size_t(zz % ring)].data();
-    for (std::size_t i = 0; i < n; ++i) z_max_[i] = std::max(z_max_[i], p[i]);
-    if (zz == z) continue;
-    for (std::size_t i = 0; i < n; ++i) z_min_[i] = std::min(z_min_[i], p[i]);
+    max_into(z_max_.data(), p, n);
+    if (zz != z) min_into(z_min_.data(), p, n);
   }
   box3<false>(z_max_.data(), box_max_.data(), w, h, row_);
   box3<true>(z_min_.data(), box_min_.data(), w, h, row_);
@@ -109,17 +114,11 @@ void NeighbourhoodCounts::count(int z) {
     const std::size_t at = std::size_t(y) * w;
     std::uint8_t* mr = m.data() + at;
     const std::uint8_t* row = self + at;
-    for (int x = 0; x < w; ++x) mr[x] = box_min_[at + x];
-    if (y > 0) {
-      const std::uint8_t* up = across(y - 1);
-      for (int x = 0; x < w; ++x) mr[x] = std::min(mr[x], up[x]);
-    }
-    if (y + 1 < h) {
-      const std::uint8_t* down = across(y + 1);
-      for (int x = 0; x < w; ++x) mr[x] = std::min(mr[x], down[x]);
-    }
-    for (int x = 1; x < w; ++x) mr[x] = std::min(mr[x], row[x - 1]);
-    for (int x = 0; x + 1 < w; ++x) mr[x] = std::min(mr[x], row[x + 1]);
+    std::copy(box_min_.data() + at, box_min_.data() + at + w, mr);
+    if (y > 0) min_into(mr, across(y - 1), std::size_t(w));
+    if (y + 1 < h) min_into(mr, across(y + 1), std::size_t(w));
+    min_into(mr + 1, row, std::size_t(w - 1));  // the left neighbour
+    min_into(mr, row + 1, std::size_t(w - 1));  // the right one
   }
   for (std::size_t i = 0; i < n; ++i) {
     const unsigned v = self[i];
