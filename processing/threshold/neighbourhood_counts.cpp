@@ -75,8 +75,8 @@ NeighbourhoodCounts::NeighbourhoodCounts(int width, int height, int depth, int r
   z_min_.resize(n);
   box_max_.resize(n);
   box_min_.resize(n);
-  by_min_.assign(256 * 256, 0);
-  by_max_.assign(256 * 256, 0);
+  by_min_.assign(2 * kBins, 0);
+  by_max_.assign(2 * kBins, 0);
 }
 
 void NeighbourhoodCounts::add(const std::uint8_t* samples) {
@@ -120,10 +120,19 @@ void NeighbourhoodCounts::count(int z) {
     min_into(mr + 1, row, std::size_t(w - 1));  // the left neighbour
     min_into(mr, row + 1, std::size_t(w - 1));  // the right one
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned v = self[i];
-    ++by_min_[unsigned(m[i]) * 256 + v];
-    ++by_max_[unsigned(box_max_[i]) * 256 + v];
+  // Even and odd pixels into histograms of their own, summed in classes():
+  // neighbouring background voxels mostly fall in the same few bins, and one
+  // counter incremented for each waits on its own last store.
+  std::size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    ++by_min_[unsigned(m[i]) * 256 + self[i]];
+    ++by_max_[unsigned(box_max_[i]) * 256 + self[i]];
+    ++by_min_[kBins + unsigned(m[i + 1]) * 256 + self[i + 1]];
+    ++by_max_[kBins + unsigned(box_max_[i + 1]) * 256 + self[i + 1]];
+  }
+  for (; i < n; ++i) {
+    ++by_min_[unsigned(m[i]) * 256 + self[i]];
+    ++by_max_[unsigned(box_max_[i]) * 256 + self[i]];
   }
 }
 
@@ -133,12 +142,14 @@ void NeighbourhoodCounts::classes(std::size_t split, std::vector<std::uint64_t>&
   plateau.assign(256, 0);
   near.assign(256, 0);
   plateau_n = near_n = 0;
-  for (std::size_t m = std::min<std::size_t>(split, 256); m < 256; ++m) {
-    for (std::size_t v = 0; v < 256; ++v) {
-      plateau[v] += by_min_[m * 256 + v];
-      near[v] += by_max_[m * 256 + v];
-      plateau_n += by_min_[m * 256 + v];
-      near_n += by_max_[m * 256 + v];
+  for (std::size_t half : {std::size_t(0), kBins}) {
+    for (std::size_t m = std::min<std::size_t>(split, 256); m < 256; ++m) {
+      for (std::size_t v = 0; v < 256; ++v) {
+        plateau[v] += by_min_[half + m * 256 + v];
+        near[v] += by_max_[half + m * 256 + v];
+        plateau_n += by_min_[half + m * 256 + v];
+        near_n += by_max_[half + m * 256 + v];
+      }
     }
   }
 }

@@ -113,7 +113,7 @@ IsoEstimate estimate_iso(int depth, const std::function<ReadSlice(int)>& read, i
 // split) and the largest with itself (a background voxel's is below it),
 // each in a 256 x 256 histogram against the voxel's own value. A voxel is
 // counted once the slices reach_z above it are in (all of them, at the end
-// of the stack). Memory: 2 reach_z + 1 slices and the two histograms.
+// of the stack). Memory: 2 reach_z + 5 slices and the histograms (2 MB).
 class NeighbourhoodCounts {
  public:
   NeighbourhoodCounts(int width, int height, int depth, int reach_z);
@@ -135,7 +135,8 @@ class NeighbourhoodCounts {
   int added_ = 0, counted_ = 0;
   std::vector<std::vector<std::uint8_t>> planes_;  // slice z at z % (2 reach + 1)
   std::vector<std::uint8_t> z_max_, z_min_, box_max_, box_min_, row_, self_rows_;  // count()'s
-  std::vector<std::uint64_t> by_min_, by_max_;  // [neighbourhood min or max][value]
+  static constexpr std::size_t kBins = 256 * 256;
+  std::vector<std::uint64_t> by_min_, by_max_;  // [even/odd pixels][neighbourhood min or max][value]
 };
 // estimate_iso() of the slices counted: the same bits. counted: the histogram
 // of all their samples (count_samples()). Throws std::logic_error before the
