@@ -26,7 +26,6 @@ std::vector<float> gaussian_kernel(double sigma_px, double& variance_px2) {
   return out;
 }
 
-
 float kernel_sum(const std::vector<float>& kernel, int lo, int hi) {
   const int r = int(kernel.size() / 2);
   float sum = 0;

@@ -143,11 +143,9 @@ struct SliceRecord {
   double smoothing_variance_z = 0;
   // gaussian-3d with auto iso: the clip restoration of its samples, as the
   // smoother adds it (SliceSmoother::Deltas), until the smoother lets it go;
-  // and, live (Impl::live), its clipped voxels until the level is known and
-  // whether its smoothed slice (without the restoration) is in the store.
+  // and, live (Impl::live), its clipped voxels until the level is known.
   filters::SliceSmoother::Deltas clip_deltas;
   ClippedVoxels clipped;
-  bool smoothed_in_store = false;
   // Per-object levels: the rim's step sums of the components the auto iso's
   // step pass found in this slice, by their brightest pixel (y * width + x),
   // until the slice is labelled; then by the label that pixel has.
@@ -548,7 +546,6 @@ struct StreamingMeasurer::Impl {
       std::vector<float> out = smoother->take(j);
       slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
       smoothed_store->keep(j, SliceView{grid.width * int(sizeof(float)), grid.height, 8, out.data(), 0});
-      slices[j].smoothed_in_store = true;
       smoother->recycle(out);
     }
     drop_released();
@@ -573,7 +570,6 @@ struct StreamingMeasurer::Impl {
     gaussian = g.get();
     smoother = std::move(g);
     for (SliceRecord& r : slices) {
-      r.smoothed_in_store = false;
       r.clipped = {};
       if (r.in_store) drop_pixels(r);
     }
@@ -594,7 +590,6 @@ struct StreamingMeasurer::Impl {
       drop_pixels(r);  // (the last slice's, kept for the level)
       r.in_store = false;
       r.smoothed = load_live(j);
-      r.smoothed_in_store = false;
       measure_from(j);
     }
     for (SliceRecord& r : slices) filters::SliceSmoother::Deltas().swap(r.clip_deltas);

@@ -235,5 +235,48 @@ TEST(SliceSmoother, EightBitSamplesInPlaceGiveTheBitsOfTheirFloats) {
   }
 }
 
+// Replaced samples given with the input, or their differences added after
+// take() (as the measurer does when it learns them only with the level): the
+// same bits, whichever slices share a pixel's replacement.
+TEST(SliceSmoother, DeltasAddedAfterTakingGiveTheBitsOfReplacedSamples) {
+  constexpr int w = 19, h = 13, d = 12;
+  std::mt19937 rng(7);
+  std::vector<std::vector<std::uint8_t>> raw(d, std::vector<std::uint8_t>(std::size_t(w * h)));
+  std::vector<SliceSmoother::Deltas> deltas(d);
+  std::vector<std::vector<std::pair<std::uint32_t, float>>> replaced(d);
+  for (int k = 0; k < d; ++k) {
+    for (std::size_t p = 0; p < raw[std::size_t(k)].size(); ++p) {
+      // Clipped in a block that spans slices, so windows share pixels.
+      const bool top = (p % w) < 6 && p / w < 5 && k > 2 && k < 9 ? rng() % 2 == 0 : rng() % 50 == 0;
+      raw[std::size_t(k)][p] = top ? 255 : std::uint8_t(rng() % 200);
+      if (top) {
+        const float value = 255.0f + float(rng() % 400) / 7.0f;
+        replaced[std::size_t(k)].emplace_back(std::uint32_t(p), value);
+        deltas[std::size_t(k)].emplace_back(std::uint32_t(p), value - 255.0f);
+      }
+    }
+  }
+  SliceSmoother given(w, h, d, 0.2, 0.2, {0.3, 0.3, 0.4}), later(w, h, d, 0.2, 0.2, {0.3, 0.3, 0.4});
+  int compared = 0;
+  for (int k = 0; k < d; ++k) {
+    SliceInput in = SliceInput::view(8, raw[std::size_t(k)].data());
+    in.replaced = replaced[std::size_t(k)];
+    const std::vector<int> ready = given.add(k, 0.21 * k, std::move(in));
+    ASSERT_EQ(ready, later.add(k, 0.21 * k, SliceInput::view(8, raw[std::size_t(k)].data())));
+    for (int j : ready) {
+      const std::vector<float> x = given.take(j);
+      std::vector<float> y = later.take(j);
+      if (j + 6 < d) {
+        EXPECT_THROW(later.add_blurred_deltas(j + 6, [&](int i) { return &deltas[std::size_t(i)]; }, y.data()),
+                     std::logic_error);  // not taken yet
+      }
+      later.add_blurred_deltas(j, [&](int i) { return &deltas[std::size_t(i)]; }, y.data());
+      ASSERT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)), 0) << j;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, d);
+}
+
 }  // namespace
 }  // namespace pinhole::processing::filters
