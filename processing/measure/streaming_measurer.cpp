@@ -517,7 +517,9 @@ struct StreamingMeasurer::Impl {
       if (smoother) {
         slices[j].smoothed = smoother->take(j);
         slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
-        add_clip_deltas(*gaussian, j, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, slices[j].smoothed);
+        if (gaussian) {  // (not the 3-D median)
+          add_clip_deltas(*gaussian, j, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, slices[j].smoothed);
+        }
         drop_released();
       }
       measure_from(j);
