@@ -585,7 +585,9 @@ struct StreamingMeasurer::Impl {
     return v;
   }
   // The level known (the last slice in): every slice measured from
-  // smoothed_store, one at a time in z order.
+  // smoothed_store, one at a time in z order (in parallel mode each chunk
+  // handed to the pool as it fills, so that the slices read back wait for
+  // no more than the tasks in flight).
   void measure_live() {
     for (int j = 0; j < grid.depth; ++j) {
       SliceRecord& r = slices[j];
@@ -593,6 +595,7 @@ struct StreamingMeasurer::Impl {
       r.in_store = false;
       r.smoothed = load_live(j);
       measure_from(j);
+      if (pool) form_chunks(false);
     }
     for (SliceRecord& r : slices) filters::SliceSmoother::Deltas().swap(r.clip_deltas);
     live = false;
