@@ -586,8 +586,8 @@ struct StreamingMeasurer::Impl {
   }
   // The level known (the last slice in): every slice measured from
   // smoothed_store, one at a time in z order (in parallel mode each chunk
-  // handed to the pool as it fills, so that the slices read back wait for
-  // no more than the tasks in flight).
+  // handed to the pool as it fills and committed once done, so that no more
+  // slices are held than the tasks in flight need).
   void measure_live() {
     for (int j = 0; j < grid.depth; ++j) {
       SliceRecord& r = slices[j];
@@ -595,7 +595,10 @@ struct StreamingMeasurer::Impl {
       r.in_store = false;
       r.smoothed = load_live(j);
       measure_from(j);
-      if (pool) form_chunks(false);
+      if (pool) {
+        form_chunks(false);
+        commit_finished();  // (their slices released as they finish, their buffers reused)
+      }
     }
     for (SliceRecord& r : slices) filters::SliceSmoother::Deltas().swap(r.clip_deltas);
     live = false;
