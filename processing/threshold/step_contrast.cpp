@@ -1,7 +1,6 @@
 #include "threshold/step_contrast.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -111,7 +110,7 @@ std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z
     values = {};
   }
   window_.back().index = added_;
-  find_row_ranges(window_.back());
+  find_row_sides(window_.back());
   if (s_.attribute_level) label_components(window_.back());
   ++added_;
   // Window slices 0..3 = k - 1 .. k + 2: the in-plane edges of k and the z
@@ -448,7 +447,7 @@ void row_sides(const float* __restrict row, std::size_t w, float lo, float hi, s
 }
 }  // namespace
 
-void StepAccumulator::find_row_ranges(Slice& s) const {
+void StepAccumulator::find_row_sides(Slice& s) const {
   const std::size_t w = std::size_t(s_.width), h = std::size_t(s_.height);
   s.row_above.resize(h);
   s.row_below.resize(h);

@@ -181,7 +181,7 @@ class StepAccumulator {
     // window of levels.
     std::vector<std::uint8_t> row_above, row_below;
   };
-  void find_row_ranges(Slice& s) const;
+  void find_row_sides(Slice& s) const;
   bool rows_miss_window(const Slice& a, int ya, const Slice& b, int yb) const;
   void label_components(Slice& s) const;
   void retire(Slice& s);  // its components into done_
