@@ -3,6 +3,8 @@
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -162,6 +164,60 @@ TEST(ScanRunner, APass1OverTheMemoryBudgetWaitsInASpillFileWithTheSameResults) {
     EXPECT_EQ(files, 2);
   }
   EXPECT_EQ(results["memory"].dump(), results["spilled"].dump());
+}
+
+class FrameKeeper final : public FrameSink {
+ public:
+  std::string name() const override { return "keeper"; }
+  void consume(const FramePtr& f) override {
+    std::lock_guard lock(mutex);
+    frames.push_back(f);
+  }
+  std::mutex mutex;
+  std::vector<FramePtr> frames;
+};
+
+// A single pass with iso auto and gaussian-3d, as the engine measures it
+// (a spill file in the output directory: smoothed as the frames come, the
+// level's classes counted), against the same frames measured in memory:
+// the same bits, for one thread and two.
+TEST(ScanRunner, ASinglePassSmoothedAsItComesGivesTheBitsOfOneMeasuredInMemory) {
+  pinhole::test::TempDir dir;
+  ScanPlan plan = load_plan(kConfig + "/scans/bead-quick.yaml");  // auto, gaussian-3d, 38 frames
+  for (auto& c : plan.channels) {
+    c.blur_from_instrument_psf = false;
+    c.measure_settings.blur_sigma_um = std::array<double, 3>{0.106, 0.106, 0.297};
+  }
+  Instrument instrument = open_instrument_for(plan, default_registry());
+  auto keeper = std::make_shared<FrameKeeper>();
+  ScanOptions options;
+  options.out_dir = dir.path() / "scan";
+  options.extra_sinks.push_back({keeper, DeliveryPolicy::Lossless, 64});
+  ScanControl control;
+  const ScanResult result = run_scan(plan, instrument, options, control);
+  ASSERT_EQ(result.outcome.state, ScanState::Completed) << result.outcome.reason;
+  ASSERT_EQ(keeper->frames.size(), 38u);
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    for (auto& c : plan.channels) c.measure_settings.threads = threads;
+    std::filesystem::create_directories(dir.path() / "spill");
+    MeasureSink live(plan, 0, instrument.pixel_um, instrument.pixel_um, {}, dir.path() / "spill");
+    MeasureSink in_memory(plan, 0, instrument.pixel_um, instrument.pixel_um);
+    for (const FramePtr& f : keeper->frames) {
+      live.consume(f);
+      in_memory.consume(f);
+    }
+    const auto a = live.final_result(), b = in_memory.final_result();
+    ASSERT_TRUE(a && b);
+    ASSERT_EQ(a->objects.size(), b->objects.size());
+    ASSERT_FALSE(a->objects.empty());
+    EXPECT_EQ(std::memcmp(&a->iso, &b->iso, sizeof(double)), 0);
+    for (std::size_t i = 0; i < a->objects.size(); ++i) {
+      EXPECT_EQ(std::memcmp(&a->objects[i].volume_um3, &b->objects[i].volume_um3, sizeof(double)), 0) << i;
+      EXPECT_EQ(std::memcmp(&a->objects[i].area_um2, &b->objects[i].area_um2, sizeof(double)), 0) << i;
+    }
+    EXPECT_TRUE(std::filesystem::is_empty(dir.path() / "spill"));  // the spill files are unlinked
+  }
 }
 
 // The free space a scan asks for counts what its measurers spill: a single
