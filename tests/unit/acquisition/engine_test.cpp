@@ -2,11 +2,10 @@
 // failures and cancellation.
 #include "pinhole/acquisition/engine/engine.hpp"
 
-#include <mutex>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "collecting_sink.hpp"
 #include "fake_devices.hpp"
 
 using namespace pinhole::acquisition;
@@ -53,16 +52,7 @@ ScanPlan plan(int slices, int passes, int channels) {
   return p;
 }
 
-class CollectingSink final : public FrameSink {
- public:
-  std::string name() const override { return "collect"; }
-  void consume(const FramePtr& f) override {
-    std::lock_guard lock(mutex);
-    frames.push_back(f);
-  }
-  std::mutex mutex;
-  std::vector<FramePtr> frames;
-};
+using test::CollectingSink;
 
 std::vector<FramePtr> run(Rig& rig, const ScanPlan& p, EngineOutcome& outcome,
                           ScanControl* control = nullptr) {

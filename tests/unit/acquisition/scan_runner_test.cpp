@@ -16,6 +16,7 @@
 #include "pinhole/acquisition/engine/scan_recovery.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
+#include "collecting_sink.hpp"
 #include "temp_file.hpp"
 
 using namespace pinhole::acquisition;
@@ -166,17 +167,6 @@ TEST(ScanRunner, APass1OverTheMemoryBudgetWaitsInASpillFileWithTheSameResults) {
   EXPECT_EQ(results["memory"].dump(), results["spilled"].dump());
 }
 
-class FrameKeeper final : public FrameSink {
- public:
-  std::string name() const override { return "keeper"; }
-  void consume(const FramePtr& f) override {
-    std::lock_guard lock(mutex);
-    frames.push_back(f);
-  }
-  std::mutex mutex;
-  std::vector<FramePtr> frames;
-};
-
 // A single pass with iso auto and gaussian-3d, as the engine measures it
 // (a spill file in the output directory: smoothed as the frames come, the
 // level's classes counted), against the same frames measured in memory:
@@ -189,7 +179,7 @@ TEST(ScanRunner, ASinglePassSmoothedAsItComesGivesTheBitsOfOneMeasuredInMemory) 
     c.measure_settings.blur_sigma_um = std::array<double, 3>{0.106, 0.106, 0.297};
   }
   Instrument instrument = open_instrument_for(plan, default_registry());
-  auto keeper = std::make_shared<FrameKeeper>();
+  auto keeper = std::make_shared<pinhole::test::CollectingSink>();
   ScanOptions options;
   options.out_dir = dir.path() / "scan";
   options.extra_sinks.push_back({keeper, DeliveryPolicy::Lossless, 64});
