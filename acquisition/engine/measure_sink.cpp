@@ -27,30 +27,12 @@ processing::MeasureSettings full_settings(const ScanPlan& plan, int channel_inde
   return settings;
 }
 
-// Frames that wait in the measurer: a single pass with iso auto holds every
-// frame for the level; a multi-pass plan holds pass 1 for its neighbours from
-// pass 2. In a spill file they cost no memory. For the single pass that is
-// free (its whole measurement follows the last frame anyway); in a multi-pass
-// scan each pass-2 frame then brings a pass-1 frame back and prepares it, so
-// only a pass 1 over the budget goes there.
-std::unique_ptr<processing::SliceStore> spill_store_for(const ScanPlan& plan, int channel_index,
-                                                         const processing::MeasureSettings& settings,
-                                                         const std::filesystem::path& directory,
-                                                         std::uint64_t multi_pass_budget) {
-  if (directory.empty()) return nullptr;
-  if (plan.passes.count == 1) return settings.iso ? nullptr : processing::make_spill_store(directory);
-  const auto& detector = plan.channels.at(channel_index).detector;
-  const std::uint64_t frame = std::uint64_t(detector.roi.width) * detector.roi.height *
-                              drivers::bytes_per_pixel(detector.format);
-  if (frame * std::uint64_t(coarse_slices(plan)) <= multi_pass_budget) return nullptr;
-  return processing::make_spill_store(directory);
-}
-
-// What spill_store_for()'s file grows to: the frames that wait, and, with
-// gaussian-3d and an auto iso in a single pass, the smoothed slices as
-// floats (live smoothing, processing/slice_store.hpp).
-std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, std::uint64_t multi_pass_budget) {
-  const processing::MeasureSettings settings = full_settings(plan, channel_index);
+// What the spill file of a channel measured with these settings grows to
+// (0: it has none): the frames that wait, and, with gaussian-3d and an auto
+// iso in a single pass, the smoothed slices as floats (live smoothing,
+// processing/slice_store.hpp).
+std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, const processing::MeasureSettings& settings,
+                              std::uint64_t multi_pass_budget) {
   const auto& detector = plan.channels.at(channel_index).detector;
   const std::uint64_t pixels = std::uint64_t(detector.roi.width) * detector.roi.height;
   const std::uint64_t frame = pixels * drivers::bytes_per_pixel(detector.format);
@@ -63,6 +45,20 @@ std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, std::uint
   return pass_one > multi_pass_budget ? pass_one : 0;
 }
 
+// Frames that wait in the measurer: a single pass with iso auto holds every
+// frame for the level; a multi-pass plan holds pass 1 for its neighbours from
+// pass 2. In a spill file they cost no memory. For the single pass that is
+// free (its whole measurement follows the last frame anyway); in a multi-pass
+// scan each pass-2 frame then brings a pass-1 frame back and prepares it, so
+// only a pass 1 over the budget goes there (spill_bytes_for() says which).
+std::unique_ptr<processing::SliceStore> spill_store_for(const ScanPlan& plan, int channel_index,
+                                                         const processing::MeasureSettings& settings,
+                                                         const std::filesystem::path& directory,
+                                                         std::uint64_t multi_pass_budget) {
+  if (directory.empty() || spill_bytes_for(plan, channel_index, settings, multi_pass_budget) == 0) return nullptr;
+  return processing::make_spill_store(directory);
+}
+
 // The coarse result is a preview: it never keeps a mesh.
 processing::MeasureSettings coarse_settings(processing::MeasureSettings settings) {
   settings.keep_mesh = false;
@@ -73,7 +69,9 @@ processing::MeasureSettings coarse_settings(processing::MeasureSettings settings
 std::uint64_t measure_spill_bytes(const ScanPlan& plan, std::uint64_t multi_pass_held_in_memory_bytes) {
   std::uint64_t bytes = 0;
   for (int c = 0; c < int(plan.channels.size()); ++c) {
-    if (plan.channels[std::size_t(c)].measure) bytes += spill_bytes_for(plan, c, multi_pass_held_in_memory_bytes);
+    if (plan.channels[std::size_t(c)].measure) {
+      bytes += spill_bytes_for(plan, c, full_settings(plan, c), multi_pass_held_in_memory_bytes);
+    }
   }
   return bytes;
 }
