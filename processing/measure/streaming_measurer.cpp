@@ -517,9 +517,7 @@ struct StreamingMeasurer::Impl {
       if (smoother) {
         slices[j].smoothed = smoother->take(j);
         slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
-        if (gaussian) {  // (not the 3-D median)
-          add_clip_deltas(*gaussian, j, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, slices[j].smoothed);
-        }
+        add_clip_deltas(j, slices[j].smoothed);
         drop_released();
       }
       measure_from(j);
@@ -581,7 +579,7 @@ struct StreamingMeasurer::Impl {
     const std::size_t n = std::size_t(grid.width) * grid.height;
     std::vector<float> v = smoother->buffer(n);
     smoothed_store->load(j, v.data(), n * sizeof(float));
-    add_clip_deltas(*gaussian, j, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, v);
+    add_clip_deltas(j, v);
     return v;
   }
   // The level known (the last slice in): every slice measured from
@@ -724,6 +722,13 @@ struct StreamingMeasurer::Impl {
                        const std::function<const filters::SliceSmoother::Deltas*(int)>& deltas,
                        std::vector<float>& smoothed) const {
     if (restores_clipped()) sm.add_blurred_deltas(k, deltas, smoothed.data());
+  }
+  // The same for the measurer's own smoother (none with the 3-D median,
+  // which restores nothing), from the slices' deltas.
+  void add_clip_deltas(int k, std::vector<float>& smoothed) const {
+    if (restores_clipped()) {
+      gaussian->add_blurred_deltas(k, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, smoothed.data());
+    }
   }
 
   // Auto iso: resolved from the sample slices (every auto_iso_stride-th, all
