@@ -311,6 +311,22 @@ void SliceSmoother::add_blurred_deltas(int k, const std::function<const Deltas*(
   }
 }
 
+void SliceSmoother::rows_with_deltas(int k, const std::function<const Deltas*(int)>& deltas,
+                                     std::vector<std::uint8_t>& rows) const {
+  const Slice& s = slices_[k];
+  if (!s.finished) throw std::logic_error("SliceSmoother: deltas asked for before the slice was taken");
+  rows.assign(std::size_t(height_), 0);
+  const int ry = int(kernel_y_.size() / 2);
+  for (std::size_t j = 0; j < s.z_factors.size(); ++j) {
+    const Deltas* d = deltas(s.window_first + int(j));
+    if (!d) continue;
+    for (const auto& delta : *d) {
+      const int y0 = int(delta.first / std::uint32_t(width_));
+      for (int y = std::max(0, y0 - ry); y <= std::min(height_ - 1, y0 + ry); ++y) rows[std::size_t(y)] = 1;
+    }
+  }
+}
+
 void SliceSmoother::release_unneeded(int i) {
   Slice& s = slices_[i];
   if (!s.input.held()) return;

@@ -61,6 +61,8 @@ class SliceSmoother final : public StackFilter {
   // spreads a sample (renormalised at the borders alike). After take(k),
   // whose own replaced samples were added this way.
   void add_blurred_deltas(int k, const std::function<const Deltas*(int)>& deltas, float* out);
+  // The rows (1) that add_blurred_deltas(k, deltas, ...) adds to.
+  void rows_with_deltas(int k, const std::function<const Deltas*(int)>& deltas, std::vector<std::uint8_t>& rows) const;
 
   // Variance (um^2) the filter adds along x, y (the discrete kernels, exact)
   // and z at slice k (once finished; depends on the local z spacing).

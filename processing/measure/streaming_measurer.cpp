@@ -254,6 +254,11 @@ struct StreamingMeasurer::Impl {
   // on every path (add_clip_deltas()).
   bool live = false;
   std::unique_ptr<SliceStore> smoothed_store;
+  // Live: each smoothed slice's per-row smallest and largest values (before
+  // the clip restoration), from which the step pass knows, once its window
+  // of levels is, which rows of each slice it reads (step_pass_live()).
+  std::unique_ptr<SliceStore> row_range_store;
+  std::vector<float> row_ranges;  // one slice's: the minima, then the maxima
   // Live with 8-bit slices: the auto iso's plateau and background classes
   // counted as they come (NeighbourhoodCounts), from the second slice on,
   // with the reach its z step gives: the estimate after the last frame then
@@ -329,7 +334,8 @@ struct StreamingMeasurer::Impl {
     iso = settings.iso;
     if (store && gaussian && !iso && settings.auto_iso_stride == 1) {
       smoothed_store = store->another();
-      live = smoothed_store != nullptr;
+      row_range_store = store->another();
+      live = smoothed_store && row_range_store;
     }
     if (settings.threads > 1) {
       pool = &mc::shared_worker_pool(settings.threads - 1);
@@ -482,6 +488,7 @@ struct StreamingMeasurer::Impl {
       }
       store.reset();  // nothing waits any more (a spill file goes now)
       smoothed_store.reset();
+      row_range_store.reset();
       for (int s = -1; s < grid.depth; ++s) {
         if (slab_ready(s)) start_slab(s);
       }
@@ -546,10 +553,26 @@ struct StreamingMeasurer::Impl {
       std::vector<float> out = smoother->take(j);
       slices[j].smoothing_variance_z = smoother->variance_z_um2(j);
       smoothed_store->keep(j, SliceView{grid.width * int(sizeof(float)), grid.height, 8, out.data(), 0});
+      keep_row_ranges(j, out);
       smoother->recycle(out);
     }
     drop_released();
     return true;
+  }
+  void keep_row_ranges(int j, const std::vector<float>& smoothed) {
+    const std::size_t w = std::size_t(grid.width), h = std::size_t(grid.height);
+    row_ranges.resize(2 * h);
+    for (std::size_t y = 0; y < h; ++y) {
+      const float* row = smoothed.data() + y * w;
+      float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+      for (std::size_t x = 0; x < w; ++x) {  // (a NaN compares false: ignored)
+        lo = row[x] < lo ? row[x] : lo;
+        hi = row[x] > hi ? row[x] : hi;
+      }
+      row_ranges[y] = lo;
+      row_ranges[h + y] = hi;
+    }
+    row_range_store->keep(j, SliceView{int(2 * h * sizeof(float)), 1, 8, row_ranges.data(), 0});
   }
   void count_live(int k) {
     if (k == 0) return;  // (the reach needs the z step)
@@ -564,6 +587,7 @@ struct StreamingMeasurer::Impl {
   void abandon_live() {
     live = false;
     smoothed_store.reset();
+    row_range_store.reset();
     live_counts.reset();
     auto g = std::make_unique<filters::SliceSmoother>(grid.width, grid.height, grid.depth, grid.pixel_x_um,
                                                       grid.pixel_y_um, settings.gaussian_sigma_um);
@@ -847,13 +871,7 @@ struct StreamingMeasurer::Impl {
     if (components) ss.attribute_level = level;
     threshold::StepAccumulator acc(ss);
     if (live) {
-      // Stride 1: the sample slices are the slices, smoothed as the
-      // measurement smooths them (the same window and weights).
-      for (int j = 0; j < n; ++j) {
-        const SliceRecord& r = slices[std::size_t(j)];
-        std::vector<float> spare = acc.add(r.z_um, r.smoothing_variance_z, load_live(j));
-        smoother->recycle(spare);
-      }
+      step_pass_live(acc);
     } else {
       step_pass_over_samples(sm, acc);
     }
@@ -861,6 +879,69 @@ struct StreamingMeasurer::Impl {
     if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;
     if (components) *components = acc.components();
     return c;
+  }
+
+  // The step pass over the live-smoothed slices (stride 1: the sample slices
+  // are the slices, smoothed as the measurement smooths them). Of each slice
+  // only the rows the accumulator reads are loaded: it tells which from the
+  // rows' sides of the window, known from their kept ranges, and the rows
+  // the clip restoration adds to count as on both sides until loaded, their
+  // sides then taken from the restored values.
+  void step_pass_live(threshold::StepAccumulator& acc) {
+    struct Planned {
+      threshold::RowSides sides;          // the restored rows on both sides
+      std::vector<std::uint8_t> restored;  // the rows the clip restoration adds to
+    };
+    const int n = grid.depth;
+    const std::size_t w = std::size_t(grid.width), h = std::size_t(grid.height);
+    std::vector<Planned> planned(static_cast<std::size_t>(n));  // slices j - 2 .. j + 2 while j is added
+    std::vector<float> ranges(2 * h);
+    auto planned_sides = [&](int i) -> const threshold::RowSides* {
+      if (i < 0 || i >= n) return nullptr;
+      Planned& p = planned[std::size_t(i)];
+      if (p.sides.above.empty()) {
+        row_range_store->load(i, ranges.data(), ranges.size() * sizeof(float));
+        p.sides = acc.row_sides(ranges.data(), ranges.data() + h);
+        rows_restored(i, p.restored);
+        for (std::size_t y = 0; y < h; ++y) {
+          if (p.restored[y]) p.sides.above[y] = p.sides.below[y] = 1;
+        }
+      }
+      return &p.sides;
+    };
+    std::vector<std::uint8_t> read;
+    for (int j = 0; j < n; ++j) {
+      acc.rows_read(j, planned_sides, read);
+      Planned& p = planned[std::size_t(j)];
+      std::vector<float> v = smoother->buffer(w * h);
+      for (std::size_t y = 0; y < h;) {  // each run of rows read (or restored) in one load
+        if (!read[y] && !p.restored[y]) {
+          ++y;
+          continue;
+        }
+        std::size_t end = y + 1;
+        while (end < h && (read[end] || p.restored[end])) ++end;
+        smoothed_store->load_part(j, y * w * sizeof(float), v.data() + y * w, (end - y) * w * sizeof(float));
+        y = end;
+      }
+      add_clip_deltas(j, v);
+      threshold::RowSides sides = p.sides;  // (still planned with for j + 1 and j + 2)
+      for (std::size_t y = 0; y < h; ++y) {
+        if (p.restored[y]) acc.row_sides(v.data() + y * w, int(y), sides);
+      }
+      const SliceRecord& r = slices[std::size_t(j)];
+      std::vector<float> spare = acc.add(r.z_um, r.smoothing_variance_z, std::move(v), std::move(sides));
+      smoother->recycle(spare);
+      if (j >= 2) planned[std::size_t(j - 2)] = {};  // (slice j + 1 plans from j - 1 on)
+    }
+  }
+  // The rows slice k's clip restoration adds to (none without one).
+  void rows_restored(int k, std::vector<std::uint8_t>& rows) const {
+    if (restores_clipped()) {
+      gaussian->rows_with_deltas(k, [&](int i) { return &slices[std::size_t(i)].clip_deltas; }, rows);
+    } else {
+      rows.assign(std::size_t(grid.height), 0);
+    }
   }
 
   // The step pass's slices: each sample slice restored and smoothed, in z

@@ -57,13 +57,19 @@ class SpillStore final : public SliceStore {
   std::unique_ptr<SliceStore> another() const override { return std::make_unique<SpillStore>(directory_); }
 
   void load(int k, void* out, std::size_t bytes) override {
+    if (bytes != slice_bytes_) throw std::runtime_error("spill store: slice " + std::to_string(k) + " read at the wrong size");
+    load_part(k, 0, out, bytes);
+  }
+  void load_part(int k, std::size_t at, void* out, std::size_t bytes) override {
     if (k < 0 || std::size_t(k) >= kept_.size() || !kept_[std::size_t(k)]) {
       throw std::runtime_error("spill store: slice " + std::to_string(k) + " was never kept");
     }
-    if (bytes != slice_bytes_) throw std::runtime_error("spill store: slice " + std::to_string(k) + " read at the wrong size");
+    if (at > slice_bytes_ || bytes > slice_bytes_ - at) {
+      throw std::runtime_error("spill store: slice " + std::to_string(k) + " read past its end");
+    }
     auto* dst = static_cast<std::uint8_t*>(out);
     for (std::size_t done = 0; done < bytes;) {
-      const ssize_t n = ::pread(fd_, dst + done, bytes - done, off_t(offset(k) + done));
+      const ssize_t n = ::pread(fd_, dst + done, bytes - done, off_t(offset(k) + at + done));
       if (n < 0 && errno == EINTR) continue;
       if (n < 0) fail("read slice " + std::to_string(k), errno);
       if (n == 0) fail("read slice " + std::to_string(k), EIO);  // the file lost its end
@@ -93,6 +99,10 @@ class SpillStore final : public SliceStore {
 };
 
 }  // namespace
+
+void SliceStore::load_part(int k, std::size_t, void*, std::size_t) {
+  throw std::logic_error("this slice store cannot load part of slice " + std::to_string(k));
+}
 
 std::unique_ptr<SliceStore> make_spill_store(const std::filesystem::path& directory) {
   return std::make_unique<SpillStore>(directory);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <stdexcept>
 #include <utility>
 
 #include "filters/vector_clones.hpp"
@@ -99,6 +100,19 @@ StepAccumulator::StepAccumulator(StepSettings settings) : s_(settings) {
 std::size_t StepAccumulator::slices_held() const { return window_.size(); }
 
 std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z_um2, std::vector<float> values) {
+  return add_slice(z_um, smoothing_variance_z_um2, std::move(values), nullptr);
+}
+
+std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z_um2, std::vector<float> values,
+                                        RowSides sides) {
+  if (sides.above.size() != std::size_t(s_.height) || sides.below.size() != std::size_t(s_.height)) {
+    throw std::invalid_argument("StepAccumulator: row sides for another height");
+  }
+  return add_slice(z_um, smoothing_variance_z_um2, std::move(values), &sides);
+}
+
+std::vector<float> StepAccumulator::add_slice(double z_um, double smoothing_variance_z_um2, std::vector<float> values,
+                                              RowSides* sides) {
   if (window_.size() == 4) {
     std::rotate(window_.begin(), window_.begin() + 1, window_.end());
     retire(window_.back());  // the oldest slice: every edge of its components is in
@@ -110,7 +124,11 @@ std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z
     values = {};
   }
   window_.back().index = added_;
-  find_row_sides(window_.back());
+  if (sides) {
+    window_.back().sides = std::move(*sides);
+  } else {
+    find_row_sides(window_.back());
+  }
   if (s_.attribute_level) label_components(window_.back());
   ++added_;
   // Window slices 0..3 = k - 1 .. k + 2: the in-plane edges of k and the z
@@ -123,32 +141,38 @@ std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z
 }
 
 // 4-connected components of the pixels >= attribute_level, numbered in
-// raster order of their first pixel (union-find on the row above and the
-// pixel before, roots the smallest index), each with its brightest pixel.
-// Only pixels at or above the level get a label, and only they are read (an
-// edge's brighter end is above it), so the labels need no clearing.
+// raster order of their first pixel (union-find on the runs of the row
+// above, roots the smallest index), each with its brightest pixel. The
+// labels are kept as the runs themselves (a slice-sized label array would
+// be fresh memory, and page faults, at every step pass), each with its
+// component, looked up by row (label_at()).
 void StepAccumulator::label_components(Slice& s) const {
   const float level = float(*s_.attribute_level);
   const std::size_t w = std::size_t(s_.width), h = std::size_t(s_.height);
-  std::vector<std::int32_t>& label = s.label;
-  label.resize(w * h);
   // Runs of pixels >= the level, row by row, each a provisional label
   // joined with the runs it touches in the row above (4-connected). Labels
   // are made in raster order of their run's first pixel and a root is its
   // set's smallest, so the roots in order of making are the components in
   // raster order of their first pixel.
-  std::vector<LevelRun>& runs = runs_;
+  std::vector<LevelRun>& runs = s.level_runs;
   runs.clear();
+  s.row_runs.resize(h + 1);
   std::vector<std::int32_t> parent;
   auto find = [&](std::int32_t a) {
     while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
     return a;
   };
   const float* v = s.v.data();
+  const bool skip_rows = skips_rows_below_level();
   std::size_t above_first = 0, above_end = 0;  // the previous row's runs
   for (std::size_t y = 0; y < h; ++y) {
-    const float* row = v + y * w;
     const std::size_t row_first = runs.size();
+    s.row_runs[y] = std::uint32_t(row_first);
+    if (skip_rows && !s.sides.above[y]) {  // nothing above level_lo, so nothing at the level
+      above_first = above_end = row_first;
+      continue;
+    }
+    const float* row = v + y * w;
     for (std::size_t x = 0; x < w;) {
       // Most pixels lie below the level: blocks of them are passed over
       // with a test the compiler vectorises.
@@ -168,7 +192,7 @@ void StepAccumulator::label_components(Slice& s) const {
       while (end < w && row[end] >= level) ++end;
       const auto id = std::int32_t(parent.size());
       parent.push_back(id);
-      runs.push_back(LevelRun{std::uint32_t(y), std::uint32_t(x), std::uint32_t(end), id});
+      runs.push_back(LevelRun{std::uint32_t(x), std::uint32_t(end), id});
       for (std::size_t i = above_first; i < above_end; ++i) {
         const LevelRun& up = runs[i];
         if (up.x1 <= x || up.x0 >= end) continue;
@@ -180,6 +204,7 @@ void StepAccumulator::label_components(Slice& s) const {
     above_first = row_first;
     above_end = runs.size();
   }
+  s.row_runs[h] = std::uint32_t(runs.size());
   std::vector<std::int32_t> final_label(parent.size(), -1);
   std::int32_t count = 0;
   for (std::size_t i = 0; i < parent.size(); ++i) {
@@ -187,21 +212,32 @@ void StepAccumulator::label_components(Slice& s) const {
   }
   s.components.assign(std::size_t(count), Component{});
   std::vector<std::uint8_t> seen(std::size_t(count), 0);
-  // Each pixel its component; each component's brightest pixel, the first
-  // in raster order on a tie (the runs are in raster order).
-  for (const LevelRun& r : runs) {
-    const std::int32_t l = final_label[std::size_t(find(r.label))];
-    Component& c = s.components[std::size_t(l)];
-    const std::size_t row = std::size_t(r.y) * w;
-    for (std::size_t p = row + r.x0; p < row + r.x1; ++p) {
-      label[p] = l;
-      if (!seen[std::size_t(l)] || v[p] > c.brightest) {
-        c.anchor = p;
-        c.brightest = v[p];
-        seen[std::size_t(l)] = 1;
+  // Each run its component; each component's brightest pixel, the first in
+  // raster order on a tie (the runs are in raster order).
+  for (std::size_t y = 0; y < h; ++y) {
+    for (std::uint32_t i = s.row_runs[y]; i < s.row_runs[y + 1]; ++i) {
+      LevelRun& r = runs[i];
+      r.label = final_label[std::size_t(find(r.label))];
+      Component& c = s.components[std::size_t(r.label)];
+      const std::size_t row = y * w;
+      for (std::size_t p = row + r.x0; p < row + r.x1; ++p) {
+        if (!seen[std::size_t(r.label)] || v[p] > c.brightest) {
+          c.anchor = p;
+          c.brightest = v[p];
+          seen[std::size_t(r.label)] = 1;
+        }
       }
     }
   }
+}
+
+std::int32_t StepAccumulator::label_at(const Slice& s, std::size_t p) const {
+  const std::size_t y = p / std::size_t(s_.width);
+  const auto x = std::uint32_t(p - y * std::size_t(s_.width));
+  for (std::uint32_t i = s.row_runs[y]; i < s.row_runs[y + 1]; ++i) {
+    if (s.level_runs[i].x0 <= x && x < s.level_runs[i].x1) return s.level_runs[i].label;
+  }
+  throw std::logic_error("StepAccumulator: an edge's brighter end lies in no component");
 }
 
 void StepAccumulator::retire(Slice& s) {
@@ -227,7 +263,7 @@ void StepAccumulator::attribute(int k, std::size_t p, int k1, std::size_t p1, do
   Slice& b = window_[std::size_t(k1)];
   const bool first = a.v[p] >= b.v[p1];
   // The brighter end is above the level (the edge crosses it): labelled.
-  const std::int32_t l = first ? a.label[p] : b.label[p1];
+  const std::int32_t l = first ? label_at(a, p) : label_at(b, p1);
   StepSums& sums = (first ? a : b).components[std::size_t(l)].sums;
   sums.steps += step;
   sums.expected += expected;
@@ -428,7 +464,7 @@ void StepAccumulator::edge(int k, std::size_t p, int axis, int k1, std::size_t p
 namespace {
 // Whether some value of a row lies above lo, and some below hi.
 PINHOLE_VECTOR_CLONES
-void row_sides(const float* __restrict row, std::size_t w, float lo, float hi, std::uint8_t& above,
+void sides_of_row(const float* __restrict row, std::size_t w, float lo, float hi, std::uint8_t& above,
                std::uint8_t& below) {
   int a = 0, b = 0;
   std::size_t x = 0;
@@ -448,21 +484,73 @@ void row_sides(const float* __restrict row, std::size_t w, float lo, float hi, s
 }  // namespace
 
 void StepAccumulator::find_row_sides(Slice& s) const {
-  const std::size_t w = std::size_t(s_.width), h = std::size_t(s_.height);
-  s.row_above.resize(h);
-  s.row_below.resize(h);
-  for (std::size_t y = 0; y < h; ++y) {
-    row_sides(s.v.data() + y * w, w, float(s_.level_lo), float(s_.level_hi), s.row_above[y], s.row_below[y]);
+  s.sides.above.resize(std::size_t(s_.height));
+  s.sides.below.resize(std::size_t(s_.height));
+  for (int y = 0; y < s_.height; ++y) row_sides(s.v.data() + std::size_t(y) * std::size_t(s_.width), y, s.sides);
+}
+
+void StepAccumulator::row_sides(const float* row, int y, RowSides& sides) const {
+  sides_of_row(row, std::size_t(s_.width), float(s_.level_lo), float(s_.level_hi), sides.above[std::size_t(y)],
+               sides.below[std::size_t(y)]);
+}
+
+RowSides StepAccumulator::row_sides(const float* row_min, const float* row_max) const {
+  // The same comparisons as sides_of_row(): a NaN row end compares false.
+  const float lo = float(s_.level_lo), hi = float(s_.level_hi);
+  RowSides sides;
+  sides.above.resize(std::size_t(s_.height));
+  sides.below.resize(std::size_t(s_.height));
+  for (std::size_t y = 0; y < std::size_t(s_.height); ++y) {
+    sides.above[y] = row_max[y] > lo;
+    sides.below[y] = row_min[y] < hi;
   }
+  return sides;
 }
 
 // True when no edge within row ya of a or row yb of b, or between them, can
 // meet the window: no value of either row lies above level_lo, or none
 // below level_hi. (An edge meets it only if one end lies above level_lo and
 // one below level_hi: a NaN end meets nothing but with the other inside.)
-bool StepAccumulator::rows_miss_window(const Slice& a, int ya, const Slice& b, int yb) const {
+bool StepAccumulator::rows_miss_window(const RowSides& a, int ya, const RowSides& b, int yb) {
   const std::size_t i = std::size_t(ya), j = std::size_t(yb);
-  return !(a.row_above[i] | b.row_above[j]) || !(a.row_below[i] | b.row_below[j]);
+  return !(a.above[i] | b.above[j]) || !(a.below[i] | b.below[j]);
+}
+
+bool StepAccumulator::skips_rows_below_level() const {
+  return s_.attribute_level && float(s_.level_lo) < float(*s_.attribute_level);
+}
+
+void StepAccumulator::rows_read(int j, const std::function<const RowSides*(int)>& sides,
+                                std::vector<std::uint8_t>& read) const {
+  const int h = s_.height;
+  read.assign(std::size_t(h), 0);
+  auto mark = [&](int from, int to) {
+    for (int y = std::max(0, from); y <= std::min(h - 1, to); ++y) read[std::size_t(y)] = 1;
+  };
+  const RowSides* own = sides(j);
+  if (s_.attribute_level) {  // label_components(): every row that may hold a pixel at the level
+    const bool skip = skips_rows_below_level();
+    for (int y = 0; y < h; ++y) {
+      if (!skip || own->above[std::size_t(y)]) read[std::size_t(y)] = 1;
+    }
+  }
+  // The edge scans' rows (y0 as in edges_in_plane() and edges_along_z()),
+  // with the rows around their ends that derivatives() reads.
+  for (int k = j - 1; k <= j + 1; ++k) {  // the in-plane edges of k: slices k - 1 .. k + 1
+    const RowSides* s = sides(k);
+    if (!s) continue;
+    for (int y0 = 1; y0 + 2 < h; ++y0) {
+      if (!rows_miss_window(*s, y0, *s, y0 + 1)) mark(y0 - 1, y0 + 2);
+    }
+  }
+  for (int k = j - 2; k <= j + 1; ++k) {  // the z edges between k and k + 1: slices k - 1 .. k + 2
+    const RowSides* a = sides(k);
+    const RowSides* b = sides(k + 1);
+    if (!a || !b) continue;
+    for (int y0 = 1; y0 + 2 < h; ++y0) {
+      if (!rows_miss_window(*a, y0, *b, y0)) mark(y0 - 1, y0 + 1);
+    }
+  }
 }
 
 void StepAccumulator::edges_in_plane(int k) {
@@ -474,7 +562,7 @@ void StepAccumulator::edges_in_plane(int k) {
   for (int y = 1; y + 2 < h; ++y) {
     const std::size_t row = std::size_t(y) * std::size_t(w);
     // Rows y and y + 1: the x edges of y, the y edges between them.
-    if (rows_miss_window(s, y, s, y + 1)) continue;
+    if (rows_miss_window(s.sides, y, s.sides, y + 1)) continue;
     for (int x0 = 1; x0 + 2 < w; x0 += kEdgeBlock) {
       const int x1 = std::min(x0 + kEdgeBlock, w - 2);
       if (x1 - x0 == kEdgeBlock && !block_may_meet(v + row + x0, v + row + x0 + 1, lo, hi) &&
@@ -497,7 +585,7 @@ void StepAccumulator::edges_along_z() {
   const float lo = float(s_.level_lo), hi = float(s_.level_hi);
   for (int y = 1; y + 2 < h; ++y) {
     const std::size_t row = std::size_t(y) * std::size_t(w);
-    if (rows_miss_window(window_[1], y, window_[2], y)) continue;
+    if (rows_miss_window(window_[1].sides, y, window_[2].sides, y)) continue;
     for (int x0 = 1; x0 + 2 < w; x0 += kEdgeBlock) {
       const int x1 = std::min(x0 + kEdgeBlock, w - 2);
       if (x1 - x0 == kEdgeBlock && !block_may_meet(a + row + x0, b + row + x0, lo, hi)) continue;

@@ -32,12 +32,14 @@
 // level is also added to the 2-D component (4-connected, >= the level) of
 // its brighter end, in that end's slice; each component's sums come out with
 // its brightest pixel as an anchor, by which the measurer finds the object
-// it lies in (docs/measurement.md, "Per-object level"). Memory: the labels of
-// the four slices held and their components' sums.
+// it lies in (docs/measurement.md, "Per-object level"). Memory: the runs at
+// the level of the four slices held (not a label per pixel) and their
+// components' sums.
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -141,6 +143,13 @@ struct ComponentSteps {
   StepSums sums;
 };
 
+// Per row of a slice: whether some value lies above the window's lowest
+// level (level_lo), and some below its highest (level_hi). Rows with neither
+// both in them nor across to a neighbour meet no level of the window.
+struct RowSides {
+  std::vector<std::uint8_t> above, below;
+};
+
 class StepAccumulator {
  public:
   explicit StepAccumulator(StepSettings settings);
@@ -149,6 +158,20 @@ class StepAccumulator {
   // smoothing gave it. Returns a buffer no longer needed (empty until the
   // window is full), for reuse.
   std::vector<float> add(double z_um, double smoothing_variance_z_um2, std::vector<float> values);
+  // The same with its rows' sides known (row_sides()): then only the rows
+  // rows_read() names are read, and the others may hold anything.
+  std::vector<float> add(double z_um, double smoothing_variance_z_um2, std::vector<float> values, RowSides sides);
+
+  // Sides from each row's smallest and largest value (NaN ignored), or of
+  // row y alone from its values, into sides.
+  RowSides row_sides(const float* row_min, const float* row_max) const;
+  void row_sides(const float* row, int y, RowSides& sides) const;
+  // The rows (1 = read) of slice j that adding it and its neighbours reads,
+  // from the sides of slices j - 2 .. j + 2 (sides(i); null beyond the
+  // stack), for an accumulator whose slices are all added with sides: so a
+  // caller that knows the sides in advance loads only those rows. Sides that
+  // overstate a row (more 1s) give more rows, never fewer.
+  void rows_read(int j, const std::function<const RowSides*(int)>& sides, std::vector<std::uint8_t>& read) const;
 
   // The sums over the edges that cross `level` (the centre of its bin);
   // nullopt outside the window.
@@ -170,20 +193,33 @@ class StepAccumulator {
     float brightest = 0;
     StepSums sums;
   };
+  // A run of pixels at or above the attribution level in one row: [x0, x1),
+  // with its provisional label, then its component.
+  struct LevelRun {
+    std::uint32_t x0, x1;
+    std::int32_t label;
+  };
   struct Slice {
     double z = 0, variance_z = 0;
     std::vector<float> v;
     int index = 0;                      // count of slices added before it
-    std::vector<std::int32_t> label;    // attribution: component per pixel (only those >= the level)
+    // Attribution: the runs of pixels >= the level, row by row (row y's are
+    // level_runs[row_runs[y] .. row_runs[y + 1])), each with its component.
+    std::vector<LevelRun> level_runs;
+    std::vector<std::uint32_t> row_runs;
     std::vector<Component> components;
-    // Per row: whether some value lies above level_lo, and some below
-    // level_hi. The edge scans pass over rows wholly on one side of the
-    // window of levels.
-    std::vector<std::uint8_t> row_above, row_below;
+    // The edge scans pass over rows wholly on one side of the window of levels.
+    RowSides sides;
   };
+  std::vector<float> add_slice(double z_um, double smoothing_variance_z_um2, std::vector<float> values,
+                               RowSides* sides);
   void find_row_sides(Slice& s) const;
-  bool rows_miss_window(const Slice& a, int ya, const Slice& b, int yb) const;
+  static bool rows_miss_window(const RowSides& a, int ya, const RowSides& b, int yb);
+  // label_components() passes over rows with nothing above level_lo (none
+  // reaches the attribution level, which lies above it).
+  bool skips_rows_below_level() const;
   void label_components(Slice& s) const;
+  std::int32_t label_at(const Slice& s, std::size_t p) const;  // the component of a pixel >= the level
   void retire(Slice& s);  // its components into done_
   void edges_in_plane(int k);   // x and y edges of window slice k (1 or 2)
   void edges_along_z();         // z edges between window slices 1 and 2
@@ -199,12 +235,6 @@ class StepAccumulator {
   // Difference arrays over bins: value at bin b = prefix sum to b.
   std::vector<double> d_steps_, d_expected_, d_excess_, d_edges_;
   std::vector<ComponentSteps> done_;  // components of the slices that left the window
-  // label_components()'s runs of pixels at or above the level (y, x0, x1, provisional label).
-  struct LevelRun {
-    std::uint32_t y, x0, x1;
-    std::int32_t label;
-  };
-  mutable std::vector<LevelRun> runs_;
 };
 
 }  // namespace pinhole::processing::threshold

@@ -200,8 +200,9 @@ TEST(ParallelMeasure, EveryThreadCountGivesTheSameBitsAsOneThread) {
 // one that keeps nothing and reads the pushed slices back from the stack.
 class CountingStore final : public SliceStore {
  public:
-  // live_keeps, when given, counts the slices kept by the store another()
-  // gives (a spill store only): the smoothed slices of live smoothing.
+  // live_keeps, when given, counts the slices kept by the stores another()
+  // gives (a spill store only): live smoothing's smoothed slices and their
+  // row ranges, two stores.
   CountingStore(int& keeps, int& loads, const Phantom* stack = nullptr, int* live_keeps = nullptr)
       : CountingStore(keeps, loads, stack ? nullptr : make_spill_store(::testing::TempDir()), stack, live_keeps) {}
   void keep(int k, const SliceView& slice) override {
@@ -213,6 +214,10 @@ class CountingStore final : public SliceStore {
     if (inner_) return inner_->load(k, out, bytes);
     ASSERT_EQ(bytes, std::size_t(stack_->grid.width) * stack_->grid.height * (stack_->slices8.empty() ? 2 : 1));
     std::memcpy(out, testing::view_of(*stack_, k).data, bytes);
+  }
+  void load_part(int k, std::size_t offset, void* out, std::size_t bytes) override {
+    ASSERT_TRUE(inner_) << "only a spill store loads parts";
+    inner_->load_part(k, offset, out, bytes);
   }
   bool loads_pushed_slices() const override { return stack_ != nullptr; }
   std::unique_ptr<SliceStore> another() const override {
@@ -261,9 +266,9 @@ void expect_the_same_bits_with_a_store(const Phantom& ph) {
           const bool live = !settings.iso && settings.prefilter == Prefilter::Gaussian3D &&
                             settings.auto_iso_stride == 1 && !rereads;
           if (o == 0) {
-            EXPECT_EQ(live_keeps, live ? ph.grid.depth : 0);
+            EXPECT_EQ(live_keeps, live ? 2 * ph.grid.depth : 0);
           } else {
-            EXPECT_LT(live_keeps, ph.grid.depth);
+            EXPECT_LT(live_keeps, 2 * ph.grid.depth);
           }
           // Each slice kept is read back once to be measured, and sample
           // slices more for the level. What is kept: with a numeric level,

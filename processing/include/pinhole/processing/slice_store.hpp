@@ -41,6 +41,10 @@ class SliceStore {
   // once the level is known only the step pass and the measurement are left,
   // not two smoothings of the stack (streaming_measurer.cpp, "live").
   virtual std::unique_ptr<SliceStore> another() const { return nullptr; }
+  // `bytes` of slice k from byte `offset` of its packed samples (the rows the
+  // step pass reads of a smoothed slice, not the whole of it). A store that
+  // gives another() must load parts; the default refuses (std::logic_error).
+  virtual void load_part(int k, std::size_t offset, void* out, std::size_t bytes);
 };
 
 // A store on disk: one unlinked temporary file in `directory` (removed by the
