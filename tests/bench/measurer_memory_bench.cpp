@@ -10,10 +10,13 @@
 // auto iso with the held slices in a spill store (`/spilled`: as a
 // single-pass scan runs it; the store's file is on disk, not counted). And
 // the dual-pass order (0, 2, 4, ... then 1, 3, ...; auto iso from pass 1),
-// where pass 1 waits for pass 2: in memory, or in a spill store.
+// where pass 1 waits for pass 2: in memory, or in a spill store. And the
+// pipeline of the example plans (`/blur-known/spilled`: gaussian-3d, auto iso,
+// the blur known, a spill store), whose level also takes the step pass.
 
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,11 +30,18 @@ using pinhole::processing::MeasureSettings;
 using pinhole::processing::Prefilter;
 namespace heap = pinhole::bench::heap;
 
+// The blur `blur_correction: psf` gives the bench plans' Texas Red channel
+// (a scan report's settings.blur_sigma_um): with it the auto iso also runs
+// the step pass and the per-object levels, as every example plan does.
+constexpr std::array<double, 3> kPlanBlurSigmaUm{0.0868, 0.0868, 0.2468};
+
 void run(benchmark::State& state, const std::string& stack_name, Prefilter prefilter,
-         bool auto_iso, pinhole::bench::Intake intake, bool spilled = false, bool dual_pass = false) {
+         bool auto_iso, pinhole::bench::Intake intake, bool spilled = false, bool dual_pass = false,
+         bool blur_known = false) {
   const auto& stack = pinhole::bench::cached_stack(stack_name);
   MeasureSettings settings;
   settings.prefilter = prefilter;
+  if (blur_known) settings.blur_sigma_um = kPlanBlurSigmaUm;
   if (!auto_iso) settings.iso = pinhole::bench::half_max_iso(stack);
   if (auto_iso && dual_pass) settings.auto_iso_stride = 2;
   const std::vector<int> order = dual_pass ? pinhole::bench::dual_pass_order(stack.grid.depth) : std::vector<int>{};
@@ -81,6 +91,12 @@ const bool registered = [] {
       benchmark::RegisterBenchmark(spilled.c_str(), [=](benchmark::State& st) {
         run(st, stack, f, true, pinhole::bench::Intake::Shared, true);
       })->Unit(benchmark::kMillisecond)->Iterations(1);
+      if (f == Prefilter::Gaussian3D) {
+        const std::string plan = std::string("BM_MeasurerMemory/") + stack + "/gaussian-3d/auto-iso/blur-known/spilled";
+        benchmark::RegisterBenchmark(plan.c_str(), [=](benchmark::State& st) {
+          run(st, stack, f, true, pinhole::bench::Intake::Shared, true, false, true);
+        })->Unit(benchmark::kMillisecond)->Iterations(1);
+      }
       for (bool spill : {false, true}) {
         const std::string dual = std::string("BM_MeasurerMemory/") + stack + "/" +
                                  std::string(pinhole::processing::to_string(f)) + "/auto-iso/shared/dual-pass" +
