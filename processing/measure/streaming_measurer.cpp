@@ -578,9 +578,10 @@ struct StreamingMeasurer::Impl {
     if (k == 0) return;  // (the reach needs the z step)
     if (k == 1) {
       live_counts.emplace(grid.width, grid.height, grid.depth, plateau_reach_z(slices[1].z_um - slices[0].z_um));
-      live_counts->add(static_cast<const std::uint8_t*>(held_samples(0).view.data));
+      const ReadSlice first = held_samples(0);
+      live_counts->add(static_cast<const std::uint8_t*>(first.view.data), first.owner);
     }
-    live_counts->add(slices[k].pixels8());
+    live_counts->add(slices[k].pixels8(), slices[k].owner);  // (shared pixels: read in place, not copied)
   }
   // Back to waiting unsmoothed: a new smoother, the smoothed slices
   // forgotten, the pixels the smoother held dropped (they are in the store).

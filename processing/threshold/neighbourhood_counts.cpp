@@ -13,7 +13,9 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "filters/vector_clones.hpp"
@@ -70,7 +72,7 @@ NeighbourhoodCounts::NeighbourhoodCounts(int width, int height, int depth, int r
     : width_(width), height_(height), depth_(depth), reach_(std::max(1, reach_z)) {
   if (width < 1 || height < 1 || depth < 1) throw std::invalid_argument("NeighbourhoodCounts: empty stack");
   const std::size_t n = std::size_t(width) * height;
-  planes_.assign(std::size_t(2 * reach_ + 1), std::vector<std::uint8_t>(n));
+  planes_.resize(std::size_t(2 * reach_ + 1));
   z_max_.resize(n);
   z_min_.resize(n);
   box_max_.resize(n);
@@ -79,10 +81,18 @@ NeighbourhoodCounts::NeighbourhoodCounts(int width, int height, int depth, int r
   by_max_.assign(2 * kBins, 0);
 }
 
-void NeighbourhoodCounts::add(const std::uint8_t* samples) {
+void NeighbourhoodCounts::add(const std::uint8_t* samples, std::shared_ptr<const void> owner) {
   if (added_ >= depth_) throw std::logic_error("NeighbourhoodCounts: more slices than the depth");
-  std::vector<std::uint8_t>& plane = planes_[std::size_t(added_ % (2 * reach_ + 1))];
-  std::copy(samples, samples + plane.size(), plane.begin());
+  Plane& plane = planes_[std::size_t(added_ % (2 * reach_ + 1))];
+  if (owner) {
+    plane.samples = samples;
+    plane.owner = std::move(owner);
+  } else {
+    plane.owner.reset();
+    plane.copy.resize(std::size_t(width_) * height_);
+    std::copy(samples, samples + plane.copy.size(), plane.copy.begin());
+    plane.samples = plane.copy.data();
+  }
   ++added_;
   // Slice z is counted once slice z + reach is in; at the end, the rest.
   for (; counted_ < depth_ && (counted_ + reach_ < added_ || added_ == depth_); ++counted_) count(counted_);
@@ -91,13 +101,13 @@ void NeighbourhoodCounts::add(const std::uint8_t* samples) {
 void NeighbourhoodCounts::count(int z) {
   const int w = width_, h = height_, ring = 2 * reach_ + 1;
   const std::size_t n = std::size_t(w) * h;
-  const std::uint8_t* self = planes_[std::size_t(z % ring)].data();
+  const std::uint8_t* self = planes_[std::size_t(z % ring)].samples;
   // Per pixel over the slices of the box: the largest sample, and the
   // smallest of the other slices' (255, which every split is <=, for none).
   std::fill(z_max_.begin(), z_max_.end(), std::uint8_t(0));
   std::fill(z_min_.begin(), z_min_.end(), std::uint8_t(255));
   for (int zz = std::max(0, z - reach_); zz <= std::min(depth_ - 1, z + reach_); ++zz) {
-    const std::uint8_t* p = planes_[std::size_t(zz % ring)].data();
+    const std::uint8_t* p = planes_[std::size_t(zz % ring)].samples;
     max_into(z_max_.data(), p, n);
     if (zz != z) min_into(z_min_.data(), p, n);
   }

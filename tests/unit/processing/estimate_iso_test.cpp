@@ -233,13 +233,25 @@ void expect_the_same_estimate_counted(const std::vector<std::vector<std::uint8_t
   const IsoEstimate whole = estimate_iso(v, reach);
   NeighbourhoodCounts counts(w, h, d, reach);
   std::vector<std::uint64_t> counted;
+  // Odd slices come with an owner (read in place): a copy only the counts
+  // keep, which they must keep alive while their z window holds it, and no longer.
+  std::vector<std::weak_ptr<const std::vector<std::uint8_t>>> owned(static_cast<std::size_t>(d));
   for (int z = 0; z < d; ++z) {
     if (z + 1 < d) {
       const std::vector<std::uint64_t> so_far = counted.empty() ? std::vector<std::uint64_t>(256) : counted;
       EXPECT_THROW(estimate_iso(so_far, counts), std::logic_error);
     }
-    counts.add(slices[std::size_t(z)].data());
+    if (z % 2 == 1) {
+      auto copy = std::make_shared<const std::vector<std::uint8_t>>(slices[std::size_t(z)]);
+      owned[std::size_t(z)] = copy;
+      counts.add(copy->data(), copy);
+    } else {
+      counts.add(slices[std::size_t(z)].data());
+    }
     count_samples(v[std::size_t(z)], counted);
+    for (int j = 1; j <= z; j += 2) {
+      EXPECT_EQ(owned[std::size_t(j)].expired(), j < z - 2 * reach) << "slice " << j << " after " << z;
+    }
   }
   EXPECT_THROW(counts.add(slices[0].data()), std::logic_error);
   const IsoEstimate live = estimate_iso(counted, counts);

@@ -113,13 +113,16 @@ IsoEstimate estimate_iso(int depth, const std::function<ReadSlice(int)>& read, i
 // split) and the largest with itself (a background voxel's is below it),
 // each in a 256 x 256 histogram against the voxel's own value. A voxel is
 // counted once the slices reach_z above it are in (all of them, at the end
-// of the stack). Memory: 2 reach_z + 5 slices and the histograms (2 MB).
+// of the stack). Memory: the histograms (2 MB), 4 slices, and the 2 reach_z + 1
+// slices of the z window, copied unless they come with an owner.
 class NeighbourhoodCounts {
  public:
   NeighbourhoodCounts(int width, int height, int depth, int reach_z);
   // The next slice in z order: width * height samples, tightly packed.
+  // With an owner they are read in place, kept alive by it for as long as
+  // the window holds them (2 reach_z + 1 slices); without one, copied.
   // Throws std::logic_error beyond the depth.
-  void add(const std::uint8_t* samples);
+  void add(const std::uint8_t* samples, std::shared_ptr<const void> owner = nullptr);
   int added() const { return added_; }
   bool complete() const { return counted_ == depth_; }
   int reach_z() const { return reach_; }
@@ -133,7 +136,12 @@ class NeighbourhoodCounts {
   void count(int z);  // slice z's voxels, its neighbourhood's slices all in
   int width_, height_, depth_, reach_;
   int added_ = 0, counted_ = 0;
-  std::vector<std::vector<std::uint8_t>> planes_;  // slice z at z % (2 reach + 1)
+  struct Plane {
+    const std::uint8_t* samples = nullptr;
+    std::shared_ptr<const void> owner;  // keeps samples alive, or empty: they are copy's
+    std::vector<std::uint8_t> copy;
+  };
+  std::vector<Plane> planes_;  // slice z at z % (2 reach + 1)
   std::vector<std::uint8_t> z_max_, z_min_, box_max_, box_min_, row_, self_rows_;  // count()'s
   static constexpr std::size_t kBins = 256 * 256;
   std::vector<std::uint64_t> by_min_, by_max_;  // [even/odd pixels][neighbourhood min or max][value]
