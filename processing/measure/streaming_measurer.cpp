@@ -258,6 +258,7 @@ struct StreamingMeasurer::Impl {
   // the clip restoration), from which the step pass knows, once its window
   // of levels is, which rows of each slice it reads (step_pass_live()).
   std::unique_ptr<SliceStore> row_range_store;
+  std::vector<std::unique_ptr<SliceStore>> finished_stores;  // once complete: closed with the measurer
   std::vector<float> row_ranges;  // one slice's: the minima, then the maxima
   // Live with 8-bit slices: the auto iso's plateau and background classes
   // counted as they come (NeighbourhoodCounts), from the second slice on,
@@ -486,9 +487,12 @@ struct StreamingMeasurer::Impl {
       for (int j = 0; j < grid.depth; ++j) {
         if (slices[j].in_store) feed_from_store(j);  // (none: each went back with its first neighbour)
       }
-      store.reset();  // nothing waits any more (a spill file goes now)
-      smoothed_store.reset();
-      row_range_store.reset();
+      // Nothing waits any more. The stores are let go with the measurer, not
+      // now: closing a spill file frees its page cache (5 ms for the
+      // single-pass bead's), which the final result need not wait for.
+      for (auto* s : {&store, &smoothed_store, &row_range_store}) {
+        if (*s) finished_stores.push_back(std::move(*s));
+      }
       for (int s = -1; s < grid.depth; ++s) {
         if (slab_ready(s)) start_slab(s);
       }
