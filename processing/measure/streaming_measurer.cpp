@@ -918,7 +918,8 @@ struct StreamingMeasurer::Impl {
     for (int j = 0; j < n; ++j) {
       acc.rows_read(j, planned_sides, read);
       Planned& p = planned[std::size_t(j)];
-      std::vector<float> v = smoother->buffer(w * h);
+      std::vector<float> v = acc.buffer_to_refill();
+      if (v.size() != w * h) v = smoother->buffer(w * h);
       for (std::size_t y = 0; y < h;) {  // each run of rows read (or restored) in one load
         if (!read[y] && !p.restored[y]) {
           ++y;

@@ -99,6 +99,11 @@ StepAccumulator::StepAccumulator(StepSettings settings) : s_(settings) {
 
 std::size_t StepAccumulator::slices_held() const { return window_.size(); }
 
+std::vector<float> StepAccumulator::buffer_to_refill() {
+  if (window_.size() < 4) return {};
+  return std::move(window_.front().v);  // (retire() reads its components only)
+}
+
 std::vector<float> StepAccumulator::add(double z_um, double smoothing_variance_z_um2, std::vector<float> values) {
   return add_slice(z_um, smoothing_variance_z_um2, std::move(values), nullptr);
 }

@@ -162,6 +162,11 @@ class StepAccumulator {
   // rows_read() names are read, and the others may hold anything.
   std::vector<float> add(double z_um, double smoothing_variance_z_um2, std::vector<float> values, RowSides sides);
 
+  // Once the window is full: the buffer of the slice the next add() drops,
+  // whose values are not read again, for the caller to fill with the next
+  // slice (so that a step pass holds four slices, not five). Empty before.
+  std::vector<float> buffer_to_refill();
+
   // Sides from each row's smallest and largest value (NaN ignored), or of
   // row y alone from its values, into sides.
   RowSides row_sides(const float* row_min, const float* row_max) const;
