@@ -57,13 +57,12 @@ class SpillStore final : public SliceStore {
   std::unique_ptr<SliceStore> another() const override { return std::make_unique<SpillStore>(directory_); }
 
   void load(int k, void* out, std::size_t bytes) override {
+    check_kept(k);
     if (bytes != slice_bytes_) throw std::runtime_error("spill store: slice " + std::to_string(k) + " read at the wrong size");
     load_part(k, 0, out, bytes);
   }
   void load_part(int k, std::size_t at, void* out, std::size_t bytes) override {
-    if (k < 0 || std::size_t(k) >= kept_.size() || !kept_[std::size_t(k)]) {
-      throw std::runtime_error("spill store: slice " + std::to_string(k) + " was never kept");
-    }
+    check_kept(k);
     if (at > slice_bytes_ || bytes > slice_bytes_ - at) {
       throw std::runtime_error("spill store: slice " + std::to_string(k) + " read past its end");
     }
@@ -79,6 +78,11 @@ class SpillStore final : public SliceStore {
 
  private:
   std::size_t offset(int k) const { return std::size_t(k) * slice_bytes_; }
+  void check_kept(int k) const {
+    if (k < 0 || std::size_t(k) >= kept_.size() || !kept_[std::size_t(k)]) {
+      throw std::runtime_error("spill store: slice " + std::to_string(k) + " was never kept");
+    }
+  }
   void write_all(const std::uint8_t* p, std::size_t bytes, std::size_t at, int k) {
     for (std::size_t done = 0; done < bytes;) {
       const ssize_t n = ::pwrite(fd_, p + done, bytes - done, off_t(at + done));

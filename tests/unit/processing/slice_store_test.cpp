@@ -33,6 +33,21 @@ TEST(SpillStore, GivesBackEverySliceAsKeptInAnyOrder) {
   }
 }
 
+TEST(SpillStore, LoadsAPartOfASlice) {
+  constexpr int kW = 6, kH = 5;
+  std::vector<std::uint8_t> s(kW * kH);
+  std::iota(s.begin(), s.end(), std::uint8_t(1));
+  auto store = make_spill_store(::testing::TempDir());
+  store->keep(0, SliceView{kW, kH, 8, std::vector<std::uint8_t>(kW * kH, 9).data(), 0});
+  store->keep(1, SliceView{kW, kH, 8, s.data(), 0});
+  std::vector<std::uint8_t> rows(2 * kW, 0);
+  store->load_part(1, 2 * kW, rows.data(), rows.size());  // rows 2 and 3
+  EXPECT_EQ(rows, std::vector<std::uint8_t>(s.begin() + 2 * kW, s.begin() + 4 * kW));
+  store->load_part(1, kW * kH, rows.data(), 0);  // nothing, at the end
+  EXPECT_THROW(store->load_part(1, 4 * kW, rows.data(), 2 * kW), std::runtime_error);  // past the end
+  EXPECT_THROW(store->load_part(2, 0, rows.data(), kW), std::runtime_error);           // never kept
+}
+
 TEST(SpillStore, PacksAStridedSlice) {
   constexpr int kW = 5, kH = 3, kStride = 8;
   std::vector<std::uint8_t> padded(kStride * kH, 0xee);
