@@ -144,8 +144,9 @@ struct ComponentSteps {
 };
 
 // Per row of a slice: whether some value lies above the window's lowest
-// level (level_lo), and some below its highest (level_hi). Rows with neither
-// both in them nor across to a neighbour meet no level of the window.
+// level (level_lo), and some below its highest (level_hi). An edge within a
+// row, or between two, can meet the window only if one of its rows has a
+// value above level_lo and one a value below level_hi.
 struct RowSides {
   std::vector<std::uint8_t> above, below;
 };

@@ -8,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -340,6 +342,112 @@ TEST(StepContrast, ComponentsShareOutTheEdgesCrossingTheAttributionLevel) {
   // The two blobs are alike: about half the edges each.
   EXPECT_GT(left.edges, 0.4 * total.edges);
   EXPECT_GT(right.edges, 0.4 * total.edges);
+}
+
+// With its rows' sides given, the accumulator reads no row but those
+// rows_read() names: every other row filled with random values inside the
+// window (which would add edges, and change derivatives, if read) gives the
+// same bits, sums and components.
+void expect_only_rows_read_are_read(const std::vector<std::vector<float>>& stack, const StepSettings& s,
+                                    double dz) {
+  const int w = s.width, h = s.height, d = int(stack.size());
+  const float inside = float(0.5 * (s.level_lo + s.level_hi));
+  std::mt19937 garbage(3);
+  std::uniform_real_distribution<float> in_window(float(s.level_lo), float(s.level_hi));
+  StepAccumulator whole(s), parts(s);
+  std::vector<RowSides> sides;
+  for (const auto& v : stack) {
+    std::vector<float> lo(std::size_t(h), INFINITY), hi(std::size_t(h), -INFINITY);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        lo[std::size_t(y)] = std::min(lo[std::size_t(y)], v[std::size_t(y) * w + x]);
+        hi[std::size_t(y)] = std::max(hi[std::size_t(y)], v[std::size_t(y) * w + x]);
+      }
+    }
+    sides.push_back(parts.row_sides(lo.data(), hi.data()));
+  }
+  auto sides_of = [&](int i) { return i >= 0 && i < d ? &sides[std::size_t(i)] : nullptr; };
+  std::size_t rows = 0, kept = 0;
+  std::vector<std::uint8_t> read;
+  for (int k = 0; k < d; ++k) {
+    whole.add(k * dz, 0.0, stack[std::size_t(k)]);
+    parts.rows_read(k, sides_of, read);
+    std::vector<float> v = stack[std::size_t(k)];
+    for (int y = 0; y < h; ++y) {
+      ++rows;
+      if (read[std::size_t(y)]) {
+        ++kept;
+      } else {
+        for (int x = 0; x < w; ++x) v[std::size_t(y) * w + x] = in_window(garbage);
+      }
+    }
+    parts.add(k * dz, 0.0, std::move(v), sides[std::size_t(k)]);
+  }
+  EXPECT_LT(kept, rows * 3 / 4) << "the test needs rows that are not read";
+  const double level = s.attribute_level.value_or(inside);
+  const auto a = whole.at(level), p = parts.at(level);
+  ASSERT_TRUE(a && p);
+  ASSERT_GT(a->edges, 0);
+  EXPECT_EQ(std::memcmp(&*a, &*p, sizeof(StepSums)), 0);
+  const auto ca = whole.components(), cp = parts.components();
+  ASSERT_EQ(ca.size(), cp.size());
+  for (std::size_t i = 0; i < ca.size(); ++i) {
+    EXPECT_EQ(ca[i].slice, cp[i].slice);
+    EXPECT_EQ(ca[i].anchor, cp[i].anchor);
+    EXPECT_EQ(std::memcmp(&ca[i].sums, &cp[i].sums, sizeof(StepSums)), 0);
+  }
+}
+
+TEST(StepContrast, RowsReadAreAllTheAccumulatorReads) {
+  const int w = 40, h = 48, d = 18;
+  const double px = 0.2, dz = 0.25, b = 10, c = 240;
+  StepSettings s;
+  s.width = w;
+  s.height = h;
+  s.pixel_x_um = s.pixel_y_um = px;
+  s.blur_variance_um2 = {0.04, 0.04, 0.09};
+  s.level_lo = b + 0.5 * c - c / 8;
+  s.level_hi = b + 0.5 * c + c / 8;
+  s.bins = 64;
+  {
+    SCOPED_TRACE("two blobs, attributed");
+    s.attribute_level = b + 0.5 * c;
+    std::vector<std::vector<float>> stack;
+    const double centres[2][3] = {{2.0, 2.0, 1.5}, {5.5, 6.5, 2.6}};
+    for (int k = 0; k < d; ++k) {
+      std::vector<float> v(std::size_t(w) * h);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          double f = b;
+          for (const auto& q : centres) {
+            const double r2 = std::pow(x * px - q[0], 2) + std::pow(y * px - q[1], 2) + std::pow(k * dz - q[2], 2);
+            f += c * std::exp(-r2 / (2 * 0.7 * 0.7));
+          }
+          v[std::size_t(y) * w + x] = float(f);
+        }
+      }
+      stack.push_back(std::move(v));
+    }
+    expect_only_rows_read_are_read(stack, s, dz);
+  }
+  for (bool attributed : {false, true}) {
+    SCOPED_TRACE(attributed ? "scattered rows, attributed" : "scattered rows");
+    // Rows of background and a few rows, different in each slice, of values
+    // across the window: z edges between them with no in-plane edge near.
+    s.attribute_level.reset();
+    if (attributed) s.attribute_level = b + 0.5 * c;
+    std::mt19937 rng(11);
+    std::vector<std::vector<float>> stack;
+    for (int k = 0; k < d; ++k) {
+      std::vector<float> v(std::size_t(w) * h, float(b));
+      for (int y = 1; y + 1 < h; ++y) {
+        if (rng() % 40 != 0) continue;
+        for (int x = 0; x < w; ++x) v[std::size_t(y) * w + x] = float(b + c * double(rng() % 1000) / 999.0);
+      }
+      stack.push_back(std::move(v));
+    }
+    expect_only_rows_read_are_read(stack, s, dz);
+  }
 }
 
 }  // namespace
