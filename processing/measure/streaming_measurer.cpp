@@ -612,21 +612,24 @@ struct StreamingMeasurer::Impl {
     return v;
   }
   // The level known (the last slice in): every slice measured from
-  // smoothed_store, one at a time in z order (in parallel mode each chunk
-  // handed to the pool as it fills and committed once done, so that no more
-  // slices are held than the tasks in flight need).
+  // smoothed_store, one at a time in z order, on this thread even in
+  // parallel mode. Nothing was measured before the level, so the parallel
+  // mode's buffers (a mask, labels and a smoothed slice for each of the 16
+  // slices two threads keep in flight) would all be fresh memory here, and
+  // on this VM their first touch (17 MB, 4400 page faults) cost more than
+  // the second thread saved: 90 ms after the last frame with two threads
+  // against 45 ms with one (docs/performance.md, "22 Dec 2026, session 10").
+  // One thread reuses two buffers. The same bits either way.
   void measure_live() {
+    mc::WorkerPool* const parallel = std::exchange(pool, nullptr);  // (nothing is in flight)
     for (int j = 0; j < grid.depth; ++j) {
       SliceRecord& r = slices[j];
       drop_pixels(r);  // (the last slice's, kept for the level)
       r.in_store = false;
       r.smoothed = load_live(j);
       measure_from(j);
-      if (pool) {
-        form_chunks(false);
-        commit_finished();  // (their slices released as they finish, their buffers reused)
-      }
     }
+    pool = parallel;
     for (SliceRecord& r : slices) filters::SliceSmoother::Deltas().swap(r.clip_deltas);
     live = false;
   }
