@@ -470,7 +470,7 @@ namespace {
 // Whether some value of a row lies above lo, and some below hi.
 PINHOLE_VECTOR_CLONES
 void sides_of_row(const float* __restrict row, std::size_t w, float lo, float hi, std::uint8_t& above,
-               std::uint8_t& below) {
+                  std::uint8_t& below) {
   int a = 0, b = 0;
   std::size_t x = 0;
   for (; x + kEdgeBlock <= w; x += kEdgeBlock) {  // a fixed count: vectorised at -O2 too

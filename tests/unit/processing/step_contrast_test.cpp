@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -285,13 +286,30 @@ TEST(StepContrast, PlanarEdgeWithWhiteNoise) {
 namespace pinhole::processing::threshold {
 namespace {
 
-// Per-object attribution: two blobs, the edges crossing the attribution level
-// summed per 2-D component. The components' sums add up to the channel's at
-// that level (the same edges), and each component's anchor is its brightest
-// pixel, on its own blob.
-TEST(StepContrast, ComponentsShareOutTheEdgesCrossingTheAttributionLevel) {
-  const int w = 40, h = 20, d = 16;
-  const double px = 0.2, dz = 0.25, b = 10, c = 240;
+// A stack of Gaussian blobs (sigma_um) of peak c over a background b, pixel px
+// and z step dz (um); centres in um.
+std::vector<std::vector<float>> blob_stack(int w, int h, int d, double px, double dz, double b, double c,
+                                           const std::vector<std::array<double, 3>>& centres, double sigma_um) {
+  std::vector<std::vector<float>> stack;
+  for (int k = 0; k < d; ++k) {
+    std::vector<float> v(std::size_t(w) * h);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        double f = b;
+        for (const auto& q : centres) {
+          const double r2 = std::pow(x * px - q[0], 2) + std::pow(y * px - q[1], 2) + std::pow(k * dz - q[2], 2);
+          f += c * std::exp(-r2 / (2 * sigma_um * sigma_um));
+        }
+        v[std::size_t(y) * w + x] = float(f);
+      }
+    }
+    stack.push_back(std::move(v));
+  }
+  return stack;
+}
+
+// The accumulator for blob_stack(): a window of +-c/8 around the half-maximum, 64 bins.
+StepSettings blob_settings(int w, int h, double px, double b, double c) {
   StepSettings s;
   s.width = w;
   s.height = h;
@@ -300,25 +318,23 @@ TEST(StepContrast, ComponentsShareOutTheEdgesCrossingTheAttributionLevel) {
   s.level_lo = b + 0.5 * c - c / 8;
   s.level_hi = b + 0.5 * c + c / 8;
   s.bins = 64;
+  return s;
+}
+
+// Per-object attribution: two blobs, the edges crossing the attribution level
+// summed per 2-D component. The components' sums add up to the channel's at
+// that level (the same edges), and each component's anchor is its brightest
+// pixel, on its own blob.
+TEST(StepContrast, ComponentsShareOutTheEdgesCrossingTheAttributionLevel) {
+  const int w = 40, h = 20, d = 16;
+  const double px = 0.2, dz = 0.25, b = 10, c = 240;
+  StepSettings s = blob_settings(w, h, px, b, c);
   // A bin centre: at() then counts exactly the edges that attribution does.
   const double width = (s.level_hi - s.level_lo) / s.bins, level = s.level_lo + 32.5 * width;
   s.attribute_level = level;
   StepAccumulator acc(s);
-  const double centres[2][3] = {{2.0, 2.0, 2.0}, {6.0, 2.1, 1.9}};
-  for (int k = 0; k < d; ++k) {
-    std::vector<float> v(std::size_t(w) * h);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        double f = b;
-        for (const auto& q : centres) {
-          const double r2 = std::pow(x * px - q[0], 2) + std::pow(y * px - q[1], 2) + std::pow(k * dz - q[2], 2);
-          f += c * std::exp(-r2 / (2 * 0.8 * 0.8));
-        }
-        v[std::size_t(y) * w + x] = float(f);
-      }
-    }
-    acc.add(k * dz, 0.0, std::move(v));
-  }
+  const auto stack = blob_stack(w, h, d, px, dz, b, c, {{2.0, 2.0, 2.0}, {6.0, 2.1, 1.9}}, 0.8);
+  for (int k = 0; k < d; ++k) acc.add(k * dz, 0.0, stack[std::size_t(k)]);
   const std::vector<ComponentSteps> parts = acc.components();
   ASSERT_FALSE(parts.empty());
   StepSums total, left, right;
@@ -401,34 +417,12 @@ void expect_only_rows_read_are_read(const std::vector<std::vector<float>>& stack
 TEST(StepContrast, RowsReadAreAllTheAccumulatorReads) {
   const int w = 40, h = 48, d = 18;
   const double px = 0.2, dz = 0.25, b = 10, c = 240;
-  StepSettings s;
-  s.width = w;
-  s.height = h;
-  s.pixel_x_um = s.pixel_y_um = px;
-  s.blur_variance_um2 = {0.04, 0.04, 0.09};
-  s.level_lo = b + 0.5 * c - c / 8;
-  s.level_hi = b + 0.5 * c + c / 8;
-  s.bins = 64;
+  StepSettings s = blob_settings(w, h, px, b, c);
   {
     SCOPED_TRACE("two blobs, attributed");
     s.attribute_level = b + 0.5 * c;
-    std::vector<std::vector<float>> stack;
-    const double centres[2][3] = {{2.0, 2.0, 1.5}, {5.5, 6.5, 2.6}};
-    for (int k = 0; k < d; ++k) {
-      std::vector<float> v(std::size_t(w) * h);
-      for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
-          double f = b;
-          for (const auto& q : centres) {
-            const double r2 = std::pow(x * px - q[0], 2) + std::pow(y * px - q[1], 2) + std::pow(k * dz - q[2], 2);
-            f += c * std::exp(-r2 / (2 * 0.7 * 0.7));
-          }
-          v[std::size_t(y) * w + x] = float(f);
-        }
-      }
-      stack.push_back(std::move(v));
-    }
-    expect_only_rows_read_are_read(stack, s, dz);
+    expect_only_rows_read_are_read(blob_stack(w, h, d, px, dz, b, c, {{2.0, 2.0, 1.5}, {5.5, 6.5, 2.6}}, 0.7), s,
+                                   dz);
   }
   for (bool attributed : {false, true}) {
     SCOPED_TRACE(attributed ? "scattered rows, attributed" : "scattered rows");
