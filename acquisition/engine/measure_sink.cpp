@@ -27,10 +27,10 @@ processing::MeasureSettings full_settings(const ScanPlan& plan, int channel_inde
   return settings;
 }
 
-// What the spill file of a channel measured with these settings grows to
+// What the spill files of a channel measured with these settings grow to
 // (0: it has none): the frames that wait, and, with gaussian-3d and an auto
-// iso in a single pass, the smoothed slices as floats (live smoothing,
-// processing/slice_store.hpp).
+// iso in a single pass, the smoothed slices as floats and each of their
+// rows' smallest and largest value (live smoothing, processing/slice_store.hpp).
 std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, const processing::MeasureSettings& settings,
                               std::uint64_t multi_pass_budget) {
   const auto& detector = plan.channels.at(channel_index).detector;
@@ -39,7 +39,8 @@ std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, const pro
   if (plan.passes.count == 1) {
     if (settings.iso) return 0;
     const bool smoothed = settings.prefilter == processing::Prefilter::Gaussian3D;
-    return std::uint64_t(plan.grid.slices) * (frame + (smoothed ? pixels * sizeof(float) : 0));
+    const std::uint64_t row_ranges = std::uint64_t(detector.roi.height) * 2 * sizeof(float);
+    return std::uint64_t(plan.grid.slices) * (frame + (smoothed ? pixels * sizeof(float) + row_ranges : 0));
   }
   const std::uint64_t pass_one = frame * std::uint64_t(coarse_slices(plan));
   return pass_one > multi_pass_budget ? pass_one : 0;

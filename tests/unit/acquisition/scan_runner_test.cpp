@@ -212,12 +212,13 @@ TEST(ScanRunner, ASinglePassSmoothedAsItComesGivesTheBitsOfOneMeasuredInMemory) 
 
 // The free space a scan asks for counts what its measurers spill: a single
 // pass with iso auto keeps every frame until the last (1 byte a voxel here,
-// mono8) and, with gaussian-3d, its smoothed slices as floats (4 more); with a
-// numeric iso nothing waits; a dual pass spills pass 1 only over the budget.
+// mono8) and, with gaussian-3d, its smoothed slices as floats (4 more) and
+// their rows' ranges (8 bytes a row); with a numeric iso nothing waits; a
+// dual pass spills pass 1 only over the budget.
 TEST(ScanRunner, TheSpaceAScanNeedsCountsTheMeasurersSpill) {
   ScanPlan plan = load_plan(kConfig + "/scans/bead-quick.yaml");  // 128 x 128 x 38, mono8, auto, gaussian-3d
   const std::uint64_t voxels = 128ull * 128 * 38;
-  EXPECT_EQ(measure_spill_bytes(plan), voxels * (1 + 4));
+  EXPECT_EQ(measure_spill_bytes(plan), voxels * (1 + 4) + 128ull * 38 * 8);
   plan.channels[0].measure_settings.prefilter = pinhole::processing::Prefilter::None;
   EXPECT_EQ(measure_spill_bytes(plan), voxels);
   const std::uint64_t with_spill = planned_scan_bytes(plan, 0.1);
