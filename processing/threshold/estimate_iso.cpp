@@ -224,6 +224,15 @@ std::size_t otsu(const Histogram& h) {
   return best_t;
 }
 
+// Step 1: the Otsu split of every sample, into est; 0 (and est says why)
+// when the data has a single grey level.
+std::size_t split_of(const Histogram& all, IsoEstimate& est) {
+  const std::size_t split = otsu(all);
+  est.split = double(split);
+  if (split == 0) est.note = "the data has a single grey level: no object to threshold";
+  return split;
+}
+
 // Steps 2-4 from the classes: the plateau's histogram and count, and the
 // voxels near the bright phase (the background is every other voxel).
 void classes_to_estimate(IsoEstimate& est, const Histogram& all, std::size_t split, Histogram& plateau_h,
@@ -308,12 +317,8 @@ IsoEstimate estimate_iso(const std::vector<std::uint64_t>& counted, const Neighb
   if (counted.size() != 256) throw std::invalid_argument("estimate_iso: neighbourhood counts are of 8-bit slices");
   if (!counts.complete()) throw std::logic_error("estimate_iso: neighbourhood counts before the last slice");
   IsoEstimate est;
-  const std::size_t split = otsu(counted);
-  est.split = double(split);
-  if (split == 0) {
-    est.note = "the data has a single grey level: no object to threshold";
-    return est;
-  }
+  const std::size_t split = split_of(counted, est);
+  if (split == 0) return est;
   Histogram plateau_h, near_h;
   std::uint64_t plateau_n = 0, near_n = 0;
   counts.classes(split, plateau_h, plateau_n, near_h, near_n);
@@ -373,12 +378,8 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
     }
   }
   const std::size_t levels = all.size();
-  const std::size_t split = otsu(all);
-  est.split = double(split);
-  if (split == 0) {
-    est.note = "the data has a single grey level: no object to threshold";
-    return est;
-  }
+  const std::size_t split = split_of(all, est);
+  if (split == 0) return est;
 
   // Per slice, on bit masks (padded like the measurer's, ring out): bright =
   // value >= split; all_bright = the in-plane 3x3 neighbourhood (clipped to
