@@ -854,7 +854,11 @@ struct StreamingMeasurer::Impl {
     }
     const int n = samples_total(), stride = settings.auto_iso_stride;
     if (n < 4 || grid.width < 5 || grid.height < 5) return std::nullopt;
-    filters::SliceSmoother sm(grid.width, grid.height, n, grid.pixel_x_um, grid.pixel_y_um, sg);
+    // The pass's own smoother over the sample slices; live, they were
+    // smoothed already, by the measurer's (whose kernels are the same).
+    std::optional<filters::SliceSmoother> own;
+    if (!live) own.emplace(grid.width, grid.height, n, grid.pixel_x_um, grid.pixel_y_um, sg);
+    const filters::SliceSmoother& sm = own ? *own : *gaussian;
     const int last = (n - 1) * stride;
     const double dz = (slices[last].z_um - slices[0].z_um) / (n - 1);
     threshold::StepSettings ss;
@@ -881,7 +885,7 @@ struct StreamingMeasurer::Impl {
     if (live) {
       step_pass_live(acc);
     } else {
-      step_pass_over_samples(sm, acc);
+      step_pass_over_samples(*own, acc);
     }
     const auto c = acc.contrast(b, c0);
     if (!c || !std::isfinite(*c) || !(*c > 0)) return std::nullopt;
@@ -921,15 +925,17 @@ struct StreamingMeasurer::Impl {
     for (int j = 0; j < n; ++j) {
       acc.rows_read(j, planned_sides, read);
       Planned& p = planned[std::size_t(j)];
+      // The restored rows too: their sides come from their values.
+      for (std::size_t y = 0; y < h; ++y) read[y] |= p.restored[y];
       std::vector<float> v = acc.buffer_to_refill();
       if (v.size() != w * h) v = smoother->buffer(w * h);
-      for (std::size_t y = 0; y < h;) {  // each run of rows read (or restored) in one load
-        if (!read[y] && !p.restored[y]) {
+      for (std::size_t y = 0; y < h;) {  // each run of rows read in one load
+        if (!read[y]) {
           ++y;
           continue;
         }
         std::size_t end = y + 1;
-        while (end < h && (read[end] || p.restored[end])) ++end;
+        while (end < h && read[end]) ++end;
         smoothed_store->load_part(j, y * w * sizeof(float), v.data() + y * w, (end - y) * w * sizeof(float));
         y = end;
       }
