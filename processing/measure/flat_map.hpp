@@ -26,6 +26,7 @@ template <class Key, class Value, class Hash>
 class FlatMap {
  public:
   std::size_t size() const { return size_; }
+  std::size_t storage_bytes() const { return slots_.capacity() * sizeof(Slot); }
 
   void clear() {
     size_ = 0;

@@ -54,6 +54,7 @@ class SlabEdgePairs {
   }
   std::size_t unpaired() const { return open_.size(); }
   void clear() { open_.clear(); }
+  std::size_t storage_bytes() const { return open_.storage_bytes(); }
 
  private:
   struct Key {

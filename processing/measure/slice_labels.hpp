@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -39,6 +40,10 @@ struct SliceLabels {
   // The run of row y holding padded pixel x.
   int run_at(int x, int y) const;
   int label_at(int x, int y) const { return runs[run_at(x, y)].label; }
+  std::size_t storage_bytes() const {
+    return row_begin.capacity() * sizeof(std::int32_t) + runs.capacity() * sizeof(Run) +
+           is_in.capacity() + voxels.capacity() * sizeof(std::uint64_t) + edge.capacity();
+  }
 };
 
 // Labels mask (values give the ambiguous blocks' decisions); reuses out's storage.

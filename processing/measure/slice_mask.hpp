@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -43,6 +44,9 @@ class SliceMask {
   bool in(int x, int y) const { return (row(y)[x >> 6] >> (x & 63)) & 1; }
   bool any() const { return any_; }
   Span span(int y) const { return spans_[std::size_t(y)]; }
+  std::size_t storage_bytes() const {
+    return bits_.capacity() * sizeof(std::uint64_t) + spans_.capacity() * sizeof(Span);
+  }
 
  private:
   void resize(int padded_width, int padded_height);

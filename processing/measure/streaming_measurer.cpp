@@ -51,6 +51,7 @@
 
 #include "filters/slice_median_3d.hpp"
 #include "filters/slice_smoother.hpp"
+#include "measure/buffer_reserve.hpp"
 #include "measure/flat_map.hpp"
 #include "measure/label_forest.hpp"
 #include "measure/mesh_edges.hpp"
@@ -1085,13 +1086,28 @@ struct StreamingMeasurer::Impl {
   mc::SpareBuffers<std::uint16_t> spare16;
   // Prepared slices are recycled once released: their masks and run lists
   // keep their capacity, so steady-state streaming allocates nothing there.
+  // The parallel mode's come from the process's reserve and go back to it
+  // with the measurer (~Impl): it has a few dozen in flight.
   std::vector<std::unique_ptr<PreparedSlice>> spare_prepared;
   std::size_t spares_kept = mc::SpareBuffers<std::uint8_t>::kKept;
   std::unique_ptr<PreparedSlice> take_prepared_buffers() {
-    if (spare_prepared.empty()) return std::make_unique<PreparedSlice>();
-    std::unique_ptr<PreparedSlice> p = std::move(spare_prepared.back());
-    spare_prepared.pop_back();
-    return p;
+    if (!spare_prepared.empty()) {
+      std::unique_ptr<PreparedSlice> p = std::move(spare_prepared.back());
+      spare_prepared.pop_back();
+      return p;
+    }
+    if (pool) {
+      if (std::unique_ptr<PreparedSlice> p = prepared_reserve().take()) return p;
+    }
+    return std::make_unique<PreparedSlice>();
+  }
+  static constexpr std::size_t kReserveBytes = std::size_t(16) << 20;  // each of the two reserves
+  static mc::BufferReserve<PreparedSlice>& prepared_reserve() {
+    static mc::BufferReserve<PreparedSlice> reserve(kReserveBytes);
+    return reserve;
+  }
+  static std::size_t storage_bytes(const PreparedSlice& p) {
+    return p.in.storage_bytes() + p.labels.storage_bytes();
   }
   void drop_pixels(SliceRecord& rec) {
     spare8.give(rec.raw8);
@@ -1620,10 +1636,25 @@ struct StreamingMeasurer::Impl {
 
   std::vector<std::unique_ptr<SlabWork>> spare_work;
   std::unique_ptr<SlabWork> take_slab_work() {
-    if (spare_work.empty()) return std::make_unique<SlabWork>();
-    std::unique_ptr<SlabWork> w = std::move(spare_work.back());
-    spare_work.pop_back();
-    return w;
+    if (!spare_work.empty()) {
+      std::unique_ptr<SlabWork> w = std::move(spare_work.back());
+      spare_work.pop_back();
+      return w;
+    }
+    if (pool) {
+      if (std::unique_ptr<SlabWork> w = work_reserve().take()) return w;
+    }
+    return std::make_unique<SlabWork>();
+  }
+  static mc::BufferReserve<SlabWork>& work_reserve() {
+    static mc::BufferReserve<SlabWork> reserve(kReserveBytes);
+    return reserve;
+  }
+  static std::size_t storage_bytes(const SlabWork& w) {
+    auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+    return bytes(w.joins) + bytes(w.side_joins) + w.patch_index.storage_bytes() + bytes(w.patches) +
+           bytes(w.sorted) + bytes(w.order) + bytes(w.rank) + w.edges.inside.storage_bytes() +
+           bytes(w.edges.lower_slice) + bytes(w.edges.upper_slice) + bytes(w.mesh);
   }
 
   // Every edge of slab t has its partner: the slab and the slabs on both sides
@@ -1903,6 +1934,11 @@ struct StreamingMeasurer::Impl {
       while (!finished(task) && pool->run_one()) {
       }
       task.done.wait();
+    }
+    if (pool) {  // the buffers for the next measurer
+      for (SliceRecord& rec : slices) spare_prepared.push_back(std::move(rec.prepared));
+      prepared_reserve().keep(spare_prepared, [](const PreparedSlice& p) { return storage_bytes(p); });
+      work_reserve().keep(spare_work, [](const SlabWork& w) { return storage_bytes(w); });
     }
   }
 };

@@ -10,7 +10,8 @@ target_link_libraries(pinhole_processing_test_support PUBLIC pinhole_processing)
 foreach(component case_table slab_polygonizer slice_labels streaming_measurer estimate_iso
                   measure_settings measure_accuracy prefilter edge_curvature slice_smoother
                   surface_mesh iso_series slice_median_3d streaming_memory slice_mask
-                  parallel_measure flat_map step_contrast object_level slice_store)
+                  parallel_measure flat_map step_contrast object_level slice_store
+                  buffer_reserve)
   pinhole_add_test(processing_${component}_test
     SOURCES ${component}_test.cpp
     LIBS pinhole_processing_test_support

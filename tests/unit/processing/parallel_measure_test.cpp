@@ -434,6 +434,34 @@ TEST(ParallelMeasure, SixteenBitStacksToo) {
   }
 }
 
+TEST(ParallelMeasure, BuffersLeftByAnotherStackGiveTheSameBits) {
+  // The parallel mode's buffers outlive a measurer (the process keeps them
+  // for the next): one left by a stack of another size, depth or bit depth
+  // is reshaped, not read as it was.
+  const Phantom wide = field(8, 400);
+  PhantomSpec spec;
+  spec.width = 31;
+  spec.height = 37;
+  spec.depth = 19;
+  spec.bits = 16;
+  spec.plateau = 3000;
+  spec.background = 100;
+  Ellipsoid e;
+  e.center_um = {1.6, 1.9, 2.1};
+  e.semi_axes_um = {1.2, 1.0, 0.9};
+  const Phantom narrow = testing::render(spec, {e});
+  MeasureSettings settings;
+  settings.blur_sigma_um = wide.blur_sigma_um;
+  const Measured wide_serial = measure_all(wide, settings, testing::in_order(wide.grid.depth));
+  const Measured narrow_serial = measure_all(narrow, settings, testing::in_order(narrow.grid.depth));
+  settings.threads = 2;
+  for (int round = 0; round < 3; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    expect_same_bits(wide_serial, measure_all(wide, settings, testing::in_order(wide.grid.depth)));
+    expect_same_bits(narrow_serial, measure_all(narrow, settings, testing::in_order(narrow.grid.depth)));
+  }
+}
+
 TEST(ParallelMeasure, DestroyedWithWorkInFlight) {
   // The measurer waits for its queued tasks before the slices they read go
   // away; the pool lives on (checked by the sanitizer builds).
