@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <mutex>
@@ -8,53 +9,58 @@
 
 namespace pinhole::processing::mc {
 
-// Work buffers one measurer leaves for the next, shared by a process's
-// measurers (any thread): the parallel mode keeps a few dozen slices' masks
-// and labels in flight, and allocating and first touching them again for
-// every measurer cost two threads 2-3 % of their speed (docs/performance.md,
-// "22 Dec 2026, session 11"). Bounded: it never keeps more than max_bytes,
-// as each buffer's owner counts them.
+// Work buffers kept for reuse, within a measurer and from one measurer to
+// the next, each for the thread that last wrote it (its slot: 0 for any
+// thread not a pool's own, WorkerPool::thread_slot()). The parallel mode has
+// a few dozen slices' masks, labels and slab results in flight; buffers
+// allocated anew for every measurer, or handed to the other core, cost two
+// threads 2-3 % of their speed (docs/performance.md, "22 Dec 2026, session
+// 11"). Bounded: a slot never keeps more than max_bytes, as the giver counts
+// each buffer.
 template <class T>
 class BufferReserve {
  public:
-  explicit BufferReserve(std::size_t max_bytes) : max_bytes_(max_bytes) {}
+  static constexpr int kSlots = 64;
 
-  // A kept buffer, or null when none is.
-  std::unique_ptr<T> take() {
-    std::lock_guard lock(mutex_);
-    if (kept_.empty()) return nullptr;
-    auto [buffer, bytes] = std::move(kept_.back());
-    kept_.pop_back();
-    bytes_ -= bytes;
+  explicit BufferReserve(std::size_t max_bytes_per_slot) : max_bytes_(max_bytes_per_slot) {}
+
+  // A buffer kept for this slot, or null when none is.
+  std::unique_ptr<T> take(int slot) {
+    Slot& s = slots_[index(slot)];
+    std::lock_guard lock(s.mutex);
+    if (s.kept.empty()) return nullptr;
+    auto [buffer, bytes] = std::move(s.kept.back());
+    s.kept.pop_back();
+    s.bytes -= bytes;
     return std::move(buffer);
   }
 
-  // Keeps as many of buffers as fit (bytes_of(buffer) each), frees the rest;
-  // buffers is left empty.
-  template <class BytesOf>
-  void keep(std::vector<std::unique_ptr<T>>& buffers, BytesOf bytes_of) {
-    {
-      std::lock_guard lock(mutex_);
-      for (std::unique_ptr<T>& b : buffers) {
-        if (!b) continue;
-        const std::size_t bytes = bytes_of(*b);
-        if (bytes_ + bytes > max_bytes_) continue;
-        bytes_ += bytes;
-        kept_.emplace_back(std::move(b), bytes);
-      }
-    }
-    buffers.clear();  // frees what did not fit, outside the lock
+  // Keeps buffer (of `bytes`) for the slot, or frees it when the slot is
+  // full (a parameter: freed after the lock is let go).
+  void keep(int slot, std::unique_ptr<T> buffer, std::size_t bytes) {
+    if (!buffer) return;
+    Slot& s = slots_[index(slot)];
+    std::lock_guard lock(s.mutex);
+    if (s.bytes + bytes > max_bytes_) return;
+    s.bytes += bytes;
+    s.kept.emplace_back(std::move(buffer), bytes);
   }
 
-  std::size_t bytes() const {
-    std::lock_guard lock(mutex_);
-    return bytes_;
+  std::size_t bytes(int slot) const {
+    const Slot& s = slots_[index(slot)];
+    std::lock_guard lock(s.mutex);
+    return s.bytes;
   }
 
  private:
-  mutable std::mutex mutex_;
-  std::vector<std::pair<std::unique_ptr<T>, std::size_t>> kept_;
-  std::size_t bytes_ = 0;
+  struct Slot {
+    mutable std::mutex mutex;
+    std::vector<std::pair<std::unique_ptr<T>, std::size_t>> kept;
+    std::size_t bytes = 0;
+  };
+  static std::size_t index(int slot) { return std::size_t(slot) % kSlots; }
+
+  std::array<Slot, kSlots> slots_;
   const std::size_t max_bytes_;
 };
 

@@ -116,6 +116,7 @@ struct PreparedSlice {
   const mc::SliceMask* mask = &in;
   mc::SliceLabels labels;
   std::optional<std::pair<unsigned, unsigned>> range;  // of the samples, when pending (range_pending)
+  int home = 0;  // parallel mode: the thread slot that took it (BufferReserve)
 };
 
 struct SliceRecord {
@@ -1086,28 +1087,40 @@ struct StreamingMeasurer::Impl {
   mc::SpareBuffers<std::uint16_t> spare16;
   // Prepared slices are recycled once released: their masks and run lists
   // keep their capacity, so steady-state streaming allocates nothing there.
-  // The parallel mode's come from the process's reserve and go back to it
-  // with the measurer (~Impl): it has a few dozen in flight.
+  // One thread keeps its few here. The parallel mode's, a few dozen in
+  // flight, are taken by the thread that runs their task, from the
+  // process's reserve, and go back there for that thread once released.
   std::vector<std::unique_ptr<PreparedSlice>> spare_prepared;
   std::size_t spares_kept = mc::SpareBuffers<std::uint8_t>::kKept;
   std::unique_ptr<PreparedSlice> take_prepared_buffers() {
-    if (!spare_prepared.empty()) {
-      std::unique_ptr<PreparedSlice> p = std::move(spare_prepared.back());
-      spare_prepared.pop_back();
-      return p;
-    }
-    if (pool) {
-      if (std::unique_ptr<PreparedSlice> p = prepared_reserve().take()) return p;
-    }
-    return std::make_unique<PreparedSlice>();
+    if (spare_prepared.empty()) return std::make_unique<PreparedSlice>();
+    std::unique_ptr<PreparedSlice> p = std::move(spare_prepared.back());
+    spare_prepared.pop_back();
+    return p;
   }
-  static constexpr std::size_t kReserveBytes = std::size_t(16) << 20;  // each of the two reserves
+  static constexpr std::size_t kReserveBytesPerSlot = std::size_t(8) << 20;  // of each kind
   static mc::BufferReserve<PreparedSlice>& prepared_reserve() {
-    static mc::BufferReserve<PreparedSlice> reserve(kReserveBytes);
+    static mc::BufferReserve<PreparedSlice> reserve(kReserveBytesPerSlot);
     return reserve;
   }
-  static std::size_t storage_bytes(const PreparedSlice& p) {
-    return p.in.storage_bytes() + p.labels.storage_bytes();
+  // Either kind of buffer for the thread that calls (a task's).
+  template <class T>
+  static std::unique_ptr<T> take_for_this_thread(mc::BufferReserve<T>& reserve) {
+    const int slot = mc::WorkerPool::thread_slot();
+    std::unique_ptr<T> buffer = reserve.take(slot);
+    if (!buffer) buffer = std::make_unique<T>();
+    buffer->home = slot;
+    return buffer;
+  }
+  void give_back(std::unique_ptr<PreparedSlice> p) {
+    if (!p) return;
+    if (pool) {
+      const std::size_t bytes = p->in.storage_bytes() + p->labels.storage_bytes();
+      const int home = p->home;  // (read before p is moved into the call)
+      prepared_reserve().keep(home, std::move(p), bytes);
+    } else if (spare_prepared.size() < spares_kept) {
+      spare_prepared.push_back(std::move(p));
+    }
   }
   void drop_pixels(SliceRecord& rec) {
     spare8.give(rec.raw8);
@@ -1117,8 +1130,7 @@ struct StreamingMeasurer::Impl {
   }
   void release_slice(int k) {
     SliceRecord& rec = slices[k];
-    if (rec.prepared && spare_prepared.size() < spares_kept) spare_prepared.push_back(std::move(rec.prepared));
-    rec.prepared.reset();
+    give_back(std::move(rec.prepared));
     // A 3-D prefilter's input may still be in another slice's window: the
     // filter releases it (drop_released()).
     if (smoother) {
@@ -1248,6 +1260,7 @@ struct StreamingMeasurer::Impl {
     std::vector<std::uint32_t> order, rank;
     SlabEdges edges;  // patch indices refer to `sorted`
     std::vector<MeshTriangle> mesh;
+    int home = 0;  // parallel mode: the thread slot that took it (BufferReserve)
   };
 
   // Stage C, the computation: reads slab s's two prepared slices and what is
@@ -1485,6 +1498,8 @@ struct StreamingMeasurer::Impl {
   // What a chunk's task does; reads only its slices and what is fixed once the
   // iso is known, writes only the chunk.
   void run_chunk(Chunk& c) const {
+    for (auto& p : c.prepared) p = take_for_this_thread(prepared_reserve());
+    for (auto& w : c.slabs) w = take_for_this_thread(work_reserve());
     if (c.count == 0) {
       compute_slab(c.first, *c.lower, *c.upper, *c.slabs[0]);
       return;
@@ -1544,12 +1559,12 @@ struct StreamingMeasurer::Impl {
     auto c = std::make_unique<Chunk>();
     c->first = first;
     c->count = count;
-    for (int i = 0; i < count; ++i) c->prepared.push_back(take_prepared_buffers());
+    c->prepared.resize(std::size_t(count));  // buffers taken by the thread that runs it
     for (int i = 0; i + 1 < count; ++i) {
       SlabRecord& slab = slabs[first + i + 1];  // slab first + i
       slab.started = slab.submitted = true;
-      c->slabs.push_back(take_slab_work());
     }
+    c->slabs.resize(std::size_t(std::max(count - 1, 0)));
     slices_in_flight += count;
     submit(std::move(c));
     limit_in_flight();
@@ -1591,7 +1606,7 @@ struct StreamingMeasurer::Impl {
     c->first = s;
     c->lower = lower;
     c->upper = upper;
-    c->slabs.push_back(take_slab_work());
+    c->slabs.resize(1);
     submit(std::move(c));
   }
 
@@ -1612,14 +1627,14 @@ struct StreamingMeasurer::Impl {
     Chunk& c = *task.chunk;
     if (c.count == 0) {
       commit_slab(c.first, *c.slabs[0]);
-      spare_work.push_back(std::move(c.slabs[0]));
+      give_back(std::move(c.slabs[0]));
       return;
     }
     slices_in_flight -= c.count;
     for (int i = 0; i < c.count; ++i) commit_prepared(c.first + i, std::move(c.prepared[i]));
     for (int i = 0; i + 1 < c.count; ++i) {
       commit_slab(c.first + i, *c.slabs[i]);
-      spare_work.push_back(std::move(c.slabs[i]));
+      give_back(std::move(c.slabs[i]));
     }
     // The slabs at its ends (beyond the stack too: slab -1 and depth - 1).
     submit_slab_if_prepared(c.first - 1);
@@ -1636,19 +1651,19 @@ struct StreamingMeasurer::Impl {
 
   std::vector<std::unique_ptr<SlabWork>> spare_work;
   std::unique_ptr<SlabWork> take_slab_work() {
-    if (!spare_work.empty()) {
-      std::unique_ptr<SlabWork> w = std::move(spare_work.back());
-      spare_work.pop_back();
-      return w;
-    }
-    if (pool) {
-      if (std::unique_ptr<SlabWork> w = work_reserve().take()) return w;
-    }
-    return std::make_unique<SlabWork>();
+    if (spare_work.empty()) return std::make_unique<SlabWork>();
+    std::unique_ptr<SlabWork> w = std::move(spare_work.back());
+    spare_work.pop_back();
+    return w;
   }
   static mc::BufferReserve<SlabWork>& work_reserve() {
-    static mc::BufferReserve<SlabWork> reserve(kReserveBytes);
+    static mc::BufferReserve<SlabWork> reserve(kReserveBytesPerSlot);
     return reserve;
+  }
+  void give_back(std::unique_ptr<SlabWork> w) {  // (parallel mode)
+    const std::size_t bytes = storage_bytes(*w);
+    const int home = w->home;  // (read before w is moved into the call)
+    work_reserve().keep(home, std::move(w), bytes);
   }
   static std::size_t storage_bytes(const SlabWork& w) {
     auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
@@ -1935,10 +1950,8 @@ struct StreamingMeasurer::Impl {
       }
       task.done.wait();
     }
-    if (pool) {  // the buffers for the next measurer
-      for (SliceRecord& rec : slices) spare_prepared.push_back(std::move(rec.prepared));
-      prepared_reserve().keep(spare_prepared, [](const PreparedSlice& p) { return storage_bytes(p); });
-      work_reserve().keep(spare_work, [](const SlabWork& w) { return storage_bytes(w); });
+    if (pool) {  // for the next measurer
+      for (SliceRecord& rec : slices) give_back(std::move(rec.prepared));
     }
   }
 };

@@ -9,7 +9,9 @@ WorkerPool::WorkerPool(int own_threads) { grow_to(own_threads); }
 
 void WorkerPool::grow_to(int own_threads) {
   std::lock_guard lock(mutex_);
-  while (int(threads_.size()) < own_threads) threads_.emplace_back([this] { work(); });
+  while (int(threads_.size()) < own_threads) {
+    threads_.emplace_back([this, slot = int(threads_.size()) + 1] { work(slot); });
+  }
 }
 
 WorkerPool::~WorkerPool() {
@@ -48,7 +50,14 @@ bool WorkerPool::run_one() {
   return true;
 }
 
-void WorkerPool::work() {
+namespace {
+thread_local int this_thread_slot = 0;
+}  // namespace
+
+int WorkerPool::thread_slot() { return this_thread_slot; }
+
+void WorkerPool::work(int slot) {
+  this_thread_slot = slot;
   for (;;) {
     std::packaged_task<void()> task;
     // A measurer queues its next task within microseconds of the last one

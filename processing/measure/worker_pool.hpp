@@ -34,8 +34,13 @@ class WorkerPool {
   // Runs the oldest queued task on the calling thread; false if none is queued.
   bool run_one();
 
+  // Which thread this is: i + 1 for a pool's own thread i, 0 for any other
+  // (a thread that queues tasks). What a task writes can be kept for the next
+  // task on the same thread, whose cache still holds it (BufferReserve).
+  static int thread_slot();
+
  private:
-  void work();
+  void work(int slot);
 
   static constexpr std::chrono::microseconds kSpinBeforeSleep{200};
 

@@ -10,70 +10,68 @@ namespace pinhole::processing::mc {
 namespace {
 
 struct Buffer {
-  std::size_t bytes = 0;
   int id = 0;
 };
 
-std::vector<std::unique_ptr<Buffer>> buffers(std::initializer_list<std::size_t> sizes, int first_id = 0) {
-  std::vector<std::unique_ptr<Buffer>> out;
-  for (std::size_t s : sizes) out.push_back(std::make_unique<Buffer>(Buffer{s, first_id++}));
-  return out;
-}
-std::size_t bytes_of(const Buffer& b) { return b.bytes; }
+std::unique_ptr<Buffer> buffer(int id) { return std::make_unique<Buffer>(Buffer{id}); }
 
 TEST(BufferReserve, KeepsWhatFitsAndFreesTheRest) {
   BufferReserve<Buffer> reserve(100);
-  auto given = buffers({40, 50, 30, 10});
-  given.insert(given.begin() + 1, nullptr);  // a slot already empty is passed over
-  reserve.keep(given, bytes_of);
-  EXPECT_TRUE(given.empty());
-  EXPECT_EQ(reserve.bytes(), 100u);  // 40 + 50 + 10: the 30 did not fit after the 50
+  reserve.keep(0, buffer(0), 40);
+  reserve.keep(0, nullptr, 10);  // nothing to keep
+  reserve.keep(0, buffer(1), 50);
+  reserve.keep(0, buffer(2), 30);  // does not fit after the 50: freed
+  reserve.keep(0, buffer(3), 10);
+  EXPECT_EQ(reserve.bytes(0), 100u);
   std::vector<int> ids;
-  while (auto b = reserve.take()) ids.push_back(b->id);
-  EXPECT_EQ(ids, (std::vector<int>{3, 1, 0}));  // the last kept first
-  EXPECT_EQ(reserve.bytes(), 0u);
-  EXPECT_EQ(reserve.take(), nullptr);
+  while (auto b = reserve.take(0)) ids.push_back(b->id);
+  EXPECT_EQ(ids, (std::vector<int>{3, 1, 0}));  // the last kept first: the warmest
+  EXPECT_EQ(reserve.bytes(0), 0u);
 }
 
-TEST(BufferReserve, ABufferTakenMakesRoomForAnother) {
+TEST(BufferReserve, EachSlotKeepsItsOwn) {
   BufferReserve<Buffer> reserve(60);
-  auto first = buffers({60});
-  reserve.keep(first, bytes_of);
-  auto second = buffers({10}, 1);
-  reserve.keep(second, bytes_of);
-  EXPECT_EQ(reserve.bytes(), 60u);  // full: the 10 was freed
-  auto taken = reserve.take();
-  ASSERT_NE(taken, nullptr);
-  EXPECT_EQ(taken->id, 0);
-  auto third = buffers({10}, 2);
-  reserve.keep(third, bytes_of);
-  EXPECT_EQ(reserve.bytes(), 10u);
+  reserve.keep(1, buffer(10), 60);
+  reserve.keep(2, buffer(20), 60);  // a full slot 1 leaves slot 2 room
+  reserve.keep(1, buffer(11), 10);  // slot 1 full: freed
+  EXPECT_EQ(reserve.bytes(1), 60u);
+  EXPECT_EQ(reserve.bytes(2), 60u);
+  EXPECT_EQ(reserve.take(0), nullptr);
+  auto from_2 = reserve.take(2);
+  ASSERT_NE(from_2, nullptr);
+  EXPECT_EQ(from_2->id, 20);
+  EXPECT_EQ(reserve.take(2), nullptr);
+  // A slot beyond the table shares one within it.
+  reserve.keep(1 + BufferReserve<Buffer>::kSlots, buffer(12), 0);
+  EXPECT_EQ(reserve.take(1)->id, 12);
+  EXPECT_EQ(reserve.take(1)->id, 10);
 }
 
-TEST(BufferReserve, MeasurersOnSeveralThreadsShareIt) {
-  // Many threads giving and taking at once (the sanitizer builds check the
-  // locking): nothing is lost or counted twice.
+TEST(BufferReserve, ThreadsTakeAndKeepAtOnce) {
+  // Threads taking from and giving to each other's slots at once (the
+  // sanitizer builds check the locking): the count stays true.
   BufferReserve<Buffer> reserve(1000);
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&reserve, t] {
-      for (int round = 0; round < 200; ++round) {
+      for (int round = 0; round < 500; ++round) {
         std::vector<std::unique_ptr<Buffer>> mine;
         for (int i = 0; i < 3; ++i) {
-          auto b = reserve.take();
-          mine.push_back(b ? std::move(b) : std::make_unique<Buffer>(Buffer{10, t}));
+          auto b = reserve.take(t % 2);
+          mine.push_back(b ? std::move(b) : buffer(t));
         }
-        reserve.keep(mine, bytes_of);
+        for (auto& b : mine) reserve.keep((t + round) % 2, std::move(b), 10);
       }
     });
   }
   for (std::thread& t : threads) t.join();
-  const std::size_t kept = reserve.bytes();
-  EXPECT_LE(kept, 120u);  // never more than the 12 buffers in use at once
-  std::size_t counted = 0;
-  while (auto b = reserve.take()) counted += b->bytes;
-  EXPECT_EQ(counted, kept);
-  EXPECT_EQ(reserve.bytes(), 0u);
+  for (int slot : {0, 1}) {
+    const std::size_t kept = reserve.bytes(slot);
+    EXPECT_LE(kept, 1000u);
+    std::size_t counted = 0;
+    while (reserve.take(slot)) counted += 10;
+    EXPECT_EQ(counted, kept);
+  }
 }
 
 }  // namespace
