@@ -38,7 +38,6 @@
 #include <cstring>
 #include <deque>
 #include <functional>
-#include <future>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -1492,7 +1491,7 @@ struct StreamingMeasurer::Impl {
   };
   struct Task {
     std::unique_ptr<Chunk> chunk;
-    std::shared_future<void> done;
+    std::shared_ptr<const mc::TaskDone> done;
   };
 
   // What a chunk's task does; reads only its slices and what is fixed once the
@@ -1572,7 +1571,7 @@ struct StreamingMeasurer::Impl {
 
   void submit(std::unique_ptr<Chunk> c) {
     Chunk* target = c.get();
-    std::shared_future<void> done = pool->run([this, target] { run_chunk(*target); });
+    std::shared_ptr<const mc::TaskDone> done = pool->run([this, target] { run_chunk(*target); });
     in_flight.push_back(Task{std::move(c), std::move(done)});
   }
 
@@ -1615,7 +1614,7 @@ struct StreamingMeasurer::Impl {
     while (slices_in_flight > kSlicesInFlightPerThread * settings.threads) commit_oldest();
   }
   static bool finished(const Task& task) {
-    return task.done.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+    return task.done->ready();
   }
   void commit_oldest() {
     // Rather than wait, this thread runs queued tasks itself.
@@ -1623,7 +1622,7 @@ struct StreamingMeasurer::Impl {
     }
     Task task = std::move(in_flight.front());
     in_flight.pop_front();
-    task.done.get();  // waits; rethrows the task's exception, if it threw
+    task.done->get();  // waits; rethrows the task's exception, if it threw
     Chunk& c = *task.chunk;
     if (c.count == 0) {
       commit_slab(c.first, *c.slabs[0]);
@@ -1948,7 +1947,7 @@ struct StreamingMeasurer::Impl {
     for (Task& task : in_flight) {
       while (!finished(task) && pool->run_one()) {
       }
-      task.done.wait();
+      task.done->wait();
     }
     if (pool) {  // for the next measurer
       for (SliceRecord& rec : slices) give_back(std::move(rec.prepared));

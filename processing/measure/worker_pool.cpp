@@ -25,28 +25,37 @@ WorkerPool::~WorkerPool() {
   }
 }
 
-std::shared_future<void> WorkerPool::run(std::function<void()> task) {
-  std::packaged_task<void()> packaged(std::move(task));
-  std::shared_future<void> done = packaged.get_future().share();
+std::shared_ptr<const TaskDone> WorkerPool::run(std::function<void()> task) {
+  auto done = std::make_shared<TaskDone>();
   {
     std::lock_guard lock(mutex_);
-    queue_.push_back(std::move(packaged));
+    queue_.push_back(Queued{std::move(task), done});
     queued_.store(int(queue_.size()), std::memory_order_relaxed);
   }
   wake_.notify_one();
   return done;
 }
 
+void WorkerPool::run_task(Queued& q) {
+  std::exception_ptr error;
+  try {
+    q.task();
+  } catch (...) {
+    error = std::current_exception();
+  }
+  q.done->finish(std::move(error));
+}
+
 bool WorkerPool::run_one() {
-  std::packaged_task<void()> task;
+  Queued q;
   {
     std::lock_guard lock(mutex_);
     if (queue_.empty()) return false;
-    task = std::move(queue_.front());
+    q = std::move(queue_.front());
     queue_.pop_front();
     queued_.store(int(queue_.size()), std::memory_order_relaxed);
   }
-  task();  // an exception lands in the task's future
+  run_task(q);
   return true;
 }
 
@@ -59,7 +68,7 @@ int WorkerPool::thread_slot() { return this_thread_slot; }
 void WorkerPool::work(int slot) {
   this_thread_slot = slot;
   for (;;) {
-    std::packaged_task<void()> task;
+    Queued q;
     // A measurer queues its next task within microseconds of the last one
     // finishing; waking a sleeping thread costs more than that on a VM.
     const auto spin_until = std::chrono::steady_clock::now() + kSpinBeforeSleep;
@@ -70,11 +79,11 @@ void WorkerPool::work(int slot) {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping, nothing left
-      task = std::move(queue_.front());
+      q = std::move(queue_.front());
       queue_.pop_front();
       queued_.store(int(queue_.size()), std::memory_order_relaxed);
     }
-    task();
+    run_task(q);
   }
 }
 

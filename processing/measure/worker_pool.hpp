@@ -11,13 +11,43 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <functional>
-#include <future>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 namespace pinhole::processing::mc {
+
+// A queued task's completion, for whoever queued it. Not a std::future: a
+// packaged task's result is set through std::call_once, whose glibc
+// implementation makes a futex syscall every time, and syscalls are
+// expensive on a VM; this one makes one only when someone is waiting.
+class TaskDone {
+ public:
+  bool ready() const { return done_.load(std::memory_order_acquire); }
+  // Until the task has run.
+  void wait() const {
+    while (!ready()) done_.wait(false, std::memory_order_acquire);
+  }
+  // wait(), then the task's exception, if it threw, rethrown.
+  void get() const {
+    wait();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  friend class WorkerPool;
+  void finish(std::exception_ptr error) {
+    error_ = std::move(error);
+    done_.store(true, std::memory_order_release);
+    done_.notify_all();
+  }
+
+  std::atomic<bool> done_{false};
+  std::exception_ptr error_;
+};
 
 class WorkerPool {
  public:
@@ -29,8 +59,8 @@ class WorkerPool {
 
   // Starts threads until the pool has at least own_threads; never stops any.
   void grow_to(int own_threads);
-  // Queues a task. The future carries its exception, if any.
-  std::shared_future<void> run(std::function<void()> task);
+  // Queues a task; its exception, if any, is kept for TaskDone::get().
+  std::shared_ptr<const TaskDone> run(std::function<void()> task);
   // Runs the oldest queued task on the calling thread; false if none is queued.
   bool run_one();
 
@@ -40,6 +70,11 @@ class WorkerPool {
   static int thread_slot();
 
  private:
+  struct Queued {
+    std::function<void()> task;
+    std::shared_ptr<TaskDone> done;  // the pool's reference outlives finish()
+  };
+  static void run_task(Queued& q);
   void work(int slot);
 
   static constexpr std::chrono::microseconds kSpinBeforeSleep{200};
@@ -47,7 +82,7 @@ class WorkerPool {
   std::mutex mutex_;
   std::atomic<int> queued_{0};  // queue_.size(), readable without the lock
   std::condition_variable wake_;
-  std::deque<std::packaged_task<void()>> queue_;
+  std::deque<Queued> queue_;
   bool stopping_ = false;
   std::vector<std::thread> threads_;
 };
