@@ -37,7 +37,8 @@ test-asan: deps
 TSAN_BUILD ?= build-tsan
 TSAN_TESTS ?= unit/acquisition/acquisition_unit_tests unit/acquisition/daemon/daemon_unit_tests \
   integration/daemon/daemon_integration_tests integration/reliability/reliability_integration_tests \
-  unit/processing/processing_parallel_measure_test
+  unit/processing/processing_parallel_measure_test unit/processing/processing_worker_pool_test \
+  unit/processing/processing_buffer_reserve_test
 tsan-build: deps
 	cmake -S . -B $(TSAN_BUILD) -DPINHOLE_WERROR=ON -DPINHOLE_TSAN=ON $(CMAKE_ARGS)
 	cmake --build $(TSAN_BUILD) -j$(JOBS) --target $(notdir $(TSAN_TESTS)) pinhole pinholed
