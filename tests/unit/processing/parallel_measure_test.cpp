@@ -2,11 +2,12 @@
 // one thread for every prefilter, iso mode, arrival order, thread count and
 // intake (slices copied or shared, or held for the auto iso in a SliceStore);
 // final when the last push returns; live snapshots; shared slices let go of;
-// bad thread counts.
+// bad thread counts; buffers kept from one measurer for the next.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -411,20 +412,26 @@ TEST(ParallelMeasure, LiveSnapshotsEqualOneThreadsAtEveryPush) {
   }
 }
 
-TEST(ParallelMeasure, SixteenBitStacksToo) {
+// One ellipsoid in a 16-bit stack (plateau 3000 over a background of 100).
+Phantom sixteen_bit(int width, int height, int depth, std::array<double, 3> center_um,
+                    std::array<double, 3> semi_axes_um) {
   PhantomSpec spec;
-  spec.width = 40;
-  spec.height = 40;
-  spec.depth = 28;
+  spec.width = width;
+  spec.height = height;
+  spec.depth = depth;
   spec.bits = 16;
   spec.plateau = 3000;
   spec.background = 100;
   spec.psf_sigma_xy_um = 0.1;
   spec.psf_sigma_z_um = 0.25;
   Ellipsoid e;
-  e.center_um = {3.9, 3.8, 3.6};
-  e.semi_axes_um = {2.1, 1.6, 1.4};
-  const Phantom ph = testing::render(spec, {e});
+  e.center_um = center_um;
+  e.semi_axes_um = semi_axes_um;
+  return testing::render(spec, {e});
+}
+
+TEST(ParallelMeasure, SixteenBitStacksToo) {
+  const Phantom ph = sixteen_bit(40, 40, 28, {3.9, 3.8, 3.6}, {2.1, 1.6, 1.4});
   MeasureSettings settings;
   settings.blur_sigma_um = ph.blur_sigma_um;
   const Measured serial = measure_all(ph, settings, testing::in_order(ph.grid.depth));
@@ -439,17 +446,7 @@ TEST(ParallelMeasure, BuffersLeftByAnotherStackGiveTheSameBits) {
   // for the next): one left by a stack of another size, depth or bit depth
   // is reshaped, not read as it was.
   const Phantom wide = field(8, 400);
-  PhantomSpec spec;
-  spec.width = 31;
-  spec.height = 37;
-  spec.depth = 19;
-  spec.bits = 16;
-  spec.plateau = 3000;
-  spec.background = 100;
-  Ellipsoid e;
-  e.center_um = {1.6, 1.9, 2.1};
-  e.semi_axes_um = {1.2, 1.0, 0.9};
-  const Phantom narrow = testing::render(spec, {e});
+  const Phantom narrow = sixteen_bit(31, 37, 19, {1.6, 1.9, 2.1}, {1.2, 1.0, 0.9});
   MeasureSettings settings;
   settings.blur_sigma_um = wide.blur_sigma_um;
   const Measured wide_serial = measure_all(wide, settings, testing::in_order(wide.grid.depth));
