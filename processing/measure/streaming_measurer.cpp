@@ -33,6 +33,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <chrono>
 #include <cstring>
@@ -341,6 +342,8 @@ struct StreamingMeasurer::Impl {
     }
     if (settings.threads > 1) {
       pool = &mc::shared_worker_pool(settings.threads - 1);
+      first_of_chunk = std::make_unique<std::atomic<const PreparedSlice*>[]>(std::size_t(grid.depth));
+      slabs_measured_early.resize(std::size_t(grid.depth) + 1);
       // Slices in flight are released later than one thread's: keep as many
       // buffers for reuse, or each new one costs its page faults again.
       spares_kept = mc::SpareBuffers<std::uint8_t>::kKept + std::size_t(kSlicesInFlightPerThread * settings.threads);
@@ -1469,11 +1472,14 @@ struct StreamingMeasurer::Impl {
   // A task is a chunk: a run of consecutive slices, present and final, that
   // it prepares, with the slabs between them. Its slices stay in one core's
   // cache, and it is long enough (about half a millisecond at 512 x 512) that
-  // queueing it costs nothing next to it. A slab between two chunks (or
-  // beyond the stack) is a task of its own once both its slices' chunks are
-  // committed, so no task ever waits for another. Every result is a function
-  // of its inputs alone and every commit is order-independent (as for any
-  // arrival order), so the bits are the same however the slices were grouped.
+  // queueing it costs nothing next to it. A slab between two chunks is
+  // measured by the lower chunk's task when the upper chunk has prepared its
+  // first slice by then; otherwise it (and a slab beyond the stack) is a task
+  // of its own once both its slices' chunks are committed, so no task ever
+  // waits for another. Every result is a function of its inputs alone and
+  // every commit is order-independent (as for any arrival order), so the
+  // bits are the same however the slices were grouped and whoever measured
+  // a slab.
   static constexpr int kChunkSlices = 8;
   // Slices held by tasks in flight, per thread, before push() waits. One
   // chunk's worth: every slice in flight has buffers of its own, written by
@@ -1488,6 +1494,7 @@ struct StreamingMeasurer::Impl {
     std::vector<std::unique_ptr<PreparedSlice>> prepared;
     std::vector<std::unique_ptr<SlabWork>> slabs;   // slab first + i, i < count - 1 (or the one slab)
     const PreparedSlice *lower = nullptr, *upper = nullptr;  // the one slab's slices
+    std::unique_ptr<SlabWork> slab_above;  // slab first + count - 1, when its task measured it
   };
   struct Task {
     std::unique_ptr<Chunk> chunk;
@@ -1513,9 +1520,33 @@ struct StreamingMeasurer::Impl {
       PreparedSlice& p = *c.prepared[std::size_t(i)];
       const bool end = i == 0 || i == c.count - 1;
       classify_and_label(c.first + i, p, end ? p.in : scratch[std::size_t(i % 2)]);
+      if (i == 0) first_of_chunk[std::size_t(c.first)].store(&p, std::memory_order_release);
       if (i > 0) compute_slab(c.first + i - 1, *c.prepared[std::size_t(i - 1)], p, *c.slabs[std::size_t(i - 1)]);
     }
     for (int i = 1; i + 1 < c.count; ++i) c.prepared[std::size_t(i)]->mask = nullptr;
+    // The slab above this chunk, when the chunk there has prepared its first
+    // slice already (it usually has: the two run at once), while this one's
+    // last slice is still in this core's cache; otherwise a task of its own.
+    const int last = c.first + c.count - 1;
+    if (last + 1 < grid.depth) {
+      if (const PreparedSlice* above = first_of_chunk[std::size_t(last + 1)].load(std::memory_order_acquire)) {
+        c.slab_above = take_for_this_thread(work_reserve());
+        compute_slab(last, *c.prepared.back(), *above, *c.slab_above);
+      }
+    }
+  }
+  // Parallel mode: slice k's preparation, published by the task of the chunk
+  // it begins once done (the chunk below reads it for the slab between them).
+  std::unique_ptr<std::atomic<const PreparedSlice*>[]> first_of_chunk;
+  // Slabs between two chunks that the lower chunk's task measured, held from
+  // its commit until the upper chunk's (by slab s at s + 1).
+  std::vector<std::unique_ptr<SlabWork>> slabs_measured_early;
+  void commit_slab_measured_early(int s) {
+    if (s < 0 || s + 1 >= grid.depth) return;
+    std::unique_ptr<SlabWork>& w = slabs_measured_early[std::size_t(s + 1)];
+    if (!w || !slices[s].prepared || !slices[s + 1].prepared) return;  // (its slices' labels first)
+    commit_slab(s, *w);
+    give_back(std::move(w));
   }
 
   void start_prepare(int k) {
@@ -1635,9 +1666,17 @@ struct StreamingMeasurer::Impl {
       commit_slab(c.first + i, *c.slabs[i]);
       give_back(std::move(c.slabs[i]));
     }
-    // The slabs at its ends (beyond the stack too: slab -1 and depth - 1).
+    // The slabs at its ends (beyond the stack too: slab -1 and depth - 1):
+    // measured early by the lower chunk's task, or tasks of their own now.
+    const int last = c.first + c.count - 1;
+    if (c.slab_above) {
+      slabs[last + 1].submitted = true;
+      slabs_measured_early[std::size_t(last + 1)] = std::move(c.slab_above);
+    }
+    commit_slab_measured_early(c.first - 1);
+    commit_slab_measured_early(last);
     submit_slab_if_prepared(c.first - 1);
-    submit_slab_if_prepared(c.first + c.count - 1);
+    submit_slab_if_prepared(last);
   }
   void commit_finished() {
     while (!in_flight.empty() && finished(in_flight.front())) commit_oldest();
@@ -1951,6 +1990,9 @@ struct StreamingMeasurer::Impl {
     }
     if (pool) {  // for the next measurer
       for (SliceRecord& rec : slices) give_back(std::move(rec.prepared));
+      for (std::unique_ptr<SlabWork>& w : slabs_measured_early) {
+        if (w) give_back(std::move(w));
+      }
     }
   }
 };
