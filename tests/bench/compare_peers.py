@@ -18,7 +18,9 @@ from pinhole's estimator, unless --iso is given), it times:
 
 and pinhole again with --parallel N threads (default 2), against its own one
 thread, each warm run paired with a one-thread run in alternating order (the
-machine's speed drifts): the only multi-threaded row. --intake shared hands pinhole the slices
+machine's speed drifts), after --settle-ms of untimed runs (a process's
+first tens of milliseconds ran both threads on one vCPU): the only
+multi-threaded row. --intake shared hands pinhole the slices
 without a copy (as the engine hands over its frames, and as the peers read the
 array in place); copy, the default, has push() copy each slice.
 
@@ -177,6 +179,8 @@ def main():
                     help="also time pinhole with MeasureSettings::threads N, against its one thread (0: skip)")
     ap.add_argument("--intake", choices=["copy", "shared"], default="copy",
                     help="pinhole's slices copied by push() (default) or shared with it")
+    ap.add_argument("--settle-ms", type=float, default=200,
+                    help="pinhole's untimed runs after its first call, before the warm ones (ms)")
     ap.add_argument("--json", help="also write the figures here")
     ap.add_argument("--worker-vtk-first", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -187,7 +191,8 @@ def main():
     if not args.measure_timer:
         ap.error("--measure-timer is required")
 
-    cmd = [args.measure_timer, args.stack, "--repeat", str(args.repeat), "--intake", args.intake]
+    cmd = [args.measure_timer, args.stack, "--repeat", str(args.repeat), "--intake", args.intake,
+           "--settle-ms", repr(args.settle_ms)]
     if args.iso is not None:
         cmd += ["--iso", repr(args.iso)]
     if args.parallel > 1:

@@ -25,6 +25,11 @@
 // --paired-spill DIR pairs each warm run, the same way, with one whose auto
 // iso holds its slices in a spill store in DIR (processing/slice_store.hpp):
 // what the store costs a single-pass scan's measurement after its last frame.
+// --settle-ms N measures, untimed, for N ms after the first measurement (both
+// kinds in turn when paired), before the warm runs: in a process's first
+// 50-80 ms the kernel ran the pool's thread and the caller on one vCPU until
+// its load balancer parted them, so two threads went at one thread's speed
+// (docs/performance.md, 24 Dec 2026); pinholed's pool lives for the process.
 
 #include <array>
 #include <chrono>
@@ -57,7 +62,8 @@ int main(int argc, char** argv) {
   pinhole::processing::keep_freed_heap_for_reuse();  // as pinhole and pinholed do
   if (argc < 2) {
     std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--paired-threads N] "
-                 "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N] [--paired-spill DIR]\n");
+                 "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N] [--paired-spill DIR] "
+                 "[--settle-ms N]\n");
     return 2;
   }
   std::optional<double> iso;
@@ -68,6 +74,7 @@ int main(int argc, char** argv) {
   std::optional<std::array<double, 3>> recommended_blur;
   int auto_iso_stride = 1;
   std::string spill_dir;
+  double settle_ms = 0;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
@@ -82,6 +89,7 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--auto-iso-stride")) auto_iso_stride = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--paired-threads")) paired_threads = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--paired-spill")) spill_dir = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--settle-ms")) settle_ms = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "copy")) intake = pinhole::bench::Intake::Copy;
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "shared")) intake = pinhole::bench::Intake::Shared;
     else {
@@ -137,8 +145,22 @@ int main(int argc, char** argv) {
   if (paired_threads > 0) paired.threads = paired_threads;
   const bool spill = !spill_dir.empty();
   Timings main_runs, paired_runs;
+  const bool pairing = paired_threads > 0 || spill;
+  auto settle = [&] {
+    Timings untimed;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(settle_ms);
+    int settled = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      time_one(settings, untimed, false);
+      if (pairing) time_one(paired, untimed, spill);
+      ++settled;
+    }
+    out["settle_ms"] = settle_ms;
+    out["settle_runs"] = settled;
+  };
   for (int r = 0; r < 1 + repeat; ++r) {
-    const bool pair = (paired_threads > 0 || spill) && r > 0;
+    if (r == 1) settle();
+    const bool pair = pairing && r > 0;
     if (pair && r % 2 == 0) time_one(paired, paired_runs, spill);
     time_one(settings, main_runs, false);
     if (pair && r % 2 == 1) time_one(paired, paired_runs, spill);
