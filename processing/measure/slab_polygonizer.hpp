@@ -19,6 +19,7 @@
 #include <bit>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include "measure/case_table.hpp"
 #include "measure/cube_geometry.hpp"
@@ -93,6 +94,12 @@ inline void cube_samples(const SlabInput& in, int cx, int cy, double v[8]) {
   }
 }
 
+// Edges of a cube's -x face, each with the same edge of the +x face of the
+// cube before it in the row (the two faces list their edges in step).
+inline constexpr std::pair<int, int> kSharedWithCubeBefore[4] = {
+    {kFaceEdges[kFaceMinusX][0], kFaceEdges[kFacePlusX][0]}, {kFaceEdges[kFaceMinusX][1], kFaceEdges[kFacePlusX][1]},
+    {kFaceEdges[kFaceMinusX][2], kFaceEdges[kFacePlusX][2]}, {kFaceEdges[kFaceMinusX][3], kFaceEdges[kFacePlusX][3]}};
+
 // Derivative: SlabInput::level_derivative with exact vertices, a template
 // parameter so that the usual path carries none of it.
 template <class T, bool Derivative, class OnLoop, class OnSideFace>
@@ -112,6 +119,8 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
                                      .cover(in.lower_in->span(cy + 1))
                                      .cover(in.upper_in->span(cy))
                                      .cover(in.upper_in->span(cy + 1));
+    int previous_cx = -2;  // the cube before, in this row, and its cut edges
+    unsigned previous_edges = 0;
     for (int w = std::max(rows.first - 1, 0); w < rows.end; ++w) {
       // Cube cx has corners at x = cx, cx + 1 of the four rows: it is cut by
       // the surface when some of those bits are set and not all.
@@ -151,7 +160,21 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
 
         // Stage 4: vertices. Computed from the edge's own corners in a fixed
         // (low -> high) direction, so every cube sharing an edge gets the same bits.
-        for (unsigned edges = entry.edge_mask; edges; edges &= edges - 1) {
+        // The -x face's edges are the +x face's of the cube before, when that
+        // was the last one: their vertices are in `vertex` still.
+        unsigned to_compute = entry.edge_mask;
+        if (cx == previous_cx + 1) {
+          for (const auto& [e, before] : kSharedWithCubeBefore) {
+            if (((to_compute >> e) & 1) && ((previous_edges >> before) & 1)) {
+              vertex[e] = vertex[before];
+              if constexpr (derivative) dvertex[e] = dvertex[before];
+              to_compute &= ~(1u << e);
+            }
+          }
+        }
+        previous_cx = cx;
+        previous_edges = entry.edge_mask;
+        for (unsigned edges = to_compute; edges; edges &= edges - 1) {
           const int e = std::countr_zero(edges);
           const int lo = kEdgeCorners[e][0], hi = kEdgeCorners[e][1];
           const double t =
