@@ -1309,10 +1309,24 @@ struct StreamingMeasurer::Impl {
     in.ambiguity = settings.ambiguity;
     in.level_derivative = object_levels;
 
+    // The cubes come in raster order, so each corner row's lookups walk its
+    // runs from the last one found (x grows along a cube row, stepping back at
+    // most one pixel between a cube's corners) instead of searching the row.
+    struct RunCursor {
+      const mc::SliceLabels* labels;
+      int y = -1, run = 0;
+      int label_at(int x, int row) {
+        if (row != y) y = row, run = labels->row_begin[row];
+        while (x < labels->runs[run].begin) --run;
+        while (x >= labels->run_end(run, y)) ++run;
+        return labels->runs[run].label;
+      }
+    };
+    std::array<RunCursor, 4> cursors{RunCursor{&ll}, RunCursor{&ll}, RunCursor{&ul}, RunCursor{&ul}};  // slice, dy
     auto label_at = [&](int cx, int cy, int corner) {
       const int* o = mc::kCornerOffset[corner];
-      return o[2] ? std::pair{s + 1, ul.label_at(cx + o[0], cy + o[1])}
-                  : std::pair{s, ll.label_at(cx + o[0], cy + o[1])};
+      const int label = cursors[std::size_t(2 * o[2] + o[1])].label_at(cx + o[0], cy + o[1]);
+      return std::pair{o[2] ? s + 1 : s, label};
     };
 
     auto& index = w.patch_index;
@@ -1359,9 +1373,9 @@ struct StreamingMeasurer::Impl {
           PatchSums& sums = patches[last_index].second;
           const auto& vtx = *loop.vertex;
           const mc::CaseEntry& entry = *loop.entry;
-          for (int i = entry.loop_begin[loop.loop]; i < entry.loop_begin[loop.loop + 1]; ++i) {
-            sums.add_extent(vtx[entry.loop_edges[i]]);  // a loop's centre lies within its vertices
-          }
+          const int first_edge = entry.loop_begin[loop.loop];  // a loop's centre lies within its vertices
+          sums.add_extent(entry.loop_begin[loop.loop + 1] - first_edge,
+                          [&](int i) -> const mc::Vec3& { return vtx[entry.loop_edges[first_edge + i]]; });
           const auto* dvtx = loop.vertex_derivative;  // with per-object levels
           for (int t = entry.loop_triangle_begin[loop.loop]; t < entry.loop_triangle_begin[loop.loop + 1]; ++t) {
             const auto& tri = entry.triangles[t];

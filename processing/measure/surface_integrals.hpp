@@ -97,12 +97,19 @@ struct PatchSums {
     ++triangles;
   }
 
-  // Widens the extent to a point: once per vertex of a loop, not per
-  // triangle corner.
-  void add_extent(const Vec3& p) {
-    lo[0] = std::min(lo[0], p.x), hi[0] = std::max(hi[0], p.x);
-    lo[1] = std::min(lo[1], p.y), hi[1] = std::max(hi[1], p.y);
-    lo[2] = std::min(lo[2], p.z), hi[2] = std::max(hi[2], p.z);
+  // Widens the extent to points: once per vertex of a loop, not per
+  // triangle corner. point(i) for i in [0, count), in that order, through
+  // locals (the points could alias the bounds, as far as the compiler knows).
+  template <class Point>
+  void add_extent(int count, Point&& point) {
+    std::array<double, 3> l = lo, h = hi;
+    for (int i = 0; i < count; ++i) {
+      const Vec3& p = point(i);
+      l[0] = std::min(l[0], p.x), h[0] = std::max(h[0], p.x);
+      l[1] = std::min(l[1], p.y), h[1] = std::max(h[1], p.y);
+      l[2] = std::min(l[2], p.z), h[2] = std::max(h[2], p.z);
+    }
+    lo = l, hi = h;
   }
 
   // The triangle's share of dvolume and darea, from its vertices' dp/diso.
