@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -164,20 +163,16 @@ void chunk_bits(const float* row, int chunks, float threshold, std::uint64_t* ou
 // The words beyond stay 0 (SliceMask::resize()).
 SliceMask::Span assemble_row(std::uint64_t* words, int chunks, std::uint64_t tail, bool none_in) {
   std::uint64_t carry = 0;  // the previous chunk's last bit: this word's bit 0
-  std::uint64_t nonzero = 0;  // bit w: word w holds in-bits (rows of up to 64 words)
   int first = chunks + 1, end = 0;
   for (int w = 0; w <= chunks; ++w) {
     const std::uint64_t m = none_in ? 0 : w < chunks ? words[w] : tail;
     const std::uint64_t word = (m << 1) | carry;
     carry = m >> 63;  // the tail has fewer than 64 bits: nothing carries out of it
     words[w] = word;
-    if (w < 64) {
-      nonzero |= std::uint64_t(word != 0) << w;
-    } else if (word) {
+    if (word) {  // a branch, not a chain of shifts: most words of most rows are 0
       first = std::min(first, w), end = w + 1;
     }
   }
-  if (nonzero) first = std::countr_zero(nonzero), end = std::max(end, 64 - std::countl_zero(nonzero));
   return first < end ? SliceMask::Span{first, end} : SliceMask::Span{};
 }
 
