@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
   out["area_um2"] = area;
   out["objects"] = main_runs.result.objects.size();
   out["result_iso"] = main_runs.result.iso;
-  if (paired_threads > 0 || spill) {
+  if (pairing) {
     const auto [paired_volume, paired_area] = totals(paired_runs.result);
     out["paired_threads"] = paired.threads;
     out["paired_spill"] = spill;
