@@ -40,6 +40,23 @@ struct SliceLabels {
   // The run of row y holding padded pixel x.
   int run_at(int x, int y) const;
   int label_at(int x, int y) const { return runs[run_at(x, y)].label; }
+  // label_at() for lookups that move little between calls (the polygoniser's,
+  // in raster order: x grows along a row, stepping back a pixel at most):
+  // each row walks its runs from the last one found instead of searching.
+  class Cursor {
+   public:
+    explicit Cursor(const SliceLabels& labels) : labels_(&labels) {}
+    int label_at(int x, int y) {
+      if (y != y_) y_ = y, run_ = labels_->row_begin[y];
+      while (x < labels_->runs[run_].begin) --run_;
+      while (x >= labels_->run_end(run_, y)) ++run_;
+      return labels_->runs[run_].label;
+    }
+
+   private:
+    const SliceLabels* labels_;
+    int y_ = -1, run_ = 0;
+  };
   std::size_t storage_bytes() const {
     return row_begin.capacity() * sizeof(std::int32_t) + runs.capacity() * sizeof(Run) +
            is_in.capacity() + voxels.capacity() * sizeof(std::uint64_t) + edge.capacity();

@@ -1309,20 +1309,9 @@ struct StreamingMeasurer::Impl {
     in.ambiguity = settings.ambiguity;
     in.level_derivative = object_levels;
 
-    // The cubes come in raster order, so each corner row's lookups walk its
-    // runs from the last one found (x grows along a cube row, stepping back at
-    // most one pixel between a cube's corners) instead of searching the row.
-    struct RunCursor {
-      const mc::SliceLabels* labels;
-      int y = -1, run = 0;
-      int label_at(int x, int row) {
-        if (row != y) y = row, run = labels->row_begin[row];
-        while (x < labels->runs[run].begin) --run;
-        while (x >= labels->run_end(run, y)) ++run;
-        return labels->runs[run].label;
-      }
-    };
-    std::array<RunCursor, 4> cursors{RunCursor{&ll}, RunCursor{&ll}, RunCursor{&ul}, RunCursor{&ul}};  // slice, dy
+    // The cubes come in raster order: one cursor per corner row (slice, dy).
+    std::array<mc::SliceLabels::Cursor, 4> cursors{mc::SliceLabels::Cursor(ll), mc::SliceLabels::Cursor(ll),
+                                                   mc::SliceLabels::Cursor(ul), mc::SliceLabels::Cursor(ul)};
     auto label_at = [&](int cx, int cy, int corner) {
       const int* o = mc::kCornerOffset[corner];
       const int label = cursors[std::size_t(2 * o[2] + o[1])].label_at(cx + o[0], cy + o[1]);

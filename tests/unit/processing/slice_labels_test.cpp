@@ -136,5 +136,30 @@ TEST(SliceLabels, RunLabelsEqualPixelLabelsOnRandomSlices) {
   }
 }
 
+// A cursor answers as label_at() does, in the polygoniser's order (x growing
+// along a row with a step back at most, rows in any order) and out of it.
+TEST(SliceLabels, ACursorGivesLabelAtsAnswers) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int w = 1 + int(rng() % 150), h = 1 + int(rng() % 9);
+    std::vector<float> v(std::size_t(w) * h);
+    for (float& x : v) x = rng() % 2 ? 150.f : 50.f;
+    Labelled l(v, w, h, AmbiguityMode::Asymptotic);
+    const int pw = w + 2, ph = h + 2;
+    mc::SliceLabels::Cursor cursor(l.labels);
+    for (int y = 0; y < ph; ++y) {
+      for (int x = 0; x + 1 < pw; ++x) {
+        for (int dx : {1, 0}) {  // a cube's +x corner, then its -x one
+          ASSERT_EQ(cursor.label_at(x + dx, y), l.labels.label_at(x + dx, y)) << "trial " << trial;
+        }
+      }
+    }
+    for (int i = 0; i < 200; ++i) {  // random lookups
+      const int x = int(rng() % unsigned(pw)), y = int(rng() % unsigned(ph));
+      ASSERT_EQ(cursor.label_at(x, y), l.labels.label_at(x, y)) << "trial " << trial;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pinhole::processing
