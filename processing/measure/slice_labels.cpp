@@ -78,10 +78,16 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
   }
   out.row_begin.push_back(std::int32_t(out.runs.size()));
 
+  // Every row's first run holds the ring's column 0, so all of them are the
+  // outer background, row 0's run: joined from the start, which lets the
+  // loops below pass over the rows that are nothing else (most of them).
   auto& parent = t_parent;
   parent.resize(out.runs.size());
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = std::int32_t(i);
+  for (int y = 1; y < ph; ++y) parent[std::size_t(out.row_begin[y])] = 0;
+  auto all_out = [&](int y) { return out.row_begin[y + 1] - out.row_begin[y] == 1; };
   for (int y = 1; y < ph; ++y) {
+    if (all_out(y - 1) && all_out(y)) continue;  // no in-pixel, no 2x2 block: nothing to join
     // 4-neighbours across rows: overlapping runs of one class (runs alternate
     // from out, so a run's class is the parity of its index within the row).
     const int a0 = out.row_begin[y - 1], a1 = out.row_begin[y];
@@ -124,6 +130,10 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
   auto& root_label = t_root_label;
   root_label.assign(out.runs.size(), -1);
   for (int y = 0; y < ph; ++y) {
+    if (y > 0 && all_out(y)) {  // the outer background, label 0 since row 0 (already at the border)
+      out.runs[std::size_t(out.row_begin[y])].label = 0;
+      continue;
+    }
     for (int i = out.row_begin[y]; i < out.row_begin[y + 1]; ++i) {
       const int r = find(parent, i);
       const bool in = (i - out.row_begin[y]) & 1;

@@ -70,11 +70,17 @@ TEST(SliceLabels, CountsVoxelsAndFlagsTheBorderInRasterOrder) {
 // wider than a mask word (so runs and checkerboards straddle words).
 TEST(SliceLabels, RunLabelsEqualPixelLabelsOnRandomSlices) {
   std::mt19937 rng(7);
-  for (int trial = 0; trial < 60; ++trial) {
-    const int w = 1 + int(rng() % 150), h = 1 + int(rng() % 9);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = 1 + int(rng() % 150), h = 1 + int(rng() % 12);
     std::vector<float> v(std::size_t(w) * h);
     const int density = int(rng() % 100);
     for (float& x : v) x = int(rng() % 100) < density ? 100.f + float(rng() % 150) : float(rng() % 100);
+    // Rows with no in-pixel, alone and in runs (labelling passes over them).
+    if (trial % 2) {
+      for (int y = 0; y < h; ++y) {
+        if (rng() % 3 == 0) std::fill_n(v.begin() + std::ptrdiff_t(y) * w, w, 50.f);
+      }
+    }
     const AmbiguityMode mode = trial % 3 == 0   ? AmbiguityMode::LargerVolume
                                : trial % 3 == 1 ? AmbiguityMode::SmallerVolume
                                                 : AmbiguityMode::Asymptotic;
@@ -141,7 +147,7 @@ TEST(SliceLabels, RunLabelsEqualPixelLabelsOnRandomSlices) {
 TEST(SliceLabels, ACursorGivesLabelAtsAnswers) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 20; ++trial) {
-    const int w = 1 + int(rng() % 150), h = 1 + int(rng() % 9);
+    const int w = 1 + int(rng() % 150), h = 1 + int(rng() % 12);
     std::vector<float> v(std::size_t(w) * h);
     for (float& x : v) x = rng() % 2 ? 150.f : 50.f;
     Labelled l(v, w, h, AmbiguityMode::Asymptotic);
