@@ -69,7 +69,7 @@ struct PatchSums {
   // triangle of every slab.
   template <bool NormalSpread>
   void add_triangle(const Vec3& pa, const Vec3& pb, const Vec3& pc) {
-    constexpr double kSixth = 1.0 / 6.0, kTwentyFourth = 1.0 / 24.0;
+    constexpr double kSixth = 1.0 / 6.0, kFortyEighth = 1.0 / 48.0;
     const double a[3] = {pa.x - origin.x, pa.y - origin.y, pa.z - origin.z};
     const double b[3] = {pb.x - origin.x, pb.y - origin.y, pb.z - origin.z};
     const double c[3] = {pc.x - origin.x, pc.y - origin.y, pc.z - origin.z};
@@ -85,14 +85,14 @@ struct PatchSums {
         for (int i = 0; i < 3; ++i) nn[i] += n[i] * n[i] * half_over_len;  // A n_i^2
       }
     }
-    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
-               a[2] * (b[0] * c[1] - b[1] * c[0])) *
-              kSixth;
+    // det(a, b, c) = a . n, as n = a x b + b x c + c x a.
+    volume += (a[0] * n[0] + a[1] * n[1] + a[2] * n[2]) * kSixth;
     for (int i = 0; i < 3; ++i) {
+      // a^2 + b^2 + c^2 + ab + bc + ca = ((a + b + c)^2 + a^2 + b^2 + c^2) / 2
+      const double t = a[i] + b[i] + c[i];
       s[i] += n[i];
-      r[i] += n[i] * (a[i] + b[i] + c[i]) * kSixth;
-      q[i] += n[i] * kTwentyFourth *
-              (a[i] * a[i] + b[i] * b[i] + c[i] * c[i] + a[i] * b[i] + b[i] * c[i] + c[i] * a[i]);
+      r[i] += n[i] * t * kSixth;
+      q[i] += n[i] * kFortyEighth * (t * t + a[i] * a[i] + b[i] * b[i] + c[i] * c[i]);
     }
     ++triangles;
   }
