@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -23,8 +24,9 @@ namespace {
 // samples into one word of in-bits (bit i: sample i >= the threshold), then
 // the words are shifted into the padded row (pixel x is bit x + 1). Every
 // word is written, so nothing is cleared first. Classification is the
-// largest per-slice cost of the measurer, so the 8-bit kernel has an AVX2
-// version besides the SSE2 baseline, chosen once at run time.
+// largest per-slice cost of the measurer, so 8-bit slices have an AVX2
+// kernel besides the SSE2 baseline, chosen once at run time, which does both
+// steps for a whole slice in one pass.
 
 // The running min and max of 8-bit samples, lane by lane (32 lanes: the
 // widest kernel's), reduced once per slice.
@@ -80,29 +82,63 @@ void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t thresh
 }
 
 #if defined(PINHOLE_AVX2_KERNEL)
+// A whole 8-bit slice in one pass: each row's chunks classified, shifted
+// into the padded row (pixel x is bit x + 1) and its span found as each word
+// is made, with no second pass over the words (assemble_row()'s work, done
+// while the next chunk's load is in flight: this kernel is bound by memory).
+// Returns whether any pixel is in. none_in: every word 0, the range still read.
 template <bool Range>
-__attribute__((target("avx2"))) void chunk_bits_u8_avx2(const std::uint8_t* row, int chunks, std::uint8_t threshold,
-                                                       std::uint64_t* out, ByteRange& r) {
+__attribute__((target("avx2"))) bool classify_u8_avx2(const std::uint8_t* pixels, int width, int height,
+                                                      std::uint8_t threshold, bool none_in, std::uint64_t* bits,
+                                                      int words_per_row, SliceMask::Span* spans, ByteRange& r) {
+  const int chunks = width / 64, tail_begin = 64 * chunks;
+  const std::uint64_t keep = none_in ? 0 : ~std::uint64_t(0);
   const __m256i t = _mm256_set1_epi8(char(threshold));
   __m256i mn = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mn.data()));
   __m256i mx = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mx.data()));
-  for (int c = 0; c < chunks; ++c) {
-    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c));
-    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c + 32));
-    const std::uint32_t ma = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(a, t), a)));
-    const std::uint32_t mb = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(b, t), b)));
-    out[c] = std::uint64_t(ma) | (std::uint64_t(mb) << 32);
-    if constexpr (Range) {
-      mn = _mm256_min_epu8(mn, _mm256_min_epu8(a, b));
-      mx = _mm256_max_epu8(mx, _mm256_max_epu8(a, b));
+  bool any = false;
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* row = pixels + std::size_t(y) * std::size_t(width);
+    std::uint64_t* words = bits + std::size_t(y + 1) * std::size_t(words_per_row);
+    std::uint64_t carry = 0;  // the previous chunk's last bit: this word's bit 0
+    int first = chunks + 1, end = 0;
+    for (int c = 0; c < chunks; ++c) {
+      const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c));
+      const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c + 32));
+      // max(v, t) == v  <=>  v >= t, unsigned.
+      const std::uint32_t ma = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(a, t), a)));
+      const std::uint32_t mb = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(b, t), b)));
+      const std::uint64_t m = (std::uint64_t(ma) | (std::uint64_t(mb) << 32)) & keep;
+      if constexpr (Range) {
+        mn = _mm256_min_epu8(mn, _mm256_min_epu8(a, b));
+        mx = _mm256_max_epu8(mx, _mm256_max_epu8(a, b));
+      }
+      const std::uint64_t word = (m << 1) | carry;
+      carry = m >> 63;
+      words[c] = word;
+      if (word) first = std::min(first, c), end = c + 1;  // a branch: most words of most rows are 0
     }
+    std::uint64_t tail = 0;  // fewer than 64 bits: nothing carries out of it
+    for (int x = tail_begin; x < width; ++x) {
+      tail |= std::uint64_t(row[x] >= threshold) << (x - tail_begin);
+      if constexpr (Range) r.add(row[x]);
+    }
+    const std::uint64_t word = ((tail & keep) << 1) | carry;
+    words[chunks] = word;
+    if (word) first = std::min(first, chunks), end = chunks + 1;
+    spans[y + 1] = first < end ? SliceMask::Span{first, end} : SliceMask::Span{};
+    any = any || first < end;
   }
   _mm256_store_si256(reinterpret_cast<__m256i*>(r.mn.data()), mn);
   _mm256_store_si256(reinterpret_cast<__m256i*>(r.mx.data()), mx);
+  return any;
 }
 
+// PINHOLE_NO_AVX2=1 in the environment keeps the SSE2 baseline (so its
+// tests run on a machine with AVX2 too).
 bool cpu_has_avx2() {
   static const bool has = [] {
+    if (const char* off = std::getenv("PINHOLE_NO_AVX2"); off && *off && std::strcmp(off, "0") != 0) return false;
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") != 0;
   }();
@@ -110,13 +146,6 @@ bool cpu_has_avx2() {
 }
 #endif
 
-template <bool Range>
-void chunk_bits(const std::uint8_t* row, int chunks, std::uint8_t threshold, std::uint64_t* out, ByteRange& r) {
-#if defined(PINHOLE_AVX2_KERNEL)
-  if (cpu_has_avx2()) return chunk_bits_u8_avx2<Range>(row, chunks, threshold, out, r);
-#endif
-  chunk_bits_u8_sse2<Range>(row, chunks, threshold, out, r);
-}
 
 void chunk_bits(const std::uint16_t* row, int chunks, std::uint16_t threshold, std::uint64_t* out) {
   for (int c = 0; c < chunks; ++c) {
@@ -219,6 +248,16 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
   const float fthreshold = float_threshold(iso);
   const int chunks = s.width / 64, tail_begin = 64 * chunks;
   ByteRange bytes;
+#if defined(PINHOLE_AVX2_KERNEL)
+  if (s.type == SliceSamples::Type::U8 && cpu_has_avx2()) {
+    const auto* pixels = static_cast<const std::uint8_t*>(s.data);
+    const auto t = std::uint8_t(std::min(threshold, 255L));
+    any_ = range ? classify_u8_avx2<true>(pixels, s.width, s.height, t, none_in, bits_.data(), words_, spans_.data(), bytes)
+                 : classify_u8_avx2<false>(pixels, s.width, s.height, t, none_in, bits_.data(), words_, spans_.data(), bytes);
+    if (range) *range = bytes.result();
+    return;
+  }
+#endif
   std::pair<unsigned, unsigned> wide{~0u, 0};  // 16-bit samples
   for (int y = 0; y < s.height; ++y) {
     std::uint64_t* words = bits_.data() + std::size_t(y + 1) * words_;
@@ -232,10 +271,10 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
         const auto* row = static_cast<const std::uint8_t*>(s.data) + offset;
         const auto t = std::uint8_t(std::min(threshold, 255L));
         if (range) {
-          chunk_bits<true>(row, chunks, t, words, bytes);
+          chunk_bits_u8_sse2<true>(row, chunks, t, words, bytes);
           for (int x = tail_begin; x < s.width; ++x) bytes.add(row[x]);
         } else {
-          chunk_bits<false>(row, chunks, t, words, bytes);
+          chunk_bits_u8_sse2<false>(row, chunks, t, words, bytes);
         }
         tail_bits(row, t);
         break;

@@ -18,5 +18,11 @@ foreach(component case_table slab_polygonizer slice_labels streaming_measurer es
     LABELS unit processing)
 endforeach()
 
+# The 8-bit classification's SSE2 baseline, on a machine whose AVX2 kernel
+# the tests above use (PINHOLE_NO_AVX2: processing/measure/slice_mask.cpp).
+add_test(NAME SliceMask.Sse2BaselineWithoutAvx2 COMMAND processing_slice_mask_test)
+set_tests_properties(SliceMask.Sse2BaselineWithoutAvx2 PROPERTIES ENVIRONMENT PINHOLE_NO_AVX2=1
+                     LABELS "unit;processing")
+
 # Worst-case sweeps over seeded phantoms (labels accuracy, slow): accuracy/.
 add_subdirectory(accuracy)

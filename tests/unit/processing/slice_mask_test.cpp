@@ -14,7 +14,8 @@ namespace {
 // the ring is out, the spare bits beyond the row are clear, and the range
 // asked for is the samples' smallest and largest: for each
 // sample type, widths around the 16-pixel SIMD blocks and the 64-bit words,
-// and levels below, inside and above the type's range.
+// and levels below, inside and above the type's range; each row's span is
+// its words with in-bits, also in a mask reused from another level.
 template <class T>
 void check_classification(mc::SliceSamples::Type type, double max_value, std::mt19937& rng) {
   for (int trial = 0; trial < 80; ++trial) {
@@ -52,6 +53,31 @@ void check_classification(mc::SliceSamples::Type type, double max_value, std::mt
       }
     }
     EXPECT_EQ(mask.any(), any);
+    // Each row's span is exactly its words with in-bits.
+    for (int y = 0; y < h + 2; ++y) {
+      int first = 0, end = 0;
+      for (int k = 0; k < mask.words_per_row(); ++k) {
+        if (mask.row(y)[k]) first = end == 0 ? k : first, end = k + 1;
+      }
+      const mc::SliceMask::Span span = mask.span(y);
+      EXPECT_EQ(span.empty(), end == 0) << "width " << w << " row " << y;
+      if (end) {
+        EXPECT_TRUE(span.first == first && span.end == end) << "width " << w << " row " << y;
+      }
+    }
+    // A mask of the same shape, classified before at another level, is
+    // rewritten to the same bits and spans (classify() clears nothing first).
+    mc::SliceMask reused;
+    reused.classify(s, levels[(trial + 4) % 9]);
+    reused.classify(s, iso);
+    EXPECT_EQ(reused.any(), mask.any());
+    for (int y = 0; y < h + 2; ++y) {
+      for (int k = 0; k < mask.words_per_row(); ++k) ASSERT_EQ(reused.row(y)[k], mask.row(y)[k]);
+      EXPECT_EQ(reused.span(y).empty(), mask.span(y).empty());
+      if (!mask.span(y).empty()) {
+        EXPECT_TRUE(reused.span(y).first == mask.span(y).first && reused.span(y).end == mask.span(y).end);
+      }
+    }
   }
 }
 
