@@ -1,6 +1,23 @@
+# The marching-cubes case table's rules (measure/case_table.cpp), and its
+# data made from them by a generator run at build time, so that nothing is
+# built at start-up (it was 0.8 ms of a measurer's first call).
+add_library(pinhole_case_rules OBJECT measure/case_table.cpp)
+target_include_directories(pinhole_case_rules PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(pinhole_case_rules PRIVATE -ffp-contract=off)  # as the library's (below)
+add_executable(pinhole_case_table_generator measure/case_table_generator.cpp $<TARGET_OBJECTS:pinhole_case_rules>)
+target_include_directories(pinhole_case_table_generator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set(PINHOLE_CASE_TABLE_DATA ${CMAKE_CURRENT_BINARY_DIR}/generated/case_table_data.cpp)
+add_custom_command(OUTPUT ${PINHOLE_CASE_TABLE_DATA}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND pinhole_case_table_generator ${PINHOLE_CASE_TABLE_DATA}
+  DEPENDS pinhole_case_table_generator
+  COMMENT "Generating the marching-cubes case table"
+  VERBATIM)
+
 # pinhole_processing: slices in, measurements out. Depends on nothing of ours.
 add_library(pinhole_processing
-  measure/case_table.cpp
+  $<TARGET_OBJECTS:pinhole_case_rules>
+  ${PINHOLE_CASE_TABLE_DATA}
   measure/iso_series.cpp
   measure/measure_settings.cpp
   measure/object_measurement.cpp

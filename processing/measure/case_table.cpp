@@ -33,7 +33,7 @@
 // cube alone, so it cannot collide with a neighbour).
 //
 // No table is pasted: the 256 x 2^(ambiguous faces) entries are all built by
-// these rules at start-up.
+// these rules, when the library is built (case_table_generator.cpp).
 
 #include "measure/case_table.hpp"
 
@@ -260,20 +260,6 @@ CaseEntry build_case(int cube_case, int join_mask) {
   entry.loop_begin[entry.loop_count] = std::uint8_t(edge_count);
   entry.loop_triangle_begin[entry.loop_count] = entry.triangle_count;
   return entry;
-}
-
-CaseTable::CaseTable() : entries_(256 * 64) {
-  for (int c = 0; c < 256; ++c) {
-    ambiguous_[c] = ambiguous_faces(c);
-    for (int m = 0; m < 64; ++m) {
-      if ((m & ~ambiguous_[c]) == 0) entries_[(c << 6) | m] = build_case(c, m);
-    }
-  }
-}
-
-const CaseTable& CaseTable::instance() {
-  static const CaseTable table;
-  return table;
 }
 
 }  // namespace pinhole::processing::mc

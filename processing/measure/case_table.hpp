@@ -1,8 +1,8 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
-#include <vector>
 
 namespace pinhole::processing::mc {
 
@@ -25,6 +25,8 @@ struct CaseEntry {
   std::array<std::array<std::uint8_t, 3>, kMaxTriangles> triangles{};  // edge ids
   std::uint16_t edge_mask = 0;  // edges that carry a vertex
   std::uint8_t loop_has_center = 0;  // bit l: loop l is fanned around its centroid
+
+  bool operator==(const CaseEntry&) const = default;
 };
 
 // Faces of `cube_case` with two diagonal in-corners and two diagonal out-corners,
@@ -36,22 +38,48 @@ std::uint8_t ambiguous_faces(int cube_case);
 // bits of faces that are not ambiguous are ignored.
 CaseEntry build_case(int cube_case, int join_mask);
 
-// All 256 configurations x all decisions on their ambiguous faces, generated
-// once at start-up.
+// The table's data, made from build_case() when the library is built
+// (case_table_generator.cpp writes it): in the read-only data of the binary,
+// nothing to build at start-up, and dense, so that the entries a stack uses
+// share a few pages. Case c's entries are kCaseEntries[kCaseFirstEntry[c] +
+// r], r < 2^(ambiguous faces), r the rank of the join mask among the subsets
+// of kAmbiguousFaces[c] (the mask's bits packed in face order).
+namespace generated {
+extern const CaseEntry kCaseEntries[];
+extern const std::uint16_t kCaseFirstEntry[257];
+extern const std::uint8_t kAmbiguousFaces[256];
+}  // namespace generated
+
+// The packed rank of `mask` (a subset of `faces`) among faces' subsets.
+inline int join_mask_rank(unsigned mask, unsigned faces) {
+  int rank = 0;
+  for (int bit = 0; faces; faces &= faces - 1, ++bit) rank |= int((mask & faces & (0u - faces)) != 0) << bit;
+  return rank;
+}
+// The inverse: the subset of faces whose rank is `rank`.
+inline unsigned join_mask_of_rank(int rank, unsigned faces) {
+  unsigned mask = 0;
+  for (int bit = 0; faces; faces &= faces - 1, ++bit) {
+    if ((rank >> bit) & 1) mask |= faces & (0u - faces);
+  }
+  return mask;
+}
+
+// All 256 configurations x all decisions on their ambiguous faces.
 class CaseTable {
  public:
-  static const CaseTable& instance();
-  const CaseEntry& entry(int cube_case, int join_mask) const {
-    return entries_[(cube_case << 6) | (join_mask & ambiguous_[cube_case])];
+  static const CaseTable& instance() {
+    static constexpr CaseTable table;  // (its data: generated::)
+    return table;
   }
-  std::uint8_t ambiguous(int cube_case) const { return ambiguous_[cube_case]; }
-  // Dense index of an entry (case << 6 | join mask), e.g. for coverage counts.
-  std::size_t index_of(const CaseEntry& e) const { return std::size_t(&e - entries_.data()); }
-
- private:
-  CaseTable();
-  std::vector<CaseEntry> entries_;
-  std::array<std::uint8_t, 256> ambiguous_{};
+  const CaseEntry& entry(int cube_case, int join_mask) const {
+    const unsigned faces = generated::kAmbiguousFaces[cube_case];
+    return generated::kCaseEntries[generated::kCaseFirstEntry[cube_case] + join_mask_rank(unsigned(join_mask), faces)];
+  }
+  std::uint8_t ambiguous(int cube_case) const { return generated::kAmbiguousFaces[cube_case]; }
+  // Dense index of an entry, e.g. for coverage counts.
+  std::size_t index_of(const CaseEntry& e) const { return std::size_t(&e - generated::kCaseEntries); }
+  std::size_t size() const { return generated::kCaseFirstEntry[256]; }
 };
 
 }  // namespace pinhole::processing::mc

@@ -1,12 +1,13 @@
-// The generated case table: structure of every entry, crack-freedom and
-// orientation across every face, closure of every case in every mode, and the
-// 1998 report's worked example.
+// The generated case table: the rules' own entries, the structure of every
+// entry, crack-freedom and orientation across every face, closure of every
+// case in every mode, and the 1998 report's worked example.
 
 #include "measure/case_table.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <iostream>
 #include <random>
 #include <set>
@@ -81,6 +82,41 @@ int mirror_edge(int e, int axis) {
     }
   }
   return -1;
+}
+
+// The table built into the library is the rules' own: every entry equals
+// build_case() for its case and decisions, each in its own slot, and every
+// slot is some entry's.
+TEST(CaseTable, TheGeneratedDataIsBuildCasesForEveryEntry) {
+  const CaseTable& table = CaseTable::instance();
+  std::set<std::size_t> slots;
+  for (int c = 0; c < 256; ++c) {
+    ASSERT_EQ(table.ambiguous(c), mc::ambiguous_faces(c)) << "case " << c;
+    for (int m = 0; m < 64; ++m) {
+      const CaseEntry& e = table.entry(c, m);
+      // Decisions on faces that are not ambiguous are ignored.
+      ASSERT_EQ(&e, &table.entry(c, m & table.ambiguous(c))) << "case " << c << " mask " << m;
+      if (m & ~table.ambiguous(c)) continue;
+      ASSERT_TRUE(e == mc::build_case(c, m)) << "case " << c << " mask " << m;
+      ASSERT_TRUE(slots.insert(table.index_of(e)).second) << "case " << c << " mask " << m;
+    }
+  }
+  EXPECT_EQ(slots.size(), table.size());
+  EXPECT_EQ(*slots.rbegin() + 1, table.size());
+}
+
+TEST(CaseTable, AJoinMasksRankIsTheInverseOfTheMaskOfThatRank) {
+  for (unsigned faces = 0; faces < 64; ++faces) {
+    std::set<int> ranks;
+    for (unsigned m = 0; m < 64; ++m) {
+      if (m & ~faces) continue;
+      const int rank = mc::join_mask_rank(m, faces);
+      EXPECT_LT(rank, 1 << std::popcount(faces));
+      EXPECT_EQ(mc::join_mask_of_rank(rank, faces), m);
+      ranks.insert(rank);
+    }
+    EXPECT_EQ(int(ranks.size()), 1 << std::popcount(faces));
+  }
 }
 
 TEST(CaseTable, EveryEntryIsClosedLoopsOverTheCrossedEdges) {
