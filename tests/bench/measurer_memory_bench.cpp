@@ -47,9 +47,10 @@ void run(benchmark::State& state, const std::string& stack_name, Prefilter prefi
   const std::vector<int> order = dual_pass ? pinhole::bench::dual_pass_order(stack.grid.depth) : std::vector<int>{};
   double peak_mb = 0;
   double allocations = 0;
-  // What a process builds once for every measurer (the buffer reserves, the
-  // worker pool; the case tables were, 1.15 MB, before they became the
-  // library's data) is not any one measurer's: built before the first baseline.
+  // What a process keeps for every measurer (the labeller's thread-local
+  // scratch, the parallel mode's buffer reserves; the case tables, 1.15 MB,
+  // until they became the library's data) is not any one measurer's: built
+  // before the first baseline.
   static const bool process_state_built = [&] {
     pinhole::bench::measure(stack, settings, {}, intake);
     return true;
