@@ -108,7 +108,10 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
   const int ph = in.lower_in->padded_height(), words = in.lower_in->words_per_row();
   std::array<Vec3, 13> vertex, dvertex;
   constexpr bool derivative = Derivative;
-  for (int cy = 0; cy + 1 < ph; ++cy) {
+  // Cube row cy has corners in mask rows cy and cy + 1: only those next to
+  // a row with in-pixels can hold a cut cube.
+  const SliceMask::Span band = in.lower_in->rows_in().cover(in.upper_in->rows_in());
+  for (int cy = std::max(band.first - 1, 0); cy < std::min(band.end, ph - 1); ++cy) {
     const std::uint64_t* l0 = in.lower_in->row(cy);
     const std::uint64_t* l1 = in.lower_in->row(cy + 1);
     const std::uint64_t* u0 = in.upper_in->row(cy);

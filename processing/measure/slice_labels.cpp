@@ -61,8 +61,14 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
   out.edge.clear();
   out.count = 0;
 
-  // Runs, row by row: alternate out / in starting out (the ring).
-  for (int y = 0; y < ph; ++y) {
+  // Runs, row by row: alternate out / in starting out (the ring). The rows
+  // outside rows_in() are one out-run each, made at once.
+  const SliceMask::Span band = mask.rows_in();
+  const int y0 = band.empty() ? ph : band.first, y1 = band.empty() ? ph : band.end;
+  out.runs.assign(std::size_t(y0), SliceLabels::Run{0, 0});
+  out.row_begin.resize(std::size_t(y0));
+  for (int y = 0; y < y0; ++y) out.row_begin[std::size_t(y)] = y;
+  for (int y = y0; y < y1; ++y) {
     out.row_begin.push_back(std::int32_t(out.runs.size()));
     const std::uint64_t* bits = mask.row(y);
     const SliceMask::Span span = mask.span(y);
@@ -76,6 +82,10 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
       in = !in;
     }
   }
+  for (int y = y1; y < ph; ++y) {
+    out.row_begin.push_back(std::int32_t(out.runs.size()));
+    out.runs.push_back({0, 0});
+  }
   out.row_begin.push_back(std::int32_t(out.runs.size()));
 
   // Every row's first run holds the ring's column 0, so all of them are the
@@ -86,7 +96,8 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = std::int32_t(i);
   for (int y = 1; y < ph; ++y) parent[std::size_t(out.row_begin[y])] = 0;
   auto all_out = [&](int y) { return out.row_begin[y + 1] - out.row_begin[y] == 1; };
-  for (int y = 1; y < ph; ++y) {
+  // Row pairs with an in-pixel: (y - 1, y) for y in [y0, y1].
+  for (int y = std::max(y0, 1); y <= std::min(y1, ph - 1); ++y) {
     if (all_out(y - 1) && all_out(y)) continue;  // no in-pixel, no 2x2 block: nothing to join
     // 4-neighbours across rows: overlapping runs of one class (runs alternate
     // from out, so a run's class is the parity of its index within the row).
@@ -129,11 +140,13 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
 
   auto& root_label = t_root_label;
   root_label.assign(out.runs.size(), -1);
-  for (int y = 0; y < ph; ++y) {
-    if (y > 0 && all_out(y)) {  // the outer background, label 0 since row 0 (already at the border)
-      out.runs[std::size_t(out.row_begin[y])].label = 0;
-      continue;
-    }
+  // Label 0: the outer background, first in raster order (row 0 is the ring).
+  root_label[0] = out.count++;
+  out.is_in.push_back(0);
+  out.voxels.push_back(0);
+  out.edge.push_back(1);
+  for (int y = y0; y < y1; ++y) {
+    if (all_out(y)) continue;  // label 0, as made
     for (int i = out.row_begin[y]; i < out.row_begin[y + 1]; ++i) {
       const int r = find(parent, i);
       const bool in = (i - out.row_begin[y]) & 1;

@@ -86,9 +86,9 @@ void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t thresh
 // into the padded row (pixel x is bit x + 1) and its span found as each word
 // is made, with no second pass over the words (assemble_row()'s work, done
 // while the next chunk's load is in flight: this kernel is bound by memory).
-// Returns whether any pixel is in. none_in: every word 0, the range still read.
+// Returns the padded rows holding in-pixels. none_in: every word 0, the range still read.
 template <bool Range>
-__attribute__((target("avx2"))) bool classify_u8_avx2(const std::uint8_t* pixels, int width, int height,
+__attribute__((target("avx2"))) SliceMask::Span classify_u8_avx2(const std::uint8_t* pixels, int width, int height,
                                                       std::uint8_t threshold, bool none_in, std::uint64_t* bits,
                                                       int words_per_row, SliceMask::Span* spans, ByteRange& r) {
   const int chunks = width / 64, tail_begin = 64 * chunks;
@@ -96,7 +96,7 @@ __attribute__((target("avx2"))) bool classify_u8_avx2(const std::uint8_t* pixels
   const __m256i t = _mm256_set1_epi8(char(threshold));
   __m256i mn = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mn.data()));
   __m256i mx = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mx.data()));
-  bool any = false;
+  SliceMask::Span rows;
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* row = pixels + std::size_t(y) * std::size_t(width);
     std::uint64_t* words = bits + std::size_t(y + 1) * std::size_t(words_per_row);
@@ -127,11 +127,11 @@ __attribute__((target("avx2"))) bool classify_u8_avx2(const std::uint8_t* pixels
     words[chunks] = word;
     if (word) first = std::min(first, chunks), end = chunks + 1;
     spans[y + 1] = first < end ? SliceMask::Span{first, end} : SliceMask::Span{};
-    any = any || first < end;
+    if (first < end) rows = rows.cover({y + 1, y + 2});
   }
   _mm256_store_si256(reinterpret_cast<__m256i*>(r.mn.data()), mn);
   _mm256_store_si256(reinterpret_cast<__m256i*>(r.mx.data()), mx);
-  return any;
+  return rows;
 }
 
 // PINHOLE_NO_AVX2=1 in the environment keeps the SSE2 baseline (so its
@@ -219,7 +219,7 @@ float float_threshold(double iso) {
 }  // namespace
 
 void SliceMask::resize(int padded_width, int padded_height) {
-  any_ = false;
+  rows_ = {};
   if (padded_width == pw_ && padded_height == ph_) return;
   // A new shape: everything 0. The same shape again: the storage as it is,
   // since classify() rewrites every word and span that can be non-zero (the
@@ -252,7 +252,7 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
   if (s.type == SliceSamples::Type::U8 && cpu_has_avx2()) {
     const auto* pixels = static_cast<const std::uint8_t*>(s.data);
     const auto t = std::uint8_t(std::min(threshold, 255L));
-    any_ = range ? classify_u8_avx2<true>(pixels, s.width, s.height, t, none_in, bits_.data(), words_, spans_.data(), bytes)
+    rows_ = range ? classify_u8_avx2<true>(pixels, s.width, s.height, t, none_in, bits_.data(), words_, spans_.data(), bytes)
                  : classify_u8_avx2<false>(pixels, s.width, s.height, t, none_in, bits_.data(), words_, spans_.data(), bytes);
     if (range) *range = bytes.result();
     return;
@@ -298,7 +298,7 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
       }
     }
     spans_[std::size_t(y) + 1] = assemble_row(words, chunks, tail, none_in);
-    any_ = any_ || !spans_[std::size_t(y) + 1].empty();
+    if (!spans_[std::size_t(y) + 1].empty()) rows_ = rows_.cover({y + 1, y + 2});
   }
   if (range) *range = s.type == SliceSamples::Type::U8 ? bytes.result() : wide;
 }

@@ -19,6 +19,7 @@ class SliceMask {
  public:
   // Words [first, end) of a row: the ones that hold its in-bits (first ==
   // end when it has none), so the stages can skip the empty rest of a row.
+  // (Also a range of rows: rows_in().)
   struct Span {
     int first = 0, end = 0;
     bool empty() const { return first >= end; }
@@ -42,7 +43,10 @@ class SliceMask {
   int words_per_row() const { return words_; }
   const std::uint64_t* row(int y) const { return bits_.data() + std::size_t(y) * words_; }
   bool in(int x, int y) const { return (row(y)[x >> 6] >> (x & 63)) & 1; }
-  bool any() const { return any_; }
+  bool any() const { return !rows_.empty(); }
+  // The padded rows [first, end) that hold in-pixels (empty without any):
+  // the stages pass over the rows outside at once.
+  Span rows_in() const { return rows_; }
   Span span(int y) const { return spans_[std::size_t(y)]; }
   std::size_t storage_bytes() const {
     return bits_.capacity() * sizeof(std::uint64_t) + spans_.capacity() * sizeof(Span);
@@ -52,7 +56,7 @@ class SliceMask {
   void resize(int padded_width, int padded_height);
 
   int pw_ = 0, ph_ = 0, words_ = 0;
-  bool any_ = false;
+  Span rows_{};  // rows_in()
   // One spare word per row beyond the padded width (always 0), so that a
   // cube's +x corner bit can be read from the next word without a bounds test.
   std::vector<std::uint64_t> bits_;

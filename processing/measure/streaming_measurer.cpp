@@ -1282,11 +1282,14 @@ struct StreamingMeasurer::Impl {
     };
     // Row by row, the overlapping runs of one class (the runs of both rows
     // alternate from out, so a run's class is its parity within the row).
-    // Two rows that are one run each, the outer background, give row 0's join again.
-    for (int y = 0; y < ph; ++y) {
+    // Rows that are one run each, the outer background, give row 0's join
+    // again: only the rows where either slice has in-pixels are looked at.
+    join(0, 0);  // row 0, the ring
+    const mc::SliceMask::Span band = lower.mask->rows_in().cover(upper.mask->rows_in());
+    for (int y = band.first; y < band.end; ++y) {
       const int a0 = ll.row_begin[y], a1 = ll.row_begin[y + 1];
       const int b0 = ul.row_begin[y], b1 = ul.row_begin[y + 1];
-      if (y > 0 && a1 - a0 == 1 && b1 - b0 == 1) continue;
+      if (a1 - a0 == 1 && b1 - b0 == 1) continue;
       for (int i = a0, j = b0; i < a1 && j < b1;) {
         if (((i - a0) & 1) == ((j - b0) & 1)) join(ll.runs[i].label, ul.runs[j].label);
         const int ei = ll.run_end(i, y), ej = ul.run_end(j, y);

@@ -15,15 +15,21 @@ namespace {
 // asked for is the samples' smallest and largest: for each
 // sample type, widths around the 16-pixel SIMD blocks and the 64-bit words,
 // and levels below, inside and above the type's range; each row's span is
-// its words with in-bits, also in a mask reused from another level.
+// its words with in-bits and rows_in() its rows with any, also in a mask
+// reused from another level.
 template <class T>
 void check_classification(mc::SliceSamples::Type type, double max_value, std::mt19937& rng) {
   for (int trial = 0; trial < 80; ++trial) {
-    const int w = 1 + int(rng() % 200), h = 1 + int(rng() % 5);
+    const int w = 1 + int(rng() % 200), h = 1 + int(rng() % 8);
     std::vector<T> v(std::size_t(w) * h);
     for (T& x : v) x = T(std::floor(std::uniform_real_distribution<double>(0, max_value + 1)(rng)));
     if constexpr (std::is_floating_point_v<T>) {
       for (T& x : v) x += T(std::uniform_real_distribution<double>(0, 1)(rng));
+    }
+    if (trial % 2) {  // rows of 0, at the ends too (rows_in() ends inside the slice)
+      for (int y = 0; y < h; ++y) {
+        if (rng() % 3 == 0) std::fill_n(v.begin() + std::ptrdiff_t(y) * w, w, T(0));
+      }
     }
     const double levels[] = {-3.0, 0.0, 0.5, double(v[0]), double(v[0]) + 1e-9, max_value / 2 + 0.25,
                              max_value, max_value + 1, 1e12};
@@ -53,7 +59,15 @@ void check_classification(mc::SliceSamples::Type type, double max_value, std::mt
       }
     }
     EXPECT_EQ(mask.any(), any);
-    // Each row's span is exactly its words with in-bits.
+    // Each row's span is exactly its words with in-bits, and rows_in() the rows with any.
+    int first_row = 0, end_row = 0;
+    for (int y = 0; y < h + 2; ++y) {
+      if (!mask.span(y).empty()) first_row = end_row == 0 ? y : first_row, end_row = y + 1;
+    }
+    EXPECT_EQ(mask.rows_in().empty(), end_row == 0) << "width " << w;
+    if (end_row) {
+      EXPECT_TRUE(mask.rows_in().first == first_row && mask.rows_in().end == end_row) << "width " << w;
+    }
     for (int y = 0; y < h + 2; ++y) {
       int first = 0, end = 0;
       for (int k = 0; k < mask.words_per_row(); ++k) {
@@ -71,6 +85,10 @@ void check_classification(mc::SliceSamples::Type type, double max_value, std::mt
     reused.classify(s, levels[(trial + 4) % 9]);
     reused.classify(s, iso);
     EXPECT_EQ(reused.any(), mask.any());
+    EXPECT_EQ(reused.rows_in().empty(), mask.rows_in().empty());
+    if (mask.any()) {
+      EXPECT_TRUE(reused.rows_in().first == mask.rows_in().first && reused.rows_in().end == mask.rows_in().end);
+    }
     for (int y = 0; y < h + 2; ++y) {
       for (int k = 0; k < mask.words_per_row(); ++k) ASSERT_EQ(reused.row(y)[k], mask.row(y)[k]);
       EXPECT_EQ(reused.span(y).empty(), mask.span(y).empty());
