@@ -39,5 +39,9 @@ constexpr int edge_axis(int e) {
   }
   return -1;
 }
+// edge_axis() of each edge, a table for the per-vertex loops.
+inline constexpr int kEdgeAxis[12] = {edge_axis(0), edge_axis(1), edge_axis(2),  edge_axis(3),
+                                      edge_axis(4), edge_axis(5), edge_axis(6),  edge_axis(7),
+                                      edge_axis(8), edge_axis(9), edge_axis(10), edge_axis(11)};
 
 }  // namespace pinhole::processing::mc

@@ -177,15 +177,18 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
         }
         previous_cx = cx;
         previous_edges = entry.edge_mask;
+        // The corners' coordinates, as each edge's would compute them.
+        const double corner_x[2] = {in.x0_um + cx * in.pixel_x_um, in.x0_um + (cx + 1) * in.pixel_x_um};
+        const double corner_y[2] = {in.y0_um + cy * in.pixel_y_um, in.y0_um + (cy + 1) * in.pixel_y_um};
         for (unsigned edges = to_compute; edges; edges &= edges - 1) {
           const int e = std::countr_zero(edges);
           const int lo = kEdgeCorners[e][0], hi = kEdgeCorners[e][1];
           const double t =
               in.vertices == VertexMode::Exact ? (in.iso - v[lo]) / (v[hi] - v[lo]) : 0.5;
-          const int gx = cx + kCornerOffset[lo][0], gy = cy + kCornerOffset[lo][1];
-          Vec3 p{in.x0_um + gx * in.pixel_x_um, in.y0_um + gy * in.pixel_y_um,
-                 kCornerOffset[lo][2] ? in.z_upper_um : in.z_lower_um};
-          const int axis = edge_axis(e);
+          const int* o = kCornerOffset[lo];
+          const int gx = cx + o[0], gy = cy + o[1];
+          Vec3 p{corner_x[o[0]], corner_y[o[1]], o[2] ? in.z_upper_um : in.z_lower_um};
+          const int axis = kEdgeAxis[e];
           switch (axis) {
             case 0:
               p.x = in.x0_um + (gx + t) * in.pixel_x_um;

@@ -1183,7 +1183,7 @@ struct StreamingMeasurer::Impl {
     const std::uint64_t gx = loop.cube_x + mc::kCornerOffset[lo][0];
     const std::uint64_t gy = loop.cube_y + mc::kCornerOffset[lo][1];
     const std::uint64_t k = std::uint64_t(s + 1 + mc::kCornerOffset[lo][2]);
-    return ((k * ph + gy) * pw + gx) * 3 + std::uint64_t(mc::edge_axis(id));
+    return ((k * ph + gy) * pw + gx) * 3 + std::uint64_t(mc::kEdgeAxis[id]);
   }
 
   // Stage C': the three edges of one triangle, for the local curvature.
