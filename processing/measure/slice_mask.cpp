@@ -48,15 +48,28 @@ struct ByteRange {
   }
 };
 
+// How far ahead of its reads a slice's pixels are asked for (bytes, within
+// the slice): the hardware's own prefetch ramps up anew at every slice,
+// between slabs' arithmetic, and fell short of the memory's bandwidth. 16 KB
+// measured fastest on bead-140 (4 KB -5 %, 8 KB -9 %, 16 KB -10 %, 32 KB as
+// 16; docs/performance.md, 24 Dec 2026, session 13).
+constexpr std::ptrdiff_t kPrefetchAhead = 16384;
+// Asks for the bytes kPrefetchAhead beyond p, when still in the slice.
+inline void prefetch_ahead(const void* p, const void* slice_end) {
+  const char* ahead = static_cast<const char*>(p) + kPrefetchAhead;
+  if (ahead < static_cast<const char*>(slice_end)) __builtin_prefetch(ahead, 0, 3);
+}
+
 template <bool Range>
 void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t threshold, std::uint64_t* out,
-                        ByteRange& r) {
+                        ByteRange& r, const void* slice_end) {
 #if defined(__SSE2__)
   const __m128i t = _mm_set1_epi8(char(threshold));
   __m128i mn = _mm_load_si128(reinterpret_cast<const __m128i*>(r.mn.data()));
   __m128i mx = _mm_load_si128(reinterpret_cast<const __m128i*>(r.mx.data()));
   for (int c = 0; c < chunks; ++c) {
     const std::uint8_t* p = row + 64 * c;
+    prefetch_ahead(p, slice_end);
     std::uint64_t m = 0;
     for (int k = 0; k < 4; ++k) {
       const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * k));
@@ -81,6 +94,7 @@ void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t thresh
 #endif
 }
 
+
 #if defined(PINHOLE_AVX2_KERNEL)
 // A whole 8-bit slice in one pass: each row's chunks classified, shifted
 // into the padded row (pixel x is bit x + 1) and its span found as each word
@@ -97,12 +111,14 @@ __attribute__((target("avx2"))) SliceMask::Span classify_u8_avx2(const std::uint
   __m256i mn = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mn.data()));
   __m256i mx = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.mx.data()));
   SliceMask::Span rows;
+  const std::uint8_t* slice_end = pixels + std::size_t(width) * std::size_t(height);
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* row = pixels + std::size_t(y) * std::size_t(width);
     std::uint64_t* words = bits + std::size_t(y + 1) * std::size_t(words_per_row);
     std::uint64_t carry = 0;  // the previous chunk's last bit: this word's bit 0
     int first = chunks + 1, end = 0;
     for (int c = 0; c < chunks; ++c) {
+      prefetch_ahead(row + 64 * c, slice_end);
       const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c));
       const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c + 32));
       // max(v, t) == v  <=>  v >= t, unsigned.
@@ -147,9 +163,12 @@ bool cpu_has_avx2() {
 #endif
 
 
-void chunk_bits(const std::uint16_t* row, int chunks, std::uint16_t threshold, std::uint64_t* out) {
+void chunk_bits(const std::uint16_t* row, int chunks, std::uint16_t threshold, std::uint64_t* out,
+                const void* slice_end) {
   for (int c = 0; c < chunks; ++c) {
     const std::uint16_t* p = row + 64 * c;
+    prefetch_ahead(p, slice_end);
+    prefetch_ahead(p + 32, slice_end);
     std::uint64_t m = 0;
 #if defined(__SSE2__)
     const __m128i t = _mm_set1_epi16(short(threshold)), zero = _mm_setzero_si128();
@@ -248,6 +267,8 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
   const float fthreshold = float_threshold(iso);
   const int chunks = s.width / 64, tail_begin = 64 * chunks;
   ByteRange bytes;
+  const std::size_t sample_bytes = s.type == SliceSamples::Type::U8 ? 1 : s.type == SliceSamples::Type::U16 ? 2 : 4;
+  const void* slice_end = static_cast<const char*>(s.data) + sample_bytes * std::size_t(s.width) * std::size_t(s.height);
 #if defined(PINHOLE_AVX2_KERNEL)
   if (s.type == SliceSamples::Type::U8 && cpu_has_avx2()) {
     const auto* pixels = static_cast<const std::uint8_t*>(s.data);
@@ -271,10 +292,10 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
         const auto* row = static_cast<const std::uint8_t*>(s.data) + offset;
         const auto t = std::uint8_t(std::min(threshold, 255L));
         if (range) {
-          chunk_bits_u8_sse2<true>(row, chunks, t, words, bytes);
+          chunk_bits_u8_sse2<true>(row, chunks, t, words, bytes, slice_end);
           for (int x = tail_begin; x < s.width; ++x) bytes.add(row[x]);
         } else {
-          chunk_bits_u8_sse2<false>(row, chunks, t, words, bytes);
+          chunk_bits_u8_sse2<false>(row, chunks, t, words, bytes, slice_end);
         }
         tail_bits(row, t);
         break;
@@ -282,7 +303,7 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
       case SliceSamples::Type::U16: {
         const auto* row = static_cast<const std::uint16_t*>(s.data) + offset;
         const auto t = std::uint16_t(std::min(threshold, 65535L));
-        chunk_bits(row, chunks, t, words);
+        chunk_bits(row, chunks, t, words, slice_end);
         tail_bits(row, t);
         if (range) {  // while the row is in the cache
           const auto [lo, hi] = sample_range(row, std::size_t(s.width));
