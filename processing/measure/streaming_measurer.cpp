@@ -1272,13 +1272,16 @@ struct StreamingMeasurer::Impl {
     const mc::SliceLabels& ll = lower.labels;
     const mc::SliceLabels& ul = upper.labels;
 
-    // Joins across the slab: pairs of (lower label, upper label) of the same class.
+    // Joins across the slab: pairs of (lower label, upper label) of the same
+    // class, sorted and made unique below. A row's runs alternate between the
+    // background's join and an object's, so a pair is kept only when it is
+    // neither of the last two: few repeats are left to sort.
     auto& joins = w.joins;
     joins.clear();
     auto join = [&](int lower_label, int upper_label) {
-      if (joins.empty() || joins.back() != std::pair{lower_label, upper_label}) {
-        joins.emplace_back(lower_label, upper_label);
-      }
+      const std::pair p{lower_label, upper_label};
+      const std::size_t n = joins.size();
+      if ((n < 1 || joins[n - 1] != p) && (n < 2 || joins[n - 2] != p)) joins.push_back(p);
     };
     // Row by row, the overlapping runs of one class (the runs of both rows
     // alternate from out, so a run's class is its parity within the row).
