@@ -34,9 +34,11 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -56,14 +58,37 @@ double thread_cpu_s() { return cpu_s(CLOCK_THREAD_CPUTIME_ID); }
 // Every thread's: the pool's workers with the caller.
 double process_cpu_s() { return cpu_s(CLOCK_PROCESS_CPUTIME_ID); }
 
-}  // namespace
+void usage(std::FILE* to) {
+  std::fprintf(to, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--paired-threads N] "
+               "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N] [--paired-spill DIR] "
+               "[--settle-ms N]\n");
+}
 
-int main(int argc, char** argv) {
+// An option's value, all of it a number.
+double number(const char* option, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end) throw std::invalid_argument(std::string(option) + " wants a number, got '" + text + "'");
+  return v;
+}
+int whole_number(const char* option, const char* text) {
+  const double v = number(option, text);
+  if (v != double(int(v))) throw std::invalid_argument(std::string(option) + " wants a whole number, got '" + text + "'");
+  return int(v);
+}
+
+int run(int argc, char** argv) {
   pinhole::processing::keep_freed_heap_for_reuse();  // as pinhole and pinholed do
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--paired-threads N] "
-                 "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N] [--paired-spill DIR] "
-                 "[--settle-ms N]\n");
+  if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
+    usage(stdout);
+    return 0;
+  }
+  if (argc < 2 || argv[1][0] == '-') {
+    usage(stderr);
+    return 2;
+  }
+  if (argc % 2 != 0) {
+    std::fprintf(stderr, "measure_timer: %s wants a value\n", argv[argc - 1]);
     return 2;
   }
   std::optional<double> iso;
@@ -76,9 +101,9 @@ int main(int argc, char** argv) {
   std::string spill_dir;
   double settle_ms = 0;
   for (int i = 2; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--iso")) iso = std::stod(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--repeat")) repeat = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--iso")) iso = number(argv[i], argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--repeat")) repeat = whole_number(argv[i], argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--threads")) threads = whole_number(argv[i], argv[i + 1]);
     else if (!std::strcmp(argv[i], "--recommended")) {
       std::array<double, 3> b{};
       if (std::sscanf(argv[i + 1], "%lf,%lf,%lf", &b[0], &b[1], &b[2]) != 3) {
@@ -86,10 +111,10 @@ int main(int argc, char** argv) {
         return 2;
       }
       recommended_blur = b;
-    } else if (!std::strcmp(argv[i], "--auto-iso-stride")) auto_iso_stride = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--paired-threads")) paired_threads = std::stoi(argv[i + 1]);
+    } else if (!std::strcmp(argv[i], "--auto-iso-stride")) auto_iso_stride = whole_number(argv[i], argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--paired-threads")) paired_threads = whole_number(argv[i], argv[i + 1]);
     else if (!std::strcmp(argv[i], "--paired-spill")) spill_dir = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--settle-ms")) settle_ms = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--settle-ms")) settle_ms = number(argv[i], argv[i + 1]);
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "copy")) intake = pinhole::bench::Intake::Copy;
     else if (!std::strcmp(argv[i], "--intake") && !std::strcmp(argv[i + 1], "shared")) intake = pinhole::bench::Intake::Shared;
     else {
@@ -188,4 +213,16 @@ int main(int argc, char** argv) {
   }
   std::printf("%s\n", out.dump().c_str());
   return 0;
+}
+
+}  // namespace
+
+// Bad options, an unreadable stack, a rejected setting: one line, exit 1.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "measure_timer: %s\n", e.what());
+    return 1;
+  }
 }
