@@ -172,7 +172,10 @@ def main():
     ap.add_argument("stack")
     ap.add_argument("--measure-timer", help="path of build-bench/tests/bench/measure_timer")
     ap.add_argument("--iso", type=float, help="iso level for every tool (default: pinhole's half-maximum)")
-    ap.add_argument("--repeat", type=int, default=5, help="warm runs per tool")
+    ap.add_argument("--repeat", type=int, default=5, help="warm runs per peer")
+    ap.add_argument("--pinhole-repeat", type=int, default=41,
+                    help="pinhole's warm runs (and interleaved pairs): a few ms each, and five pairs "
+                         "gave a two-thread ratio anywhere from 1.5x to 1.85x on the development VM")
     ap.add_argument("--fresh", type=int, default=3, help="fresh processes for the VTK first call")
     ap.add_argument("--truth", nargs=2, type=float, metavar=("V", "A"), help="true volume (um3) and area (um2)")
     ap.add_argument("--parallel", type=int, default=2, metavar="N",
@@ -191,7 +194,7 @@ def main():
     if not args.measure_timer:
         ap.error("--measure-timer is required")
 
-    cmd = [args.measure_timer, args.stack, "--repeat", str(args.repeat), "--intake", args.intake,
+    cmd = [args.measure_timer, args.stack, "--repeat", str(args.pinhole_repeat), "--intake", args.intake,
            "--settle-ms", repr(args.settle_ms)]
     if args.iso is not None:
         cmd += ["--iso", repr(args.iso)]
@@ -239,7 +242,8 @@ def main():
     print(f"stack {args.stack}: {nx} x {ny} x {nz} ({voxels / 1e6:.1f} Mvoxel), {volume.dtype}, "
           f"voxel {spacing[0]:.4f} x {spacing[1]:.4f} x {spacing[2]:.4f} um, iso {iso:.6g}")
     print(f"single thread: VTK SMP backend {backend} (fresh processes: {firsts[0]['backend']}), "
-          f"OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}; warm = median of {args.repeat}, "
+          f"OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}; warm = median of {args.repeat} "
+          f"(pinhole: of {args.pinhole_repeat}), "
           f"fresh = median of {args.fresh} processes; load average {os.getloadavg()[0]:.2f}")
     header = f"| {'tool':50} | {'wall s':>8} | {'CPU s':>8} | {'Mvoxel/s':>8} | {'volume um3':>11} | {'area um2':>9} |"
     if args.truth:
