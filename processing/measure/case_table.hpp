@@ -53,7 +53,9 @@ extern const std::uint8_t kAmbiguousFaces[256];
 // The packed rank of `mask` (a subset of `faces`) among faces' subsets.
 inline int join_mask_rank(unsigned mask, unsigned faces) {
   int rank = 0;
-  for (int bit = 0; faces; faces &= faces - 1, ++bit) rank |= int((mask & faces & (0u - faces)) != 0) << bit;
+  for (int bit = 0; faces; faces &= faces - 1, ++bit) {
+    rank |= int((mask & faces & (0u - faces)) != 0) << bit;
+  }
   return rank;
 }
 // The inverse: the subset of faces whose rank is `rank`.
@@ -74,11 +76,14 @@ class CaseTable {
   }
   const CaseEntry& entry(int cube_case, int join_mask) const {
     const unsigned faces = generated::kAmbiguousFaces[cube_case];
-    return generated::kCaseEntries[generated::kCaseFirstEntry[cube_case] + join_mask_rank(unsigned(join_mask), faces)];
+    return generated::kCaseEntries[generated::kCaseFirstEntry[cube_case] +
+                                   join_mask_rank(unsigned(join_mask), faces)];
   }
   std::uint8_t ambiguous(int cube_case) const { return generated::kAmbiguousFaces[cube_case]; }
   // Dense index of an entry, e.g. for coverage counts.
-  std::size_t index_of(const CaseEntry& e) const { return std::size_t(&e - generated::kCaseEntries); }
+  std::size_t index_of(const CaseEntry& e) const {
+    return std::size_t(&e - generated::kCaseEntries);
+  }
   std::size_t size() const { return generated::kCaseFirstEntry[256]; }
 };
 

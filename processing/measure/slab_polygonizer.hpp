@@ -178,8 +178,10 @@ void polygonize_slab_as(const SlabInput& in, OnLoop& on_loop, OnSideFace& on_sid
         previous_cx = cx;
         previous_edges = entry.edge_mask;
         // The corners' coordinates, as each edge's would compute them.
-        const double corner_x[2] = {in.x0_um + cx * in.pixel_x_um, in.x0_um + (cx + 1) * in.pixel_x_um};
-        const double corner_y[2] = {in.y0_um + cy * in.pixel_y_um, in.y0_um + (cy + 1) * in.pixel_y_um};
+        const double corner_x[2] = {in.x0_um + cx * in.pixel_x_um,
+                                    in.x0_um + (cx + 1) * in.pixel_x_um};
+        const double corner_y[2] = {in.y0_um + cy * in.pixel_y_um,
+                                    in.y0_um + (cy + 1) * in.pixel_y_um};
         for (unsigned edges = to_compute; edges; edges &= edges - 1) {
           const int e = std::countr_zero(edges);
           const int lo = kEdgeCorners[e][0], hi = kEdgeCorners[e][1];

@@ -1,13 +1,13 @@
 #include "measure/slice_mask.hpp"
 
-#include "measure/sample_range.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+
+#include "measure/sample_range.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -61,8 +61,8 @@ inline void prefetch_ahead(const void* p, const void* slice_end) {
 }
 
 template <bool Range>
-void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t threshold, std::uint64_t* out,
-                        ByteRange& r, const void* slice_end) {
+void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t threshold,
+                        std::uint64_t* out, ByteRange& r, const void* slice_end) {
 #if defined(__SSE2__)
   const __m128i t = _mm_set1_epi8(char(threshold));
   __m128i mn = _mm_load_si128(reinterpret_cast<const __m128i*>(r.mn.data()));
@@ -94,7 +94,6 @@ void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t thresh
 #endif
 }
 
-
 #if defined(PINHOLE_AVX2_KERNEL)
 // A whole 8-bit slice in one pass: each row's chunks classified, shifted
 // into the padded row (pixel x is bit x + 1) and its span found as each word
@@ -102,9 +101,9 @@ void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t thresh
 // while the next chunk's load is in flight: this kernel is bound by memory).
 // Returns the padded rows holding in-pixels. none_in: every word 0, the range still read.
 template <bool Range>
-__attribute__((target("avx2"))) SliceMask::Span classify_u8_avx2(const std::uint8_t* pixels, int width, int height,
-                                                      std::uint8_t threshold, bool none_in, std::uint64_t* bits,
-                                                      int words_per_row, SliceMask::Span* spans, ByteRange& r) {
+__attribute__((target("avx2"))) SliceMask::Span classify_u8_avx2(
+    const std::uint8_t* pixels, int width, int height, std::uint8_t threshold, bool none_in,
+    std::uint64_t* bits, int words_per_row, SliceMask::Span* spans, ByteRange& r) {
   const int chunks = width / 64, tail_begin = 64 * chunks;
   const std::uint64_t keep = none_in ? 0 : ~std::uint64_t(0);
   const __m256i t = _mm256_set1_epi8(char(threshold));
@@ -122,8 +121,10 @@ __attribute__((target("avx2"))) SliceMask::Span classify_u8_avx2(const std::uint
       const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c));
       const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 64 * c + 32));
       // max(v, t) == v  <=>  v >= t, unsigned.
-      const std::uint32_t ma = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(a, t), a)));
-      const std::uint32_t mb = std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(b, t), b)));
+      const std::uint32_t ma =
+          std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(a, t), a)));
+      const std::uint32_t mb =
+          std::uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_max_epu8(b, t), b)));
       const std::uint64_t m = (std::uint64_t(ma) | (std::uint64_t(mb) << 32)) & keep;
       if constexpr (Range) {
         mn = _mm256_min_epu8(mn, _mm256_min_epu8(a, b));
@@ -154,14 +155,14 @@ __attribute__((target("avx2"))) SliceMask::Span classify_u8_avx2(const std::uint
 // tests run on a machine with AVX2 too).
 bool cpu_has_avx2() {
   static const bool has = [] {
-    if (const char* off = std::getenv("PINHOLE_NO_AVX2"); off && *off && std::strcmp(off, "0") != 0) return false;
+    const char* off = std::getenv("PINHOLE_NO_AVX2");
+    if (off && *off && std::strcmp(off, "0") != 0) return false;
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") != 0;
   }();
   return has;
 }
 #endif
-
 
 void chunk_bits(const std::uint16_t* row, int chunks, std::uint16_t threshold, std::uint64_t* out,
                 const void* slice_end) {
@@ -267,14 +268,19 @@ void SliceMask::classify(const SliceSamples& s, double iso, std::pair<unsigned, 
   const float fthreshold = float_threshold(iso);
   const int chunks = s.width / 64, tail_begin = 64 * chunks;
   ByteRange bytes;
-  const std::size_t sample_bytes = s.type == SliceSamples::Type::U8 ? 1 : s.type == SliceSamples::Type::U16 ? 2 : 4;
-  const void* slice_end = static_cast<const char*>(s.data) + sample_bytes * std::size_t(s.width) * std::size_t(s.height);
+  const std::size_t sample_bytes = s.type == SliceSamples::Type::U8    ? 1
+                                   : s.type == SliceSamples::Type::U16 ? 2
+                                                                       : 4;
+  const void* slice_end = static_cast<const char*>(s.data) +
+                          sample_bytes * std::size_t(s.width) * std::size_t(s.height);
 #if defined(PINHOLE_AVX2_KERNEL)
   if (s.type == SliceSamples::Type::U8 && cpu_has_avx2()) {
     const auto* pixels = static_cast<const std::uint8_t*>(s.data);
     const auto t = std::uint8_t(std::min(threshold, 255L));
-    rows_ = range ? classify_u8_avx2<true>(pixels, s.width, s.height, t, none_in, bits_.data(), words_, spans_.data(), bytes)
-                 : classify_u8_avx2<false>(pixels, s.width, s.height, t, none_in, bits_.data(), words_, spans_.data(), bytes);
+    rows_ = range ? classify_u8_avx2<true>(pixels, s.width, s.height, t, none_in, bits_.data(),
+                                           words_, spans_.data(), bytes)
+                  : classify_u8_avx2<false>(pixels, s.width, s.height, t, none_in, bits_.data(),
+                                            words_, spans_.data(), bytes);
     if (range) *range = bytes.result();
     return;
   }

@@ -59,21 +59,27 @@ double thread_cpu_s() { return cpu_s(CLOCK_THREAD_CPUTIME_ID); }
 double process_cpu_s() { return cpu_s(CLOCK_PROCESS_CPUTIME_ID); }
 
 void usage(std::FILE* to) {
-  std::fprintf(to, "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N] [--paired-threads N] "
-               "[--intake copy|shared] [--recommended X,Y,Z] [--auto-iso-stride N] [--paired-spill DIR] "
-               "[--settle-ms N]\n");
+  std::fprintf(to,
+               "usage: measure_timer STACK [--iso X] [--repeat N] [--threads N]"
+               " [--paired-threads N] [--intake copy|shared] [--recommended X,Y,Z]"
+               " [--auto-iso-stride N] [--paired-spill DIR] [--settle-ms N]\n");
 }
 
 // An option's value, all of it a number.
 double number(const char* option, const char* text) {
   char* end = nullptr;
   const double v = std::strtod(text, &end);
-  if (end == text || *end) throw std::invalid_argument(std::string(option) + " wants a number, got '" + text + "'");
+  if (end == text || *end) {
+    throw std::invalid_argument(std::string(option) + " wants a number, got '" + text + "'");
+  }
   return v;
 }
 int whole_number(const char* option, const char* text) {
   const double v = number(option, text);
-  if (v != double(int(v))) throw std::invalid_argument(std::string(option) + " wants a whole number, got '" + text + "'");
+  if (v != double(int(v))) {
+    throw std::invalid_argument(std::string(option) + " wants a whole number, got '" + text +
+                                "'");
+  }
   return int(v);
 }
 

@@ -66,7 +66,8 @@ void check_classification(mc::SliceSamples::Type type, double max_value, std::mt
     }
     EXPECT_EQ(mask.rows_in().empty(), end_row == 0) << "width " << w;
     if (end_row) {
-      EXPECT_TRUE(mask.rows_in().first == first_row && mask.rows_in().end == end_row) << "width " << w;
+      EXPECT_TRUE(mask.rows_in().first == first_row && mask.rows_in().end == end_row)
+          << "width " << w;
     }
     for (int y = 0; y < h + 2; ++y) {
       int first = 0, end = 0;
@@ -87,13 +88,15 @@ void check_classification(mc::SliceSamples::Type type, double max_value, std::mt
     EXPECT_EQ(reused.any(), mask.any());
     EXPECT_EQ(reused.rows_in().empty(), mask.rows_in().empty());
     if (mask.any()) {
-      EXPECT_TRUE(reused.rows_in().first == mask.rows_in().first && reused.rows_in().end == mask.rows_in().end);
+      EXPECT_TRUE(reused.rows_in().first == mask.rows_in().first &&
+                  reused.rows_in().end == mask.rows_in().end);
     }
     for (int y = 0; y < h + 2; ++y) {
       for (int k = 0; k < mask.words_per_row(); ++k) ASSERT_EQ(reused.row(y)[k], mask.row(y)[k]);
       EXPECT_EQ(reused.span(y).empty(), mask.span(y).empty());
       if (!mask.span(y).empty()) {
-        EXPECT_TRUE(reused.span(y).first == mask.span(y).first && reused.span(y).end == mask.span(y).end);
+        EXPECT_TRUE(reused.span(y).first == mask.span(y).first &&
+                    reused.span(y).end == mask.span(y).end);
       }
     }
   }
