@@ -58,6 +58,14 @@ class FlatMap {
   }
 
   Value& value(std::size_t slot) { return slots_[slot].value; }
+  // Key's value, or null when it has none.
+  const Value* find(const Key& key) const {
+    if (slots_.empty()) return nullptr;
+    for (std::size_t i = home(key); live(slots_[i]); i = next(i)) {
+      if (slots_[i].key == key) return &slots_[i].value;
+    }
+    return nullptr;
+  }
 
   void erase(std::size_t slot) {
     std::size_t hole = slot;

@@ -1,8 +1,11 @@
 #pragma once
 
 #include <cstdint>
-#include <unordered_map>
+#include <stdexcept>
+#include <string>
 #include <vector>
+
+#include "measure/flat_map.hpp"
 
 namespace pinhole::processing::mc {
 
@@ -19,14 +22,18 @@ class LabelForest {
 
   // Adds a singleton (no-op if present); returns its node index.
   int add(std::uint64_t key) {
-    auto [it, inserted] = index_.try_emplace(key, int(keys_.size()));
+    const auto [slot, inserted] = index_.try_emplace(key, int(keys_.size()));
     if (inserted) {
       keys_.push_back(key);
       parent_.push_back(int(parent_.size()));
     }
-    return it->second;
+    return index_.value(slot);
   }
-  int node(std::uint64_t key) const { return index_.at(key); }
+  int node(std::uint64_t key) const {
+    const int* n = index_.find(key);
+    if (!n) throw std::out_of_range("LabelForest: no label " + std::to_string(key));
+    return *n;
+  }
   std::uint64_t key_of(int node) const { return keys_[node]; }
   std::size_t size() const { return keys_.size(); }
 
@@ -51,7 +58,12 @@ class LabelForest {
   }
 
  private:
-  std::unordered_map<std::uint64_t, int> index_;
+  struct KeyHash {
+    std::size_t operator()(std::uint64_t key) const { return std::size_t(mix_bits(key)); }
+  };
+  // A flat map: a node per label (two or more per slice) allocates nothing
+  // once the table has grown.
+  FlatMap<std::uint64_t, int, KeyHash> index_;
   std::vector<std::uint64_t> keys_;
   mutable std::vector<int> parent_;
 };

@@ -1,5 +1,5 @@
-// FlatMap (measure/flat_map.hpp): the same contents as std::unordered_map
-// under random insertions, erasures and clears, with a hash that collides
+// FlatMap (measure/flat_map.hpp): the same contents and lookups as
+// std::unordered_map under random insertions, erasures and clears, with a hash that collides
 // on purpose so that probe runs wrap round the table and erasures shift.
 
 #include <gtest/gtest.h>
@@ -48,6 +48,14 @@ void check_against_unordered_map(std::uint64_t seed) {
       reference.erase(key);
     }
     ASSERT_EQ(map.size(), reference.size()) << "step " << step;
+    // find() answers as the reference does, for a key in it or not.
+    const std::uint64_t probe = rng() % 300;
+    const int* found = map.find(probe);
+    const auto it = reference.find(probe);
+    ASSERT_EQ(found != nullptr, it != reference.end()) << "step " << step;
+    if (found) {
+      ASSERT_EQ(*found, it->second) << "step " << step;
+    }
   }
   for (const auto& [key, value] : reference) {
     const auto [slot, inserted] = map.try_emplace(key, -1);
@@ -66,11 +74,13 @@ TEST(FlatMap, MatchesUnorderedMapWithAMixingHash) {
 
 TEST(FlatMap, ClearForgetsEverythingAndKeepsWorking) {
   FlatMap<std::uint64_t, int, Mixed> map;
+  EXPECT_EQ(map.find(7), nullptr);  // no table yet
   for (int round = 0; round < 50; ++round) {
     for (std::uint64_t k = 0; k < 100; ++k) EXPECT_TRUE(map.try_emplace(k, round).inserted);
     EXPECT_EQ(map.size(), 100u);
     map.clear();
     EXPECT_EQ(map.size(), 0u);
+    EXPECT_EQ(map.find(42), nullptr);
   }
 }
 
