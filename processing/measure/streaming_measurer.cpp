@@ -342,6 +342,9 @@ struct StreamingMeasurer::Impl {
     }
     if (settings.threads > 1) {
       pool = &mc::shared_worker_pool(settings.threads - 1);
+      // Awake by the first chunk, a few pushes from now: the pair medians of
+      // two threads against one rose 2-3 % (docs/performance.md, session 13).
+      pool->wake_all();
       first_of_chunk = std::make_unique<std::atomic<const PreparedSlice*>[]>(std::size_t(grid.depth));
       slabs_measured_early.resize(std::size_t(grid.depth) + 1);
       // Slices in flight are released later than one thread's: keep as many

@@ -46,6 +46,15 @@ void WorkerPool::run_task(Queued& q) {
   q.done->finish(std::move(error));
 }
 
+void WorkerPool::wake_all() {
+  int threads = 0;
+  {
+    std::lock_guard lock(mutex_);
+    threads = int(threads_.size());
+  }
+  for (int i = 0; i < threads; ++i) run([] {});
+}
+
 bool WorkerPool::run_one() {
   Queued q;
   {

@@ -63,6 +63,10 @@ class WorkerPool {
   std::shared_ptr<const TaskDone> run(std::function<void()> task);
   // Runs the oldest queued task on the calling thread; false if none is queued.
   bool run_one();
+  // Wakes every own thread (a task that does nothing, each), so that they
+  // are awake and spinning for the tasks about to come: waking a sleeping
+  // thread takes tens of microseconds on a VM.
+  void wake_all();
 
   // Which thread this is: i + 1 for a pool's own thread i, 0 for any other
   // (a thread that queues tasks). What a task writes can be kept for the next

@@ -70,6 +70,21 @@ TEST(WorkerPool, EachThreadKnowsItsSlot) {
   EXPECT_GT(seen[1] + seen[2] + seen[3], 0);  // the pool's own threads ran some
 }
 
+// wake_all() queues one no-op per own thread and nothing for a pool without
+// threads; the pool works on as before.
+TEST(WorkerPool, WakeAllQueuesANoOpPerOwnThread) {
+  WorkerPool idle(0);
+  idle.wake_all();
+  EXPECT_FALSE(idle.run_one());
+  WorkerPool pool(2);
+  pool.wake_all();
+  std::atomic<int> ran{0};
+  std::vector<std::shared_ptr<const TaskDone>> done;
+  for (int i = 0; i < 8; ++i) done.push_back(pool.run([&] { ++ran; }));
+  for (auto& d : done) d->get();
+  EXPECT_EQ(ran.load(), 8);
+}
+
 TEST(WorkerPool, DestroyedWithTasksQueuedRunsThemAll) {
   std::atomic<int> count{0};
   std::vector<std::shared_ptr<const TaskDone>> done;
