@@ -4,7 +4,8 @@
 add_library(pinhole_case_rules OBJECT measure/case_table.cpp)
 target_include_directories(pinhole_case_rules PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(pinhole_case_rules PRIVATE -ffp-contract=off)  # as the library's (below)
-add_executable(pinhole_case_table_generator measure/case_table_generator.cpp $<TARGET_OBJECTS:pinhole_case_rules>)
+add_executable(pinhole_case_table_generator
+  measure/case_table_generator.cpp $<TARGET_OBJECTS:pinhole_case_rules>)
 target_include_directories(pinhole_case_table_generator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set(PINHOLE_CASE_TABLE_DATA ${CMAKE_CURRENT_BINARY_DIR}/generated/case_table_data.cpp)
 add_custom_command(OUTPUT ${PINHOLE_CASE_TABLE_DATA}

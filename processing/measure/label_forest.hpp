@@ -31,7 +31,10 @@ class LabelForest {
   }
   int node(std::uint64_t key) const {
     const int* n = index_.find(key);
-    if (!n) throw std::out_of_range("LabelForest: no label " + std::to_string(key));
+    if (!n) {
+      throw std::out_of_range("LabelForest: no label " + std::to_string(std::uint32_t(key)) +
+                              " of slice " + std::to_string(slice_of(key)));
+    }
     return *n;
   }
   std::uint64_t key_of(int node) const { return keys_[node]; }
