@@ -39,8 +39,14 @@ run measurer_throughput_2048 "$bench/measurer_throughput_bench" --benchmark_coun
 run slice_latency "$bench/slice_latency_bench" --benchmark_repetitions=1 --benchmark_counters_tabular=true
 run measurer_memory "$bench/measurer_memory_bench" --benchmark_counters_tabular=true
 run engine_overhead "$bench/engine_overhead_bench" "${gb[@]}"
-# The report's bead and its ground truth (config/specimens/bead.yaml).
+# The report's bead and its ground truth (config/specimens/bead.yaml): with
+# each slice copied by push(), then handed over shared, as the engine and
+# `pinhole measure` do and as the peers read the array in place (the
+# verdict's figure, docs/performance.md).
 run compare_peers /usr/bin/python3 "$src/compare_peers.py" "$bench/data/bead-140.ome.tif" \
   --measure-timer "$bench/measure_timer" --truth 1767.15 706.86 --json "$results/compare_peers.json"
+run compare_peers_shared /usr/bin/python3 "$src/compare_peers.py" "$bench/data/bead-140.ome.tif" \
+  --measure-timer "$bench/measure_timer" --intake shared --truth 1767.15 706.86 \
+  --json "$results/compare_peers_shared.json"
 echo
 machine | tee -a "$results/machine.txt"
