@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 
+#include "measure/prefetch_ahead.hpp"
 #include "measure/sample_range.hpp"
 
 #if defined(__SSE2__)
@@ -47,18 +48,6 @@ struct ByteRange {
     return {l, h};
   }
 };
-
-// How far ahead of its reads a slice's pixels are asked for (bytes, within
-// the slice): the hardware's own prefetch ramps up anew at every slice,
-// between slabs' arithmetic, and fell short of the memory's bandwidth. 16 KB
-// measured fastest on bead-140 (4 KB -5 %, 8 KB -9 %, 16 KB -10 %, 32 KB as
-// 16; docs/performance.md, 24 Dec 2026, session 13).
-constexpr std::ptrdiff_t kPrefetchAhead = 16384;
-// Asks for the bytes kPrefetchAhead beyond p, when still in the slice.
-inline void prefetch_ahead(const void* p, const void* slice_end) {
-  const char* ahead = static_cast<const char*>(p) + kPrefetchAhead;
-  if (ahead < static_cast<const char*>(slice_end)) __builtin_prefetch(ahead, 0, 3);
-}
 
 template <bool Range>
 void chunk_bits_u8_sse2(const std::uint8_t* row, int chunks, std::uint8_t threshold,

@@ -54,6 +54,7 @@
 #include "measure/buffer_reserve.hpp"
 #include "measure/flat_map.hpp"
 #include "measure/label_forest.hpp"
+#include "measure/prefetch_ahead.hpp"
 #include "measure/mesh_edges.hpp"
 #include "measure/release_storage.hpp"
 #include "measure/sample_range.hpp"
@@ -650,8 +651,15 @@ struct StreamingMeasurer::Impl {
     const auto* src = static_cast<const std::uint8_t*>(v.data);
     buffer = spare.take();
     buffer.resize(std::size_t(v.width) * v.height);
-    for (int y = 0; y < v.height; ++y) {
-      std::memcpy(&buffer[std::size_t(y) * v.width], src + stride * y, row_bytes);
+    // A packed slice in one piece, else row by row; both streamed (prefetch_ahead.hpp).
+    const std::uint8_t* src_end = src + stride * std::size_t(v.height - 1) + row_bytes;
+    auto* dst = reinterpret_cast<std::uint8_t*>(buffer.data());
+    if (stride == row_bytes) {
+      mc::copy_prefetching(dst, src, row_bytes * std::size_t(v.height), src_end);
+    } else {
+      for (int y = 0; y < v.height; ++y) {
+        mc::copy_prefetching(dst + row_bytes * std::size_t(y), src + stride * y, row_bytes, src_end);
+      }
     }
     if (settings.prefilter == Prefilter::Median2D) {
       mc::SliceBuffer<T> filtered(buffer.size());
