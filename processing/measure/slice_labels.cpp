@@ -95,10 +95,9 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
   parent.resize(out.runs.size());
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = std::int32_t(i);
   for (int y = 1; y < ph; ++y) parent[std::size_t(out.row_begin[y])] = 0;
-  auto all_out = [&](int y) { return out.row_begin[y + 1] - out.row_begin[y] == 1; };
   // Row pairs with an in-pixel: (y - 1, y) for y in [y0, y1].
   for (int y = std::max(y0, 1); y <= std::min(y1, ph - 1); ++y) {
-    if (all_out(y - 1) && all_out(y)) continue;  // no in-pixel, no 2x2 block: nothing to join
+    if (out.background_row(y - 1) && out.background_row(y)) continue;  // no in-pixel, no 2x2 block
     // 4-neighbours across rows: overlapping runs of one class (runs alternate
     // from out, so a run's class is the parity of its index within the row).
     const int a0 = out.row_begin[y - 1], a1 = out.row_begin[y];
@@ -146,7 +145,7 @@ void label_slice(const SliceMask& mask, const SliceSamples& values, double iso, 
   out.voxels.push_back(0);
   out.edge.push_back(1);
   for (int y = y0; y < y1; ++y) {
-    if (all_out(y)) continue;  // label 0, as made
+    if (out.background_row(y)) continue;  // label 0, as made
     for (int i = out.row_begin[y]; i < out.row_begin[y + 1]; ++i) {
       const int r = find(parent, i);
       const bool in = (i - out.row_begin[y]) & 1;

@@ -37,6 +37,9 @@ struct SliceLabels {
   int run_end(int run, int y) const {
     return run + 1 < row_begin[y + 1] ? runs[run + 1].begin : padded_width;
   }
+  // Row y is one run: out, the outer background (label 0; its first run
+  // holds the ring's column 0, as every row's does).
+  bool background_row(int y) const { return row_begin[y + 1] - row_begin[y] == 1; }
   // The run of row y holding padded pixel x.
   int run_at(int x, int y) const;
   int label_at(int x, int y) const { return runs[run_at(x, y)].label; }

@@ -1303,7 +1303,7 @@ struct StreamingMeasurer::Impl {
     for (int y = band.first; y < band.end; ++y) {
       const int a0 = ll.row_begin[y], a1 = ll.row_begin[y + 1];
       const int b0 = ul.row_begin[y], b1 = ul.row_begin[y + 1];
-      if (a1 - a0 == 1 && b1 - b0 == 1) continue;
+      if (ll.background_row(y) && ul.background_row(y)) continue;
       for (int i = a0, j = b0; i < a1 && j < b1;) {
         if (((i - a0) & 1) == ((j - b0) & 1)) join(ll.runs[i].label, ul.runs[j].label);
         const int ei = ll.run_end(i, y), ej = ul.run_end(j, y);
