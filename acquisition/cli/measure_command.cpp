@@ -185,10 +185,14 @@ int measure(const MeasureArgs& args) {
     std::printf("stack %s: %ux%ux%d, %d channel(s), voxel %.4f x %.4f x %.4f um, channel %s, iso %g\n",
                 info.path.c_str(), info.size_x, info.size_y, info.size_z, info.size_c, voxel[0],
                 voxel[1], voxel[2], name.c_str(), report["settings"]["iso"].get<double>());
+    // What the stack changed; the record's other settings are the defaults.
     if (!chosen.from_stack.empty()) {
-      std::string keys;
-      for (const std::string& k : chosen.from_stack) keys += (keys.empty() ? "" : ", ") + k;
-      std::printf("settings from the stack: %s\n", keys.c_str());
+      std::string line;
+      for (const std::string& k : chosen.from_stack_not_default) line += (line.empty() ? "" : ", ") + k;
+      const std::size_t same = chosen.from_stack.size() - chosen.from_stack_not_default.size();
+      if (line.empty()) line = "only the defaults";
+      else if (same > 0) line += " (" + std::to_string(same) + " more, as the defaults)";
+      std::printf("settings from the stack: %s\n", line.c_str());
     }
     std::printf("%s\n", describe_psf(chosen).c_str());
     for (const std::string& w : chosen.warnings) std::printf("warning: %s\n", w.c_str());

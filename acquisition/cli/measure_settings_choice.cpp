@@ -98,6 +98,21 @@ void choose_blur(const std::optional<acquisition::RecordedSettings>& recorded,
   }
 }
 
+// Whether the setting `key` of `s` is what it would be without the stack's record.
+bool same_as_default(const std::string& key, const processing::MeasureSettings& s) {
+  const processing::MeasureSettings d;
+  if (key == "iso") return s.iso == d.iso;
+  if (key == "vertices") return s.vertices == d.vertices;
+  if (key == "ambiguity") return s.ambiguity == d.ambiguity;
+  if (key == "prefilter") return s.prefilter == d.prefilter;
+  if (key == "gaussian_sigma_um") return s.gaussian_sigma_um == d.gaussian_sigma_um;
+  if (key == "blur_sigma_um") return s.blur_sigma_um == d.blur_sigma_um;
+  if (key == "axial_scale") return s.axial_scale == d.axial_scale;
+  if (key == "min_object_um3") return s.min_object_um3 == d.min_object_um3;
+  if (key == "auto_iso_stride") return s.auto_iso_stride == d.auto_iso_stride;
+  return false;
+}
+
 }  // namespace
 
 std::array<double, 3> parse_triple(const std::string& text, const std::string& option,
@@ -196,6 +211,8 @@ ChosenSettings choose_measure_settings(const MeasureOptions& opt,
   // Never from the stack: the numbers do not depend on it, and the machine is not the scan's.
   if (opt.threads) s.threads = *opt.threads;
   out.source["threads"] = opt.threads ? "command-line" : "default";
+  for (const std::string& key : out.from_stack)
+    if (!same_as_default(key, s)) out.from_stack_not_default.push_back(key);
   return out;
 }
 

@@ -40,6 +40,7 @@ struct ChosenSettings {
   // Where blur_sigma_um comes from and what it was made of: {"source", ...}.
   nlohmann::json psf = nlohmann::json::object();
   std::vector<std::string> from_stack;  // the settings taken from the stack, in report order
+  std::vector<std::string> from_stack_not_default;  // those of them the default would not give
   std::vector<std::string> warnings;    // recorded keys this version does not know
 };
 

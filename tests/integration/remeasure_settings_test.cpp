@@ -77,8 +77,8 @@ TEST_F(QuickScan, AnOptionOverridesTheStacksValueAndTheReportSaysSo) {
   const std::size_t line = text.out.find("settings from the stack: ");
   ASSERT_NE(line, std::string::npos) << text.out;
   const std::string from_stack = text.out.substr(line, text.out.find('\n', line) - line);
-  EXPECT_THAT(from_stack, HasSubstr("blur_sigma_um"));
-  EXPECT_THAT(from_stack, Not(HasSubstr("min_object_um3")));
+  // What the stack changed from the defaults, by name: the PSF; min_object_um3 is the option's.
+  EXPECT_EQ(from_stack, "settings from the stack: blur_sigma_um (7 more, as the defaults)");
   EXPECT_THAT(text.out, HasSubstr("as the stack records for the scan (instrument-psf)"));
 }
 
