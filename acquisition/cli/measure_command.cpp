@@ -1,6 +1,6 @@
 // `pinhole measure STACK.tif`: re-measures a saved stack with the same measurer
-// and the same report schema as a live scan, with the settings the stack
-// recorded unless the command line says otherwise (measure_settings_choice.hpp).
+// and the same report schema as a live scan (--method dividing-cubes:
+// dividing_measure.cpp); the options of both methods.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -11,10 +11,10 @@
 #include <cstdio>
 #include <sstream>
 
-#include "bad_input.hpp"
+#include "binary_measure.hpp"
 #include "commands.hpp"
+#include "measure_args.hpp"
 #include "measure_settings_choice.hpp"
-#include "result_table.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
@@ -44,74 +44,23 @@ class StackFileStore final : public processing::SliceStore {
   int channel_;
 };
 
-struct MeasureArgs {
-  std::string stack;
-  std::string channel;  // name or index; empty = the first
-  std::string voxel_um;  // "X,Y,Z"
-  MeasureOptions settings;  // each empty unless given
-  bool json = false;
-  std::string mesh;     // output .ply / .stl; empty = none
-  int mesh_object = -1; // only this object's surface; -1 = all
-};
-
-// Where CLI11 puts the setting options; MeasureOptions gets those given.
-struct OptionText {
-  std::string iso, vertices, ambiguity, prefilter, gaussian_sigma_um, blur_sigma_um;
-  double min_object_um3 = 0.0, axial_scale = 1.0;
-  int auto_iso_stride = 1, threads = 1;
-};
-
-int channel_index(const acquisition::StackInfo& info, const std::string& wanted) {
-  if (wanted.empty()) return 0;
-  for (int c = 0; c < info.size_c; ++c) {
-    if (info.channel_names[c] == wanted) return c;
-  }
-  std::size_t used = 0;
-  int index = -1;
-  try {
-    index = std::stoi(wanted, &used);
-  } catch (const std::exception&) {
-  }
-  if (used != wanted.size() || index < 0 || index >= info.size_c) {
-    std::string names;
-    for (int c = 0; c < info.size_c; ++c) names += (c ? ", " : "") + std::to_string(c) + "=" + info.channel_names[c];
-    throw BadInput("--channel " + wanted + ": no such channel (the stack has " + names + ")");
-  }
-  return index;
-}
-
-std::array<double, 3> voxel_size(const acquisition::StackInfo& info, const std::string& given) {
-  if (!given.empty()) return parse_triple(given, "--voxel-um", false);
-  if (!info.voxel_um.complete()) {
-    throw BadInput(info.path.string() + ": the file does not give the voxel size in physical units; pass --voxel-um X,Y,Z");
-  }
-  return {*info.voxel_um.x, *info.voxel_um.y, *info.voxel_um.z};
-}
-
-// Every level's objects, the report's own level first.
-nlohmann::json iso_series_json(const std::string& channel, const processing::MeasurementResult& first,
-                               const std::vector<processing::MeasurementResult>& others) {
-  nlohmann::json series = nlohmann::json::array();
-  auto add = [&](const processing::MeasurementResult& r) {
-    nlohmann::json objects = nlohmann::json::array();
-    for (const auto& o : r.objects) objects.push_back(acquisition::object_json(channel, o));
-    series.push_back({{"iso", r.iso}, {"small_objects", r.small_objects}, {"objects", objects}});
-  };
-  add(first);
-  for (const auto& r : others) add(r);
-  return series;
-}
-
-void print_iso_series(std::FILE* out, const nlohmann::json& series) {
-  std::fprintf(out, "\nthreshold series (one pass):\n%10s %7s %14s %14s %14s\n", "iso", "object", "volume um3",
-               "area um2", "sphericity");
-  for (const auto& level : series) {
-    for (const auto& o : level["objects"]) {
-      std::fprintf(out, "%10g %7d %14.3f %14.3f %14.4f\n", level["iso"].get<double>(), o["id"].get<int>(),
-                   o["volume_um3"].get<double>(), o["area_um2"].get<double>(), o["sphericity"].get<double>());
-    }
-    if (level["objects"].empty()) std::fprintf(out, "%10g %7s\n", level["iso"].get<double>(), "-");
-  }
+// The settings the command line gave, for choose_measure_settings(): the
+// others come from the stack's record, else the defaults.
+MeasureOptions options_of(const MeasureArgs& a) {
+  MeasureOptions m;
+  const auto given = [&](const char* option) { return a.given.count(option) > 0; };
+  if (given("--iso")) m.iso = a.iso;
+  if (given("--vertices")) m.vertices = a.vertices;
+  if (given("--ambiguity")) m.ambiguity = a.ambiguity;
+  if (given("--prefilter")) m.prefilter = a.prefilter;
+  if (given("--gaussian-sigma-um")) m.gaussian_sigma_um = a.gaussian_sigma_um;
+  if (given("--blur-sigma-um")) m.blur_sigma_um = a.blur_sigma_um;
+  if (given("--min-object-um3")) m.min_object_um3 = a.min_object_um3;
+  if (given("--axial-scale")) m.axial_scale = a.axial_scale;
+  if (given("--auto-iso-stride")) m.auto_iso_stride = a.auto_iso_stride;
+  if (given("--threads")) m.threads = a.threads;
+  m.ignore_stack_settings = a.no_stack_settings;
+  return m;
 }
 
 void write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& measurer) {
@@ -134,7 +83,34 @@ void write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& me
   }
 }
 
+// --method binary-*: the options that apply, the others refused rather than ignored.
+BinaryMeasureOptions binary_options(const MeasureArgs& a, const std::array<double, 3>& voxel) {
+  const MeasureArgs defaults;
+  const std::pair<bool, const char*> marching_cubes_only[] = {
+      {a.vertices != defaults.vertices, "--vertices"},   {a.ambiguity != defaults.ambiguity, "--ambiguity"},
+      {a.prefilter != defaults.prefilter, "--prefilter"}, {!a.gaussian_sigma_um.empty(), "--gaussian-sigma-um"},
+      {!a.blur_sigma_um.empty(), "--blur-sigma-um"},      {!a.mesh.empty() || a.mesh_object >= 0, "--mesh"},
+      {a.auto_iso_stride != 1, "--auto-iso-stride"},      {a.threads != 1, "--threads"}};
+  for (const auto& [given, option] : marching_cubes_only) {
+    if (given) throw BadInput(std::string(option) + " applies to marching cubes, not to --method " + a.method);
+  }
+  const std::vector<double> levels = iso_levels(a.iso);
+  if (levels.size() > 1) throw BadInput("--method " + a.method + " takes one --iso level (or none, for a mask)");
+  BinaryMeasureOptions o;
+  o.method = *binary_method(a.method);
+  if (!levels.empty()) o.level = levels.front();
+  o.voxel_um = {voxel[0], voxel[1], voxel[2] * a.axial_scale};
+  o.min_object_um3 = a.min_object_um3;
+  o.json = a.json;
+  return o;
+}
+
 int measure(const MeasureArgs& args) {
+  if (binary_method(args.method)) {
+    acquisition::StackReader reader(args.stack);
+    const int c = channel_index(reader.info(), args.channel);
+    return measure_binary(reader, c, binary_options(args, voxel_size(reader.info(), args.voxel_um)));
+  }
   if (!args.mesh.empty()) {
     const std::string ext = std::filesystem::path(args.mesh).extension().string();
     if (ext != ".ply" && ext != ".stl") throw BadInput("--mesh " + args.mesh + ": the file must end in .ply or .stl");
@@ -145,7 +121,7 @@ int measure(const MeasureArgs& args) {
   const acquisition::StackInfo& info = reader.info();
   const int c = channel_index(info, args.channel);
   const auto voxel = voxel_size(info, args.voxel_um);
-  const ChosenSettings chosen = choose_measure_settings(args.settings, info, c);
+  const ChosenSettings chosen = choose_measure_settings(options_of(args), info, c);
   processing::MeasureSettings settings = chosen.settings;
   settings.keep_mesh = !args.mesh.empty();
   if (info.size_z < 2) throw BadInput(args.stack + ": a stack needs at least 2 planes to measure (has " + std::to_string(info.size_z) + ")");
@@ -162,9 +138,7 @@ int measure(const MeasureArgs& args) {
   for (int z = 0; z < info.size_z; ++z) {
     // Shared with the measurer, which keeps the planes it still needs instead of copies.
     const auto plane = std::make_shared<const drivers::Frame>(reader.read_plane(c, z));
-    processing::SliceView view{static_cast<int>(plane->width), static_cast<int>(plane->height),
-                               plane->format == drivers::PixelFormat::Mono16 ? 16 : 8,
-                               plane->pixels.data(), 0};
+    const processing::SliceView view = plane_view(*plane);
     // Exact per-plane z from the file when it has it (pinhole writes the stage read-back).
     const double z_um = info.plane_position_z_um(c, z).value_or(z * voxel[2]);
     measurer.push(z, z_um, view, plane);
@@ -175,30 +149,23 @@ int measure(const MeasureArgs& args) {
   acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
                                       info.size_z, voxel, info.channel_names};
   nlohmann::json report = acquisition::measurement_report(
-      stack, {{name, "", settings, measurer.result(), chosen.source}}, {});
+      stack, {{name, "", settings, measurer.result(), std::nullopt, chosen.source}}, {});
   report["settings"]["psf"] = chosen.psf;
   for (const std::string& w : chosen.warnings) report["warnings"].push_back(w);
   if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
-  if (args.json) {
-    std::printf("%s\n", report.dump(2).c_str());
-  } else {
-    std::printf("stack %s: %ux%ux%d, %d channel(s), voxel %.4f x %.4f x %.4f um, channel %s, iso %g\n",
-                info.path.c_str(), info.size_x, info.size_y, info.size_z, info.size_c, voxel[0],
-                voxel[1], voxel[2], name.c_str(), report["settings"]["iso"].get<double>());
-    // What the stack changed; the record's other settings are the defaults.
-    if (!chosen.from_stack.empty()) {
-      std::string line;
-      for (const std::string& k : chosen.from_stack_not_default) line += (line.empty() ? "" : ", ") + k;
-      const std::size_t same = chosen.from_stack.size() - chosen.from_stack_not_default.size();
-      if (line.empty()) line = "only the defaults";
-      else if (same > 0) line += " (" + std::to_string(same) + " more, as the defaults)";
-      std::printf("settings from the stack: %s\n", line.c_str());
-    }
-    std::printf("%s\n", describe_psf(chosen).c_str());
-    for (const std::string& w : chosen.warnings) std::printf("warning: %s\n", w.c_str());
-    print_result_table(stdout, report);
-    if (others) print_iso_series(stdout, report["iso_series"]);
+  std::vector<std::string> notes;
+  // What the stack changed; the record's other settings are the defaults.
+  if (!chosen.from_stack.empty()) {
+    std::string line;
+    for (const std::string& k : chosen.from_stack_not_default) line += (line.empty() ? "" : ", ") + k;
+    const std::size_t same = chosen.from_stack.size() - chosen.from_stack_not_default.size();
+    if (line.empty()) line = "only the defaults";
+    else if (same > 0) line += " (" + std::to_string(same) + " more, as the defaults)";
+    notes.push_back("settings from the stack: " + line);
   }
+  notes.push_back(describe_psf(chosen));
+  for (const std::string& w : chosen.warnings) notes.push_back("warning: " + w);
+  print_report(args, info, voxel, name, report, notes);
   return kExitOk;
 }
 
@@ -207,64 +174,55 @@ int measure(const MeasureArgs& args) {
 CLI::App* add_measure_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("measure", "measure the objects of a saved stack (OME-TIFF or TIFF)");
   auto args = std::make_shared<MeasureArgs>();
-  auto text = std::make_shared<OptionText>();
   cmd->add_option("STACK", args->stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
   cmd->add_option("--channel", args->channel, "channel name or 0-based index (default: the first)");
-  // Each setting defaults to what the stack recorded for the channel, else the library default.
-  MeasureOptions& m = args->settings;
-  auto* iso = cmd->add_option("--iso", text->iso,
-                              "iso level in grey values, 'auto', or L1,L2,... for a threshold series "
-                              "(default: the stack's, else auto)");
-  auto* vertices = cmd->add_option("--vertices", text->vertices, "vertex placement (default: the stack's, else exact)")
-                       ->check(CLI::IsMember({"exact", "midpoint"}));
-  auto* ambiguity = cmd->add_option("--ambiguity", text->ambiguity,
-                                    "ambiguous-face rule (default: the stack's, else asymptotic)")
-                        ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}));
-  auto* prefilter = cmd->add_option("--prefilter", text->prefilter,
-                                    "filter applied to every slice first (default: the stack's, else gaussian-3d)")
-                        ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}));
-  auto* gaussian = cmd->add_option("--gaussian-sigma-um", text->gaussian_sigma_um,
-                                   "gaussian-3d prefilter sigmas X,Y,Z in um (default: the stack's, else 0.25,0.25,0.25)");
-  auto* blur = cmd->add_option("--blur-sigma-um", text->blur_sigma_um,
-                               "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, or 'none': corrects the blur "
-                               "bias (default: the stack's, else from its optics metadata, else none)");
+  cmd->add_option("--method", args->method,
+                  "marching-cubes: the triangulated iso-surface (area and volume); dividing-cubes: the "
+                  "1998 report's octree of cubes (volume; its area is biased about 1.5x, docs/measurement.md); "
+                  "for a binary (segmented) stack, binary-crofton (area by Crofton's formula) or binary-faces "
+                  "(exposed voxel faces)")
+      ->check(CLI::IsMember({"marching-cubes", "dividing-cubes", "binary-crofton", "binary-faces"}))
+      ->capture_default_str();
+  cmd->add_option("--min-cube", args->min_cube,
+                  "dividing-cubes: smallest cube in voxel edges, 1, 1/2, ... 1/64 (default 1/16)");
+  cmd->add_option("--levels", args->levels, "dividing-cubes: smallest cube 1/2^L of a voxel edge, L = 0..6");
+  cmd->add_option("--iso", args->iso, "iso level in grey values, 'auto', or L1,L2,... for a threshold series (default: the stack's, else auto)");
+  cmd->add_option("--vertices", args->vertices, "vertex placement (default: the stack's, else exact)")
+      ->check(CLI::IsMember({"exact", "midpoint"}));
+  cmd->add_option("--ambiguity", args->ambiguity, "ambiguous-face rule (default: the stack's, else asymptotic)")
+      ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}));
+  cmd->add_option("--prefilter", args->prefilter, "filter applied to every slice first (default: the stack's, else gaussian-3d)")
+      ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}));
+  cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
+  cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
+                  "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, or 'none': corrects the blur bias "
+                  "(default: the stack's, else from its optics metadata, else none)");
   cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");
-  auto* min_object = cmd->add_option("--min-object-um3", text->min_object_um3,
-                                     "list only objects at least this big (default: the stack's, else 0)")
-                         ->check(CLI::NonNegativeNumber);
-  auto* axial = cmd->add_option("--axial-scale", text->axial_scale,
-                                "z scale for refractive-index mismatch (default: the stack's, else 1)")
-                    ->check(CLI::PositiveNumber);
+  cmd->add_option("--min-object-um3", args->min_object_um3, "list only objects at least this big (default: the stack's, else 0)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--axial-scale", args->axial_scale, "z scale for refractive-index mismatch")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--mesh", args->mesh, "also write the measured surface as binary PLY or STL (by extension)");
   cmd->add_option("--mesh-object", args->mesh_object, "with --mesh: only this object's surface (its id)")
       ->check(CLI::PositiveNumber);
-  auto* stride = cmd->add_option("--auto-iso-stride", text->auto_iso_stride,
-                                 "iso auto from every N-th plane (N passes: a multi-pass scan's live level; "
-                                 "default: the stack's, else 1)")
-                     ->check(CLI::PositiveNumber);
-  auto* threads = cmd->add_option("--threads", text->threads,
-                                  "threads measuring slabs in parallel (the numbers do not depend on it; default 1)")
-                      ->check(CLI::Range(1, 64));
-  cmd->add_flag("--no-stack-settings", m.ignore_stack_settings,
+  cmd->add_option("--auto-iso-stride", args->auto_iso_stride,
+                  "iso auto from every N-th plane (N passes: a multi-pass scan's live level)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args->threads,
+                  "threads measuring slabs in parallel (the numbers do not depend on it)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_flag("--no-stack-settings", args->no_stack_settings,
                 "ignore the measurement settings the stack recorded (its optics still give the PSF)");
   cmd->add_flag("--json", args->json, "print the report as JSON (the schema of pinhole scan)");
-  cmd->callback([&action, args, text, iso, vertices, ambiguity, prefilter, gaussian, blur, min_object, axial, stride,
-                 threads] {
-    MeasureOptions& m = args->settings;
-    const auto given = [](const CLI::Option* option) { return option->count() > 0; };
-    if (given(iso)) m.iso = text->iso;
-    if (given(vertices)) m.vertices = text->vertices;
-    if (given(ambiguity)) m.ambiguity = text->ambiguity;
-    if (given(prefilter)) m.prefilter = text->prefilter;
-    if (given(gaussian)) m.gaussian_sigma_um = text->gaussian_sigma_um;
-    if (given(blur)) m.blur_sigma_um = text->blur_sigma_um;
-    if (given(min_object)) m.min_object_um3 = text->min_object_um3;
-    if (given(axial)) m.axial_scale = text->axial_scale;
-    if (given(stride)) m.auto_iso_stride = text->auto_iso_stride;
-    if (given(threads)) m.threads = text->threads;
+  cmd->callback([&action, args, cmd] {
+    for (const CLI::Option* option : cmd->get_options()) {
+      if (option->count() > 0 && !option->get_lnames().empty()) args->given.insert("--" + option->get_lnames()[0]);
+    }
     action = [args] {
       try {
-        return measure(*args);
+        check_method_options(*args);
+        return args->method == "dividing-cubes" ? measure_with_dividing_cubes(*args) : measure(*args);
       } catch (const BadInput& e) {
         std::fprintf(stderr, "pinhole measure: %s\n", e.what());
         return kExitBadInput;

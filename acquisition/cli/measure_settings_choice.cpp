@@ -7,39 +7,12 @@
 #include <sstream>
 
 #include "bad_input.hpp"
+#include "measure_args.hpp"
 #include "pinhole/acquisition/report/channel_psf.hpp"
 #include "pinhole/acquisition/report/recorded_settings.hpp"
 
 namespace pinhole::cli {
 namespace {
-
-// --iso: "auto", a number, or several numbers "L1,L2,..." (a threshold series).
-std::vector<double> iso_levels(const std::string& text) {
-  std::vector<double> levels;
-  if (text == "auto") return levels;
-  std::size_t begin = 0;
-  while (true) {
-    const std::size_t end = text.find(',', begin);
-    const std::string item =
-        text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
-    std::size_t used = 0;
-    double level = 0;
-    try {
-      level = std::stod(item, &used);
-    } catch (const std::exception&) {
-    }
-    if (item.empty() || used != item.size() || !std::isfinite(level)) {
-      throw BadInput("--iso " + text +
-                     ": expected 'auto', a number, or numbers separated by commas");
-    }
-    if (std::find(levels.begin(), levels.end(), level) != levels.end()) {
-      throw BadInput("--iso " + text + ": level " + item + " is given twice");
-    }
-    levels.push_back(level);
-    if (end == std::string::npos) return levels;
-    begin = end + 1;
-  }
-}
 
 template <typename T>
 T parsed(std::optional<T> value, const std::string& option, const std::string& text) {
@@ -114,22 +87,6 @@ bool same_as_default(const std::string& key, const processing::MeasureSettings& 
 }
 
 }  // namespace
-
-std::array<double, 3> parse_triple(const std::string& text, const std::string& option,
-                                   bool allow_zero) {
-  std::array<double, 3> v{};
-  char c1 = 0, c2 = 0;
-  std::istringstream in(text);
-  const bool parsed = static_cast<bool>(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) && c1 == ',' &&
-                      c2 == ',' && (in >> std::ws).eof();
-  bool in_range = true;
-  for (double x : v) in_range &= std::isfinite(x) && (allow_zero ? x >= 0 : x > 0);
-  if (!parsed || !in_range) {
-    throw BadInput(option + " " + text + ": expected three " +
-                   (allow_zero ? "non-negative" : "positive") + " numbers X,Y,Z in um");
-  }
-  return v;
-}
 
 ChosenSettings choose_measure_settings(const MeasureOptions& opt,
                                        const acquisition::StackInfo& info, int channel) {

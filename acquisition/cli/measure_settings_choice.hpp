@@ -49,10 +49,6 @@ struct ChosenSettings {
 ChosenSettings choose_measure_settings(const MeasureOptions& options,
                                        const acquisition::StackInfo& info, int channel);
 
-// "X,Y,Z" as three numbers; `option` names the flag in the message.
-std::array<double, 3> parse_triple(const std::string& text, const std::string& option,
-                                   bool allow_zero);
-
 // The psf object as one line of text ("blur correction: sigma 0.087, 0.087, 0.247 um ...").
 std::string describe_psf(const ChosenSettings& chosen);
 

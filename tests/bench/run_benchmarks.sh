@@ -33,16 +33,18 @@ gb=(--benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
 machine | tee "$results/machine.txt"
 run sim_render "$bench/sim_render_bench" "${gb[@]}"
 run measurer_throughput "$bench/measurer_throughput_bench" "${gb[@]}" --benchmark_filter=bead-140
+run dividing_cubes "$bench/dividing_cubes_bench" "${gb[@]}"
 # One repetition of each 2048 x 2048 x 100 run: each takes from seconds to minutes.
 run measurer_throughput_2048 "$bench/measurer_throughput_bench" --benchmark_counters_tabular=true \
   --benchmark_filter=objects-2048
 run slice_latency "$bench/slice_latency_bench" --benchmark_repetitions=1 --benchmark_counters_tabular=true
 run measurer_memory "$bench/measurer_memory_bench" --benchmark_counters_tabular=true
 run engine_overhead "$bench/engine_overhead_bench" "${gb[@]}"
+run binary_measure "$bench/binary_measure_bench" "${gb[@]}"
 # The report's bead and its ground truth (config/specimens/bead.yaml): with
 # each slice copied by push(), then handed over shared, as the engine and
 # `pinhole measure` do and as the peers read the array in place (the
-# verdict's figure, docs/performance.md).
+# figure docs/performance.md quotes).
 run compare_peers /usr/bin/python3 "$src/compare_peers.py" "$bench/data/bead-140.ome.tif" \
   --measure-timer "$bench/measure_timer" --truth 1767.15 706.86 --json "$results/compare_peers.json"
 run compare_peers_shared /usr/bin/python3 "$src/compare_peers.py" "$bench/data/bead-140.ome.tif" \

@@ -31,6 +31,24 @@ add_dependencies(mesh_cli_tests pinhole)
 target_include_directories(mesh_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(mesh_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
 
+# Binary masks through the pinhole binary (--method binary-crofton, binary-faces).
+pinhole_add_test(binary_measure_cli_tests
+  SOURCES binary_measure_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json TIFF::TIFF
+  LABELS integration)
+add_dependencies(binary_measure_cli_tests pinhole)
+target_include_directories(binary_measure_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(binary_measure_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# `pinhole measure --method dividing-cubes` through the pinhole binary.
+pinhole_add_test(dividing_cli_tests
+  SOURCES dividing_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(dividing_cli_tests pinhole)
+target_include_directories(dividing_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(dividing_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
 # `pinhole measure` of the stacks `pinhole scan` wrote: the scan's numbers from the stack alone.
 pinhole_add_test(remeasure_cli_tests
   SOURCES remeasure_example_plans_test.cpp remeasure_settings_test.cpp
