@@ -48,3 +48,6 @@ target_link_libraries(pinhole_processing PRIVATE Threads::Threads)
 # which vector width the CPU dispatch picks (filters/slice_smoother.cpp) or on
 # the target's FMA.
 target_compile_options(pinhole_processing PRIVATE -ffp-contract=off)
+
+# The report's segmentation methods, on OpenCV: segmentation/CMakeLists.txt.
+add_subdirectory(segmentation)

@@ -10,6 +10,9 @@ packages=(
   # libraries of the four layers (see DESIGN.md "Chosen dependencies")
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libtiff-dev
+  # image operators of the report's segmentation methods (processing/segmentation:
+  # local operators, contours and ellipse fits); only core and imgproc are linked
+  libopencv-dev
   # OME-XML parsing in acquisition/storage (a real XML parser, not string search)
   libpugixml-dev
   # the daemon: HTTP API (header-only), PNG previews; curl drives its integration tests
