@@ -24,12 +24,14 @@ add_library(pinhole_acquisition
   report/truth_matching.cpp
 )
 target_include_directories(pinhole_acquisition PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_drivers pinhole_sim
+target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_segmentation pinhole_drivers pinhole_sim
   pinhole_storage nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)
 
 add_executable(pinhole
   cli/dry_run.cpp
   cli/devices_command.cpp
+  cli/ellipse_fit_measure.cpp
+  cli/filtered_planes.cpp
   cli/main.cpp
   cli/measure_command.cpp
   cli/progress_printer.cpp

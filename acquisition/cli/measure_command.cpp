@@ -10,7 +10,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include "bad_input.hpp"
 #include "commands.hpp"
+#include "ellipse_fit_measure.hpp"
+#include "filtered_planes.hpp"
 #include "result_table.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
@@ -24,21 +27,20 @@ namespace {
 
 // The slices an auto iso waits for are in the file already: the measurer
 // keeps none of them and reads each back from the file (memory: a few planes,
-// however deep the stack).
+// however deep the stack), through the same local operator as when pushed.
 class StackFileStore final : public processing::SliceStore {
  public:
-  StackFileStore(acquisition::StackReader& reader, int channel) : reader_(reader), channel_(channel) {}
+  explicit StackFileStore(const FilteredPlanes& planes) : planes_(planes) {}
   void keep(int, const processing::SliceView&) override {}
   bool loads_pushed_slices() const override { return true; }
   void load(int k, void* out, std::size_t bytes) override {
-    const drivers::Frame plane = reader_.read_plane(channel_, k);
+    const drivers::Frame plane = planes_.read(k);
     if (plane.pixels.size() != bytes) throw std::runtime_error("plane " + std::to_string(k) + " changed size on a second read");
     std::memcpy(out, plane.pixels.data(), bytes);
   }
 
  private:
-  acquisition::StackReader& reader_;
-  int channel_;
+  const FilteredPlanes& planes_;
 };
 
 struct MeasureArgs {
@@ -49,6 +51,9 @@ struct MeasureArgs {
   std::string ambiguity = "asymptotic";
   std::string voxel_um;  // "X,Y,Z"
   std::string prefilter = "gaussian-3d";  // the library default
+  std::string local_operator;  // NAME[:SIZE] per slice before the measurer; empty = none
+  std::string method = "marching-cubes";
+  EllipseFitOptions ellipse_fit;
   std::string blur_sigma_um;  // "X,Y,Z" or empty
   std::string gaussian_sigma_um;  // "X,Y,Z" or empty = the measurer's default
   double min_object_um3 = 0.0;
@@ -58,10 +63,6 @@ struct MeasureArgs {
   bool json = false;
   std::string mesh;     // output .ply / .stl; empty = none
   int mesh_object = -1; // only this object's surface; -1 = all
-};
-
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
 };
 
 int channel_index(const acquisition::StackInfo& info, const std::string& wanted) {
@@ -206,6 +207,16 @@ int measure(const MeasureArgs& args) {
   const acquisition::StackInfo& info = reader.info();
   const int c = channel_index(info, args.channel);
   const auto voxel = voxel_size(info, args.voxel_um);
+  std::optional<processing::LocalOperator> local_operator;
+  try {
+    if (!args.local_operator.empty()) local_operator = processing::parse_local_operator(args.local_operator);
+  } catch (const std::invalid_argument& e) {
+    throw BadInput(std::string("--local-operator ") + e.what());
+  }
+  const FilteredPlanes planes(reader, c, local_operator);
+  if (args.method == "ellipse-fit") {
+    return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3, args.json}, args.ellipse_fit);
+  }
   const processing::MeasureSettings settings = settings_of(args);
   if (info.size_z < 2) throw BadInput(args.stack + ": a stack needs at least 2 planes to measure (has " + std::to_string(info.size_z) + ")");
 
@@ -215,12 +226,12 @@ int measure(const MeasureArgs& args) {
   if (levels.size() > 1 && !args.mesh.empty()) throw BadInput("--mesh needs a single --iso level");
   // The first level is the report's; the others come from the same pass over the file.
   processing::StreamingMeasurer measurer(
-      grid, settings, settings.iso ? nullptr : std::make_unique<StackFileStore>(reader, c));
+      grid, settings, settings.iso ? nullptr : std::make_unique<StackFileStore>(planes));
   std::optional<processing::IsoSeriesMeasurer> others;
   if (levels.size() > 1) others.emplace(grid, settings, std::vector<double>(levels.begin() + 1, levels.end()));
   for (int z = 0; z < info.size_z; ++z) {
     // Shared with the measurer, which keeps the planes it still needs instead of copies.
-    const auto plane = std::make_shared<const drivers::Frame>(reader.read_plane(c, z));
+    const auto plane = std::make_shared<const drivers::Frame>(planes.read(z));
     processing::SliceView view{static_cast<int>(plane->width), static_cast<int>(plane->height),
                                plane->format == drivers::PixelFormat::Mono16 ? 16 : 8,
                                plane->pixels.data(), 0};
@@ -233,7 +244,7 @@ int measure(const MeasureArgs& args) {
   const std::string name = info.channel_names[c].empty() ? std::to_string(c) : info.channel_names[c];
   acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
                                       info.size_z, voxel, info.channel_names};
-  nlohmann::json report = acquisition::measurement_report(stack, {{name, "", settings, measurer.result()}}, {});
+  nlohmann::json report = acquisition::measurement_report(stack, {{name, "", settings, measurer.result(), local_operator}}, {});
   if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
   if (args.json) {
     std::printf("%s\n", report.dump(2).c_str());
@@ -261,6 +272,13 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}))->capture_default_str();
   cmd->add_option("--prefilter", args->prefilter, "filter applied to every slice first")
       ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}))->capture_default_str();
+  cmd->add_option("--local-operator", args->local_operator,
+                  "2-D operator on every slice before anything else: mean, median, maximum (dilation), "
+                  "minimum (erosion), opening, closing; NAME or NAME:SIZE, SIZE odd 3..15 (default 3)");
+  cmd->add_option("--method", args->method, "marching-cubes, or the report's ellipse-fit cumulative space")
+      ->check(CLI::IsMember({"marching-cubes", "ellipse-fit"}))
+      ->capture_default_str();
+  add_ellipse_fit_options(*cmd, args->ellipse_fit);
   cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
                   "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um: corrects the blur bias");
@@ -280,9 +298,10 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "print the report as JSON (the schema of pinhole scan)");
-  cmd->callback([&action, args] {
-    action = [args] {
+  cmd->callback([&action, args, cmd] {
+    action = [args, cmd] {
       try {
+        check_method_options(*cmd, args->method == "ellipse-fit");
         return measure(*args);
       } catch (const BadInput& e) {
         std::fprintf(stderr, "pinhole measure: %s\n", e.what());

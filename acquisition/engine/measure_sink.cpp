@@ -92,6 +92,7 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
       settings_(full_settings(plan, channel_index)),
+      local_operator_(plan.channels.at(channel_index).local_operator),
       on_result_(std::move(on_result)),
       full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_,
             spill_store_for(plan, channel_index, settings_, spill_directory, multi_pass_held_in_memory_bytes)) {
@@ -103,13 +104,22 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
 
 void MeasureSink::consume(const FramePtr& frame) {
   if (frame->meta.channel_index != channel_index_) return;
-  const processing::SliceView view = view_of(*frame);
+  processing::SliceView view = view_of(*frame);
+  // What the measurers keep alive while they read the pixels: the frame, or
+  // the filtered copy (outside the lock: it is the caller's own work).
+  std::shared_ptr<const void> pixels = frame;
+  if (local_operator_) {
+    auto filtered = std::make_shared<std::vector<std::uint8_t>>(frame->pixels.size());
+    processing::apply_local_operator(*local_operator_, view, filtered->data());
+    view.data = filtered->data();
+    pixels = std::move(filtered);
+  }
   const auto& m = frame->meta;
   std::optional<processing::MeasurementResult> coarse_done, final_done;
   {
     std::lock_guard lock(mutex_);
     if (coarse_measurer_ && m.pass == 0) {
-      coarse_measurer_->push(m.grid_index / pass_count_, m.z_readback_um, view, frame);
+      coarse_measurer_->push(m.grid_index / pass_count_, m.z_readback_um, view, pixels);
       if (coarse_measurer_->complete()) {
         coarse_ = coarse_measurer_->result();
         coarse_done = coarse_;
@@ -117,7 +127,7 @@ void MeasureSink::consume(const FramePtr& frame) {
       }
     }
     // The frames are immutable and shared: the measurers keep them, not copies.
-    full_.push(m.grid_index, m.z_readback_um, view, frame);
+    full_.push(m.grid_index, m.z_readback_um, view, pixels);
     if (full_.complete() && !final_) {
       final_ = full_.result();
       final_at_ = std::chrono::steady_clock::now();

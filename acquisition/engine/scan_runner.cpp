@@ -176,7 +176,7 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
     const auto& last = result.outcome.last_frame_at[static_cast<std::size_t>(it - plan.channels.begin())];
     if (at && last) final_lag[channel.name] = ms_between(*last, *at);
     if (at && (!last_final || *at > *last_final)) last_final = at;
-    measured.push_back({channel.name, channel.dye.name, sink->settings(), sink->snapshot()});
+    measured.push_back({channel.name, channel.dye.name, sink->settings(), sink->snapshot(), channel.local_operator});
     if (auto c = sink->coarse()) coarse[channel.name] = result_summary(*c);
     if (auto mesh = sink->final_mesh()) {
       for (const MeshFile& file : write_channel_meshes(options.out_dir, plan.name, channel.name, *mesh,

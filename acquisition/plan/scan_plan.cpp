@@ -102,9 +102,23 @@ drivers::Roi read_roi(const ConfigNode& node) {
   return roi;
 }
 
-processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf) {
+// `local_operator: NAME[:SIZE]` (processing/local_operator.hpp).
+std::optional<processing::LocalOperator> read_local_operator(const ConfigNode& node) {
+  const auto value = node.optional_child("local_operator");
+  if (!value) return std::nullopt;
+  if (!value->is_scalar()) value->fail("must be NAME or NAME:SIZE, e.g. median:3");
+  try {
+    return processing::parse_local_operator(value->as_string());
+  } catch (const std::invalid_argument& e) {
+    value->fail(e.what());
+  }
+}
+
+processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf,
+                                         std::optional<processing::LocalOperator>& local_operator) {
   node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale", "prefilter",
-                   "gaussian_sigma_um", "blur_correction", "mesh", "threads"});
+                   "gaussian_sigma_um", "blur_correction", "mesh", "threads", "local_operator"});
+  local_operator = read_local_operator(node);
   processing::MeasureSettings m;
   m.prefilter = *processing::parse_prefilter(
       node.choice_or("prefilter", {"none", "median-2d", "median-3d", "gaussian-3d"}, "gaussian-3d"));
@@ -208,7 +222,7 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
   }
   if (auto m = node.optional_child("measure")) {
     ch.measure = true;
-    ch.measure_settings = read_measure(*m, ch.blur_from_instrument_psf);
+    ch.measure_settings = read_measure(*m, ch.blur_from_instrument_psf, ch.local_operator);
   }
   return ch;
 }

@@ -54,6 +54,8 @@ json measurement_report(const StackDescription& stack,
     settings["vertices"] = processing::to_string(s.vertices);
     settings["ambiguity"] = processing::to_string(s.ambiguity);
     settings["prefilter"] = processing::to_string(s.prefilter);
+    const auto& local_operator = channels.front().local_operator;
+    settings["local_operator"] = local_operator ? json(processing::to_string(*local_operator)) : json(nullptr);
     settings["gaussian_sigma_um"] = s.gaussian_sigma_um;
     settings["blur_sigma_um"] = s.blur_sigma_um ? json(*s.blur_sigma_um) : json(nullptr);
     settings["axial_scale"] = s.axial_scale;

@@ -30,3 +30,12 @@ pinhole_add_test(mesh_cli_tests
 add_dependencies(mesh_cli_tests pinhole)
 target_include_directories(mesh_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(mesh_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# The report's segmentation methods (local operators, ellipse fit) through the pinhole binary.
+pinhole_add_test(segmentation_cli_tests
+  SOURCES segmentation_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(segmentation_cli_tests pinhole)
+target_include_directories(segmentation_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(segmentation_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")

@@ -157,6 +157,24 @@ TEST(ScanPlan, MeasureThreads) {
   EXPECT_EQ(load_plan(file).channels[0].measure_settings.threads, 2);
 }
 
+TEST(ScanPlan, MeasureLocalOperator) {
+  pinhole::test::TempDir dir;
+  EXPECT_FALSE(load_plan(dir.write("none.yaml", plan_text("", "    measure: {}\n"))).channels[0].local_operator);
+  const auto flow = load_plan(dir.write("flow.yaml", plan_text("", "    measure: {local_operator: opening:5}\n")));
+  ASSERT_TRUE(flow.channels[0].local_operator);
+  EXPECT_EQ(*flow.channels[0].local_operator,
+            (pinhole::processing::LocalOperator{pinhole::processing::LocalOperatorKind::Opening, 5}));
+  const auto block = load_plan(dir.write("block.yaml", plan_text("", "    measure:\n      local_operator: median\n")));
+  EXPECT_EQ(*block.channels[0].local_operator, pinhole::processing::LocalOperator{});
+  // Line 15 is the measure line, column 31 where the value starts.
+  EXPECT_THAT(error_of(plan_text("", "    measure: {local_operator: median:4}\n")),
+              HasSubstr(":15:31: channels[0].measure.local_operator 'median:4': the size must be an odd number"));
+  EXPECT_THAT(error_of(plan_text("", "    measure: {local_operator: blur}\n")),
+              HasSubstr("channels[0].measure.local_operator 'blur': unknown local operator 'blur' (known: mean,"));
+  EXPECT_THAT(error_of(plan_text("", "    measure: {local_operator: [median, 3]}\n")),
+              HasSubstr("channels[0].measure.local_operator must be NAME or NAME:SIZE, e.g. median:3"));
+}
+
 TEST(ScanPlan, UnsafeNameIsRefused) {
   std::string text = plan_text();
   text.replace(0, 7, "name: ../../etc/x\n");

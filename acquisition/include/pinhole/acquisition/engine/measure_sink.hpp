@@ -1,5 +1,6 @@
 #pragma once
-// Streams one channel's frames into the marching-cubes measurer as they arrive.
+// Streams one channel's frames into the marching-cubes measurer as they arrive,
+// through the plan's local operator first when it names one.
 //
 // A multi-pass scan also feeds pass 0 into a second measurer on the coarse grid,
 // whose result is ready the moment pass 0 ends; the full-grid result is final
@@ -67,6 +68,7 @@ class MeasureSink final : public FrameSink {
   int channel_index_;
   int pass_count_;
   processing::MeasureSettings settings_;
+  std::optional<processing::LocalOperator> local_operator_;
   ResultCallback on_result_;
   mutable std::mutex mutex_;
   processing::StreamingMeasurer full_;

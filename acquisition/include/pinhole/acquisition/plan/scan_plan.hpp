@@ -12,6 +12,7 @@
 #include "pinhole/drivers/detector.hpp"
 #include "pinhole/drivers/dye.hpp"
 #include "pinhole/drivers/light_path.hpp"
+#include "pinhole/processing/local_operator.hpp"
 #include "pinhole/processing/measure_settings.hpp"
 
 namespace pinhole::acquisition {
@@ -72,6 +73,9 @@ struct ChannelPlan {
   AveragingPlan averaging;
   bool measure = false;
   processing::MeasureSettings measure_settings;
+  // `measure: {local_operator: NAME[:SIZE]}`: applied to every frame before
+  // the measurers take it (the stack keeps the raw frames).
+  std::optional<processing::LocalOperator> local_operator;
   // `blur_correction: psf`: the instrument's PSF for this channel fills
   // measure_settings.blur_sigma_um when the scan starts.
   bool blur_from_instrument_psf = false;

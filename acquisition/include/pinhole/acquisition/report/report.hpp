@@ -4,11 +4,13 @@
 
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "pinhole/processing/local_operator.hpp"
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/sim/truth.hpp"
@@ -33,6 +35,8 @@ struct ChannelMeasurement {
   std::string dye;
   processing::MeasureSettings settings;
   processing::MeasurementResult result;
+  // Applied to every slice before the measurer (processing/local_operator.hpp).
+  std::optional<processing::LocalOperator> local_operator;
 };
 
 // The schema's common part: stack, settings, objects, and when truth is given,
