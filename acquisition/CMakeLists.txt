@@ -47,7 +47,8 @@ set_target_properties(pinhole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY
 
 # pinholed: the daemon library (HTTP API, scan queue, state dir) and executable.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-find_package(PNG REQUIRED)
+# The live preview's PNG (daemon/frame_png.cpp).
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 add_library(pinhole_daemon
   daemon/api_routes.cpp
   daemon/bearer_token.cpp
@@ -65,7 +66,7 @@ add_library(pinhole_daemon
   daemon/scan_status.cpp
   daemon/state_store.cpp
 )
-target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE PNG::PNG)
+target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE opencv_core opencv_imgcodecs)
 
 add_executable(pinholed daemon/main.cpp)
 target_link_libraries(pinholed PRIVATE pinhole_daemon CLI11::CLI11)

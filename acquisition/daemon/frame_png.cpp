@@ -1,6 +1,11 @@
+// Encoded by OpenCV's imencode at its own settings (zlib level 1, the SUB
+// filter), which every frame of the live preview passes through: much faster
+// than libpng's simplified API at its defaults, and no larger
+// (tests/bench/frame_png_bench).
 #include "pinhole/acquisition/daemon/frame_png.hpp"
 
-#include <png.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cstring>
@@ -27,24 +32,16 @@ std::vector<std::uint8_t> eight_bit_view(const drivers::Frame& frame) {
 }  // namespace
 
 std::string encode_frame_png(const drivers::Frame& frame) {
-  const std::vector<std::uint8_t> grey = eight_bit_view(frame);
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  image.width = frame.width;
-  image.height = frame.height;
-  image.format = PNG_FORMAT_GRAY;
-  png_alloc_size_t size = 0;
-  // First call sizes the buffer, the second fills it (libpng's simplified API).
-  if (!png_image_write_to_memory(&image, nullptr, &size, 0, grey.data(), 0, nullptr)) {
-    throw std::runtime_error(fmt::format("PNG encoding failed: {}", image.message));
+  std::vector<std::uint8_t> grey = eight_bit_view(frame);
+  if (frame.width == 0 || frame.height == 0) throw std::runtime_error("PNG encoding failed: the frame is empty");
+  const cv::Mat image(static_cast<int>(frame.height), static_cast<int>(frame.width), CV_8UC1, grey.data());
+  std::vector<std::uint8_t> png;
+  try {
+    if (!cv::imencode(".png", image, png)) throw std::runtime_error("PNG encoding failed");
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(fmt::format("PNG encoding failed: {}", e.what()));
   }
-  std::string out(size, '\0');
-  if (!png_image_write_to_memory(&image, out.data(), &size, 0, grey.data(), 0, nullptr)) {
-    throw std::runtime_error(fmt::format("PNG encoding failed: {}", image.message));
-  }
-  out.resize(size);
-  png_image_free(&image);
-  return out;
+  return std::string(png.begin(), png.end());
 }
 
 }  // namespace pinhole::acquisition::daemon

@@ -54,6 +54,22 @@ endforeach()
 add_executable(measure_timer measure_timer.cpp)
 target_link_libraries(measure_timer PRIVATE pinhole_bench_stack)
 
+# The report's segmentation methods on OpenCV: the local operators on the bead
+# stack, pinhole's 3x3 median against cv::medianBlur, libpng's simplified API
+# against cv::imencode for the daemon's preview PNG.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_executable(local_operator_bench local_operator_bench.cpp)
+target_link_libraries(local_operator_bench PRIVATE pinhole_segmentation opencv_core)
+add_executable(median_3x3_bench median_3x3_bench.cpp)
+target_link_libraries(median_3x3_bench PRIVATE opencv_core opencv_imgproc)
+add_executable(frame_png_bench frame_png_bench.cpp)
+find_package(PNG REQUIRED)  # the libpng baseline of frame_png_bench
+target_link_libraries(frame_png_bench PRIVATE pinhole_daemon opencv_core opencv_imgcodecs PNG::PNG)
+foreach(b local_operator_bench median_3x3_bench frame_png_bench)
+  target_link_libraries(${b} PRIVATE pinhole_bench_stack pinhole_bench_main)
+endforeach()
+
 add_custom_target(pinhole_benchmarks DEPENDS bench_data)
 add_dependencies(pinhole_benchmarks sim_render_bench measurer_throughput_bench
-                 slice_latency_bench measurer_memory_bench engine_overhead_bench measure_timer)
+                 slice_latency_bench measurer_memory_bench engine_overhead_bench measure_timer
+                 local_operator_bench median_3x3_bench frame_png_bench)

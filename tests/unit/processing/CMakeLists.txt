@@ -28,7 +28,8 @@ set_tests_properties(SliceMask.Sse2BaselineWithoutAvx2 PROPERTIES ENVIRONMENT PI
 add_subdirectory(accuracy)
 
 # The report's segmentation methods on OpenCV (processing/segmentation/).
-foreach(component local_operator ellipse_fit_sections ellipse_fit_spline ellipse_fit_measurer)
+foreach(component local_operator local_operator_accuracy ellipse_fit_sections ellipse_fit_spline
+                  ellipse_fit_measurer)
   pinhole_add_test(processing_${component}_test
     SOURCES ${component}_test.cpp
     LIBS pinhole_processing_test_support pinhole_segmentation

@@ -57,5 +57,29 @@ TEST(FramePng, RefusesAFrameShorterThanItsSize) {
   EXPECT_THROW(encode_frame_png(frame), std::runtime_error);
 }
 
+TEST(FramePng, RefusesAnEmptyFrame) {
+  drivers::Frame frame;
+  frame.format = drivers::PixelFormat::Mono8;
+  EXPECT_THROW(encode_frame_png(frame), std::runtime_error);
+}
+
+// A full-size frame with structure, as the preview serves it: libpng reads
+// back every pixel.
+TEST(FramePng, LargeFrameRoundTripsExactly) {
+  drivers::Frame frame;
+  frame.width = 512;
+  frame.height = 384;
+  frame.format = drivers::PixelFormat::Mono8;
+  for (std::uint32_t y = 0; y < frame.height; ++y) {
+    for (std::uint32_t x = 0; x < frame.width; ++x) {
+      frame.pixels.push_back(static_cast<std::uint8_t>((x * x + 3 * y * x + 7 * y) % 251));
+    }
+  }
+  std::uint32_t w = 0, h = 0;
+  EXPECT_EQ(decode(encode_frame_png(frame), w, h), frame.pixels);
+  EXPECT_EQ(w, 512u);
+  EXPECT_EQ(h, 384u);
+}
+
 }  // namespace
 }  // namespace pinhole::acquisition::daemon

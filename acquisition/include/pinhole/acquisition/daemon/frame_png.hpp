@@ -9,7 +9,8 @@
 
 namespace pinhole::acquisition::daemon {
 
-// The PNG file's bytes. Throws std::runtime_error if libpng refuses the frame.
+// The PNG file's bytes. Throws std::runtime_error on a frame shorter than its
+// size or empty.
 std::string encode_frame_png(const drivers::Frame& frame);
 
 }  // namespace pinhole::acquisition::daemon
