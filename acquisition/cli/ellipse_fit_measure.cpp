@@ -15,10 +15,9 @@ namespace pinhole::cli {
 namespace {
 
 // The options of the marching cubes that the ellipse fit has no use for.
-constexpr const char* kMarchingCubesOnly[] = {"--vertices",        "--ambiguity",       "--prefilter",
-                                              "--gaussian-sigma-um", "--blur-sigma-um", "--axial-scale",
-                                              "--mesh",            "--mesh-object",     "--auto-iso-stride",
-                                              "--threads"};
+constexpr const char* kMarchingCubesOnly[] = {
+    "--vertices",    "--ambiguity", "--prefilter",   "--gaussian-sigma-um", "--blur-sigma-um",
+    "--axial-scale", "--mesh",      "--mesh-object", "--auto-iso-stride",   "--threads"};
 constexpr const char* kEllipseFitOnly[] = {"--combine", "--spline", "--supersample"};
 
 bool given(const CLI::App& cmd, const char* name) {
@@ -34,8 +33,9 @@ double single_level(const std::string& text) {
   } catch (const std::exception&) {
   }
   if (text.empty() || used != text.size() || !std::isfinite(level)) {
-    throw BadInput("--method ellipse-fit needs --iso LEVEL, one grey value (got '" + text +
-                   "'; the ellipse fit thresholds at a level given, it has no auto level or series)");
+    throw BadInput(
+        "--method ellipse-fit needs --iso LEVEL, one grey value (got '" + text +
+        "'; the ellipse fit thresholds at a level given, it has no auto level or series)");
   }
   return level;
 }
@@ -43,24 +43,28 @@ double single_level(const std::string& text) {
 }  // namespace
 
 void add_ellipse_fit_options(CLI::App& cmd, EllipseFitOptions& options) {
-  cmd.add_option("--combine", options.combine,
-                 "ellipse-fit: a cell is in when any direction's ellipse holds it (union) or all three do")
+  cmd.add_option(
+         "--combine", options.combine,
+         "ellipse-fit: a cell is in when any direction's ellipse holds it (union) or all three do")
       ->check(CLI::IsMember({"union", "intersection"}))
       ->capture_default_str();
   cmd.add_flag("--spline", options.spline,
                "ellipse-fit: interpolate each direction's ellipses between planes (cubic splines)");
-  cmd.add_option("--supersample", options.supersample, "ellipse-fit: cumulative-space cells per voxel along each axis")
+  cmd.add_option("--supersample", options.supersample,
+                 "ellipse-fit: cumulative-space cells per voxel along each axis")
       ->check(CLI::Range(1, processing::kMaxEllipseFitSupersample))
       ->capture_default_str();
 }
 
 void check_method_options(const CLI::App& cmd, bool ellipse_fit) {
-  const std::span<const char* const> others =
-      ellipse_fit ? std::span<const char* const>(kMarchingCubesOnly) : std::span<const char* const>(kEllipseFitOnly);
+  const std::span<const char* const> others = ellipse_fit
+                                                  ? std::span<const char* const>(kMarchingCubesOnly)
+                                                  : std::span<const char* const>(kEllipseFitOnly);
   for (const char* name : others) {
     if (given(cmd, name)) {
-      throw BadInput(std::string(name) + (ellipse_fit ? " applies to the marching cubes, not to --method ellipse-fit"
-                                                      : " applies only with --method ellipse-fit"));
+      throw BadInput(std::string(name) +
+                     (ellipse_fit ? " applies to the marching cubes, not to --method ellipse-fit"
+                                  : " applies only with --method ellipse-fit"));
     }
   }
 }
@@ -73,16 +77,17 @@ int measure_ellipse_fit(const EllipseFitInput& in, const EllipseFitOptions& opti
   settings.supersample = options.supersample;
   settings.min_object_um3 = in.min_object_um3;
   const acquisition::StackInfo& info = in.info;
-  const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z,
-                              in.voxel_um[0], in.voxel_um[1]};
+  const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y),
+                              info.size_z, in.voxel_um[0], in.voxel_um[1]};
   // Evenly spaced slices from the first plane's z (the model's assumption).
   const double z0 = info.plane_position_z_um(in.channel, 0).value_or(0.0);
   processing::EllipseFitMeasurer measurer(grid, z0, in.voxel_um[2], settings);
   for (int z = 0; z < info.size_z; ++z) {
     const drivers::Frame plane = in.planes.read(z);
-    measurer.push(z, processing::SliceView{static_cast<int>(plane.width), static_cast<int>(plane.height),
-                                           plane.format == drivers::PixelFormat::Mono16 ? 16 : 8,
-                                           plane.pixels.data(), 0});
+    measurer.push(
+        z, processing::SliceView{static_cast<int>(plane.width), static_cast<int>(plane.height),
+                                 plane.format == drivers::PixelFormat::Mono16 ? 16 : 8,
+                                 plane.pixels.data(), 0});
   }
   const processing::MeasurementResult result = measurer.result();
 
@@ -91,14 +96,18 @@ int measure_ellipse_fit(const EllipseFitInput& in, const EllipseFitOptions& opti
   processing::MeasureSettings common;
   common.iso = settings.iso;
   common.min_object_um3 = settings.min_object_um3;
-  acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
-                                      info.size_z, in.voxel_um, info.channel_names};
+  acquisition::StackDescription stack{info.path,
+                                      static_cast<int>(info.size_x),
+                                      static_cast<int>(info.size_y),
+                                      info.size_z,
+                                      in.voxel_um,
+                                      info.channel_names};
   nlohmann::json report = acquisition::measurement_report(
       stack, {{name, "", common, result, in.planes.local_operator()}}, {});
   // Only what the ellipse fit uses: the marching cubes' own settings do not apply.
   nlohmann::json& s = report["settings"];
-  for (const char* key : {"vertices", "ambiguity", "prefilter", "gaussian_sigma_um", "blur_sigma_um",
-                          "auto_iso_stride", "threads", "axial_scale"}) {
+  for (const char* key : {"vertices", "ambiguity", "prefilter", "gaussian_sigma_um",
+                          "blur_sigma_um", "auto_iso_stride", "threads", "axial_scale"}) {
     s.erase(key);
   }
   s["method"] = "ellipse-fit";
@@ -108,10 +117,12 @@ int measure_ellipse_fit(const EllipseFitInput& in, const EllipseFitOptions& opti
   if (in.json) {
     std::printf("%s\n", report.dump(2).c_str());
   } else {
-    std::printf("stack %s: %ux%ux%d, voxel %.4f x %.4f x %.4f um, channel %s, ellipse fit (%s%s, %dx), iso %g\n",
-                info.path.c_str(), info.size_x, info.size_y, info.size_z, in.voxel_um[0], in.voxel_um[1],
-                in.voxel_um[2], name.c_str(), processing::to_string(settings.combine).data(),
-                settings.spline ? ", spline" : "", settings.supersample, settings.iso);
+    std::printf(
+        "stack %s: %ux%ux%d, voxel %.4f x %.4f x %.4f um, channel %s, ellipse fit (%s%s, %dx), iso "
+        "%g\n",
+        info.path.c_str(), info.size_x, info.size_y, info.size_z, in.voxel_um[0], in.voxel_um[1],
+        in.voxel_um[2], name.c_str(), processing::to_string(settings.combine).data(),
+        settings.spline ? ", spline" : "", settings.supersample, settings.iso);
     print_result_table(stdout, report);
   }
   return kExitOk;

@@ -3,10 +3,9 @@
 // cumulative space (processing/ellipse_fit_measurer.hpp) on a saved stack,
 // printed and reported like the marching cubes' result.
 
+#include <CLI/CLI.hpp>
 #include <array>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "filtered_planes.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"

@@ -13,7 +13,8 @@ namespace pinhole::cli {
 
 class FilteredPlanes {
  public:
-  FilteredPlanes(acquisition::StackReader& reader, int channel, std::optional<processing::LocalOperator> op)
+  FilteredPlanes(acquisition::StackReader& reader, int channel,
+                 std::optional<processing::LocalOperator> op)
       : reader_(reader), channel_(channel), op_(op) {}
 
   drivers::Frame read(int z) const;

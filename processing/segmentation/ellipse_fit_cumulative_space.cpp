@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "segmentation/ellipse_fit_spline.hpp"
 
@@ -33,13 +34,15 @@ LayerEllipse layer_ellipse(const std::optional<SectionEllipse>& e) {
 std::vector<LayerEllipse> layers(const SectionFamily& family, bool spline, int supersample) {
   const int n = int(family.size()) * supersample;
   std::vector<LayerEllipse> out(static_cast<std::size_t>(n));
-  const bool any = std::any_of(family.begin(), family.end(), [](const auto& e) { return e.has_value(); });
+  const bool any =
+      std::any_of(family.begin(), family.end(), [](const auto& e) { return e.has_value(); });
   if (!any) return out;
   std::optional<SectionSpline> interpolated;
   if (spline) interpolated.emplace(family);
   for (int l = 0; l < n; ++l) {
     const double t = (l + 0.5) / supersample - 0.5;  // in planes
-    out[std::size_t(l)] = layer_ellipse(interpolated ? interpolated->at(t) : family[std::size_t(l / supersample)]);
+    out[std::size_t(l)] =
+        layer_ellipse(interpolated ? interpolated->at(t) : family[std::size_t(l / supersample)]);
   }
   return out;
 }
@@ -64,7 +67,8 @@ CumulativeSpace cumulative_space(const std::array<int, 3>& box_size,
                                  const std::array<SectionFamily, 3>& families,
                                  EllipseCombine combine, bool spline, int supersample) {
   if (supersample < 1 || supersample > kMaxEllipseFitSupersample) {
-    throw std::invalid_argument("ellipse fit: supersample must be 1.." + std::to_string(kMaxEllipseFitSupersample));
+    throw std::invalid_argument("ellipse fit: supersample must be 1.." +
+                                std::to_string(kMaxEllipseFitSupersample));
   }
   CumulativeSpace space;
   space.voxel_um = voxel_um;
@@ -76,6 +80,12 @@ CumulativeSpace cumulative_space(const std::array<int, 3>& box_size,
     space.size[std::size_t(a)] = box_size[std::size_t(a)] * supersample;
   }
   const std::size_t cells = std::size_t(space.size[0]) * space.size[1] * space.size[2];
+  if (cells > kMaxCumulativeSpaceCells) {
+    throw std::invalid_argument("ellipse fit: an object's cumulative space would have " +
+                                std::to_string(cells) + " cells (at most " +
+                                std::to_string(kMaxCumulativeSpaceCells) +
+                                "): raise the iso or lower the supersampling");
+  }
   const bool is_union = combine == EllipseCombine::Union;
   space.value.assign(cells, is_union ? 0 : 255);
   // Wide enough that both ends of any cell edge the surface crosses are on
@@ -83,7 +93,8 @@ CumulativeSpace cumulative_space(const std::array<int, 3>& box_size,
   const double ramp_um = 2 * std::max({space.cell_um(0), space.cell_um(1), space.cell_um(2)});
   std::array<std::vector<double>, 3> centre;
   for (int a = 0; a < 3; ++a) {
-    for (int i = 0; i < space.size[std::size_t(a)]; ++i) centre[std::size_t(a)].push_back(space.centre_um(a, i));
+    for (int i = 0; i < space.size[std::size_t(a)]; ++i)
+      centre[std::size_t(a)].push_back(space.centre_um(a, i));
   }
   for (int a = 0; a < 3; ++a) {
     const std::vector<LayerEllipse> family = layers(families[std::size_t(a)], spline, supersample);
@@ -93,8 +104,9 @@ CumulativeSpace cumulative_space(const std::array<int, 3>& box_size,
       for (int j = 0; j < space.size[1]; ++j) {
         for (int i = 0; i < space.size[0]; ++i, ++at) {
           const int index[3] = {i, j, k};
-          const std::uint8_t v = cell_value(family[std::size_t(index[a])], centre[std::size_t(au)][std::size_t(index[au])],
-                                            centre[std::size_t(av)][std::size_t(index[av])], ramp_um);
+          const std::uint8_t v = cell_value(
+              family[std::size_t(index[a])], centre[std::size_t(au)][std::size_t(index[au])],
+              centre[std::size_t(av)][std::size_t(index[av])], ramp_um);
           std::uint8_t& cell = space.value[at];
           cell = is_union ? std::max(cell, v) : std::min(cell, v);
         }

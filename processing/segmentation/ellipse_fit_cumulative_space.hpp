@@ -28,7 +28,7 @@ struct CumulativeSpace {
   std::array<int, 3> size{};         // cells along x, y, z
   std::array<double, 3> voxel_um{};  // the stack's voxel; a cell is voxel / supersample
   int supersample = 1;
-  std::vector<std::uint8_t> value;   // x fastest; >= kCumulativeInside: in
+  std::vector<std::uint8_t> value;  // x fastest; >= kCumulativeInside: in
   double cell_um(int axis) const { return voxel_um[std::size_t(axis)] / supersample; }
   // The centre of the index-th cell along axis, um, about the centre of the
   // box's voxel (0, 0, 0).
@@ -38,6 +38,9 @@ struct CumulativeSpace {
 };
 
 inline constexpr std::uint8_t kCumulativeInside = 128;
+// A byte a cell: an iso below the background makes the whole stack one
+// object, whose space at supersample 4 would not fit in memory.
+inline constexpr std::size_t kMaxCumulativeSpaceCells = std::size_t(1) << 30;
 
 // families[a]: the box's sections across axis a (fit_sections()), one per
 // plane. With spline each family is interpolated between its planes

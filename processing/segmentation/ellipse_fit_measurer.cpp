@@ -25,7 +25,9 @@ std::optional<EllipseCombine> parse_ellipse_combine(std::string_view text) {
   return std::nullopt;
 }
 
-std::ostream& operator<<(std::ostream& os, EllipseCombine combine) { return os << to_string(combine); }
+std::ostream& operator<<(std::ostream& os, EllipseCombine combine) {
+  return os << to_string(combine);
+}
 
 namespace {
 
@@ -38,16 +40,20 @@ void check(const Grid& grid, double z0_um, double step_z_um, const EllipseFitSet
   if (grid.width < 1 || grid.height < 1 || grid.depth < 1) {
     throw std::invalid_argument("ellipse fit: the stack is empty");
   }
-  if (!(grid.pixel_x_um > 0) || !(grid.pixel_y_um > 0) || !(step_z_um > 0) || !std::isfinite(grid.pixel_x_um) ||
-      !std::isfinite(grid.pixel_y_um) || !std::isfinite(step_z_um) || !std::isfinite(z0_um)) {
+  if (!(grid.pixel_x_um > 0) || !(grid.pixel_y_um > 0) || !(step_z_um > 0) ||
+      !std::isfinite(grid.pixel_x_um) || !std::isfinite(grid.pixel_y_um) ||
+      !std::isfinite(step_z_um) || !std::isfinite(z0_um)) {
     throw std::invalid_argument("ellipse fit: the voxel size must be positive and finite");
   }
-  if (!std::isfinite(s.iso)) throw std::invalid_argument("ellipse fit: the iso must be a finite number");
+  if (!std::isfinite(s.iso))
+    throw std::invalid_argument("ellipse fit: the iso must be a finite number");
   if (s.supersample < 1 || s.supersample > kMaxEllipseFitSupersample) {
-    throw std::invalid_argument("ellipse fit: supersample must be 1 to " + std::to_string(kMaxEllipseFitSupersample) +
-                                " (got " + std::to_string(s.supersample) + ")");
+    throw std::invalid_argument("ellipse fit: supersample must be 1 to " +
+                                std::to_string(kMaxEllipseFitSupersample) + " (got " +
+                                std::to_string(s.supersample) + ")");
   }
-  if (!(s.min_object_um3 >= 0)) throw std::invalid_argument("ellipse fit: min_object_um3 must be >= 0");
+  if (!(s.min_object_um3 >= 0))
+    throw std::invalid_argument("ellipse fit: min_object_um3 must be >= 0");
 }
 
 }  // namespace
@@ -59,13 +65,18 @@ struct EllipseFitMeasurer::Impl {
   segmentation::ThresholdedStack stack;
 
   Impl(Grid g, double z0, double step, EllipseFitSettings s)
-      : grid(g), z0_um(z0), step_z_um(step), settings(s), stack(g.width, g.height, g.depth, s.iso) {}
+      : grid(g),
+        z0_um(z0),
+        step_z_um(step),
+        settings(s),
+        stack(g.width, g.height, g.depth, s.iso) {}
 
   ObjectMeasurement measure(const segmentation::ThresholdedObject& object) const {
     const std::array<double, 3> voxel{grid.pixel_x_um, grid.pixel_y_um, step_z_um};
     const segmentation::ObjectBox box = segmentation::object_box(object, kBoxMargin);
     std::array<segmentation::SectionFamily, 3> families;
-    for (int a = 0; a < 3; ++a) families[std::size_t(a)] = segmentation::fit_sections(box, segmentation::Axis(a), voxel);
+    for (int a = 0; a < 3; ++a)
+      families[std::size_t(a)] = segmentation::fit_sections(box, segmentation::Axis(a), voxel);
     const segmentation::CumulativeSpace space = segmentation::cumulative_space(
         box.size, voxel, families, settings.combine, settings.spline, settings.supersample);
     const segmentation::SpaceMeasurement m = segmentation::measure_space(space);
@@ -81,7 +92,8 @@ struct EllipseFitMeasurer::Impl {
     }
     o.voxels = object.voxels;
     if (m.area_um2 > 0) {
-      o.sphericity = std::cbrt(std::numbers::pi) * std::pow(6 * m.volume_um3, 2.0 / 3.0) / m.area_um2;
+      o.sphericity =
+          std::cbrt(std::numbers::pi) * std::pow(6 * m.volume_um3, 2.0 / 3.0) / m.area_um2;
     }
     o.touches_border = object.lo[0] == 0 || object.lo[1] == 0 || object.lo[2] == 0 ||
                        object.hi[0] == grid.width - 1 || object.hi[1] == grid.height - 1 ||
@@ -92,7 +104,8 @@ struct EllipseFitMeasurer::Impl {
   }
 };
 
-EllipseFitMeasurer::EllipseFitMeasurer(Grid grid, double z0_um, double step_z_um, EllipseFitSettings settings) {
+EllipseFitMeasurer::EllipseFitMeasurer(Grid grid, double z0_um, double step_z_um,
+                                       EllipseFitSettings settings) {
   check(grid, z0_um, step_z_um, settings);
   impl_ = std::make_unique<Impl>(grid, z0_um, step_z_um, settings);
 }
@@ -101,9 +114,13 @@ EllipseFitMeasurer::~EllipseFitMeasurer() = default;
 EllipseFitMeasurer::EllipseFitMeasurer(EllipseFitMeasurer&&) noexcept = default;
 EllipseFitMeasurer& EllipseFitMeasurer::operator=(EllipseFitMeasurer&&) noexcept = default;
 
-void EllipseFitMeasurer::push(int grid_index, const SliceView& slice) { impl_->stack.add(grid_index, slice); }
+void EllipseFitMeasurer::push(int grid_index, const SliceView& slice) {
+  impl_->stack.add(grid_index, slice);
+}
 
-bool EllipseFitMeasurer::complete() const { return impl_->stack.complete(); }
+bool EllipseFitMeasurer::complete() const {
+  return impl_->stack.complete();
+}
 
 MeasurementResult EllipseFitMeasurer::result() const {
   if (!complete()) throw std::logic_error("ellipse fit: result() before every slice has arrived");

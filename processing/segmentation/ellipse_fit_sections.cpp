@@ -9,11 +9,10 @@
 // its square.
 #include "segmentation/ellipse_fit_sections.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 
 namespace pinhole::processing::segmentation {
 
@@ -114,7 +113,8 @@ std::vector<std::optional<SectionEllipse>> fit_sections(const ObjectBox& box, Ax
         constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
         for (const auto& d : kSteps) {
           if (outside(q.x + d[0], q.y + d[1])) {
-            edge_points.emplace_back(float((q.x + 0.5 * d[0]) * pu), float((q.y + 0.5 * d[1]) * pv));
+            edge_points.emplace_back(float((q.x + 0.5 * d[0]) * pu),
+                                     float((q.y + 0.5 * d[1]) * pv));
           }
         }
       }
@@ -132,7 +132,8 @@ std::vector<std::optional<SectionEllipse>> fit_sections(const ObjectBox& box, Ax
       }
       const double ratio = e.area_um2() / moments.area_um2();
       const bool centre_inside = e.cu >= lo_u && e.cu <= hi_u && e.cv >= lo_v && e.cv <= hi_v;
-      if (e.valid() && centre_inside && ratio < kFitAreaTolerance && ratio > 1 / kFitAreaTolerance) fit = e;
+      if (e.valid() && centre_inside && ratio < kFitAreaTolerance && ratio > 1 / kFitAreaTolerance)
+        fit = e;
     }
     if (counts) ++(fit ? counts->fitted : counts->moments);
     sections[std::size_t(p)] = fit ? *fit : moments;

@@ -4,7 +4,6 @@
 #include "pinhole/processing/local_operator.hpp"
 
 #include <opencv2/imgproc.hpp>
-
 #include <stdexcept>
 
 #include "segmentation/wide_median.hpp"

@@ -33,7 +33,9 @@ std::string to_string(const LocalOperator& op) {
   return std::string(to_string(op.kind)) + ":" + std::to_string(op.size);
 }
 
-std::ostream& operator<<(std::ostream& os, const LocalOperator& op) { return os << to_string(op); }
+std::ostream& operator<<(std::ostream& os, const LocalOperator& op) {
+  return os << to_string(op);
+}
 
 LocalOperator parse_local_operator(std::string_view text) {
   const std::size_t colon = text.find(':');
@@ -47,8 +49,8 @@ LocalOperator parse_local_operator(std::string_view text) {
     }
   }
   if (!known) {
-    throw std::invalid_argument("'" + std::string(text) +
-                                "': unknown local operator '" + std::string(name) +
+    throw std::invalid_argument("'" + std::string(text) + "': unknown local operator '" +
+                                std::string(name) +
                                 "' (known: mean, median, maximum or dilation, minimum or erosion, "
                                 "opening, closing; NAME or NAME:SIZE)");
   }
@@ -58,9 +60,10 @@ LocalOperator parse_local_operator(std::string_view text) {
   const auto [end, error] = std::from_chars(size.data(), size.data() + size.size(), value);
   const bool whole = error == std::errc() && end == size.data() + size.size() && !size.empty();
   if (!whole || value < kMinLocalOperatorSize || value > kMaxLocalOperatorSize || value % 2 == 0) {
-    throw std::invalid_argument("'" + std::string(text) + "': the size must be an odd number from " +
-                                std::to_string(kMinLocalOperatorSize) + " to " +
-                                std::to_string(kMaxLocalOperatorSize) + " (the window is SIZE x SIZE pixels)");
+    throw std::invalid_argument(
+        "'" + std::string(text) + "': the size must be an odd number from " +
+        std::to_string(kMinLocalOperatorSize) + " to " + std::to_string(kMaxLocalOperatorSize) +
+        " (the window is SIZE x SIZE pixels)");
   }
   op.size = value;
   return op;

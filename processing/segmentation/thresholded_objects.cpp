@@ -41,10 +41,16 @@ struct RunForest {
 }  // namespace
 
 ThresholdedStack::ThresholdedStack(int width, int height, int depth, double iso)
-    : width_(width), height_(height), depth_(depth), iso_(iso), runs_(depth), row_begin_(depth),
+    : width_(width),
+      height_(height),
+      depth_(depth),
+      iso_(iso),
+      runs_(depth),
+      row_begin_(depth),
       present_(depth, false) {
   if (width < 1 || height < 1 || depth < 1) throw std::invalid_argument("ellipse fit: empty stack");
-  if (!std::isfinite(iso)) throw std::invalid_argument("ellipse fit: the iso must be a finite number");
+  if (!std::isfinite(iso))
+    throw std::invalid_argument("ellipse fit: the iso must be a finite number");
 }
 
 void ThresholdedStack::add(int z, const SliceView& slice) {
@@ -54,9 +60,10 @@ void ThresholdedStack::add(int z, const SliceView& slice) {
   }
   if (present_[z]) throw std::invalid_argument("slice " + std::to_string(z) + " given twice");
   if (slice.width != width_ || slice.height != height_) {
-    throw std::invalid_argument("slice " + std::to_string(z) + " is " + std::to_string(slice.width) + "x" +
-                                std::to_string(slice.height) + ", the stack " + std::to_string(width_) +
-                                "x" + std::to_string(height_));
+    throw std::invalid_argument("slice " + std::to_string(z) + " is " +
+                                std::to_string(slice.width) + "x" + std::to_string(slice.height) +
+                                ", the stack " + std::to_string(width_) + "x" +
+                                std::to_string(height_));
   }
   if ((slice.bits != 8 && slice.bits != 16) || (bits_ != 0 && slice.bits != bits_)) {
     throw std::invalid_argument("slice " + std::to_string(z) + ": " + std::to_string(slice.bits) +
@@ -65,7 +72,8 @@ void ThresholdedStack::add(int z, const SliceView& slice) {
   bits_ = slice.bits;
   // v >= iso for integer v is v >= ceil(iso); clamped so it fits a long.
   const long threshold = long(std::clamp(std::ceil(iso_), -1.0, 65536.0));
-  const std::size_t stride = slice.row_stride_bytes ? slice.row_stride_bytes : std::size_t(width_) * (bits_ / 8);
+  const std::size_t stride =
+      slice.row_stride_bytes ? slice.row_stride_bytes : std::size_t(width_) * (bits_ / 8);
   std::vector<VoxelRun>& runs = runs_[z];
   std::vector<std::uint32_t>& begin = row_begin_[z];
   begin.assign(std::size_t(height_) + 1, 0);
@@ -96,7 +104,10 @@ std::vector<ThresholdedObject> ThresholdedStack::objects() const {
       const VoxelRun& ra = runs_[za][a];
       const VoxelRun& rb = runs_[zb][b];
       if (ra.x0 < rb.x1 && rb.x0 < ra.x1) forest.join(base[za] + a, base[zb] + b);
-      if (ra.x1 < rb.x1) ++a; else ++b;
+      if (ra.x1 < rb.x1)
+        ++a;
+      else
+        ++b;
     }
   };
   for (int z = 0; z < depth_; ++z) {
@@ -136,7 +147,8 @@ ObjectBox object_box(const ThresholdedObject& object, int margin) {
   }
   box.in.assign(std::size_t(box.size[0]) * box.size[1] * box.size[2], 0);
   for (const VoxelRun& r : object.runs) {
-    const std::size_t row = (std::size_t(r.z - box.origin[2]) * box.size[1] + (r.y - box.origin[1])) * box.size[0];
+    const std::size_t row =
+        (std::size_t(r.z - box.origin[2]) * box.size[1] + (r.y - box.origin[1])) * box.size[0];
     std::fill(box.in.begin() + std::ptrdiff_t(row + (r.x0 - box.origin[0])),
               box.in.begin() + std::ptrdiff_t(row + (r.x1 - box.origin[0])), std::uint8_t(255));
   }

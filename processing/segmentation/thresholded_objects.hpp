@@ -19,8 +19,8 @@ struct VoxelRun {
 };
 
 struct ThresholdedObject {
-  std::vector<VoxelRun> runs;          // in (z, y, x) order
-  std::array<int, 3> lo{}, hi{};       // voxel bounding box, x y z, inclusive
+  std::vector<VoxelRun> runs;     // in (z, y, x) order
+  std::array<int, 3> lo{}, hi{};  // voxel bounding box, x y z, inclusive
   std::uint64_t voxels = 0;
 };
 

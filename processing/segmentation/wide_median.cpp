@@ -10,7 +10,8 @@ void wide_median_16bit(const std::uint16_t* src, std::size_t src_stride_bytes, s
   const int r = size / 2;
   auto row = [&](int y) {
     return reinterpret_cast<const std::uint16_t*>(reinterpret_cast<const unsigned char*>(src) +
-                                                  std::size_t(std::clamp(y, 0, height - 1)) * src_stride_bytes);
+                                                  std::size_t(std::clamp(y, 0, height - 1)) *
+                                                      src_stride_bytes);
   };
   // Each output row reads its size rows once into a padded copy, so the
   // window's columns need no clamping.

@@ -9,13 +9,11 @@
 //   frame_png_bench --benchmark_counters_tabular=true
 
 #include <benchmark/benchmark.h>
+#include <png.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <png.h>
-
 #include <stdexcept>
-
 #include <string>
 #include <vector>
 
@@ -78,7 +76,8 @@ void BM_FramePngOpenCv(benchmark::State& state) {
   const auto& frame = bead_frame();
   const int previous = cv::getNumThreads();
   cv::setNumThreads(1);
-  const cv::Mat image(int(frame.height), int(frame.width), CV_8UC1, const_cast<std::uint8_t*>(frame.pixels.data()));
+  const cv::Mat image(int(frame.height), int(frame.width), CV_8UC1,
+                      const_cast<std::uint8_t*>(frame.pixels.data()));
   std::vector<int> params;
   if (state.range(0) >= 0) params = {cv::IMWRITE_PNG_COMPRESSION, int(state.range(0))};
   std::vector<std::uint8_t> png;
@@ -91,10 +90,18 @@ void BM_FramePngOpenCv(benchmark::State& state) {
   state.SetItemsProcessed(std::int64_t(state.iterations()));
 }
 
-BENCHMARK_TEMPLATE(BM_FramePng, libpng_simplified_png)->Name("FramePng/libpng")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FramePng, libpng_simplified_png)
+    ->Name("FramePng/libpng")
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_FramePng, pinhole::acquisition::daemon::encode_frame_png)
     ->Name("FramePng/daemon")
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FramePngOpenCv)->Name("FramePng/opencv")->ArgName("level")->Arg(-1)->Arg(1)->Arg(6)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FramePngOpenCv)
+    ->Name("FramePng/opencv")
+    ->ArgName("level")
+    ->Arg(-1)
+    ->Arg(1)
+    ->Arg(6)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

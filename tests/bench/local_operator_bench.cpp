@@ -7,9 +7,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "bench_stack.hpp"
@@ -35,7 +34,8 @@ const std::vector<std::vector<std::uint8_t>>& planes16() {
   return planes;
 }
 
-// range(0): LocalOperatorKind; range(1): size; range(2): bits; range(3): OpenCV threads (0 = its default).
+// range(0): LocalOperatorKind; range(1): size; range(2): bits; range(3): OpenCV threads (0 = its
+// default).
 void BM_LocalOperator(benchmark::State& state) {
   const auto& stack = pinhole::bench::cached_stack("bead-140");
   const LocalOperator op{LocalOperatorKind(state.range(0)), int(state.range(1))};
@@ -47,16 +47,20 @@ void BM_LocalOperator(benchmark::State& state) {
   for (auto _ : state) {
     for (const auto& plane : planes) {
       pinhole::processing::apply_local_operator(
-          op, pinhole::processing::SliceView{stack.grid.width, stack.grid.height, bits, plane.data(), 0}, out.data());
+          op,
+          pinhole::processing::SliceView{stack.grid.width, stack.grid.height, bits, plane.data(),
+                                         0},
+          out.data());
       benchmark::DoNotOptimize(out.data());
     }
     benchmark::ClobberMemory();
   }
   cv::setNumThreads(previous);
   state.SetLabel(pinhole::processing::to_string(op) + " " + std::to_string(bits) + " bit");
-  state.counters["voxels/s"] =
-      benchmark::Counter(double(stack.voxels()) * double(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(stack.voxels()) * (bits / 8));
+  state.counters["voxels/s"] = benchmark::Counter(
+      double(stack.voxels()) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(stack.voxels()) *
+                          (bits / 8));
 }
 
 void arguments(benchmark::internal::Benchmark* b) {
@@ -66,7 +70,8 @@ void arguments(benchmark::internal::Benchmark* b) {
     }
     b->Args({kind, 5, 8, 1});
   }
-  b->Args({int(LocalOperatorKind::Median), 7, 16, 1});  // our 16-bit selection median (OpenCV's stops at 5)
+  b->Args({int(LocalOperatorKind::Median), 7, 16,
+           1});  // our 16-bit selection median (OpenCV's stops at 5)
 }
 
 BENCHMARK(BM_LocalOperator)

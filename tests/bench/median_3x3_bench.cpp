@@ -9,10 +9,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <cstdint>
 #include <vector>
 
 #include "bench_stack.hpp"
@@ -51,7 +50,8 @@ const std::vector<T>& pixels(const Slice& s) {
 template <class T>
 void set_counters(benchmark::State& state, const Slice& s) {
   state.SetItemsProcessed(std::int64_t(state.iterations()) * s.width * s.height);
-  state.SetBytesProcessed(std::int64_t(state.iterations()) * s.width * s.height * std::int64_t(sizeof(T)));
+  state.SetBytesProcessed(std::int64_t(state.iterations()) * s.width * s.height *
+                          std::int64_t(sizeof(T)));
 }
 
 template <class T>
@@ -100,11 +100,23 @@ void BM_Median3x3OpenCv(benchmark::State& state) {
   state.counters["border_pixels_differ"] = border;
 }
 
-BENCHMARK_TEMPLATE(BM_Median3x3Pinhole, std::uint8_t)->Name("Median3x3/pinhole/8bit")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_Median3x3Pinhole, std::uint8_t)
+    ->Name("Median3x3/pinhole/8bit")
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_Median3x3OpenCv, std::uint8_t)
-    ->Name("Median3x3/opencv/8bit")->ArgName("cv_threads")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_Median3x3Pinhole, std::uint16_t)->Name("Median3x3/pinhole/16bit")->Unit(benchmark::kMicrosecond);
+    ->Name("Median3x3/opencv/8bit")
+    ->ArgName("cv_threads")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_Median3x3Pinhole, std::uint16_t)
+    ->Name("Median3x3/pinhole/16bit")
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_Median3x3OpenCv, std::uint16_t)
-    ->Name("Median3x3/opencv/16bit")->ArgName("cv_threads")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+    ->Name("Median3x3/opencv/16bit")
+    ->ArgName("cv_threads")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

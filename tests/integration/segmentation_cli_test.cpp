@@ -3,11 +3,11 @@
 // measures on the written stack, to the bit; `--method ellipse-fit` measures
 // the quick bead against its truth; bad input is refused with one message and
 // exit code 2.
-#include <filesystem>
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "measure_options.hpp"
@@ -33,16 +33,19 @@ class LocalOperatorScan : public ::testing::Test {
     std::string plan((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const std::string hardware = "hardware: ../hardware/sim.yaml";
     plan.replace(plan.find(hardware), hardware.size(),
-                 "hardware: " + kSource + "/config/hardware/sim.yaml\ndyes: " + kSource + "/config/dyes.yaml");
+                 "hardware: " + kSource + "/config/hardware/sim.yaml\ndyes: " + kSource +
+                     "/config/dyes.yaml");
     const std::string measure = "blur_correction: psf}";
-    plan.replace(plan.find(measure), measure.size(), "blur_correction: psf, local_operator: median:3}");
+    plan.replace(plan.find(measure), measure.size(),
+                 "blur_correction: psf, local_operator: median:3}");
     plan_ = new std::string(plan);
     const auto plan_path = dir_->path() / "bead-quick-median.yaml";
     std::ofstream(plan_path) << plan;
-    scan_ = new pinhole::test::CommandResult(
-        run_command(kPinhole + " scan " + plan_path.string() + " -q --out " + dir_->path().string()));
+    scan_ = new pinhole::test::CommandResult(run_command(kPinhole + " scan " + plan_path.string() +
+                                                         " -q --out " + dir_->path().string()));
     const auto report = dir_->path() / "bead-quick.report.json";
-    if (std::filesystem::exists(report)) report_ = new json(json::parse(pinhole::test::read_text(report)));
+    if (std::filesystem::exists(report))
+      report_ = new json(json::parse(pinhole::test::read_text(report)));
   }
   static void TearDownTestSuite() {
     delete report_;
@@ -98,8 +101,9 @@ TEST_F(LocalOperatorScan, EllipseFitMeasuresTheBead) {
   const double iso = (*report_)["settings"]["iso"].get<double>();
   for (const char* combine : {"union", "intersection"}) {
     for (const char* spline : {"", " --spline"}) {
-      const json r = measure_json("--method ellipse-fit --iso " + std::to_string(iso) + " --combine " + combine +
-                                  spline + " --min-object-um3 10 " + stack());
+      const json r =
+          measure_json("--method ellipse-fit --iso " + std::to_string(iso) + " --combine " +
+                       combine + spline + " --min-object-um3 10 " + stack());
       ASSERT_EQ(r["objects"].size(), 1u) << combine << spline;
       EXPECT_EQ(r["settings"]["method"], "ellipse-fit");
       EXPECT_EQ(r["settings"]["ellipse_fit"]["combine"], combine);
@@ -111,8 +115,8 @@ TEST_F(LocalOperatorScan, EllipseFitMeasuresTheBead) {
     }
   }
   // The text output says which method it was.
-  const auto text = run_command(kPinhole + " measure --method ellipse-fit --spline --iso " + std::to_string(iso) +
-                                " " + stack());
+  const auto text = run_command(kPinhole + " measure --method ellipse-fit --spline --iso " +
+                                std::to_string(iso) + " " + stack());
   EXPECT_EQ(text.exit_code, 0) << text.err;
   EXPECT_THAT(text.out, HasSubstr("ellipse fit (union, spline, 2x)"));
 }
@@ -122,11 +126,13 @@ TEST_F(LocalOperatorScan, BadInputIsRefusedWithOneMessage) {
     std::string options, message;
   };
   const Refused refused[] = {
-      {"--local-operator median:4", "--local-operator 'median:4': the size must be an odd number from 3 to 15"},
+      {"--local-operator median:4",
+       "--local-operator 'median:4': the size must be an odd number from 3 to 15"},
       {"--local-operator blur", "unknown local operator 'blur'"},
       {"--method ellipse-fit", "--method ellipse-fit needs --iso LEVEL"},
       {"--method ellipse-fit --iso 100,120", "--method ellipse-fit needs --iso LEVEL"},
-      {"--method ellipse-fit --iso 100 --prefilter none", "--prefilter applies to the marching cubes"},
+      {"--method ellipse-fit --iso 100 --prefilter none",
+       "--prefilter applies to the marching cubes"},
       {"--combine intersection --iso 100", "--combine applies only with --method ellipse-fit"},
       {"--spline", "--spline applies only with --method ellipse-fit"},
   };
@@ -136,7 +142,9 @@ TEST_F(LocalOperatorScan, BadInputIsRefusedWithOneMessage) {
     EXPECT_THAT(result.err, HasSubstr(r.message)) << r.options;
     EXPECT_EQ(std::count(result.err.begin(), result.err.end(), '\n'), 1) << result.err;
   }
-  EXPECT_EQ(run_command(kPinhole + " measure --method dividing-squares --iso 100 " + stack()).exit_code, 2);
+  EXPECT_EQ(
+      run_command(kPinhole + " measure --method dividing-squares --iso 100 " + stack()).exit_code,
+      2);
 }
 
 TEST_F(LocalOperatorScan, PlanWithABadOperatorIsRefusedAtItsLine) {
@@ -154,7 +162,8 @@ TEST_F(LocalOperatorScan, PlanWithABadOperatorIsRefusedAtItsLine) {
 TEST(PinholeMeasureHelp, ListsTheSegmentationOptions) {
   const auto r = run_command(kPinhole + " measure --help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option : {"--local-operator", "--method", "--combine", "--spline", "--supersample"}) {
+  for (const char* option :
+       {"--local-operator", "--method", "--combine", "--spline", "--supersample"}) {
     EXPECT_THAT(r.out, HasSubstr(option));
   }
 }

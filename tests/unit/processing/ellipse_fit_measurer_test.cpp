@@ -99,7 +99,8 @@ std::vector<Case> cases(double step_z_um, bool confocal) {
                                                         {3.5, 1.8, 1.8}}};
   std::vector<Case> out;
   for (std::size_t i = 0; i < shapes.size(); ++i) {
-    for (std::uint64_t seed : {1, 2}) out.push_back({shapes[i], step_z_um, confocal, 100 * i + seed});
+    for (std::uint64_t seed : {1, 2})
+      out.push_back({shapes[i], step_z_um, confocal, 100 * i + seed});
   }
   return out;
 }
@@ -117,8 +118,8 @@ struct Summary {
 // Every case in both combinations, with and without the spline: the ordering,
 // and one summary row per (data, z step, combination, spline).
 TEST(EllipseFitMeasurer, ErrorTableOnRenderedEllipsoids) {
-  std::printf("%-9s %-7s %-13s %-6s %5s %12s %12s %12s %12s\n", "data", "z um", "combine", "spline", "cases",
-              "|vol| mean %", "vol worst %", "|area| mean%", "area worst %");
+  std::printf("%-9s %-7s %-13s %-6s %5s %12s %12s %12s %12s\n", "data", "z um", "combine", "spline",
+              "cases", "|vol| mean %", "vol worst %", "|area| mean%", "area worst %");
   for (bool confocal : {false, true}) {
     for (double step : {0.2622, 0.6}) {
       const std::vector<Case> all = cases(step, confocal);
@@ -135,8 +136,10 @@ TEST(EllipseFitMeasurer, ErrorTableOnRenderedEllipsoids) {
           // The truth in between, up to the fits' own error (and the blur's
           // inward shift of the surface, with the PSF).
           const double below = confocal ? -4.0 : -1.0;
-          EXPECT_GT(u.volume_pct, below) << "union below the truth: " << c.semi_axes_um[0] << " seed " << c.seed;
-          EXPECT_LT(i.volume_pct, 2.5) << "intersection above the truth: " << c.semi_axes_um[0] << " seed " << c.seed;
+          EXPECT_GT(u.volume_pct, below)
+              << "union below the truth: " << c.semi_axes_um[0] << " seed " << c.seed;
+          EXPECT_LT(i.volume_pct, 2.5)
+              << "intersection above the truth: " << c.semi_axes_um[0] << " seed " << c.seed;
           summary[0][spline].add(u, int(all.size()));
           summary[1][spline].add(i, int(all.size()));
         }
@@ -144,9 +147,10 @@ TEST(EllipseFitMeasurer, ErrorTableOnRenderedEllipsoids) {
       for (int combine = 0; combine < 2; ++combine) {
         for (int spline = 0; spline < 2; ++spline) {
           const Summary& s = summary[combine][spline];
-          std::printf("%-9s %-7.4g %-13s %-6s %5zu %12.2f %12.2f %12.2f %12.2f\n", confocal ? "confocal" : "partial",
-                      step, combine ? "intersection" : "union", spline ? "yes" : "no", all.size(),
-                      s.mean_abs_volume, s.worst_volume, s.mean_abs_area, s.worst_area);
+          std::printf("%-9s %-7.4g %-13s %-6s %5zu %12.2f %12.2f %12.2f %12.2f\n",
+                      confocal ? "confocal" : "partial", step, combine ? "intersection" : "union",
+                      spline ? "yes" : "no", all.size(), s.mean_abs_volume, s.worst_volume,
+                      s.mean_abs_area, s.worst_area);
         }
       }
     }
@@ -190,6 +194,26 @@ TEST(EllipseFitMeasurer, RefusesUnusableSettingsAndEarlyResults) {
   EXPECT_FALSE(m.complete());
   EXPECT_THROW(m.result(), std::logic_error);
   EXPECT_THROW(m.push(0, SliceView{8, 8, 8, pixels.data(), 0}), std::invalid_argument);
+}
+
+// An iso below the background makes the whole stack one object: its
+// cumulative space is refused once it would pass 2^30 cells, not allocated.
+TEST(EllipseFitMeasurer, RefusesACumulativeSpaceTooLargeForMemory) {
+  const int w = 512, h = 512, depth = 64;  // (514 * 4)^2 * 66 * 4 cells at supersample 4
+  EllipseFitSettings s;
+  s.iso = 0;
+  s.supersample = 4;
+  EllipseFitMeasurer m(Grid{w, h, depth, 0.2, 0.2}, 0, 0.3, s);
+  std::vector<std::uint8_t> pixels(std::size_t(w) * h, 5);
+  for (int k = 0; k < depth; ++k) m.push(k, SliceView{w, h, 8, pixels.data(), 0});
+  try {
+    m.result();
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("raise the iso or lower the supersampling"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(EllipseFitMeasurer, ParsesCombinations) {

@@ -23,7 +23,8 @@ ObjectBox voxelise(const Ellipsoid& e, const std::array<double, 3>& voxel) {
   ObjectBox box;
   for (int a = 0; a < 3; ++a) {
     const double reach = std::max({e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2]});
-    box.size[std::size_t(a)] = int(std::ceil((e.center_um[std::size_t(a)] + reach) / voxel[std::size_t(a)])) + 2;
+    box.size[std::size_t(a)] =
+        int(std::ceil((e.center_um[std::size_t(a)] + reach) / voxel[std::size_t(a)])) + 2;
   }
   box.in.assign(std::size_t(box.size[0]) * box.size[1] * box.size[2], 0);
   std::size_t at = 0;
@@ -40,9 +41,8 @@ ObjectBox voxelise(const Ellipsoid& e, const std::array<double, 3>& voxel) {
 TEST(EllipseFitSections, FitsTheExactSectionsOfVoxelisedEllipsoids) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> axis(1.5, 4.5);
-  const std::array<std::array<double, 3>, 3> voxels = {{{0.1946, 0.1946, 0.2622},
-                                                        {0.2, 0.2, 0.2},
-                                                        {0.15, 0.2, 0.5}}};
+  const std::array<std::array<double, 3>, 3> voxels = {
+      {{0.1946, 0.1946, 0.2622}, {0.2, 0.2, 0.2}, {0.15, 0.2, 0.5}}};
   double sum_area_error = 0, worst_area_error = 0, sum_centre_error = 0;
   int sections = 0, fitted = 0;
   for (int trial = 0; trial < 18; ++trial) {
@@ -74,14 +74,18 @@ TEST(EllipseFitSections, FitsTheExactSectionsOfVoxelisedEllipsoids) {
         const double error = family[std::size_t(p)]->area_um2() / exact->area_um2() - 1;
         sum_area_error += std::abs(error);
         worst_area_error = std::max(worst_area_error, std::abs(error));
-        sum_centre_error += std::hypot(family[std::size_t(p)]->cu - exact->cu, family[std::size_t(p)]->cv - exact->cv);
+        sum_centre_error += std::hypot(family[std::size_t(p)]->cu - exact->cu,
+                                       family[std::size_t(p)]->cv - exact->cv);
         ++sections;
       }
     }
   }
   ASSERT_GT(sections, 1000);
-  std::printf("sections %d (fitted %d): area error mean %.3f %%, worst %.3f %%; centre error mean %.4f um\n",
-              sections, fitted, 100 * sum_area_error / sections, 100 * worst_area_error, sum_centre_error / sections);
+  std::printf(
+      "sections %d (fitted %d): area error mean %.3f %%, worst %.3f %%; centre error mean %.4f "
+      "um\n",
+      sections, fitted, 100 * sum_area_error / sections, 100 * worst_area_error,
+      sum_centre_error / sections);
   EXPECT_LT(sum_area_error / sections, 0.015);
   EXPECT_LT(worst_area_error, 0.08);
   EXPECT_LT(sum_centre_error / sections, 0.03);
@@ -108,7 +112,8 @@ TEST(ThresholdedStack, FindsFaceConnectedObjectsInVoxelOrder) {
   // Slice 0: a 2x2 block at (1..2, 1..2); slice 1: a voxel touching it only
   // along an edge (diagonally), and one on its face; slice 2: a far voxel.
   const int w = 6, h = 5;
-  std::vector<std::vector<std::uint8_t>> slices(3, std::vector<std::uint8_t>(std::size_t(w) * h, 0));
+  std::vector<std::vector<std::uint8_t>> slices(3,
+                                                std::vector<std::uint8_t>(std::size_t(w) * h, 0));
   for (int y = 1; y <= 2; ++y) {
     for (int x = 1; x <= 2; ++x) slices[0][std::size_t(y) * w + x] = 200;
   }

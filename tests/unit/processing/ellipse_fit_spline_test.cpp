@@ -23,12 +23,14 @@ TEST(CubicSpline, ReproducesPolynomialsUpToItsDegree) {
     for (int trial = 0; trial < 20; ++trial) {
       // Degree 3 from four knots up, 2 from three, 1 from two, 0 from one.
       const int degree = std::min(3, n - 1);
-      double k[4] = {c(rng), degree >= 1 ? c(rng) : 0, degree >= 2 ? c(rng) : 0, degree >= 3 ? c(rng) : 0};
+      double k[4] = {c(rng), degree >= 1 ? c(rng) : 0, degree >= 2 ? c(rng) : 0,
+                     degree >= 3 ? c(rng) : 0};
       auto p = [&](double t) { return k[0] + t * (k[1] + t * (k[2] + t * k[3])); };
       std::vector<double> y;
       for (int i = 0; i < n; ++i) y.push_back(p(i));
       const CubicSpline s(y);
-      for (double t = -1; t <= n; t += 0.125) EXPECT_NEAR(s(t), p(t), 1e-9) << "n " << n << " t " << t;
+      for (double t = -1; t <= n; t += 0.125)
+        EXPECT_NEAR(s(t), p(t), 1e-9) << "n " << n << " t " << t;
     }
   }
 }
@@ -47,8 +49,10 @@ TEST(CubicSpline, InterpolatesItsKnotsAndIsSmooth) {
     const double left = (3 * s(i) - 4 * s(i - h) + s(i - 2 * h)) / (2 * h);
     const double right = (-3 * s(i) + 4 * s(i + h) - s(i + 2 * h)) / (2 * h);
     EXPECT_NEAR(left, right, 2e-4) << "knot " << i;
-    const double curvature_left = (2 * s(i) - 5 * s(i - h) + 4 * s(i - 2 * h) - s(i - 3 * h)) / (h * h);
-    const double curvature_right = (2 * s(i) - 5 * s(i + h) + 4 * s(i + 2 * h) - s(i + 3 * h)) / (h * h);
+    const double curvature_left =
+        (2 * s(i) - 5 * s(i - h) + 4 * s(i - 2 * h) - s(i - 3 * h)) / (h * h);
+    const double curvature_right =
+        (2 * s(i) - 5 * s(i + h) + 4 * s(i + 2 * h) - s(i + 3 * h)) / (h * h);
     EXPECT_NEAR(curvature_left, curvature_right, 1e-3) << "knot " << i;
   }
 }
@@ -88,7 +92,8 @@ TEST(SectionSpline, ReproducesAnEllipsoidsSectionsAndPoles) {
         const double t = last + beyond;
         const bool inside = exact_section(e, a, t * step).has_value();
         const double margin = 1.0 / 64;
-        if (exact_section(e, a, (t - margin) * step).has_value() == exact_section(e, a, (t + margin) * step).has_value()) {
+        if (exact_section(e, a, (t - margin) * step).has_value() ==
+            exact_section(e, a, (t + margin) * step).has_value()) {
           EXPECT_EQ(spline.at(t).has_value(), inside) << "beyond " << beyond;
         }
       }
@@ -98,7 +103,8 @@ TEST(SectionSpline, ReproducesAnEllipsoidsSectionsAndPoles) {
 
 TEST(SectionSpline, HoldsAFlatEndForHalfAPlane) {
   SectionEllipse disc{0, 0, 4, 0, 4};
-  const std::vector<std::optional<SectionEllipse>> planes = {std::nullopt, disc, disc, disc, disc, std::nullopt};
+  const std::vector<std::optional<SectionEllipse>> planes = {std::nullopt, disc, disc,
+                                                             disc,         disc, std::nullopt};
   const SectionSpline spline(planes);
   EXPECT_TRUE(spline.at(0.6).has_value());
   EXPECT_FALSE(spline.at(0.4).has_value());

@@ -25,7 +25,8 @@ using testing::Ellipsoid;
 using testing::Phantom;
 
 std::vector<std::pair<Phantom, Ellipsoid>> phantoms() {
-  const std::array<std::array<double, 3>, 4> shapes = {{{2.0, 2.0, 2.0}, {3.0, 3.0, 3.0}, {3.0, 2.2, 1.6}, {2.6, 2.6, 1.8}}};
+  const std::array<std::array<double, 3>, 4> shapes = {
+      {{2.0, 2.0, 2.0}, {3.0, 3.0, 3.0}, {3.0, 2.2, 1.6}, {2.6, 2.6, 1.8}}};
   std::vector<std::pair<Phantom, Ellipsoid>> out;
   for (std::size_t i = 0; i < shapes.size(); ++i) {
     for (std::uint64_t seed : {1, 2}) {
@@ -56,7 +57,8 @@ struct Row {
 TEST(LocalOperatorAccuracy, EffectOnTheMarchingCubesOnPhotonLimitedEllipsoids) {
   const auto cases = phantoms();
   std::vector<std::optional<LocalOperator>> operators = {std::nullopt};
-  for (int k = 0; k <= int(LocalOperatorKind::Closing); ++k) operators.push_back(LocalOperator{LocalOperatorKind(k), 3});
+  for (int k = 0; k <= int(LocalOperatorKind::Closing); ++k)
+    operators.push_back(LocalOperator{LocalOperatorKind(k), 3});
   std::vector<Row> rows;
   // Per case, the voxels >= iso after each operator, in `operators` order.
   std::vector<std::vector<std::uint64_t>> voxels(cases.size());
@@ -82,8 +84,11 @@ TEST(LocalOperatorAccuracy, EffectOnTheMarchingCubesOnPhotonLimitedEllipsoids) {
       }
       const MeasurementResult r = m.result();
       ASSERT_EQ(r.objects.size(), 1u) << row.name << " case " << c;
-      const double v = 100 * (r.objects[0].enclosed_volume_um3 / testing::ellipsoid_volume(cases[c].second.semi_axes_um) - 1);
-      const double a = 100 * (r.objects[0].area_um2 / testing::ellipsoid_area(cases[c].second.semi_axes_um) - 1);
+      const double v = 100 * (r.objects[0].enclosed_volume_um3 /
+                                  testing::ellipsoid_volume(cases[c].second.semi_axes_um) -
+                              1);
+      const double a =
+          100 * (r.objects[0].area_um2 / testing::ellipsoid_area(cases[c].second.semi_axes_um) - 1);
       const double n = double(cases.size());
       row.volume_pct += v / n;
       row.area_pct += a / n;
@@ -93,10 +98,11 @@ TEST(LocalOperatorAccuracy, EffectOnTheMarchingCubesOnPhotonLimitedEllipsoids) {
     }
     rows.push_back(row);
   }
-  std::printf("%-12s %5s %12s %12s %12s %12s\n", "operator", "cases", "volume %", "|volume| %", "area %", "|area| %");
+  std::printf("%-12s %5s %12s %12s %12s %12s\n", "operator", "cases", "volume %", "|volume| %",
+              "area %", "|area| %");
   for (const Row& r : rows) {
-    std::printf("%-12s %5zu %12.2f %12.2f %12.2f %12.2f\n", r.name.c_str(), cases.size(), r.volume_pct,
-                r.mean_abs_volume, r.area_pct, r.mean_abs_area);
+    std::printf("%-12s %5zu %12.2f %12.2f %12.2f %12.2f\n", r.name.c_str(), cases.size(),
+                r.volume_pct, r.mean_abs_volume, r.area_pct, r.mean_abs_area);
   }
   // operators: none, mean, median, maximum, minimum, opening, closing.
   for (std::size_t c = 0; c < cases.size(); ++c) {

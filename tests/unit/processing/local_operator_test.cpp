@@ -26,7 +26,8 @@ std::vector<T> window(const std::vector<T>& image, int w, int h, int x, int y, i
   std::vector<T> values;
   for (int dy = -k / 2; dy <= k / 2; ++dy) {
     for (int dx = -k / 2; dx <= k / 2; ++dx) {
-      values.push_back(image[std::size_t(std::clamp(y + dy, 0, h - 1)) * w + std::clamp(x + dx, 0, w - 1)]);
+      values.push_back(
+          image[std::size_t(std::clamp(y + dy, 0, h - 1)) * w + std::clamp(x + dx, 0, w - 1)]);
     }
   }
   return values;
@@ -46,10 +47,18 @@ std::vector<T> reference(Rank rank, const std::vector<T>& image, int w, int h, i
       const std::uint64_t n = v.size();
       T r = 0;
       switch (rank) {
-        case Rank::Mean: r = T((2 * sum + n) / (2 * n)); break;  // nearest (no ties: n is odd)
-        case Rank::Median: r = v[n / 2]; break;
-        case Rank::Max: r = v.back(); break;
-        case Rank::Min: r = v.front(); break;
+        case Rank::Mean:
+          r = T((2 * sum + n) / (2 * n));
+          break;  // nearest (no ties: n is odd)
+        case Rank::Median:
+          r = v[n / 2];
+          break;
+        case Rank::Max:
+          r = v.back();
+          break;
+        case Rank::Min:
+          r = v.front();
+          break;
       }
       out[std::size_t(y) * w + x] = r;
     }
@@ -60,12 +69,18 @@ std::vector<T> reference(Rank rank, const std::vector<T>& image, int w, int h, i
 template <class T>
 std::vector<T> reference(LocalOperatorKind kind, const std::vector<T>& image, int w, int h, int k) {
   switch (kind) {
-    case LocalOperatorKind::Mean: return reference(Rank::Mean, image, w, h, k);
-    case LocalOperatorKind::Median: return reference(Rank::Median, image, w, h, k);
-    case LocalOperatorKind::Maximum: return reference(Rank::Max, image, w, h, k);
-    case LocalOperatorKind::Minimum: return reference(Rank::Min, image, w, h, k);
-    case LocalOperatorKind::Opening: return reference(Rank::Max, reference(Rank::Min, image, w, h, k), w, h, k);
-    case LocalOperatorKind::Closing: return reference(Rank::Min, reference(Rank::Max, image, w, h, k), w, h, k);
+    case LocalOperatorKind::Mean:
+      return reference(Rank::Mean, image, w, h, k);
+    case LocalOperatorKind::Median:
+      return reference(Rank::Median, image, w, h, k);
+    case LocalOperatorKind::Maximum:
+      return reference(Rank::Max, image, w, h, k);
+    case LocalOperatorKind::Minimum:
+      return reference(Rank::Min, image, w, h, k);
+    case LocalOperatorKind::Opening:
+      return reference(Rank::Max, reference(Rank::Min, image, w, h, k), w, h, k);
+    case LocalOperatorKind::Closing:
+      return reference(Rank::Min, reference(Rank::Max, image, w, h, k), w, h, k);
   }
   return {};
 }
@@ -74,46 +89,65 @@ constexpr LocalOperatorKind kAll[] = {LocalOperatorKind::Mean,    LocalOperatorK
                                       LocalOperatorKind::Maximum, LocalOperatorKind::Minimum,
                                       LocalOperatorKind::Opening, LocalOperatorKind::Closing};
 
+// clang-format off
 // A dark field with a one-pixel spike (200) and a bright corner region (100).
 const std::vector<std::uint8_t> kScene = {
-    0, 0, 0,   0,   0,    //
-    0, 0, 200, 0,   0,    //
-    0, 0, 0,   100, 100,  //
-    0, 0, 100, 100, 100,  //
+    0,   0,   0,   0,   0,
+    0,   0, 200,   0,   0,
+    0,   0,   0, 100, 100,
+    0,   0, 100, 100, 100,
     0, 100, 100, 100, 100};
 
 TEST(LocalOperator, HandWorkedThreeByThree) {
   // median: the spike's window holds one 200 and eight 0: gone; the corner's
   // staircase edge stays where it is.
-  EXPECT_EQ(apply({LocalOperatorKind::Median, 3}, kScene, 5, 5),
-            (std::vector<std::uint8_t>{0, 0, 0, 0, 0,  0, 0, 0, 0, 0,  0, 0, 0, 100, 100,
-                                       0, 0, 100, 100, 100,  0, 100, 100, 100, 100}));
+  EXPECT_EQ(apply({LocalOperatorKind::Median, 3}, kScene, 5, 5), (std::vector<std::uint8_t>{
+    0,   0,   0,   0,   0,
+    0,   0,   0,   0,   0,
+    0,   0,   0, 100, 100,
+    0,   0, 100, 100, 100,
+    0, 100, 100, 100, 100}));
   // maximum: the spike grows to 3x3; pixel (0,0)'s window (0..1, 0..1) misses it.
-  EXPECT_EQ(apply({LocalOperatorKind::Maximum, 3}, kScene, 5, 5),
-            (std::vector<std::uint8_t>{0, 200, 200, 200, 0,  0, 200, 200, 200, 100,
-                                       0, 200, 200, 200, 100,  100, 100, 100, 100, 100,
-                                       100, 100, 100, 100, 100}));
+  EXPECT_EQ(apply({LocalOperatorKind::Maximum, 3}, kScene, 5, 5), (std::vector<std::uint8_t>{
+      0, 200, 200, 200,   0,
+      0, 200, 200, 200, 100,
+      0, 200, 200, 200, 100,
+    100, 100, 100, 100, 100,
+    100, 100, 100, 100, 100}));
   // minimum: only windows wholly in the corner region keep 100; at the
   // bottom-right the repeated edge pixels are 100 too, so it is not eaten.
-  EXPECT_EQ(apply({LocalOperatorKind::Minimum, 3}, kScene, 5, 5),
-            (std::vector<std::uint8_t>{0, 0, 0, 0, 0,  0, 0, 0, 0, 0,  0, 0, 0, 0, 0,
-                                       0, 0, 0, 0, 100,  0, 0, 0, 100, 100}));
+  EXPECT_EQ(apply({LocalOperatorKind::Minimum, 3}, kScene, 5, 5), (std::vector<std::uint8_t>{
+    0,   0,   0,   0,   0,
+    0,   0,   0,   0,   0,
+    0,   0,   0,   0,   0,
+    0,   0,   0,   0, 100,
+    0,   0,   0, 100, 100}));
   // opening: the spike is gone; the corner comes back where a 3x3 square fits
   // in it, which pixel (1,4)'s lone 100 at the staircase does not.
-  EXPECT_EQ(apply({LocalOperatorKind::Opening, 3}, kScene, 5, 5),
-            (std::vector<std::uint8_t>{0, 0, 0, 0, 0,  0, 0, 0, 0, 0,  0, 0, 0, 100, 100,
-                                       0, 0, 100, 100, 100,  0, 0, 100, 100, 100}));
+  EXPECT_EQ(apply({LocalOperatorKind::Opening, 3}, kScene, 5, 5), (std::vector<std::uint8_t>{
+    0,   0,   0,   0,   0,
+    0,   0,   0,   0,   0,
+    0,   0,   0, 100, 100,
+    0,   0, 100, 100, 100,
+    0,   0, 100, 100, 100}));
   // closing: the spike's dilated square touches the top edge, whose repeated
   // row keeps column 2 at 200 after the erosion; dark notches of the corner fill.
-  EXPECT_EQ(apply({LocalOperatorKind::Closing, 3}, kScene, 5, 5),
-            (std::vector<std::uint8_t>{0, 0, 200, 0, 0,  0, 0, 200, 0, 0,  0, 0, 100, 100, 100,
-                                       0, 0, 100, 100, 100,  100, 100, 100, 100, 100}));
+  EXPECT_EQ(apply({LocalOperatorKind::Closing, 3}, kScene, 5, 5), (std::vector<std::uint8_t>{
+      0,   0, 200,   0,   0,
+      0,   0, 200,   0,   0,
+      0,   0, 100, 100, 100,
+      0,   0, 100, 100, 100,
+    100, 100, 100, 100, 100}));
   // mean, rounded: pixel (2,2) sees 200 + 100 * 3 = 500 / 9 = 55.6 -> 56;
   // pixel (4,0)'s window is rows 0,0,1 x columns 3,4,4, all 0.
-  EXPECT_EQ(apply({LocalOperatorKind::Mean, 3}, kScene, 5, 5),
-            (std::vector<std::uint8_t>{0, 22, 22, 22, 0,  0, 22, 33, 44, 33,  0, 33, 56, 78, 67,
-                                       11, 33, 67, 89, 100,  22, 56, 89, 100, 100}));
+  EXPECT_EQ(apply({LocalOperatorKind::Mean, 3}, kScene, 5, 5), (std::vector<std::uint8_t>{
+     0, 22, 22, 22,   0,
+     0, 22, 33, 44,  33,
+     0, 33, 56, 78,  67,
+    11, 33, 67, 89, 100,
+    22, 56, 89, 100, 100}));
 }
+// clang-format on
 
 // The report's images have objects cut by the field's edge: with the edge
 // repeated outwards, an erosion and an opening leave a region that fills
@@ -130,7 +164,8 @@ TEST(LocalOperator, BorderIsRepeatedNotBackground) {
       EXPECT_EQ(out[std::size_t(y) * w + w - 1], 180) << to_string(kind) << " row " << y;
       EXPECT_EQ(out[std::size_t(y) * w + 4], 180) << to_string(kind) << " row " << y;
       // The region's inner edge: eroded by one column, and restored by the opening.
-      EXPECT_EQ(out[std::size_t(y) * w + 3], kind == LocalOperatorKind::Opening ? 180 : 0) << to_string(kind);
+      EXPECT_EQ(out[std::size_t(y) * w + 3], kind == LocalOperatorKind::Opening ? 180 : 0)
+          << to_string(kind);
     }
   }
   // The median of a corner pixel counts the repeated corner four times: a
@@ -188,7 +223,8 @@ TEST(LocalOperator, ReadsRowsWithAStride) {
   for (int y = 0; y < h; ++y) std::copy_n(kScene.begin() + y * w, w, padded.begin() + y * stride);
   for (LocalOperatorKind kind : kAll) {
     std::vector<std::uint8_t> out(std::size_t(w) * h);
-    apply_local_operator({kind, 3}, SliceView{w, h, 8, padded.data(), std::size_t(stride)}, out.data());
+    apply_local_operator({kind, 3}, SliceView{w, h, 8, padded.data(), std::size_t(stride)},
+                         out.data());
     EXPECT_EQ(out, apply({kind, 3}, kScene, w, h)) << to_string(kind);
   }
 }
@@ -214,23 +250,29 @@ TEST(LocalOperator, RefusesBadTextWithAClearMessage) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(message("median:4").find("odd number from 3 to 15"), std::string::npos) << message("median:4");
+  EXPECT_NE(message("median:4").find("odd number from 3 to 15"), std::string::npos)
+      << message("median:4");
   EXPECT_NE(message("median:1").find("odd number"), std::string::npos);
   EXPECT_NE(message("median:17").find("odd number"), std::string::npos);
   EXPECT_NE(message("median:").find("odd number"), std::string::npos);
   EXPECT_NE(message("median:3x").find("odd number"), std::string::npos);
-  EXPECT_NE(message("blur:3").find("unknown local operator 'blur'"), std::string::npos) << message("blur:3");
+  EXPECT_NE(message("blur:3").find("unknown local operator 'blur'"), std::string::npos)
+      << message("blur:3");
   EXPECT_NE(message("").find("unknown local operator"), std::string::npos);
   EXPECT_NE(message("Median").find("known: mean, median"), std::string::npos);
 }
 
 TEST(LocalOperator, RefusesUnusableSlices) {
   std::vector<std::uint8_t> pixels(16), out(16);
-  EXPECT_THROW(apply_local_operator({}, SliceView{4, 4, 12, pixels.data(), 0}, out.data()), std::invalid_argument);
-  EXPECT_THROW(apply_local_operator({}, SliceView{0, 4, 8, pixels.data(), 0}, out.data()), std::invalid_argument);
-  EXPECT_THROW(apply_local_operator({LocalOperatorKind::Mean, 4}, SliceView{4, 4, 8, pixels.data(), 0}, out.data()),
+  EXPECT_THROW(apply_local_operator({}, SliceView{4, 4, 12, pixels.data(), 0}, out.data()),
                std::invalid_argument);
-  EXPECT_THROW(apply_local_operator({}, SliceView{4, 4, 8, pixels.data(), 3}, out.data()), std::invalid_argument);
+  EXPECT_THROW(apply_local_operator({}, SliceView{0, 4, 8, pixels.data(), 0}, out.data()),
+               std::invalid_argument);
+  EXPECT_THROW(apply_local_operator({LocalOperatorKind::Mean, 4},
+                                    SliceView{4, 4, 8, pixels.data(), 0}, out.data()),
+               std::invalid_argument);
+  EXPECT_THROW(apply_local_operator({}, SliceView{4, 4, 8, pixels.data(), 3}, out.data()),
+               std::invalid_argument);
 }
 
 }  // namespace

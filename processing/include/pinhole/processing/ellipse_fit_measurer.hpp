@@ -35,7 +35,8 @@ namespace pinhole::processing {
 enum class EllipseCombine { Union, Intersection };
 
 std::string_view to_string(EllipseCombine combine);
-std::optional<EllipseCombine> parse_ellipse_combine(std::string_view text);  // "union", "intersection"
+std::optional<EllipseCombine> parse_ellipse_combine(
+    std::string_view text);  // "union", "intersection"
 std::ostream& operator<<(std::ostream& os, EllipseCombine combine);
 
 inline constexpr int kMaxEllipseFitSupersample = 4;
@@ -43,8 +44,8 @@ inline constexpr int kMaxEllipseFitSupersample = 4;
 struct EllipseFitSettings {
   double iso = 0;  // the threshold: a voxel is in when its value is >= iso
   EllipseCombine combine = EllipseCombine::Union;
-  bool spline = false;  // interpolate each family between its planes
-  int supersample = 2;  // cumulative-space cells per voxel along each axis, 1..4
+  bool spline = false;          // interpolate each family between its planes
+  int supersample = 2;          // cumulative-space cells per voxel along each axis, 1..4
   double min_object_um3 = 0.0;  // smaller objects are counted, not listed
 };
 

@@ -16,7 +16,8 @@ namespace pinhole::processing::testing {
 
 // The section at t (um along `axis`), in um about the world origin; none
 // past the poles.
-inline std::optional<segmentation::SectionEllipse> exact_section(const Ellipsoid& e, segmentation::Axis axis,
+inline std::optional<segmentation::SectionEllipse> exact_section(const Ellipsoid& e,
+                                                                 segmentation::Axis axis,
                                                                  double t_um) {
   double A[3][3] = {};
   for (int i = 0; i < 3; ++i) {
