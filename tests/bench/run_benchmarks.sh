@@ -39,6 +39,10 @@ run measurer_throughput_2048 "$bench/measurer_throughput_bench" --benchmark_coun
 run slice_latency "$bench/slice_latency_bench" --benchmark_repetitions=1 --benchmark_counters_tabular=true
 run measurer_memory "$bench/measurer_memory_bench" --benchmark_counters_tabular=true
 run engine_overhead "$bench/engine_overhead_bench" "${gb[@]}"
+# The report's segmentation methods on OpenCV (docs/measurement.md, "Segmentation").
+run local_operator "$bench/local_operator_bench" "${gb[@]}"
+run median_3x3 "$bench/median_3x3_bench" "${gb[@]}"
+run frame_png "$bench/frame_png_bench" "${gb[@]}"
 # The report's bead and its ground truth (config/specimens/bead.yaml): with
 # each slice copied by push(), then handed over shared, as the engine and
 # `pinhole measure` do and as the peers read the array in place (the
