@@ -15,11 +15,15 @@ add_library(pinhole_acquisition
   engine/scan_runner.cpp
   engine/stack_writer_sink.cpp
   plan/config_kind.cpp
+  plan/measure_method.cpp
   plan/plan_series.cpp
   plan/schedule.cpp
   plan/scan_plan.cpp
+  report/channel_psf.cpp
   report/chondron_report.cpp
   report/instrument_report.cpp
+  report/psf_from_optics.cpp
+  report/recorded_settings.cpp
   report/report.cpp
   report/truth_matching.cpp
 )
@@ -30,10 +34,15 @@ target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_segm
 add_executable(pinhole
   cli/dry_run.cpp
   cli/devices_command.cpp
+  cli/dividing_measure.cpp
   cli/ellipse_fit_measure.cpp
   cli/filtered_planes.cpp
   cli/main.cpp
+  cli/binary_measure.cpp
   cli/measure_command.cpp
+  cli/measure_inputs.cpp
+  cli/measure_output.cpp
+  cli/measure_settings_choice.cpp
   cli/progress_printer.cpp
   cli/recover_command.cpp
   cli/result_table.cpp
@@ -47,8 +56,7 @@ set_target_properties(pinhole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY
 
 # pinholed: the daemon library (HTTP API, scan queue, state dir) and executable.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-# The live preview's PNG (daemon/frame_png.cpp).
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+find_package(PNG REQUIRED)
 add_library(pinhole_daemon
   daemon/api_routes.cpp
   daemon/bearer_token.cpp
@@ -66,7 +74,7 @@ add_library(pinhole_daemon
   daemon/scan_status.cpp
   daemon/state_store.cpp
 )
-target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE opencv_core opencv_imgcodecs)
+target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE PNG::PNG)
 
 add_executable(pinholed daemon/main.cpp)
 target_link_libraries(pinholed PRIVATE pinhole_daemon CLI11::CLI11)

@@ -19,13 +19,35 @@ add_custom_command(OUTPUT ${PINHOLE_CASE_TABLE_DATA}
 add_library(pinhole_processing
   $<TARGET_OBJECTS:pinhole_case_rules>
   ${PINHOLE_CASE_TABLE_DATA}
+  binary/binary_measurer.cpp
+  binary/bit_slice.cpp
+  binary/crofton_weights.cpp
+  binary/mask_surface.cpp
+  binary/spherical_voronoi.cpp
+  dividing/cube_octree.cpp
+  dividing/cube_pieces.cpp
+  dividing/dividing_cubes_measurer.cpp
+  dividing/dividing_cubes_settings.cpp
+  dividing/object_results.cpp
+  dividing/slab_sweep.cpp
   measure/iso_series.cpp
   measure/measure_settings.cpp
   measure/object_measurement.cpp
   measure/slice_labels.cpp
   measure/slice_mask.cpp
+  measure/blur_correction.cpp
+  measure/level_resolution.cpp
+  measure/live_smoothing.cpp
+  measure/measurer_input_check.cpp
+  measure/object_assembly.cpp
+  measure/object_levels.cpp
+  measure/parallel_scheduler.cpp
+  measure/prefilter_3d.cpp
+  measure/slab_measurement.cpp
+  measure/slice_intake.cpp
+  measure/slice_preparation.cpp
   measure/streaming_measurer.cpp
-  measure/worker_pool.cpp
+  runtime/worker_pool.cpp
   runtime/heap_policy.cpp
   runtime/spill_store.cpp
   mesh/mesh_files.cpp

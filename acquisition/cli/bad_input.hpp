@@ -1,6 +1,5 @@
 #pragma once
-// Refused input of a command: its message is printed as it is, and the
-// command exits with kExitBadInput.
+// Input a command refuses (kExitBadInput): its message says where and what.
 
 #include <stdexcept>
 

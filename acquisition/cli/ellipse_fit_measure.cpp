@@ -17,13 +17,8 @@ namespace {
 // The options of the marching cubes that the ellipse fit has no use for.
 constexpr const char* kMarchingCubesOnly[] = {
     "--vertices",    "--ambiguity", "--prefilter",   "--gaussian-sigma-um", "--blur-sigma-um",
-    "--axial-scale", "--mesh",      "--mesh-object", "--auto-iso-stride",   "--threads"};
+    "--axial-scale", "--mesh",      "--mesh-object", "--auto-iso-stride",   "--threads", "--no-stack-settings"};
 constexpr const char* kEllipseFitOnly[] = {"--combine", "--spline", "--supersample"};
-
-bool given(const CLI::App& cmd, const char* name) {
-  const CLI::Option* option = cmd.get_option_no_throw(name);
-  return option != nullptr && option->count() > 0;
-}
 
 double single_level(const std::string& text) {
   std::size_t used = 0;
@@ -56,12 +51,13 @@ void add_ellipse_fit_options(CLI::App& cmd, EllipseFitOptions& options) {
       ->capture_default_str();
 }
 
-void check_method_options(const CLI::App& cmd, bool ellipse_fit) {
+void check_ellipse_fit_options(const MeasureArgs& args) {
+  const bool ellipse_fit = args.method == "ellipse-fit";
   const std::span<const char* const> others = ellipse_fit
                                                   ? std::span<const char* const>(kMarchingCubesOnly)
                                                   : std::span<const char* const>(kEllipseFitOnly);
   for (const char* name : others) {
-    if (given(cmd, name)) {
+    if (args.given.count(name)) {
       throw BadInput(std::string(name) +
                      (ellipse_fit ? " applies to the marching cubes, not to --method ellipse-fit"
                                   : " applies only with --method ellipse-fit"));
@@ -103,7 +99,7 @@ int measure_ellipse_fit(const EllipseFitInput& in, const EllipseFitOptions& opti
                                       in.voxel_um,
                                       info.channel_names};
   nlohmann::json report = acquisition::measurement_report(
-      stack, {{name, "", common, result, in.planes.local_operator()}}, {});
+      stack, {{name, "", common, result, std::nullopt, {}, in.planes.local_operator()}}, {});
   // Only what the ellipse fit uses: the marching cubes' own settings do not apply.
   nlohmann::json& s = report["settings"];
   for (const char* key : {"vertices", "ambiguity", "prefilter", "gaussian_sigma_um",

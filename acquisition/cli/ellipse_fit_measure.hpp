@@ -8,22 +8,17 @@
 #include <string>
 
 #include "filtered_planes.hpp"
+#include "measure_args.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 
 namespace pinhole::cli {
-
-struct EllipseFitOptions {
-  std::string combine = "union";
-  bool spline = false;
-  int supersample = 2;
-};
 
 // --combine, --spline, --supersample.
 void add_ellipse_fit_options(CLI::App& cmd, EllipseFitOptions& options);
 
 // Throws BadInput when the method's own options are given without it, or,
 // with it, options that only the marching cubes take.
-void check_method_options(const CLI::App& cmd, bool ellipse_fit);
+void check_ellipse_fit_options(const MeasureArgs& args);
 
 // What measure_command.cpp has resolved from the file and the options.
 struct EllipseFitInput {

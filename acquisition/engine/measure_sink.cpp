@@ -1,5 +1,7 @@
 #include "pinhole/acquisition/engine/measure_sink.hpp"
 
+#include <utility>
+
 namespace pinhole::acquisition {
 
 namespace {
@@ -15,16 +17,6 @@ processing::SliceView view_of(const drivers::Frame& frame) {
 // Slices of pass 0: grid indices 0, n, 2n, ... for n passes.
 int coarse_slices(const ScanPlan& plan) {
   return (plan.grid.slices + plan.passes.count - 1) / plan.passes.count;
-}
-
-// The full grid's auto iso comes from pass 1 (every n-th slice of n passes):
-// pass 2's slabs are then measured as they arrive, and the final result lands
-// with the last frame instead of after a whole-stack pass. The same slices
-// make the coarse grid's level, so both results use one iso.
-processing::MeasureSettings full_settings(const ScanPlan& plan, int channel_index) {
-  processing::MeasureSettings settings = plan.channels.at(channel_index).measure_settings;
-  if (!settings.iso && plan.passes.count > 1 && coarse_slices(plan) >= 2) settings.auto_iso_stride = plan.passes.count;
-  return settings;
 }
 
 // What the spill files of a channel measured with these settings grow to
@@ -67,11 +59,21 @@ processing::MeasureSettings coarse_settings(processing::MeasureSettings settings
 }
 }  // namespace
 
+// The full grid's auto iso comes from pass 1 (every n-th slice of n passes):
+// pass 2's slabs are then measured as they arrive, and the final result lands
+// with the last frame instead of after a whole-stack pass. The same slices
+// make the coarse grid's level, so both results use one iso.
+processing::MeasureSettings live_measure_settings(const ScanPlan& plan, int channel_index) {
+  processing::MeasureSettings settings = plan.channels.at(channel_index).measure_settings;
+  if (!settings.iso && plan.passes.count > 1 && coarse_slices(plan) >= 2) settings.auto_iso_stride = plan.passes.count;
+  return settings;
+}
+
 std::uint64_t measure_spill_bytes(const ScanPlan& plan, std::uint64_t multi_pass_held_in_memory_bytes) {
   std::uint64_t bytes = 0;
   for (int c = 0; c < int(plan.channels.size()); ++c) {
     if (plan.channels[std::size_t(c)].measure) {
-      bytes += spill_bytes_for(plan, c, full_settings(plan, c), multi_pass_held_in_memory_bytes);
+      bytes += spill_bytes_for(plan, c, live_measure_settings(plan, c), multi_pass_held_in_memory_bytes);
     }
   }
   return bytes;
@@ -91,11 +93,20 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
     : channel_(plan.channels.at(channel_index).name),
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
-      settings_(full_settings(plan, channel_index)),
+      settings_(live_measure_settings(plan, channel_index)),
       local_operator_(plan.channels.at(channel_index).local_operator),
-      on_result_(std::move(on_result)),
-      full_(grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices), settings_,
-            spill_store_for(plan, channel_index, settings_, spill_directory, multi_pass_held_in_memory_bytes)) {
+      dividing_settings_(plan.channels.at(channel_index).dividing_cubes),
+      on_result_(std::move(on_result)) {
+  const processing::Grid grid = grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices);
+  if (dividing_settings_) {
+    // A single pass with a numeric iso (the plan checks): nothing waits, no coarse grid.
+    dividing_.emplace(grid, *dividing_settings_);
+    return;
+  }
+  full_.emplace(grid, settings_,
+                spill_store_for(plan, channel_index, settings_, spill_directory, multi_pass_held_in_memory_bytes));
+  full_->on_slabs_measured([this](int) { slabs_moved_ = true; });
+  live_ = full_->measured_so_far();
   if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
                              coarse_settings(plan.channels[channel_index].measure_settings));
@@ -126,12 +137,22 @@ void MeasureSink::consume(const FramePtr& frame) {
         coarse_measurer_.reset();  // its slices are no longer needed
       }
     }
-    // The frames are immutable and shared: the measurers keep them, not copies.
-    full_.push(m.grid_index, m.z_readback_um, view, pixels);
-    if (full_.complete() && !final_) {
-      final_ = full_.result();
-      final_at_ = std::chrono::steady_clock::now();
-      final_done = final_;
+    if (dividing_) {
+      dividing_->push(m.grid_index, m.z_readback_um, view);
+      if (dividing_->complete() && !final_) {
+        final_ = dividing_->result();
+        final_at_ = std::chrono::steady_clock::now();
+        final_done = final_;
+      }
+    } else {
+      // The frames are immutable and shared: the measurers keep them, not copies.
+      full_->push(m.grid_index, m.z_readback_um, view, pixels);
+      if (std::exchange(slabs_moved_, false)) live_ = full_->measured_so_far();
+      if (full_->complete() && !final_) {
+        final_ = full_->result();
+        final_at_ = std::chrono::steady_clock::now();
+        final_done = final_;
+      }
     }
   }
   if (on_result_ && coarse_done) on_result_(channel_, true, *coarse_done);
@@ -140,7 +161,8 @@ void MeasureSink::consume(const FramePtr& frame) {
 
 processing::MeasurementResult MeasureSink::snapshot() const {
   std::lock_guard lock(mutex_);
-  return final_ ? *final_ : full_.snapshot();
+  if (final_) return *final_;
+  return dividing_ ? dividing_->snapshot() : live_;
 }
 
 std::optional<processing::MeasurementResult> MeasureSink::coarse() const {
@@ -160,8 +182,8 @@ std::optional<std::chrono::steady_clock::time_point> MeasureSink::final_at() con
 
 std::optional<processing::SurfaceMesh> MeasureSink::final_mesh() const {
   std::lock_guard lock(mutex_);
-  if (!final_ || !settings_.keep_mesh) return std::nullopt;
-  return full_.mesh();
+  if (!final_ || !settings_.keep_mesh || !full_) return std::nullopt;
+  return full_->mesh();
 }
 
 }  // namespace pinhole::acquisition

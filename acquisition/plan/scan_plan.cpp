@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "measure_method.hpp"
+
 namespace pinhole::acquisition {
 
 using drivers::ConfigNode;
@@ -117,7 +119,8 @@ std::optional<processing::LocalOperator> read_local_operator(const ConfigNode& n
 processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf,
                                          std::optional<processing::LocalOperator>& local_operator) {
   node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale", "prefilter",
-                   "gaussian_sigma_um", "blur_correction", "mesh", "threads", "local_operator"});
+                   "gaussian_sigma_um", "blur_correction", "mesh", "threads", "method", "min_cube", "levels",
+                   "local_operator"});
   local_operator = read_local_operator(node);
   processing::MeasureSettings m;
   m.prefilter = *processing::parse_prefilter(
@@ -223,6 +226,7 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
   if (auto m = node.optional_child("measure")) {
     ch.measure = true;
     ch.measure_settings = read_measure(*m, ch.blur_from_instrument_psf, ch.local_operator);
+    ch.dividing_cubes = read_measure_method(*m, ch.measure_settings, ch.blur_from_instrument_psf);
   }
   return ch;
 }
@@ -323,6 +327,11 @@ ScanPlan parse_plan(const ConfigNode& root) {
   for (std::size_t i = 0; i < plan.channels.size(); ++i) {
     if (plan.channels[i].measure && plan.grid.slices < 2) {
       channels.elements()[i].child("measure").fail("needs at least 2 slices in the stack");
+    }
+    if (plan.channels[i].dividing_cubes && plan.passes.count > 1) {
+      channels.elements()[i].child("measure").child("method").fail(
+          fmt::format("dividing-cubes takes the slices in z order: it needs a single pass (the plan has {})",
+                      plan.passes.count));
     }
   }
   if (auto chondron = root.optional_child("chondron")) plan.chondron = read_chondron(*chondron, plan.channels);

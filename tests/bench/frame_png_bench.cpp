@@ -1,8 +1,7 @@
 // PNG writers for the daemon's preview on a 512 x 512 8-bit frame (the middle
 // plane of the bead-140 stack): libpng's simplified API at its defaults (what
-// acquisition/daemon/frame_png.cpp used, kept here as the baseline), the
-// daemon's encode_frame_png() (now OpenCV's imencode at its own settings),
-// and cv::imencode with OpenCV's own defaults (level:-1: no parameters, which
+// acquisition/daemon/frame_png.cpp uses), the daemon's encode_frame_png()
+// itself, and cv::imencode with OpenCV's own defaults (level:-1: no parameters, which
 // it tunes for speed: zlib level 1 with the SUB filter), level 1 and level 6
 // (zlib's default, what libpng's simplified API uses) with libpng's adaptive
 // filters. One thread; `bytes` is the file's size.

@@ -33,12 +33,14 @@ gb=(--benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
 machine | tee "$results/machine.txt"
 run sim_render "$bench/sim_render_bench" "${gb[@]}"
 run measurer_throughput "$bench/measurer_throughput_bench" "${gb[@]}" --benchmark_filter=bead-140
+run dividing_cubes "$bench/dividing_cubes_bench" "${gb[@]}"
 # One repetition of each 2048 x 2048 x 100 run: each takes from seconds to minutes.
 run measurer_throughput_2048 "$bench/measurer_throughput_bench" --benchmark_counters_tabular=true \
   --benchmark_filter=objects-2048
 run slice_latency "$bench/slice_latency_bench" --benchmark_repetitions=1 --benchmark_counters_tabular=true
 run measurer_memory "$bench/measurer_memory_bench" --benchmark_counters_tabular=true
 run engine_overhead "$bench/engine_overhead_bench" "${gb[@]}"
+run binary_measure "$bench/binary_measure_bench" "${gb[@]}"
 # The report's segmentation methods on OpenCV (docs/measurement.md, "Segmentation").
 run local_operator "$bench/local_operator_bench" "${gb[@]}"
 run median_3x3 "$bench/median_3x3_bench" "${gb[@]}"

@@ -39,3 +39,30 @@ pinhole_add_test(segmentation_cli_tests
 add_dependencies(segmentation_cli_tests pinhole)
 target_include_directories(segmentation_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(segmentation_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# Binary masks through the pinhole binary (--method binary-crofton, binary-faces).
+pinhole_add_test(binary_measure_cli_tests
+  SOURCES binary_measure_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json TIFF::TIFF
+  LABELS integration)
+add_dependencies(binary_measure_cli_tests pinhole)
+target_include_directories(binary_measure_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(binary_measure_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# `pinhole measure --method dividing-cubes` through the pinhole binary.
+pinhole_add_test(dividing_cli_tests
+  SOURCES dividing_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(dividing_cli_tests pinhole)
+target_include_directories(dividing_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(dividing_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# `pinhole measure` of the stacks `pinhole scan` wrote: the scan's numbers from the stack alone.
+pinhole_add_test(remeasure_cli_tests
+  SOURCES remeasure_example_plans_test.cpp remeasure_settings_test.cpp
+  LIBS pinhole_acquisition nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(remeasure_cli_tests pinhole)
+target_include_directories(remeasure_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(remeasure_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")

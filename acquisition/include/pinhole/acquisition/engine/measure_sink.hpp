@@ -1,5 +1,6 @@
 #pragma once
-// Streams one channel's frames into the marching-cubes measurer as they arrive,
+// Streams one channel's frames into the marching-cubes measurer as they arrive
+// (or, when the plan says `method: dividing-cubes`, the dividing-cubes one),
 // through the plan's local operator first when it names one.
 //
 // A multi-pass scan also feeds pass 0 into a second measurer on the coarse grid,
@@ -15,6 +16,7 @@
 
 #include "pinhole/acquisition/engine/frame_sink.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
+#include "pinhole/processing/dividing_cubes.hpp"
 #include "pinhole/processing/streaming_measurer.hpp"
 
 namespace pinhole::acquisition {
@@ -28,6 +30,11 @@ inline constexpr std::uint64_t kMultiPassHeldInMemoryBytes = std::uint64_t(256) 
 // single pass's smoothed slices.
 std::uint64_t measure_spill_bytes(const ScanPlan& plan,
                                   std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes);
+
+// The settings a channel's full-grid result is measured with: the plan's, and
+// for an auto iso in a multi-pass scan the pass count as auto_iso_stride (the
+// level from pass 1). The stack records them (stack_layout_of).
+processing::MeasureSettings live_measure_settings(const ScanPlan& plan, int channel_index);
 
 class MeasureSink final : public FrameSink {
  public:
@@ -50,6 +57,8 @@ class MeasureSink final : public FrameSink {
   const std::string& channel() const { return channel_; }
   // What the full-grid measurer runs with (the plan's, plus the pass-1 auto iso).
   const processing::MeasureSettings& settings() const { return settings_; }
+  // Set when the channel is measured with dividing cubes.
+  const std::optional<processing::DividingCubesSettings>& dividing_cubes() const { return dividing_settings_; }
   // Thread-safe views for progress and reports.
   processing::MeasurementResult snapshot() const;
   std::optional<processing::MeasurementResult> coarse() const;
@@ -68,12 +77,18 @@ class MeasureSink final : public FrameSink {
   int channel_index_;
   int pass_count_;
   processing::MeasureSettings settings_;
+  std::optional<processing::DividingCubesSettings> dividing_settings_;
   std::optional<processing::LocalOperator> local_operator_;
   ResultCallback on_result_;
   mutable std::mutex mutex_;
-  processing::StreamingMeasurer full_;
+  std::optional<processing::StreamingMeasurer> full_;  // one of these two
+  std::optional<processing::DividingCubesMeasurer> dividing_;
   std::optional<processing::StreamingMeasurer> coarse_measurer_;
   std::optional<processing::MeasurementResult> coarse_;
+  // What is measured so far, refreshed when a push measures further slabs
+  // (the measurer's listener): reading it changes nothing.
+  processing::MeasurementResult live_;
+  bool slabs_moved_ = false;
   std::optional<processing::MeasurementResult> final_;
   std::optional<std::chrono::steady_clock::time_point> final_at_;
 };

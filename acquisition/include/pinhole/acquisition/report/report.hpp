@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pinhole/processing/dividing_cubes.hpp"
 #include "pinhole/processing/local_operator.hpp"
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
@@ -35,6 +36,13 @@ struct ChannelMeasurement {
   std::string dye;
   processing::MeasureSettings settings;
   processing::MeasurementResult result;
+  // Set when the channel was measured with dividing cubes instead of
+  // marching cubes; `settings` then gives the iso mode, min_object_um3 and
+  // axial_scale only.
+  std::optional<processing::DividingCubesSettings> dividing_cubes{};
+  // Where each setting came from ({"iso": "stack", ...}): the report's
+  // settings.settings_source; not written when empty.
+  nlohmann::json settings_source = nlohmann::json::object();
   // Applied to every slice before the measurer (processing/local_operator.hpp).
   std::optional<processing::LocalOperator> local_operator;
 };
