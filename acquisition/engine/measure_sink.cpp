@@ -94,8 +94,8 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
       settings_(live_measure_settings(plan, channel_index)),
-      local_operator_(plan.channels.at(channel_index).local_operator),
       dividing_settings_(plan.channels.at(channel_index).dividing_cubes),
+      local_operator_(plan.channels.at(channel_index).local_operator),
       on_result_(std::move(on_result)) {
   const processing::Grid grid = grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices);
   if (dividing_settings_) {

@@ -44,7 +44,7 @@ struct ChannelMeasurement {
   // settings.settings_source; not written when empty.
   nlohmann::json settings_source = nlohmann::json::object();
   // Applied to every slice before the measurer (processing/local_operator.hpp).
-  std::optional<processing::LocalOperator> local_operator;
+  std::optional<processing::LocalOperator> local_operator{};
 };
 
 // The schema's common part: stack, settings, objects, and when truth is given,
