@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "ellipse_fit_measure.hpp"
 #include "measure_args.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/processing/dividing_cubes.hpp"
@@ -78,6 +79,12 @@ processing::IsoEstimate auto_iso(acquisition::StackReader& reader, int channel) 
 }  // namespace
 
 void check_method_options(const MeasureArgs& args) {
+  check_ellipse_fit_options(args);
+  if (args.given.count("--local-operator") && args.method != "marching-cubes" &&
+      args.method != "ellipse-fit") {
+    throw BadInput("--local-operator applies to --method marching-cubes and ellipse-fit only (the method is " +
+                   args.method + ")");
+  }
   const bool dividing = args.method == "dividing-cubes";
   if (!dividing) {
     for (const char* option : {"--min-cube", "--levels"}) {

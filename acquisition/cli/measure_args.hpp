@@ -1,6 +1,7 @@
 #pragma once
-// `pinhole measure`'s options, and what its two methods (marching cubes,
-// measure_command.cpp; dividing cubes, dividing_measure.cpp) share: the
+// `pinhole measure`'s options, and what its methods (marching cubes,
+// measure_command.cpp; dividing cubes, dividing_measure.cpp; ellipse fit,
+// ellipse_fit_measure.cpp) share: the
 // stack's channel and voxel, the levels, the output.
 
 #include <array>
@@ -19,6 +20,13 @@
 
 namespace pinhole::cli {
 
+// --method ellipse-fit's own options (ellipse_fit_measure.hpp).
+struct EllipseFitOptions {
+  std::string combine = "union";
+  bool spline = false;
+  int supersample = 2;
+};
+
 struct MeasureArgs {
   std::string stack;
   std::string channel;  // name or index; empty = the first
@@ -30,6 +38,8 @@ struct MeasureArgs {
   std::string prefilter = "gaussian-3d";  // the library default
   std::string blur_sigma_um;              // "X,Y,Z" or empty
   std::string gaussian_sigma_um;          // "X,Y,Z" or empty = the measurer's default
+  std::string local_operator;  // NAME[:SIZE] per slice before the measurer; empty = none
+  EllipseFitOptions ellipse_fit;
   std::string min_cube;  // dividing cubes: the smallest cube in voxel edges, "0.0625" or "1/16"
   int levels = -1;       // dividing cubes: or as 1 / 2^levels; -1 = neither given
   double min_object_um3 = 0.0;

@@ -13,6 +13,8 @@
 
 #include "binary_measure.hpp"
 #include "commands.hpp"
+#include "ellipse_fit_measure.hpp"
+#include "filtered_planes.hpp"
 #include "measure_args.hpp"
 #include "measure_settings_choice.hpp"
 #include "pinhole/acquisition/report/report.hpp"
@@ -27,21 +29,20 @@ namespace {
 
 // The slices an auto iso waits for are in the file already: the measurer
 // keeps none of them and reads each back from the file (memory: a few planes,
-// however deep the stack).
+// however deep the stack), through the same local operator as when pushed.
 class StackFileStore final : public processing::SliceStore {
  public:
-  StackFileStore(acquisition::StackReader& reader, int channel) : reader_(reader), channel_(channel) {}
+  explicit StackFileStore(const FilteredPlanes& planes) : planes_(planes) {}
   void keep(int, const processing::SliceView&) override {}
   bool loads_pushed_slices() const override { return true; }
   void load(int k, void* out, std::size_t bytes) override {
-    const drivers::Frame plane = reader_.read_plane(channel_, k);
+    const drivers::Frame plane = planes_.read(k);
     if (plane.pixels.size() != bytes) throw std::runtime_error("plane " + std::to_string(k) + " changed size on a second read");
     std::memcpy(out, plane.pixels.data(), bytes);
   }
 
  private:
-  acquisition::StackReader& reader_;
-  int channel_;
+  const FilteredPlanes& planes_;
 };
 
 // The settings the command line gave, for choose_measure_settings(): the
@@ -121,6 +122,16 @@ int measure(const MeasureArgs& args) {
   const acquisition::StackInfo& info = reader.info();
   const int c = channel_index(info, args.channel);
   const auto voxel = voxel_size(info, args.voxel_um);
+  std::optional<processing::LocalOperator> local_operator;
+  try {
+    if (!args.local_operator.empty()) local_operator = processing::parse_local_operator(args.local_operator);
+  } catch (const std::invalid_argument& e) {
+    throw BadInput(std::string("--local-operator ") + e.what());
+  }
+  const FilteredPlanes planes(reader, c, local_operator);
+  if (args.method == "ellipse-fit") {
+    return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3, args.json}, args.ellipse_fit);
+  }
   const ChosenSettings chosen = choose_measure_settings(options_of(args), info, c);
   processing::MeasureSettings settings = chosen.settings;
   settings.keep_mesh = !args.mesh.empty();
@@ -132,12 +143,12 @@ int measure(const MeasureArgs& args) {
   if (levels.size() > 1 && !args.mesh.empty()) throw BadInput("--mesh needs a single --iso level");
   // The first level is the report's; the others come from the same pass over the file.
   processing::StreamingMeasurer measurer(
-      grid, settings, settings.iso ? nullptr : std::make_unique<StackFileStore>(reader, c));
+      grid, settings, settings.iso ? nullptr : std::make_unique<StackFileStore>(planes));
   std::optional<processing::IsoSeriesMeasurer> others;
   if (levels.size() > 1) others.emplace(grid, settings, std::vector<double>(levels.begin() + 1, levels.end()));
   for (int z = 0; z < info.size_z; ++z) {
     // Shared with the measurer, which keeps the planes it still needs instead of copies.
-    const auto plane = std::make_shared<const drivers::Frame>(reader.read_plane(c, z));
+    const auto plane = std::make_shared<const drivers::Frame>(planes.read(z));
     const processing::SliceView view = plane_view(*plane);
     // Exact per-plane z from the file when it has it (pinhole writes the stage read-back).
     const double z_um = info.plane_position_z_um(c, z).value_or(z * voxel[2]);
@@ -149,7 +160,7 @@ int measure(const MeasureArgs& args) {
   acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
                                       info.size_z, voxel, info.channel_names};
   nlohmann::json report = acquisition::measurement_report(
-      stack, {{name, "", settings, measurer.result(), std::nullopt, chosen.source}}, {});
+      stack, {{name, "", settings, measurer.result(), std::nullopt, chosen.source, local_operator}}, {});
   report["settings"]["psf"] = chosen.psf;
   for (const std::string& w : chosen.warnings) report["warnings"].push_back(w);
   if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
@@ -180,8 +191,8 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
                   "marching-cubes: the triangulated iso-surface (area and volume); dividing-cubes: the "
                   "1998 report's octree of cubes (volume; its area is biased about 1.5x, docs/measurement.md); "
                   "for a binary (segmented) stack, binary-crofton (area by Crofton's formula) or binary-faces "
-                  "(exposed voxel faces)")
-      ->check(CLI::IsMember({"marching-cubes", "dividing-cubes", "binary-crofton", "binary-faces"}))
+                  "(exposed voxel faces); ellipse-fit: the report's cumulative space of fitted ellipses")
+      ->check(CLI::IsMember({"marching-cubes", "dividing-cubes", "binary-crofton", "binary-faces", "ellipse-fit"}))
       ->capture_default_str();
   cmd->add_option("--min-cube", args->min_cube,
                   "dividing-cubes: smallest cube in voxel edges, 1, 1/2, ... 1/64 (default 1/16)");
@@ -193,6 +204,10 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}));
   cmd->add_option("--prefilter", args->prefilter, "filter applied to every slice first (default: the stack's, else gaussian-3d)")
       ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}));
+  cmd->add_option("--local-operator", args->local_operator,
+                  "2-D operator on every slice before anything else: mean, median, maximum (dilation), "
+                  "minimum (erosion), opening, closing; NAME or NAME:SIZE, SIZE odd 3..15 (default 3)");
+  add_ellipse_fit_options(*cmd, args->ellipse_fit);
   cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
                   "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, or 'none': corrects the blur bias "

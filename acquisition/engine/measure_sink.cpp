@@ -95,6 +95,7 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
       pass_count_(plan.passes.count),
       settings_(live_measure_settings(plan, channel_index)),
       dividing_settings_(plan.channels.at(channel_index).dividing_cubes),
+      local_operator_(plan.channels.at(channel_index).local_operator),
       on_result_(std::move(on_result)) {
   const processing::Grid grid = grid_of(plan, pixel_x_um, pixel_y_um, plan.grid.slices);
   if (dividing_settings_) {
@@ -114,13 +115,22 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
 
 void MeasureSink::consume(const FramePtr& frame) {
   if (frame->meta.channel_index != channel_index_) return;
-  const processing::SliceView view = view_of(*frame);
+  processing::SliceView view = view_of(*frame);
+  // What the measurers keep alive while they read the pixels: the frame, or
+  // the filtered copy (outside the lock: it is the caller's own work).
+  std::shared_ptr<const void> pixels = frame;
+  if (local_operator_) {
+    auto filtered = std::make_shared<std::vector<std::uint8_t>>(frame->pixels.size());
+    processing::apply_local_operator(*local_operator_, view, filtered->data());
+    view.data = filtered->data();
+    pixels = std::move(filtered);
+  }
   const auto& m = frame->meta;
   std::optional<processing::MeasurementResult> coarse_done, final_done;
   {
     std::lock_guard lock(mutex_);
     if (coarse_measurer_ && m.pass == 0) {
-      coarse_measurer_->push(m.grid_index / pass_count_, m.z_readback_um, view, frame);
+      coarse_measurer_->push(m.grid_index / pass_count_, m.z_readback_um, view, pixels);
       if (coarse_measurer_->complete()) {
         coarse_ = coarse_measurer_->result();
         coarse_done = coarse_;
@@ -136,7 +146,7 @@ void MeasureSink::consume(const FramePtr& frame) {
       }
     } else {
       // The frames are immutable and shared: the measurers keep them, not copies.
-      full_->push(m.grid_index, m.z_readback_um, view, frame);
+      full_->push(m.grid_index, m.z_readback_um, view, pixels);
       if (std::exchange(slabs_moved_, false)) live_ = full_->measured_so_far();
       if (full_->complete() && !final_) {
         final_ = full_->result();

@@ -192,7 +192,8 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
     if (at && last) final_lag[channel.name] = ms_between(*last, *at);
     if (at && (!last_final || *at > *last_final)) last_final = at;
     measured.push_back({channel.name, channel.dye.name, sink->settings(), sink->snapshot(), sink->dividing_cubes(),
-                        live_settings_source(plan, static_cast<int>(it - plan.channels.begin()))});
+                        live_settings_source(plan, static_cast<int>(it - plan.channels.begin())),
+                        channel.local_operator});
     if (auto c = sink->coarse()) coarse[channel.name] = result_summary(*c);
     if (auto mesh = sink->final_mesh()) {
       for (const MeshFile& file : write_channel_meshes(options.out_dir, plan.name, channel.name, *mesh,

@@ -41,6 +41,10 @@ run slice_latency "$bench/slice_latency_bench" --benchmark_repetitions=1 --bench
 run measurer_memory "$bench/measurer_memory_bench" --benchmark_counters_tabular=true
 run engine_overhead "$bench/engine_overhead_bench" "${gb[@]}"
 run binary_measure "$bench/binary_measure_bench" "${gb[@]}"
+# The report's segmentation methods on OpenCV (docs/measurement.md, "Segmentation").
+run local_operator "$bench/local_operator_bench" "${gb[@]}"
+run median_3x3 "$bench/median_3x3_bench" "${gb[@]}"
+run frame_png "$bench/frame_png_bench" "${gb[@]}"
 # The report's bead and its ground truth (config/specimens/bead.yaml): with
 # each slice copied by push(), then handed over shared, as the engine and
 # `pinhole measure` do and as the peers read the array in place (the

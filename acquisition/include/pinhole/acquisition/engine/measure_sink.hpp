@@ -1,6 +1,7 @@
 #pragma once
 // Streams one channel's frames into the marching-cubes measurer as they arrive
-// (or, when the plan says `method: dividing-cubes`, the dividing-cubes one).
+// (or, when the plan says `method: dividing-cubes`, the dividing-cubes one),
+// through the plan's local operator first when it names one.
 //
 // A multi-pass scan also feeds pass 0 into a second measurer on the coarse grid,
 // whose result is ready the moment pass 0 ends; the full-grid result is final
@@ -77,6 +78,7 @@ class MeasureSink final : public FrameSink {
   int pass_count_;
   processing::MeasureSettings settings_;
   std::optional<processing::DividingCubesSettings> dividing_settings_;
+  std::optional<processing::LocalOperator> local_operator_;
   ResultCallback on_result_;
   mutable std::mutex mutex_;
   std::optional<processing::StreamingMeasurer> full_;  // one of these two

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pinhole/processing/dividing_cubes.hpp"
+#include "pinhole/processing/local_operator.hpp"
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/sim/truth.hpp"
@@ -42,6 +43,8 @@ struct ChannelMeasurement {
   // Where each setting came from ({"iso": "stack", ...}): the report's
   // settings.settings_source; not written when empty.
   nlohmann::json settings_source = nlohmann::json::object();
+  // Applied to every slice before the measurer (processing/local_operator.hpp).
+  std::optional<processing::LocalOperator> local_operator{};
 };
 
 // The schema's common part: stack, settings, objects, and when truth is given,
