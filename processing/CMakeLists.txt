@@ -51,6 +51,11 @@ add_library(pinhole_processing
   runtime/heap_policy.cpp
   runtime/spill_store.cpp
   mesh/mesh_files.cpp
+  psf/curved_edge.cpp
+  psf/edge_fit.cpp
+  psf/edge_profiles.cpp
+  psf/psf_estimate.cpp
+  psf/smoothed_stack.cpp
   mesh/surface_mesh.cpp
   threshold/estimate_iso.cpp
   threshold/neighbourhood_counts.cpp
