@@ -83,6 +83,17 @@ class Model {
   }
 
   std::size_t size() const { return value_.size(); }
+
+  // Fixes each line's choice of quadrature at the blur of th, so that the
+  // model is smooth in the blur from here on.
+  void fix_quadrature(const Theta& th) {
+    const Vec3 blur{th[0] * th[0], th[0] * th[0], th[1] * th[1]};
+    for (Edge& m : edges_) {
+      const EdgeProfile& edge = p_.edges[m.index];
+      m.quadrature_raw = curved_edge(edge.normal, edge.shape, blur, edge.axis).quadrature ? 1 : 0;
+      m.quadrature_smoothed = curved_edge(edge.normal, edge.shape, smoothed_blur(blur, edge), edge.axis).quadrature ? 1 : 0;
+    }
+  }
   const std::vector<double>& values() const { return value_; }
   const std::vector<int>& clusters() const { return cluster_; }
 
@@ -97,42 +108,33 @@ class Model {
     if (partials) partials->resize(value_.size() * kAnalytic);
     const Vec3 blur{th[0] * th[0], th[0] * th[0], th[1] * th[1]};
     const double b = phi_only ? 0.0 : th[2], c = phi_only ? 1.0 : th[3];
-    const double inv_sqrt2pi = 1 / std::sqrt(2 * std::numbers::pi);
     for (const Edge& m : edges_) {
       const EdgeProfile& edge = p_.edges[m.index];
       if (!wanted(edge, which)) continue;
-      Vec3 smoothed{};
-      for (std::size_t i = 0; i < 3; ++i) {
-        const double across = int(i) == edge.axis ? 1.0 : 1 / (1 - edge.own_share);
-        smoothed[i] = blur[i] + s_.smoothing_variance_um2[i] * across;
-      }
-      const CurvedEdge raw = curved_edge(edge.normal, edge.shape, blur, edge.axis);
-      const CurvedEdge sm = curved_edge(edge.normal, edge.shape, smoothed, edge.axis);
-      const double centre = (s_.level - level_b - 0.5 * level_c) / edge.gradient + sm.shift - raw.shift + th[4];
+      const Vec3 smoothed = smoothed_blur(blur, edge);
+      const CurvedEdge raw = curved_edge(edge.normal, edge.shape, blur, edge.axis, m.quadrature_raw);
+      const CurvedEdge sm = curved_edge(edge.normal, edge.shape, smoothed, edge.axis, m.quadrature_smoothed);
+      // Where the surface lies along the normal from the crossing: the
+      // smoothed data's half-maximum, then the smoothing's shift outward.
+      const double surface = (s_.level - level_b - 0.5 * level_c) / edge.gradient + sm.shift() + th[4];
       const bool axial = edge.axis == 2;
       const double excess = axial ? th[6] : th[5];
       for (std::size_t k = m.first; k < m.first + m.count; ++k) {
         const double t = offset_[k];
         const double d = m.normal_along * t + 0.5 * t * t * m.curvature_along;
-        double v = raw.variance + 2 * t * raw.line_cross + t * t * raw.line_square + edge.locate_variance_um2;
-        v = std::max(v, 0.25 * raw.variance);
-        const double sd = std::sqrt(v);
-        const double z = (centre - d) / sd;
-        const double phi = std::exp(-0.5 * z * z) * inv_sqrt2pi;
-        const double z2 = z * z;
-        const double he3 = z * (z2 - 3), he4 = z2 * z2 - 6 * z2 + 3;
-        const double f = 0.5 * std::erfc(-z / std::sqrt(2.0)) - excess / 24 * phi * he3;
+        const double extra = 2 * t * raw.line_cross + t * t * raw.line_square + edge.locate_variance_um2;
+        const ProfilePoint f = raw.at_depth(surface - d, extra, excess);
         double slope = 1;  // d clipped / d mean
-        out[k] = b + c * f;
+        out[k] = b + c * f.f;
         if (!phi_only && s_.top > 0) out[k] = clipped_mean(out[k], slope);
         if (!partials) continue;
-        const double df_dz = phi * (1 + excess / 24 * he4);
+        // d surface / dB = -1 / g, d surface / dC = -1 / (2 g), d surface / d d0 = 1.
         double* p = &(*partials)[k * kAnalytic];
-        p[0] = slope * (1 - c * df_dz / (edge.gradient * sd));        // B
-        p[1] = slope * (f - 0.5 * c * df_dz / (edge.gradient * sd));  // C
-        p[2] = slope * c * df_dz / sd;                                // d0
-        p[3] = axial ? 0.0 : -slope * c / 24 * phi * he3;             // lateral kurtosis
-        p[4] = axial ? -slope * c / 24 * phi * he3 : 0.0;             // axial kurtosis
+        p[0] = slope * (1 - c * f.df_dc / edge.gradient);        // B
+        p[1] = slope * (f.f - 0.5 * c * f.df_dc / edge.gradient);  // C
+        p[2] = slope * c * f.df_dc;                              // d0
+        p[3] = axial ? 0.0 : slope * c * f.df_dexcess;           // lateral kurtosis
+        p[4] = axial ? slope * c * f.df_dexcess : 0.0;           // axial kurtosis
       }
     }
   }
@@ -191,9 +193,21 @@ class Model {
   }
 
  private:
+  // The blur of the field a line's crossing comes from: the data's and the
+  // smoothing's, the latter widened across the line by leaving it out.
+  Vec3 smoothed_blur(const Vec3& blur, const EdgeProfile& edge) const {
+    Vec3 out{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double across = int(i) == edge.axis ? 1.0 : 1 / (1 - edge.own_share);
+      out[i] = blur[i] + s_.smoothing_variance_um2[i] * across;
+    }
+    return out;
+  }
+
   struct Edge {
     std::size_t index = 0, first = 0, count = 0;
     double normal_along = 0, curvature_along = 0;
+    int quadrature_raw = -1, quadrature_smoothed = -1;  // -1: chosen per evaluation
   };
   static bool wanted(const EdgeProfile& e, Class c) {
     return c == Class::All || (c == Class::Axial) == (e.axis == 2);
@@ -246,7 +260,7 @@ void jacobian(const Model& model, const Theta& th, std::vector<double>& at, std:
 
 EdgeFit fit_edges(const Profiles& profiles, const FitSettings& s) {
   EdgeFit fit;
-  const Model model(profiles, s);
+  Model model(profiles, s);
   fit.samples = model.size();
   if (model.size() < std::size_t(20 * kParams)) {
     fit.failure = "too few unclipped samples (" + std::to_string(model.size()) + ")";
@@ -260,6 +274,7 @@ EdgeFit fit_edges(const Profiles& profiles, const FitSettings& s) {
   coarse_search(model, s, 1, th, work);
   th[2] = s.background;
   th[3] = s.contrast;
+  model.fix_quadrature(th);
   auto valid = [&](const Theta& t) {
     return t[0] > s.min_sigma_um && t[1] > s.min_sigma_um && t[0] < s.max_sigma_um && t[1] < s.max_sigma_um &&
            t[3] > 0 && t[5] >= kMinExcess && t[5] <= kMaxExcess && t[6] >= kMinExcess && t[6] <= kMaxExcess && std::all_of(t.begin(), t.end(), [](double v) { return std::isfinite(v); });

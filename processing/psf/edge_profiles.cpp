@@ -14,7 +14,7 @@ namespace {
 // The window, in widths of the raw profile as the smoothed one tells it
 // (its width less the smoothing's), each side; towards another crossing it
 // ends half-way, and must then still reach kLeastWidths.
-constexpr double kWindowWidths = 5.0, kLeastWidths = 3.0;
+constexpr double kWindowWidths = 8.0, kLeastWidths = 3.0;
 constexpr double kClusterUm = 1.0;
 
 // Index (x, y, z) of sample i of the line along `axis` through (b, c) of the other two.
@@ -51,6 +51,7 @@ class Collector {
     const double mean_dz =
         raw.depth() > 1 ? (raw.z_um().back() - raw.z_um().front()) / (raw.depth() - 1) : 1.0;
     spacing_ = {raw.pixel(0), raw.pixel(1), mean_dz};
+    turn_tolerance_ = 0.02 * settings.contrast + 3 * std::sqrt(settings.noise_variance * s.noise_gain());
   }
 
   void line(int axis, int b, int c) {
@@ -124,6 +125,24 @@ class Collector {
     return std::numeric_limits<double>::quiet_NaN();
   }
 
+  // How far from the crossing t (between nodes i and i + 1) along direction
+  // dir the smoothed line keeps going the way it leaves the crossing: to the
+  // last node before it turns back by more than the tolerance.
+  double monotone_reach(int axis, int i, double t, int dir) const {
+    const int n = raw_.extent(axis);
+    int k = dir > 0 ? i + 1 : i;
+    const double sign = (values_[std::size_t(k)] - set_.level) >= 0 ? 1.0 : -1.0;  // inside: rising
+    double extreme = sign * values_[std::size_t(k)];
+    double reach = std::abs(raw_.position(axis, k) - t);
+    for (k += dir; k >= 0 && k < n; k += dir) {
+      const double v = sign * values_[std::size_t(k)];
+      if (v < extreme - turn_tolerance_) break;
+      extreme = std::max(extreme, v);
+      reach = std::abs(raw_.position(axis, k) - t);
+    }
+    return reach;
+  }
+
   void consider(int axis, int b, int c, int i, double, double before, double after) {
     if (!roughly_along(axis, b, c, i)) return;
     const std::array<int, 3> at = voxel(axis, i, b, c);
@@ -154,7 +173,11 @@ class Collector {
     const double raw_width = std::sqrt(std::max(width * width - smoothing, 0.25 * spacing * spacing));
     const double full = std::max(kWindowWidths * raw_width / na, 2 * spacing);
     const double least = std::max(kLeastWidths * raw_width / na, 1.5 * spacing);
-    const double left = std::min(full, 0.5 * (t - before)), right = std::min(full, 0.5 * (after - t));
+    double left = std::min(full, 0.5 * (t - before)), right = std::min(full, 0.5 * (after - t));
+    // Each side ends where the smoothed data turn back (another boundary
+    // near the line that it does not cross), by more than the noise allows.
+    left = std::min(left, monotone_reach(axis, i, t, -1));
+    right = std::min(right, monotone_reach(axis, i, t, +1));
     if (left < least || right < least) return;
     const int n_axis = raw_.extent(axis);
     if (t - left < raw_.position(axis, 0) || t + right > raw_.position(axis, n_axis - 1)) return;
@@ -212,6 +235,7 @@ class Collector {
   const SmoothedStack& s_;
   ProfileSettings set_;
   Vec3 spacing_{};
+  double turn_tolerance_ = 0;
   std::vector<double> values_;
   std::vector<std::pair<int, double>> crossings_;  // (lower sample, position)
   std::map<std::tuple<int, int, int>, int> clusters_;
