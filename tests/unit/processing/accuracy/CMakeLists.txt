@@ -11,6 +11,12 @@ pinhole_add_test(processing_dividing_cubes_study_test
   SOURCES ../dividing_cubes_study_test.cpp
   LIBS pinhole_processing_test_support
   LABELS accuracy)
+# The PSF estimate against the phantoms' blur, and what it does to volume and
+# area (docs/measurement.md, "PSF from the data").
+pinhole_add_test(processing_psf_estimate_sweep_test
+  SOURCES ../psf_estimate_sweep_test.cpp
+  LIBS pinhole_processing_test_support
+  LABELS accuracy)
 # Not a test: per-case diagnosis of the photon-limited ellipsoid row
 # (docs/measurement.md, Accuracy), run by hand.
 add_executable(processing_measure_accuracy_diagnosis ../measure_accuracy_diagnosis.cpp)
