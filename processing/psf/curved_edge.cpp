@@ -149,6 +149,10 @@ ProfilePoint CurvedEdge::at_depth(double c, double extra_variance, double excess
                                 0.25 * normal_variance);
     const double sd = std::sqrt(var);
     const double z = (1 + gv) * x / sd, z2 = z * z;
+    if (z2 > 49) {  // 7 sigma out: the plateau or the background
+      out.f += z > 0 ? weight : 0.0;
+      return;
+    }
     const double phi = std::exp(-0.5 * z2) * inv_sqrt2pi;
     const double he3 = z * (z2 - 3), he4 = z2 * z2 - 6 * z2 + 3;
     out.f += weight * (0.5 * std::erfc(-z / std::sqrt(2.0)) - excess / 24 * phi * he3);
@@ -161,6 +165,15 @@ ProfilePoint CurvedEdge::at_depth(double c, double extra_variance, double excess
   }
   if (!quadrature) {
     node(0, 1);
+    return out;
+  }
+  // Far out in the plateau or the background every node says so: the
+  // quadrature's widest reach (its outermost node's terms) is within 4 of
+  // the profile's widths there.
+  const double reach = 0.5 * std::abs(l1) * kNodes[3] * kNodes[3] + std::abs(l2);
+  const double far = std::abs(c) - reach;
+  if (far > 0 && far * far > 49 * (normal_variance + extra_variance) * (1 + 4 * std::abs(g1)) * (1 + 4 * std::abs(g1))) {
+    out.f = c > 0 ? 1 : 0;
     return out;
   }
   for (int i = 0; i < 4; ++i) {

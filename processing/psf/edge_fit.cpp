@@ -103,14 +103,14 @@ class Model {
   // partials, also d value / d theta_j for j = 2 .. 6 (B, C, d0, the two
   // kurtoses), kParams - 2 a sample.
   void evaluate(const Theta& th, double level_b, double level_c, bool phi_only, Class which,
-                std::vector<double>& out, std::vector<double>* partials = nullptr) const {
+                std::vector<double>& out, std::vector<double>* partials = nullptr, std::size_t every = 1) const {
     out.resize(value_.size());
     if (partials) partials->resize(value_.size() * kAnalytic);
     const Vec3 blur{th[0] * th[0], th[0] * th[0], th[1] * th[1]};
     const double b = phi_only ? 0.0 : th[2], c = phi_only ? 1.0 : th[3];
     for (const Edge& m : edges_) {
       const EdgeProfile& edge = p_.edges[m.index];
-      if (!wanted(edge, which)) continue;
+      if (!wanted(edge, which) || m.index % every != 0) continue;
       const Vec3 smoothed = smoothed_blur(blur, edge);
       const CurvedEdge raw = curved_edge(edge.normal, edge.shape, blur, edge.axis, m.quadrature_raw);
       const CurvedEdge sm = curved_edge(edge.normal, edge.shape, smoothed, edge.axis, m.quadrature_smoothed);
@@ -163,11 +163,11 @@ class Model {
 
   // B and C by linear least squares over the class's samples with the blur
   // fixed (the centre's level term at th's B and C), and the sum of squares.
-  double best_linear(Theta& th, Class which, std::vector<double>& work) const {
-    evaluate(th, th[2], th[3], true, which, work);
+  double best_linear(Theta& th, Class which, std::vector<double>& work, std::size_t every) const {
+    evaluate(th, th[2], th[3], true, which, work, nullptr, every);
     double n = 0, sf = 0, sff = 0, sv = 0, sfv = 0;
     for (const Edge& m : edges_) {
-      if (!wanted(p_.edges[m.index], which)) continue;
+      if (!wanted(p_.edges[m.index], which) || m.index % every != 0) continue;
       for (std::size_t k = m.first; k < m.first + m.count; ++k) {
         n += 1;
         sf += work[k];
@@ -181,7 +181,7 @@ class Model {
     const double c = (n * sfv - sf * sv) / det, b = (sv - c * sf) / n;
     double s = 0;
     for (const Edge& m : edges_) {
-      if (!wanted(p_.edges[m.index], which)) continue;
+      if (!wanted(p_.edges[m.index], which) || m.index % every != 0) continue;
       for (std::size_t k = m.first; k < m.first + m.count; ++k) {
         const double r = value_[k] - b - c * work[k];
         s += r * r;
@@ -222,16 +222,17 @@ class Model {
 };
 
 // The sigma of the class whose sum of squares is least over a geometric
-// ladder (the other sigma in proportion), B and C linear at each rung.
-void coarse_search(const Model& model, const FitSettings& s, int which_sigma, Theta& th,
-                   std::vector<double>& work) {
+// ladder (the other sigma in proportion), B and C linear at each rung; on
+// about 2000 of the class's profiles, as it only starts the fit.
+void coarse_search(const Model& model, const FitSettings& s, int which_sigma, Theta& th, std::vector<double>& work,
+                   std::size_t every) {
   double best = kInfinity;
   Theta chosen = th;
-  for (double sigma = std::max(s.min_sigma_um, 0.01); sigma < std::min(s.max_sigma_um, 3.0); sigma *= 1.15) {
+  for (double sigma = std::max(s.min_sigma_um, 0.02); sigma < std::min(s.max_sigma_um, 2.0); sigma *= 1.2) {
     Theta trial = th;
     trial[std::size_t(which_sigma)] = sigma;
     if (which_sigma == 0) trial[1] = 2.5 * sigma;
-    const double e = model.best_linear(trial, which_sigma == 0 ? Class::Lateral : Class::Axial, work);
+    const double e = model.best_linear(trial, which_sigma == 0 ? Class::Lateral : Class::Axial, work, every);
     if (e < best) best = e, chosen = trial;
   }
   th[std::size_t(which_sigma)] = chosen[std::size_t(which_sigma)];
@@ -268,10 +269,11 @@ EdgeFit fit_edges(const Profiles& profiles, const FitSettings& s) {
   }
   std::vector<double> work, pred, jac, partials;
   Theta th{0, 0, s.background, s.contrast, 0, 0, 0};
-  coarse_search(model, s, 0, th, work);
+  const std::size_t every = std::max<std::size_t>(1, profiles.edges.size() / 1500);
+  coarse_search(model, s, 0, th, work, every);
   th[2] = s.background;
   th[3] = s.contrast;
-  coarse_search(model, s, 1, th, work);
+  coarse_search(model, s, 1, th, work, every);
   th[2] = s.background;
   th[3] = s.contrast;
   model.fix_quadrature(th);
@@ -313,12 +315,13 @@ EdgeFit fit_edges(const Profiles& profiles, const FitSettings& s) {
         for (std::size_t i = 0; i < kParams; ++i) next[i] += step[i];
         const double e = valid(next) ? objective(next) : kInfinity;
         if (e < current) {
-          const bool tiny = std::abs(step[0]) < 1e-9 * th[0] && std::abs(step[1]) < 1e-9 * th[1];
+          // Converged when the blur moves by less than 1e-6 of itself.
+          const bool tiny = std::abs(step[0]) < 1e-6 * th[0] && std::abs(step[1]) < 1e-6 * th[1];
           th = next;
           const double gain = current - e;
           current = e;
           lambda = std::max(lambda / 3, 1e-12);
-          improved = !tiny && gain > 1e-14 * current;
+          improved = !tiny && gain > 1e-12 * current;
           break;
         }
       }

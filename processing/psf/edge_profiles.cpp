@@ -14,7 +14,7 @@ namespace {
 // The window, in widths of the raw profile as the smoothed one tells it
 // (its width less the smoothing's), each side; towards another crossing it
 // ends half-way, and must then still reach kLeastWidths.
-constexpr double kWindowWidths = 8.0, kLeastWidths = 3.0;
+constexpr double kWindowWidths = 6.0, kLeastWidths = 3.0;
 constexpr double kClusterUm = 1.0;
 
 // Index (x, y, z) of sample i of the line along `axis` through (b, c) of the other two.

@@ -209,6 +209,28 @@ TEST(PsfEstimateSweep, AgainstThePhantomsBlur) {
   }
   std::fflush(stdout);
   for (const ClassStats& st : stats) EXPECT_EQ(st.estimated, 8);
+  // Noise-free: sigma_z to 5 %, sigma_xy to 7 %: the two lateral FWHM 0.20 um
+  // cases on the 0.1946 um grid read 6.5 % narrow, the phantom's sampled
+  // kernel at 0.44 pixel being a staircase (a continuous Gaussian there reads
+  // within 2 %: psf_estimate_test.cpp, ContinuousBlurAtTheSamplingLimit).
+  EXPECT_LE(stats[0].sz.worst, 5.0);
+  EXPECT_LE(stats[0].sx.worst, 7.0);
+  EXPECT_LE(stats[1].sx.worst, 5.0);
+  EXPECT_LE(stats[1].sz.worst, 5.0);
+  EXPECT_LE(stats[2].sx.worst, 10.0);
+  EXPECT_LE(stats[2].sz.worst, 10.0);
+  // In noise the standard errors cover the truth as they should (2 SE: 95 %).
+  EXPECT_GE(stats[1].within_2se, 13);
+  EXPECT_GE(stats[2].within_2se, 13);
+  // Measured with the estimate, the volumes and areas are as good as with the
+  // phantom's own blur (where the noise does not swamp both), and much better
+  // than without a blur.
+  for (int k = 0; k < 2; ++k) {
+    for (int q = 0; q < 2; ++q) {
+      EXPECT_LE(stats[k].shape[1][q].worst, stats[k].shape[0][q].worst + 0.15) << kClassNames[k];
+      EXPECT_LE(stats[k].shape[1][q].worst + 1.0, stats[k].shape[2][q].worst) << kClassNames[k];
+    }
+  }
 }
 
 }  // namespace

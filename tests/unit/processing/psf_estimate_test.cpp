@@ -87,6 +87,47 @@ TEST(PsfEstimate, FinerPixelsAndCoarserSlices) {
   expect_within(estimate(ph), ph, 0.05);
 }
 
+// A lateral FWHM of 0.20 um on 0.1946 um pixels: the phantom's sampled
+// kernel there (0.44 pixel) is a staircase, which the sweep reads 6.5 %
+// narrow. Blurred as a continuous Gaussian instead (rendered at a quarter
+// pixel, averaged over 4 x 4: a detector integrating over its pixel), it reads
+// within 2 %.
+TEST(PsfEstimate, ContinuousBlurAtTheSamplingLimit) {
+  const int fine = 4;
+  const double h = 0.1946;
+  PhantomSpec spec;
+  spec.pixel_x_um = spec.pixel_y_um = h / fine;
+  spec.psf_sigma_xy_um = 0.20 / 2.3548200450309493;
+  spec.psf_sigma_z_um = 0.297;
+  spec.supersampling = 2;
+  const int w = 60;
+  spec.width = spec.height = w * fine;
+  spec.depth = 44;
+  Ellipsoid e;
+  e.center_um = {5.87, 5.81, 5.73};
+  e.semi_axes_um = {3.2, 2.9, 3.0};
+  const auto ph = testing::render(spec, {e});
+  std::vector<std::vector<std::uint8_t>> planes(std::size_t(spec.depth), std::vector<std::uint8_t>(std::size_t(w) * w));
+  for (int k = 0; k < spec.depth; ++k)
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x) {
+        double sum = 0;
+        for (int j = 0; j < fine; ++j)
+          for (int i = 0; i < fine; ++i)
+            sum += ph.coverage[std::size_t(x * fine + i) + std::size_t(y * fine + j) * spec.width +
+                               std::size_t(k) * spec.width * spec.height];
+        planes[std::size_t(k)][std::size_t(y) * w + x] = std::uint8_t(std::lround(10 + 240 * sum / (fine * fine)));
+      }
+  std::vector<SliceView> views;
+  for (const auto& p : planes) views.push_back(SliceView{w, w, 8, p.data(), 0});
+  const PsfEstimate est = estimate_psf(Grid{w, w, spec.depth, h, h}, views, ph.z_um);
+  ASSERT_TRUE(est.estimable) << est.reason;
+  // The fine rendering's blur plus the 4-sample average's ((h/4)^2 (16 - 1) / 12).
+  const double truth = std::sqrt(ph.blur_sigma_um[0] * ph.blur_sigma_um[0] + 15 * h * h / 192);
+  EXPECT_NEAR(est.sigma_xy_um / truth, 1, 0.02) << text(est) << ", truth " << truth;
+  EXPECT_NEAR(est.sigma_z_um / ph.blur_sigma_um[2], 1, 0.03) << text(est);
+}
+
 TEST(PsfEstimate, NonUniformSlices) {
   PhantomSpec spec;
   spec.psf_sigma_xy_um = 0.106;
