@@ -38,6 +38,8 @@ add_executable(pinhole
   cli/measure_inputs.cpp
   cli/measure_output.cpp
   cli/progress_printer.cpp
+  cli/psf_command.cpp
+  cli/psf_estimate_option.cpp
   cli/recover_command.cpp
   cli/result_table.cpp
   cli/scan_command.cpp

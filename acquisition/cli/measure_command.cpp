@@ -14,6 +14,7 @@
 #include "binary_measure.hpp"
 #include "commands.hpp"
 #include "measure_args.hpp"
+#include "psf_estimate_option.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
@@ -50,7 +51,7 @@ processing::MeasureSettings settings_of(const MeasureArgs& a) {
   s.ambiguity = *processing::parse_ambiguity_mode(a.ambiguity);
   s.prefilter = *processing::parse_prefilter(a.prefilter);
   if (!a.gaussian_sigma_um.empty()) s.gaussian_sigma_um = parse_triple(a.gaussian_sigma_um, "--gaussian-sigma-um", false);
-  if (!a.blur_sigma_um.empty()) s.blur_sigma_um = parse_triple(a.blur_sigma_um, "--blur-sigma-um", true);
+  if (!a.blur_sigma_um.empty() && !wants_psf_estimate(a)) s.blur_sigma_um = parse_triple(a.blur_sigma_um, "--blur-sigma-um", true);
   s.min_object_um3 = a.min_object_um3;
   s.axial_scale = a.axial_scale;
   s.keep_mesh = !a.mesh.empty();
@@ -117,7 +118,8 @@ int measure(const MeasureArgs& args) {
   const acquisition::StackInfo& info = reader.info();
   const int c = channel_index(info, args.channel);
   const auto voxel = voxel_size(info, args.voxel_um);
-  const processing::MeasureSettings settings = settings_of(args);
+  processing::MeasureSettings settings = settings_of(args);
+  const auto psf = apply_psf_estimate(args, reader, c, voxel, settings);  // --blur-sigma-um estimate
   if (info.size_z < 2) throw BadInput(args.stack + ": a stack needs at least 2 planes to measure (has " + std::to_string(info.size_z) + ")");
 
   const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z, voxel[0],
@@ -144,6 +146,8 @@ int measure(const MeasureArgs& args) {
                                       info.size_z, voxel, info.channel_names};
   nlohmann::json report = acquisition::measurement_report(stack, {{name, "", settings, measurer.result()}}, {});
   if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
+  if (psf) record_psf_estimate(report, *psf);
+  if (psf && !args.json) std::printf("blur: estimated from the data: %s\n", describe_psf(*psf).c_str());
   print_report(args, info, voxel, name, report);
   return kExitOk;
 }
@@ -174,7 +178,8 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}))->capture_default_str();
   cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
-                  "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um: corrects the blur bias");
+                  "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um: corrects the blur bias; "
+                  "'estimate' reads it from the stack's own boundaries");
   cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");
   cmd->add_option("--min-object-um3", args->min_object_um3, "list only objects at least this big")
       ->check(CLI::NonNegativeNumber);

@@ -48,3 +48,12 @@ pinhole_add_test(dividing_cli_tests
 add_dependencies(dividing_cli_tests pinhole)
 target_include_directories(dividing_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(dividing_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# `pinhole measure --blur-sigma-um estimate` and `pinhole psf` through the pinhole binary.
+pinhole_add_test(psf_cli_tests
+  SOURCES psf_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json TIFF::TIFF pinhole_processing_test_support
+  LABELS integration)
+add_dependencies(psf_cli_tests pinhole)
+target_include_directories(psf_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(psf_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
