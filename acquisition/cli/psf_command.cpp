@@ -26,7 +26,9 @@ int estimate(const PsfArgs& args) {
   const int c = channel_index(info, args.channel);
   const auto voxel = voxel_size(info, args.voxel_um);
   const processing::PsfEstimate e = estimate_stack_psf(reader, c, voxel);
-  const std::string name = info.channel_names[std::size_t(c)].empty() ? std::to_string(c) : info.channel_names[std::size_t(c)];
+  const std::string name = info.channel_names[std::size_t(c)].empty()
+                               ? std::to_string(c)
+                               : info.channel_names[std::size_t(c)];
   if (args.json) {
     nlohmann::json j = psf_json(e);
     j["schema"] = "pinhole.psf-estimate/1";
@@ -35,10 +37,11 @@ int estimate(const PsfArgs& args) {
     j["voxel_um"] = voxel;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("stack %s: %ux%ux%d, voxel %.4f x %.4f x %.4f um, channel %s\n", info.path.c_str(), info.size_x,
-                info.size_y, info.size_z, voxel[0], voxel[1], voxel[2], name.c_str());
+    std::printf("stack %s: %ux%ux%d, voxel %.4f x %.4f x %.4f um, channel %s\n", info.path.c_str(),
+                info.size_x, info.size_y, info.size_z, voxel[0], voxel[1], voxel[2], name.c_str());
     std::printf("blur estimated from the data: %s\n", describe_psf(e).c_str());
-    std::printf("measure with: --blur-sigma-um %.4g,%.4g,%.4g\n", e.sigma_xy_um, e.sigma_xy_um, e.sigma_z_um);
+    std::printf("measure with: --blur-sigma-um %.4g,%.4g,%.4g\n", e.sigma_xy_um, e.sigma_xy_um,
+                e.sigma_z_um);
   }
   return kExitOk;
 }
@@ -46,9 +49,11 @@ int estimate(const PsfArgs& args) {
 }  // namespace
 
 CLI::App* add_psf_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("psf", "estimate the blur (PSF) of a saved stack from its own object boundaries");
+  auto* cmd = app.add_subcommand(
+      "psf", "estimate the blur (PSF) of a saved stack from its own object boundaries");
   auto args = std::make_shared<PsfArgs>();
-  cmd->add_option("STACK", args->stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
+  cmd->add_option("STACK", args->stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")
+      ->required();
   cmd->add_option("--channel", args->channel, "channel name or 0-based index (default: the first)");
   cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");
   cmd->add_flag("--json", args->json, "print the estimate as JSON");

@@ -9,7 +9,9 @@
 
 namespace pinhole::cli {
 
-bool wants_psf_estimate(const MeasureArgs& args) { return args.blur_sigma_um == "estimate"; }
+bool wants_psf_estimate(const MeasureArgs& args) {
+  return args.blur_sigma_um == "estimate";
+}
 
 processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int channel,
                                            const std::array<double, 3>& voxel_um) {
@@ -24,8 +26,8 @@ processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int
     z_um.push_back(info.plane_position_z_um(channel, z).value_or(z * voxel_um[2]));
   }
   for (const drivers::Frame& p : planes) views.push_back(plane_view(p));
-  const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z,
-                              voxel_um[0], voxel_um[1]};
+  const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y),
+                              info.size_z, voxel_um[0], voxel_um[1]};
   processing::PsfEstimate e = processing::estimate_psf(grid, views, z_um);
   if (!e.estimable) {
     throw BadInput(info.path.string() + ": the PSF cannot be estimated from the data: " + e.reason +
@@ -34,8 +36,10 @@ processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int
   return e;
 }
 
-std::optional<processing::PsfEstimate> apply_psf_estimate(const MeasureArgs& args, acquisition::StackReader& reader,
-                                                          int channel, const std::array<double, 3>& voxel_um,
+std::optional<processing::PsfEstimate> apply_psf_estimate(const MeasureArgs& args,
+                                                          acquisition::StackReader& reader,
+                                                          int channel,
+                                                          const std::array<double, 3>& voxel_um,
                                                           processing::MeasureSettings& settings) {
   if (!wants_psf_estimate(args)) return std::nullopt;
   processing::PsfEstimate e = estimate_stack_psf(reader, channel, voxel_um);
@@ -62,8 +66,9 @@ std::string with_error(double value, double error) {
 
 std::string describe_psf(const processing::PsfEstimate& e) {
   std::string out = "sigma_xy " + with_error(e.sigma_xy_um, e.sigma_xy_se_um) + " um, sigma_z " +
-                    with_error(e.sigma_z_um, e.sigma_z_se_um) + " um (" + std::to_string(e.lateral_profiles) +
-                    " lateral, " + std::to_string(e.axial_profiles) + " axial boundary profiles)";
+                    with_error(e.sigma_z_um, e.sigma_z_se_um) + " um (" +
+                    std::to_string(e.lateral_profiles) + " lateral, " +
+                    std::to_string(e.axial_profiles) + " axial boundary profiles)";
   if (!e.note.empty()) out += "; " + e.note;
   return out;
 }

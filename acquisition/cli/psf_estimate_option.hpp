@@ -4,10 +4,9 @@
 // `pinhole measure --blur-sigma-um estimate` and `pinhole psf STACK`.
 
 #include <array>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "measure_args.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
@@ -27,8 +26,10 @@ processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int
 
 // With --blur-sigma-um estimate: the estimate, set as the settings' blur;
 // otherwise nothing.
-std::optional<processing::PsfEstimate> apply_psf_estimate(const MeasureArgs& args, acquisition::StackReader& reader,
-                                                          int channel, const std::array<double, 3>& voxel_um,
+std::optional<processing::PsfEstimate> apply_psf_estimate(const MeasureArgs& args,
+                                                          acquisition::StackReader& reader,
+                                                          int channel,
+                                                          const std::array<double, 3>& voxel_um,
                                                           processing::MeasureSettings& settings);
 
 // "sigma_xy 0.106 +- 0.003 um, sigma_z 0.30 +- 0.01 um": uncertainties to

@@ -15,11 +15,14 @@ Vec3 times(const Mat3& m, const Vec3& v) {
   return out;
 }
 
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 Vec3 tangential_axis(const Vec3& n, int axis) {
   Vec3 t{};
-  for (std::size_t i = 0; i < 3; ++i) t[i] = (int(i) == axis ? 1.0 : 0.0) - n[std::size_t(axis)] * n[i];
+  for (std::size_t i = 0; i < 3; ++i)
+    t[i] = (int(i) == axis ? 1.0 : 0.0) - n[std::size_t(axis)] * n[i];
   return t;
 }
 
@@ -46,10 +49,13 @@ Mat2 mul(const Mat2& a, const Mat2& b) {
   return out;
 }
 
-Mat2 transpose(const Mat2& a) { return {{{a[0][0], a[1][0]}, {a[0][1], a[1][1]}}}; }
+Mat2 transpose(const Mat2& a) {
+  return {{{a[0][0], a[1][0]}, {a[0][1], a[1][1]}}};
+}
 
 // Probabilists' Gauss-Hermite, 8 points (the positive half; symmetric).
-constexpr double kNodes[4] = {0.5390798113513751, 1.6365190424351082, 2.8024858612875416, 4.1445471861258945};
+constexpr double kNodes[4] = {0.5390798113513751, 1.6365190424351082, 2.8024858612875416,
+                              4.1445471861258945};
 constexpr double kWeights[4] = {0.37301225767907736, 0.11723990766175905, 0.009635220120788268,
                                 0.00011261453837536763};
 
@@ -77,7 +83,8 @@ CurvedEdge curved_edge(const Vec3& n, const Mat3& k, const Vec3& blur, int axis,
   Vec3 b1 = tangential_axis(n, least);
   const double norm = std::sqrt(dot(b1, b1));
   for (double& x : b1) x /= norm;
-  const Vec3 b2{n[1] * b1[2] - n[2] * b1[1], n[2] * b1[0] - n[0] * b1[2], n[0] * b1[1] - n[1] * b1[0]};
+  const Vec3 b2{n[1] * b1[2] - n[2] * b1[1], n[2] * b1[0] - n[0] * b1[2],
+                n[0] * b1[1] - n[1] * b1[0]};
   const Vec3 basis[2] = {b1, b2};
   Mat2 c2{}, k2{};
   double a2[2] = {};
@@ -110,7 +117,8 @@ CurvedEdge curved_edge(const Vec3& n, const Mat3& k, const Vec3& blur, int axis,
   e.g1 = l[0][0] * ka[0] + l[1][0] * ka[1];
   e.g2 = l[0][1] * ka[0] + l[1][1] * ka[1];
   // The dominant direction integrated when its terms reach 1 % of the variance.
-  e.quadrature = quadrature >= 0 ? quadrature == 1 : 0.5 * m1 * m1 > 0.01 * sn2 || e.g1 * e.g1 > 0.01;
+  e.quadrature =
+      quadrature >= 0 ? quadrature == 1 : 0.5 * m1 * m1 > 0.01 * sn2 || e.g1 * e.g1 > 0.01;
   const Vec3 te = tangential_axis(n, axis);
   const Vec3 kte = times(k, te);
   e.line_cross = dot(kte, u);
@@ -145,8 +153,9 @@ ProfilePoint CurvedEdge::at_depth(double c, double extra_variance, double excess
     // The slope p + alpha x = sqrt(disc); near the vertex the expansion in
     // the small terms fails, so it is held at half the slope at the surface.
     const double slope = std::max(std::sqrt(disc), 0.5 * p);
-    const double var = std::max(normal_variance + (gv * x * x + v0) / (slope * slope) + extra_variance,
-                                0.25 * normal_variance);
+    const double var =
+        std::max(normal_variance + (gv * x * x + v0) / (slope * slope) + extra_variance,
+                 0.25 * normal_variance);
     const double sd = std::sqrt(var);
     const double z = (1 + gv) * x / sd, z2 = z * z;
     if (z2 > 49) {  // 7 sigma out: the plateau or the background
@@ -172,7 +181,8 @@ ProfilePoint CurvedEdge::at_depth(double c, double extra_variance, double excess
   // the profile's widths there.
   const double reach = 0.5 * std::abs(l1) * kNodes[3] * kNodes[3] + std::abs(l2);
   const double far = std::abs(c) - reach;
-  if (far > 0 && far * far > 49 * (normal_variance + extra_variance) * (1 + 4 * std::abs(g1)) * (1 + 4 * std::abs(g1))) {
+  if (far > 0 && far * far > 49 * (normal_variance + extra_variance) * (1 + 4 * std::abs(g1)) *
+                                 (1 + 4 * std::abs(g1))) {
     out.f = c > 0 ? 1 : 0;
     return out;
   }

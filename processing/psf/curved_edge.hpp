@@ -37,8 +37,8 @@
 namespace pinhole::processing::psf {
 
 struct ProfilePoint {
-  double f = 0;          // the profile (0 outside, 1 inside), Edgeworth term included
-  double df_dc = 0;      // its derivative in the depth
+  double f = 0;           // the profile (0 outside, 1 inside), Edgeworth term included
+  double df_dc = 0;       // its derivative in the depth
   double df_dexcess = 0;  // and in the excess kurtosis
 };
 
@@ -60,7 +60,8 @@ struct CurvedEdge {
 // axis the line's. quadrature: 1 or 0 to impose it (a fit keeps each line's
 // choice while the blur moves, so that the model is smooth in it), -1 to
 // choose (when xi1's terms reach 1 % of the variance).
-CurvedEdge curved_edge(const Vec3& n, const Mat3& k, const Vec3& blur, int axis, int quadrature = -1);
+CurvedEdge curved_edge(const Vec3& n, const Mat3& k, const Vec3& blur, int axis,
+                       int quadrature = -1);
 
 // t_e^T K t_e: the curvature of the surface along the line's tangential part.
 double line_curvature(const Vec3& n, const Mat3& k, int axis);

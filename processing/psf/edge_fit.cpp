@@ -33,19 +33,23 @@ bool solve(Square a, Theta b, Theta& x) {
   for (int c = 0; c < kParams; ++c) {
     int pivot = c;
     for (int r = c + 1; r < kParams; ++r)
-      if (std::abs(a[std::size_t(r)][std::size_t(c)]) > std::abs(a[std::size_t(pivot)][std::size_t(c)])) pivot = r;
+      if (std::abs(a[std::size_t(r)][std::size_t(c)]) >
+          std::abs(a[std::size_t(pivot)][std::size_t(c)]))
+        pivot = r;
     if (!(std::abs(a[std::size_t(pivot)][std::size_t(c)]) > 1e-300)) return false;
     std::swap(a[std::size_t(c)], a[std::size_t(pivot)]);
     std::swap(b[std::size_t(c)], b[std::size_t(pivot)]);
     for (int r = c + 1; r < kParams; ++r) {
       const double f = a[std::size_t(r)][std::size_t(c)] / a[std::size_t(c)][std::size_t(c)];
-      for (int k = c; k < kParams; ++k) a[std::size_t(r)][std::size_t(k)] -= f * a[std::size_t(c)][std::size_t(k)];
+      for (int k = c; k < kParams; ++k)
+        a[std::size_t(r)][std::size_t(k)] -= f * a[std::size_t(c)][std::size_t(k)];
       b[std::size_t(r)] -= f * b[std::size_t(c)];
     }
   }
   for (int r = kParams - 1; r >= 0; --r) {
     double s = b[std::size_t(r)];
-    for (int k = r + 1; k < kParams; ++k) s -= a[std::size_t(r)][std::size_t(k)] * x[std::size_t(k)];
+    for (int k = r + 1; k < kParams; ++k)
+      s -= a[std::size_t(r)][std::size_t(k)] * x[std::size_t(k)];
     x[std::size_t(r)] = s / a[std::size_t(r)][std::size_t(r)];
   }
   return std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); });
@@ -64,7 +68,8 @@ bool invert(const Square& a, Square& inverse) {
 class Model {
  public:
   Model(const Profiles& p, const FitSettings& s) : p_(p), s_(s) {
-    variance_slope_ = s.contrast > 0 ? (s.plateau_variance - s.background_variance) / s.contrast : 0.0;
+    variance_slope_ =
+        s.contrast > 0 ? (s.plateau_variance - s.background_variance) / s.contrast : 0.0;
     for (std::size_t e = 0; e < p.edges.size(); ++e) {
       const EdgeProfile& edge = p.edges[e];
       Edge m;
@@ -91,7 +96,9 @@ class Model {
     for (Edge& m : edges_) {
       const EdgeProfile& edge = p_.edges[m.index];
       m.quadrature_raw = curved_edge(edge.normal, edge.shape, blur, edge.axis).quadrature ? 1 : 0;
-      m.quadrature_smoothed = curved_edge(edge.normal, edge.shape, smoothed_blur(blur, edge), edge.axis).quadrature ? 1 : 0;
+      m.quadrature_smoothed =
+          curved_edge(edge.normal, edge.shape, smoothed_blur(blur, edge), edge.axis).quadrature ? 1
+                                                                                                : 0;
     }
   }
   const std::vector<double>& values() const { return value_; }
@@ -103,7 +110,8 @@ class Model {
   // partials, also d value / d theta_j for j = 2 .. 6 (B, C, d0, the two
   // kurtoses), kParams - 2 a sample.
   void evaluate(const Theta& th, double level_b, double level_c, bool phi_only, Class which,
-                std::vector<double>& out, std::vector<double>* partials = nullptr, std::size_t every = 1) const {
+                std::vector<double>& out, std::vector<double>* partials = nullptr,
+                std::size_t every = 1) const {
     out.resize(value_.size());
     if (partials) partials->resize(value_.size() * kAnalytic);
     const Vec3 blur{th[0] * th[0], th[0] * th[0], th[1] * th[1]};
@@ -112,17 +120,21 @@ class Model {
       const EdgeProfile& edge = p_.edges[m.index];
       if (!wanted(edge, which) || m.index % every != 0) continue;
       const Vec3 smoothed = smoothed_blur(blur, edge);
-      const CurvedEdge raw = curved_edge(edge.normal, edge.shape, blur, edge.axis, m.quadrature_raw);
-      const CurvedEdge sm = curved_edge(edge.normal, edge.shape, smoothed, edge.axis, m.quadrature_smoothed);
+      const CurvedEdge raw =
+          curved_edge(edge.normal, edge.shape, blur, edge.axis, m.quadrature_raw);
+      const CurvedEdge sm =
+          curved_edge(edge.normal, edge.shape, smoothed, edge.axis, m.quadrature_smoothed);
       // Where the surface lies along the normal from the crossing: the
       // smoothed data's half-maximum, then the smoothing's shift outward.
-      const double surface = (s_.level - level_b - 0.5 * level_c) / edge.gradient + sm.shift() + th[4];
+      const double surface =
+          (s_.level - level_b - 0.5 * level_c) / edge.gradient + sm.shift() + th[4];
       const bool axial = edge.axis == 2;
       const double excess = axial ? th[6] : th[5];
       for (std::size_t k = m.first; k < m.first + m.count; ++k) {
         const double t = offset_[k];
         const double d = m.normal_along * t + 0.5 * t * t * m.curvature_along;
-        const double extra = 2 * t * raw.line_cross + t * t * raw.line_square + edge.locate_variance_um2;
+        const double extra =
+            2 * t * raw.line_cross + t * t * raw.line_square + edge.locate_variance_um2;
         const ProfilePoint f = raw.at_depth(surface - d, extra, excess);
         double slope = 1;  // d clipped / d mean
         out[k] = b + c * f.f;
@@ -130,11 +142,11 @@ class Model {
         if (!partials) continue;
         // d surface / dB = -1 / g, d surface / dC = -1 / (2 g), d surface / d d0 = 1.
         double* p = &(*partials)[k * kAnalytic];
-        p[0] = slope * (1 - c * f.df_dc / edge.gradient);        // B
+        p[0] = slope * (1 - c * f.df_dc / edge.gradient);          // B
         p[1] = slope * (f.f - 0.5 * c * f.df_dc / edge.gradient);  // C
-        p[2] = slope * c * f.df_dc;                              // d0
-        p[3] = axial ? 0.0 : slope * c * f.df_dexcess;           // lateral kurtosis
-        p[4] = axial ? slope * c * f.df_dexcess : 0.0;           // axial kurtosis
+        p[2] = slope * c * f.df_dc;                                // d0
+        p[3] = axial ? 0.0 : slope * c * f.df_dexcess;             // lateral kurtosis
+        p[4] = axial ? slope * c * f.df_dexcess : 0.0;             // axial kurtosis
       }
     }
   }
@@ -142,12 +154,14 @@ class Model {
   // E[min(X, top)] for X ~ N(mean, var(mean)), and its derivative in the
   // mean (the variance's dependence left out: P(X < top)).
   double clipped_mean(double mean, double& slope) const {
-    const double var = std::max(1e-6, s_.background_variance + (mean - s_.background) * variance_slope_);
+    const double var =
+        std::max(1e-6, s_.background_variance + (mean - s_.background) * variance_slope_);
     const double sd = std::sqrt(var), u = (mean - s_.top) / sd;
     if (u < -8) return mean;
     const double above = 0.5 * std::erfc(-u / std::sqrt(2.0));  // P(X > top)
     slope = 1 - above;
-    return mean - ((mean - s_.top) * above + sd * std::exp(-0.5 * u * u) / std::sqrt(2 * std::numbers::pi));
+    return mean - ((mean - s_.top) * above +
+                   sd * std::exp(-0.5 * u * u) / std::sqrt(2 * std::numbers::pi));
   }
 
   void predict(const Theta& th, std::vector<double>& out) const {
@@ -157,7 +171,8 @@ class Model {
   double sse(const Theta& th, std::vector<double>& work) const {
     predict(th, work);
     double s = 0;
-    for (std::size_t k = 0; k < value_.size(); ++k) s += (value_[k] - work[k]) * (value_[k] - work[k]);
+    for (std::size_t k = 0; k < value_.size(); ++k)
+      s += (value_[k] - work[k]) * (value_[k] - work[k]);
     return s;
   }
 
@@ -224,15 +239,17 @@ class Model {
 // The sigma of the class whose sum of squares is least over a geometric
 // ladder (the other sigma in proportion), B and C linear at each rung; on
 // about 2000 of the class's profiles, as it only starts the fit.
-void coarse_search(const Model& model, const FitSettings& s, int which_sigma, Theta& th, std::vector<double>& work,
-                   std::size_t every) {
+void coarse_search(const Model& model, const FitSettings& s, int which_sigma, Theta& th,
+                   std::vector<double>& work, std::size_t every) {
   double best = kInfinity;
   Theta chosen = th;
-  for (double sigma = std::max(s.min_sigma_um, 0.02); sigma < std::min(s.max_sigma_um, 2.0); sigma *= 1.2) {
+  for (double sigma = std::max(s.min_sigma_um, 0.02); sigma < std::min(s.max_sigma_um, 2.0);
+       sigma *= 1.2) {
     Theta trial = th;
     trial[std::size_t(which_sigma)] = sigma;
     if (which_sigma == 0) trial[1] = 2.5 * sigma;
-    const double e = model.best_linear(trial, which_sigma == 0 ? Class::Lateral : Class::Axial, work, every);
+    const double e =
+        model.best_linear(trial, which_sigma == 0 ? Class::Lateral : Class::Axial, work, every);
     if (e < best) best = e, chosen = trial;
   }
   th[std::size_t(which_sigma)] = chosen[std::size_t(which_sigma)];
@@ -241,13 +258,14 @@ void coarse_search(const Model& model, const FitSettings& s, int which_sigma, Th
 
 // The model and its Jacobian at th (row-major, kParams a row): forward
 // differences for the two sigmas, analytic for the others.
-void jacobian(const Model& model, const Theta& th, std::vector<double>& at, std::vector<double>& jac,
-              std::vector<double>& work, std::vector<double>& partials) {
+void jacobian(const Model& model, const Theta& th, std::vector<double>& at,
+              std::vector<double>& jac, std::vector<double>& work, std::vector<double>& partials) {
   const std::size_t n = model.size();
   model.evaluate(th, th[2], th[3], false, Class::All, at, &partials);
   jac.assign(n * kParams, 0.0);
   for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t j = 0; j < std::size_t(kAnalytic); ++j) jac[k * kParams + 2 + j] = partials[k * kAnalytic + j];
+    for (std::size_t j = 0; j < std::size_t(kAnalytic); ++j)
+      jac[k * kParams + 2 + j] = partials[k * kAnalytic + j];
   for (int j = 0; j < 2; ++j) {
     Theta moved = th;
     const double h = 1e-5 * std::max(th[std::size_t(j)], 1e-3);
@@ -278,14 +296,18 @@ EdgeFit fit_edges(const Profiles& profiles, const FitSettings& s) {
   th[3] = s.contrast;
   model.fix_quadrature(th);
   auto valid = [&](const Theta& t) {
-    return t[0] > s.min_sigma_um && t[1] > s.min_sigma_um && t[0] < s.max_sigma_um && t[1] < s.max_sigma_um &&
-           t[3] > 0 && t[5] >= kMinExcess && t[5] <= kMaxExcess && t[6] >= kMinExcess && t[6] <= kMaxExcess && std::all_of(t.begin(), t.end(), [](double v) { return std::isfinite(v); });
+    return t[0] > s.min_sigma_um && t[1] > s.min_sigma_um && t[0] < s.max_sigma_um &&
+           t[1] < s.max_sigma_um && t[3] > 0 && t[5] >= kMinExcess && t[5] <= kMaxExcess &&
+           t[6] >= kMinExcess && t[6] <= kMaxExcess &&
+           std::all_of(t.begin(), t.end(), [](double v) { return std::isfinite(v); });
   };
   // The kurtosis is pulled towards 0 (a Gaussian blur) with the weight of a
   // prior of sd kExcessPrior against the data's noise: noise-free edges set
   // it, noisy ones cannot trade it against the width.
   const double prior = model.sse(th, work) / double(model.size()) / (kExcessPrior * kExcessPrior);
-  auto objective = [&](const Theta& t) { return model.sse(t, work) + prior * (t[5] * t[5] + t[6] * t[6]); };
+  auto objective = [&](const Theta& t) {
+    return model.sse(t, work) + prior * (t[5] * t[5] + t[6] * t[6]);
+  };
   double current = objective(th);
   double lambda = 1e-3;
   for (int iteration = 0; iteration < 200 && lambda < 1e12; ++iteration) {
@@ -337,8 +359,8 @@ EdgeFit fit_edges(const Profiles& profiles, const FitSettings& s) {
   fit.rms = std::sqrt(model.sse(th, work) / double(model.size()));
   for (int i = 0; i < 2; ++i) {
     if (th[std::size_t(i)] < 1.05 * s.min_sigma_um || th[std::size_t(i)] > 0.95 * s.max_sigma_um) {
-      fit.failure = std::string(i == 0 ? "sigma_xy" : "sigma_z") + " ran to the end of its range (" +
-                    std::to_string(th[std::size_t(i)]) + " um)";
+      fit.failure = std::string(i == 0 ? "sigma_xy" : "sigma_z") +
+                    " ran to the end of its range (" + std::to_string(th[std::size_t(i)]) + " um)";
       return fit;
     }
   }

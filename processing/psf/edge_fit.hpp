@@ -26,8 +26,8 @@
 namespace pinhole::processing::psf {
 
 struct FitSettings {
-  double level = 0;               // L, where the crossings were taken
-  Vec3 smoothing_variance_um2{};  // S
+  double level = 0;                     // L, where the crossings were taken
+  Vec3 smoothing_variance_um2{};        // S
   double background = 0, contrast = 0;  // the start
   double min_sigma_um = 0.005, max_sigma_um = 5.0;
   // Samples clip at `top` (0: never). A clipped sample holds on average

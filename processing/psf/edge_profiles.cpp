@@ -24,7 +24,9 @@ std::array<int, 3> voxel(int axis, int i, int b, int c) {
   return {b, c, i};
 }
 
-double smoothed_at(const SmoothedStack& s, const std::array<int, 3>& v) { return s.at(v[0], v[1], v[2]); }
+double smoothed_at(const SmoothedStack& s, const std::array<int, 3>& v) {
+  return s.at(v[0], v[1], v[2]);
+}
 
 // Keeps every other profile (and its samples): the stride doubles.
 void halve(Profiles& p) {
@@ -51,7 +53,8 @@ class Collector {
     const double mean_dz =
         raw.depth() > 1 ? (raw.z_um().back() - raw.z_um().front()) / (raw.depth() - 1) : 1.0;
     spacing_ = {raw.pixel(0), raw.pixel(1), mean_dz};
-    turn_tolerance_ = 0.02 * settings.contrast + 3 * std::sqrt(settings.noise_variance * s.noise_gain());
+    turn_tolerance_ =
+        0.02 * settings.contrast + 3 * std::sqrt(settings.noise_variance * s.noise_gain());
   }
 
   void line(int axis, int b, int c) {
@@ -60,15 +63,17 @@ class Collector {
     for (int i = 0; i < n; ++i) values_[std::size_t(i)] = smoothed_at(s_, voxel(axis, i, b, c));
     crossings_.clear();
     for (int i = 0; i + 1 < n; ++i) {
-      const double u = values_[std::size_t(i)] - set_.level, v = values_[std::size_t(i + 1)] - set_.level;
+      const double u = values_[std::size_t(i)] - set_.level,
+                   v = values_[std::size_t(i + 1)] - set_.level;
       if ((u >= 0) == (v >= 0)) continue;
       const double p0 = raw_.position(axis, i), p1 = raw_.position(axis, i + 1);
       crossings_.push_back({i, p0 + u / (u - v) * (p1 - p0)});
     }
     for (std::size_t m = 0; m < crossings_.size(); ++m) {
-      const double before = m > 0 ? crossings_[m - 1].second : -std::numeric_limits<double>::infinity();
-      const double after =
-          m + 1 < crossings_.size() ? crossings_[m + 1].second : std::numeric_limits<double>::infinity();
+      const double before =
+          m > 0 ? crossings_[m - 1].second : -std::numeric_limits<double>::infinity();
+      const double after = m + 1 < crossings_.size() ? crossings_[m + 1].second
+                                                     : std::numeric_limits<double>::infinity();
       consider(axis, b, c, crossings_[m].first, crossings_[m].second, before, after);
     }
   }
@@ -157,8 +162,9 @@ class Collector {
     p[std::size_t(axis)] = t;
     if (!s_.reaches(p)) return;
     const SmoothedStack::Local local = s_.local_without_line(p, axis, at);
-    const double g = std::sqrt(local.gradient[0] * local.gradient[0] + local.gradient[1] * local.gradient[1] +
-                               local.gradient[2] * local.gradient[2]);
+    const double g =
+        std::sqrt(local.gradient[0] * local.gradient[0] + local.gradient[1] * local.gradient[1] +
+                  local.gradient[2] * local.gradient[2]);
     if (!(g > 0)) return;
     Vec3 n{};
     for (int k = 0; k < 3; ++k) n[std::size_t(k)] = -local.gradient[std::size_t(k)] / g;
@@ -168,9 +174,11 @@ class Collector {
     // smoothing (at least half a sample spacing).
     const double width = set_.contrast / (std::sqrt(2 * std::numbers::pi) * g);
     double smoothing = 0;
-    for (int k = 0; k < 3; ++k) smoothing += n[std::size_t(k)] * n[std::size_t(k)] * s_.kernel_variance_um2()[std::size_t(k)];
+    for (int k = 0; k < 3; ++k)
+      smoothing += n[std::size_t(k)] * n[std::size_t(k)] * s_.kernel_variance_um2()[std::size_t(k)];
     const double spacing = spacing_[std::size_t(axis)];
-    const double raw_width = std::sqrt(std::max(width * width - smoothing, 0.25 * spacing * spacing));
+    const double raw_width =
+        std::sqrt(std::max(width * width - smoothing, 0.25 * spacing * spacing));
     const double full = std::max(kWindowWidths * raw_width / na, 2 * spacing);
     const double least = std::max(kLeastWidths * raw_width / na, 1.5 * spacing);
     double left = std::min(full, 0.5 * (t - before)), right = std::min(full, 0.5 * (after - t));
@@ -202,7 +210,8 @@ class Collector {
     for (std::size_t r = 0; r < 3; ++r)
       for (std::size_t q = 0; q < 3; ++q) {
         double acc = 0;
-        for (std::size_t l = 0; l < 3; ++l) acc += ((r == l ? 1.0 : 0.0) - n[r] * n[l]) * local.hessian[l][q];
+        for (std::size_t l = 0; l < 3; ++l)
+          acc += ((r == l ? 1.0 : 0.0) - n[r] * n[l]) * local.hessian[l][q];
         ph[r][q] = acc;
       }
     for (std::size_t r = 0; r < 3; ++r)
@@ -221,8 +230,9 @@ class Collector {
       out_.value.push_back(value);
     }
     e.count = out_.offset_um.size() - e.first;
-    const auto key = std::make_tuple(int(std::floor(p[0] / kClusterUm)), int(std::floor(p[1] / kClusterUm)),
-                                     int(std::floor(p[2] / kClusterUm)));
+    const auto key =
+        std::make_tuple(int(std::floor(p[0] / kClusterUm)), int(std::floor(p[1] / kClusterUm)),
+                        int(std::floor(p[2] / kClusterUm)));
     e.cluster = clusters_.emplace(key, int(clusters_.size())).first->second;
     out_.edges.push_back(e);
     if (int(out_.edges.size()) > set_.max_profiles) {
@@ -245,7 +255,8 @@ class Collector {
 
 }  // namespace
 
-Profiles collect_profiles(const RawStack& raw, const SmoothedStack& smoothed, const ProfileSettings& settings) {
+Profiles collect_profiles(const RawStack& raw, const SmoothedStack& smoothed,
+                          const ProfileSettings& settings) {
   Collector collect(raw, smoothed, settings);
   for (int axis = 0; axis < 3; ++axis) {
     const int nb = raw.extent(axis == 0 ? 1 : 0), nc = raw.extent(axis == 2 ? 1 : 2);

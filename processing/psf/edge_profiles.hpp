@@ -21,11 +21,11 @@
 namespace pinhole::processing::psf {
 
 struct EdgeProfile {
-  int axis = 0;          // the grid line's axis (0 x, 1 y, 2 z)
-  Vec3 crossing_um{};    // where the smoothed data cross the level
-  Vec3 normal{};         // outward unit normal there (the data fall along it)
-  Mat3 shape{};          // shape operator of the level set, tangent plane, convex > 0 (1/um)
-  double gradient = 0;   // |grad s| at the crossing, grey levels per um
+  int axis = 0;         // the grid line's axis (0 x, 1 y, 2 z)
+  Vec3 crossing_um{};   // where the smoothed data cross the level
+  Vec3 normal{};        // outward unit normal there (the data fall along it)
+  Mat3 shape{};         // shape operator of the level set, tangent plane, convex > 0 (1/um)
+  double gradient = 0;  // |grad s| at the crossing, grey levels per um
   // Variance (um^2) of the crossing's position along the normal from the
   // smoothed noise: var(s) / |grad s|^2.
   double locate_variance_um2 = 0;
@@ -48,13 +48,14 @@ struct Profiles {
 };
 
 struct ProfileSettings {
-  double level = 0;            // the half-maximum (grey levels)
-  double contrast = 0;         // plateau - background, for the windows
+  double level = 0;     // the half-maximum (grey levels)
+  double contrast = 0;  // plateau - background, for the windows
   double min_normal_cosine = 0.9;
-  double noise_variance = 0;   // of the raw data at the level
-  int max_profiles = 60000;    // every k-th beyond this, in grid order
+  double noise_variance = 0;  // of the raw data at the level
+  int max_profiles = 60000;   // every k-th beyond this, in grid order
 };
 
-Profiles collect_profiles(const RawStack& raw, const SmoothedStack& smoothed, const ProfileSettings& settings);
+Profiles collect_profiles(const RawStack& raw, const SmoothedStack& smoothed,
+                          const ProfileSettings& settings);
 
 }  // namespace pinhole::processing::psf

@@ -31,14 +31,16 @@ std::string um(double v) {
 
 }  // namespace
 
-PsfEstimate estimate_psf(const Grid& grid, std::span<const SliceView> slices, std::span<const double> z_um,
-                         const PsfEstimateSettings& settings) {
+PsfEstimate estimate_psf(const Grid& grid, std::span<const SliceView> slices,
+                         std::span<const double> z_um, const PsfEstimateSettings& settings) {
   const psf::RawStack raw(grid, slices, z_um);
-  if (raw.depth() < 5) return refused("a stack of " + std::to_string(raw.depth()) + " slices (at least 5)");
+  if (raw.depth() < 5)
+    return refused("a stack of " + std::to_string(raw.depth()) + " slices (at least 5)");
   const IsoEstimate iso = estimate_iso(slices);
   if (!iso.valid) return refused("no boundaries to read: " + iso.note);
   const double background = iso.background_mean, contrast = iso.plateau_mean - iso.background_mean;
-  if (!(contrast > 0)) return refused("no boundaries to read: the plateau is not above the background");
+  if (!(contrast > 0))
+    return refused("no boundaries to read: the plateau is not above the background");
   // Shot noise: the variance is linear in the mean, so at the half-maximum it
   // is half-way between the background's and the plateau's.
   const double noise_variance = 0.5 * (iso.background_variance + iso.plateau_variance);
@@ -61,10 +63,11 @@ PsfEstimate estimate_psf(const Grid& grid, std::span<const SliceView> slices, st
   e.lateral_profiles = profiles.lateral;
   e.axial_profiles = profiles.axial;
   if (profiles.lateral < settings.min_profiles || profiles.axial < settings.min_profiles) {
-    e.reason = "too few boundary profiles: " + std::to_string(profiles.lateral) +
-               " with normals near the xy plane, " + std::to_string(profiles.axial) + " near z (at least " +
-               std::to_string(settings.min_profiles) +
-               " of each; objects whose boundaries lie inside the stack, a few um across, are needed)";
+    e.reason =
+        "too few boundary profiles: " + std::to_string(profiles.lateral) +
+        " with normals near the xy plane, " + std::to_string(profiles.axial) +
+        " near z (at least " + std::to_string(settings.min_profiles) +
+        " of each; objects whose boundaries lie inside the stack, a few um across, are needed)";
     return e;
   }
 
@@ -91,17 +94,19 @@ PsfEstimate estimate_psf(const Grid& grid, std::span<const SliceView> slices, st
   // A blur the boundaries cannot pin down is no estimate.
   constexpr double kWorstRelativeError = 0.25;
   if (!(fit.sx_se < kWorstRelativeError * fit.sx) || !(fit.sz_se < kWorstRelativeError * fit.sz)) {
-    e.reason = "ill-conditioned: sigma_xy " + um(fit.sx) + " +- " + um(fit.sx_se) + " um, sigma_z " + um(fit.sz) +
-               " +- " + um(fit.sz_se) + " um (more or larger objects, or less noise, are needed)";
+    e.reason = "ill-conditioned: sigma_xy " + um(fit.sx) + " +- " + um(fit.sx_se) +
+               " um, sigma_z " + um(fit.sz) + " +- " + um(fit.sz_se) +
+               " um (more or larger objects, or less noise, are needed)";
     return e;
   }
   e.estimable = true;
   if (profiles.clipped > 0) {
     const double share = double(profiles.clipped) / double(profiles.value.size());
     if (share > 0.01) {
-      e.note = std::to_string(int(std::lround(100 * share))) +
-               " % of the profile samples are clipped at the top of the range (modelled as censored "
-               "shot noise; less gain would be safer)";
+      e.note =
+          std::to_string(int(std::lround(100 * share))) +
+          " % of the profile samples are clipped at the top of the range (modelled as censored "
+          "shot noise; less gain would be safer)";
     }
   }
   return e;
@@ -109,9 +114,9 @@ PsfEstimate estimate_psf(const Grid& grid, std::span<const SliceView> slices, st
 
 std::ostream& operator<<(std::ostream& os, const PsfEstimate& e) {
   if (!e.estimable) return os << "PSF not estimable: " << e.reason;
-  os << "sigma_xy " << um(e.sigma_xy_um) << " +- " << um(e.sigma_xy_se_um) << " um, sigma_z " << um(e.sigma_z_um)
-     << " +- " << um(e.sigma_z_se_um) << " um (" << e.lateral_profiles << " lateral, " << e.axial_profiles
-     << " axial profiles)";
+  os << "sigma_xy " << um(e.sigma_xy_um) << " +- " << um(e.sigma_xy_se_um) << " um, sigma_z "
+     << um(e.sigma_z_um) << " +- " << um(e.sigma_z_se_um) << " um (" << e.lateral_profiles
+     << " lateral, " << e.axial_profiles << " axial profiles)";
   if (!e.note.empty()) os << "; " << e.note;
   return os;
 }

@@ -11,7 +11,9 @@ namespace {
 
 constexpr double kReach = 4.0;  // the kernel's truncation, in sigma
 
-void refuse(const std::string& what) { throw std::invalid_argument("PSF estimate: " + what); }
+void refuse(const std::string& what) {
+  throw std::invalid_argument("PSF estimate: " + what);
+}
 
 // Weights exp(-u^2 / (2 sigma^2)) for |u| <= 4 sigma at integer offsets of a
 // grid of spacing h, offset -r .. r.
@@ -64,12 +66,19 @@ AxisWeights axis_weights(double p, double sigma, int lo, int hi, const RawStack&
 
 }  // namespace
 
-RawStack::RawStack(const Grid& grid, std::span<const SliceView> slices, std::span<const double> z_um)
-    : width_(grid.width), height_(grid.height), depth_(grid.depth), bits_(8), px_(grid.pixel_x_um),
-      py_(grid.pixel_y_um), z_(z_um.begin(), z_um.end()) {
+RawStack::RawStack(const Grid& grid, std::span<const SliceView> slices,
+                   std::span<const double> z_um)
+    : width_(grid.width),
+      height_(grid.height),
+      depth_(grid.depth),
+      bits_(8),
+      px_(grid.pixel_x_um),
+      py_(grid.pixel_y_um),
+      z_(z_um.begin(), z_um.end()) {
   if (width_ < 1 || height_ < 1 || depth_ < 1) refuse("the grid is empty");
   if (!(px_ > 0) || !(py_ > 0) || !std::isfinite(px_) || !std::isfinite(py_)) {
-    refuse("pixel sizes must be positive (got " + std::to_string(px_) + " x " + std::to_string(py_) + " um)");
+    refuse("pixel sizes must be positive (got " + std::to_string(px_) + " x " +
+           std::to_string(py_) + " um)");
   }
   if (slices.size() != std::size_t(depth_)) {
     refuse(std::to_string(slices.size()) + " slices for a grid of depth " + std::to_string(depth_));
@@ -81,15 +90,19 @@ RawStack::RawStack(const Grid& grid, std::span<const SliceView> slices, std::spa
     const SliceView& v = slices[std::size_t(k)];
     const std::string where = "slice " + std::to_string(k) + ": ";
     if (v.width != width_ || v.height != height_) {
-      refuse(where + std::to_string(v.width) + " x " + std::to_string(v.height) + " pixels, the grid has " +
-             std::to_string(width_) + " x " + std::to_string(height_));
+      refuse(where + std::to_string(v.width) + " x " + std::to_string(v.height) +
+             " pixels, the grid has " + std::to_string(width_) + " x " + std::to_string(height_));
     }
-    if (v.bits != 8 && v.bits != 16) refuse(where + std::to_string(v.bits) + " bits (8 or 16 only)");
+    if (v.bits != 8 && v.bits != 16)
+      refuse(where + std::to_string(v.bits) + " bits (8 or 16 only)");
     if (k == 0) bits_ = v.bits;
-    if (v.bits != bits_) refuse(where + std::to_string(v.bits) + " bits after " + std::to_string(bits_) + "-bit slices");
+    if (v.bits != bits_)
+      refuse(where + std::to_string(v.bits) + " bits after " + std::to_string(bits_) +
+             "-bit slices");
     if (!v.data) refuse(where + "no pixels");
     const std::size_t row = std::size_t(width_) * (bits_ / 8);
-    if (v.row_stride_bytes != 0 && v.row_stride_bytes < row) refuse(where + "row stride shorter than a row");
+    if (v.row_stride_bytes != 0 && v.row_stride_bytes < row)
+      refuse(where + "row stride shorter than a row");
     if (!std::isfinite(z_[std::size_t(k)])) refuse(where + "z is not finite");
     if (k > 0 && !(z_[std::size_t(k)] > z_[std::size_t(k - 1)])) {
       refuse(where + "z " + std::to_string(z_[std::size_t(k)]) + " um does not increase (slice " +
@@ -100,7 +113,8 @@ RawStack::RawStack(const Grid& grid, std::span<const SliceView> slices, std::spa
   }
 }
 
-SmoothedStack::SmoothedStack(const RawStack& raw, const Vec3& sigma_um) : raw_(raw), sigma_(sigma_um) {
+SmoothedStack::SmoothedStack(const RawStack& raw, const Vec3& sigma_um)
+    : raw_(raw), sigma_(sigma_um) {
   const int w = raw.width(), h = raw.height(), d = raw.depth();
   const std::size_t plane = std::size_t(w) * h;
   values_.assign(plane * d, 0.0f);
@@ -167,8 +181,9 @@ namespace {
 void node_weights(const RawStack& raw, const Vec3& sigma, int axis, int i, int& lo, int& hi,
                   std::vector<double>& w) {
   const double p = raw.position(axis, i);
-  const auto range = axis == 2 ? z_range(raw.z_um(), p, sigma[2])
-                               : lateral_range(p, sigma[std::size_t(axis)], raw.pixel(axis), raw.extent(axis));
+  const auto range =
+      axis == 2 ? z_range(raw.z_um(), p, sigma[2])
+                : lateral_range(p, sigma[std::size_t(axis)], raw.pixel(axis), raw.extent(axis));
   lo = range.first;
   hi = range.second;
   w.clear();
@@ -222,13 +237,17 @@ bool SmoothedStack::reaches(const Vec3& p) const {
   return true;
 }
 
-SmoothedStack::Local SmoothedStack::local(const Vec3& p) const { return evaluate(p, -1, {}); }
+SmoothedStack::Local SmoothedStack::local(const Vec3& p) const {
+  return evaluate(p, -1, {});
+}
 
-SmoothedStack::Local SmoothedStack::local_without_line(const Vec3& p, int axis, const std::array<int, 3>& v) const {
+SmoothedStack::Local SmoothedStack::local_without_line(const Vec3& p, int axis,
+                                                       const std::array<int, 3>& v) const {
   return evaluate(p, axis, v);
 }
 
-SmoothedStack::Local SmoothedStack::evaluate(const Vec3& p, int line_axis, const std::array<int, 3>& line) const {
+SmoothedStack::Local SmoothedStack::evaluate(const Vec3& p, int line_axis,
+                                             const std::array<int, 3>& line) const {
   const auto [x0, x1] = lateral_range(p[0], sigma_[0], raw_.pixel(0), raw_.width());
   const auto [y0, y1] = lateral_range(p[1], sigma_[1], raw_.pixel(1), raw_.height());
   const auto [z0, z1] = z_range(raw_.z_um(), p[2], sigma_[2]);
@@ -328,7 +347,9 @@ SmoothedStack::Local SmoothedStack::evaluate(const Vec3& p, int line_axis, const
   for (std::size_t i = 0; i < 3; ++i) out.gradient[i] = (n1[i] - out.value * d1[i]) / dd;
   for (std::size_t i = 0; i < 3; ++i) {
     for (std::size_t j = 0; j < 3; ++j) {
-      out.hessian[i][j] = (n2[i][j] - out.gradient[i] * d1[j] - out.gradient[j] * d1[i] - out.value * d2[i][j]) / dd;
+      out.hessian[i][j] =
+          (n2[i][j] - out.gradient[i] * d1[j] - out.gradient[j] * d1[i] - out.value * d2[i][j]) /
+          dd;
     }
   }
   return out;

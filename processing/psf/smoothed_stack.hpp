@@ -34,7 +34,9 @@ class RawStack {
   double pixel(int axis) const { return axis == 0 ? px_ : py_; }  // x, y
   const std::vector<double>& z_um() const { return z_; }
   // Position of index i along axis (um).
-  double position(int axis, int i) const { return axis == 2 ? z_[std::size_t(i)] : i * pixel(axis); }
+  double position(int axis, int i) const {
+    return axis == 2 ? z_[std::size_t(i)] : i * pixel(axis);
+  }
   int extent(int axis) const { return axis == 0 ? width_ : axis == 1 ? height_ : depth_; }
   double at(int x, int y, int z) const {
     const unsigned char* row = base_[std::size_t(z)] + std::size_t(y) * stride_[std::size_t(z)];

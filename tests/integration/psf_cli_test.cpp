@@ -26,7 +26,8 @@ namespace {
 const std::string kPinhole = PINHOLE_BIN;
 const std::string kVoxel = " --voxel-um 0.1946,0.1946,0.2622";
 
-void write_stack(const std::filesystem::path& path, int w, int h, const std::vector<std::vector<std::uint8_t>>& planes) {
+void write_stack(const std::filesystem::path& path, int w, int h,
+                 const std::vector<std::vector<std::uint8_t>>& planes) {
   TIFF* tif = TIFFOpen(path.c_str(), "w");
   if (!tif) throw std::runtime_error("cannot create " + path.string());
   for (const auto& plane : planes) {
@@ -66,7 +67,8 @@ class PsfCli : public ::testing::Test {
 };
 
 TEST_F(PsfCli, MeasureWithTheEstimatedBlur) {
-  const auto r = run_command(kPinhole + " measure --json --blur-sigma-um estimate" + kVoxel + " " + stack_.string());
+  const auto r = run_command(kPinhole + " measure --json --blur-sigma-um estimate" + kVoxel + " " +
+                             stack_.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json report = json::parse(r.out);
   const json& settings = report["settings"];
@@ -82,15 +84,16 @@ TEST_F(PsfCli, MeasureWithTheEstimatedBlur) {
   const auto given = run_command(kPinhole + " measure --json --blur-sigma-um " +
                                  std::to_string(settings["blur_sigma_um"][0].get<double>()) + "," +
                                  std::to_string(settings["blur_sigma_um"][1].get<double>()) + "," +
-                                 std::to_string(settings["blur_sigma_um"][2].get<double>()) + kVoxel + " " +
-                                 stack_.string());
+                                 std::to_string(settings["blur_sigma_um"][2].get<double>()) +
+                                 kVoxel + " " + stack_.string());
   ASSERT_EQ(given.exit_code, 0) << given.err;
   EXPECT_NEAR(json::parse(given.out)["objects"][0]["volume_um3"].get<double>(),
               report["objects"][0]["volume_um3"].get<double>(), 1e-3);
 }
 
 TEST_F(PsfCli, TerminalSaysWhereTheBlurCameFrom) {
-  const auto r = run_command(kPinhole + " measure --blur-sigma-um estimate" + kVoxel + " " + stack_.string());
+  const auto r =
+      run_command(kPinhole + " measure --blur-sigma-um estimate" + kVoxel + " " + stack_.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("blur: estimated from the data: sigma_xy 0.1"));
   EXPECT_THAT(r.out, HasSubstr(" +- "));
@@ -112,16 +115,19 @@ TEST_F(PsfCli, PsfCommand) {
 }
 
 TEST_F(PsfCli, StackWithoutBoundariesIsRefused) {
-  write_stack(stack_, 20, 20, std::vector<std::vector<std::uint8_t>>(8, std::vector<std::uint8_t>(400, 40)));
+  write_stack(stack_, 20, 20,
+              std::vector<std::vector<std::uint8_t>>(8, std::vector<std::uint8_t>(400, 40)));
   for (const std::string command : {" measure --blur-sigma-um estimate", " psf"}) {
     const auto r = run_command(kPinhole + command + kVoxel + " " + stack_.string());
     EXPECT_EQ(r.exit_code, 2) << command;
-    EXPECT_THAT(r.err, HasSubstr("the PSF cannot be estimated from the data: no boundaries")) << command;
+    EXPECT_THAT(r.err, HasSubstr("the PSF cannot be estimated from the data: no boundaries"))
+        << command;
     EXPECT_THAT(r.err, HasSubstr("--blur-sigma-um X,Y,Z")) << command;
   }
   // Dividing cubes has no blur correction, estimated or not.
   const auto d =
-      run_command(kPinhole + " measure --method dividing-cubes --blur-sigma-um estimate" + kVoxel + " " + stack_.string());
+      run_command(kPinhole + " measure --method dividing-cubes --blur-sigma-um estimate" + kVoxel +
+                  " " + stack_.string());
   EXPECT_EQ(d.exit_code, 2);
 }
 

@@ -95,7 +95,8 @@ Case make_case(int i, std::mt19937_64& rng) {
       extent[a] = std::sqrt(s2) + margin;
     }
     // y and z: jitter now, the field's middle added below.
-    e.center_um = {x0 + extent[0] + u(rng) * spec.pixel_x_um, u(rng) * spec.pixel_y_um, u(rng) * spec.step_z_um};
+    e.center_um = {x0 + extent[0] + u(rng) * spec.pixel_x_um, u(rng) * spec.pixel_y_um,
+                   u(rng) * spec.step_z_um};
     x0 += 2 * extent[0];
     height = std::max(height, 2 * extent[1]);
     depth = std::max(depth, 2 * extent[2]);
@@ -131,8 +132,9 @@ struct ClassStats {
 
 // The field measured by the default pipeline, each truth matched to the
 // nearest object's centroid: volume and area errors (%), per truth.
-std::vector<std::array<double, 2>> measure_errors(const testing::Phantom& ph, const std::vector<Ellipsoid>& truth,
-                                                  const std::optional<std::array<double, 3>>& blur) {
+std::vector<std::array<double, 2>> measure_errors(
+    const testing::Phantom& ph, const std::vector<Ellipsoid>& truth,
+    const std::optional<std::array<double, 3>>& blur) {
   MeasureSettings s;
   s.blur_sigma_um = blur;
   s.min_object_um3 = 1.0;
@@ -158,8 +160,10 @@ std::vector<std::array<double, 2>> measure_errors(const testing::Phantom& ph, co
 TEST(PsfEstimateSweep, AgainstThePhantomsBlur) {
   std::mt19937_64 rng(2026);
   ClassStats stats[3];
-  std::printf("| case | grid | FWHM xy / z um | photons | bits | shortest semi-axes um | sigma_xy true / estimated um "
-              "| sigma_z true / estimated um |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| case | grid | FWHM xy / z um | photons | bits | shortest semi-axes um | sigma_xy true / "
+      "estimated um "
+      "| sigma_z true / estimated um |\n|---|---|---|---|---|---|---|---|\n");
   for (int i = 0; i < 24; ++i) {
     const Case c = make_case(i, rng);
     const testing::Phantom ph = testing::render(c.spec, c.truth);
@@ -169,11 +173,13 @@ TEST(PsfEstimateSweep, AgainstThePhantomsBlur) {
     ClassStats& st = stats[c.noise_class];
     EXPECT_TRUE(e.estimable) << "case " << i << ": " << e.reason;
     const double tx = ph.blur_sigma_um[0], tz = ph.blur_sigma_um[2];
-    std::printf("| %d | %s | %.2f / %.2f | %s | %d | %.2f, %.2f | %.4f / %.4f +- %.4f | %.4f / %.4f +- %.4f |\n", i,
-                c.grid == 0 ? "0.1946 x 0.2622" : "0.1 x 0.3", c.fwhm_xy, c.fwhm_z,
-                c.photons > 0 ? std::to_string(int(std::lround(c.photons))).c_str() : "-", c.bits,
-                c.truth[0].semi_axes_um[2], c.truth[1].semi_axes_um[2], tx, e.sigma_xy_um, e.sigma_xy_se_um, tz,
-                e.sigma_z_um, e.sigma_z_se_um);
+    std::printf(
+        "| %d | %s | %.2f / %.2f | %s | %d | %.2f, %.2f | %.4f / %.4f +- %.4f | %.4f / %.4f +- "
+        "%.4f |\n",
+        i, c.grid == 0 ? "0.1946 x 0.2622" : "0.1 x 0.3", c.fwhm_xy, c.fwhm_z,
+        c.photons > 0 ? std::to_string(int(std::lround(c.photons))).c_str() : "-", c.bits,
+        c.truth[0].semi_axes_um[2], c.truth[1].semi_axes_um[2], tx, e.sigma_xy_um, e.sigma_xy_se_um,
+        tz, e.sigma_z_um, e.sigma_z_se_um);
     std::fflush(stdout);
     if (!e.estimable) continue;
     ++st.estimated;
@@ -181,7 +187,8 @@ TEST(PsfEstimateSweep, AgainstThePhantomsBlur) {
     st.sz.add(100 * (e.sigma_z_um / tz - 1));
     st.within_2se += std::abs(e.sigma_xy_um - tx) < 2 * e.sigma_xy_se_um;
     st.within_2se += std::abs(e.sigma_z_um - tz) < 2 * e.sigma_z_se_um;
-    const std::optional<std::array<double, 3>> blurs[3] = {ph.blur_sigma_um, e.blur_sigma_um(), std::nullopt};
+    const std::optional<std::array<double, 3>> blurs[3] = {ph.blur_sigma_um, e.blur_sigma_um(),
+                                                           std::nullopt};
     for (int source = 0; source < 3; ++source) {
       for (const auto& [dv, da] : measure_errors(ph, c.truth, blurs[source])) {
         st.shape[source][0].add(dv);
@@ -189,22 +196,27 @@ TEST(PsfEstimateSweep, AgainstThePhantomsBlur) {
       }
     }
   }
-  std::printf("\n| data | cases | worst sigma_xy err %% | mean sigma_xy err %% | worst sigma_z err %% | mean sigma_z err %% "
-              "| within 2 SE |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| data | cases | worst sigma_xy err %% | mean sigma_xy err %% | worst sigma_z err %% | "
+      "mean sigma_z err %% "
+      "| within 2 SE |\n|---|---|---|---|---|---|---|\n");
   for (int k = 0; k < 3; ++k) {
     const ClassStats& st = stats[k];
-    std::printf("| %s | %d | %.1f | %+.1f | %.1f | %+.1f | %d of %d |\n", kClassNames[k], st.estimated, st.sx.worst,
-                st.sx.mean(), st.sz.worst, st.sz.mean(), st.within_2se, 2 * st.estimated);
+    std::printf("| %s | %d | %.1f | %+.1f | %.1f | %+.1f | %d of %d |\n", kClassNames[k],
+                st.estimated, st.sx.worst, st.sx.mean(), st.sz.worst, st.sz.mean(), st.within_2se,
+                2 * st.estimated);
   }
   const char* sources[3] = {"the phantom's blur", "estimated", "none"};
-  std::printf("\n| data | blur_sigma_um | objects | worst volume err %% | mean volume err %% | worst area err %% "
-              "| mean area err %% |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| data | blur_sigma_um | objects | worst volume err %% | mean volume err %% | worst area "
+      "err %% "
+      "| mean area err %% |\n|---|---|---|---|---|---|---|\n");
   for (int k = 0; k < 3; ++k) {
     for (int source = 0; source < 3; ++source) {
       const Errors& v = stats[k].shape[source][0];
       const Errors& a = stats[k].shape[source][1];
-      std::printf("| %s | %s | %d | %.2f | %+.2f | %.2f | %+.2f |\n", kClassNames[k], sources[source], v.n, v.worst,
-                  v.mean(), a.worst, a.mean());
+      std::printf("| %s | %s | %d | %.2f | %+.2f | %.2f | %+.2f |\n", kClassNames[k],
+                  sources[source], v.n, v.worst, v.mean(), a.worst, a.mean());
     }
   }
   std::fflush(stdout);
