@@ -1,23 +1,25 @@
 #pragma once
 
 // The least-squares fit of all boundary profiles at once: parameters sx, sz
-// (the blur), B, C (background and contrast) and d0 (a common offset of the
-// crossings, which should come out near 0). Sample k of profile l at t along
-// its line is modelled as
-//   B + C Phi(-(d - d_c) / sqrt(v)),
-//   d   = n_e t + 1/2 t^2 t_e^T K t_e                  (distance from the tangent plane)
-//   d_c = (L - B - C/2) / |grad s| + shift(Sigma + S) - shift(Sigma) + d0,
-//   v   = variance(Sigma) + 2 t line_cross + t^2 line_square + locate variance,
-// (curved_edge.hpp) where the first term of d_c moves the crossing of the
-// level L to the smoothed data's half-maximum, and the shifts take it from
-// there to the surface (S the smoothing's variance) and back to the raw
-// data's half-maximum. Levenberg-Marquardt from a coarse search of sx over
-// the lateral profiles and sz over the axial ones; standard errors from the
-// cluster-robust sandwich (clusters: the profiles' blocks). The profile's
-// excess kurtosis (lateral, axial) is fitted too, as a first-order Edgeworth
-// term, pulled towards 0 with the weight of a prior of sd 0.5 against the
-// residuals: a pixel-integrated or sampled kernel is read as its standard
-// deviation, and on noisy data the kurtosis cannot trade against the width.
+// (the blur), B, C (background and contrast), d0 (a common offset of the
+// crossings, which should come out near 0) and the profile's excess kurtosis
+// along lateral and axial normals. Sample k of profile l at t along its line
+// is modelled as
+//   B + C F(c, v),   c = surface - d,
+//   d       = n_e t + 1/2 t^2 t_e^T K t_e          (distance from the tangent plane)
+//   surface = (L - B - C/2) / |grad s| + shift(Sigma + S) + d0,
+//   v       = 2 t line_cross + t^2 line_square + locate variance,
+// F the curved blurred step of curved_edge.hpp at depth c under the blur
+// Sigma with v more variance (and the kurtosis as a first-order Edgeworth
+// term): the first term of `surface` moves the crossing of the level L to
+// the smoothed data's half-maximum, the shift (S the smoothing's variance)
+// from there to the surface. Where the samples clip, the model is the
+// censored mean. Levenberg-Marquardt from a coarse search of sx over the
+// lateral profiles and sz over the axial ones; the kurtoses pulled towards 0
+// with the weight of a prior of sd 0.5 against the residuals (a
+// pixel-integrated or sampled kernel is read as its standard deviation; on
+// noisy data the kurtosis cannot trade against the width); standard errors
+// from the cluster-robust sandwich (clusters: the profiles' blocks).
 
 #include <string>
 

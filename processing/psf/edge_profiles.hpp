@@ -6,7 +6,7 @@
 // the crossing, the normal and shape operator of the smoothed level set
 // there, its gradient, and how far noise scatters the crossing.
 //
-// A line's window reaches 5 widths of the raw profile each side along the
+// A line's window reaches 6 widths of the raw profile each side along the
 // line (the width read from the smoothed profile's, less the smoothing), or
 // half-way to the line's next crossing of the level if that is nearer; the
 // line is taken only when the window reaches at least 3 widths each side,

@@ -14,11 +14,12 @@
 // smoothed a little more (its half-maximum crossing, normal and curvature).
 // One least-squares fit of all profiles gives sx, sz, B and C: profiles with
 // normals near the xy plane carry sx, those near z carry sz. Curvature (the
-// profile of a curved blurred surface is shifted and wider, second order in
-// the curvature, several percent laterally on a 2 um object under a confocal
-// PSF), the smoothing's own shift of the crossing, and the crossing's
-// scatter from noise are in the model, not left as bias. docs/measurement.md,
-// "PSF from the data", has the derivation's summary and the accuracy.
+// profile of a curved blurred surface is shifted and wider: 8 % of the
+// lateral variance at a 2 um ball's equator under a confocal PSF), the
+// smoothing's own shift of the crossing, the crossing's scatter from noise,
+// the profile's kurtosis (a pixel-integrated kernel) and clipping are in the
+// model, not left as bias. docs/measurement.md, "PSF from the data", has the
+// method's summary and the accuracy.
 //
 // The estimate is the whole blur the data carry: the PSF plus whatever the
 // sampling adds (a detector that integrates over its pixel adds h^2 / 12 per
