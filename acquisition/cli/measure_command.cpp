@@ -17,6 +17,7 @@
 #include "filtered_planes.hpp"
 #include "measure_args.hpp"
 #include "measure_settings_choice.hpp"
+#include "psf_estimate_option.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
@@ -132,9 +133,17 @@ int measure(const MeasureArgs& args) {
   if (args.method == "ellipse-fit") {
     return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3, args.json}, args.ellipse_fit);
   }
-  const ChosenSettings chosen = choose_measure_settings(options_of(args), info, c);
+  ChosenSettings chosen = choose_measure_settings(options_of(args), info, c);
   processing::MeasureSettings settings = chosen.settings;
   settings.keep_mesh = !args.mesh.empty();
+  if (chosen.estimate_psf) {
+    const processing::PsfEstimate e = estimate_stack_psf(reader, c, voxel);
+    settings.blur_sigma_um = e.blur_sigma_um();
+    chosen.psf = psf_json(e);
+    chosen.psf["source"] = "estimated";
+    chosen.psf["description"] = describe_psf(e);
+    chosen.psf["sigma_um"] = *settings.blur_sigma_um;
+  }
   if (info.size_z < 2) throw BadInput(args.stack + ": a stack needs at least 2 planes to measure (has " + std::to_string(info.size_z) + ")");
 
   const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z, voxel[0],
@@ -210,7 +219,8 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   add_ellipse_fit_options(*cmd, args->ellipse_fit);
   cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
-                  "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, or 'none': corrects the blur bias "
+                  "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, 'none', or 'estimate' (read from "
+                  "the stack's own boundaries): corrects the blur bias "
                   "(default: the stack's, else from its optics metadata, else none)");
   cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");
   cmd->add_option("--min-object-um3", args->min_object_um3, "list only objects at least this big (default: the stack's, else 0)")

@@ -145,7 +145,12 @@ ChosenSettings choose_measure_settings(const MeasureOptions& opt,
         s.gaussian_sigma_um = parse_triple(*opt.gaussian_sigma_um, "--gaussian-sigma-um", false);
       },
       [&](const Recorded& r) { s.gaussian_sigma_um = r.gaussian_sigma_um; });
-  if (opt.blur_sigma_um) {
+  if (opt.blur_sigma_um == "estimate") {
+    // The measure command reads the blur from the planes: estimate_stack_psf().
+    out.estimate_psf = true;
+    out.source["blur_sigma_um"] = "command-line";
+    out.psf = {{"source", "estimated"}};
+  } else if (opt.blur_sigma_um) {
     if (*opt.blur_sigma_um != "none")
       s.blur_sigma_um = parse_triple(*opt.blur_sigma_um, "--blur-sigma-um", true);
     out.source["blur_sigma_um"] = "command-line";
@@ -186,6 +191,7 @@ std::string describe_psf(const ChosenSettings& chosen) {
   std::string text =
       fmt::format("blur correction: sigma {:.4g}, {:.4g}, {:.4g} um ", b[0], b[1], b[2]);
   if (source == "command-line") return text + "(--blur-sigma-um)";
+  if (source == "estimated") return text + "estimated from the data: " + psf.value("description", "");
   if (source == "stack") {
     const auto& from = psf["recorded_source"];
     return text + "as the stack records for the scan" +

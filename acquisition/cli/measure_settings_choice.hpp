@@ -23,7 +23,7 @@ struct MeasureOptions {
   std::optional<std::string> ambiguity;
   std::optional<std::string> prefilter;
   std::optional<std::string> gaussian_sigma_um;  // "X,Y,Z"
-  std::optional<std::string> blur_sigma_um;      // "X,Y,Z" or "none"
+  std::optional<std::string> blur_sigma_um;      // "X,Y,Z", "none" or "estimate"
   std::optional<double> min_object_um3;
   std::optional<double> axial_scale;
   std::optional<int> auto_iso_stride;
@@ -42,6 +42,9 @@ struct ChosenSettings {
   std::vector<std::string> from_stack;  // the settings taken from the stack, in report order
   std::vector<std::string> from_stack_not_default;  // those of them the default would not give
   std::vector<std::string> warnings;    // recorded keys this version does not know
+  // --blur-sigma-um estimate: the caller reads the blur from the planes and
+  // sets settings.blur_sigma_um and psf.
+  bool estimate_psf = false;
 };
 
 // BadInput for an option that cannot be read, or a recorded setting that
