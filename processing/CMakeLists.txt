@@ -36,6 +36,7 @@ add_library(pinhole_processing
   measure/slice_labels.cpp
   measure/slice_mask.cpp
   measure/blur_correction.cpp
+  measure/correction_limits.cpp
   measure/level_resolution.cpp
   measure/live_smoothing.cpp
   measure/measurer_input_check.cpp

@@ -28,7 +28,9 @@ json object_json(const std::string& channel, const processing::ObjectMeasurement
               // What the blur-bias correction added (already in volume/area): the
               // iso-surface itself (e.g. a mesh file) holds the numbers without it.
               {"volume_correction_um3", o.volume_correction_um3},
-              {"area_correction_um2", o.area_correction_um2}};
+              {"area_correction_um2", o.area_correction_um2},
+              // Thinner than the blur resolves: listed uncorrected.
+              {"below_resolution", o.below_resolution}};
 }
 
 json measurement_report(const StackDescription& stack,

@@ -1,13 +1,64 @@
 #include "measure/object_assembly.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <numbers>
+#include <optional>
+#include <sstream>
+#include <string>
 #include <unordered_map>
 
 #include "measure/blur_correction.hpp"
+#include "measure/correction_limits.hpp"
 #include "measure/object_levels.hpp"
 
 namespace pinhole::processing::mc {
+
+namespace {
+
+// The listed objects the limits of the correction changed, for the warnings.
+struct LimitCounts {
+  int below_resolution = 0, held = 0, sphericity_held = 0;
+  double sphericity_max = 0;
+  void warn(std::vector<std::string>& warnings, const CorrectionLimits* limits) const;
+};
+
+// Sphericity above 1 is held at 1; beyond this, more than the measurement's
+// own errors on resolved objects (area and volume within about 0.6 %,
+// docs/measurement.md "Accuracy") explain, it is also a warning.
+constexpr double kSphericityTolerance = 0.01;
+
+// What a shell's iso-surface encloses, as a body (a cavity's volume is
+// negative: its body is the background it holds).
+CorrectionLimits::Surface surface_of(const PatchSums& sums) {
+  CorrectionLimits::Surface s{std::abs(sums.volume), sums.area, {}};
+  for (int i = 0; i < 3; ++i) s.extent_um[i] = std::max(0.0, sums.hi[i] - sums.lo[i]);
+  return s;
+}
+
+void LimitCounts::warn(std::vector<std::string>& warnings, const CorrectionLimits* limits) const {
+  if (below_resolution > 0) {
+    std::ostringstream os;
+    os << "blur correction: " << below_resolution
+       << " objects thinner (3 V / A) than twice the blur's widest sigma (" << std::setprecision(3)
+       << limits->least_thickness_um() << " um): below resolution, listed uncorrected";
+    warnings.push_back(os.str());
+  }
+  if (held > 0) {
+    warnings.push_back("blur correction: held for " + std::to_string(held) +
+                       " objects at what their iso-surface and the blur allow");
+  }
+  if (sphericity_held > 0) {
+    std::ostringstream os;
+    os << "sphericity of " << sphericity_held << " objects above 1 (at most "
+       << std::setprecision(4) << sphericity_max
+       << "): area and enclosed volume disagree; held at 1";
+    warnings.push_back(os.str());
+  }
+}
+
+}  // namespace
 
 void assemble_objects(const AssemblyInput& in, MeasurementResult& res, std::map<std::uint64_t, int>* ids) {
   const LabelForest& forest = in.forest;
@@ -68,6 +119,15 @@ void assemble_objects(const AssemblyInput& in, MeasurementResult& res, std::map<
       }
     }
   }
+  std::optional<CorrectionLimits> limits;
+  if (in.blur) {
+    double smoothing_z = 0;
+    for (int k = 0; k < in.slices.depth(); ++k) {
+      smoothing_z = std::max(smoothing_z, in.slices.smoothing_variance_z(k));
+    }
+    limits.emplace(in.blur->variance_at(smoothing_z));
+  }
+  LimitCounts counts;
   std::vector<ObjectMeasurement> listed;
   for (auto& [root, o] : objects) {
     if (o.shells.empty()) continue;
@@ -88,23 +148,49 @@ void assemble_objects(const AssemblyInput& in, MeasurementResult& res, std::map<
       }
     }
     m.iso = in.iso;
+    // Its own level, to first order (counted with the corrections: the mesh
+    // is the surface at the channel's level). The blur correction follows
+    // the surface's size: for a ball it is proportional to the radius, so it
+    // moves by dA / 2A of itself (its area part, ~ integral of H^2, not at all).
+    const double shift = in.levels ? in.levels->shift(o.steps) : 0.0;
+    auto dvolume_of = [](const Shell& sh) {
+      const double size = sh.sums.area > 0 ? sh.sums.darea / (2 * sh.sums.area) : 0.0;
+      return sh.sums.dvolume + sh.volume_correction * size;
+    };
     if (in.levels) {
-      // Its own level, to first order (counted with the corrections: the
-      // mesh is the surface at the channel's level). The blur correction
-      // follows the surface's size: for a ball it is proportional to the
-      // radius, so it moves by dA / 2A of itself (its area part, ~ integral
-      // of H^2, not at all).
-      const double shift = in.levels->shift(o.steps);
-      auto dvolume_of = [](const Shell& sh) {
-        const double size = sh.sums.area > 0 ? sh.sums.darea / (2 * sh.sums.area) : 0.0;
-        return sh.sums.dvolume + sh.volume_correction * size;
-      };
       double dvolume = 0;
       for (const auto& [bg, shell] : o.shells) dvolume += dvolume_of(shell);
       m.iso += shift;
       m.volume_correction_um3 += dvolume * shift;
       outer_dv += dvolume_of(*outer) * shift;
       outer_da += outer->sums.darea * shift;
+    }
+    bool held = false;
+    if (limits && limits->below_resolution(surface_of(outer->sums))) {
+      m.below_resolution = true;
+      m.iso = in.iso;
+      m.volume_correction_um3 = outer_dv = outer_da = 0;
+    } else if (limits) {
+      // Each shell's correction within what its body allows; what is taken
+      // off is taken off the object's too (nothing moves where none bites).
+      // A cavity below resolution (a noise hole) keeps its uncorrected
+      // volume, as such an object would, without a warning of its own.
+      for (const auto& [bg, shell] : o.shells) {
+        const double dv = shell.volume_correction + (in.levels ? dvolume_of(shell) * shift : 0.0);
+        const double corrected = shell.sums.volume + dv;
+        const CorrectionLimits::Surface body = surface_of(shell.sums);
+        const double kept = limits->held_volume(shell.sums.volume, body, corrected);
+        if (kept == corrected) continue;
+        held = held || !limits->below_resolution(body);
+        m.volume_correction_um3 += kept - corrected;
+        if (&shell == outer) outer_dv += kept - corrected;
+      }
+      const CorrectionLimits::Range a = limits->area(surface_of(outer->sums));
+      const double area = outer->sums.area + outer_da;
+      if (area < a.lo || area > a.hi) {
+        held = true;
+        outer_da = std::clamp(area, a.lo, a.hi) - outer->sums.area;
+      }
     }
     m.volume_um3 = volume + m.volume_correction_um3;
     m.enclosed_volume_um3 = outer->sums.volume + outer_dv;
@@ -122,17 +208,26 @@ void assemble_objects(const AssemblyInput& in, MeasurementResult& res, std::map<
                        ? std::cbrt(std::numbers::pi) * std::pow(6.0 * m.enclosed_volume_um3, 2.0 / 3.0) /
                              m.area_um2
                        : 0.0;
+    const double sphericity = m.sphericity;
+    m.sphericity = std::min(m.sphericity, 1.0);
     m.touches_border = o.border;
     m.closed = !o.open;
     if (m.volume_um3 < in.min_object_um3) {
       ++res.small_objects;
       continue;
     }
+    counts.below_resolution += m.below_resolution ? 1 : 0;
+    counts.held += held ? 1 : 0;
+    if (sphericity > 1 + kSphericityTolerance) {
+      ++counts.sphericity_held;
+      counts.sphericity_max = std::max(counts.sphericity_max, sphericity);
+    }
     m.id = int(listed.size()) + 1;
     if (ids) (*ids)[root] = m.id;
     listed.push_back(m);
   }
   res.objects = std::move(listed);
+  counts.warn(res.warnings, limits ? &*limits : nullptr);
 }
 
 SurfaceMesh assemble_mesh(const std::vector<SlabRecord>& slabs, const LabelForest& forest,

@@ -7,7 +7,10 @@
 // its shells; its outer shell is the interface with the background component
 // that gives the largest enclosed volume (the outside, as opposed to its
 // cavities, whose interfaces enclose negative volume); the outer shell gives
-// the enclosed volume, the area, the centroid and the sphericity.
+// the enclosed volume, the area, the centroid and the sphericity. With the
+// blur correction on, each shell's correction is held to what the blur
+// allows (correction_limits.hpp), and objects it does not resolve are
+// listed uncorrected.
 
 #include <cstdint>
 #include <map>

@@ -8,6 +8,7 @@ std::ostream& operator<<(std::ostream& os, const ObjectMeasurement& o) {
      << o.centroid_um[0] << ", " << o.centroid_um[1] << ", " << o.centroid_um[2] << ") um, voxels "
      << o.voxels << ", sphericity " << o.sphericity;
   if (o.touches_border) os << ", touches border";
+  if (o.below_resolution) os << ", below resolution";
   return os << (o.closed ? ", closed" : ", open") << "}";
 }
 

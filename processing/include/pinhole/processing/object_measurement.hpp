@@ -23,6 +23,11 @@ struct ObjectMeasurement {
   // Blur-bias corrections already included in volume_um3 and area_um2 (0
   // unless MeasureSettings::blur_sigma_um is set).
   double volume_correction_um3 = 0, area_correction_um2 = 0;
+  // With the blur correction on: its iso-surface is thinner on average
+  // (3 V / A) than twice the blur's widest sigma (docs/measurement.md,
+  // "Limits of the correction"): noise or a speck the blur does not resolve,
+  // listed uncorrected (the corrections above are 0, iso is the channel's).
+  bool below_resolution = false;
   // The level its numbers are for: MeasurementResult::iso, or with an auto
   // iso whose rim step contrast is read per object, the object's own
   // (docs/measurement.md, "Per-object level"; the move to it is in the
