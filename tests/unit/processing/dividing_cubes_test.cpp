@@ -92,6 +92,28 @@ TEST(DividingCubes, EqualsTheCellByCellReferenceOnRandomFields) {
   EXPECT_GT(objects, 100);
 }
 
+// Levels 6 (64 cells per voxel edge, the most runs and pieces a cube has):
+// two cubes side by side in x, in y, in z.
+TEST(DividingCubes, EqualsTheCellByCellReferenceAtTheSmallestCube) {
+  std::mt19937_64 rng(4);
+  std::uniform_int_distribution<int> value(0, 65535);
+  for (int trial = 0; trial < 3; ++trial) {
+    const int width = trial == 0 ? 3 : 2, height = trial == 1 ? 3 : 2, depth = trial == 2 ? 3 : 2;
+    std::vector<std::vector<std::uint16_t>> samples(
+        depth, std::vector<std::uint16_t>(std::size_t(width) * height));
+    for (auto& s : samples) {
+      for (auto& x : s) x = std::uint16_t(value(rng));
+    }
+    const std::vector<double> z =
+        depth == 3 ? std::vector<double>{0.0, 0.26, 0.5} : std::vector<double>{0.0, 0.26};
+    DividingCubesMeasurer m(Grid{width, height, depth, 0.2, 0.2}, at(32768.5, 6));
+    for (int k = 0; k < depth; ++k)
+      m.push(k, z[k], SliceView{width, height, 16, samples[k].data(), 0});
+    const auto want = testing::dividing_reference(samples, width, height, z, 0.2, 0.2, 32768.5, 6);
+    expect_equal_to_reference(m.result(), want, "trial " + std::to_string(trial));
+  }
+}
+
 TEST(DividingCubes, EqualsTheCellByCellReferenceOnPhantoms) {
   std::mt19937_64 rng(5);
   for (int trial = 0; trial < 4; ++trial) {
