@@ -24,19 +24,26 @@ constexpr int kLevels = 5;
 TEST(DividingCubesStudy, ErrorAgainstTheSmallestCube) {
   const auto cases = testing::dividing_cases();
   std::vector<std::vector<DividingErrors>> at(cases.size());
+  std::vector<double> marching(cases.size());  // marching cubes' volume, no prefilter
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const auto ph = testing::render(cases[i].spec, {cases[i].ellipsoid});
     for (int levels = 0; levels <= kLevels; ++levels) {
       at[i].push_back(testing::dividing_errors(ph, cases[i].ellipsoid, levels));
     }
+    MeasureSettings mc;
+    mc.iso = 130;
+    mc.prefilter = Prefilter::None;
+    marching[i] = testing::measure(ph, mc).objects.at(0).volume_um3;
   }
   std::printf(
       "\n| levels | smallest cube | volume error: mean, worst | distance to level %d (RMS) |"
-      " area error: mean, worst | area against the exposed-face limit: worst |\n",
+      " volume against marching cubes: worst | area error: mean, worst |"
+      " area against the exposed-face limit: worst |\n",
       kLevels);
-  std::printf("|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
   for (int levels = 0; levels <= kLevels; ++levels) {
-    ErrorSummary volume{"volume"}, area{"area"}, limit{"limit"}, distance{"distance"};
+    ErrorSummary volume{"volume"}, area{"area"}, limit{"limit"}, distance{"distance"},
+        against_mc{"marching"};
     for (std::size_t i = 0; i < cases.size(); ++i) {
       const DividingErrors& e = at[i][levels];
       ASSERT_EQ(e.objects, 1);
@@ -44,15 +51,20 @@ TEST(DividingCubesStudy, ErrorAgainstTheSmallestCube) {
       area.add(e.area_pct);
       limit.add(e.area_vs_limit_pct);
       distance.add(100 * (e.volume_um3 / at[i][kLevels].volume_um3 - 1));
+      against_mc.add(100 * (e.volume_um3 / marching[i] - 1));
     }
     const double worst_v = volume.worst * (volume.mean() < 0 ? -1 : 1);
     std::printf(
-        "| %d | 1/%d voxel | %+.2f %%, %+.2f %% | %.4f %% | %+.1f %%, %+.1f %% | %.2f %% |\n",
+        "| %d | 1/%d voxel | %+.2f %%, %+.2f %% | %.4f %% | %.2f %% | %+.1f %%, %+.1f %% | %.2f %% "
+        "|\n",
         levels, 1 << levels, volume.mean(), worst_v, std::sqrt(distance.sum2 / distance.n),
-        area.mean(), area.worst, limit.worst);
+        against_mc.worst, area.mean(), area.worst, limit.worst);
     EXPECT_LT(volume.worst, levels == 0 ? 1.5 : 1.0) << levels;
     EXPECT_LT(limit.worst, 1.5) << levels;
     EXPECT_GT(area.mean(), 47.0) << levels;  // never converges
+    if (levels >= 1) {
+      EXPECT_LT(against_mc.worst, levels >= 4 ? 0.15 : 0.25) << levels;
+    }
     if (levels >= 3) {
       EXPECT_LT(std::sqrt(distance.sum2 / distance.n), 0.01) << levels;
     }
