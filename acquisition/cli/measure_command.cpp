@@ -134,16 +134,12 @@ int measure(const MeasureArgs& args) {
     return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3, args.json}, args.ellipse_fit);
   }
   ChosenSettings chosen = choose_measure_settings(options_of(args), info, c);
+  if (chosen.estimate_psf) {
+    use_psf_estimate(chosen, chosen.estimate_required ? estimate_stack_psf(reader, c, voxel)
+                                                      : read_stack_psf(reader, c, voxel));
+  }
   processing::MeasureSettings settings = chosen.settings;
   settings.keep_mesh = !args.mesh.empty();
-  if (chosen.estimate_psf) {
-    const processing::PsfEstimate e = estimate_stack_psf(reader, c, voxel);
-    settings.blur_sigma_um = e.blur_sigma_um();
-    chosen.psf = psf_json(e);
-    chosen.psf["source"] = "estimated";
-    chosen.psf["description"] = describe_psf(e);
-    chosen.psf["sigma_um"] = *settings.blur_sigma_um;
-  }
   if (info.size_z < 2) throw BadInput(args.stack + ": a stack needs at least 2 planes to measure (has " + std::to_string(info.size_z) + ")");
 
   const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y), info.size_z, voxel[0],

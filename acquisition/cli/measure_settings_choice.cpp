@@ -10,6 +10,7 @@
 #include "measure_args.hpp"
 #include "pinhole/acquisition/report/channel_psf.hpp"
 #include "pinhole/acquisition/report/recorded_settings.hpp"
+#include "psf_estimate_option.hpp"
 
 namespace pinhole::cli {
 namespace {
@@ -44,7 +45,8 @@ std::optional<acquisition::RecordedSettings> recorded_settings(const MeasureOpti
   return recorded;
 }
 
-// The PSF when the command line does not give it: the stack's record, else its optics, else none.
+// The PSF when the command line does not give it: the stack's record, else
+// its optics, else read from the data (where they cannot tell it, none).
 void choose_blur(const std::optional<acquisition::RecordedSettings>& recorded,
                  const acquisition::StackInfo& info, int channel, ChosenSettings& out) {
   if (recorded && recorded->keys.contains("blur_sigma_um")) {
@@ -66,8 +68,9 @@ void choose_blur(const std::optional<acquisition::RecordedSettings>& recorded,
     out.psf = psf.inputs;
     out.psf["source"] = "ome-optics";
   } else {
-    out.source["blur_sigma_um"] = "default";
-    out.psf = {{"source", "none"}, {"reason", psf.missing}};
+    out.estimate_psf = true;
+    out.source["blur_sigma_um"] = "estimated";
+    out.psf = {{"source", "none"}, {"reason", psf.missing}};  // unless the estimate succeeds
   }
 }
 
@@ -146,8 +149,7 @@ ChosenSettings choose_measure_settings(const MeasureOptions& opt,
       },
       [&](const Recorded& r) { s.gaussian_sigma_um = r.gaussian_sigma_um; });
   if (opt.blur_sigma_um == "estimate") {
-    // The measure command reads the blur from the planes: estimate_stack_psf().
-    out.estimate_psf = true;
+    out.estimate_psf = out.estimate_required = true;
     out.source["blur_sigma_um"] = "command-line";
     out.psf = {{"source", "estimated"}};
   } else if (opt.blur_sigma_um) {
@@ -176,6 +178,19 @@ ChosenSettings choose_measure_settings(const MeasureOptions& opt,
   for (const std::string& key : out.from_stack)
     if (!same_as_default(key, s)) out.from_stack_not_default.push_back(key);
   return out;
+}
+
+void use_psf_estimate(ChosenSettings& chosen, const processing::PsfEstimate& estimate) {
+  if (!estimate.estimable) {
+    chosen.psf["reason"] = chosen.psf.value("reason", "") + "; not estimable from the data: " + estimate.reason;
+    chosen.source["blur_sigma_um"] = "default";
+    return;
+  }
+  chosen.settings.blur_sigma_um = estimate.blur_sigma_um();
+  chosen.psf = psf_json(estimate);
+  chosen.psf["source"] = "estimated";
+  chosen.psf["description"] = describe_psf(estimate);
+  chosen.psf["sigma_um"] = *chosen.settings.blur_sigma_um;
 }
 
 std::string describe_psf(const ChosenSettings& chosen) {

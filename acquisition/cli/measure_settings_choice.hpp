@@ -13,6 +13,7 @@
 
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/processing/measure_settings.hpp"
+#include "pinhole/processing/psf_estimate.hpp"
 
 namespace pinhole::cli {
 
@@ -42,15 +43,22 @@ struct ChosenSettings {
   std::vector<std::string> from_stack;  // the settings taken from the stack, in report order
   std::vector<std::string> from_stack_not_default;  // those of them the default would not give
   std::vector<std::string> warnings;    // recorded keys this version does not know
-  // --blur-sigma-um estimate: the caller reads the blur from the planes and
-  // sets settings.blur_sigma_um and psf.
+  // The blur is to be read from the planes (--blur-sigma-um estimate, or
+  // neither given nor in the file): the caller estimates it and passes it to
+  // use_psf_estimate(). Required: given on the command line, so refused when
+  // the data cannot tell it.
   bool estimate_psf = false;
+  bool estimate_required = false;
 };
 
 // BadInput for an option that cannot be read, or a recorded setting that
 // cannot (naming the stack, the channel, the key and the value).
 ChosenSettings choose_measure_settings(const MeasureOptions& options,
                                        const acquisition::StackInfo& info, int channel);
+
+// The blur read from the planes as the chosen one; one that is not estimable
+// leaves no blur correction, with the reason in psf.
+void use_psf_estimate(ChosenSettings& chosen, const processing::PsfEstimate& estimate);
 
 // The psf object as one line of text ("blur correction: sigma 0.087, 0.087, 0.247 um ...").
 std::string describe_psf(const ChosenSettings& chosen);

@@ -11,8 +11,8 @@
 
 namespace pinhole::cli {
 
-processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int channel,
-                                           const std::array<double, 3>& voxel_um) {
+processing::PsfEstimate read_stack_psf(acquisition::StackReader& reader, int channel,
+                                       const std::array<double, 3>& voxel_um) {
   const acquisition::StackInfo& info = reader.info();
   std::vector<drivers::Frame> planes;
   std::vector<processing::SliceView> views;
@@ -26,10 +26,15 @@ processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int
   for (const drivers::Frame& p : planes) views.push_back(plane_view(p));
   const processing::Grid grid{static_cast<int>(info.size_x), static_cast<int>(info.size_y),
                               info.size_z, voxel_um[0], voxel_um[1]};
-  processing::PsfEstimate e = processing::estimate_psf(grid, views, z_um);
+  return processing::estimate_psf(grid, views, z_um);
+}
+
+processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int channel,
+                                           const std::array<double, 3>& voxel_um) {
+  processing::PsfEstimate e = read_stack_psf(reader, channel, voxel_um);
   if (!e.estimable) {
-    throw BadInput(info.path.string() + ": the PSF cannot be estimated from the data: " + e.reason +
-                   "; pass --blur-sigma-um X,Y,Z");
+    throw BadInput(reader.info().path.string() + ": the PSF cannot be estimated from the data: " +
+                   e.reason + "; pass --blur-sigma-um X,Y,Z");
   }
   return e;
 }

@@ -14,8 +14,12 @@
 namespace pinhole::cli {
 
 // The estimate from channel c of the stack (all its planes held for the
-// estimate, then let go). Throws BadInput, naming the stack, when the stack's
-// boundaries do not tell the blur (the reason, and what to pass instead).
+// estimate, then let go); estimable is false when the stack's boundaries do
+// not tell the blur.
+processing::PsfEstimate read_stack_psf(acquisition::StackReader& reader, int channel,
+                                       const std::array<double, 3>& voxel_um);
+// The same, throwing BadInput, naming the stack, when it is not estimable
+// (the reason, and what to pass instead).
 processing::PsfEstimate estimate_stack_psf(acquisition::StackReader& reader, int channel,
                                            const std::array<double, 3>& voxel_um);
 

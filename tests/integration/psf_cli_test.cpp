@@ -91,6 +91,19 @@ TEST_F(PsfCli, MeasureWithTheEstimatedBlur) {
               report["objects"][0]["volume_um3"].get<double>(), 1e-3);
 }
 
+// Neither on the command line nor in the file (a plain TIFF): read from the data.
+TEST_F(PsfCli, WithoutAPsfTheEstimateIsTheDefault) {
+  const auto r = run_command(kPinhole + " measure --json" + kVoxel + " " + stack_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json settings = json::parse(r.out)["settings"];
+  EXPECT_EQ(settings["settings_source"]["blur_sigma_um"], "estimated");
+  EXPECT_EQ(settings["psf"]["source"], "estimated");
+  ASSERT_TRUE(settings["blur_sigma_um"].is_array());
+  EXPECT_NEAR(settings["blur_sigma_um"][2].get<double>() / truth_[2], 1, 0.05);
+  const auto text = run_command(kPinhole + " measure" + kVoxel + " " + stack_.string());
+  EXPECT_THAT(text.out, HasSubstr("um estimated from the data: sigma_xy"));
+}
+
 TEST_F(PsfCli, TerminalSaysWhereTheBlurCameFrom) {
   const auto r =
       run_command(kPinhole + " measure --blur-sigma-um estimate" + kVoxel + " " + stack_.string());

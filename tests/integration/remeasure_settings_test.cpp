@@ -167,8 +167,11 @@ TEST(RemeasureSettings, AStackWithoutARecordIsMeasuredWithTheDefaults) {
   const json s = json::parse(r.out)["settings"];
   for (const auto& [key, source] : s["settings_source"].items())
     EXPECT_EQ(source, "default") << key;
+  // Neither given nor in the file, and this stack's one ball, cut by the
+  // stack's ends, shows no boundary facing z to read the blur from.
   EXPECT_EQ(s["psf"]["source"], "none");
-  EXPECT_EQ(s["psf"]["reason"], "the stack gives no Objective LensNA");
+  EXPECT_THAT(s["psf"]["reason"].get<std::string>(),
+              HasSubstr("the stack gives no Objective LensNA; not estimable from the data: "));
   EXPECT_TRUE(s["blur_sigma_um"].is_null());
   const auto text = run_command(kPinhole + " measure " + bare.string());
   EXPECT_THAT(text.out, Not(HasSubstr("settings from the stack")));
