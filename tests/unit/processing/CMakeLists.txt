@@ -2,7 +2,8 @@
 # The directory label reaches the gtest-discovered tests too (a list passed
 # through gtest_discover_tests' PROPERTIES keeps only its first element).
 set_property(DIRECTORY PROPERTY LABELS processing)
-add_library(pinhole_processing_test_support STATIC support/phantom.cpp)
+add_library(pinhole_processing_test_support STATIC support/phantom.cpp support/shapes.cpp
+  support/family_cases.cpp)
 target_include_directories(pinhole_processing_test_support PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR} ${PINHOLE_SOURCE_DIR}/processing)
 target_link_libraries(pinhole_processing_test_support PUBLIC pinhole_processing)
@@ -12,7 +13,7 @@ foreach(component case_table slab_polygonizer slice_labels streaming_measurer es
                   surface_mesh iso_series slice_median_3d streaming_memory slice_mask
                   parallel_measure flat_map step_contrast object_level slice_store
                   buffer_reserve worker_pool binary_area binary_area_sweep dividing_cubes dividing_cubes_octree
-                  dividing_cubes_accuracy psf_estimate correction_limits)
+                  dividing_cubes_accuracy psf_estimate correction_limits shapes)
   pinhole_add_test(processing_${component}_test
     SOURCES ${component}_test.cpp
     LIBS pinhole_processing_test_support

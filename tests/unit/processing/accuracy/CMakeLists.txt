@@ -33,3 +33,10 @@ target_link_libraries(processing_measure_step_contrast_diagnosis PRIVATE pinhole
 # level a field shares? Each object in its field and cropped alone, run by hand.
 add_executable(processing_measure_fields_diagnosis ../measure_fields_diagnosis.cpp)
 target_link_libraries(processing_measure_fields_diagnosis PRIVATE pinhole_processing_test_support)
+# The default pipeline beyond ellipsoids: tori, overlapping balls, small
+# balls, fields, few photons, the PSF given and estimated (docs/measurement.md,
+# "Beyond ellipsoids").
+pinhole_add_test(processing_accuracy_families_sweep_test
+  SOURCES ../accuracy_families_sweep_test.cpp
+  LIBS pinhole_processing_test_support
+  LABELS accuracy)

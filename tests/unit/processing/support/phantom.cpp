@@ -95,7 +95,37 @@ double blur_axis(std::vector<double>& v, int w, int h, int d, int axis, double s
 
 }  // namespace
 
+namespace {
+
+struct EllipsoidSet final : Body {
+  const std::vector<Ellipsoid>& objects;
+  explicit EllipsoidSet(const std::vector<Ellipsoid>& o) : objects(o) {}
+  bool inside(const std::array<double, 3>& p) const override {
+    bool in = false;
+    for (const Ellipsoid& e : objects) {
+      if (e.normalized_radius(p) < 1) in = !e.subtract;
+    }
+    return in;
+  }
+  // |s - 1| * a_min bounds the distance to an ellipsoid's surface (s has
+  // gradient <= 1 / a_min).
+  double surface_distance_bound(const std::array<double, 3>& p) const override {
+    double bound = 1e300;
+    for (const Ellipsoid& e : objects) {
+      const double a_min = std::min({e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2]});
+      bound = std::min(bound, std::abs(e.normalized_radius(p) - 1) * a_min);
+    }
+    return bound;
+  }
+};
+
+}  // namespace
+
 Phantom render(const PhantomSpec& spec, const std::vector<Ellipsoid>& objects) {
+  return render(spec, EllipsoidSet(objects));
+}
+
+Phantom render(const PhantomSpec& spec, const Body& body) {
   Phantom ph;
   ph.grid = Grid{spec.width, spec.height, spec.depth, spec.pixel_x_um, spec.pixel_y_um};
   ph.z_um = spec.z_um;
@@ -105,13 +135,7 @@ Phantom render(const PhantomSpec& spec, const std::vector<Ellipsoid>& objects) {
   const int w = spec.width, h = spec.height, d = spec.depth;
   std::vector<double>& cov = ph.coverage;
   cov.assign(std::size_t(w) * h * d, 0.0);
-  auto inside = [&](const std::array<double, 3>& p) {
-    bool in = false;
-    for (const Ellipsoid& e : objects) {
-      if (e.normalized_radius(p) < 1) in = !e.subtract;
-    }
-    return in;
-  };
+  auto inside = [&](const std::array<double, 3>& p) { return body.inside(p); };
   const int ss = spec.supersampling;
   for (int k = 0; k < d; ++k) {
     // Voxel extent in z: half-way to the neighbouring slices.
@@ -124,14 +148,8 @@ Phantom render(const PhantomSpec& spec, const std::vector<Ellipsoid>& objects) {
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const std::array<double, 3> c{x * spec.pixel_x_um, y * spec.pixel_y_um, z};
-        // Far from every surface the voxel is wholly in or out: |s - 1| * a_min
-        // bounds the distance to the surface (s has gradient <= 1 / a_min).
-        bool near = false;
-        for (const Ellipsoid& e : objects) {
-          const double a_min =
-              std::min({e.semi_axes_um[0], e.semi_axes_um[1], e.semi_axes_um[2]});
-          if (std::abs(e.normalized_radius(c) - 1) * a_min <= half_diag * 1.01) near = true;
-        }
+        // Far from every surface the voxel is wholly in or out.
+        const bool near = body.surface_distance_bound(c) <= half_diag * 1.01;
         double f;
         if (!near) {
           f = inside(c) ? 1.0 : 0.0;

@@ -61,6 +61,16 @@ struct Phantom {
   double z_at(int k) const { return z_um[k]; }
 };
 
+// What render() samples: any solid with an inside test and a lower bound on
+// the distance to its surface (voxels farther than that are wholly in or out,
+// so only the others are supersampled). shapes.hpp has more than ellipsoids.
+struct Body {
+  virtual ~Body() = default;
+  virtual bool inside(const std::array<double, 3>& p_um) const = 0;
+  virtual double surface_distance_bound(const std::array<double, 3>& p_um) const = 0;
+};
+
+Phantom render(const PhantomSpec& spec, const Body& body);
 // Renders the union of the (non-subtracting) ellipsoids minus the subtracting ones.
 Phantom render(const PhantomSpec& spec, const std::vector<Ellipsoid>& objects);
 
