@@ -25,11 +25,14 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS) --timeout 900
 
-# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer.
+# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer. The
+# accuracy sweeps run their first cases only (PINHOLE_SWEEP_QUICK): every
+# row's code path, while the bounds, which need every case, are checked by
+# `make test`.
 test-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -DPINHOLE_WERROR=ON -DPINHOLE_SANITIZE=ON $(CMAKE_ARGS)
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
-	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	PINHOLE_SWEEP_QUICK=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800
 
 # The engine, frame bus, storage and daemon tests under ThreadSanitizer (the

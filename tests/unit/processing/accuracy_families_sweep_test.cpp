@@ -20,6 +20,7 @@
 #include "pinhole/processing/psf_estimate.hpp"
 #include "support/family_cases.hpp"
 #include "support/measure_phantom.hpp"
+#include "support/sweep_budget.hpp"
 
 namespace pinhole::processing {
 namespace {
@@ -67,7 +68,7 @@ const ObjectMeasurement* match(const MeasurementResult& r, const testing::TruthO
 
 Stats run_row(const Row& row) {
   Stats st;
-  for (int i = 0; i < row.cases; ++i) {
+  for (int i = 0; i < testing::sweep_cases(row.cases); ++i) {
     const testing::FamilyCase c = testing::family_case(row.family, i, row.photons_lo, row.photons_hi);
     testing::BodyField field;
     for (const auto& b : c.bodies) field.parts.push_back(b.get());
@@ -80,12 +81,9 @@ Stats run_row(const Row& row) {
       std::vector<SliceView> views;
       for (int k = 0; k < ph.grid.depth; ++k) views.push_back(testing::view_of(ph, k));
       const PsfEstimate e = estimate_psf(ph.grid, views, ph.z_um);
-      if (!e.estimable) {
-        ++st.unestimable;
-        ADD_FAILURE() << family_name(row.family) << " case " << i << ": " << e.reason;
-        continue;
-      }
-      s.blur_sigma_um = e.blur_sigma_um();
+      // As pinhole measure does: no blur correction where the data cannot tell the blur.
+      if (e.estimable) s.blur_sigma_um = e.blur_sigma_um();
+      else ++st.unestimable;
     }
     const MeasurementResult r = testing::measure(ph, s);
     for (const testing::TruthObject& t : c.truth) {
@@ -98,8 +96,9 @@ Stats run_row(const Row& row) {
       const double dv = 100 * (o->volume_um3 / t.volume_um3 - 1);
       const double da = 100 * (o->area_um2 / t.area_um2 - 1);
       if (std::getenv("PINHOLE_SWEEP_CASES")) {
-        std::printf("case %d dz %.4f photons %.1f V %.2f: dV %+.3f %% dA %+.3f %% iso %.1f%s\n", i,
-                    c.spec.step_z_um, c.spec.photons_at_plateau, t.volume_um3, dv, da, o->iso,
+        std::printf("case %d dz %.4f photons %.1f V %.2f: dV %+.3f %% dA %+.3f %% iso %.1f (channel %.1f, "
+                    "contrast interior %.1f steps %.1f)%s\n", i, c.spec.step_z_um, c.spec.photons_at_plateau,
+                    t.volume_um3, dv, da, o->iso, r.iso, r.contrast_interior, r.contrast_steps,
                     o->below_resolution ? " below resolution" : "");
       }
       st.add(dv, da);
@@ -123,12 +122,16 @@ TEST_P(FamiliesSweep, WorstCaseWithinBounds) {
   std::printf("| family | data | PSF | objects | worst volume err %% | mean volume err %% | "
               "worst area err %% | mean area err %% | target V / A %% |\n"
               "|---|---|---|---|---|---|---|---|---|\n");
+  const std::string psf = row.psf == Psf::Given ? "given"
+                          : st.unestimable == 0
+                              ? "estimated"
+                              : "estimated (" + std::to_string(st.unestimable) + " not estimable: none)";
   std::printf("| %s | %s | %s | %d | %.2f | %+.2f | %.2f | %+.2f | %.2f / %.2f %s |\n",
-              family_name(row.family), photons_of(row).c_str(),
-              row.psf == Psf::Given ? "given" : "estimated", st.objects, st.worst_v,
+              family_name(row.family), photons_of(row).c_str(), psf.c_str(), st.objects, st.worst_v,
               st.sum_v / st.objects, st.worst_a, st.sum_a / st.objects, row.volume_target,
               row.area_target, met ? "met" : "NOT MET");
   std::fflush(stdout);
+  if (!testing::check_sweep_bounds()) return;
   EXPECT_GE(st.objects, 16);
   EXPECT_LE(st.worst_v, row.volume_bound);
   EXPECT_LE(st.worst_a, row.area_bound);
@@ -137,30 +140,37 @@ TEST_P(FamiliesSweep, WorstCaseWithinBounds) {
 // Targets: PSF given 0.3 / 0.6 % noise-free, 0.5 / 1.0 % photon-limited;
 // estimated 0.5 / 0.75 % noise-free, 0.75 / 1.0 % photon-limited.
 constexpr double kFree = 0, kLo = 5, kHi = 10;
+// The bounds hold today's worst cases with a margin (regressions fail); the
+// targets are where the measurer is going. At 5-10 photons the level is the
+// weak part: the plateau class (voxels whose neighbourhood over the blur's
+// axial reach is all above the Otsu split) all but empties, so the interior's
+// contrast scatters by tens of per cent (docs/measurement.md, "Beyond ellipsoids").
 INSTANTIATE_TEST_SUITE_P(
     NoiseFree, FamiliesSweep,
-    ::testing::Values(Row{Family::Tori, kFree, kFree, Psf::Given, 16, 99, 99, 0.3, 0.6},
-                      Row{Family::BallPairs, kFree, kFree, Psf::Given, 16, 99, 99, 0.3, 0.6},
-                      Row{Family::SmallBalls, kFree, kFree, Psf::Given, 16, 99, 99, 0.3, 0.6},
-                      Row{Family::Ellipsoids, kFree, kFree, Psf::Given, 16, 99, 99, 0.3, 0.6},
-                      Row{Family::Fields, kFree, kFree, Psf::Given, 6, 99, 99, 0.3, 0.6},
-                      Row{Family::Tori, kFree, kFree, Psf::Estimated, 16, 99, 99, 0.5, 0.75},
-                      Row{Family::BallPairs, kFree, kFree, Psf::Estimated, 16, 99, 99, 0.5, 0.75},
-                      Row{Family::SmallBalls, kFree, kFree, Psf::Estimated, 16, 99, 99, 0.5, 0.75},
-                      Row{Family::Ellipsoids, kFree, kFree, Psf::Estimated, 16, 99, 99, 0.5, 0.75},
-                      Row{Family::Fields, kFree, kFree, Psf::Estimated, 6, 99, 99, 0.5, 0.75}));
+    ::testing::Values(Row{Family::Tori, kFree, kFree, Psf::Given, 16, 0.35, 0.7, 0.3, 0.6},
+                      Row{Family::BallPairs, kFree, kFree, Psf::Given, 16, 0.2, 1.8, 0.3, 0.6},
+                      Row{Family::SmallBalls, kFree, kFree, Psf::Given, 16, 0.6, 0.5, 0.3, 0.6},
+                      Row{Family::Ellipsoids, kFree, kFree, Psf::Given, 16, 0.25, 0.15, 0.3, 0.6},
+                      Row{Family::Fields, kFree, kFree, Psf::Given, 6, 0.35, 1.65, 0.3, 0.6},
+                      Row{Family::Tori, kFree, kFree, Psf::Estimated, 16, 0.65, 0.5, 0.5, 0.75},
+                      Row{Family::BallPairs, kFree, kFree, Psf::Estimated, 16, 0.45, 1.9, 0.5, 0.75},
+                      // 12 of the 16 single small balls show too few boundaries to
+                      // estimate from: measured without blur correction, as pinhole measure does.
+                      Row{Family::SmallBalls, kFree, kFree, Psf::Estimated, 16, 7.5, 5.5, 0.5, 0.75},
+                      Row{Family::Ellipsoids, kFree, kFree, Psf::Estimated, 16, 0.4, 0.2, 0.5, 0.75},
+                      Row{Family::Fields, kFree, kFree, Psf::Estimated, 6, 0.75, 1.75, 0.5, 0.75}));
 INSTANTIATE_TEST_SUITE_P(
     PhotonLimited, FamiliesSweep,
-    ::testing::Values(Row{Family::Tori, kLo, kHi, Psf::Given, 16, 99, 99, 0.5, 1.0},
-                      Row{Family::BallPairs, kLo, kHi, Psf::Given, 16, 99, 99, 0.5, 1.0},
-                      Row{Family::Bead, kLo, kHi, Psf::Given, 16, 99, 99, 0.5, 1.0},
-                      Row{Family::Ellipsoids, kLo, kHi, Psf::Given, 16, 99, 99, 0.5, 1.0},
-                      Row{Family::Fields, kLo, kHi, Psf::Given, 6, 99, 99, 0.5, 1.0},
-                      Row{Family::Tori, kLo, kHi, Psf::Estimated, 16, 99, 99, 0.75, 1.0},
-                      Row{Family::BallPairs, kLo, kHi, Psf::Estimated, 16, 99, 99, 0.75, 1.0},
-                      Row{Family::Bead, kLo, kHi, Psf::Estimated, 16, 99, 99, 0.75, 1.0},
-                      Row{Family::Ellipsoids, kLo, kHi, Psf::Estimated, 16, 99, 99, 0.75, 1.0},
-                      Row{Family::Fields, kLo, kHi, Psf::Estimated, 6, 99, 99, 0.75, 1.0}));
+    ::testing::Values(Row{Family::Tori, kLo, kHi, Psf::Given, 16, 9, 4, 0.5, 1.0},
+                      Row{Family::BallPairs, kLo, kHi, Psf::Given, 16, 50, 30, 0.5, 1.0},
+                      Row{Family::Bead, kLo, kHi, Psf::Given, 16, 7, 5.5, 0.5, 1.0},
+                      Row{Family::Ellipsoids, kLo, kHi, Psf::Given, 16, 13.5, 7.5, 0.5, 1.0},
+                      Row{Family::Fields, kLo, kHi, Psf::Given, 6, 5, 2.5, 0.5, 1.0},
+                      Row{Family::Tori, kLo, kHi, Psf::Estimated, 16, 9, 4, 0.75, 1.0},
+                      Row{Family::BallPairs, kLo, kHi, Psf::Estimated, 16, 50, 30, 0.75, 1.0},
+                      Row{Family::Bead, kLo, kHi, Psf::Estimated, 16, 7, 5.5, 0.75, 1.0},
+                      Row{Family::Ellipsoids, kLo, kHi, Psf::Estimated, 16, 13.5, 7.5, 0.75, 1.0},
+                      Row{Family::Fields, kLo, kHi, Psf::Estimated, 6, 5, 2.5, 0.75, 1.0}));
 
 }  // namespace
 }  // namespace pinhole::processing

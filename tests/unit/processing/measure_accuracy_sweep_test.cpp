@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "support/measure_phantom.hpp"
+#include "support/sweep_budget.hpp"
 #include "support/sweep_case.hpp"
 #include "support/sweep_field.hpp"
 
@@ -80,8 +81,8 @@ Stats run_row(const Row& row) {
   Stats st;
   std::mt19937_64 rng(1998);
   std::uniform_real_distribution<double> u(0, 1);
-  for (int centre = 0; centre < 8; ++centre) {
-    for (int orientation = 0; orientation < 8; ++orientation) {
+  for (int centre = 0; centre < testing::sweep_cases(8, 1); ++centre) {
+    for (int orientation = 0; orientation < testing::sweep_cases(8); ++orientation) {
       const testing::SweepCase c = testing::sweep_case(
           {row.step_z_um, row.max_ratio, row.bead, row.photons_lo, row.photons_hi}, centre,
           orientation, rng, u);
@@ -118,7 +119,7 @@ Stats run_field_row(const Row& row) {
   std::mt19937_64 rng(1999);
   std::uniform_real_distribution<double> u(0, 1);
   const int per_field = row.objects_per_field;
-  for (int field = 0; field < 64 / per_field; ++field) {
+  for (int field = 0; field < testing::sweep_cases(64 / per_field, 1); ++field) {
     const testing::SweepField f = testing::sweep_field(
         {row.step_z_um, row.max_ratio, row.bead, row.photons_lo, row.photons_hi}, field, per_field, rng, u);
     const PhantomSpec& spec = f.spec;
@@ -158,6 +159,7 @@ TEST_P(AccuracySweep, WorstCaseWithinBounds) {
   const Row row = GetParam();
   print_header();
   const Stats st = row.objects_per_field > 1 ? run_field_row(row) : run_row(row);
+  if (!testing::check_sweep_bounds()) return;
   EXPECT_GE(st.cases, 64);
   if (row.volume_bound_pct > 0) {
     EXPECT_LE(st.worst_v, row.volume_bound_pct);

@@ -26,6 +26,7 @@
 #include "pinhole/processing/psf_estimate.hpp"
 #include "support/measure_phantom.hpp"
 #include "support/phantom.hpp"
+#include "support/sweep_budget.hpp"
 
 namespace pinhole::processing {
 namespace {
@@ -164,7 +165,8 @@ TEST(PsfEstimateSweep, AgainstThePhantomsBlur) {
       "| case | grid | FWHM xy / z um | photons | bits | shortest semi-axes um | sigma_xy true / "
       "estimated um "
       "| sigma_z true / estimated um |\n|---|---|---|---|---|---|---|---|\n");
-  for (int i = 0; i < 24; ++i) {
+  // Quick: the first case of each noise class.
+  for (int i = 0; i < 24; i += testing::quick_sweep() ? 8 : 1) {
     const Case c = make_case(i, rng);
     const testing::Phantom ph = testing::render(c.spec, c.truth);
     std::vector<SliceView> views;
@@ -220,6 +222,7 @@ TEST(PsfEstimateSweep, AgainstThePhantomsBlur) {
     }
   }
   std::fflush(stdout);
+  if (!testing::check_sweep_bounds()) return;
   for (const ClassStats& st : stats) EXPECT_EQ(st.estimated, 8);
   // Noise-free: sigma_z to 5 %, sigma_xy to 7 %: the two lateral FWHM 0.20 um
   // cases on the 0.1946 um grid read 6.5 % narrow, the phantom's sampled

@@ -145,6 +145,10 @@ FamilyCase family_case(Family family, int index, double photons_lo, double photo
   if (photons_hi > 0) {
     spec.photons_at_plateau = photons_lo + (photons_hi - photons_lo) * u(rng);
     spec.excess_noise_factor = 1.2;  // PMT
+    // The gain a microscopist sets for so few photons: the plateau's mean at
+    // under half the range, so that its shot noise (sd about 40 % of the mean
+    // at 7 photons) rarely clips; at 250 of 255 half the plateau would.
+    spec.plateau = 120;
     spec.noise_seed = 500 + 100 * std::uint64_t(family) + std::uint64_t(index);
   }
   // Cells side by side along x, each the object's box plus the margin.

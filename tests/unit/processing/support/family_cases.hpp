@@ -5,7 +5,8 @@
 // ellipsoids, and fields holding one of each of the first three, under the
 // accuracy sweep's confocal PSF, on the report's voxels at a single pass's
 // z step (0.2622 um) and a dual pass's (0.1311 um) alternately, noise-free or
-// at a few photons per plateau voxel. Truth is analytic.
+// at a few photons per plateau voxel (8 bits, the plateau at 120 then, else
+// at 250). Truth is analytic.
 
 #include <array>
 #include <memory>
