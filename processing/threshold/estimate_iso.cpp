@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -233,6 +234,56 @@ std::size_t split_of(const Histogram& all, IsoEstimate& est) {
   return split;
 }
 
+// The level a plateau voxel's neighbourhood must lie above: the split, or,
+// when that leaves too few plateau voxels for the bright phase's size (under
+// 1 in 32 of the samples at or above the split), the first of split (1 - k/8),
+// k = 1..4, that does not, else the lowest of them (the most voxels). It is
+// the noise that empties the class then, not the shape: at a few photons a
+// plateau voxel falls below the split often enough that hardly any
+// neighbourhood of 9 (2 reach + 1) voxels lies wholly above it, and the few
+// that do are too few to say where the plateau is. A neighbourhood above a
+// lower level is still deep inside (a rim's reaches the background), and the
+// voxel's own value stays out of the condition. A class whose mean is below
+// the split is no plateau (pure noise, where a lower level only finds more
+// noise): then the split stays. plateau_at(level) counts the plateau at a
+// level and returns its size and mean.
+struct PlateauCount {
+  std::uint64_t n = 0;
+  double mean = 0;
+};
+std::size_t plateau_level(std::size_t split, const Histogram& all,
+                          const std::function<PlateauCount(std::size_t)>& plateau_at,
+                          std::uint64_t plateau_n_at_split) {
+  std::uint64_t bright_n = 0;
+  for (std::size_t v = split; v < all.size(); ++v) bright_n += all[v];
+  const auto enough = [&](std::uint64_t n) { return n * 32 >= bright_n; };
+  if (enough(plateau_n_at_split)) return split;
+  std::size_t lowest = split;
+  std::uint64_t lowest_n = plateau_n_at_split;
+  for (int k = 1; k <= 4; ++k) {
+    const auto level = std::size_t(std::lround(double(split) * (1 - k / 8.0)));
+    if (level < 1) break;
+    const PlateauCount c = plateau_at(level);
+    if (c.mean < double(split)) continue;
+    if (enough(c.n)) return level;
+    lowest = level;
+    lowest_n = c.n;
+  }
+  return lowest_n > plateau_n_at_split ? lowest : split;
+}
+
+PlateauCount plateau_count(const Histogram& h, std::uint64_t n) {
+  double sum = 0;
+  for (std::size_t v = 0; v < h.size(); ++v) sum += double(v) * double(h[v]);
+  return {n, n ? sum / double(n) : 0.0};
+}
+
+void note_plateau_level(IsoEstimate& est, std::size_t split, std::size_t level) {
+  if (level == split) return;
+  est.note += std::string(est.note.empty() ? "" : "; ") + "noisy plateau (few photons): read where its neighbourhood lies above " +
+              std::to_string(level) + ", the split " + std::to_string(split) + " leaving too few voxels";
+}
+
 // Steps 2-4 from the classes: the plateau's histogram and count, and the
 // voxels near the bright phase (the background is every other voxel).
 void classes_to_estimate(IsoEstimate& est, const Histogram& all, std::size_t split, Histogram& plateau_h,
@@ -322,7 +373,18 @@ IsoEstimate estimate_iso(const std::vector<std::uint64_t>& counted, const Neighb
   Histogram plateau_h, near_h;
   std::uint64_t plateau_n = 0, near_n = 0;
   counts.classes(split, plateau_h, plateau_n, near_h, near_n);
+  Histogram other_near_h;  // the near class stays the split's
+  std::uint64_t other_near_n = 0;
+  bool tried = false;
+  const auto plateau_at = [&](std::size_t level) {
+    tried = true;
+    counts.classes(level, plateau_h, plateau_n, other_near_h, other_near_n);
+    return plateau_count(plateau_h, plateau_n);
+  };
+  const std::size_t level = plateau_level(split, counted, plateau_at, plateau_n);
+  if (tried) plateau_at(level);
   classes_to_estimate(est, counted, split, plateau_h, plateau_n, near_h, near_n, counts.voxels());
+  note_plateau_level(est, split, level);
   return est;
 }
 
@@ -393,9 +455,9 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
     std::vector<std::uint64_t> all_bright, any_bright;
     std::vector<std::uint64_t> ring_bright;  // the eight neighbours all bright (the pixel itself any)
   };
-  auto plane_masks = [&](const mc::SliceSamples& s, PlaneMasks& out) {
+  auto plane_masks = [&](const mc::SliceSamples& s, PlaneMasks& out, std::size_t level) {
     mc::SliceMask bright;
-    bright.classify(s, double(split));
+    bright.classify(s, double(level));
     std::vector<std::uint64_t> dark(std::size_t(words) * ph, 0);
     for (int y = 1; y <= h; ++y) {
       for (int i = 0; i < words; ++i) dark[std::size_t(y) * words + i] = real[i] & ~bright.row(y)[i];
@@ -419,7 +481,8 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
     }
   };
   // plateau: the 3x3x3 neighbourhood (clipped to the stack) all bright;
-  // background: none of it bright.
+  // background: none of it bright. A pass over the slices at a level
+  // (bright = at or above it) counts both; with_near false, the plateau alone.
   Histogram plateau_h(levels, 0), near_h(levels, 0);
   std::uint64_t plateau_n = 0, near_n = 0;
   const int r = std::max(1, reach_z), ring = 2 * r + 1;
@@ -427,38 +490,56 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
   // Slices z .. z + r: the masks reach r ahead of the values they select.
   std::vector<Loaded> values(static_cast<std::size_t>(r + 1));
   auto at = [&](int z) -> const mc::SliceSamples& { return values[std::size_t(z % (r + 1))].samples; };
-  for (int z = 0; z < std::min(d, r + 1); ++z) {
-    if (z == 0 && counted) {
-      values[0] = std::move(first);
-    } else {
-      load(z, values[std::size_t(z % (r + 1))]);
+  bool first_pass = true;
+  auto count_classes = [&](std::size_t level, bool with_near) {
+    plateau_h.assign(levels, 0);
+    plateau_n = 0;
+    for (int z = 0; z < std::min(d, r + 1); ++z) {
+      if (z == 0 && counted && first_pass) {
+        values[0] = std::move(first);
+      } else {
+        load(z, values[std::size_t(z % (r + 1))]);
+      }
+      plane_masks(at(z), masks[z % ring], level);
     }
-    plane_masks(at(z), masks[z % ring]);
-  }
-  for (int z = 0; z < d; ++z) {
-    if (z + r < d) {
-      if (z > 0) load(z + r, values[std::size_t((z + r) % (r + 1))]);  // in the place of z - 1
-      plane_masks(at(z + r), masks[(z + r) % ring]);
-    }
-    for (int y = 1; y <= h; ++y) {
-      for (int i = 0; i < words; ++i) {
-        std::uint64_t deep_in = real[i], far_out = real[i];
-        for (int zz = std::max(0, z - r); zz <= std::min(d - 1, z + r); ++zz) {
-          const std::size_t at = std::size_t(y) * words + i;
-          // The voxel's own value is not part of the condition: a plateau
-          // voxel's noise is then not truncated at the split.
-          const PlaneMasks& m = masks[std::size_t(zz % ring)];
-          deep_in &= zz == z ? m.ring_bright[at] : m.all_bright[at];
-          far_out &= ~m.any_bright[at];
+    first_pass = false;
+    for (int z = 0; z < d; ++z) {
+      if (z + r < d) {
+        if (z > 0) load(z + r, values[std::size_t((z + r) % (r + 1))]);  // in the place of z - 1
+        plane_masks(at(z + r), masks[(z + r) % ring], level);
+      }
+      for (int y = 1; y <= h; ++y) {
+        for (int i = 0; i < words; ++i) {
+          std::uint64_t deep_in = real[i], far_out = real[i];
+          for (int zz = std::max(0, z - r); zz <= std::min(d - 1, z + r); ++zz) {
+            const std::size_t at = std::size_t(y) * words + i;
+            // The voxel's own value is not part of the condition: a plateau
+            // voxel's noise is then not truncated at the split.
+            const PlaneMasks& m = masks[std::size_t(zz % ring)];
+            deep_in &= zz == z ? m.ring_bright[at] : m.all_bright[at];
+            far_out &= ~m.any_bright[at];
+          }
+          plateau_n += add_bits_to_histogram(at(z), y, i, deep_in, plateau_h);
+          // Most voxels are background: count the few that are not, and
+          // subtract them from the histogram of all voxels below.
+          if (with_near) near_n += add_bits_to_histogram(at(z), y, i, real[i] & ~far_out, near_h);
         }
-        plateau_n += add_bits_to_histogram(at(z), y, i, deep_in, plateau_h);
-        // Most voxels are background: count the few that are not, and
-        // subtract them from the histogram of all voxels below.
-        near_n += add_bits_to_histogram(at(z), y, i, real[i] & ~far_out, near_h);
       }
     }
-  }
+    return plateau_n;
+  };
+  const std::uint64_t at_split = count_classes(split, true);
+  bool tried = false;
+  const std::size_t level = plateau_level(
+      split, all,
+      [&](std::size_t l) {
+        tried = true;
+        return plateau_count(plateau_h, count_classes(l, false));
+      },
+      at_split);
+  if (tried) count_classes(level, false);
   classes_to_estimate(est, all, split, plateau_h, plateau_n, near_h, near_n, std::uint64_t(w) * h * d);
+  note_plateau_level(est, split, level);
   return est;
 }
 

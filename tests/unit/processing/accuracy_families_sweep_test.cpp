@@ -141,10 +141,8 @@ TEST_P(FamiliesSweep, WorstCaseWithinBounds) {
 // estimated 0.5 / 0.75 % noise-free, 0.75 / 1.0 % photon-limited.
 constexpr double kFree = 0, kLo = 5, kHi = 10;
 // The bounds hold today's worst cases with a margin (regressions fail); the
-// targets are where the measurer is going. At 5-10 photons the level is the
-// weak part: the plateau class (voxels whose neighbourhood over the blur's
-// axial reach is all above the Otsu split) all but empties, so the interior's
-// contrast scatters by tens of per cent (docs/measurement.md, "Beyond ellipsoids").
+// targets are where the measurer is going (docs/measurement.md, "Beyond
+// ellipsoids": what misses them and why).
 INSTANTIATE_TEST_SUITE_P(
     NoiseFree, FamiliesSweep,
     ::testing::Values(Row{Family::Tori, kFree, kFree, Psf::Given, 16, 0.35, 0.7, 0.3, 0.6},
@@ -161,16 +159,16 @@ INSTANTIATE_TEST_SUITE_P(
                       Row{Family::Fields, kFree, kFree, Psf::Estimated, 6, 0.75, 1.75, 0.5, 0.75}));
 INSTANTIATE_TEST_SUITE_P(
     PhotonLimited, FamiliesSweep,
-    ::testing::Values(Row{Family::Tori, kLo, kHi, Psf::Given, 16, 9, 4, 0.5, 1.0},
-                      Row{Family::BallPairs, kLo, kHi, Psf::Given, 16, 50, 30, 0.5, 1.0},
-                      Row{Family::Bead, kLo, kHi, Psf::Given, 16, 7, 5.5, 0.5, 1.0},
-                      Row{Family::Ellipsoids, kLo, kHi, Psf::Given, 16, 13.5, 7.5, 0.5, 1.0},
-                      Row{Family::Fields, kLo, kHi, Psf::Given, 6, 5, 2.5, 0.5, 1.0},
-                      Row{Family::Tori, kLo, kHi, Psf::Estimated, 16, 9, 4, 0.75, 1.0},
-                      Row{Family::BallPairs, kLo, kHi, Psf::Estimated, 16, 50, 30, 0.75, 1.0},
-                      Row{Family::Bead, kLo, kHi, Psf::Estimated, 16, 7, 5.5, 0.75, 1.0},
-                      Row{Family::Ellipsoids, kLo, kHi, Psf::Estimated, 16, 13.5, 7.5, 0.75, 1.0},
-                      Row{Family::Fields, kLo, kHi, Psf::Estimated, 6, 5, 2.5, 0.75, 1.0}));
+    ::testing::Values(Row{Family::Tori, kLo, kHi, Psf::Given, 16, 1.1, 1.85, 0.5, 1.0},
+                      Row{Family::BallPairs, kLo, kHi, Psf::Given, 16, 1.15, 1.05, 0.5, 1.0},
+                      Row{Family::Bead, kLo, kHi, Psf::Given, 16, 0.2, 1.5, 0.5, 1.0},
+                      Row{Family::Ellipsoids, kLo, kHi, Psf::Given, 16, 1.7, 1.6, 0.5, 1.0},
+                      Row{Family::Fields, kLo, kHi, Psf::Given, 6, 0.7, 1.5, 0.5, 1.0},
+                      Row{Family::Tori, kLo, kHi, Psf::Estimated, 16, 1.4, 1.85, 0.75, 1.0},
+                      Row{Family::BallPairs, kLo, kHi, Psf::Estimated, 16, 1.55, 1.25, 0.75, 1.0},
+                      Row{Family::Bead, kLo, kHi, Psf::Estimated, 16, 0.35, 1.5, 0.75, 1.0},
+                      Row{Family::Ellipsoids, kLo, kHi, Psf::Estimated, 16, 2.0, 1.7, 0.75, 1.0},
+                      Row{Family::Fields, kLo, kHi, Psf::Estimated, 6, 0.6, 1.45, 0.75, 1.0}));
 
 }  // namespace
 }  // namespace pinhole::processing

@@ -299,6 +299,42 @@ TEST(EstimateIso, ClassesCountedAsTheSlicesComeGiveTheSameEstimate) {
   }
 }
 
+// At a few photons per plateau voxel hardly any neighbourhood over a wide z
+// reach (4 slices up and down here) lies wholly above the split; the plateau
+// is then read where it lies above a lower level, and the interior's mean is
+// near the plateau's (from the few voxels left at the split it was tens of
+// per cent off). At 5 photons even half the split leaves a small class that
+// leans towards the rim: 7.5 % low on this ball.
+TEST(EstimateIso, FewPhotonsStillFindThePlateau) {
+  testing::PhantomSpec spec;
+  spec.width = spec.height = 48;
+  spec.depth = 64;
+  spec.step_z_um = 0.1311;
+  spec.psf_sigma_xy_um = 0.106;
+  spec.psf_sigma_z_um = 0.297;
+  spec.plateau = 120;
+  spec.excess_noise_factor = 1.2;
+  testing::Ellipsoid e = ball(3.0);
+  e.center_um = {4.7, 4.6, 4.2};
+  for (const auto& [photons, tolerance] : {std::pair{5.0, 0.08}, {7.0, 0.03}, {9.0, 0.03}}) {
+    spec.photons_at_plateau = photons;
+    spec.noise_seed = std::uint64_t(photons);
+    const auto ph = testing::render(spec, {e});
+    const IsoEstimate est = estimate_iso(views(ph), 4);
+    SCOPED_TRACE(photons);
+    ASSERT_TRUE(est.valid);
+    EXPECT_NEAR(est.plateau_mean / 120, 1, tolerance);
+    EXPECT_NEAR(est.background_mean / 10, 1, 0.1);
+    EXPECT_NE(est.note.find("noisy plateau"), std::string::npos) << est.note;
+    expect_the_same_estimate_counted(ph.slices8, spec.width, spec.height, 4);
+  }
+  // Well exposed, the split's own class is kept.
+  spec.photons_at_plateau = 30;
+  spec.plateau = 200;
+  const IsoEstimate bright = estimate_iso(views(testing::render(spec, {e})), 4);
+  EXPECT_EQ(bright.note.find("noisy plateau"), std::string::npos) << bright.note;
+}
+
 // Read one slice at a time (a stack held in a SliceStore): the same bits as
 // the whole stack at once, each slice read twice, and no more than
 // reach_z + 1 of them alive at once (each read's owner counts itself).

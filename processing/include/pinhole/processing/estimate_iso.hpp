@@ -80,7 +80,11 @@ std::vector<std::pair<std::uint32_t, float>> restored_clipped(const IsoEstimate&
 //      but for the voxel itself, which may hold any value: the blurred rim is
 //      excluded, the voxel's own noise is not truncated at the split, and a
 //      median (unlike a mean) is not pulled down when noisy interiors clip at
-//      the top of the range;
+//      the top of the range. When that leaves under 1 in 32 of the voxels
+//      at or above the split (at a few photons hardly any neighbourhood is
+//      wholly above it), the neighbourhood is asked to lie above split
+//      (1 - k/8) instead, for the first k = 1..4 that keeps enough, else
+//      k = 4, a class whose mean is below the split never (the note says so);
 //   3. background: median of the voxels whose whole neighbourhood (the same
 //      box) is below the split - far from every object, so blur does not lift it;
 //   4. iso = (background + plateau) / 2.
@@ -100,8 +104,10 @@ struct ReadSlice {
 };
 // The same estimate (the same bits) from `depth` slices read one at a time,
 // in z order, through read(z): every slice is read twice (its histogram, then
-// its neighbourhoods), and at most reach_z + 1 of them are kept at once, so a
-// stack held outside memory (slice_store.hpp) is estimated in a few slices.
+// its neighbourhoods; up to four more times when the plateau is noisy and its
+// class is counted at lower levels), and at most reach_z + 1 of them are kept
+// at once, so a stack held outside memory (slice_store.hpp) is estimated in a
+// few slices.
 // counted: the histogram of every sample of those slices, when the caller
 // counted them as they came (count_samples(), in any order: the same counts);
 // each slice is then read once.

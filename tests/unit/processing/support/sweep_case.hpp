@@ -20,6 +20,7 @@ struct SweepRowShape {
   double max_ratio;  // longest / shortest semi-axis (1 = balls)
   bool bead = false;  // the report's 15 um bead instead of 2-3 um semi-axes
   double photons_lo = 0, photons_hi = 0;  // photons in the interior (0: noise-free)
+  int noise_draw = 0;  // > 0: the same cases under another draw of the noise
 };
 
 struct SweepCase {
@@ -45,7 +46,7 @@ inline SweepCase sweep_case(const SweepRowShape& row, int centre, int orientatio
   if (row.photons_hi > 0) {
     spec.photons_at_plateau = row.photons_lo + (row.photons_hi - row.photons_lo) * u(rng);
     spec.excess_noise_factor = 1.2;  // PMT
-    spec.noise_seed = 1000 * centre + orientation + 1;
+    spec.noise_seed = 1000 * centre + orientation + 1 + 100000 * std::uint64_t(row.noise_draw);
   }
   double extent[3];
   for (int i = 0; i < 3; ++i) {
