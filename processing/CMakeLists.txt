@@ -20,6 +20,10 @@ add_library(pinhole_processing
   $<TARGET_OBJECTS:pinhole_case_rules>
   ${PINHOLE_CASE_TABLE_DATA}
   binary/binary_measurer.cpp
+  channels/bleach_normalisation.cpp
+  channels/bleed_through_fit.cpp
+  channels/channel_levels.cpp
+  channels/spectral_unmixing.cpp
   binary/bit_slice.cpp
   binary/crofton_weights.cpp
   binary/mask_surface.cpp

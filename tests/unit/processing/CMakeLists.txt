@@ -12,7 +12,8 @@ foreach(component case_table slab_polygonizer slice_labels streaming_measurer es
                   surface_mesh iso_series slice_median_3d streaming_memory slice_mask
                   parallel_measure flat_map step_contrast object_level slice_store
                   buffer_reserve worker_pool binary_area binary_area_sweep dividing_cubes dividing_cubes_octree
-                  dividing_cubes_accuracy psf_estimate correction_limits)
+                  dividing_cubes_accuracy psf_estimate correction_limits
+                  channel_corrections)
   pinhole_add_test(processing_${component}_test
     SOURCES ${component}_test.cpp
     LIBS pinhole_processing_test_support
