@@ -5,6 +5,8 @@ configure_file(include/pinhole/acquisition/version.hpp.in
 add_subdirectory(storage)
 
 add_library(pinhole_acquisition
+  engine/channel_pair_correction.cpp
+  engine/channel_pair_correction_sink.cpp
   engine/engine.cpp
   engine/fault_report.cpp
   engine/frame_bus.cpp
@@ -16,6 +18,7 @@ add_library(pinhole_acquisition
   engine/stack_writer_sink.cpp
   plan/config_kind.cpp
   plan/measure_method.cpp
+  plan/mixing_matrix_file.cpp
   plan/plan_series.cpp
   plan/schedule.cpp
   plan/scan_plan.cpp
@@ -32,6 +35,7 @@ target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_segm
   pinhole_storage nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)
 
 add_executable(pinhole
+  cli/calibrate_command.cpp
   cli/dry_run.cpp
   cli/devices_command.cpp
   cli/dividing_measure.cpp

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "pinhole/acquisition/engine/channel_pair_correction_sink.hpp"
 #include "pinhole/acquisition/engine/fault_report.hpp"
 #include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/engine/mesh_output.hpp"
@@ -144,13 +145,31 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   auto writer = std::make_shared<StackWriterSink>(result.stack_path, plan, instrument.pixel_um, writer_options);
   bus.add_sink(writer, DeliveryPolicy::Lossless, 16);
   std::vector<std::shared_ptr<MeasureSink>> measurers;
+  // A chondron plan that corrects its channels feeds their measurers through the correction.
+  const bool corrected = plan.chondron && plan.chondron->corrected();
+  std::array<int, 2> corrected_channels{-1, -1};
+  std::array<std::shared_ptr<MeasureSink>, 2> corrected_measurers;
   for (int c = 0; c < static_cast<int>(plan.channels.size()); ++c) {
     if (!plan.channels[c].measure) continue;
     auto sink = std::make_shared<MeasureSink>(plan, c, instrument.pixel_um, instrument.pixel_um,
                                               options.on_measurement, options.out_dir,
                                               options.multi_pass_held_in_memory_bytes);
     measurers.push_back(sink);
-    bus.add_sink(sink, DeliveryPolicy::Lossless, 16);
+    const int role = !corrected ? -1 : plan.channels[c].name == plan.chondron->cell ? 0
+                                   : plan.channels[c].name == plan.chondron->capsule ? 1 : -1;
+    if (role < 0) {
+      bus.add_sink(sink, DeliveryPolicy::Lossless, 16);
+    } else {
+      corrected_channels[static_cast<std::size_t>(role)] = c;
+      corrected_measurers[static_cast<std::size_t>(role)] = sink;
+    }
+  }
+  std::shared_ptr<ChannelPairCorrectionSink> correction;
+  if (corrected) {
+    correction = std::make_shared<ChannelPairCorrectionSink>(
+        plan, corrected_channels, corrected_measurers,
+        ChannelPairCorrection{plan.chondron->unmixing, plan.chondron->bleach_normalisation});
+    bus.add_sink(correction, DeliveryPolicy::Lossless, 16);
   }
   bus.add_sink(std::make_shared<ProgressSink>(plan, options.on_progress,
                                               measurers.empty() ? nullptr : measurers.front().get()),
@@ -208,6 +227,7 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   in_frame.origin_um = {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0};
   result.report = measurement_report(in_frame, measured, truth);
   if (plan.chondron) result.report["chondron"] = chondron_report(*plan.chondron, measured, truth, in_frame.origin_um);
+  if (correction) result.report["chondron"]["corrections"] = correction->record();
   result.report["scan"] = {
       {"plan", plan.source.string()},
       {"name", plan.name},

@@ -232,8 +232,30 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
 }
 
 // Which measured channel shows the cell and which the capsule.
-ChondronChannels read_chondron(const ConfigNode& node, const std::vector<ChannelPlan>& channels) {
-  node.allow_only({"cell", "capsule"});
+// The matrix must unmix exactly the cell and capsule channels, and be
+// calibrated for the dyes they image.
+void check_matrix_channels(const ConfigNode& at, const MixingMatrixFile& matrix, const ChondronChannels& roles,
+                           const std::vector<ChannelPlan>& channels) {
+  const std::string file = matrix.source.string();
+  for (const std::string& name : {roles.cell, roles.capsule}) {
+    const int k = matrix.channel_index(name);
+    if (k < 0) {
+      at.fail(fmt::format("{}: the matrix is for channels {} and {}, not for this plan's {} and {}", file,
+                          matrix.channels[0], matrix.channels[1], roles.cell, roles.capsule));
+    }
+    const std::string& dye = matrix.dyes[static_cast<std::size_t>(k)];
+    const auto it = std::find_if(channels.begin(), channels.end(), [&](const ChannelPlan& c) { return c.name == name; });
+    if (!dye.empty() && it->dye.name != dye &&
+        std::find(it->dye.aliases.begin(), it->dye.aliases.end(), dye) == it->dye.aliases.end()) {
+      at.fail(fmt::format("{}: the matrix was calibrated with {} in channel {}, which this plan images with {}",
+                          file, dye, name, it->dye.name));
+    }
+  }
+}
+
+ChondronChannels read_chondron(const ConfigNode& node, const std::vector<ChannelPlan>& channels,
+                               const PassPlan& passes) {
+  node.allow_only({"cell", "capsule", "unmixing", "bleach_normalisation"});
   ChondronChannels roles;
   for (const char* role : {"cell", "capsule"}) {
     const ConfigNode n = node.child(role);
@@ -248,6 +270,19 @@ ChondronChannels read_chondron(const ConfigNode& node, const std::vector<Channel
     (std::string(role) == "cell" ? roles.cell : roles.capsule) = name;
   }
   if (roles.cell == roles.capsule) node.child("capsule").fail("must be another channel than cell");
+  if (auto unmixing = node.optional_child("unmixing")) {
+    unmixing->allow_only({"matrix"});
+    const ConfigNode m = unmixing->child("matrix");
+    roles.unmixing = load_mixing_matrix(m.resolve_path(m.as_string()));
+    check_matrix_channels(m, *roles.unmixing, roles, channels);
+  }
+  if (node.has("bleach_normalisation")) {
+    roles.bleach_normalisation = node.child("bleach_normalisation").as_bool();
+    if (roles.bleach_normalisation && passes.count < 2) {
+      node.child("bleach_normalisation").fail(
+          "needs stack.passes >= 2: the bleaching rate comes from the interleaved passes");
+    }
+  }
   return roles;
 }
 
@@ -334,7 +369,7 @@ ScanPlan parse_plan(const ConfigNode& root) {
                       plan.passes.count));
     }
   }
-  if (auto chondron = root.optional_child("chondron")) plan.chondron = read_chondron(*chondron, plan.channels);
+  if (auto chondron = root.optional_child("chondron")) plan.chondron = read_chondron(*chondron, plan.channels, plan.passes);
   return plan;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pinhole/acquisition/plan/mixing_matrix_file.hpp"
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/detector.hpp"
 #include "pinhole/drivers/dye.hpp"
@@ -89,9 +90,18 @@ struct ChannelPlan {
 // `chondron: {cell: CHANNEL, capsule: CHANNEL}`: the plan images chondrons, the
 // chondrocyte in one measured channel and its pericellular capsule in another;
 // the report derives cell, total and pericellular volume of each chondron.
+//
+// `unmixing: {matrix: FILE}`: the two channels are unmixed with the
+// bleed-through matrix FILE before they are measured; `bleach_normalisation:
+// true`: each is rescaled to its first frame (the rate from the interleaved
+// passes, so passes >= 2). Both need every plane of the two channels, so the
+// measurement of these channels starts when the scan's last frame is in.
 struct ChondronChannels {
   std::string cell;
   std::string capsule;
+  std::optional<MixingMatrixFile> unmixing;
+  bool bleach_normalisation = false;
+  bool corrected() const { return unmixing || bleach_normalisation; }
 };
 
 struct ScanPlan {
