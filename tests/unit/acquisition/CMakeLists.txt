@@ -27,3 +27,10 @@ pinhole_add_test(acquisition_report_tests
   SOURCES report/recorded_settings_test.cpp report/psf_from_optics_test.cpp report/channel_psf_test.cpp
   LIBS pinhole_acquisition
   LABELS unit acquisition)
+
+# Chondron volumes with bleed-through and bleaching on, corrected and raw, against truth (about 40 s).
+pinhole_add_test(acquisition_chondron_correction_accuracy_test
+  SOURCES chondron_correction_accuracy_test.cpp
+  LIBS pinhole_acquisition
+  LABELS accuracy acquisition)
+target_include_directories(acquisition_chondron_correction_accuracy_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)

@@ -57,7 +57,7 @@ TEST(ChondronPlan, RolesMustBeTwoMeasuredChannelsOfThePlan) {
             ":9:32: chondron.capsule must be another channel than cell");
   EXPECT_THAT(error_of(with_chondron("chondron: {cell: green}\n")), HasSubstr(":9:11: chondron.capsule is required"));
   EXPECT_THAT(error_of(with_chondron("chondron: {cell: green, capsule: red, matrix: far}\n")),
-              HasSubstr(":9:39: chondron.matrix is not a known key (expected one of: cell, capsule)"));
+              HasSubstr(":9:39: chondron.matrix is not a known key (expected one of: cell, capsule, unmixing, bleach_normalisation)"));
 }
 
 }  // namespace
