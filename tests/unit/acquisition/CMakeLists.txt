@@ -9,6 +9,7 @@ target_include_directories(acquisition_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/te
 pinhole_add_test(acquisition_plan_tests
   SOURCES plan_series_test.cpp relative_focus_test.cpp truth_matching_test.cpp scan_series_test.cpp
           compartment_scan_test.cpp chondron_plan_test.cpp dividing_plan_test.cpp
+          chondron_corrections_plan_test.cpp
   LIBS pinhole_acquisition
   LABELS unit acquisition)
 add_dependencies(acquisition_plan_tests pinhole)
