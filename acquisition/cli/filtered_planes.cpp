@@ -3,7 +3,7 @@
 namespace pinhole::cli {
 
 drivers::Frame FilteredPlanes::read(int z) const {
-  drivers::Frame plane = reader_.read_plane(channel_, z);
+  drivers::Frame plane = corrected_ ? corrected_->read(z) : reader_.read_plane(channel_, z);
   if (!op_) return plane;
   const processing::SliceView view{static_cast<int>(plane.width), static_cast<int>(plane.height),
                                    plane.format == drivers::PixelFormat::Mono16 ? 16 : 8,

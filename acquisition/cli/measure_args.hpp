@@ -39,6 +39,8 @@ struct MeasureArgs {
   std::string blur_sigma_um;              // "X,Y,Z" or empty
   std::string gaussian_sigma_um;          // "X,Y,Z" or empty = the measurer's default
   std::string local_operator;  // NAME[:SIZE] per slice before the measurer; empty = none
+  std::string unmix;           // bleed-through matrix file; empty = none (corrected_planes.hpp)
+  int bleach_passes = 0;       // > 0: bleach-normalise as this many interleaved passes
   EllipseFitOptions ellipse_fit;
   std::string min_cube;  // dividing cubes: the smallest cube in voxel edges, "0.0625" or "1/16"
   int levels = -1;       // dividing cubes: or as 1 / 2^levels; -1 = neither given

@@ -129,7 +129,8 @@ int measure(const MeasureArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw BadInput(std::string("--local-operator ") + e.what());
   }
-  const FilteredPlanes planes(reader, c, local_operator);
+  const auto corrected = CorrectedPlanes::make(reader, c, args.unmix, args.bleach_passes);
+  const FilteredPlanes planes(reader, c, local_operator, corrected);
   if (args.method == "ellipse-fit") {
     return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3, args.json}, args.ellipse_fit);
   }
@@ -171,6 +172,7 @@ int measure(const MeasureArgs& args) {
   nlohmann::json report = acquisition::measurement_report(
       stack, {{name, "", settings, measurer.result(), std::nullopt, chosen.source, local_operator}}, {});
   report["settings"]["psf"] = chosen.psf;
+  if (corrected) report["corrections"] = corrected->record();
   for (const std::string& w : chosen.warnings) report["warnings"].push_back(w);
   if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
   std::vector<std::string> notes;
@@ -216,6 +218,12 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   cmd->add_option("--local-operator", args->local_operator,
                   "2-D operator on every slice before anything else: mean, median, maximum (dilation), "
                   "minimum (erosion), opening, closing; NAME or NAME:SIZE, SIZE odd 3..15 (default 3)");
+  cmd->add_option("--unmix", args->unmix,
+                  "bleed-through matrix file (pinhole calibrate bleedthrough): unmix the channel against the "
+                  "other channel the matrix names before measuring");
+  cmd->add_option("--bleach-passes", args->bleach_passes,
+                  "bleach-normalise the channel as a stack of N interleaved upward passes (N >= 2)")
+      ->check(CLI::PositiveNumber);
   add_ellipse_fit_options(*cmd, args->ellipse_fit);
   cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
@@ -247,6 +255,11 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
     action = [args] {
       try {
         check_method_options(*args);
+        if ((!args->unmix.empty() || args->bleach_passes > 0) &&
+            (args->method == "dividing-cubes" || binary_method(args->method))) {
+          throw BadInput("--unmix and --bleach-passes apply to marching-cubes and ellipse-fit, not to --method " +
+                         args->method);
+        }
         return args->method == "dividing-cubes" ? measure_with_dividing_cubes(*args) : measure(*args);
       } catch (const BadInput& e) {
         std::fprintf(stderr, "pinhole measure: %s\n", e.what());

@@ -58,7 +58,7 @@ MixingMatrixFile load_mixing_matrix(const std::filesystem::path& path) {
   file.dyes = root.has("dyes") ? read_pair(root.child("dyes")) : std::array<std::string, 2>{};
   file.matrix.m = read_square(root.child("mixing"));
   if (const std::string problem = processing::mixing_matrix_problem(file.matrix); !problem.empty()) {
-    root.child("mixing").fail(problem);
+    root.child("mixing").fail("is refused: " + problem);
   }
   if (root.has("standard_error")) file.standard_error = read_square(root.child("standard_error"));
   if (auto list = root.optional_child("calibration")) {

@@ -75,3 +75,12 @@ pinhole_add_test(psf_cli_tests
 add_dependencies(psf_cli_tests pinhole)
 target_include_directories(psf_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(psf_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# The bleed-through calibration and the measure command's corrections through the pinhole binary.
+pinhole_add_test(calibrate_cli_tests
+  SOURCES calibrate_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(calibrate_cli_tests pinhole)
+target_include_directories(calibrate_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(calibrate_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")

@@ -62,7 +62,7 @@ TEST(ChondronCorrectionsPlan, RefusesBadMatricesNamingTheFile) {
   EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n", kUnmix),
               HasSubstr(m + ":3:9: mixing must be a 2 x 2 matrix"));
   EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 1], [1, 1]]\n", kUnmix),
-              HasSubstr(m + ":3:9: mixing the matrix is singular"));
+              HasSubstr(m + ":3:9: mixing is refused: the matrix is singular"));
   EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0.97], [0.97, 1]]\n", kUnmix),
               HasSubstr("near-singular"));
   EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0.1], [0.1]]\n", kUnmix),
