@@ -33,7 +33,8 @@ std::array<std::string, 2> split_pair(const std::string& text, const char* optio
   const auto comma = text.find(',');
   if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos || comma == 0 ||
       comma + 1 == text.size()) {
-    throw BadInput(std::string(option) + " " + text + ": must be two names separated by a comma, e.g. green,red");
+    throw BadInput(std::string(option) + " " + text +
+                   ": must be two names separated by a comma, e.g. green,red");
   }
   return {text.substr(0, comma), text.substr(comma + 1)};
 }
@@ -42,8 +43,10 @@ int named_channel(const acquisition::StackInfo& info, const std::string& name) {
   for (int c = 0; c < info.size_c; ++c)
     if (info.channel_names[static_cast<std::size_t>(c)] == name) return c;
   std::string names;
-  for (int c = 0; c < info.size_c; ++c) names += (c ? ", " : "") + info.channel_names[static_cast<std::size_t>(c)];
-  throw BadInput(info.path.string() + ": has no channel named " + name + " (its channels: " + names + ")");
+  for (int c = 0; c < info.size_c; ++c)
+    names += (c ? ", " : "") + info.channel_names[static_cast<std::size_t>(c)];
+  throw BadInput(info.path.string() + ": has no channel named " + name +
+                 " (its channels: " + names + ")");
 }
 
 processing::ChannelStack read_channel(acquisition::StackReader& reader, int c) {
@@ -56,11 +59,13 @@ processing::ChannelStack read_channel(acquisition::StackReader& reader, int c) {
 
 int calibrate(const CalibrateArgs& args) {
   if (args.stacks.size() != 2) {
-    throw BadInput("needs two stacks: one with only the dye of the first channel, one with only the second's");
+    throw BadInput(
+        "needs two stacks: one with only the dye of the first channel, one with only the second's");
   }
   acquisition::MixingMatrixFile file;
   file.channels = split_pair(args.channels, "--channels");
-  if (file.channels[0] == file.channels[1]) throw BadInput("--channels " + args.channels + ": names one channel twice");
+  if (file.channels[0] == file.channels[1])
+    throw BadInput("--channels " + args.channels + ": names one channel twice");
   if (!args.dyes.empty()) file.dyes = split_pair(args.dyes, "--dyes");
   for (int d = 0; d < 2; ++d) {
     const std::string& path = args.stacks[static_cast<std::size_t>(d)];
@@ -75,33 +80,40 @@ int calibrate(const CalibrateArgs& args) {
     }
     file.matrix.m[static_cast<std::size_t>(d)][static_cast<std::size_t>(d)] = 1.0;
     file.matrix.m[static_cast<std::size_t>(1 - d)][static_cast<std::size_t>(d)] = fit.slope;
-    file.standard_error[static_cast<std::size_t>(1 - d)][static_cast<std::size_t>(d)] = fit.standard_error;
-    file.calibration.push_back({file.dyes[static_cast<std::size_t>(d)].empty() ? "dye of " + file.channels[static_cast<std::size_t>(d)]
-                                                                               : file.dyes[static_cast<std::size_t>(d)],
+    file.standard_error[static_cast<std::size_t>(1 - d)][static_cast<std::size_t>(d)] =
+        fit.standard_error;
+    file.calibration.push_back({file.dyes[static_cast<std::size_t>(d)].empty()
+                                    ? "dye of " + file.channels[static_cast<std::size_t>(d)]
+                                    : file.dyes[static_cast<std::size_t>(d)],
                                 path, fit});
   }
-  if (const std::string problem = processing::mixing_matrix_problem(file.matrix); !problem.empty()) {
+  if (const std::string problem = processing::mixing_matrix_problem(file.matrix);
+      !problem.empty()) {
     throw BadInput(args.stacks[0] + ", " + args.stacks[1] + ": " + problem);
   }
   acquisition::write_mixing_matrix(file, args.out);
   const auto& m = file.matrix.m;
   const auto& se = file.standard_error;
   if (args.json) {
-    nlohmann::json j = {{"schema", "pinhole.bleedthrough-matrix/1"}, {"file", args.out}, {"channels", file.channels},
+    nlohmann::json j = {{"schema", "pinhole.bleedthrough-matrix/1"},
+                        {"file", args.out},
+                        {"channels", file.channels},
                         {"mixing", {{m[0][0], m[0][1]}, {m[1][0], m[1][1]}}},
                         {"standard_error", {{se[0][0], se[0][1]}, {se[1][0], se[1][1]}}},
                         {"condition_number", file.matrix.condition_number()}};
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
   }
-  std::printf("bleed-through matrix %s (channel x dye, each dye in its own channel's units)\n", args.out.c_str());
+  std::printf("bleed-through matrix %s (channel x dye, each dye in its own channel's units)\n",
+              args.out.c_str());
   for (int c = 0; c < 2; ++c) {
-    std::printf("  %-10s %8.4f +- %.4f   %8.4f +- %.4f\n", file.channels[std::size_t(c)].c_str(), m[c][0], se[c][0],
-                m[c][1], se[c][1]);
+    std::printf("  %-10s %8.4f +- %.4f   %8.4f +- %.4f\n", file.channels[std::size_t(c)].c_str(),
+                m[c][0], se[c][0], m[c][1], se[c][1]);
   }
   for (const auto& c : file.calibration) {
-    std::printf("  %s: %s, %llu bright voxels, dark levels %.2f / %.2f\n", c.dye.c_str(), c.stack.c_str(),
-                static_cast<unsigned long long>(c.fit.voxels), c.fit.own_background, c.fit.other_background);
+    std::printf("  %s: %s, %llu bright voxels, dark levels %.2f / %.2f\n", c.dye.c_str(),
+                c.stack.c_str(), static_cast<unsigned long long>(c.fit.voxels),
+                c.fit.own_background, c.fit.other_background);
   }
   std::printf("  condition number %.3g\n", file.matrix.condition_number());
   return kExitOk;
@@ -113,14 +125,20 @@ CLI::App* add_calibrate_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("calibrate", "calibrations measured on reference stacks");
   cmd->require_subcommand(1);
   auto* bleed = cmd->add_subcommand(
-      "bleedthrough", "the bleed-through matrix of two channels, from a stack of each dye alone (single stains)");
+      "bleedthrough",
+      "the bleed-through matrix of two channels, from a stack of each dye alone (single stains)");
   auto args = std::make_shared<CalibrateArgs>();
-  bleed->add_option("--channels", args->channels, "the two channels, A,B (names in the stacks)")->required();
-  bleed->add_option("STACKS", args->stacks, "STACK_A (only the dye of channel A) and STACK_B (only B's)")
+  bleed->add_option("--channels", args->channels, "the two channels, A,B (names in the stacks)")
+      ->required();
+  bleed
+      ->add_option("STACKS", args->stacks,
+                   "STACK_A (only the dye of channel A) and STACK_B (only B's)")
       ->required()
       ->expected(2);
   bleed->add_option("--out", args->out, "the matrix file to write (YAML)")->required();
-  bleed->add_option("--dyes", args->dyes, "the dyes of A and B, recorded and checked against plans, e.g. \"CMFDA,Texas Red\"");
+  bleed->add_option(
+      "--dyes", args->dyes,
+      "the dyes of A and B, recorded and checked against plans, e.g. \"CMFDA,Texas Red\"");
   bleed->add_flag("--json", args->json, "print the matrix as JSON");
   bleed->callback([&action, args] {
     action = [args] {

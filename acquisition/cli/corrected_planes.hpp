@@ -7,9 +7,8 @@
 // corrected once and kept in memory.
 
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/processing/channel_stack.hpp"
@@ -21,7 +20,8 @@ class CorrectedPlanes {
   // Nothing to correct: nullptr. BadInput for a bad matrix file, channels the
   // stack lacks, or a correction that cannot be made (the message says which).
   static std::shared_ptr<const CorrectedPlanes> make(acquisition::StackReader& reader, int channel,
-                                                     const std::string& unmix_file, int bleach_passes);
+                                                     const std::string& unmix_file,
+                                                     int bleach_passes);
 
   drivers::Frame read(int z) const;
   // What was done, for the report's "corrections".

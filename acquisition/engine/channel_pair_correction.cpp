@@ -1,9 +1,9 @@
 #include "pinhole/acquisition/engine/channel_pair_correction.hpp"
 
+#include <fmt/format.h>
+
 #include <cstring>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "pinhole/processing/bleach_normalisation.hpp"
 #include "pinhole/processing/spectral_unmixing.hpp"
@@ -27,23 +27,25 @@ AcquisitionOrder acquisition_order(const PassPlan& passes, int slices) {
 }
 
 json correct_channel_pair(processing::ChannelStack& a, processing::ChannelStack& b,
-                          const std::array<std::string, 2>& names, const ChannelPairCorrection& correction,
+                          const std::array<std::string, 2>& names,
+                          const ChannelPairCorrection& correction,
                           const std::array<AcquisitionOrder, 2>& order) {
   json record = json::object();
   if (correction.unmixing) {
     const MixingMatrixFile& file = *correction.unmixing;
     const int ia = file.channel_index(names[0]), ib = file.channel_index(names[1]);
     if (ia < 0 || ib < 0) {
-      throw std::invalid_argument(fmt::format("{}: the matrix is for channels {} and {}, not {} and {}",
-                                              file.source.string(), file.channels[0], file.channels[1], names[0],
-                                              names[1]));
+      throw std::invalid_argument(fmt::format(
+          "{}: the matrix is for channels {} and {}, not {} and {}", file.source.string(),
+          file.channels[0], file.channels[1], names[0], names[1]));
     }
     // The matrix in the order (a, b).
     processing::MixingMatrix m;
     const int idx[2] = {ia, ib};
     for (int c = 0; c < 2; ++c)
       for (int d = 0; d < 2; ++d) m.m[c][d] = file.matrix.m[idx[c]][idx[d]];
-    const std::array<double, 2> background{processing::background_level(a), processing::background_level(b)};
+    const std::array<double, 2> background{processing::background_level(a),
+                                           processing::background_level(b)};
     processing::unmix_channels(a, b, m, background);
     record["unmixing"] = {{"matrix_file", file.source.string()},
                           {"channels", names},
@@ -56,7 +58,8 @@ json correct_channel_pair(processing::ChannelStack& a, processing::ChannelStack&
     processing::ChannelStack* stacks[2] = {&a, &b};
     for (int c = 0; c < 2; ++c) {
       const auto& o = order[static_cast<std::size_t>(c)];
-      const processing::BleachEstimate e = processing::estimate_bleaching(*stacks[c], o.frame, o.pass);
+      const processing::BleachEstimate e =
+          processing::estimate_bleaching(*stacks[c], o.frame, o.pass);
       processing::normalise_bleaching(*stacks[c], o.frame, e);
       bleach[names[static_cast<std::size_t>(c)]] = {
           {"rate_per_frame", e.rate_per_frame},   {"pass_ratio", e.pass_ratio},
@@ -101,7 +104,8 @@ void store_plane(const processing::ChannelStack& stack, int z, drivers::Frame& p
     std::memcpy(plane.pixels.data(), values.data(), values.size() * 2);
   } else {
     plane.pixels.resize(values.size());
-    for (std::size_t i = 0; i < values.size(); ++i) plane.pixels[i] = static_cast<std::uint8_t>(values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      plane.pixels[i] = static_cast<std::uint8_t>(values[i]);
   }
 }
 

@@ -4,9 +4,9 @@
 
 namespace pinhole::acquisition {
 
-ChannelPairCorrectionSink::ChannelPairCorrectionSink(const ScanPlan& plan, std::array<int, 2> channels,
-                                                     std::array<std::shared_ptr<MeasureSink>, 2> measurers,
-                                                     ChannelPairCorrection correction)
+ChannelPairCorrectionSink::ChannelPairCorrectionSink(
+    const ScanPlan& plan, std::array<int, 2> channels,
+    std::array<std::shared_ptr<MeasureSink>, 2> measurers, ChannelPairCorrection correction)
     : channels_(channels),
       names_{plan.channels.at(static_cast<std::size_t>(channels[0])).name,
              plan.channels.at(static_cast<std::size_t>(channels[1])).name},
@@ -17,9 +17,12 @@ ChannelPairCorrectionSink::ChannelPairCorrectionSink(const ScanPlan& plan, std::
 }
 
 void ChannelPairCorrectionSink::consume(const FramePtr& frame) {
-  const int k = frame->meta.channel_index == channels_[0] ? 0 : frame->meta.channel_index == channels_[1] ? 1 : -1;
+  const int k = frame->meta.channel_index == channels_[0]   ? 0
+                : frame->meta.channel_index == channels_[1] ? 1
+                                                            : -1;
   if (k < 0 || forwarded_) return;
-  auto& slot = planes_[static_cast<std::size_t>(k)].at(static_cast<std::size_t>(frame->meta.grid_index));
+  auto& slot =
+      planes_[static_cast<std::size_t>(k)].at(static_cast<std::size_t>(frame->meta.grid_index));
   if (!slot) ++received_[static_cast<std::size_t>(k)];
   slot = frame;
   arrival_.push_back(frame);

@@ -1,8 +1,8 @@
 #include "pinhole/acquisition/plan/mixing_matrix_file.hpp"
 
-#include <fstream>
-
 #include <fmt/format.h>
+
+#include <fstream>
 
 #include "pinhole/drivers/config_node.hpp"
 
@@ -23,13 +23,15 @@ std::array<std::string, 2> read_pair(const ConfigNode& node) {
 std::array<std::array<double, 2>, 2> read_square(const ConfigNode& node) {
   const std::vector<ConfigNode> rows = node.elements();
   if (rows.size() != 2) {
-    node.fail(fmt::format("must be a 2 x 2 matrix, [[a, b], [c, d]] (got {} rows): unmixing separates two channels",
-                          rows.size()));
+    node.fail(fmt::format(
+        "must be a 2 x 2 matrix, [[a, b], [c, d]] (got {} rows): unmixing separates two channels",
+        rows.size()));
   }
   std::array<std::array<double, 2>, 2> m{};
   for (std::size_t r = 0; r < 2; ++r) {
     const std::vector<double> row = rows[r].as_numbers();
-    if (row.size() != 2) rows[r].fail(fmt::format("must be a row of 2 numbers (got {})", row.size()));
+    if (row.size() != 2)
+      rows[r].fail(fmt::format("must be a row of 2 numbers (got {})", row.size()));
     m[r] = {row[0], row[1]};
   }
   return m;
@@ -44,20 +46,24 @@ int MixingMatrixFile::channel_index(const std::string& channel) const {
 }
 
 MixingMatrixFile load_mixing_matrix(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw drivers::ConfigError(path.string(), 0, 0, "", "no such bleed-through matrix file");
+  if (!std::filesystem::exists(path))
+    throw drivers::ConfigError(path.string(), 0, 0, "", "no such bleed-through matrix file");
   const ConfigNode root = ConfigNode::load_file(path);
   if (!root.is_map()) root.fail("must be a bleed-through matrix (kind: bleedthrough-matrix)");
   root.allow_only({"kind", "channels", "dyes", "mixing", "standard_error", "calibration"});
   if (root.string("kind") != "bleedthrough-matrix") {
-    root.child("kind").fail("must be 'bleedthrough-matrix' (pinhole calibrate bleedthrough writes it)");
+    root.child("kind").fail(
+        "must be 'bleedthrough-matrix' (pinhole calibrate bleedthrough writes it)");
   }
   MixingMatrixFile file;
   file.source = path;
   file.channels = read_pair(root.child("channels"));
-  if (file.channels[0] == file.channels[1]) root.child("channels").fail("must name two different channels");
+  if (file.channels[0] == file.channels[1])
+    root.child("channels").fail("must name two different channels");
   file.dyes = root.has("dyes") ? read_pair(root.child("dyes")) : std::array<std::string, 2>{};
   file.matrix.m = read_square(root.child("mixing"));
-  if (const std::string problem = processing::mixing_matrix_problem(file.matrix); !problem.empty()) {
+  if (const std::string problem = processing::mixing_matrix_problem(file.matrix);
+      !problem.empty()) {
     root.child("mixing").fail("is refused: " + problem);
   }
   if (root.has("standard_error")) file.standard_error = read_square(root.child("standard_error"));
@@ -90,20 +96,21 @@ void write_mixing_matrix(const MixingMatrixFile& file, const std::filesystem::pa
       "dyes: [\"{}\", \"{}\"]\n"
       "mixing:\n  - [{:.6g}, {:.6g}]\n  - [{:.6g}, {:.6g}]\n"
       "standard_error:\n  - [{:.3g}, {:.3g}]\n  - [{:.3g}, {:.3g}]\n",
-      file.channels[0], file.channels[1], file.dyes[0], file.dyes[1], file.matrix.m[0][0], file.matrix.m[0][1],
-      file.matrix.m[1][0], file.matrix.m[1][1], file.standard_error[0][0], file.standard_error[0][1],
-      file.standard_error[1][0], file.standard_error[1][1]);
+      file.channels[0], file.channels[1], file.dyes[0], file.dyes[1], file.matrix.m[0][0],
+      file.matrix.m[0][1], file.matrix.m[1][0], file.matrix.m[1][1], file.standard_error[0][0],
+      file.standard_error[0][1], file.standard_error[1][0], file.standard_error[1][1]);
   if (!file.calibration.empty()) text += "calibration:\n";
   for (const BleedThroughCalibration& c : file.calibration) {
     text += fmt::format(
         "  - {{dye: \"{}\", stack: \"{}\", voxels: {}, slope: {:.6g}, standard_error: {:.3g}, "
         "own_background: {:.4g}, other_background: {:.4g}, own_level: {:.4g}}}\n",
-        c.dye, c.stack.string(), c.fit.voxels, c.fit.slope, c.fit.standard_error, c.fit.own_background,
-        c.fit.other_background, c.fit.own_level);
+        c.dye, c.stack.string(), c.fit.voxels, c.fit.slope, c.fit.standard_error,
+        c.fit.own_background, c.fit.other_background, c.fit.own_level);
   }
   std::ofstream out(path);
   out << text;
-  if (!out.flush()) throw std::runtime_error(path.string() + ": cannot write the bleed-through matrix");
+  if (!out.flush())
+    throw std::runtime_error(path.string() + ": cannot write the bleed-through matrix");
 }
 
 }  // namespace pinhole::acquisition

@@ -42,8 +42,9 @@ double pooled_log_ratio(const std::vector<PlanePair>& pairs, double rate) {
 // `neighbour_ok` holds, with the sums of their bright voxels.
 template <class NeighbourOk>
 std::vector<PlanePair> plane_pairs(const ChannelStack& stack, const std::vector<int>& frame,
-                                   const std::vector<int>& pass, int which, NeighbourOk neighbour_ok,
-                                   double background, double bright, int& seen) {
+                                   const std::vector<int>& pass, int which,
+                                   NeighbourOk neighbour_ok, double background, double bright,
+                                   int& seen) {
   std::vector<PlanePair> pairs;
   const int planes = static_cast<int>(stack.planes.size());
   for (int z = 1; z + 1 < planes; ++z) {
@@ -55,7 +56,8 @@ std::vector<PlanePair> plane_pairs(const ChannelStack& stack, const std::vector<
     const auto& pr = stack.planes[z + 1];
     for (std::size_t i = 0; i < py.size(); ++i) {
       if (py[i] < bright || pl[i] < bright || pr[i] < bright) continue;
-      if (py[i] >= stack.max_value || pl[i] >= stack.max_value || pr[i] >= stack.max_value) continue;
+      if (py[i] >= stack.max_value || pl[i] >= stack.max_value || pr[i] >= stack.max_value)
+        continue;
       p.y += py[i] - background, p.l += pl[i] - background, p.r += pr[i] - background;
       ++p.voxels;
     }
@@ -70,11 +72,13 @@ BleachEstimate estimate_bleaching(const ChannelStack& stack, const std::vector<i
                                   const std::vector<int>& pass) {
   const int planes = static_cast<int>(stack.planes.size());
   if (static_cast<int>(frame.size()) != planes || static_cast<int>(pass.size()) != planes) {
-    throw std::invalid_argument("bleach normalisation: one acquisition index and pass per plane are needed");
+    throw std::invalid_argument(
+        "bleach normalisation: one acquisition index and pass per plane are needed");
   }
   BleachEstimate e;
   e.background = background_level(stack);
-  const double bright = e.background + kBrightFraction * (stack_percentile(stack, 0.999) - e.background);
+  const double bright =
+      e.background + kBrightFraction * (stack_percentile(stack, 0.999) - e.background);
   const int last = planes == 0 ? 0 : *std::max_element(pass.begin(), pass.end());
   // The last pass's planes between earlier ones, and the first pass's between
   // later ones. A plane's neighbours differ from it by the specimen's
@@ -83,30 +87,37 @@ BleachEstimate estimate_bleaching(const ChannelStack& stack, const std::vector<i
   // the two ratios agree.
   int late_seen = 0, early_seen = 0;
   const std::vector<PlanePair> late = plane_pairs(
-      stack, frame, pass, last, [last](int p) { return p < last; }, e.background, bright, late_seen);
+      stack, frame, pass, last, [last](int p) { return p < last; }, e.background, bright,
+      late_seen);
   const std::vector<PlanePair> early = plane_pairs(
       stack, frame, pass, 0, [](int p) { return p > 0; }, e.background, bright, early_seen);
   if (last == 0 || late_seen == 0 || early_seen == 0) {
-    throw std::invalid_argument("bleach normalisation needs a multi-pass stack: no plane lies between planes "
-                                "of another pass");
+    throw std::invalid_argument(
+        "bleach normalisation needs a multi-pass stack: no plane lies between planes "
+        "of another pass");
   }
   if (late.empty() || early.empty()) {
-    throw std::invalid_argument("bleach normalisation: no bright unsaturated voxels where the passes interleave");
+    throw std::invalid_argument(
+        "bleach normalisation: no bright unsaturated voxels where the passes interleave");
   }
   double frames_between = 0.0;
   for (const PlanePair& p : late) frames_between += p.f - 0.5 * (p.fl + p.fr);
-  e.frames_per_pass = static_cast<int>(std::lround(frames_between / static_cast<double>(late.size()) + 0.5));
+  e.frames_per_pass =
+      static_cast<int>(std::lround(frames_between / static_cast<double>(late.size()) + 0.5));
   e.planes_used = static_cast<int>(late.size() + early.size());
   for (const auto* set : {&late, &early})
     for (const PlanePair& p : *set) e.voxels_used += p.voxels;
   // Grows with the rate: the late planes gain against their neighbours, the
   // early ones lose. Bracketed at a factor e^8 either way over the channel.
-  const auto gap = [&](double rate) { return pooled_log_ratio(late, rate) - pooled_log_ratio(early, rate); };
+  const auto gap = [&](double rate) {
+    return pooled_log_ratio(late, rate) - pooled_log_ratio(early, rate);
+  };
   const double span = 8.0 / std::max(1, planes);
   double lo = -span, hi = span;
   if (gap(lo) > 0.0 || gap(hi) < 0.0) {
-    throw std::invalid_argument("bleach normalisation: the passes differ by more than a factor e^8; "
-                                "not photobleaching of one exponential");
+    throw std::invalid_argument(
+        "bleach normalisation: the passes differ by more than a factor e^8; "
+        "not photobleaching of one exponential");
   }
   for (int k = 0; k < kBisectionSteps; ++k) {
     const double mid = 0.5 * (lo + hi);
@@ -129,7 +140,8 @@ BleachEstimate estimate_bleaching(const ChannelStack& stack, const std::vector<i
   return e;
 }
 
-void normalise_bleaching(ChannelStack& stack, const std::vector<int>& frame, const BleachEstimate& e) {
+void normalise_bleaching(ChannelStack& stack, const std::vector<int>& frame,
+                         const BleachEstimate& e) {
   if (frame.size() != stack.planes.size()) {
     throw std::invalid_argument("bleach normalisation: one acquisition index per plane is needed");
   }

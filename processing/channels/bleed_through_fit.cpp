@@ -22,7 +22,8 @@ struct Sums {
 }  // namespace
 
 BleedThroughFit fit_bleed_through(const ChannelStack& own, const ChannelStack& other) {
-  if (own.width != other.width || own.height != other.height || own.planes.size() != other.planes.size()) {
+  if (own.width != other.width || own.height != other.height ||
+      own.planes.size() != other.planes.size()) {
     throw std::invalid_argument("the two channels of the single-dye stack differ in shape");
   }
   BleedThroughFit fit;
@@ -44,7 +45,8 @@ BleedThroughFit fit_bleed_through(const ChannelStack& own, const ChannelStack& o
                           static_cast<float>(pt[i] - fit.other_background));
     }
   }
-  auto fit_through_origin = [](const std::vector<std::pair<float, float>>& v, double keep_below, double slope) {
+  auto fit_through_origin = [](const std::vector<std::pair<float, float>>& v, double keep_below,
+                               double slope) {
     Sums s;
     for (const auto& [x, y] : v) {
       if (keep_below > 0.0 && std::abs(y - slope * x) > keep_below) continue;
@@ -55,14 +57,16 @@ BleedThroughFit fit_bleed_through(const ChannelStack& own, const ChannelStack& o
   };
   Sums s = fit_through_origin(voxels, 0.0, 0.0);
   if (s.n < kMinVoxels) {
-    throw std::invalid_argument("only " + std::to_string(s.n) + " bright unsaturated voxels (at least " +
-                                std::to_string(kMinVoxels) + " are needed): the stack is saturated or too dim");
+    throw std::invalid_argument(
+        "only " + std::to_string(s.n) + " bright unsaturated voxels (at least " +
+        std::to_string(kMinVoxels) + " are needed): the stack is saturated or too dim");
   }
   double slope = s.xy / s.xx;
   // Robust spread of the residuals: 1.4826 x their median absolute value.
   std::vector<float> residuals;
   residuals.reserve(voxels.size());
-  for (const auto& [x, y] : voxels) residuals.push_back(static_cast<float>(std::abs(y - slope * x)));
+  for (const auto& [x, y] : voxels)
+    residuals.push_back(static_cast<float>(std::abs(y - slope * x)));
   std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
   const double sd = std::max(0.5, 1.4826 * residuals[residuals.size() / 2]);
   s = fit_through_origin(voxels, kOutlierSds * sd, slope);

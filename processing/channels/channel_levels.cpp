@@ -52,7 +52,9 @@ double stack_percentile(const ChannelStack& stack, double fraction) {
   std::uint64_t count = 0;
   const std::vector<std::uint64_t> histogram = histogram_of(stack, count);
   if (count == 0) throw std::invalid_argument("stack_percentile: the stack has no pixels");
-  return value_at_rank(histogram, std::min(count - 1, static_cast<std::uint64_t>(fraction * static_cast<double>(count))));
+  return value_at_rank(
+      histogram,
+      std::min(count - 1, static_cast<std::uint64_t>(fraction * static_cast<double>(count))));
 }
 
 }  // namespace pinhole::processing

@@ -41,7 +41,8 @@ std::string mixing_matrix_problem(const MixingMatrix& matrix) {
       const std::string where = "entry [" + std::to_string(c) + "][" + std::to_string(d) + "]";
       if (!std::isfinite(v)) return where + " is not a finite number";
       if (c == d && std::abs(v - 1.0) > 1e-9) {
-        return where + " is " + number(v) + ": the diagonal must be 1 (each dye in its own channel's units)";
+        return where + " is " + number(v) +
+               ": the diagonal must be 1 (each dye in its own channel's units)";
       }
       if (c != d && v < -kNegativeBleedThroughTolerance) {
         return where + " is " + number(v) + ": bleed-through cannot be negative";
@@ -49,7 +50,8 @@ std::string mixing_matrix_problem(const MixingMatrix& matrix) {
     }
   }
   const double condition = matrix.condition_number();
-  if (!std::isfinite(condition)) return "the matrix is singular (determinant " + number(matrix.determinant()) + ")";
+  if (!std::isfinite(condition))
+    return "the matrix is singular (determinant " + number(matrix.determinant()) + ")";
   if (condition > kMaxUnmixingCondition) {
     return "the matrix is near-singular (condition number " + number(condition) + ", limit " +
            number(kMaxUnmixingCondition) + "): the two channels do not tell the dyes apart";
@@ -77,7 +79,8 @@ void unmix_channels(ChannelStack& a, ChannelStack& b, const MixingMatrix& matrix
     auto& pa = a.planes[z];
     auto& pb = b.planes[z];
     if (pa.size() != a.plane_pixels() || pb.size() != a.plane_pixels()) {
-      throw std::invalid_argument("unmixing: plane " + std::to_string(z) + " has the wrong number of pixels");
+      throw std::invalid_argument("unmixing: plane " + std::to_string(z) +
+                                  " has the wrong number of pixels");
     }
     for (std::size_t i = 0; i < pa.size(); ++i) {
       const double xa = pa[i] - background[0], xb = pb[i] - background[1];

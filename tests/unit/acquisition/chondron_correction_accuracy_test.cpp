@@ -6,12 +6,12 @@
 // bleach-normalised. The same frames measured raw (extra measurers on the
 // bus) give the error without the corrections beside it. Prints the table of
 // docs/measurement.md ("Chondron compartments: bleed-through and bleaching").
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <map>
-
-#include <fmt/format.h>
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "pinhole/acquisition/engine/channel_pair_correction.hpp"
@@ -87,7 +87,8 @@ MixingMatrixFile calibrate(const Level& level, const pinhole::test::TempDir& dir
     const ScanResult r = run_scan(plan, instrument, options, control);
     EXPECT_EQ(r.outcome.state, ScanState::Completed) << r.outcome.reason;
     StackReader reader(r.stack_path);
-    const processing::BleedThroughFit fit = processing::fit_bleed_through(channel_of(reader, d), channel_of(reader, 1 - d));
+    const processing::BleedThroughFit fit =
+        processing::fit_bleed_through(channel_of(reader, d), channel_of(reader, 1 - d));
     file.matrix.m[1 - d][d] = fit.slope;
     file.standard_error[1 - d][d] = fit.standard_error;
   }
@@ -95,13 +96,15 @@ MixingMatrixFile calibrate(const Level& level, const pinhole::test::TempDir& dir
   return file;
 }
 
-// The simulator's own bleed-through for a plan: dye d's ADU in channel c over its ADU in its own channel.
+// The simulator's own bleed-through for a plan: dye d's ADU in channel c over its ADU in its own
+// channel.
 double analytic_bleed_through(const ScanPlan& plan, int channel, int dye) {
   const sim::DetectorModel detector(sim::DetectorModelParams::preset("bright"));
   const auto adu = [&](int c, int d) {
     const ChannelPlan& ch = plan.channels[static_cast<std::size_t>(c)];
     const ChannelPlan& own = plan.channels[static_cast<std::size_t>(d)];
-    return sim::channel_efficiency(own.dye, ch.light) * ch.detector.pixel_dwell_us * detector.adu_per_photon(ch.detector);
+    return sim::channel_efficiency(own.dye, ch.light) * ch.detector.pixel_dwell_us *
+           detector.adu_per_photon(ch.detector);
   };
   return adu(channel, dye) / adu(dye, dye);
 }
@@ -111,7 +114,8 @@ struct Errors {
 };
 Errors errors_of(const json& chondron) {
   EXPECT_EQ(chondron["chondrons"].size(), 1u) << chondron.dump(1);
-  if (chondron["chondrons"].size() != 1 || !chondron["chondrons"][0].contains("error_pct")) return {99, 99, 99};
+  if (chondron["chondrons"].size() != 1 || !chondron["chondrons"][0].contains("error_pct"))
+    return {99, 99, 99};
   const json& e = chondron["chondrons"][0]["error_pct"];
   return {e["cell"], e["total"], e["pericellular"]};
 }
@@ -119,11 +123,13 @@ Errors errors_of(const json& chondron) {
 std::string specimen_for(const Case& c) {
   return fmt::format(
       "name: chondron-case\nbleaching: {{CMFDA: {}, Texas Red: {}}}\nobjects:\n"
-      "  - type: chondron\n    name: {}\n    centre_um: [49.8, 49.8, 7.5]\n    orientation_deg: [{}, {}, {}]\n"
+      "  - type: chondron\n    name: {}\n    centre_um: [49.8, 49.8, 7.5]\n    orientation_deg: "
+      "[{}, {}, {}]\n"
       "    cell: {{semi_axes_um: [{}, {}, {}], dye: CMFDA}}\n"
       "    capsule: {{thickness_um: {}, dye: Texas Red, irregularity: 0.08}}\n",
-      c.level->cmfda_rate, c.level->texas_red_rate, c.name, c.orientation_deg[0], c.orientation_deg[1],
-      c.orientation_deg[2], c.cell_axes_um[0], c.cell_axes_um[1], c.cell_axes_um[2], c.capsule_um);
+      c.level->cmfda_rate, c.level->texas_red_rate, c.name, c.orientation_deg[0],
+      c.orientation_deg[1], c.orientation_deg[2], c.cell_axes_um[0], c.cell_axes_um[1],
+      c.cell_axes_um[2], c.capsule_um);
 }
 
 TEST(ChondronCorrectionAccuracy, UnmixedAndBleachNormalisedVolumesWithinTwoPercentOfTruth) {
@@ -135,8 +141,11 @@ TEST(ChondronCorrectionAccuracy, UnmixedAndBleachNormalisedVolumesWithinTwoPerce
   };
   pinhole::test::TempDir dir;
   std::map<std::string, MixingMatrixFile> matrices;
-  std::printf("| case | level | cell, capsule semi-axes um | M[red][CMFDA] | M[green][TR] | CMFDA / TR pass ratio "
-              "| raw cell / total / peri %% | corrected cell / total / peri %% |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| case | level | cell, capsule semi-axes um | M[red][CMFDA] | M[green][TR] | CMFDA / TR "
+      "pass ratio "
+      "| raw cell / total / peri %% | corrected cell / total / peri %% "
+      "|\n|---|---|---|---|---|---|---|---|\n");
   double worst_raw = 0;
   for (const Case& c : cases) {
     if (!matrices.count(c.level->name)) {
@@ -145,7 +154,8 @@ TEST(ChondronCorrectionAccuracy, UnmixedAndBleachNormalisedVolumesWithinTwoPerce
       // The fit against the simulator's spectra and gains, at 3 % of the leak (and 0.002 absolute).
       for (const auto& [ch, dye] : {std::pair{1, 0}, std::pair{0, 1}}) {
         const double want = analytic_bleed_through(plan, ch, dye);
-        EXPECT_NEAR(m.matrix.m[ch][dye], want, 0.03 * want + 0.002) << c.level->name << " [" << ch << "][" << dye << "]";
+        EXPECT_NEAR(m.matrix.m[ch][dye], want, 0.03 * want + 0.002)
+            << c.level->name << " [" << ch << "][" << dye << "]";
       }
       matrices[c.level->name] = m;
     }
@@ -162,9 +172,10 @@ TEST(ChondronCorrectionAccuracy, UnmixedAndBleachNormalisedVolumesWithinTwoPerce
     std::vector<std::shared_ptr<MeasureSink>> raw;
     for (int ch = 0; ch < 2; ++ch) {
       ChannelPlan& channel = raw_plan.channels[static_cast<std::size_t>(ch)];
-      channel.measure_settings.blur_sigma_um =
-          sim::psf_sigma_um(*instrument.context, channel.light.laser_line_nm, channel.dye.emission.peak_nm);
-      raw.push_back(std::make_shared<MeasureSink>(raw_plan, ch, instrument.pixel_um, instrument.pixel_um));
+      channel.measure_settings.blur_sigma_um = sim::psf_sigma_um(
+          *instrument.context, channel.light.laser_line_nm, channel.dye.emission.peak_nm);
+      raw.push_back(
+          std::make_shared<MeasureSink>(raw_plan, ch, instrument.pixel_um, instrument.pixel_um));
       options.extra_sinks.push_back({raw.back(), DeliveryPolicy::Lossless, 16});
     }
     ScanControl control;
@@ -175,19 +186,23 @@ TEST(ChondronCorrectionAccuracy, UnmixedAndBleachNormalisedVolumesWithinTwoPerce
     const Errors corrected = errors_of(chondron);
     std::vector<ChannelMeasurement> raw_measured;
     for (int ch = 0; ch < 2; ++ch) {
-      raw_measured.push_back({raw_plan.channels[std::size_t(ch)].name, raw_plan.channels[std::size_t(ch)].dye.name,
+      raw_measured.push_back({raw_plan.channels[std::size_t(ch)].name,
+                              raw_plan.channels[std::size_t(ch)].dye.name,
                               raw[std::size_t(ch)]->settings(), raw[std::size_t(ch)]->snapshot()});
     }
     const drivers::Roi& roi = plan.channels.front().detector.roi;
-    const Errors uncorrected = errors_of(chondron_report(*plan.chondron, raw_measured, image_truth(instrument),
-                                                         {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0}));
+    const Errors uncorrected =
+        errors_of(chondron_report(*plan.chondron, raw_measured, image_truth(instrument),
+                                  {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0}));
     const json& bleach = chondron["corrections"]["bleach_normalisation"];
     const auto& m = matrices[c.level->name].matrix.m;
-    std::printf("| %s | %s | %.1f x %.1f x %.1f, %.1f | %.3f | %.4f | %.3f / %.3f | %+.2f / %+.2f / %+.2f | %+.2f / %+.2f / %+.2f |\n",
-                c.name, c.level->name, c.cell_axes_um[0], c.cell_axes_um[1], c.cell_axes_um[2], c.capsule_um, m[1][0],
-                m[0][1], bleach["green"]["pass_ratio"].get<double>(), bleach["red"]["pass_ratio"].get<double>(),
-                uncorrected.cell, uncorrected.total, uncorrected.pericellular, corrected.cell, corrected.total,
-                corrected.pericellular);
+    std::printf(
+        "| %s | %s | %.1f x %.1f x %.1f, %.1f | %.3f | %.4f | %.3f / %.3f | %+.2f / %+.2f / %+.2f "
+        "| %+.2f / %+.2f / %+.2f |\n",
+        c.name, c.level->name, c.cell_axes_um[0], c.cell_axes_um[1], c.cell_axes_um[2],
+        c.capsule_um, m[1][0], m[0][1], bleach["green"]["pass_ratio"].get<double>(),
+        bleach["red"]["pass_ratio"].get<double>(), uncorrected.cell, uncorrected.total,
+        uncorrected.pericellular, corrected.cell, corrected.total, corrected.pericellular);
     for (const double e : {corrected.cell, corrected.total, corrected.pericellular}) {
       EXPECT_LT(std::abs(e), 2.0) << c.name << "\n" << chondron.dump(1);
     }

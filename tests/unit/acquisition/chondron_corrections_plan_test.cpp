@@ -16,19 +16,30 @@ const std::string kConfig = std::string(PINHOLE_SOURCE_DIR) + "/config";
 
 std::string plan_text(const std::string& chondron, int passes = 2) {
   return "name: t\n"
-         "hardware: " + kConfig + "/hardware/sim.yaml\n"
-         "dyes: " + kConfig + "/dyes.yaml\n"
-         "stack: {start_um: 0, step_um: 0.5, slices: 8, passes: " + std::to_string(passes) + "}\n"
+         "hardware: " +
+         kConfig +
+         "/hardware/sim.yaml\n"
+         "dyes: " +
+         kConfig +
+         "/dyes.yaml\n"
+         "stack: {start_um: 0, step_um: 0.5, slices: 8, passes: " +
+         std::to_string(passes) +
+         "}\n"
          "channels:\n"
-         "  - {name: green, dye: CMFDA, laser_power_pct: 10, gain: 500, pixel_dwell_us: 2, measure: {iso: 40}}\n"
-         "  - {name: red, dye: Texas Red, laser_power_pct: 10, gain: 500, pixel_dwell_us: 2, measure: {iso: 40}}\n"
-         "chondron: " + chondron + "\n";
+         "  - {name: green, dye: CMFDA, laser_power_pct: 10, gain: 500, pixel_dwell_us: 2, "
+         "measure: {iso: 40}}\n"
+         "  - {name: red, dye: Texas Red, laser_power_pct: 10, gain: 500, pixel_dwell_us: 2, "
+         "measure: {iso: 40}}\n"
+         "chondron: " +
+         chondron + "\n";
 }
 
-const std::string kGood = "kind: bleedthrough-matrix\nchannels: [green, red]\ndyes: [CMFDA, Texas Red]\n"
-                          "mixing: [[1, 0.05], [0.3, 1]]\n";
+const std::string kGood =
+    "kind: bleedthrough-matrix\nchannels: [green, red]\ndyes: [CMFDA, Texas Red]\n"
+    "mixing: [[1, 0.05], [0.3, 1]]\n";
 
-std::string error_of(const pinhole::test::TempDir& dir, const std::string& matrix, const std::string& chondron) {
+std::string error_of(const pinhole::test::TempDir& dir, const std::string& matrix,
+                     const std::string& chondron) {
   dir.write("m.yaml", matrix);
   try {
     load_plan(dir.write("p.yaml", plan_text(chondron)));
@@ -43,9 +54,9 @@ const std::string kUnmix = "{cell: green, capsule: red, unmixing: {matrix: m.yam
 TEST(ChondronCorrectionsPlan, ReadsTheMatrixAndTheBleachSwitch) {
   pinhole::test::TempDir dir;
   dir.write("m.yaml", kGood);
-  const ScanPlan plan =
-      load_plan(dir.write("p.yaml", plan_text("{cell: green, capsule: red, unmixing: {matrix: m.yaml}, "
-                                              "bleach_normalisation: true}")));
+  const ScanPlan plan = load_plan(
+      dir.write("p.yaml", plan_text("{cell: green, capsule: red, unmixing: {matrix: m.yaml}, "
+                                    "bleach_normalisation: true}")));
   ASSERT_TRUE(plan.chondron && plan.chondron->unmixing);
   EXPECT_DOUBLE_EQ(plan.chondron->unmixing->matrix.m[1][0], 0.3);
   EXPECT_TRUE(plan.chondron->bleach_normalisation);
@@ -59,19 +70,39 @@ TEST(ChondronCorrectionsPlan, ReadsTheMatrixAndTheBleachSwitch) {
 TEST(ChondronCorrectionsPlan, RefusesBadMatricesNamingTheFile) {
   pinhole::test::TempDir dir;
   const std::string m = (dir.path() / "m.yaml").string();
-  EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n", kUnmix),
+  EXPECT_THAT(error_of(dir,
+                       "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0, 0], [0, "
+                       "1, 0], [0, 0, 1]]\n",
+                       kUnmix),
               HasSubstr(m + ":3:9: mixing must be a 2 x 2 matrix"));
-  EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 1], [1, 1]]\n", kUnmix),
-              HasSubstr(m + ":3:9: mixing is refused: the matrix is singular"));
-  EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0.97], [0.97, 1]]\n", kUnmix),
-              HasSubstr("near-singular"));
-  EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0.1], [0.1]]\n", kUnmix),
-              HasSubstr("must be a row of 2 numbers (got 1)"));
-  EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [blue, red]\nmixing: [[1, 0], [0, 1]]\n", kUnmix),
-              HasSubstr(m + ": the matrix is for channels blue and red, not for this plan's green and red"));
-  EXPECT_THAT(error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\ndyes: [FITC, Texas Red]\nmixing: [[1, 0], [0, 1]]\n", kUnmix),
-              HasSubstr("calibrated with FITC in channel green, which this plan images with CMFDA"));
-  EXPECT_THAT(error_of(dir, "kind: psf\n", kUnmix), HasSubstr("kind must be 'bleedthrough-matrix'"));
+  EXPECT_THAT(
+      error_of(dir, "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 1], [1, 1]]\n",
+               kUnmix),
+      HasSubstr(m + ":3:9: mixing is refused: the matrix is singular"));
+  EXPECT_THAT(
+      error_of(
+          dir,
+          "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0.97], [0.97, 1]]\n",
+          kUnmix),
+      HasSubstr("near-singular"));
+  EXPECT_THAT(
+      error_of(dir,
+               "kind: bleedthrough-matrix\nchannels: [green, red]\nmixing: [[1, 0.1], [0.1]]\n",
+               kUnmix),
+      HasSubstr("must be a row of 2 numbers (got 1)"));
+  EXPECT_THAT(
+      error_of(dir, "kind: bleedthrough-matrix\nchannels: [blue, red]\nmixing: [[1, 0], [0, 1]]\n",
+               kUnmix),
+      HasSubstr(m +
+                ": the matrix is for channels blue and red, not for this plan's green and red"));
+  EXPECT_THAT(
+      error_of(dir,
+               "kind: bleedthrough-matrix\nchannels: [green, red]\ndyes: [FITC, Texas "
+               "Red]\nmixing: [[1, 0], [0, 1]]\n",
+               kUnmix),
+      HasSubstr("calibrated with FITC in channel green, which this plan images with CMFDA"));
+  EXPECT_THAT(error_of(dir, "kind: psf\n", kUnmix),
+              HasSubstr("kind must be 'bleedthrough-matrix'"));
   EXPECT_THAT(error_of(dir, kGood, "{cell: green, capsule: red, unmixing: {matrix: absent.yaml}}"),
               HasSubstr("absent.yaml:0:0: no such bleed-through matrix file"));
 }
@@ -79,7 +110,8 @@ TEST(ChondronCorrectionsPlan, RefusesBadMatricesNamingTheFile) {
 TEST(ChondronCorrectionsPlan, BleachNormalisationNeedsTwoPasses) {
   pinhole::test::TempDir dir;
   try {
-    load_plan(dir.write("p.yaml", plan_text("{cell: green, capsule: red, bleach_normalisation: true}", 1)));
+    load_plan(dir.write("p.yaml",
+                        plan_text("{cell: green, capsule: red, bleach_normalisation: true}", 1)));
     FAIL() << "accepted";
   } catch (const pinhole::drivers::ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("chondron.bleach_normalisation needs stack.passes >= 2"));

@@ -1,10 +1,10 @@
 // Spectral unmixing, the bleed-through fit and bleach normalisation on
 // synthetic stacks whose mixing and bleaching are known exactly.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "pinhole/processing/bleach_normalisation.hpp"
 #include "pinhole/processing/bleed_through_fit.hpp"
@@ -16,7 +16,8 @@ namespace {
 
 // A smooth ball of signal `level` (edge blurred over ~2 voxels) in a 40 x 40 x Z stack.
 double ball(int x, int y, int z, double radius) {
-  const double r = std::sqrt((x - 20.0) * (x - 20.0) + (y - 20.0) * (y - 20.0) + (z - 20.0) * (z - 20.0));
+  const double r =
+      std::sqrt((x - 20.0) * (x - 20.0) + (y - 20.0) * (y - 20.0) + (z - 20.0) * (z - 20.0));
   return 0.5 * std::erfc((r - radius) / 2.0);
 }
 
@@ -38,10 +39,12 @@ std::uint16_t noisy(double dark, double signal, std::mt19937& rng) {
 TEST(SpectralUnmixing, RecoversEachDyeFromTheMixedChannels) {
   MixingMatrix m;
   m.m = {{{1.0, 0.3}, {0.1, 1.0}}};
-  ChannelStack a = empty_stack(40), b = empty_stack(40), truth_a = empty_stack(40), truth_b = empty_stack(40);
+  ChannelStack a = empty_stack(40), b = empty_stack(40), truth_a = empty_stack(40),
+               truth_b = empty_stack(40);
   for (int z = 0; z < 40; ++z) {
     for (int i = 0; i < 1600; ++i) {
-      const double sa = 150.0 * ball(i % 40, i / 40, z, 10.0), sb = 90.0 * ball(i % 40, i / 40, z, 15.0) - 90.0 * ball(i % 40, i / 40, z, 11.0);
+      const double sa = 150.0 * ball(i % 40, i / 40, z, 10.0),
+                   sb = 90.0 * ball(i % 40, i / 40, z, 15.0) - 90.0 * ball(i % 40, i / 40, z, 11.0);
       a.planes[z][i] = static_cast<std::uint16_t>(std::lround(8.0 + sa + 0.3 * sb));
       b.planes[z][i] = static_cast<std::uint16_t>(std::lround(6.0 + 0.1 * sa + sb));
       truth_a.planes[z][i] = static_cast<std::uint16_t>(std::lround(8.0 + sa));
@@ -52,7 +55,8 @@ TEST(SpectralUnmixing, RecoversEachDyeFromTheMixedChannels) {
   int worst = 0;
   for (int z = 0; z < 40; ++z) {
     for (int i = 0; i < 1600; ++i) {
-      worst = std::max({worst, std::abs(a.planes[z][i] - truth_a.planes[z][i]), std::abs(b.planes[z][i] - truth_b.planes[z][i])});
+      worst = std::max({worst, std::abs(a.planes[z][i] - truth_a.planes[z][i]),
+                        std::abs(b.planes[z][i] - truth_b.planes[z][i])});
     }
   }
   EXPECT_LE(worst, 1);  // the inputs' rounding, carried through the inverse
@@ -74,7 +78,8 @@ TEST(SpectralUnmixing, RefusesMatricesItCannotInvertWell) {
   m.m = {{{1.0, 1.0}, {1.0, 1.0}}};
   EXPECT_NE(mixing_matrix_problem(m).find("singular"), std::string::npos);
   m.m = {{{1.0, 0.95}, {0.95, 1.0}}};
-  EXPECT_NE(mixing_matrix_problem(m).find("near-singular"), std::string::npos) << mixing_matrix_problem(m);
+  EXPECT_NE(mixing_matrix_problem(m).find("near-singular"), std::string::npos)
+      << mixing_matrix_problem(m);
   m.m = {{{1.0, -0.2}, {0.0, 1.0}}};
   EXPECT_NE(mixing_matrix_problem(m).find("negative"), std::string::npos);
   m.m = {{{2.0, 0.0}, {0.0, 1.0}}};
@@ -148,7 +153,8 @@ TEST(BleachNormalisation, FindsTheRateFromTheInterleavedPassesAndUndoesIt) {
     double sum = 0, truth = 0;
     for (int z = 17; z <= 23; ++z) {
       for (int y = 17; y <= 23; ++y) {
-        for (int x = 17; x <= 23; ++x) sum += d.stack.planes[z][y * 40 + x], truth += d.unbleached.planes[z][y * 40 + x];
+        for (int x = 17; x <= 23; ++x)
+          sum += d.stack.planes[z][y * 40 + x], truth += d.unbleached.planes[z][y * 40 + x];
       }
     }
     EXPECT_NEAR(sum / truth, 1.0, 0.01) << rate;

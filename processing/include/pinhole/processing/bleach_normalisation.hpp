@@ -29,11 +29,12 @@
 namespace pinhole::processing {
 
 struct BleachEstimate {
-  double rate_per_frame = 0.0;   // the model's rate (> 0: the signal fades)
-  double background = 0.0;       // b
-  int frames_per_pass = 0;       // frames between a plane and the next pass's plane beside it
-  double pass_ratio = 1.0;       // exp(-rate * frames_per_pass): a pass's brightness against the pass before
-  int planes_used = 0;           // first- and last-pass planes with bright voxels
+  double rate_per_frame = 0.0;  // the model's rate (> 0: the signal fades)
+  double background = 0.0;      // b
+  int frames_per_pass = 0;      // frames between a plane and the next pass's plane beside it
+  double pass_ratio =
+      1.0;              // exp(-rate * frames_per_pass): a pass's brightness against the pass before
+  int planes_used = 0;  // first- and last-pass planes with bright voxels
   std::uint64_t voxels_used = 0;
   // Spread (sd) of the per-plane ratios (plane / neighbours) after the
   // rescaling: how well one exponential describes the channel (0.01: the
@@ -44,7 +45,8 @@ struct BleachEstimate {
 // `acquisition_index[z]`: the channel's frame number of plane z; `pass[z]` its
 // pass. std::invalid_argument when no plane lies between planes of another
 // pass (a single pass), or there are no bright voxels there: the message says which.
-BleachEstimate estimate_bleaching(const ChannelStack& stack, const std::vector<int>& acquisition_index,
+BleachEstimate estimate_bleaching(const ChannelStack& stack,
+                                  const std::vector<int>& acquisition_index,
                                   const std::vector<int>& pass);
 
 // Rescales every plane to the channel's first frame (see the model above).

@@ -24,7 +24,7 @@ struct BleedThroughFit {
   std::uint64_t voxels = 0;     // voxels in the final fit
   double own_background = 0.0;  // dark levels the fit took off
   double other_background = 0.0;
-  double own_level = 0.0;       // the dye's robust maximum above the dark level, own channel
+  double own_level = 0.0;  // the dye's robust maximum above the dark level, own channel
 };
 
 // std::invalid_argument when the stacks differ in shape or hold too few bright

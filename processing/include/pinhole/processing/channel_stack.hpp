@@ -14,7 +14,9 @@ struct ChannelStack {
   int max_value = 255;  // 255 for 8-bit data, 65535 for 16-bit
   std::vector<std::vector<std::uint16_t>> planes;
 
-  std::size_t plane_pixels() const { return static_cast<std::size_t>(width) * static_cast<std::size_t>(height); }
+  std::size_t plane_pixels() const {
+    return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  }
 };
 
 // The dark level of a stack that is mostly background (offset, dark counts,

@@ -11,11 +11,10 @@
 // alike in both channels' frames of one z (taken one after the other).
 
 #include <array>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "pinhole/acquisition/plan/mixing_matrix_file.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
@@ -43,7 +42,8 @@ AcquisitionOrder acquisition_order(const PassPlan& passes, int slices);
 // each channel's bleaching estimate. std::invalid_argument when the matrix does
 // not name both channels or a correction cannot be made (the message says why).
 nlohmann::json correct_channel_pair(processing::ChannelStack& a, processing::ChannelStack& b,
-                                    const std::array<std::string, 2>& names, const ChannelPairCorrection& correction,
+                                    const std::array<std::string, 2>& names,
+                                    const ChannelPairCorrection& correction,
                                     const std::array<AcquisitionOrder, 2>& order);
 
 // A channel's planes (grid order, all of one size and format) as a stack, and back.

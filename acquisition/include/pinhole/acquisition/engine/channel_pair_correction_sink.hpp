@@ -10,9 +10,8 @@
 #include <array>
 #include <memory>
 #include <mutex>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "pinhole/acquisition/engine/channel_pair_correction.hpp"
 #include "pinhole/acquisition/engine/frame_sink.hpp"
@@ -24,7 +23,8 @@ class ChannelPairCorrectionSink final : public FrameSink {
  public:
   // `channels`: the plan's channel indices of the two measurers, in the same order.
   ChannelPairCorrectionSink(const ScanPlan& plan, std::array<int, 2> channels,
-                            std::array<std::shared_ptr<MeasureSink>, 2> measurers, ChannelPairCorrection correction);
+                            std::array<std::shared_ptr<MeasureSink>, 2> measurers,
+                            ChannelPairCorrection correction);
 
   std::string name() const override { return "correct:" + names_[0] + "+" + names_[1]; }
   void consume(const FramePtr& frame) override;
