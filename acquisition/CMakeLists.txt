@@ -56,6 +56,28 @@ add_executable(pinhole
 target_link_libraries(pinhole PRIVATE pinhole_acquisition CLI11::CLI11)
 set_target_properties(pinhole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# `pinhole reproduce`: the 1998 report's tables on simulated data, measured
+# through the measure command's own entry point (cli/), plotted with PLplot.
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+target_sources(pinhole PRIVATE
+  cli/reproduce_command.cpp
+  reproduce/datasets.cpp
+  reproduce/findings.cpp
+  reproduce/measure_runs.cpp
+  reproduce/plots.cpp
+  reproduce/progress_line.cpp
+  reproduce/report_1998.cpp
+  reproduce/report_tables.cpp
+  reproduce/report_writer.cpp
+  reproduce/reproduce_plan.cpp
+  reproduce/reproduction.cpp
+  reproduce/studies.cpp
+  reproduce/table.cpp
+)
+target_include_directories(pinhole PRIVATE cli reproduce)
+target_link_libraries(pinhole PRIVATE PkgConfig::PLPLOT yaml-cpp)
+target_compile_definitions(pinhole PRIVATE PINHOLE_CONFIG_DIR="${PINHOLE_SOURCE_DIR}/config")
+
 # pinholed: the daemon library (HTTP API, scan queue, state dir) and executable.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(PNG REQUIRED)

@@ -14,6 +14,8 @@ packages=(
   # local operators, contours and ellipse fits; core and imgproc), and the
   # daemon's PNG previews (imgcodecs)
   libopencv-dev
+  # pinhole reproduce's plots: PLplot, and its cairo driver for PNG files
+  libplplot-dev plplot-driver-cairo
   # OME-XML parsing in acquisition/storage (a real XML parser, not string search)
   libpugixml-dev
   # the daemon: HTTP API (header-only); its PNG previews are OpenCV's (libopencv-dev, below),

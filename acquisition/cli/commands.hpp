@@ -27,5 +27,6 @@ CLI::App* add_devices_command(CLI::App& app, Action& action);
 CLI::App* add_simulate_command(CLI::App& app, Action& action);
 CLI::App* add_recover_command(CLI::App& app, Action& action);
 CLI::App* add_psf_command(CLI::App& app, Action& action);
+CLI::App* add_reproduce_command(CLI::App& app, Action& action);
 
 }  // namespace pinhole::cli

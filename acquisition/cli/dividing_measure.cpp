@@ -120,7 +120,7 @@ void check_method_options(const MeasureArgs& args) {
   }
 }
 
-int measure_with_dividing_cubes(const MeasureArgs& args) {
+MeasuredStack measure_with_dividing_cubes(const MeasureArgs& args) {
   acquisition::StackReader reader(args.stack);
   const acquisition::StackInfo& info = reader.info();
   const int c = channel_index(info, args.channel);
@@ -181,8 +181,7 @@ int measure_with_dividing_cubes(const MeasureArgs& args) {
         name, results.front(),
         std::vector<processing::MeasurementResult>(results.begin() + 1, results.end()));
   }
-  print_report(args, info, voxel, name, report);
-  return kExitOk;
+  return {info, voxel, name, std::move(report), {}, {}};
 }
 
 }  // namespace pinhole::cli

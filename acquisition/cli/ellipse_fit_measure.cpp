@@ -1,5 +1,7 @@
 #include "ellipse_fit_measure.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <span>
@@ -8,7 +10,6 @@
 #include "commands.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/processing/ellipse_fit_measurer.hpp"
-#include "result_table.hpp"
 
 namespace pinhole::cli {
 
@@ -65,7 +66,7 @@ void check_ellipse_fit_options(const MeasureArgs& args) {
   }
 }
 
-int measure_ellipse_fit(const EllipseFitInput& in, const EllipseFitOptions& options) {
+MeasuredStack measure_ellipse_fit(const EllipseFitInput& in, const EllipseFitOptions& options) {
   processing::EllipseFitSettings settings;
   settings.iso = single_level(in.iso);
   settings.combine = *processing::parse_ellipse_combine(options.combine);
@@ -110,18 +111,12 @@ int measure_ellipse_fit(const EllipseFitInput& in, const EllipseFitOptions& opti
   s["ellipse_fit"] = {{"combine", processing::to_string(settings.combine)},
                       {"spline", settings.spline},
                       {"supersample", settings.supersample}};
-  if (in.json) {
-    std::printf("%s\n", report.dump(2).c_str());
-  } else {
-    std::printf(
-        "stack %s: %ux%ux%d, voxel %.4f x %.4f x %.4f um, channel %s, ellipse fit (%s%s, %dx), iso "
-        "%g\n",
-        info.path.c_str(), info.size_x, info.size_y, info.size_z, in.voxel_um[0], in.voxel_um[1],
-        in.voxel_um[2], name.c_str(), processing::to_string(settings.combine).data(),
-        settings.spline ? ", spline" : "", settings.supersample, settings.iso);
-    print_result_table(stdout, report);
-  }
-  return kExitOk;
+  const std::string header = fmt::format(
+      "stack {}: {}x{}x{}, voxel {:.4f} x {:.4f} x {:.4f} um, channel {}, ellipse fit ({}{}, {}x), iso {}",
+      info.path.string(), info.size_x, info.size_y, info.size_z, in.voxel_um[0], in.voxel_um[1],
+      in.voxel_um[2], name, processing::to_string(settings.combine), settings.spline ? ", spline" : "",
+      settings.supersample, settings.iso);
+  return {info, in.voxel_um, name, std::move(report), {}, header};
 }
 
 }  // namespace pinhole::cli

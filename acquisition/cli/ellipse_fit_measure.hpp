@@ -1,7 +1,7 @@
 #pragma once
 // `pinhole measure STACK --method ellipse-fit`: the report's ellipse-fit
 // cumulative space (processing/ellipse_fit_measurer.hpp) on a saved stack,
-// printed and reported like the marching cubes' result.
+// reported like the marching cubes' result.
 
 #include <CLI/CLI.hpp>
 #include <array>
@@ -28,9 +28,8 @@ struct EllipseFitInput {
   std::array<double, 3> voxel_um{};
   std::string iso;  // --iso as given: must be one number
   double min_object_um3 = 0;
-  bool json = false;
 };
 
-int measure_ellipse_fit(const EllipseFitInput& input, const EllipseFitOptions& options);
+MeasuredStack measure_ellipse_fit(const EllipseFitInput& input, const EllipseFitOptions& options);
 
 }  // namespace pinhole::cli

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   pinhole::cli::add_simulate_command(app, action);
   pinhole::cli::add_recover_command(app, action);
   pinhole::cli::add_psf_command(app, action);
+  pinhole::cli::add_reproduce_command(app, action);
 
   try {
     app.parse(argc, argv);

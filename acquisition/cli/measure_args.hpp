@@ -4,16 +4,16 @@
 // ellipse_fit_measure.cpp) share: the
 // stack's channel and voxel, the levels, the output.
 
+#include <CLI/CLI.hpp>
 #include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-
-#include "bad_input.hpp"
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "bad_input.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/processing/slice.hpp"
@@ -54,6 +54,11 @@ struct MeasureArgs {
 };
 
 
+// `pinhole measure`'s options into args, and which of them a parse gave
+// (args.given): the command's own, and what pinhole reproduce measures with.
+void add_measure_options(CLI::App& cmd, MeasureArgs& args);
+void note_given_options(const CLI::App& cmd, MeasureArgs& args);
+
 int channel_index(const acquisition::StackInfo& info, const std::string& wanted);
 // "X,Y,Z" as three numbers; `option` names the flag in the message.
 std::array<double, 3> parse_triple(const std::string& text, const std::string& option,
@@ -67,14 +72,27 @@ processing::SliceView plane_view(const drivers::Frame& plane);
 nlohmann::json iso_series_json(const std::string& channel,
                                const processing::MeasurementResult& first,
                                const std::vector<processing::MeasurementResult>& others);
+// One measurement of a saved stack, before it is printed.
+struct MeasuredStack {
+  acquisition::StackInfo info;
+  std::array<double, 3> voxel{};
+  std::string channel;
+  nlohmann::json report;
+  std::vector<std::string> notes;  // lines printed after the header (where the settings came from)
+  std::string header;              // empty: the usual "stack ...: WxHxD, ..." line
+};
+
+// `pinhole measure`'s work without its printing, for --method marching-cubes,
+// dividing-cubes and ellipse-fit (pinhole reproduce measures through it too).
+// Throws BadInput, acquisition::TiffError or std::invalid_argument as the
+// command reports them.
+MeasuredStack measure_stack(const MeasureArgs& args);
+
 // The report as JSON (--json) or as the header line and tables.
-// notes: lines printed after the header (where the settings came from).
-void print_report(const MeasureArgs& args, const acquisition::StackInfo& info,
-                  const std::array<double, 3>& voxel, const std::string& channel,
-                  const nlohmann::json& report, const std::vector<std::string>& notes = {});
+void print_report(const MeasureArgs& args, const MeasuredStack& measured);
 
 // Refuses options that do not apply to the chosen --method (BadInput).
 void check_method_options(const MeasureArgs& args);
-int measure_with_dividing_cubes(const MeasureArgs& args);
+MeasuredStack measure_with_dividing_cubes(const MeasureArgs& args);
 
 }  // namespace pinhole::cli

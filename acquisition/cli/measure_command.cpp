@@ -113,6 +113,15 @@ int measure(const MeasureArgs& args) {
     const int c = channel_index(reader.info(), args.channel);
     return measure_binary(reader, c, binary_options(args, voxel_size(reader.info(), args.voxel_um)));
   }
+  print_report(args, measure_stack(args));
+  return kExitOk;
+}
+
+}  // namespace
+
+MeasuredStack measure_stack(const MeasureArgs& args) {
+  if (binary_method(args.method)) throw BadInput("--method " + args.method + " prints its own table");
+  if (args.method == "dividing-cubes") return measure_with_dividing_cubes(args);
   if (!args.mesh.empty()) {
     const std::string ext = std::filesystem::path(args.mesh).extension().string();
     if (ext != ".ply" && ext != ".stl") throw BadInput("--mesh " + args.mesh + ": the file must end in .ply or .stl");
@@ -131,7 +140,7 @@ int measure(const MeasureArgs& args) {
   }
   const FilteredPlanes planes(reader, c, local_operator);
   if (args.method == "ellipse-fit") {
-    return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3, args.json}, args.ellipse_fit);
+    return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3}, args.ellipse_fit);
   }
   ChosenSettings chosen = choose_measure_settings(options_of(args), info, c);
   processing::MeasureSettings settings = chosen.settings;
@@ -185,69 +194,74 @@ int measure(const MeasureArgs& args) {
   }
   notes.push_back(describe_psf(chosen));
   for (const std::string& w : chosen.warnings) notes.push_back("warning: " + w);
-  print_report(args, info, voxel, name, report, notes);
-  return kExitOk;
+  return {info, voxel, name, std::move(report), std::move(notes), {}};
 }
 
-}  // namespace
-
-CLI::App* add_measure_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("measure", "measure the objects of a saved stack (OME-TIFF or TIFF)");
-  auto args = std::make_shared<MeasureArgs>();
-  cmd->add_option("STACK", args->stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
-  cmd->add_option("--channel", args->channel, "channel name or 0-based index (default: the first)");
-  cmd->add_option("--method", args->method,
+void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
+  cmd.add_option("STACK", args.stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
+  cmd.add_option("--channel", args.channel, "channel name or 0-based index (default: the first)");
+  cmd.add_option("--method", args.method,
                   "marching-cubes: the triangulated iso-surface (area and volume); dividing-cubes: the "
                   "1998 report's octree of cubes (volume; its area is biased about 1.5x, docs/measurement.md); "
                   "for a binary (segmented) stack, binary-crofton (area by Crofton's formula) or binary-faces "
                   "(exposed voxel faces); ellipse-fit: the report's cumulative space of fitted ellipses")
       ->check(CLI::IsMember({"marching-cubes", "dividing-cubes", "binary-crofton", "binary-faces", "ellipse-fit"}))
       ->capture_default_str();
-  cmd->add_option("--min-cube", args->min_cube,
+  cmd.add_option("--min-cube", args.min_cube,
                   "dividing-cubes: smallest cube in voxel edges, 1, 1/2, ... 1/64 (default 1/16)");
-  cmd->add_option("--levels", args->levels, "dividing-cubes: smallest cube 1/2^L of a voxel edge, L = 0..6");
-  cmd->add_option("--iso", args->iso, "iso level in grey values, 'auto', or L1,L2,... for a threshold series (default: the stack's, else auto)");
-  cmd->add_option("--vertices", args->vertices, "vertex placement (default: the stack's, else exact)")
+  cmd.add_option("--levels", args.levels, "dividing-cubes: smallest cube 1/2^L of a voxel edge, L = 0..6");
+  cmd.add_option("--iso", args.iso, "iso level in grey values, 'auto', or L1,L2,... for a threshold series (default: the stack's, else auto)");
+  cmd.add_option("--vertices", args.vertices, "vertex placement (default: the stack's, else exact)")
       ->check(CLI::IsMember({"exact", "midpoint"}));
-  cmd->add_option("--ambiguity", args->ambiguity, "ambiguous-face rule (default: the stack's, else asymptotic)")
+  cmd.add_option("--ambiguity", args.ambiguity, "ambiguous-face rule (default: the stack's, else asymptotic)")
       ->check(CLI::IsMember({"asymptotic", "larger-volume", "smaller-volume"}));
-  cmd->add_option("--prefilter", args->prefilter, "filter applied to every slice first (default: the stack's, else gaussian-3d)")
+  cmd.add_option("--prefilter", args.prefilter, "filter applied to every slice first (default: the stack's, else gaussian-3d)")
       ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}));
-  cmd->add_option("--local-operator", args->local_operator,
+  cmd.add_option("--local-operator", args.local_operator,
                   "2-D operator on every slice before anything else: mean, median, maximum (dilation), "
                   "minimum (erosion), opening, closing; NAME or NAME:SIZE, SIZE odd 3..15 (default 3)");
-  add_ellipse_fit_options(*cmd, args->ellipse_fit);
-  cmd->add_option("--gaussian-sigma-um", args->gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
-  cmd->add_option("--blur-sigma-um", args->blur_sigma_um,
+  add_ellipse_fit_options(cmd, args.ellipse_fit);
+  cmd.add_option("--gaussian-sigma-um", args.gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
+  cmd.add_option("--blur-sigma-um", args.blur_sigma_um,
                   "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, 'none', or 'estimate' (read from "
                   "the stack's own boundaries): corrects the blur bias "
                   "(default: the stack's, else from its optics metadata, else none)");
-  cmd->add_option("--voxel-um", args->voxel_um, "voxel size X,Y,Z in um when the file lacks it");
-  cmd->add_option("--min-object-um3", args->min_object_um3, "list only objects at least this big (default: the stack's, else 0)")
+  cmd.add_option("--voxel-um", args.voxel_um, "voxel size X,Y,Z in um when the file lacks it");
+  cmd.add_option("--min-object-um3", args.min_object_um3, "list only objects at least this big (default: the stack's, else 0)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--axial-scale", args->axial_scale, "z scale for refractive-index mismatch")
+  cmd.add_option("--axial-scale", args.axial_scale, "z scale for refractive-index mismatch")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--mesh", args->mesh, "also write the measured surface as binary PLY or STL (by extension)");
-  cmd->add_option("--mesh-object", args->mesh_object, "with --mesh: only this object's surface (its id)")
+  cmd.add_option("--mesh", args.mesh, "also write the measured surface as binary PLY or STL (by extension)");
+  cmd.add_option("--mesh-object", args.mesh_object, "with --mesh: only this object's surface (its id)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--auto-iso-stride", args->auto_iso_stride,
+  cmd.add_option("--auto-iso-stride", args.auto_iso_stride,
                   "iso auto from every N-th plane (N passes: a multi-pass scan's live level)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", args->threads,
+  cmd.add_option("--threads", args.threads,
                   "threads measuring slabs in parallel (the numbers do not depend on it)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
-  cmd->add_flag("--no-stack-settings", args->no_stack_settings,
+  cmd.add_flag("--no-stack-settings", args.no_stack_settings,
                 "ignore the measurement settings the stack recorded (its optics still give the PSF)");
-  cmd->add_flag("--json", args->json, "print the report as JSON (the schema of pinhole scan)");
+  cmd.add_flag("--json", args.json, "print the report as JSON (the schema of pinhole scan)");
+}
+
+void note_given_options(const CLI::App& cmd, MeasureArgs& args) {
+  for (const CLI::Option* option : cmd.get_options()) {
+    if (option->count() > 0 && !option->get_lnames().empty()) args.given.insert("--" + option->get_lnames()[0]);
+  }
+}
+
+CLI::App* add_measure_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("measure", "measure the objects of a saved stack (OME-TIFF or TIFF)");
+  auto args = std::make_shared<MeasureArgs>();
+  add_measure_options(*cmd, *args);
   cmd->callback([&action, args, cmd] {
-    for (const CLI::Option* option : cmd->get_options()) {
-      if (option->count() > 0 && !option->get_lnames().empty()) args->given.insert("--" + option->get_lnames()[0]);
-    }
+    note_given_options(*cmd, *args);
     action = [args] {
       try {
         check_method_options(*args);
-        return args->method == "dividing-cubes" ? measure_with_dividing_cubes(*args) : measure(*args);
+        return measure(*args);
       } catch (const BadInput& e) {
         std::fprintf(stderr, "pinhole measure: %s\n", e.what());
         return kExitBadInput;

@@ -36,21 +36,24 @@ void print_iso_series(std::FILE* out, const nlohmann::json& series) {
 
 }  // namespace
 
-void print_report(const MeasureArgs& args, const acquisition::StackInfo& info,
-                  const std::array<double, 3>& voxel, const std::string& channel,
-                  const nlohmann::json& report, const std::vector<std::string>& notes) {
+void print_report(const MeasureArgs& args, const MeasuredStack& m) {
   if (args.json) {
-    std::printf("%s\n", report.dump(2).c_str());
+    std::printf("%s\n", m.report.dump(2).c_str());
     return;
   }
-  std::printf(
-      "stack %s: %ux%ux%d, %d channel(s), voxel %.4f x %.4f x %.4f um, channel %s, iso %g, %s\n",
-      info.path.c_str(), info.size_x, info.size_y, info.size_z, info.size_c, voxel[0], voxel[1],
-      voxel[2], channel.c_str(), report["settings"]["iso"].get<double>(),
-      report["settings"]["method"].get<std::string>().c_str());
-  for (const std::string& line : notes) std::printf("%s\n", line.c_str());
-  print_result_table(stdout, report);
-  if (report.contains("iso_series")) print_iso_series(stdout, report["iso_series"]);
+  if (!m.header.empty()) {
+    std::printf("%s\n", m.header.c_str());
+  } else {
+    const acquisition::StackInfo& info = m.info;
+    std::printf(
+        "stack %s: %ux%ux%d, %d channel(s), voxel %.4f x %.4f x %.4f um, channel %s, iso %g, %s\n",
+        info.path.c_str(), info.size_x, info.size_y, info.size_z, info.size_c, m.voxel[0],
+        m.voxel[1], m.voxel[2], m.channel.c_str(), m.report["settings"]["iso"].get<double>(),
+        m.report["settings"]["method"].get<std::string>().c_str());
+  }
+  for (const std::string& line : m.notes) std::printf("%s\n", line.c_str());
+  print_result_table(stdout, m.report);
+  if (m.report.contains("iso_series")) print_iso_series(stdout, m.report["iso_series"]);
 }
 
 }  // namespace pinhole::cli

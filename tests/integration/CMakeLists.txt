@@ -75,3 +75,11 @@ pinhole_add_test(psf_cli_tests
 add_dependencies(psf_cli_tests pinhole)
 target_include_directories(psf_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(psf_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
+
+# `pinhole reproduce --quick`: the 1998 report's findings checked from the CSVs it writes.
+pinhole_add_test(reproduce_cli_tests
+  SOURCES reproduce_cli_test.cpp
+  LABELS integration)
+add_dependencies(reproduce_cli_tests pinhole)
+target_include_directories(reproduce_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(reproduce_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
