@@ -201,14 +201,14 @@ void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
   cmd.add_option("STACK", args.stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
   cmd.add_option("--channel", args.channel, "channel name or 0-based index (default: the first)");
   cmd.add_option("--method", args.method,
-                  "marching-cubes: the triangulated iso-surface (area and volume); dividing-cubes: the "
-                  "1998 report's octree of cubes (volume; its area is biased about 1.5x, docs/measurement.md); "
-                  "for a binary (segmented) stack, binary-crofton (area by Crofton's formula) or binary-faces "
-                  "(exposed voxel faces); ellipse-fit: the report's cumulative space of fitted ellipses")
+                 "marching-cubes: the triangulated iso-surface (area and volume); dividing-cubes: the "
+                 "1998 report's octree of cubes (volume; its area is biased about 1.5x, docs/measurement.md); "
+                 "for a binary (segmented) stack, binary-crofton (area by Crofton's formula) or binary-faces "
+                 "(exposed voxel faces); ellipse-fit: the report's cumulative space of fitted ellipses")
       ->check(CLI::IsMember({"marching-cubes", "dividing-cubes", "binary-crofton", "binary-faces", "ellipse-fit"}))
       ->capture_default_str();
   cmd.add_option("--min-cube", args.min_cube,
-                  "dividing-cubes: smallest cube in voxel edges, 1, 1/2, ... 1/64 (default 1/16)");
+                 "dividing-cubes: smallest cube in voxel edges, 1, 1/2, ... 1/64 (default 1/16)");
   cmd.add_option("--levels", args.levels, "dividing-cubes: smallest cube 1/2^L of a voxel edge, L = 0..6");
   cmd.add_option("--iso", args.iso, "iso level in grey values, 'auto', or L1,L2,... for a threshold series (default: the stack's, else auto)");
   cmd.add_option("--vertices", args.vertices, "vertex placement (default: the stack's, else exact)")
@@ -218,14 +218,14 @@ void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
   cmd.add_option("--prefilter", args.prefilter, "filter applied to every slice first (default: the stack's, else gaussian-3d)")
       ->check(CLI::IsMember({"none", "median-2d", "median-3d", "gaussian-3d"}));
   cmd.add_option("--local-operator", args.local_operator,
-                  "2-D operator on every slice before anything else: mean, median, maximum (dilation), "
-                  "minimum (erosion), opening, closing; NAME or NAME:SIZE, SIZE odd 3..15 (default 3)");
+                 "2-D operator on every slice before anything else: mean, median, maximum (dilation), "
+                 "minimum (erosion), opening, closing; NAME or NAME:SIZE, SIZE odd 3..15 (default 3)");
   add_ellipse_fit_options(cmd, args.ellipse_fit);
   cmd.add_option("--gaussian-sigma-um", args.gaussian_sigma_um, "gaussian-3d prefilter sigmas X,Y,Z in um");
   cmd.add_option("--blur-sigma-um", args.blur_sigma_um,
-                  "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, 'none', or 'estimate' (read from "
-                  "the stack's own boundaries): corrects the blur bias "
-                  "(default: the stack's, else from its optics metadata, else none)");
+                 "blur of the data (PSF) as Gaussian sigmas X,Y,Z in um, 'none', or 'estimate' (read from "
+                 "the stack's own boundaries): corrects the blur bias "
+                 "(default: the stack's, else from its optics metadata, else none)");
   cmd.add_option("--voxel-um", args.voxel_um, "voxel size X,Y,Z in um when the file lacks it");
   cmd.add_option("--min-object-um3", args.min_object_um3, "list only objects at least this big (default: the stack's, else 0)")
       ->check(CLI::NonNegativeNumber);
@@ -235,10 +235,10 @@ void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
   cmd.add_option("--mesh-object", args.mesh_object, "with --mesh: only this object's surface (its id)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--auto-iso-stride", args.auto_iso_stride,
-                  "iso auto from every N-th plane (N passes: a multi-pass scan's live level)")
+                 "iso auto from every N-th plane (N passes: a multi-pass scan's live level)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--threads", args.threads,
-                  "threads measuring slabs in parallel (the numbers do not depend on it)")
+                 "threads measuring slabs in parallel (the numbers do not depend on it)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   cmd.add_flag("--no-stack-settings", args.no_stack_settings,

@@ -25,7 +25,8 @@ struct Paths {
 struct DataSetSpec {
   std::string name;  // file stem, e.g. "bright-70"
   std::string description;
-  std::filesystem::path specimen;  // a specimen file (config/specimens/*.yaml, or written by the caller)
+  std::filesystem::path
+      specimen;  // a specimen file (config/specimens/*.yaml, or written by the caller)
   double pixel_um = 0.1946;
   double start_um = 0.0;
   double step_um = 0.2622;
@@ -71,6 +72,10 @@ struct DataSet {
   std::string simulate_command;  // the one command that writes the same stack
   double voxel_z_um() const { return spec.step_um; }
 };
+
+// The share (%) of the stack's voxels at or above `level` that sit at the
+// format's maximum (255 in 8 bits): how much of an object's interior clipped.
+double clipped_share_pct(const DataSet& data, double level);
 
 // Writes the spec's inputs, scans them, returns the data set. on_frame:
 // "frame 12 of 70" as the scan goes. Throws what the scan runner throws

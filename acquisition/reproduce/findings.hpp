@@ -13,10 +13,11 @@ namespace pinhole::reproduce {
 struct Finding {
   std::string statement;  // the report's claim
   bool holds = false;
-  std::string evidence;   // pinhole's figures
+  std::string evidence;  // pinhole's figures
 };
 
-std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tables, const ThresholdSweep& sweep,
-                                    const DividingStudy& dividing, const std::vector<MethodRow>& default_rows);
+std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tables,
+                                    const ThresholdSweep& sweep, const DividingStudy& dividing,
+                                    const std::vector<MethodRow>& default_rows);
 
 }  // namespace pinhole::reproduce

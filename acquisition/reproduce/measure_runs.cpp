@@ -12,7 +12,9 @@ namespace {
 int marching_cubes_threads = 1;
 }  // namespace
 
-void set_marching_cubes_threads(int threads) { marching_cubes_threads = threads; }
+void set_marching_cubes_threads(int threads) {
+  marching_cubes_threads = threads;
+}
 
 nlohmann::json measure_report(const DataSet& data, const Options& options) {
   CLI::App app{"pinhole measure"};
@@ -50,7 +52,8 @@ std::optional<Reading> read_object(const nlohmann::json& objects, const Truth& t
   for (const auto& o : objects) {
     if (o["volume_um3"].get<double>() < 0.1 * truth.volume_um3) continue;
     const auto c = o["centroid_um"].get<std::array<double, 3>>();
-    const double d = std::hypot(c[0] - truth.centroid_um[0], c[1] - truth.centroid_um[1], c[2] - truth.centroid_um[2]);
+    const double d = std::hypot(c[0] - truth.centroid_um[0], c[1] - truth.centroid_um[1],
+                                c[2] - truth.centroid_um[2]);
     if (!best || d < best_distance) best = &o, best_distance = d;
   }
   if (!best) return std::nullopt;
@@ -63,10 +66,11 @@ std::optional<Reading> read_object(const nlohmann::json& objects, const Truth& t
   return r;
 }
 
-Reading read_object_or_throw(const nlohmann::json& objects, const Truth& truth, const std::string& command) {
+Reading read_object_or_throw(const nlohmann::json& objects, const Truth& truth,
+                             const std::string& command) {
   if (auto r = read_object(objects, truth)) return *r;
-  throw std::runtime_error(command + ": no object near " + truth.object + " (" + std::to_string(objects.size()) +
-                           " listed)");
+  throw std::runtime_error(command + ": no object near " + truth.object + " (" +
+                           std::to_string(objects.size()) + " listed)");
 }
 
 }  // namespace pinhole::reproduce

@@ -41,6 +41,7 @@ struct Reading {
 // nullopt when none is.
 std::optional<Reading> read_object(const nlohmann::json& objects, const Truth& truth);
 // The same, throwing std::runtime_error (naming the command) when no object matches.
-Reading read_object_or_throw(const nlohmann::json& objects, const Truth& truth, const std::string& command);
+Reading read_object_or_throw(const nlohmann::json& objects, const Truth& truth,
+                             const std::string& command);
 
 }  // namespace pinhole::reproduce

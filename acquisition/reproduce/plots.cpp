@@ -20,12 +20,15 @@ constexpr int kCurveColours = 7;
 // Pixels below the axes for the tick labels and the x label, and per legend entry.
 constexpr double kLabelsPx = 100, kLegendLinePx = 34;
 // Hershey symbols for the curves' markers: circle, square, triangle, diamond, star, ...
-const char* const kSymbols[] = {"#(840)", "#(841)", "#(842)", "#(843)", "#(844)", "#(845)", "#(846)"};
+const char* const kSymbols[] = {"#(840)", "#(841)", "#(842)", "#(843)",
+                                "#(844)", "#(845)", "#(846)"};
 
 void log2_label(PLINT, PLFLT value, char* label, PLINT length, PLPointer) {
   const int e = static_cast<int>(std::lround(value));
-  if (e >= 0) std::snprintf(label, static_cast<std::size_t>(length), "%d", 1 << e);
-  else std::snprintf(label, static_cast<std::size_t>(length), "1/%d", 1 << -e);
+  if (e >= 0)
+    std::snprintf(label, static_cast<std::size_t>(length), "%d", 1 << e);
+  else
+    std::snprintf(label, static_cast<std::size_t>(length), "1/%d", 1 << -e);
 }
 
 std::pair<double, double> padded(double lo, double hi) {
@@ -43,17 +46,21 @@ void draw_panel(const Panel& p, double height_px) {
   }
   if (p.reference_y) y_lo = std::min(y_lo, *p.reference_y), y_hi = std::max(y_hi, *p.reference_y);
   if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
-  const auto [xa, xb] = p.log2_x ? std::pair<double, double>{x_lo - 0.3, x_hi + 0.3} : padded(x_lo, x_hi);
+  const auto [xa, xb] =
+      p.log2_x ? std::pair<double, double>{x_lo - 0.3, x_hi + 0.3} : padded(x_lo, x_hi);
   const auto [ya, yb] = p.y_range ? *p.y_range : padded(y_lo, y_hi);
 
   pladv(0);
-  // Room below the axes for the tick labels and the x label (kLabelsPx), then the legend, one entry a line.
+  // Room below the axes for the tick labels and the x label (kLabelsPx), then the legend, one entry
+  // a line.
   const int rows = static_cast<int>(p.series.size());
   const double bottom = (kLabelsPx + kLegendLinePx * rows + 24.0) / height_px;
   plvpor(0.15, 0.97, bottom, 0.92);
   // A log2 axis is of sizes that shrink: largest on the left.
-  if (p.log2_x) plwind(xb, xa, ya, yb);
-  else plwind(xa, xb, ya, yb);
+  if (p.log2_x)
+    plwind(xb, xa, ya, yb);
+  else
+    plwind(xa, xb, ya, yb);
   plschr(0, 0.75);
   const char* x_options = p.log2_x ? "bcnto" : "bcnst";
   if (p.log2_x) plslabelfunc(log2_label, nullptr);
@@ -72,8 +79,8 @@ void draw_panel(const Panel& p, double height_px) {
   }
 
   const int n = static_cast<int>(p.series.size());
-  std::vector<PLINT> opt(n), text_colour(n, kBlack), line_colour(n), line_style(n), symbol_colour(n),
-      symbol_count(n, 1);
+  std::vector<PLINT> opt(n), text_colour(n, kBlack), line_colour(n), line_style(n),
+      symbol_colour(n), symbol_count(n, 1);
   std::vector<PLFLT> line_width(n, 2.0), symbol_scale(n);
   std::vector<const char*> text(n), symbol(n);
   for (int i = 0; i < n; ++i) {
@@ -86,12 +93,15 @@ void draw_panel(const Panel& p, double height_px) {
     plcol0(colour);
     plwidth(2.0);
     pllsty(s.line_only ? 2 : 1);
-    if (!s.points_only && xs.size() > 1) plline(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
+    if (!s.points_only && xs.size() > 1)
+      plline(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
     pllsty(1);
     plwidth(1.0);
     plssym(0, s.points_only ? 1.4 : 0.9);
     if (markers) plstring(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), kSymbols[i % 7]);
-    opt[i] = s.points_only ? PL_LEGEND_SYMBOL : markers ? (PL_LEGEND_LINE | PL_LEGEND_SYMBOL) : PL_LEGEND_LINE;
+    opt[i] = s.points_only ? PL_LEGEND_SYMBOL
+             : markers     ? (PL_LEGEND_LINE | PL_LEGEND_SYMBOL)
+                           : PL_LEGEND_LINE;
     text[i] = s.label.c_str();
     line_colour[i] = symbol_colour[i] = colour;
     line_style[i] = s.line_only ? 2 : 1;
@@ -104,10 +114,10 @@ void draw_panel(const Panel& p, double height_px) {
   // Below the x label, so that no curve hides behind it.
   const double below = (kLabelsPx / height_px) / (0.92 - bottom);  // in the viewport's heights
   pllegend(&legend_width, &legend_height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           PL_POSITION_OUTSIDE | PL_POSITION_BOTTOM, 0.0, below, 0.08, 0, kBlack, 1, 0, 0, n, opt.data(), 1.0, 0.8,
-           1.9, 0.0, text_colour.data(), text.data(), nullptr, nullptr,
-           nullptr, nullptr, line_colour.data(), line_style.data(), line_width.data(), symbol_colour.data(),
-           symbol_scale.data(), symbol_count.data(), symbol.data());
+           PL_POSITION_OUTSIDE | PL_POSITION_BOTTOM, 0.0, below, 0.08, 0, kBlack, 1, 0, 0, n,
+           opt.data(), 1.0, 0.8, 1.9, 0.0, text_colour.data(), text.data(), nullptr, nullptr,
+           nullptr, nullptr, line_colour.data(), line_style.data(), line_width.data(),
+           symbol_colour.data(), symbol_scale.data(), symbol_count.data(), symbol.data());
 }
 
 }  // namespace
@@ -117,7 +127,8 @@ void draw_figure(const Figure& f) {
   const int width = f.width_px > 0 ? f.width_px : 760 * panels;
   std::size_t entries = 0;
   for (const Panel& p : f.panels) entries = std::max(entries, p.series.size());
-  const int height = f.height_px > 0 ? f.height_px : 420 + static_cast<int>(kLegendLinePx * entries + kLabelsPx);
+  const int height =
+      f.height_px > 0 ? f.height_px : 420 + static_cast<int>(kLegendLinePx * entries + kLabelsPx);
   PLINT stream = 0;
   plmkstrm(&stream);
   plsdev("pngcairo");

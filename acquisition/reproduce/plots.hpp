@@ -26,7 +26,7 @@ struct Figure {
   std::filesystem::path file;  // .png
   std::vector<Panel> panels;   // side by side
   int width_px = 0;            // 0: 760 per panel
-  int height_px = 0;            // 0: room for the plot and its legend
+  int height_px = 0;           // 0: room for the plot and its legend
 };
 
 // Throws std::runtime_error when PLplot cannot write the file.

@@ -7,7 +7,9 @@
 namespace pinhole::reproduce {
 
 ProgressLine::ProgressLine(int steps)
-    : steps_(steps), terminal_(isatty(STDERR_FILENO) == 1), start_(std::chrono::steady_clock::now()) {}
+    : steps_(steps),
+      terminal_(isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()) {}
 
 ProgressLine::~ProgressLine() {
   if (open_) std::fputc('\n', stderr);
@@ -19,7 +21,8 @@ double ProgressLine::elapsed_s() const {
 
 void ProgressLine::step(const std::string& what) {
   ++done_;
-  current_ = "reproduce: step " + std::to_string(done_) + " of " + std::to_string(steps_) + ", " + what;
+  current_ =
+      "reproduce: step " + std::to_string(done_) + " of " + std::to_string(steps_) + ", " + what;
   show(current_ + " ...");
 }
 

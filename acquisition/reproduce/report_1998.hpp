@@ -24,10 +24,10 @@ enum class Configuration { LargerVolume = 0, SmallerVolume = 1 };
 enum class Vertices { Exact = 0, Midpoint = 1 };
 
 struct ReportTable {
-  int number = 0;          // 1..5
-  bool bright = true;      // Tables 1-3: the data set taken at the higher voltage
-  double threshold = 0;    // grey level, a voxel >= it is in
-  bool median = true;      // the 3x3 median on every slice first (Table 3: without)
+  int number = 0;        // 1..5
+  bool bright = true;    // Tables 1-3: the data set taken at the higher voltage
+  double threshold = 0;  // grey level, a voxel >= it is in
+  bool median = true;    // the 3x3 median on every slice first (Table 3: without)
   // cells[configuration][vertices]
   std::array<std::array<ReportCell, 2>, 2> cells{};
   const ReportCell& cell(Configuration c, Vertices v) const {

@@ -6,6 +6,7 @@
 // pipeline on it.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,8 +25,10 @@ struct MeasuredReportTable {
   std::string command;                           // with the choices as "exact|midpoint"
 };
 
-// The options of one cell: --iso, --prefilter median-2d|none, --vertices, --ambiguity, no blur correction.
-Options report_way_options(double threshold, bool median, Vertices vertices, Configuration configuration);
+// The options of one cell: --iso, --prefilter median-2d|none, --vertices, --ambiguity, no blur
+// correction.
+Options report_way_options(double threshold, bool median, Vertices vertices,
+                           Configuration configuration);
 
 MeasuredReportTable measure_report_table(const ReportTable& table, const DataSet& data);
 Table layout_report_table(const MeasuredReportTable& measured);
@@ -36,6 +39,7 @@ struct MethodRow {
   std::string method;  // what it is, for people
   Options options;
   Reading reading;
+  std::optional<double> clipped_pct;  // the default pipeline's rows: clipped_share_pct at its level
 };
 
 // The report's other methods on the data of Tables 2 and 4: dividing cubes

@@ -10,7 +10,8 @@ namespace {
 
 // UTF-8 aware width: continuation bytes take no column.
 std::size_t columns(const std::string& s) {
-  return static_cast<std::size_t>(std::count_if(s.begin(), s.end(), [](char c) { return (c & 0xC0) != 0x80; }));
+  return static_cast<std::size_t>(
+      std::count_if(s.begin(), s.end(), [](char c) { return (c & 0xC0) != 0x80; }));
 }
 
 std::string csv_cell(const std::string& s) {
@@ -37,7 +38,8 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
 void print_table(std::FILE* out, const Table& t) {
   std::vector<std::size_t> width(t.header.size(), 0);
   auto widen = [&](const std::vector<std::string>& row) {
-    for (std::size_t i = 0; i < row.size() && i < width.size(); ++i) width[i] = std::max(width[i], columns(row[i]));
+    for (std::size_t i = 0; i < row.size() && i < width.size(); ++i)
+      width[i] = std::max(width[i], columns(row[i]));
   };
   widen(t.header);
   for (const auto& row : t.rows) widen(row);
@@ -86,14 +88,16 @@ std::filesystem::path write_csv(const std::filesystem::path& dir, const Table& t
 }
 
 void write_markdown(const std::filesystem::path& file, const std::string& title,
-                    const std::vector<std::string>& intro, const std::vector<ReportSection>& sections) {
+                    const std::vector<std::string>& intro,
+                    const std::vector<ReportSection>& sections) {
   std::string md = "# " + title + "\n\n";
   for (const std::string& p : intro) md += p + "\n\n";
   for (const ReportSection& s : sections) {
     md += "## " + s.heading + "\n\n";
     for (const std::string& p : s.paragraphs) md += p + "\n\n";
     for (const Table& t : s.tables) md += markdown_table(t) + "\n";
-    for (const auto& image : s.images) md += "![" + image.stem().string() + "](" + image.generic_string() + ")\n\n";
+    for (const auto& image : s.images)
+      md += "![" + image.stem().string() + "](" + image.generic_string() + ")\n\n";
   }
   write_file(file, md);
 }

@@ -25,6 +25,7 @@ std::string markdown_table(const Table& table);
 // DIR/ID.csv; throws std::runtime_error when it cannot be written.
 std::filesystem::path write_csv(const std::filesystem::path& dir, const Table& table);
 void write_markdown(const std::filesystem::path& file, const std::string& title,
-                    const std::vector<std::string>& intro, const std::vector<ReportSection>& sections);
+                    const std::vector<std::string>& intro,
+                    const std::vector<ReportSection>& sections);
 
 }  // namespace pinhole::reproduce

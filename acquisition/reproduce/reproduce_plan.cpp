@@ -32,7 +32,8 @@ drivers::Roi bead_roi(double pixel_um, double margin_um) {
   return {first, first, last - first + 1, last - first + 1};
 }
 
-DataSetSpec bead_set(std::string name, std::string description, double volts, const Paths& paths, bool quick) {
+DataSetSpec bead_set(std::string name, std::string description, double volts, const Paths& paths,
+                     bool quick) {
   DataSetSpec s;
   s.name = std::move(name);
   s.description = std::move(description);
@@ -57,7 +58,8 @@ fs::path write_orientation_specimen(const ReproducePlan& plan, const Paths& path
   const auto& a = plan.ellipsoid_semi_axes_um;
   for (std::size_t i = 0; i < plan.orientation_list.size(); ++i) {
     const Orientation& o = plan.orientation_list[i];
-    const double x = 6.0 + 11.0 * static_cast<double>(i % 3), y = 6.0 + 11.0 * static_cast<double>(i / 3);
+    const double x = 6.0 + 11.0 * static_cast<double>(i % 3),
+                 y = 6.0 + 11.0 * static_cast<double>(i / 3);
     text += fmt::format(
         "  - {{type: ellipsoid, name: {}, centre_um: [{}, {}, 5.0], semi_axes_um: [{}, {}, {}],\n"
         "     orientation_deg: [{}, {}, {}], dyes: [CMFDA]}}\n",
@@ -76,13 +78,14 @@ fs::path write_orientation_specimen(const ReproducePlan& plan, const Paths& path
 ReproducePlan make_plan(bool quick, const Paths& paths) {
   ReproducePlan p;
   p.quick = quick;
-  p.bright = bead_set("bright-70", "the bright data set: 70 slices, PMT at 780 V (Tables 1-3)", kBrightVolts, paths,
-                      quick);
-  p.dim = bead_set("dim-70", "the dim data set: 70 slices, PMT at 700 V (Tables 4-5)", kDimVolts, paths, quick);
+  p.bright = bead_set("bright-70", "the bright data set: 70 slices, PMT at 780 V (Tables 1-3)",
+                      kBrightVolts, paths, quick);
+  p.dim = bead_set("dim-70", "the dim data set: 70 slices, PMT at 700 V (Tables 4-5)", kDimVolts,
+                   paths, quick);
   // The dual-pass scan at the dim set's voltage, where the live default pipeline's level holds (its
   // auto iso reads a plateau that is mostly unclipped).
-  p.live = bead_set("dim-140-live", "the dim set as a dual-pass scan, 2 x 70 slices, measured live", kDimVolts, paths,
-                    true);
+  p.live = bead_set("dim-140-live", "the dim set as a dual-pass scan, 2 x 70 slices, measured live",
+                    kDimVolts, paths, true);
   p.live.step_um = kStepUm / 2;
   p.live.slices = 140;
   p.live.passes = 2;
@@ -91,10 +94,11 @@ ReproducePlan make_plan(bool quick, const Paths& paths) {
   // The bead at coarser and finer voxels, the report's shape (z step 1.347 x
   // the pixel) over the report's depth, photon-limited but unclipped.
   const std::vector<double> pixels =
-      quick ? std::vector<double>{0.6, 0.3, kPixelUm} : std::vector<double>{0.8, 0.6, 0.45, 0.3, kPixelUm, 0.13, 0.1};
+      quick ? std::vector<double>{0.6, 0.3, kPixelUm}
+            : std::vector<double>{0.8, 0.6, 0.45, 0.3, kPixelUm, 0.13, 0.1};
   for (double px : pixels) {
-    DataSetSpec s = bead_set(fmt::format("bead-{:.4g}um", px), fmt::format("the bead at {:.4g} um pixels", px), 650,
-                             paths, true);
+    DataSetSpec s = bead_set(fmt::format("bead-{:.4g}um", px),
+                             fmt::format("the bead at {:.4g} um pixels", px), 650, paths, true);
     s.pixel_um = px;
     s.step_um = px * kStepUm / kPixelUm;
     s.slices = static_cast<int>(std::ceil(kDepthUm / s.step_um)) + 1;
@@ -108,8 +112,9 @@ ReproducePlan make_plan(bool quick, const Paths& paths) {
                         {"pitch-45", "pitch 45 deg", {0, 45, 0}},
                         {"diagonal", "long axis along (1,1,1)", {45, 35.26, 0}}};
   if (!quick) {
-    p.orientation_list.insert(p.orientation_list.begin() + 1,
-                              {{"yaw-30", "yaw 30 deg", {30, 0, 0}}, {"pitch-20", "pitch 20 deg", {0, 20, 0}}});
+    p.orientation_list.insert(
+        p.orientation_list.begin() + 1,
+        {{"yaw-30", "yaw 30 deg", {30, 0, 0}}, {"pitch-20", "pitch 20 deg", {0, 20, 0}}});
     p.orientation_list.push_back({"roll-60-pitch-30", "roll 60, pitch 30 deg", {0, 30, 60}});
   }
   DataSetSpec& e = p.orientations;

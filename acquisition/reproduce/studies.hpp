@@ -30,7 +30,8 @@ struct ThresholdSweep {
   std::vector<Series> area_error;
   Table table;
 };
-ThresholdSweep sweep_thresholds(const DataSet& bright, const DataSet& dim, const std::vector<double>& levels);
+ThresholdSweep sweep_thresholds(const DataSet& bright, const DataSet& dim,
+                                const std::vector<double>& levels);
 
 // Error against voxel size: the raw iso-surface (the report's way at the
 // half maximum) and the default pipeline, one data set per voxel size.
@@ -47,7 +48,8 @@ struct DividingStudy {
   std::vector<Series> volume_error;
   Table table;
 };
-DividingStudy measure_dividing_cubes(const DataSet& field, const std::vector<Orientation>& orientations,
+DividingStudy measure_dividing_cubes(const DataSet& field,
+                                     const std::vector<Orientation>& orientations,
                                      const std::vector<int>& levels);
 
 // The live scan's volume against the frames acquired.
