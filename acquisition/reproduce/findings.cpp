@@ -44,8 +44,7 @@ std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tabl
     }
     out.push_back(
         {"Using the middle point of the edge always results in larger volume than the exact "
-         "intersection "
-         "point.",
+         "intersection point.",
          more == cells,
          fmt::format("midpoint above exact in {} of {} (table, configuration) pairs of Tables 1-5 "
                      "(the least by {:.2f} um3)",
@@ -62,8 +61,7 @@ std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tabl
     const Reading& b = cell(*without, Configuration::LargerVolume, Vertices::Exact);
     out.push_back(
         {"The median operator cuts the surface area error, the volume changing only slightly "
-         "(Table 2 "
-         "against Table 3).",
+         "(Table 2 against Table 3).",
          least > 0,
          fmt::format(
              "exact, larger-volume: area {:+.2f} % with the median, {:+.2f} % without; volume "
@@ -97,8 +95,7 @@ std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tabl
       if (!s.y.empty()) lo = std::min(lo, s.y.back()), hi = std::max(hi, s.y.back());
     out.push_back(
         {"The dividing cubes' surface area error does not shrink with the cube size, and depends "
-         "on the "
-         "orientation.",
+         "on the orientation.",
          least > 20.0 && spread < 5.0 && hi - lo > 3.0,
          fmt::format(
              "area error at least {:+.1f} % at every cube size; from the largest to the smallest "
@@ -116,8 +113,9 @@ std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tabl
       const double clipped = r.clipped_pct.value_or(0.0);
       if (clipped > kMostlyClippedPct) {
         saturated += fmt::format(
-            "; {} ({:.0f} % of its voxels >= iso at 255): {:+.2f} % volume, {:+.2f} % area",
-            r.data->spec.name, clipped, r.reading.volume_error_pct, r.reading.area_error_pct);
+            "{}{} ({:.0f} % of its voxels >= iso at 255): {:+.2f} % volume, {:+.2f} % area",
+            saturated.empty() ? "" : "; ", r.data->spec.name, clipped, r.reading.volume_error_pct,
+            r.reading.area_error_pct);
         continue;
       }
       ++within;
@@ -126,13 +124,12 @@ std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tabl
     }
     out.push_back(
         {"pinhole's default pipeline measures the same data within 0.5 % volume and 1 % area, "
-         "where at "
-         "most half of the bead clips.",
+         "where at most half of the bead clips.",
          within > 0 && worst_volume <= 0.5 && worst_area <= 1.0,
          fmt::format(
              "worst volume error {:.3f} %, worst area error {:.3f} % over {} data sets{}",
              worst_volume, worst_area, within,
-             saturated.empty() ? "" : "; not within them on a mostly clipped one" + saturated)});
+             saturated.empty() ? "" : "; not within them where most of the bead clips: " + saturated)});
   }
   return out;
 }

@@ -85,8 +85,7 @@ MeasuredReportTable measure_report_table(const ReportTable& table, const DataSet
   }
   m.command = fmt::format(
       "pinhole measure {} --iso {} --prefilter {} --vertices exact|midpoint --ambiguity "
-      "larger-volume|smaller-volume "
-      "--blur-sigma-um none",
+      "larger-volume|smaller-volume --blur-sigma-um none",
       data.stack.string(), level_text(table.threshold), table.median ? "median-2d" : "none");
   return m;
 }
