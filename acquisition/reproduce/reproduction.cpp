@@ -100,7 +100,8 @@ bool run_reproduction(const ReproduceOptions& o, std::FILE* out) {
   const Paths paths{o.out, o.config};
   set_marching_cubes_threads(o.threads);
   const ReproducePlan plan = make_plan(o.quick, paths);
-  const int steps = 4 + static_cast<int>(plan.voxel_sizes.size()) + 5 + 6 + 2;
+  // The data sets, Tables 1-5, the other methods, the default pipeline, three studies, plots, files.
+  const int steps = 4 + static_cast<int>(plan.voxel_sizes.size()) + 5 + 5 + 2;
   ProgressLine progress(steps);
 
   auto simulate = [&](const DataSetSpec& spec) {

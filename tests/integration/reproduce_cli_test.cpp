@@ -101,6 +101,11 @@ TEST_F(ReproduceCli, PrintsTheTablesAndTheProgress) {
     EXPECT_THAT(result_.out, HasSubstr("Table " + std::to_string(t) + ": Threshold"));
   EXPECT_THAT(result_.out, HasSubstr("1780.83 (+0.77)"));  // Table 1's first cell, the report's
   EXPECT_THAT(result_.err, HasSubstr("reproduce: step 1 of"));
+  // The count it announces is the count it takes.
+  const std::size_t of = result_.err.find(" of ", result_.err.find("step 1 of"));
+  const std::string total = result_.err.substr(of + 4, result_.err.find(',', of) - of - 4);
+  EXPECT_THAT(result_.err, HasSubstr("step " + total + " of " + total + ","));
+  EXPECT_THAT(result_.err, HasSubstr("reproduce: done in"));
   EXPECT_THAT(result_.err, HasSubstr("table 3 of 5, measuring threshold 245"));
   const std::string report = pinhole::test::read_text(out() / "report.md");
   EXPECT_THAT(
