@@ -11,15 +11,14 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libtiff-dev
   # image operators of the report's segmentation methods (processing/segmentation:
-  # local operators, contours and ellipse fits; core and imgproc), and the
-  # daemon's PNG previews (imgcodecs)
+  # local operators, contours and ellipse fits; core and imgproc)
   libopencv-dev
   # pinhole reproduce's plots: PLplot, and its cairo driver for PNG files
   libplplot-dev plplot-driver-cairo
   # OME-XML parsing in acquisition/storage (a real XML parser, not string search)
   libpugixml-dev
-  # the daemon: HTTP API (header-only); its PNG previews are OpenCV's (libopencv-dev, below),
-  # libpng-dev decodes them in the tests; curl drives its integration tests
+  # the daemon: HTTP API (header-only); its PNG previews (libpng: OpenCV's imgcodecs
+  # would load GDAL into the daemon); curl drives its integration tests
   libcpp-httplib-dev libpng-dev zlib1g-dev curl
   # make fuzz: clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
