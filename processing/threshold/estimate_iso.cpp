@@ -280,8 +280,10 @@ PlateauCount plateau_count(const Histogram& h, std::uint64_t n) {
 
 void note_plateau_level(IsoEstimate& est, std::size_t split, std::size_t level) {
   if (level == split) return;
-  est.note += std::string(est.note.empty() ? "" : "; ") + "noisy plateau (few photons): read where its neighbourhood lies above " +
-              std::to_string(level) + ", the split " + std::to_string(split) + " leaving too few voxels";
+  est.note += std::string(est.note.empty() ? "" : "; ") +
+              "noisy plateau (few photons): read where its neighbourhood lies above " +
+              std::to_string(level) + ", the split " + std::to_string(split) +
+              " leaving too few voxels";
 }
 
 // Steps 2-4 from the classes: the plateau's histogram and count, and the
