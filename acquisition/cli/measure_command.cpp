@@ -61,6 +61,8 @@ MeasureOptions options_of(const MeasureArgs& a) {
   if (given("--axial-scale")) m.axial_scale = a.axial_scale;
   if (given("--auto-iso-stride")) m.auto_iso_stride = a.auto_iso_stride;
   if (given("--threads")) m.threads = a.threads;
+  if (given("--unmix")) m.unmix = a.unmix;
+  if (given("--bleach-passes")) m.bleach_passes = a.bleach_passes;
   m.ignore_stack_settings = a.no_stack_settings;
   return m;
 }
@@ -138,12 +140,22 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw BadInput(std::string("--local-operator ") + e.what());
   }
-  const auto corrected = CorrectedPlanes::make(reader, c, args.unmix, args.bleach_passes);
-  const FilteredPlanes planes(reader, c, local_operator, corrected);
   if (args.method == "ellipse-fit") {
+    const FilteredPlanes planes(reader, c, local_operator,
+                                CorrectedPlanes::make(reader, c, args.unmix, args.bleach_passes));
     return measure_ellipse_fit({info, planes, c, voxel, args.iso, args.min_object_um3}, args.ellipse_fit);
   }
   ChosenSettings chosen = choose_measure_settings(options_of(args), info, c);
+  std::shared_ptr<const CorrectedPlanes> corrected;
+  try {
+    corrected = CorrectedPlanes::make(reader, c, chosen.unmix, chosen.bleach_passes);
+  } catch (const BadInput& e) {
+    if (!args.unmix.empty() || chosen.unmix.empty()) throw;
+    throw BadInput(std::string(e.what()) +
+                   " (the stack records that its scan unmixed this channel with that file: "
+                   "pass --unmix FILE, or --no-stack-settings)");
+  }
+  const FilteredPlanes planes(reader, c, local_operator, corrected);
   if (chosen.estimate_psf) {
     use_psf_estimate(chosen, chosen.estimate_required ? estimate_stack_psf(reader, c, voxel)
                                                       : read_stack_psf(reader, c, voxel));

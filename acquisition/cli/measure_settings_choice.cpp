@@ -86,7 +86,7 @@ bool same_as_default(const std::string& key, const processing::MeasureSettings& 
   if (key == "axial_scale") return s.axial_scale == d.axial_scale;
   if (key == "min_object_um3") return s.min_object_um3 == d.min_object_um3;
   if (key == "auto_iso_stride") return s.auto_iso_stride == d.auto_iso_stride;
-  return false;
+  return false;  // the corrections (unmix_matrix, bleach_passes) are none by default
 }
 
 }  // namespace
@@ -172,6 +172,18 @@ ChosenSettings choose_measure_settings(const MeasureOptions& opt,
       "auto_iso_stride", opt.auto_iso_stride.has_value(),
       [&] { s.auto_iso_stride = *opt.auto_iso_stride; },
       [&](const Recorded& r) { s.auto_iso_stride = r.auto_iso_stride; });
+  if (opt.unmix) {
+    out.unmix = *opt.unmix;
+  } else if (recorded && !recorded->unmix_matrix.empty()) {
+    out.unmix = recorded->unmix_matrix;
+    out.from_stack.push_back("unmix_matrix");
+  }
+  if (opt.bleach_passes) {
+    out.bleach_passes = *opt.bleach_passes;
+  } else if (recorded && recorded->bleach_passes > 0) {
+    out.bleach_passes = recorded->bleach_passes;
+    out.from_stack.push_back("bleach_passes");
+  }
   // Never from the stack: the numbers do not depend on it, and the machine is not the scan's.
   if (opt.threads) s.threads = *opt.threads;
   out.source["threads"] = opt.threads ? "command-line" : "default";

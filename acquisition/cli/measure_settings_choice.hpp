@@ -29,6 +29,8 @@ struct MeasureOptions {
   std::optional<double> axial_scale;
   std::optional<int> auto_iso_stride;
   std::optional<int> threads;
+  std::optional<std::string> unmix;     // --unmix FILE
+  std::optional<int> bleach_passes;     // --bleach-passes N
   bool ignore_stack_settings = false;  // --no-stack-settings
 };
 
@@ -49,6 +51,10 @@ struct ChosenSettings {
   // the data cannot tell it.
   bool estimate_psf = false;
   bool estimate_required = false;
+  // The chondron corrections (corrected_planes.hpp): the command line's, else
+  // the stack's record; empty / 0: none.
+  std::string unmix;
+  int bleach_passes = 0;
 };
 
 // BadInput for an option that cannot be read, or a recorded setting that

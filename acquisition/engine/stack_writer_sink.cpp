@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -34,8 +35,19 @@ StackLayout stack_layout_of(const ScanPlan& plan, double pixel_um) {
     const ChannelPlan& c = plan.channels[static_cast<std::size_t>(i)];
     layout.channels.push_back({c.name, c.dye.name, c.light.laser_line_nm, c.dye.emission.peak_nm});
     if (c.measure) {
-      layout.channels.back().measurement =
-          recorded_settings_pairs(live_measure_settings(plan, i), blur_sigma_source(c));
+      KeyValues& record = layout.channels.back().measurement;
+      record = recorded_settings_pairs(live_measure_settings(plan, i), blur_sigma_source(c));
+      // A chondron plan's corrections, so that re-measuring applies them too.
+      const auto& ch = plan.chondron;
+      if (ch && (c.name == ch->cell || c.name == ch->capsule)) {
+        const auto threads = record.back();  // written last
+        record.pop_back();
+        if (ch->unmixing) {
+          record.emplace_back("unmix_matrix", std::filesystem::absolute(ch->unmixing->source).string());
+        }
+        if (ch->bleach_normalisation) record.emplace_back("bleach_passes", std::to_string(plan.passes.count));
+        record.push_back(threads);
+      }
     }
   }
   layout.image_name = plan.name;

@@ -128,6 +128,11 @@ RecordedSettings parse_recorded_settings(const KeyValues& pairs) {
       s.axial_scale = read_number(key, value, false, "a number > 0");
     } else if (key == "min_object_um3") {
       s.min_object_um3 = read_number(key, value, true, "a number >= 0");
+    } else if (key == "unmix_matrix") {
+      if (value.empty()) refuse(key, value, "a file name");
+      r.unmix_matrix = value;
+    } else if (key == "bleach_passes") {
+      r.bleach_passes = read_int(key, value, 2, 1 << 20);
     } else if (key == "threads") {
       s.threads = read_int(key, value, 1, 64);
     }

@@ -46,15 +46,21 @@ TEST(CalibrateCli, SingleStainBeadsGiveTheShippedMatrixAndMeasureUsesIt) {
   EXPECT_EQ(m["channels"], json::parse(R"(["green", "red"])"));
 
   // The CMFDA bead unmixed: its red channel holds (almost) nothing any more.
-  const auto raw = run_command(kPinhole + " measure " + cmfda + " --channel red --iso 40 --json");
+  // Raw: without the record, which says the scan unmixed with the plan's matrix.
+  const auto raw = run_command(kPinhole + " measure " + cmfda +
+                               " --channel red --iso 40 --no-stack-settings --json");
   const auto unmixed = run_command(kPinhole + " measure " + cmfda +
                                    " --channel red --iso 40 --unmix " + matrix + " --json");
+  const auto as_scanned = run_command(kPinhole + " measure " + cmfda + " --channel red --iso 40 --json");
   ASSERT_EQ(raw.exit_code, 0) << raw.err;
   ASSERT_EQ(unmixed.exit_code, 0) << unmixed.err;
+  ASSERT_EQ(as_scanned.exit_code, 0) << as_scanned.err;
   EXPECT_EQ(json::parse(raw.out)["objects"].size(),
             1u);  // 39 % of the bead's green level, above 40
   EXPECT_EQ(json::parse(unmixed.out)["objects"].size(), 0u);
   EXPECT_TRUE(json::parse(unmixed.out)["corrections"].contains("unmixing"));
+  EXPECT_EQ(json::parse(as_scanned.out)["objects"].size(), 0u);
+  EXPECT_TRUE(json::parse(as_scanned.out)["corrections"].contains("unmixing"));
 }
 
 TEST(CalibrateCli, RefusesBadInputWithExitTwoAndTheFile) {

@@ -9,6 +9,10 @@
 //   auto_iso_stride    integer >= 1                 gaussian_sigma_um   "x,y,z" (> 0)
 //   blur_sigma_um      "x,y,z" (>= 0) or "none"     blur_sigma_source   where the scan took it from
 //   axial_scale        > 0                          min_object_um3      >= 0
+//   unmix_matrix       the bleed-through matrix file a chondron plan unmixed
+//                      the channel with (its absolute path); absent: none
+//   bleach_passes      integer >= 2: bleach-normalised as that many passes;
+//                      absent: not normalised
 //   threads            1..64: noted only; the numbers do not depend on it, so
 //                      re-measuring does not apply it
 
@@ -26,7 +30,8 @@ namespace pinhole::acquisition {
 inline const std::vector<std::string_view> kRecordedSettingKeys = {
     "iso",         "auto_iso_stride",   "vertices",      "ambiguity",
     "prefilter",   "gaussian_sigma_um", "blur_sigma_um", "blur_sigma_source",
-    "axial_scale", "min_object_um3",    "threads"};
+    "axial_scale", "min_object_um3",    "unmix_matrix",  "bleach_passes",
+    "threads"};
 
 // blur_sigma_source: "instrument-psf" (a plan's blur_correction: psf), "plan"
 // (its sigmas), "none" (no correction); any text is kept as it is.
@@ -37,6 +42,8 @@ struct RecordedSettings {
   processing::MeasureSettings settings;     // the recorded values over the library's defaults
   std::set<std::string, std::less<>> keys;  // the keys the record holds
   std::string blur_sigma_source;            // "" when not recorded
+  std::string unmix_matrix;                 // "" when not recorded
+  int bleach_passes = 0;                    // 0 when not recorded
   std::vector<std::string> unknown_keys;    // written by another version: not applied
 };
 
