@@ -84,8 +84,10 @@ RecordedSettings parse_recorded_settings(const KeyValues& pairs) {
   RecordedSettings r;
   processing::MeasureSettings& s = r.settings;
   for (const auto& [key, value] : pairs) {
-    const bool known = std::find(kRecordedSettingKeys.begin(), kRecordedSettingKeys.end(), key) !=
-                       kRecordedSettingKeys.end();
+    const auto among = [&](const std::vector<std::string_view>& keys) {
+      return std::find(keys.begin(), keys.end(), key) != keys.end();
+    };
+    const bool known = among(kRecordedSettingKeys) || among(kRecordedCorrectionKeys);
     if (!known) {
       r.unknown_keys.push_back(key);
       continue;

@@ -78,6 +78,19 @@ TEST(RecordedSettings, EveryFieldReadsBackToTheSameBits) {
   }
 }
 
+// A chondron plan's corrected channels also record their corrections.
+TEST(RecordedSettings, CorrectionsReadBack) {
+  KeyValues pairs = recorded_settings_pairs(MeasureSettings{}, "plan");
+  pairs.insert(pairs.end() - 1, {{"unmix_matrix", "/lab/argon.yaml"}, {"bleach_passes", "2"}});
+  const RecordedSettings r = parse_recorded_settings(pairs);
+  EXPECT_EQ(r.unmix_matrix, "/lab/argon.yaml");
+  EXPECT_EQ(r.bleach_passes, 2);
+  EXPECT_TRUE(r.unknown_keys.empty());
+  EXPECT_EQ(r.keys.size(), kRecordedSettingKeys.size() + kRecordedCorrectionKeys.size());
+  EXPECT_THROW(parse_recorded_settings({{"bleach_passes", "1"}}), std::invalid_argument);
+  EXPECT_THROW(parse_recorded_settings({{"unmix_matrix", ""}}), std::invalid_argument);
+}
+
 TEST(RecordedSettings, WrittenInTheDocumentedForm) {
   MeasureSettings s;
   s.blur_sigma_um = std::array<double, 3>{0.1, 0.1, 0.3};

@@ -30,8 +30,11 @@ namespace pinhole::acquisition {
 inline const std::vector<std::string_view> kRecordedSettingKeys = {
     "iso",         "auto_iso_stride",   "vertices",      "ambiguity",
     "prefilter",   "gaussian_sigma_um", "blur_sigma_um", "blur_sigma_source",
-    "axial_scale", "min_object_um3",    "unmix_matrix",  "bleach_passes",
-    "threads"};
+    "axial_scale", "min_object_um3",    "threads"};
+// Written before threads for a chondron plan's corrected channels only
+// (stack_writer_sink.cpp).
+inline const std::vector<std::string_view> kRecordedCorrectionKeys = {"unmix_matrix",
+                                                                      "bleach_passes"};
 
 // blur_sigma_source: "instrument-psf" (a plan's blur_correction: psf), "plan"
 // (its sigmas), "none" (no correction); any text is kept as it is.
