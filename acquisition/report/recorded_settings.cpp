@@ -63,6 +63,10 @@ std::array<double, 3> read_triple(std::string_view key, std::string_view text, b
   return v;
 }
 
+bool among(const std::vector<std::string_view>& keys, std::string_view key) {
+  return std::find(keys.begin(), keys.end(), key) != keys.end();
+}
+
 }  // namespace
 
 KeyValues recorded_settings_pairs(const processing::MeasureSettings& s,
@@ -84,10 +88,7 @@ RecordedSettings parse_recorded_settings(const KeyValues& pairs) {
   RecordedSettings r;
   processing::MeasureSettings& s = r.settings;
   for (const auto& [key, value] : pairs) {
-    const auto among = [&](const std::vector<std::string_view>& keys) {
-      return std::find(keys.begin(), keys.end(), key) != keys.end();
-    };
-    const bool known = among(kRecordedSettingKeys) || among(kRecordedCorrectionKeys);
+    const bool known = among(kRecordedSettingKeys, key) || among(kRecordedCorrectionKeys, key);
     if (!known) {
       r.unknown_keys.push_back(key);
       continue;
