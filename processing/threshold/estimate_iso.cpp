@@ -377,14 +377,14 @@ IsoEstimate estimate_iso(const std::vector<std::uint64_t>& counted, const Neighb
   counts.classes(split, plateau_h, plateau_n, near_h, near_n);
   Histogram other_near_h;  // the near class stays the split's
   std::uint64_t other_near_n = 0;
-  bool tried = false;
+  std::size_t counted_at = split;  // the level plateau_h holds
   const auto plateau_at = [&](std::size_t level) {
-    tried = true;
+    counted_at = level;
     counts.classes(level, plateau_h, plateau_n, other_near_h, other_near_n);
     return plateau_count(plateau_h, plateau_n);
   };
   const std::size_t level = plateau_level(split, counted, plateau_at, plateau_n);
-  if (tried) plateau_at(level);
+  if (counted_at != level) plateau_at(level);
   classes_to_estimate(est, counted, split, plateau_h, plateau_n, near_h, near_n, counts.voxels());
   note_plateau_level(est, split, level);
   return est;
@@ -531,15 +531,15 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
     return plateau_n;
   };
   const std::uint64_t at_split = count_classes(split, true);
-  bool tried = false;
+  std::size_t counted_at = split;  // the level plateau_h holds: a pass over the slices each
   const std::size_t level = plateau_level(
       split, all,
       [&](std::size_t l) {
-        tried = true;
+        counted_at = l;
         return plateau_count(plateau_h, count_classes(l, false));
       },
       at_split);
-  if (tried) count_classes(level, false);
+  if (counted_at != level) count_classes(level, false);
   classes_to_estimate(est, all, split, plateau_h, plateau_n, near_h, near_n, std::uint64_t(w) * h * d);
   note_plateau_level(est, split, level);
   return est;
