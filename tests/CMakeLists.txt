@@ -22,6 +22,9 @@ foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration f
   endif()
 endforeach()
 
+# The hand-run diagnosis programs, on the processing tests' phantoms.
+add_subdirectory(${PINHOLE_SOURCE_DIR}/tools/diagnosis ${CMAKE_BINARY_DIR}/tools/diagnosis)
+
 # Benchmarks are built on request (make bench), never run by make test.
 option(PINHOLE_BENCHMARKS "Build the Google Benchmarks in tests/bench" OFF)
 if(PINHOLE_BENCHMARKS)

@@ -23,7 +23,7 @@
 // 30 % wider in variance), else taken as Gaussian too. The half-maximum lies
 // about (l1 + l2) / 2 = tr(K C_t) / 2 inside the surface (less where xi1's
 // skew is large: the median of l1 xi1^2 / 2 is 0.45 of its mean).
-// tests/unit/processing/psf_estimate_test.cpp checks the profile against a
+// tests/unit/processing/psf/psf_estimate_test.cpp checks the profile against a
 // numerically blurred ball.
 //
 // A grid line along axis e is not the normal: its sample at t from the

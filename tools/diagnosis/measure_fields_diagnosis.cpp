@@ -15,7 +15,7 @@
 // measurer restores them, at a numeric iso), with a first-order correction
 // (the volume's slope in the level) checked against the measured one.
 //
-//   build/tests/unit/processing/accuracy/processing_measure_fields_diagnosis
+//   build/tools/diagnosis/processing_measure_fields_diagnosis
 
 #include <cmath>
 #include <cstdio>

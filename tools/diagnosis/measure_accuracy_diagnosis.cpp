@@ -11,7 +11,7 @@
 // then the worst and mean of each over the row, and the fit of the noise's
 // area excess (at130 - clean) against 1 / photons.
 //
-//   build/tests/unit/processing/accuracy/processing_measure_accuracy_diagnosis
+//   build/tools/diagnosis/processing_measure_accuracy_diagnosis
 
 #include <cmath>
 #include <cstdio>

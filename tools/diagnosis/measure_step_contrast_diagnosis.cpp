@@ -10,7 +10,7 @@
 //     noise term, against the noise term's own prediction;
 //   ellipsoids, noisy, everything on: C / 240 - 1.
 //
-//   build/tests/unit/processing/accuracy/processing_measure_step_contrast_diagnosis [cases]
+//   build/tools/diagnosis/processing_measure_step_contrast_diagnosis [cases]
 
 #include <algorithm>
 #include <cmath>

@@ -28,7 +28,7 @@
 // below half-maximum would cut the contrast's leverage (a != 1/2 would need a
 // level-aware blur correction; the noise-free residual is not part of it).
 //
-//   build/tests/unit/processing/accuracy/processing_measure_rim_information_diagnosis
+//   build/tools/diagnosis/processing_measure_rim_information_diagnosis
 
 #include <algorithm>
 #include <cmath>
