@@ -9,6 +9,7 @@ add_library(pinhole_acquisition
   engine/channel_pair_correction_sink.cpp
   engine/engine.cpp
   engine/fault_report.cpp
+  engine/frame_averaging.cpp
   engine/frame_bus.cpp
   engine/instrument.cpp
   engine/measure_sink.cpp

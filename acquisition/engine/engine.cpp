@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 #include <string_view>
 #include <thread>
@@ -11,6 +10,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "pinhole/acquisition/engine/frame_averaging.hpp"
 #include "pinhole/acquisition/plan/schedule.hpp"
 #include "pinhole/drivers/device_error.hpp"
 
@@ -222,35 +222,13 @@ drivers::Frame Engine::grab_checked(const ChannelPlan& channel, EngineOutcome& o
   }
 }
 
-namespace {
-// Combines N frames of one z into one: mean rounded to nearest, or sum clipped.
-void combine_into(drivers::Frame& first, const std::vector<drivers::Frame>& rest, bool sum) {
-  const std::size_t n = std::size_t{first.width} * first.height;
-  const bool wide = first.format == drivers::PixelFormat::Mono16;
-  const std::uint32_t max = wide ? 65535u : 255u;
-  const std::uint32_t count = static_cast<std::uint32_t>(rest.size() + 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t x = i % first.width, y = static_cast<std::uint32_t>(i / first.width);
-    std::uint32_t total = first.value(x, y);
-    for (const auto& f : rest) total += f.value(x, y);
-    const std::uint32_t v = sum ? std::min(total, max) : (total + count / 2) / count;
-    if (wide) {
-      const auto v16 = static_cast<std::uint16_t>(v);
-      std::memcpy(first.pixels.data() + 2 * i, &v16, 2);
-    } else {
-      first.pixels[i] = static_cast<std::uint8_t>(v);
-    }
-  }
-}
-}  // namespace
-
 FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass, int pass_slice,
                      int grid_index, double z_commanded_um, double z_readback_um,
                      EngineOutcome& outcome) {
   auto frame = std::make_shared<drivers::Frame>(grab_checked(channel, outcome));
   std::vector<drivers::Frame> more;
   for (int i = 1; i < channel.averaging.frames; ++i) more.push_back(grab_checked(channel, outcome));
-  if (!more.empty()) combine_into(*frame, more, channel.averaging.sum);
+  if (!more.empty()) combine_frames(*frame, more, channel.averaging.sum);
   drivers::FrameMeta& m = frame->meta;
   m.channel = channel.name;
   m.channel_index = channel_index;
