@@ -26,7 +26,6 @@
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/device_error.hpp"
 #include "pinhole/processing/heap_policy.hpp"
-#include "pinhole/sim/sim.hpp"
 
 #if defined(__SANITIZE_THREAD__)
 // ThreadSanitizer builds only. cpp-httplib is the system's shared library,
@@ -154,8 +153,8 @@ int main(int argc, char** argv) {
     service_options.intake = pd::PlanIntakePolicy::beside_profile(o.hardware);
     service_options.history_limit = o.history;
     if (!o.plan_dir.empty()) service_options.intake.plan_dir = fs::absolute(o.plan_dir);
-    if (!pinhole::sim::ground_truth(*instrument.context).empty()) {
-      // Simulated: every scan from a fresh specimen (no bleaching carried over), so repeats agree.
+    if (instrument.context->knowledge().reopening_restores_the_specimen()) {
+      // Every scan from a fresh specimen (no bleaching carried over), so repeats agree.
       service_options.reopen_instrument = [profile = o.hardware] {
         return pinhole::acquisition::open_instrument(profile, pinhole::acquisition::default_registry());
       };

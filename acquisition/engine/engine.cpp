@@ -245,9 +245,11 @@ FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass
   m.scan_time_s = instrument_.clock->now_s() - scan_start_s_;
   // Which devices made it, for the stack's OME Instrument (the camera drivers name themselves).
   const drivers::Detector& detector = *instrument_.detector;
-  if (m.detector.empty()) m.detector = {detector.driver(), detector.name(), detector.identity()};
+  if (m.detector.empty()) {
+    m.detector = {detector.driver(), detector.name(), detector.identity(), detector.detector_type()};
+  }
   const drivers::Stage& stage = *instrument_.stage;
-  m.stage = {stage.driver(), stage.name(), stage.identity()};
+  m.stage = {stage.driver(), stage.name(), stage.identity(), ""};
   m.objective = instrument_.objective;
   return frame;
 }
@@ -311,8 +313,7 @@ EngineOutcome Engine::run(FrameBus& bus, ScanControl& control) {
   } catch (const SinkFailure& e) {
     outcome.state = ScanState::Failed;
     outcome.reason = e.what();
-    const bool full = std::string_view(e.what()).find("disk full") != std::string_view::npos;
-    outcome.faults.push_back(fault(full ? "disk_full" : "sink_failed", e.sink(), e.what(), 0, false));
+    outcome.faults.push_back(fault(e.disk_full() ? "disk_full" : "sink_failed", e.sink(), e.what(), 0, false));
     spdlog::error("scan '{}' aborted at slice {}: {}", plan_.name, where_.grid_index, e.what());
   } catch (const drivers::DeviceError& e) {
     outcome.state = ScanState::Failed;

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "pinhole/processing/disk_full.hpp"
+
 namespace pinhole::acquisition {
 
 std::string_view to_string(ScanState state) {
@@ -18,8 +20,10 @@ std::string_view to_string(ScanState state) {
   return "unknown";
 }
 
-SinkFailure::SinkFailure(std::string sink, const std::string& error)
-    : std::runtime_error(fmt::format("sink {} failed: {}", sink, error)), sink_(std::move(sink)) {}
+SinkFailure::SinkFailure(std::string sink, const std::string& error, bool disk_full)
+    : std::runtime_error(fmt::format("sink {} failed: {}", sink, error)),
+      sink_(std::move(sink)),
+      disk_full_(disk_full) {}
 
 struct FrameBus::Lane {
   std::shared_ptr<FrameSink> sink;
@@ -86,6 +90,7 @@ void FrameBus::run(Lane& lane) {
       std::lock_guard lock(lane.mutex);
       lane.failed = true;
       lane.counters.error = e.what();
+      lane.counters.disk_full = dynamic_cast<const processing::DiskFull*>(&e) != nullptr;
     }
   }
   try {
@@ -94,7 +99,10 @@ void FrameBus::run(Lane& lane) {
     spdlog::error("sink {} failed to finish: {}", lane.counters.sink, e.what());
     std::lock_guard lock(lane.mutex);
     lane.failed = true;
-    if (lane.counters.error.empty()) lane.counters.error = e.what();
+    if (lane.counters.error.empty()) {
+      lane.counters.error = e.what();
+      lane.counters.disk_full = dynamic_cast<const processing::DiskFull*>(&e) != nullptr;
+    }
   }
   {
     std::lock_guard lock(lane.mutex);
@@ -108,7 +116,9 @@ void FrameBus::publish(const FramePtr& frame) {
   for (auto& lane_ptr : lanes_) {
     Lane& lane = *lane_ptr;
     std::unique_lock lock(lane.mutex);
-    if (lane.failed && lane.policy == DeliveryPolicy::Lossless) throw SinkFailure(lane.counters.sink, lane.counters.error);
+    if (lane.failed && lane.policy == DeliveryPolicy::Lossless) {
+      throw SinkFailure(lane.counters.sink, lane.counters.error, lane.counters.disk_full);
+    }
     ++lane.counters.received;
     if (lane.policy == DeliveryPolicy::LatestOnly) {
       while (lane.queue.size() >= lane.capacity) {
@@ -132,7 +142,7 @@ void FrameBus::publish(const FramePtr& frame) {
           break;
         }
       }
-      if (lane.failed) throw SinkFailure(lane.counters.sink, lane.counters.error);
+      if (lane.failed) throw SinkFailure(lane.counters.sink, lane.counters.error, lane.counters.disk_full);
     }
     lane.queue.push_back(frame);
     lane.counters.queue_high_water = std::max(lane.counters.queue_high_water, lane.queue.size());

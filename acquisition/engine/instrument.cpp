@@ -10,6 +10,10 @@
 
 namespace pinhole::acquisition {
 
+void check_specimen(const drivers::ConfigNode& root, const std::filesystem::path& dye_library) {
+  sim::load_specimen(root, drivers::DyeLibrary::load(dye_library), 1);
+}
+
 drivers::Registry default_registry() {
   drivers::Registry registry;
   sim::register_drivers(registry);

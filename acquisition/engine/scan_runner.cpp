@@ -17,7 +17,6 @@
 #include "pinhole/acquisition/storage/durable_file.hpp"
 #include "pinhole/acquisition/storage/free_space.hpp"
 #include "pinhole/acquisition/version.hpp"
-#include "pinhole/sim/sim.hpp"
 
 namespace pinhole::acquisition {
 
@@ -78,7 +77,7 @@ ScanPlan resolve_for_instrument(ScanPlan plan, Instrument& instrument) {
   for (ChannelPlan& channel : plan.channels) {
     if (!channel.blur_from_instrument_psf) continue;
     channel.measure_settings.blur_sigma_um =
-        sim::psf_sigma_um(*instrument.context, channel.light.laser_line_nm, channel.dye.emission.peak_nm);
+        instrument.context->knowledge().psf_sigma_um(channel.light.laser_line_nm, channel.dye.emission.peak_nm);
     if (!channel.measure_settings.blur_sigma_um) {
       throw std::runtime_error(fmt::format(
           "channel {}: blur_correction: psf needs an instrument that knows its PSF; give "
@@ -186,9 +185,8 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
     if (!c.error.empty() && result.outcome.state != ScanState::Failed) {
       result.outcome.state = ScanState::Failed;
       result.outcome.reason = fmt::format("sink {} failed: {}", c.sink, c.error);
-      const bool full = c.error.find("disk full") != std::string::npos;
       FaultRecord fault;
-      fault.kind = full ? "disk_full" : "sink_failed";
+      fault.kind = c.disk_full ? "disk_full" : "sink_failed";
       fault.device = c.sink;
       fault.message = result.outcome.reason;
       result.outcome.faults.push_back(fault);
@@ -221,7 +219,7 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       }
     }
   }
-  const std::vector<sim::TruthRecord> truth = image_truth(instrument);
+  const std::vector<drivers::GroundTruth> truth = image_truth(instrument);
   StackDescription in_frame = stack;  // the ROI's corner, to bring the truth into the stack's frame
   const drivers::Roi& roi = plan.channels.front().detector.roi;
   in_frame.origin_um = {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0};

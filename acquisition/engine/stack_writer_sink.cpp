@@ -12,6 +12,7 @@
 #include "pinhole/acquisition/report/recorded_settings.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
+#include "pinhole/processing/disk_full.hpp"
 
 namespace pinhole::acquisition {
 
@@ -80,8 +81,8 @@ void StackWriterSink::consume(const FramePtr& frame) {
     writer_->write(*frame);
   } catch (const TiffError& e) {
     const int error = errno;  // set by the write(2) libtiff's failure came from
-    if (error == ENOSPC || error == EDQUOT || error == EFBIG) {
-      throw std::runtime_error(fmt::format("disk full ({}): {}; the {} planes before it are kept in {}",
+    if (processing::is_out_of_space(error)) {
+      throw processing::DiskFull(fmt::format("disk full ({}): {}; the {} planes before it are kept in {}",
                                            std::strerror(error), e.what(), planes_written_,
                                            writer_->partial_path().string()));
     }

@@ -8,7 +8,6 @@
 #include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
 #include "pinhole/drivers/dye.hpp"
-#include "pinhole/sim/specimen.hpp"
 
 namespace pinhole::acquisition {
 
@@ -98,7 +97,7 @@ ConfigKind validate_config_file(const std::filesystem::path& path) {
       root.child("objects").fail(fmt::format(
           "belongs to a specimen, whose dyes are checked against {}, which does not exist", library.string()));
     }
-    sim::load_specimen(root, drivers::DyeLibrary::load(library), 1);
+    check_specimen(root, library);
     return ConfigKind::Specimen;
   }
   root.fail("is not a scan plan (channels, stack), hardware profile (stage, detector, light_path), "

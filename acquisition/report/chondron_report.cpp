@@ -30,7 +30,7 @@ struct ChondronTruth {
 };
 
 // The truth of the specimen object a measured object was matched to, when that object is a chondron.
-std::optional<ChondronTruth> chondron_truth(const TruthMatch* match, const std::vector<sim::TruthRecord>& truth) {
+std::optional<ChondronTruth> chondron_truth(const TruthMatch* match, const std::vector<drivers::GroundTruth>& truth) {
   if (!match || !match->truth) return std::nullopt;
   ChondronTruth t{match->truth->record.object};
   bool cell = false, total = false, capsule = false;
@@ -47,7 +47,7 @@ std::optional<ChondronTruth> chondron_truth(const TruthMatch* match, const std::
 }  // namespace
 
 json chondron_report(const ChondronChannels& roles, const std::vector<ChannelMeasurement>& channels,
-                     const std::vector<sim::TruthRecord>& truth, const std::array<double, 3>& origin_um) {
+                     const std::vector<drivers::GroundTruth>& truth, const std::array<double, 3>& origin_um) {
   json out = {{"cell_channel", roles.cell}, {"capsule_channel", roles.capsule}};
   json chondrons = json::array();
   json unpaired = json::array();

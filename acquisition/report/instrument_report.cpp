@@ -1,6 +1,5 @@
 #include "pinhole/acquisition/report/instrument_report.hpp"
 
-#include "pinhole/sim/sim.hpp"
 
 namespace pinhole::acquisition {
 
@@ -37,9 +36,9 @@ nlohmann::json devices_json(const Instrument& instrument) {
   return devices;
 }
 
-std::vector<sim::TruthRecord> image_truth(const Instrument& instrument) {
-  if (!instrument.detector || instrument.detector->driver() != "sim") return {};
-  return sim::ground_truth(*instrument.context);
+std::vector<drivers::GroundTruth> image_truth(const Instrument& instrument) {
+  if (!instrument.context) return {};
+  return instrument.context->knowledge().ground_truth();
 }
 
 }  // namespace pinhole::acquisition

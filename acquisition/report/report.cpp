@@ -35,7 +35,7 @@ json object_json(const std::string& channel, const processing::ObjectMeasurement
 
 json measurement_report(const StackDescription& stack,
                         const std::vector<ChannelMeasurement>& channels,
-                        const std::vector<sim::TruthRecord>& truth) {
+                        const std::vector<drivers::GroundTruth>& truth) {
   json report;
   report["schema"] = kReportSchema;
   report["stack"] = {{"path", stack.path.string()},

@@ -27,7 +27,7 @@ struct Geometry {
 
 // Outer-surface geometry of one object's compartments, from the nesting the
 // names imply: a shell's record area is its outer plus its inner surface.
-std::map<std::string, Geometry> object_geometry(const std::vector<const sim::TruthRecord*>& records) {
+std::map<std::string, Geometry> object_geometry(const std::vector<const drivers::GroundTruth*>& records) {
   std::map<std::string, Geometry> g;
   for (const auto* r : records) {
     if (!g.count(r->compartment)) g[r->compartment] = {r->volume_um3, r->area_um2, r->volume_um3, r->area_um2, false};
@@ -76,7 +76,7 @@ bool within_factor(double measured, double truth) {
 
 }  // namespace
 
-std::vector<sim::TruthRecord> in_stack_frame(std::vector<sim::TruthRecord> truth,
+std::vector<drivers::GroundTruth> in_stack_frame(std::vector<drivers::GroundTruth> truth,
                                              const std::array<double, 3>& origin_um) {
   for (auto& r : truth) {
     for (int i = 0; i < 3; ++i) r.centroid_um[i] -= origin_um[i];
@@ -84,8 +84,8 @@ std::vector<sim::TruthRecord> in_stack_frame(std::vector<sim::TruthRecord> truth
   return truth;
 }
 
-std::vector<TruthShape> truth_shapes(const std::vector<sim::TruthRecord>& truth) {
-  std::map<std::string, std::vector<const sim::TruthRecord*>> by_object;
+std::vector<TruthShape> truth_shapes(const std::vector<drivers::GroundTruth>& truth) {
+  std::map<std::string, std::vector<const drivers::GroundTruth*>> by_object;
   for (const auto& r : truth) by_object[r.object].push_back(&r);
   std::map<std::string, std::map<std::string, Geometry>> geometry;
   for (const auto& [object, records] : by_object) geometry[object] = object_geometry(records);

@@ -11,7 +11,6 @@
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/drivers/config_node.hpp"
-#include "pinhole/sim/sim.hpp"
 
 namespace pinhole::reproduce {
 
@@ -179,9 +178,9 @@ DataSet simulate_data_set(const DataSetSpec& spec, const Paths& paths,
   acquisition::Instrument instrument =
       acquisition::open_instrument_for(plan, acquisition::default_registry());
   const acquisition::ChannelPlan& channel = plan.channels.front();
-  const auto psf = sim::psf_sigma_um(*instrument.context, channel.light.laser_line_nm,
-                                     channel.dye.emission.peak_nm);
-  if (!psf) throw std::runtime_error(d.plan.string() + ": the instrument is not simulated");
+  const auto psf = instrument.context->knowledge().psf_sigma_um(channel.light.laser_line_nm,
+                                                                channel.dye.emission.peak_nm);
+  if (!psf) throw std::runtime_error(d.plan.string() + ": the instrument cannot tell its PSF");
   d.psf_sigma_um = *psf;
 
   acquisition::ScanOptions options;

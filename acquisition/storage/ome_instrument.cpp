@@ -18,10 +18,6 @@ OmeKeyValues device_pairs(const drivers::FrameDevice& d, const std::string& pref
   return out;
 }
 
-// OME's Detector Type for what pinhole's drivers drive: the simulator is a
-// point-scanning PMT; the cameras' sensor type is not something they report.
-std::string detector_type(const drivers::FrameDevice& d) { return d.driver == "sim" ? "PMT" : ""; }
-
 }  // namespace
 
 StackInstrument instrument_of(const std::vector<PartialPlane>& planes, int size_c) {
@@ -49,7 +45,7 @@ StackInstrument instrument_of(const std::vector<PartialPlane>& planes, int size_
   for (const drivers::FrameDevice& d : detectors) {
     OmeDetector detector;
     detector.spec = {d.identity.vendor, d.identity.model, d.identity.serial};
-    detector.type = detector_type(d);
+    detector.type = d.type;
     detector.annotation = device_pairs(d, "");
     out.instrument.detectors.push_back(std::move(detector));
   }

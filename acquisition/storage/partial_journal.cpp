@@ -58,7 +58,8 @@ StackLayout layout_from(const nlohmann::json& j) {
 nlohmann::json device_json(const drivers::FrameDevice& d) {
   const drivers::DeviceIdentity& id = d.identity;
   return {{"driver", d.driver},   {"name", d.name},         {"vendor", id.vendor},        {"model", id.model},
-          {"serial", id.serial},  {"firmware", id.firmware}, {"connection", id.connection}};
+          {"serial", id.serial},  {"firmware", id.firmware}, {"connection", id.connection},
+          {"type", d.type}};
 }
 
 drivers::FrameDevice device_from(const nlohmann::json& j) {
@@ -67,6 +68,7 @@ drivers::FrameDevice device_from(const nlohmann::json& j) {
   d.name = j.value("name", "");
   d.identity = {j.value("vendor", ""), j.value("model", ""), j.value("serial", ""), j.value("firmware", ""),
                 j.value("connection", "")};
+  d.type = j.value("type", "");
   return d;
 }
 

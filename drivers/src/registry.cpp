@@ -7,6 +7,11 @@ namespace pinhole::drivers {
 DeviceContext::DeviceContext(ConfigNode profile)
     : profile_(std::move(profile)), clock_(std::make_shared<SteadyClock>()) {}
 
+const InstrumentKnowledge& DeviceContext::knowledge() const {
+  static const InstrumentKnowledge nothing;
+  return knowledge_ ? *knowledge_ : nothing;
+}
+
 namespace {
 
 template <class Map>

@@ -11,13 +11,16 @@
 #include <string>
 #include <vector>
 
+#include "pinhole/processing/disk_full.hpp"
 #include "pinhole/processing/slice_store.hpp"
 
 namespace pinhole::processing {
+
+bool is_out_of_space(int err) { return err == ENOSPC || err == EDQUOT || err == EFBIG; }
+
 namespace {
 
-// As the stack writer words it: the scan runner turns "disk full" into a disk_full fault.
-std::string error_text(int err) { return err == ENOSPC || err == EDQUOT ? "disk full" : std::strerror(err); }
+std::string error_text(int err) { return is_out_of_space(err) ? "disk full" : std::strerror(err); }
 
 class SpillStore final : public SliceStore {
  public:
@@ -92,7 +95,9 @@ class SpillStore final : public SliceStore {
     }
   }
   [[noreturn]] void fail(const std::string& what, int err) const {
-    throw std::runtime_error("spill file in " + directory_.string() + ": " + what + ": " + error_text(err));
+    const std::string message = "spill file in " + directory_.string() + ": " + what + ": " + error_text(err);
+    if (is_out_of_space(err)) throw DiskFull(message);
+    throw std::runtime_error(message);
   }
 
   std::filesystem::path directory_;

@@ -172,8 +172,8 @@ TEST(ChondronCorrectionAccuracy, UnmixedAndBleachNormalisedVolumesWithinTwoPerce
     std::vector<std::shared_ptr<MeasureSink>> raw;
     for (int ch = 0; ch < 2; ++ch) {
       ChannelPlan& channel = raw_plan.channels[static_cast<std::size_t>(ch)];
-      channel.measure_settings.blur_sigma_um = sim::psf_sigma_um(
-          *instrument.context, channel.light.laser_line_nm, channel.dye.emission.peak_nm);
+      channel.measure_settings.blur_sigma_um = instrument.context->knowledge().psf_sigma_um(
+          channel.light.laser_line_nm, channel.dye.emission.peak_nm);
       raw.push_back(
           std::make_shared<MeasureSink>(raw_plan, ch, instrument.pixel_um, instrument.pixel_um));
       options.extra_sinks.push_back({raw.back(), DeliveryPolicy::Lossless, 16});

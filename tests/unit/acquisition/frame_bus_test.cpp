@@ -3,9 +3,12 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <gtest/gtest.h>
+
+#include "pinhole/processing/disk_full.hpp"
 
 using namespace pinhole::acquisition;
 
@@ -13,12 +16,16 @@ namespace {
 
 class RecordingSink final : public FrameSink {
  public:
-  explicit RecordingSink(std::chrono::milliseconds delay = {}, int fail_at = -1)
-      : delay_(delay), fail_at_(fail_at) {}
+  // typed: fail with processing::DiskFull, else with a runtime_error that only says it.
+  explicit RecordingSink(std::chrono::milliseconds delay = {}, int fail_at = -1, bool typed = false)
+      : delay_(delay), fail_at_(fail_at), typed_(typed) {}
   std::string name() const override { return "recorder"; }
   void consume(const FramePtr& frame) override {
     std::this_thread::sleep_for(delay_);
-    if (static_cast<int>(frame->meta.sequence) == fail_at_) throw std::runtime_error("disk full");
+    if (static_cast<int>(frame->meta.sequence) == fail_at_) {
+      if (typed_) throw pinhole::processing::DiskFull("disk full");
+      throw std::runtime_error("disk full");
+    }
     std::lock_guard lock(mutex);
     seen.push_back(frame->meta.sequence);
   }
@@ -30,6 +37,7 @@ class RecordingSink final : public FrameSink {
  private:
   std::chrono::milliseconds delay_;
   int fail_at_;
+  bool typed_;
 };
 
 FramePtr frame(std::uint64_t sequence) {
@@ -89,6 +97,25 @@ TEST(FrameBus, FailedLosslessSinkStopsThePublisher) {
   EXPECT_TRUE(threw);
   EXPECT_EQ(bus.counters()[0].error, "disk full");
   EXPECT_EQ(failing->final_state, ScanState::Failed);
+}
+
+// Whether a sink ran out of space is the type it threw, not its message.
+TEST(FrameBus, ASinkOutOfSpaceIsToldByItsErrorsTypeNotItsWords) {
+  for (const bool typed : {true, false}) {
+    FrameBus bus;
+    bus.add_sink(std::make_shared<RecordingSink>(std::chrono::milliseconds(0), 3, typed), DeliveryPolicy::Lossless, 1);
+    bus.start();
+    std::optional<bool> disk_full;
+    try {
+      for (std::uint64_t i = 0; i < 100; ++i) bus.publish(frame(i));
+    } catch (const SinkFailure& e) {
+      disk_full = e.disk_full();
+    }
+    bus.close(ScanState::Failed);
+    ASSERT_TRUE(disk_full.has_value()) << "the publisher should have been stopped";
+    EXPECT_EQ(*disk_full, typed);
+    EXPECT_EQ(bus.counters()[0].disk_full, typed);
+  }
 }
 
 }  // namespace

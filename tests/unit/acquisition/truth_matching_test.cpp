@@ -11,6 +11,7 @@
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/dye.hpp"
 #include "pinhole/sim/specimen.hpp"
+#include "pinhole/sim/truth.hpp"
 
 using namespace pinhole::acquisition;
 using pinhole::processing::ObjectMeasurement;
@@ -20,7 +21,7 @@ namespace {
 
 const std::string kConfig = std::string(PINHOLE_SOURCE_DIR) + "/config";
 
-std::vector<pinhole::sim::TruthRecord> truth_of(const std::string& specimen) {
+std::vector<pinhole::drivers::GroundTruth> truth_of(const std::string& specimen) {
   const auto dyes = pinhole::drivers::DyeLibrary::load(kConfig + "/dyes.yaml");
   const auto root = pinhole::drivers::ConfigNode::load_file(kConfig + "/specimens/" + specimen);
   return pinhole::sim::specimen_truth(pinhole::sim::load_specimen(root, dyes, 1998));

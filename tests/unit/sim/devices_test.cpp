@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "pinhole/drivers/device_error.hpp"
+#include "pinhole/sim/sim.hpp"
 #include "pinhole/sim/sim_clock.hpp"
 #include "test_profile.hpp"
 
@@ -40,6 +41,32 @@ TEST(SimDevices, GroundTruthIsEmptyWithoutSimDevicesAndExactForTheBead) {
     EXPECT_DOUBLE_EQ(t.centroid_um[2], 9.2);
   }
   EXPECT_EQ(truth.back().dye, "");
+}
+
+// What the rig tells acquisition through its context: the simulated
+// detector declares its PSF, truth and fresh specimen; a context no sim
+// detector was built in (a camera beside a simulated light path) knows none.
+TEST(SimDevices, TheSimulatedDetectorDeclaresWhatTheInstrumentKnows) {
+  drivers::DeviceContext empty(drivers::ConfigNode::parse("name: x\n", "x.yaml"));
+  EXPECT_FALSE(empty.knowledge().psf_sigma_um(561, 615));
+  EXPECT_TRUE(empty.knowledge().ground_truth().empty());
+  EXPECT_FALSE(empty.knowledge().reopening_restores_the_specimen());
+
+  auto rig = make_rig(profile_text());
+  const drivers::InstrumentKnowledge& k = rig.context->knowledge();
+  ASSERT_TRUE(k.psf_sigma_um(561, 615));
+  EXPECT_EQ(*k.psf_sigma_um(561, 615), *psf_sigma_um(*rig.context, 561, 615));
+  EXPECT_GT((*k.psf_sigma_um(561, 615))[2], 2 * (*k.psf_sigma_um(561, 615))[0]);  // axial wider
+  EXPECT_EQ(k.ground_truth().size(), ground_truth(*rig.context).size());
+  EXPECT_TRUE(k.reopening_restores_the_specimen());
+  EXPECT_EQ(rig.detector->detector_type(), "PMT");
+
+  drivers::DeviceContext light_only(drivers::ConfigNode::parse(profile_text(), "test-profile.yaml"));
+  drivers::Registry registry;
+  register_drivers(registry);
+  auto light = registry.make_light_path(light_only.profile().child("light_path"), light_only);
+  EXPECT_TRUE(find_world(light_only));  // the world is built ...
+  EXPECT_TRUE(light_only.knowledge().ground_truth().empty());  // ... but its truth is not the images'
 }
 
 TEST(SimClock, VirtualTimeMovesOnlyWhenWaitedOnAndRealtimeFollowsTheSteadyClock) {

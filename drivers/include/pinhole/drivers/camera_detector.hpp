@@ -30,7 +30,7 @@ class CameraDetector : public Detector {
   // A DeviceError naming this camera.
   [[noreturn]] void fail(const std::string& command, const std::string& reply) const;
   // This camera as every frame it delivers names it (FrameMeta::detector).
-  FrameDevice frame_device() const { return {driver(), name_, identity_}; }
+  FrameDevice frame_device() const { return {driver(), name_, identity_, detector_type()}; }
   // The driver's counters of the current acquisition, by report name.
   virtual DetectorCounters acquisition_counters() const = 0;
   // Bracket every acquisition: start() calls open_acquisition() when it has

@@ -58,6 +58,9 @@ class Detector {
   virtual DeviceIdentity identity() const { return {}; }
   // Empty for drivers that count nothing.
   virtual DetectorCounters counters() const { return {}; }
+  // What kind of detector it is, as OME's DetectorType names it (PMT, CCD,
+  // CMOS, ...); empty when the driver cannot tell.
+  virtual std::string detector_type() const { return {}; }
 };
 
 }  // namespace pinhole::drivers

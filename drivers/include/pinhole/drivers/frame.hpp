@@ -36,6 +36,7 @@ struct FrameDevice {
   std::string driver;  // empty: not recorded
   std::string name;
   DeviceIdentity identity;
+  std::string type;  // a detector's OME DetectorType (Detector::detector_type()), empty: unknown
   bool empty() const { return driver.empty(); }
   bool operator==(const FrameDevice&) const = default;
 };

@@ -15,6 +15,7 @@
 #include "pinhole/drivers/clock.hpp"
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/detector.hpp"
+#include "pinhole/drivers/instrument_knowledge.hpp"
 #include "pinhole/drivers/light_path.hpp"
 #include "pinhole/drivers/stage.hpp"
 
@@ -31,6 +32,13 @@ class DeviceContext {
   std::shared_ptr<Clock> clock() const { return clock_; }
   void set_clock(std::shared_ptr<Clock> clock) { clock_ = std::move(clock); }
 
+  // What the instrument knows beyond its frames (instrument_knowledge.hpp):
+  // what a driver declared, else the knowledge of a rig that knows nothing.
+  const InstrumentKnowledge& knowledge() const;
+  void declare_knowledge(std::shared_ptr<const InstrumentKnowledge> knowledge) {
+    knowledge_ = std::move(knowledge);
+  }
+
   // Returns the object stored under `key`, creating it with `make` the first time.
   template <class T>
   std::shared_ptr<T> shared(const std::string& key, const std::function<std::shared_ptr<T>()>& make) {
@@ -42,6 +50,7 @@ class DeviceContext {
  private:
   ConfigNode profile_;
   std::shared_ptr<Clock> clock_;
+  std::shared_ptr<const InstrumentKnowledge> knowledge_;
   std::map<std::string, std::any> shared_;
 };
 

@@ -50,7 +50,7 @@ class SliceStore {
 // A store on disk: one unlinked temporary file in `directory` (removed by the
 // system when the store goes, even after a crash), slice k at k times the slice
 // size. Throws std::runtime_error when the directory takes no file; a write
-// that finds the disk full says "disk full".
+// that finds the disk full throws DiskFull (disk_full.hpp).
 std::unique_ptr<SliceStore> make_spill_store(const std::filesystem::path& directory);
 
 }  // namespace pinhole::processing

@@ -78,6 +78,7 @@ class SimDetector final : public drivers::Detector {
 
   std::string name() const override { return name_; }
   std::string driver() const override { return "sim"; }
+  std::string detector_type() const override { return "PMT"; }  // a point scanner's
   void configure(const drivers::DetectorSettings& settings) override;
   drivers::DetectorSettings settings() const override { return settings_; }
   void start() override;

@@ -8,18 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "pinhole/drivers/instrument_knowledge.hpp"
 #include "pinhole/sim/specimen.hpp"
 
 namespace pinhole::sim {
 
-struct TruthRecord {
-  std::string object;       // e.g. "bead-1"
-  std::string compartment;  // e.g. "whole", "layer-2", "cell", "capsule", "chondron"
-  std::string dye;          // dye name, or "" for a union of compartments
-  double volume_um3 = 0.0;
-  double area_um2 = 0.0;
-  std::array<double, 3> centroid_um{};  // true coordinates, image frame
-};
+// The record type is the drivers' neutral one, so that reports need not
+// include the simulator.
+using TruthRecord = drivers::GroundTruth;
 
 struct SurfaceTruth {
   double volume_um3 = 0.0;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "ome_instrument.hpp"
 #include "ome_xml.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
@@ -29,10 +30,10 @@ using testing::ElementsAre;
 using testing::HasSubstr;
 
 drivers::FrameDevice camera() {
-  return {"aravis", "camera", {"Basler", "acA1920-40gm", "21234567", "4.2.1", "GigE Vision 192.168.1.20"}};
+  return {"aravis", "camera", {"Basler", "acA1920-40gm", "21234567", "4.2.1", "GigE Vision 192.168.1.20"}, ""};
 }
 drivers::FrameDevice apt_stage() {
-  return {"thorlabs-apt", "focus", {"Thorlabs", "TDC001", "83000001", "2.1.3", "USB 001:002 (0403:faf0)"}};
+  return {"thorlabs-apt", "focus", {"Thorlabs", "TDC001", "83000001", "2.1.3", "USB 001:002 (0403:faf0)"}, ""};
 }
 
 std::vector<std::string> element_names(pugi::xml_node node) {
@@ -241,5 +242,22 @@ TEST_F(InstrumentOfFrames, FramesThatNameNoDeviceGiveNoInstrument) {
   EXPECT_THAT(xml, testing::Not(HasSubstr("Instrument")));
   EXPECT_THAT(xml, testing::Not(HasSubstr("DetectorSettings")));
 }
+
+// The OME Detector Type is what the detector said of itself (FrameDevice::type),
+// whatever its driver is called.
+TEST(OmeInstrumentXml, TheDetectorTypeIsWhatTheDetectorDeclared) {
+  for (const std::string type : {"PMT", "CMOS", ""}) {
+    detail::PartialPlane plane;
+    plane.meta.channel_index = 0;
+    plane.meta.detector = camera();
+    plane.meta.detector.driver = "some-driver";
+    plane.meta.detector.type = type;
+    plane.meta.stage = apt_stage();
+    const detail::StackInstrument si = detail::instrument_of({plane}, 1);
+    ASSERT_EQ(si.instrument.detectors.size(), 1u);
+    EXPECT_EQ(si.instrument.detectors[0].type, type);
+  }
+}
+
 
 }  // namespace pinhole::acquisition

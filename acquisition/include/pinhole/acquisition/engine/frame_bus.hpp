@@ -28,11 +28,14 @@ enum class DeliveryPolicy { Lossless, LatestOnly };
 // publish() found a lossless sink failed (it threw, or stalled): the frame cannot be kept.
 class SinkFailure : public std::runtime_error {
  public:
-  SinkFailure(std::string sink, const std::string& error);
+  SinkFailure(std::string sink, const std::string& error, bool disk_full);
   const std::string& sink() const { return sink_; }
+  // The sink failed for want of disk space (it threw processing::DiskFull).
+  bool disk_full() const { return disk_full_; }
 
  private:
   std::string sink_;
+  bool disk_full_ = false;
 };
 
 struct SinkCounters {
@@ -43,6 +46,7 @@ struct SinkCounters {
   std::uint64_t waits = 0;         // publishes that had to wait for this sink
   std::size_t queue_high_water = 0;
   std::string error;               // what the sink threw, if it failed
+  bool disk_full = false;          // it threw processing::DiskFull
 };
 
 class FrameBus {

@@ -15,6 +15,11 @@ struct ScanPlan;
 // Every driver pinhole ships: the simulator now, the real drivers as they land.
 drivers::Registry default_registry();
 
+// Checks a specimen file (the simulator's `objects:`) against a dye library,
+// throwing ConfigError at the first mistake; here, beside the registry, as
+// the driver families are known nowhere else in acquisition.
+void check_specimen(const drivers::ConfigNode& root, const std::filesystem::path& dye_library);
+
 struct Instrument {
   std::string name;
   std::string description;

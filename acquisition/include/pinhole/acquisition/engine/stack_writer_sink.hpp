@@ -1,7 +1,7 @@
 #pragma once
 // Writes every frame of a scan into one OME-TIFF as it arrives. A write that
-// fails for want of space (ENOSPC, EDQUOT, EFBIG) is reported as "disk full",
-// so the engine and the report can name the fault.
+// fails for want of space (ENOSPC, EDQUOT, EFBIG) throws processing::DiskFull
+// ("disk full ..."), so the engine and the report can name the fault.
 
 #include <filesystem>
 #include <memory>

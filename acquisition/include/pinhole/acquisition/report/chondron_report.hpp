@@ -12,7 +12,7 @@
 
 #include "pinhole/acquisition/plan/scan_plan.hpp"
 #include "pinhole/acquisition/report/report.hpp"
-#include "pinhole/sim/truth.hpp"
+#include "pinhole/drivers/instrument_knowledge.hpp"
 
 namespace pinhole::acquisition {
 
@@ -21,6 +21,6 @@ namespace pinhole::acquisition {
 // of either channel left without a partner are listed with the reason.
 // `origin_um`: the stack's pixel (0, 0) in the truth's frame (StackDescription::origin_um).
 nlohmann::json chondron_report(const ChondronChannels& roles, const std::vector<ChannelMeasurement>& channels,
-                               const std::vector<sim::TruthRecord>& truth, const std::array<double, 3>& origin_um);
+                               const std::vector<drivers::GroundTruth>& truth, const std::array<double, 3>& origin_um);
 
 }  // namespace pinhole::acquisition

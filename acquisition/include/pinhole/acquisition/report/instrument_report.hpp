@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pinhole/acquisition/engine/instrument.hpp"
-#include "pinhole/sim/truth.hpp"
+#include "pinhole/drivers/instrument_knowledge.hpp"
 
 namespace pinhole::acquisition {
 
@@ -18,6 +18,6 @@ nlohmann::json devices_json(const Instrument& instrument);
 // The simulated specimen's truth, when the images are the simulator's; empty
 // when a real camera took them (its images are not of that specimen, even when
 // the stage or the light path is simulated).
-std::vector<sim::TruthRecord> image_truth(const Instrument& instrument);
+std::vector<drivers::GroundTruth> image_truth(const Instrument& instrument);
 
 }  // namespace pinhole::acquisition

@@ -14,7 +14,7 @@
 #include "pinhole/processing/local_operator.hpp"
 #include "pinhole/processing/measure_settings.hpp"
 #include "pinhole/processing/object_measurement.hpp"
-#include "pinhole/sim/truth.hpp"
+#include "pinhole/drivers/instrument_knowledge.hpp"
 
 namespace pinhole::acquisition {
 
@@ -51,7 +51,7 @@ struct ChannelMeasurement {
 // truth, error_pct and unmatched (objects matched as in truth_matching.hpp). The scan report adds its `scan` section on top.
 nlohmann::json measurement_report(const StackDescription& stack,
                                   const std::vector<ChannelMeasurement>& channels,
-                                  const std::vector<sim::TruthRecord>& truth);
+                                  const std::vector<drivers::GroundTruth>& truth);
 
 nlohmann::json object_json(const std::string& channel, const processing::ObjectMeasurement& o);
 

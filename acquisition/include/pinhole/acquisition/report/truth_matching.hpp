@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "pinhole/processing/object_measurement.hpp"
-#include "pinhole/sim/truth.hpp"
+#include "pinhole/drivers/instrument_knowledge.hpp"
 
 namespace pinhole::acquisition {
 
@@ -25,17 +25,17 @@ namespace pinhole::acquisition {
 // compartment names (sim/README.md): layer-k lies around layers 1..k-1, the
 // capsule around the cell; any other compartment is solid.
 struct TruthShape {
-  sim::TruthRecord record;
+  drivers::GroundTruth record;
   double enclosed_volume_um3 = 0.0;  // inside its outer surface (cavities filled)
   double outer_area_um2 = 0.0;       // its outer surface alone
   bool shell = false;                // other compartments lie inside it
   std::string label() const { return record.object + "/" + record.compartment; }
 };
-std::vector<TruthShape> truth_shapes(const std::vector<sim::TruthRecord>& truth);
+std::vector<TruthShape> truth_shapes(const std::vector<drivers::GroundTruth>& truth);
 
 // The simulator's truth is in the instrument's frame (full field); a stack taken
 // through an ROI has its pixel (0, 0) at `origin_um` there.
-std::vector<sim::TruthRecord> in_stack_frame(std::vector<sim::TruthRecord> truth, const std::array<double, 3>& origin_um);
+std::vector<drivers::GroundTruth> in_stack_frame(std::vector<drivers::GroundTruth> truth, const std::array<double, 3>& origin_um);
 
 struct TruthMatch {
   int object_id = 0;
