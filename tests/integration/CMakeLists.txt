@@ -58,9 +58,10 @@ add_dependencies(dividing_cli_tests pinhole)
 target_include_directories(dividing_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(dividing_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
 
-# `pinhole measure` of the stacks `pinhole scan` wrote: the scan's numbers from the stack alone.
+# `pinhole measure` of the stacks `pinhole scan` wrote: the scan's numbers from the stack alone;
+# and the figures the docs quote from those scans (documented_figures.cpp).
 pinhole_add_test(remeasure_cli_tests
-  SOURCES remeasure_example_plans_test.cpp remeasure_settings_test.cpp
+  SOURCES remeasure_example_plans_test.cpp remeasure_settings_test.cpp documented_figures.cpp
   LIBS pinhole_acquisition nlohmann_json::nlohmann_json
   LABELS integration)
 add_dependencies(remeasure_cli_tests pinhole)

@@ -2,6 +2,7 @@
 // stack: every example plan the simulator runs (single scans, a list of
 // scans, one and two channels, one and two passes), every measured channel,
 // the scan report's numbers to the bit, every setting taken from the stack.
+// Then the figures the docs quote from the same scans (documented_figures.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/drivers/config_node.hpp"
+#include "documented_figures.hpp"
 #include "run_command.hpp"
 #include "temp_file.hpp"
 
@@ -55,7 +57,7 @@ json iso_of(const json& report, const std::string& channel) {
 
 class ExamplePlan : public testing::TestWithParam<std::string> {};
 
-TEST_P(ExamplePlan, MeasuringEachWrittenStackGivesTheScansNumbersToTheBit) {
+TEST_P(ExamplePlan, RemeasuringGivesTheScansNumbersToTheBitAndTheDocsQuoteThem) {
   const std::string plan_file = kSource + "/config/scans/" + GetParam() + ".yaml";
   const auto series = pinhole::acquisition::load_plan_series(plan_file);
   if (!std::all_of(series.scans.begin(), series.scans.end(), simulator_runs))
@@ -101,6 +103,8 @@ TEST_P(ExamplePlan, MeasuringEachWrittenStackGivesTheScansNumbersToTheBit) {
     }
   }
   EXPECT_GT(channels_compared, 0);
+  const int quoted = pinhole::test::expect_documented_figures(GetParam(), kSource, dir.path());
+  EXPECT_EQ(quoted == 0, pinhole::test::documented_figures(GetParam()).empty());
 }
 
 INSTANTIATE_TEST_SUITE_P(Remeasure, ExamplePlan, testing::ValuesIn(example_plans()),
