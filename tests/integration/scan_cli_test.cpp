@@ -71,7 +71,9 @@ TEST_F(DemoScan, MeasuresTheBeadWithin2PercentOfTruth) {
 }
 
 TEST_F(DemoScan, NoSinkDroppedOrWaitedOnAFrame) {
-  for (const auto& c : (*report_)["scan"]["counters"]) {
+  const json& counters = (*report_)["scan"]["counters"];
+  ASSERT_TRUE(counters.is_array() && !counters.empty()) << (*report_)["scan"].dump(2);
+  for (const auto& c : counters) {
     EXPECT_EQ(c["dropped"], 0) << c.dump();
     EXPECT_EQ(c["received"], 140) << c.dump();
     EXPECT_EQ(c["processed"], 140) << c.dump();

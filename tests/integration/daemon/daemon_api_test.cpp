@@ -87,6 +87,7 @@ TEST(DaemonApi, TheExamplePlanGivesTheNumbersAndStackOfPinholeScan) {
   expect_same_objects(final_objects, cli_report["objects"]);
   EXPECT_EQ(report["error_pct"], cli_report["error_pct"]);
   EXPECT_EQ(planes_of(fetched), planes_of(dir.path() / "cli" / "bead-single-pass.ome.tif"));
+  ASSERT_TRUE(report["scan"]["counters"].is_array() && !report["scan"]["counters"].empty()) << report.dump();
   for (const auto& c : report["scan"]["counters"]) EXPECT_EQ(c["dropped"], 0) << c.dump();
 }
 

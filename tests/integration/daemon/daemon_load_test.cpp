@@ -64,6 +64,7 @@ TEST(DaemonLoad, TwentyPollersAndFiveFollowersDuringADualPassScan) {
   const json report = json_of(client.Get("/api/v1/scans/" + id + "/report"));
   EXPECT_EQ(report["scan"]["state"], "completed");
   EXPECT_EQ(report["scan"]["frames_acquired"], kSlices);
+  ASSERT_TRUE(report["scan"]["counters"].is_array() && !report["scan"]["counters"].empty()) << report.dump();
   for (const auto& c : report["scan"]["counters"]) {
     EXPECT_EQ(c["dropped"], 0) << c.dump();
     EXPECT_EQ(c["processed"], kSlices) << c.dump();

@@ -54,6 +54,7 @@ TEST(CompartmentScan, LayeredBeadShellsEachMatchTheirOwnLayer) {
   }
   // Seeded simulator, so these are the figures of this scan (shells within 4 %, the
   // 1.5 um core, smallest and most curved, +5.1 % in volume), with a little room.
+  ASSERT_TRUE(r["error_pct"].is_array() && !r["error_pct"].empty()) << r.dump();
   for (const auto& e : r["error_pct"]) {
     const bool core = e["truth"] == "bead-1/layer-1";
     EXPECT_LT(std::abs(e["volume"].get<double>()), core ? 6.0 : 4.5) << e.dump();
