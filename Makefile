@@ -23,7 +23,7 @@ demo: build
 	$(BUILD)/bin/pinhole scan config/scans/bead-dual-pass.yaml --out out/demo
 
 test: build
-	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS) --timeout 900
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS) --timeout 900 --output-junit ctest-junit.xml
 
 # The same suite under AddressSanitizer + UndefinedBehaviorSanitizer. The
 # accuracy sweeps run their first cases only (PINHOLE_SWEEP_QUICK): every
@@ -34,7 +34,7 @@ test-asan: deps
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	PINHOLE_SWEEP_QUICK=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tools/lsan-suppressions.txt:print_suppressions=0 \
-	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) --timeout 1800 --output-junit ctest-junit.xml
 
 # The engine, frame bus, storage and daemon tests under ThreadSanitizer (the
 # threaded parts: sink workers, the scan queue, HTTP handlers, event followers).

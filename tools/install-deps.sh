@@ -22,6 +22,8 @@ packages=(
   libcpp-httplib-dev libpng-dev zlib1g-dev curl
   # make fuzz: clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
+  # .ci/run's format and tidy checks (tools/check-format.sh, tools/check-tidy.sh)
+  clang-format clang-tidy
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
   # real readers the integration tests open our stacks with

@@ -200,7 +200,7 @@ struct StreamingMeasurer::Impl final : SlabStages {
 
   void resolve_level() {
     LevelResolution::Outcome out = level.resolve(intake, live, prefilter, slices, blur_variance);
-    object_levels = std::move(out.object_levels);
+    object_levels = out.object_levels;
     if (out.roughness && blur) blur->set_roughness(*out.roughness);
     level_known();
   }
@@ -438,7 +438,7 @@ struct StreamingMeasurer::Impl final : SlabStages {
 };
 
 StreamingMeasurer::StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store)
-    : impl_(std::make_unique<Impl>(grid, std::move(settings), std::move(store))) {}
+    : impl_(std::make_unique<Impl>(grid, settings, std::move(store))) {}
 StreamingMeasurer::~StreamingMeasurer() = default;
 StreamingMeasurer::StreamingMeasurer(StreamingMeasurer&&) noexcept = default;
 StreamingMeasurer& StreamingMeasurer::operator=(StreamingMeasurer&&) noexcept = default;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -426,13 +427,15 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
     out.packed.clear();
     out.samples = tight_samples(s, out.packed);
   };
-  Loaded first;  // with a counted histogram: slice 0, read for the size, kept for the masks
+  // With a counted histogram: slice 0, read for the size, kept for the
+  // masks' first pass.
+  std::optional<Loaded> first;
   if (counted) {
     if (counted->size() != 256 && counted->size() != 65536) {
       throw std::invalid_argument("estimate_iso: a histogram of 256 or 65536 levels");
     }
     all = *counted;
-    load(0, first);
+    load(0, first.emplace());
   } else {
     for (int z = 0; z < d; ++z) {
       Loaded l;
@@ -492,19 +495,18 @@ IsoEstimate estimate_iso(int d, const std::function<ReadSlice(int)>& read, int r
   // Slices z .. z + r: the masks reach r ahead of the values they select.
   std::vector<Loaded> values(static_cast<std::size_t>(r + 1));
   auto at = [&](int z) -> const mc::SliceSamples& { return values[std::size_t(z % (r + 1))].samples; };
-  bool first_pass = true;
   auto count_classes = [&](std::size_t level, bool with_near) {
     plateau_h.assign(levels, 0);
     plateau_n = 0;
     for (int z = 0; z < std::min(d, r + 1); ++z) {
-      if (z == 0 && counted && first_pass) {
-        values[0] = std::move(first);
+      if (z == 0 && first) {
+        values[0] = std::move(*first);
+        first.reset();
       } else {
         load(z, values[std::size_t(z % (r + 1))]);
       }
       plane_masks(at(z), masks[z % ring], level);
     }
-    first_pass = false;
     for (int z = 0; z < d; ++z) {
       if (z + r < d) {
         if (z > 0) load(z + r, values[std::size_t((z + r) % (r + 1))]);  // in the place of z - 1
