@@ -21,6 +21,13 @@ option(PINHOLE_WERROR "Treat warnings as errors (on in CI)" ON)
 option(PINHOLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PINHOLE_TSAN "Build with ThreadSanitizer (make test-tsan)" OFF)
 option(PINHOLE_FUZZ "clang: libFuzzer targets in tests/fuzz, everything built with ASan+UBSan (make fuzz)" OFF)
+# The Python module (python/): off in the sanitizer builds, whose runtime a
+# plain interpreter cannot load.
+set(pinhole_python_default ON)
+if(PINHOLE_SANITIZE OR PINHOLE_TSAN OR PINHOLE_FUZZ)
+  set(pinhole_python_default OFF)
+endif()
+option(PINHOLE_PYTHON "Build the Python module pinhole (pybind11)" ${pinhole_python_default})
 
 add_compile_options(-Wall -Wextra)
 if(PINHOLE_WERROR)
@@ -59,6 +66,9 @@ add_subdirectory(processing)
 add_subdirectory(drivers)
 add_subdirectory(sim)
 add_subdirectory(acquisition)
+if(PINHOLE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 include(CTest)
 if(PINHOLE_FUZZ)

@@ -11,6 +11,8 @@ add_library(pinhole_drivers
 )
 target_include_directories(pinhole_drivers PUBLIC include)
 target_link_libraries(pinhole_drivers PUBLIC yaml-cpp fmt::fmt)
+# Position-independent: the stack reader links it into the Python module (python/).
+set_target_properties(pinhole_drivers PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Real drivers; tools/install-deps.sh installs what they need.
 add_subdirectory(usb)

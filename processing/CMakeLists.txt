@@ -80,6 +80,13 @@ target_link_libraries(pinhole_processing PRIVATE Threads::Threads)
 # which vector width the CPU dispatch picks (filters/slice_smoother.cpp) or on
 # the target's FMA.
 target_compile_options(pinhole_processing PRIVATE -ffp-contract=off)
+# Position-independent, so that shared objects (the Python module, a
+# consumer's plugin) can link the static library; without semantic
+# interposition the compiler inlines across the library's own functions as
+# in a plain static build.
+set_target_properties(pinhole_processing pinhole_case_rules PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(pinhole_processing PRIVATE -fno-semantic-interposition)
+target_compile_options(pinhole_case_rules PRIVATE -fno-semantic-interposition)
 
 # The report's segmentation methods, on OpenCV: segmentation/CMakeLists.txt.
 add_subdirectory(segmentation)

@@ -28,5 +28,7 @@ target_include_directories(pinhole_storage
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pinhole_storage PUBLIC pinhole_drivers TIFF::TIFF fmt::fmt PRIVATE pugixml::pugixml nlohmann_json::nlohmann_json ZLIB::ZLIB)
+# Position-independent for the Python module's stack reader (python/).
+set_target_properties(pinhole_storage PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The unit tests reach the internal headers (ome_xml, stack_partition ...) through this.
 set(PINHOLE_STORAGE_INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")
