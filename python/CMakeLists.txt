@@ -36,9 +36,16 @@ foreach(file ${PINHOLE_PYTHON_FILES})
   configure_file(pinhole/${file} ${PINHOLE_PYTHON_PACKAGE_DIR}/${file} COPYONLY)
 endforeach()
 
-# Where `cmake --install` puts the package: Debian's dist-packages for the
-# interpreter above, relative to the prefix (lib/python3/dist-packages).
-set(PINHOLE_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+# Where `cmake --install` puts the package, relative to the prefix: where
+# Debian's interpreter looks, lib/python3/dist-packages under /usr (the .deb),
+# lib/python3.X/dist-packages under any other prefix (/usr/local is on its path;
+# elsewhere PYTHONPATH names it).
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(pinhole_python_dir lib/python3/dist-packages)
+else()
+  set(pinhole_python_dir lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
+endif()
+set(PINHOLE_PYTHON_INSTALL_DIR ${pinhole_python_dir} CACHE STRING
     "Install directory of the Python package, relative to the prefix")
 install(TARGETS pinhole_python_module LIBRARY DESTINATION ${PINHOLE_PYTHON_INSTALL_DIR}/pinhole
         COMPONENT python)

@@ -19,6 +19,7 @@ from ._pinhole import (  # noqa: F401
     StackError,
     StreamingMeasurer,
     __version__,
+    keep_freed_heap_for_reuse,
     measure,
     read_stack,
 )
@@ -30,6 +31,7 @@ __all__ = [
     "Stack",
     "StackError",
     "StreamingMeasurer",
+    "keep_freed_heap_for_reuse",
     "measure",
     "read_stack",
 ]
