@@ -35,6 +35,9 @@ target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_segm
   pinhole_storage nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)
 
 add_executable(pinhole
+  cli/batch_inputs.cpp
+  cli/batch_measure.cpp
+  cli/batch_table.cpp
   cli/calibrate_command.cpp
   cli/corrected_planes.cpp
   cli/dry_run.cpp

@@ -29,6 +29,7 @@ struct EllipseFitOptions {
 
 struct MeasureArgs {
   std::string stack;
+  std::vector<std::string> stacks;  // every STACK given (several: batch_measure.hpp); stack = the first
   std::string channel;  // name or index; empty = the first
   std::string method = "marching-cubes";
   std::string iso = "auto";

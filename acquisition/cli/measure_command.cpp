@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "batch_measure.hpp"
 #include "binary_measure.hpp"
 #include "commands.hpp"
 #include "ellipse_fit_measure.hpp"
@@ -208,7 +209,9 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
 }
 
 void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
-  cmd.add_option("STACK", args.stack, "OME-TIFF, ImageJ TIFF or plain multi-page TIFF")->required();
+  cmd.add_option("STACK", args.stacks,
+                 "OME-TIFF, ImageJ TIFF or plain multi-page TIFF; several, a directory or a pattern: one table")
+      ->required();
   cmd.add_option("--channel", args.channel, "channel name or 0-based index (default: the first)");
   cmd.add_option("--method", args.method,
                  "marching-cubes: the triangulated iso-surface (area and volume); dividing-cubes: the "
@@ -263,6 +266,7 @@ void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
 }
 
 void note_given_options(const CLI::App& cmd, MeasureArgs& args) {
+  if (!args.stacks.empty()) args.stack = args.stacks.front();
   for (const CLI::Option* option : cmd.get_options()) {
     if (option->count() > 0 && !option->get_lnames().empty()) args.given.insert("--" + option->get_lnames()[0]);
   }
@@ -271,10 +275,13 @@ void note_given_options(const CLI::App& cmd, MeasureArgs& args) {
 CLI::App* add_measure_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("measure", "measure the objects of a saved stack (OME-TIFF or TIFF)");
   auto args = std::make_shared<MeasureArgs>();
+  auto batch = std::make_shared<BatchOptions>();
   add_measure_options(*cmd, *args);
-  cmd->callback([&action, args, cmd] {
+  add_batch_options(*cmd, *batch);
+  cmd->callback([&action, args, batch, cmd] {
     note_given_options(*cmd, *args);
-    action = [args] {
+    const bool several = is_batch(*args, *batch, *cmd);
+    action = [args, batch, several] {
       try {
         check_method_options(*args);
         if ((!args->unmix.empty() || args->bleach_passes > 0) &&
@@ -282,7 +289,7 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
           throw BadInput("--unmix and --bleach-passes apply to marching-cubes and ellipse-fit, not to --method " +
                          args->method);
         }
-        return measure(*args);
+        return several ? measure_batch(*args, *batch) : measure(*args);
       } catch (const BadInput& e) {
         std::fprintf(stderr, "pinhole measure: %s\n", e.what());
         return kExitBadInput;

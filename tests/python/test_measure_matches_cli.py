@@ -34,7 +34,8 @@ CASES = [
     ("ball-uint8-defaults",
      dict(shape=(36, 60, 60), centres_um=[(3.0, 3.0, 3.5)], radii_um=[(2.0, 2.0, 2.0)], dtype=np.uint8,
           contrast=160, background=12, noise=4.0),
-     (0.1, 0.1, 0.2), {}, []),
+     # min_object_um3 given: the CLI's default for it may differ from the library's.
+     (0.1, 0.1, 0.2), dict(min_object_um3=0.0), ["--min-object-um3", "0"]),
     ("two-ellipsoids-uint16-level",
      dict(shape=(30, 48, 80), centres_um=[(2.0, 2.4, 3.0), (5.6, 2.4, 2.8)], radii_um=[(1.2, 1.5, 1.8), (1.6, 1.0, 1.4)],
           dtype=np.uint16, contrast=3000, background=200, noise=40.0),
