@@ -70,6 +70,10 @@ if(PINHOLE_PYTHON)
   add_subdirectory(python)
 endif()
 
+# cmake --install and the .deb (cmake/).
+include(cmake/PinholeInstall.cmake)
+include(cmake/PinholePackage.cmake)
+
 include(CTest)
 if(PINHOLE_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -70,8 +70,10 @@ add_library(pinhole_processing
   filters/slice_median_3d.cpp
   filters/slice_smoother.cpp
 )
+add_library(pinhole::processing ALIAS pinhole_processing)
 target_include_directories(pinhole_processing
-  PUBLIC include
+  # Installed: the include directory (cmake/PinholeInstall.cmake).
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   # Internal headers (measure/...), for the unit tests of the stages.
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(pinhole_processing PUBLIC cxx_std_20)

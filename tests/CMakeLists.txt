@@ -22,6 +22,11 @@ foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration f
   endif()
 endforeach()
 
+if(PINHOLE_PYTHON)
+  add_subdirectory(python)
+  add_subdirectory(install)  # installs the module too
+endif()
+
 # Benchmarks are built on request (make bench), never run by make test.
 option(PINHOLE_BENCHMARKS "Build the Google Benchmarks in tests/bench" OFF)
 if(PINHOLE_BENCHMARKS)

@@ -26,6 +26,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # real readers the integration tests open our stacks with
   python3-tifffile python3-numpy imagej openjdk-17-jdk-headless
+  # the Python module (python/) and its tests: pybind11, Debian's python3 headers, pytest
+  pybind11-dev python3-pybind11 python3-dev python3-pytest
+  # the install check (tools/check-install.sh): systemd-analyze verify of the installed unit
+  systemd
   # real drivers (drivers/aravis, drivers/usb, drivers/v4l2) and the fakes their tests run against
   libaravis-dev aravis-tools aravis-tools-cli
   libusb-1.0-0-dev umockdev libumockdev-dev libftdi1-dev
