@@ -14,7 +14,10 @@ iso for every tool (the stack's half-maximum, from measure_timer), it times:
                         pipeline); first call and warm
   measure_timer         the C++ measurer on the same settings, slices shared
                         as the module shares them (--intake shared), in its own
-                        process: what the binding adds is the ratio of the two
+                        process: what the binding adds is the ratio of the two,
+                        from --pairs samples alternating module and C++ (the
+                        faster of --per-sample runs each; the machine's speed
+                        drifts), their median ratio
   skimage               marching_cubes (Lewiner) + mesh_surface_area, warm
   vtkFlyingEdges3D      lean (normals, gradients, scalars off): the first
                         Update() in this process, then warm
@@ -72,6 +75,34 @@ def module_runs(volume, voxel, z_um, repeat, **settings):
     return first, warm, out["m"]
 
 
+def paired(volume, voxel, z_um, path, timer, pairs, per_sample, settings, iso=None, recommended=None):
+    """Module and C++ samples in alternating order, each the fastest of its runs:
+    the medians of wall and CPU time, and of the per-pair ratios module / C++."""
+    samples = {"module": [], "cpp": []}
+    for i in range(pairs):
+        def one_module():
+            runs = module_runs(volume, voxel, z_um, per_sample - 1, **settings)[1]
+            return min(r[0] for r in runs), min(r[1] for r in runs)
+
+        def one_cpp():
+            t = measure_timer(path, timer, per_sample, iso=iso, recommended=recommended)
+            return min(t["warm_s"]), min(t["warm_cpu_s"])
+
+        if i % 2 == 0:
+            samples["module"].append(one_module())
+            samples["cpp"].append(one_cpp())
+        else:
+            samples["cpp"].append(one_cpp())
+            samples["module"].append(one_module())
+    out = {}
+    for k, name in ((0, "wall"), (1, "cpu")):
+        out[f"module_{name}_s"] = statistics.median(m[k] for m in samples["module"])
+        out[f"cpp_{name}_s"] = statistics.median(c[k] for c in samples["cpp"])
+        out[f"overhead_{name}_pct"] = 100 * (statistics.median(
+            m[k] / c[k] for m, c in zip(samples["module"], samples["cpp"])) - 1)
+    return out
+
+
 def measure_timer(path, timer, repeat, iso=None, recommended=None):
     cmd = [timer, path, "--repeat", str(repeat), "--intake", "shared"]
     if iso is not None:
@@ -93,6 +124,8 @@ def main():
     ap.add_argument("--cli", help="BUILD/bin/pinhole: also time the whole-process comparison")
     ap.add_argument("--repeat", type=int, default=11, help="warm runs of pinhole (module and C++)")
     ap.add_argument("--peer-repeat", type=int, default=3, help="warm runs of each peer")
+    ap.add_argument("--pairs", type=int, default=9, help="alternating module / C++ samples")
+    ap.add_argument("--per-sample", type=int, default=3, help="runs per sample (the fastest counts)")
     ap.add_argument("--blur", default="0.09,0.09,0.25", help="blur_sigma_um of the recommended pipeline")
     ap.add_argument("--json", help="also write the figures here")
     args = ap.parse_args()
@@ -119,15 +152,17 @@ def main():
     vtk_first_va = mass_properties(flying.GetOutput())
 
     first, warm, m = module_runs(volume, voxel, z_uniform, args.repeat, **raw)
-    # The C++ measurer again after the module: its figure is the mean of the two runs' medians.
-    cpp_after = measure_timer(args.stack, args.measure_timer, args.repeat)
-    cpp_wall = (statistics.median(cpp["warm_s"]) + statistics.median(cpp_after["warm_s"])) / 2
-    cpp_cpu = (statistics.median(cpp["warm_cpu_s"]) + statistics.median(cpp_after["warm_cpu_s"])) / 2
     module_wall = median_wall(warm)
+    raw_pairs = paired(volume, voxel, z_uniform, args.stack, args.measure_timer, args.pairs, args.per_sample, raw,
+                       iso=iso)
     v, a = totals(m)
     row("pinhole.measure (module), warm", module_wall, median_cpu(warm), v, a)
     row("pinhole.measure (module), first call", first[0], first[1], v, a, module_wall)
-    row("measure_timer (C++ measurer), warm", cpp_wall, cpp_cpu, cpp["volume_um3"], cpp["area_um2"], module_wall)
+    row("measure_timer (C++ measurer), warm", statistics.median(cpp["warm_s"]),
+        statistics.median(cpp["warm_cpu_s"]), cpp["volume_um3"], cpp["area_um2"], module_wall)
+    row("  paired: module", raw_pairs["module_wall_s"], raw_pairs["module_cpu_s"], v, a)
+    row("  paired: C++", raw_pairs["cpp_wall_s"], raw_pairs["cpp_cpu_s"], cpp["volume_um3"], cpp["area_um2"],
+        raw_pairs["module_wall_s"])
 
     sk_first, sk_runs, sk_v, sk_a = skimage_warm(volume, voxel, iso, args.peer_repeat)
     row("skimage marching_cubes + area, warm", median_wall(sk_runs), median_cpu(sk_runs), sk_v, sk_a, module_wall)
@@ -140,26 +175,28 @@ def main():
 
     blur = tuple(float(b) for b in args.blur.split(","))
     rec_first, rec_warm, rec = module_runs(volume, voxel, z_uniform, args.repeat, blur_sigma_um=blur)
-    cpp_rec = measure_timer(args.stack, args.measure_timer, args.repeat, recommended=blur)
+    rec_pairs = paired(volume, voxel, z_uniform, args.stack, args.measure_timer, args.pairs, args.per_sample,
+                       dict(blur_sigma_um=blur), recommended=blur)
     rec_wall = median_wall(rec_warm)
     print("\nrecommended pipeline (auto iso, gaussian-3d, blur correction):")
     row("pinhole.measure (module), warm", rec_wall, median_cpu(rec_warm), *totals(rec))
-    row("measure_timer --recommended, warm", statistics.median(cpp_rec["warm_s"]),
-        statistics.median(cpp_rec["warm_cpu_s"]), cpp_rec["volume_um3"], cpp_rec["area_um2"], rec_wall)
+    row("  paired: module", rec_pairs["module_wall_s"], rec_pairs["module_cpu_s"], *totals(rec))
+    row("  paired: C++ (measure_timer --recommended)", rec_pairs["cpp_wall_s"], rec_pairs["cpp_cpu_s"],
+        *totals(rec), rec_pairs["module_wall_s"])
 
     figures = {
         "iso": iso,
-        "module_warm_s": module_wall, "module_first_s": first[0], "cpp_warm_s": cpp_wall,
-        "binding_overhead_pct": 100 * (module_wall / cpp_wall - 1),
+        "module_warm_s": module_wall, "module_first_s": first[0],
+        "raw_paired": raw_pairs,
         "skimage_warm_s": median_wall(sk_runs), "vtk_first_s": vtk_first[0], "vtk_warm_s": median_wall(warm_vtk),
         "skimage_over_module": median_wall(sk_runs) / module_wall,
         "vtk_first_over_module": vtk_first[0] / module_wall,
-        "recommended_module_warm_s": rec_wall, "recommended_cpp_warm_s": statistics.median(cpp_rec["warm_s"]),
-        "recommended_overhead_pct": 100 * (rec_wall / statistics.median(cpp_rec["warm_s"]) - 1),
+        "recommended_module_warm_s": rec_wall, "recommended_paired": rec_pairs,
     }
-    print(f"\nbinding overhead: raw {figures['binding_overhead_pct']:+.1f} %, "
-          f"recommended {figures['recommended_overhead_pct']:+.1f} %; module vs skimage "
-          f"{figures['skimage_over_module']:.1f}x, vs VTK's first call {figures['vtk_first_over_module']:.1f}x")
+    print(f"\nbinding overhead (median of paired ratios): raw {raw_pairs['overhead_wall_pct']:+.1f} % wall, "
+          f"{raw_pairs['overhead_cpu_pct']:+.1f} % CPU; recommended {rec_pairs['overhead_wall_pct']:+.1f} % wall, "
+          f"{rec_pairs['overhead_cpu_pct']:+.1f} % CPU; module vs skimage {figures['skimage_over_module']:.1f}x, "
+          f"vs VTK's first call {figures['vtk_first_over_module']:.1f}x")
 
     if args.cli:
         import tifffile
