@@ -6,7 +6,7 @@ ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
 
-.PHONY: all deps build demo test test-asan tsan-build test-tsan fuzz-build fuzz bench clean
+.PHONY: all deps build demo test test-asan tsan-build test-tsan fuzz-build fuzz bench install deb clean
 
 all: build
 
@@ -83,5 +83,22 @@ bench: deps
 	cmake --build $(BENCH_BUILD) -j$(JOBS) --target pinhole_benchmarks
 	tests/bench/run_benchmarks.sh $(BENCH_BUILD)
 
+# Installs under PREFIX (docs/install.md); DESTDIR=DIR stages it there instead.
+# The prefix is configured, not only given to the install step: the systemd
+# unit and the daemon's profile name the installed paths.
+PREFIX ?= /usr/local
+install: deps
+	cmake -S . -B $(BUILD) -DPINHOLE_WERROR=ON -DCMAKE_INSTALL_PREFIX=$(PREFIX) $(CMAKE_ARGS)
+	cmake --build $(BUILD) -j$(JOBS)
+	cmake --install $(BUILD)
+
+# The Debian package of a Release build for /usr: $(DEB_BUILD)/pinhole_VERSION_ARCH.deb.
+DEB_BUILD ?= build-deb
+deb: deps
+	cmake -S . -B $(DEB_BUILD) -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr -DBUILD_TESTING=OFF \
+	  -DPINHOLE_WERROR=ON $(CMAKE_ARGS)
+	cmake --build $(DEB_BUILD) -j$(JOBS)
+	cd $(DEB_BUILD) && cpack -G DEB
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD) $(DEB_BUILD) out

@@ -78,3 +78,7 @@ add_dependencies(pinhole_benchmarks sim_render_bench measurer_throughput_bench d
                  slice_latency_bench measurer_memory_bench engine_overhead_bench measure_timer
                  binary_measure_bench
                  local_operator_bench median_3x3_bench frame_png_bench)
+# The Python module, for compare_python.py (docs/python.md).
+if(TARGET pinhole_python_module)
+  add_dependencies(pinhole_benchmarks pinhole_python_module pinhole)
+endif()

@@ -54,5 +54,12 @@ run compare_peers /usr/bin/python3 "$src/compare_peers.py" "$bench/data/bead-140
 run compare_peers_shared /usr/bin/python3 "$src/compare_peers.py" "$bench/data/bead-140.ome.tif" \
   --measure-timer "$bench/measure_timer" --intake shared --truth 1767.15 706.86 \
   --json "$results/compare_peers_shared.json"
+# The Python module against the C++ measurer, scikit-image and VTK in one
+# interpreter (docs/python.md), when the build has the module.
+if [ -d "$build/python/pinhole" ]; then
+  run compare_python env PYTHONPATH="$build/python" /usr/bin/python3 "$src/compare_python.py" \
+    "$bench/data/bead-140.ome.tif" --measure-timer "$bench/measure_timer" --cli "$build/bin/pinhole" \
+    --json "$results/compare_python.json"
+fi
 echo
 machine | tee -a "$results/machine.txt"
