@@ -4,8 +4,6 @@
 //   measure_stack [RADIUS_UM]          (default 2.5)
 // Built against the installed library: examples/CMakeLists.txt
 // (find_package(pinhole)) or `pkg-config --cflags --libs pinhole-processing`.
-#include <pinhole/processing.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -13,6 +11,7 @@
 #include <cstdlib>
 #include <exception>
 #include <numbers>
+#include <pinhole/processing.hpp>
 #include <vector>
 
 namespace {
@@ -26,7 +25,8 @@ std::vector<std::uint8_t> ball_plane(int z, double r, const pinhole::processing:
   const double cz = grid.depth * z_step_um / 2;
   for (int y = 0; y < grid.height; ++y) {
     for (int x = 0; x < grid.width; ++x) {
-      const double d = std::hypot(x * grid.pixel_x_um - cx, y * grid.pixel_y_um - cy, z * z_step_um - cz);
+      const double d =
+          std::hypot(x * grid.pixel_x_um - cx, y * grid.pixel_y_um - cy, z * z_step_um - cz);
       const double inside = std::clamp((r - d) / (1.5 * grid.pixel_x_um) + 0.5, 0.0, 1.0);
       plane[std::size_t(y) * std::size_t(grid.width) + std::size_t(x)] =
           static_cast<std::uint8_t>(std::lround(10 + 200 * inside));
@@ -61,9 +61,10 @@ int main(int argc, char** argv) {
     const double true_area = 4.0 * std::numbers::pi * radius_um * radius_um;
     std::printf("objects %zu, iso %g\n", result.objects.size(), result.iso);
     for (const pp::ObjectMeasurement& o : result.objects) {
-      std::printf("object %d: volume %.3f um3 (true %.3f, %+.2f %%), area %.3f um2 (true %.3f, %+.2f %%)\n", o.id,
-                  o.volume_um3, true_volume, 100 * (o.volume_um3 / true_volume - 1), o.area_um2, true_area,
-                  100 * (o.area_um2 / true_area - 1));
+      std::printf(
+          "object %d: volume %.3f um3 (true %.3f, %+.2f %%), area %.3f um2 (true %.3f, %+.2f %%)\n",
+          o.id, o.volume_um3, true_volume, 100 * (o.volume_um3 / true_volume - 1), o.area_um2,
+          true_area, 100 * (o.area_um2 / true_area - 1));
     }
     return result.objects.size() == 1 ? 0 : 1;
   } catch (const std::exception& e) {

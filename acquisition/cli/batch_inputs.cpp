@@ -13,11 +13,14 @@ namespace {
 
 bool is_stack_name(const fs::path& p) {
   std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   return ext == ".tif" || ext == ".tiff";
 }
 
-bool has_pattern(const std::string& s) { return s.find_first_of("*?[") != std::string::npos; }
+bool has_pattern(const std::string& s) {
+  return s.find_first_of("*?[") != std::string::npos;
+}
 
 }  // namespace
 

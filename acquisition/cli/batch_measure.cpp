@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Outcome {
-  std::string rows;       // the table's rows for the stack
-  std::string error;      // why it was not measured; empty: measured
+  std::string rows;   // the table's rows for the stack
+  std::string error;  // why it was not measured; empty: measured
   std::vector<std::string> warnings;
 };
 
@@ -37,7 +37,8 @@ Outcome measure_one(MeasureArgs args, const fs::path& stack, bool jsonl) {
     const std::string file = stack.string();
     out.rows = jsonl ? jsonl_rows(file, m.channel, m.report) : csv_rows(file, m.channel, m.report);
     if (m.report.contains("warnings"))
-      for (const auto& w : m.report["warnings"]) out.warnings.push_back(file + ": warning: " + w.get<std::string>());
+      for (const auto& w : m.report["warnings"])
+        out.warnings.push_back(file + ": warning: " + w.get<std::string>());
   } catch (const BadInput& e) {
     out.error = e.what();
   } catch (const acquisition::TiffError& e) {
@@ -81,7 +82,8 @@ void add_batch_options(CLI::App& cmd, BatchOptions& o) {
   cmd.add_option("--table", o.table,
                  "several stacks: the table's format, csv or jsonl (one row per object per stack)")
       ->check(CLI::IsMember({"csv", "jsonl"}));
-  cmd.add_option("--output", o.output, "several stacks: write the table to this file (default: stdout)");
+  cmd.add_option("--output", o.output,
+                 "several stacks: write the table to this file (default: stdout)");
   cmd.add_flag("!--no-progress", o.progress, "several stacks: no progress bar on stderr");
 }
 
@@ -89,13 +91,16 @@ bool is_batch(const MeasureArgs& args, const BatchOptions&, const CLI::App& cmd)
   if (args.stacks.size() > 1) return true;
   for (const char* option : {"--jobs", "--table", "--output", "--no-progress"})
     if (cmd.count(option) > 0) return true;
-  const std::vector<fs::path> one = args.stacks.empty() ? std::vector<fs::path>{} : stacks_of_input(args.stacks[0]);
+  const std::vector<fs::path> one =
+      args.stacks.empty() ? std::vector<fs::path>{} : stacks_of_input(args.stacks[0]);
   return one.size() != 1 || one[0].string() != args.stacks[0];
 }
 
 int measure_batch(const MeasureArgs& args, const BatchOptions& options) {
-  if (args.json) throw BadInput("--json prints one stack's report; for several stacks use --table jsonl");
-  if (!args.mesh.empty()) throw BadInput("--mesh writes one stack's surface; it cannot be given with several stacks");
+  if (args.json)
+    throw BadInput("--json prints one stack's report; for several stacks use --table jsonl");
+  if (!args.mesh.empty())
+    throw BadInput("--mesh writes one stack's surface; it cannot be given with several stacks");
   if (args.method == "binary-crofton" || args.method == "binary-faces")
     throw BadInput("--method " + args.method + " measures one stack at a time");
 
@@ -154,7 +159,8 @@ int measure_batch(const MeasureArgs& args, const BatchOptions& options) {
       outcomes[i].reset();
     }
     bar.clear();
-    for (const std::string& w : o.warnings) std::fprintf(stderr, "pinhole measure: %s\n", w.c_str());
+    for (const std::string& w : o.warnings)
+      std::fprintf(stderr, "pinhole measure: %s\n", w.c_str());
     if (!o.error.empty()) {
       std::fprintf(stderr, "pinhole measure: %s (skipped)\n", o.error.c_str());
       ++failed;
@@ -167,10 +173,12 @@ int measure_batch(const MeasureArgs& args, const BatchOptions& options) {
   bar.clear();
   const std::size_t total = stacks.size() + input_errors.size();
   if (failed > 0) {
-    std::fprintf(stderr, "pinhole measure: %zu of %zu stacks measured, %zu failed\n", total - failed, total, failed);
+    std::fprintf(stderr, "pinhole measure: %zu of %zu stacks measured, %zu failed\n",
+                 total - failed, total, failed);
   }
   if (file && std::fclose(file.release()) != 0) {
-    std::fprintf(stderr, "pinhole measure: --output %s: could not be written completely\n", options.output.c_str());
+    std::fprintf(stderr, "pinhole measure: --output %s: could not be written completely\n",
+                 options.output.c_str());
     return kExitFailed;
   }
   return failed > 0 ? kExitFailed : kExitOk;

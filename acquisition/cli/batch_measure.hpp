@@ -15,10 +15,10 @@
 namespace pinhole::cli {
 
 struct BatchOptions {
-  int jobs = 1;                // stacks measured at once
-  std::string table = "csv";   // csv or jsonl
-  std::string output;          // the table's file; empty = stdout
-  bool progress = true;        // a progress bar on stderr when it is a terminal
+  int jobs = 1;               // stacks measured at once
+  std::string table = "csv";  // csv or jsonl
+  std::string output;         // the table's file; empty = stdout
+  bool progress = true;       // a progress bar on stderr when it is a terminal
 };
 
 void add_batch_options(CLI::App& cmd, BatchOptions& options);

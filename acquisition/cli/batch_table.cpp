@@ -39,8 +39,8 @@ constexpr std::array kObjectColumns{
     Column{"volume_correction_um3", "volume_correction_um3"},
     Column{"area_correction_um2", "area_correction_um2"},
 };
-constexpr std::array kSettingColumns{"method", "iso", "prefilter", "blur_sigma_um", "vertices", "ambiguity",
-                                     "min_object_um3", "axial_scale"};
+constexpr std::array kSettingColumns{"method",   "iso",       "prefilter",      "blur_sigma_um",
+                                     "vertices", "ambiguity", "min_object_um3", "axial_scale"};
 
 std::string cell(const json& v) {
   if (v.is_null()) return "";
@@ -62,8 +62,10 @@ std::string cell(const json& v) {
 json column_value(const json& object, const Column& c) {
   if (!object.contains(c.key)) return nullptr;
   json v = object[c.key];
-  if (c.index >= 0) v = v.is_array() && v.size() > std::size_t(c.index) ? v[std::size_t(c.index)] : json();
-  if (c.subindex >= 0) v = v.is_array() && v.size() > std::size_t(c.subindex) ? v[std::size_t(c.subindex)] : json();
+  if (c.index >= 0)
+    v = v.is_array() && v.size() > std::size_t(c.index) ? v[std::size_t(c.index)] : json();
+  if (c.subindex >= 0)
+    v = v.is_array() && v.size() > std::size_t(c.subindex) ? v[std::size_t(c.subindex)] : json();
   return v;
 }
 
@@ -84,7 +86,8 @@ std::string csv_rows(const std::string& file, const std::string& channel, const 
   std::string out;
   const auto row = [&](const json* object) {
     out += cell(file) + "," + cell(channel);
-    for (const Column& c : kObjectColumns) out += "," + (object ? cell(column_value(*object, c)) : std::string());
+    for (const Column& c : kObjectColumns)
+      out += "," + (object ? cell(column_value(*object, c)) : std::string());
     out += settings_cells + "\n";
   };
   for (const auto& o : objects) row(&o);
@@ -99,10 +102,14 @@ std::string jsonl_rows(const std::string& file, const std::string& channel, cons
   for (const auto& o : objects) {
     json object = o;
     object.erase("channel");
-    out += json{{"file", file}, {"channel", channel}, {"object", object}, {"settings", settings}}.dump() + "\n";
+    out += json{{"file", file}, {"channel", channel}, {"object", object}, {"settings", settings}}
+               .dump() +
+           "\n";
   }
   if (objects.empty())
-    out += json{{"file", file}, {"channel", channel}, {"object", nullptr}, {"settings", settings}}.dump() + "\n";
+    out += json{{"file", file}, {"channel", channel}, {"object", nullptr}, {"settings", settings}}
+               .dump() +
+           "\n";
   return out;
 }
 

@@ -11,7 +11,9 @@ namespace pinhole::cli {
 
 std::string csv_header();
 // The rows of one stack's report (measure_stack()'s MeasuredStack::report).
-std::string csv_rows(const std::string& file, const std::string& channel, const nlohmann::json& report);
-std::string jsonl_rows(const std::string& file, const std::string& channel, const nlohmann::json& report);
+std::string csv_rows(const std::string& file, const std::string& channel,
+                     const nlohmann::json& report);
+std::string jsonl_rows(const std::string& file, const std::string& channel,
+                       const nlohmann::json& report);
 
 }  // namespace pinhole::cli

@@ -6,7 +6,9 @@
 namespace pinhole::python {
 namespace {
 
-std::string dtype_name(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
+std::string dtype_name(const py::array& a) {
+  return py::str(a.dtype()).cast<std::string>();
+}
 
 // Integer or floating samples as uint16, refused unless every one is a whole
 // number the measurer's 16-bit samples can hold (a rounding would move the
@@ -69,8 +71,7 @@ ArrayPlanes::ArrayPlanes(const py::array& array, int ndim, const std::string& wh
 
 bool ArrayPlanes::shared(int) const {
   const std::ptrdiff_t item = bits_ / 8;
-  return (stride_x_ == item || width_ == 1) &&
-         (stride_y_ >= item * width_ || height_ == 1);
+  return (stride_x_ == item || width_ == 1) && (stride_y_ >= item * width_ || height_ == 1);
 }
 
 processing::SliceView ArrayPlanes::plane(int z, std::vector<std::uint8_t>& scratch) const {

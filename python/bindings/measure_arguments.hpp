@@ -33,10 +33,10 @@ struct MeasureArguments {
 // gaussian_sigma_um: (x, y, z) or None for the default.
 MeasureArguments measure_arguments(const py::object& iso, const std::string& prefilter,
                                    const py::object& blur_sigma_um,
-                                   const py::object& gaussian_sigma_um,
-                                   const std::string& vertices, const std::string& ambiguity,
-                                   double min_object_um3, double axial_scale, int auto_iso_stride,
-                                   int threads, bool keep_mesh);
+                                   const py::object& gaussian_sigma_um, const std::string& vertices,
+                                   const std::string& ambiguity, double min_object_um3,
+                                   double axial_scale, int auto_iso_stride, int threads,
+                                   bool keep_mesh);
 
 // (x, y, z) of positive (allow_zero: non-negative) finite numbers; `keyword`
 // names the argument in the message.

@@ -12,9 +12,9 @@
 #include "array_planes.hpp"
 #include "bindings.hpp"
 #include "measure_arguments.hpp"
+#include "pinhole/processing/streaming_measurer.hpp"
 #include "psf_choice.hpp"
 #include "result_binding.hpp"
-#include "pinhole/processing/streaming_measurer.hpp"
 
 namespace pinhole::python {
 namespace {
@@ -61,7 +61,8 @@ Measurement measure(const py::array& array, const py::object& voxel_um, const py
   std::vector<std::vector<std::uint8_t>> packed(estimating ? std::size_t(planes.depth()) : 1);
   std::vector<processing::SliceView> views;
   if (estimating) {
-    for (int k = 0; k < planes.depth(); ++k) views.push_back(planes.plane(k, packed[std::size_t(k)]));
+    for (int k = 0; k < planes.depth(); ++k)
+      views.push_back(planes.plane(k, packed[std::size_t(k)]));
   }
   Measurement out;
   try {
@@ -75,7 +76,8 @@ Measurement measure(const py::array& array, const py::object& voxel_um, const py
       const std::shared_ptr<const void> borrowed(array.data(), [](const void*) {});
       for (int k = 0; k < planes.depth(); ++k) {
         std::vector<std::uint8_t>& scratch = packed[estimating ? std::size_t(k) : 0];
-        const processing::SliceView view = estimating ? views[std::size_t(k)] : planes.plane(k, scratch);
+        const processing::SliceView view =
+            estimating ? views[std::size_t(k)] : planes.plane(k, scratch);
         if (planes.shared(k)) {
           measurer.push(k, z[std::size_t(k)], view, borrowed);
         } else {
@@ -98,12 +100,13 @@ Measurement measure(const py::array& array, const py::object& voxel_um, const py
 
 void bind_measure(py::module_& module) {
   using namespace pybind11::literals;
-  module.def("measure", &measure, "array"_a, "voxel_um"_a, py::kw_only(), "iso"_a = "auto",
-             "prefilter"_a = "gaussian-3d", "blur_sigma_um"_a = "auto", "gaussian_sigma_um"_a = py::none(),
-             "vertices"_a = "exact", "ambiguity"_a = "asymptotic", "min_object_um3"_a = 0.0,
-             "axial_scale"_a = 1.0, "auto_iso_stride"_a = 1, "threads"_a = 1, "z_um"_a = py::none(),
-             "mesh"_a = false,
-             R"doc(Measure every object of a z-stack: volume, area, centroid, bounding box, sphericity.
+  module.def(
+      "measure", &measure, "array"_a, "voxel_um"_a, py::kw_only(), "iso"_a = "auto",
+      "prefilter"_a = "gaussian-3d", "blur_sigma_um"_a = "auto", "gaussian_sigma_um"_a = py::none(),
+      "vertices"_a = "exact", "ambiguity"_a = "asymptotic", "min_object_um3"_a = 0.0,
+      "axial_scale"_a = 1.0, "auto_iso_stride"_a = 1, "threads"_a = 1, "z_um"_a = py::none(),
+      "mesh"_a = false,
+      R"doc(Measure every object of a z-stack: volume, area, centroid, bounding box, sphericity.
 
 array: 3-D (z, y, x) uint8 or uint16 (other integer or floating types when every
     sample is a whole number in 0..65535: converted to uint16). Planes whose rows

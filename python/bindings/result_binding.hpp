@@ -29,5 +29,4 @@ struct Measurement {
 // The arrays own the mesh's memory (moved, not copied). Needs the GIL.
 Mesh mesh_arrays(processing::SurfaceMesh&& mesh);
 
-
 }  // namespace pinhole::python

@@ -50,8 +50,9 @@ struct Stack {
     for (int k = 0; k < info.size_z; ++k) {
       const std::optional<double> p = info.plane_position_z_um(c, k);
       if (!p && !info.voxel_um.z) {
-        throw py::value_error(info.path.string() +
-                              ": the file gives neither plane positions nor the voxel depth; pass z_um");
+        throw py::value_error(
+            info.path.string() +
+            ": the file gives neither plane positions nor the voxel depth; pass z_um");
       }
       out(k) = p ? *p : k * *info.voxel_um.z;
     }
@@ -59,7 +60,9 @@ struct Stack {
   }
 };
 
-py::object optional_number(const std::optional<double>& v) { return v ? py::object(py::float_(*v)) : py::none(); }
+py::object optional_number(const std::optional<double>& v) {
+  return v ? py::object(py::float_(*v)) : py::none();
+}
 
 py::dict optics_dict(const acquisition::ChannelOptics& o) {
   py::dict d;
@@ -86,7 +89,8 @@ Stack read_stack(const std::filesystem::path& path) {
   const std::vector<py::ssize_t> shape{info.size_c, info.size_z, py::ssize_t(info.size_y),
                                        py::ssize_t(info.size_x)};
   const bool wide = info.format == drivers::PixelFormat::Mono16;
-  stack.data = wide ? py::array(py::array_t<std::uint16_t>(shape)) : py::array(py::array_t<std::uint8_t>(shape));
+  stack.data = wide ? py::array(py::array_t<std::uint16_t>(shape))
+                    : py::array(py::array_t<std::uint8_t>(shape));
   auto* out = static_cast<std::uint8_t*>(stack.data.mutable_data());
   const std::size_t plane_bytes = std::size_t(info.size_x) * info.size_y * (wide ? 2 : 1);
   {
@@ -95,7 +99,8 @@ Stack read_stack(const std::filesystem::path& path) {
       for (int z = 0; z < info.size_z; ++z, out += plane_bytes) {
         const drivers::Frame plane = reader->read_plane(c, z);
         if (plane.pixels.size() != plane_bytes) {
-          throw acquisition::TiffError(path, "plane " + std::to_string(z) + " of channel " + std::to_string(c) +
+          throw acquisition::TiffError(path, "plane " + std::to_string(z) + " of channel " +
+                                                 std::to_string(c) +
                                                  " is not the size the file declares");
         }
         std::memcpy(out, plane.pixels.data(), plane_bytes);
@@ -113,11 +118,13 @@ void bind_stack(py::module_& module) {
 
   py::class_<Stack>(module, "Stack", "A z-stack read by pinhole.read_stack().")
       .def_property_readonly("path", [](const Stack& s) { return s.info.path; })
-      .def_property_readonly("kind", [](const Stack& s) { return std::string(acquisition::to_string(s.info.kind)); },
-                             "'OME-TIFF', 'ImageJ TIFF' or 'plain TIFF'")
+      .def_property_readonly(
+          "kind", [](const Stack& s) { return std::string(acquisition::to_string(s.info.kind)); },
+          "'OME-TIFF', 'ImageJ TIFF' or 'plain TIFF'")
       .def_readonly("data", &Stack::data, "the pixels, (c, z, y, x) uint8 or uint16")
-      .def_property_readonly("channel_names", [](const Stack& s) { return s.info.channel_names; },
-                             "one per channel; '' where the file names none")
+      .def_property_readonly(
+          "channel_names", [](const Stack& s) { return s.info.channel_names; },
+          "one per channel; '' where the file names none")
       .def_property_readonly(
           "voxel_um",
           [](const Stack& s) {
@@ -126,8 +133,9 @@ void bind_stack(py::module_& module) {
           },
           "(x, y, z) in um, None for an axis the file does not give in physical units")
       .def_property_readonly("bigtiff", [](const Stack& s) { return s.info.bigtiff; })
-      .def_property_readonly("marked_incomplete", [](const Stack& s) { return s.info.marked_incomplete; },
-                             "pinhole's annotation says the scan stopped before the stack was complete")
+      .def_property_readonly(
+          "marked_incomplete", [](const Stack& s) { return s.info.marked_incomplete; },
+          "pinhole's annotation says the scan stopped before the stack was complete")
       .def_property_readonly(
           "recorded_settings",
           [](const Stack& s) {
@@ -155,19 +163,22 @@ void bind_stack(py::module_& module) {
       .def("channel_index", &Stack::channel_index, "channel"_a = py::none(),
            "A channel name or 0-based index as its index (ValueError naming the channels).")
       .def(
-          "channel", [](const Stack& s, const py::object& c) { return s.data[py::int_(s.channel_index(c))]; },
+          "channel",
+          [](const Stack& s, const py::object& c) { return s.data[py::int_(s.channel_index(c))]; },
           "channel"_a = py::none(), "One channel's (z, y, x) planes, a view of data.")
       .def("z_um", &Stack::z_um, "channel"_a = py::none(),
            "Each plane's z in um: the file's stage position, else the index times the voxel depth.")
       .def("__repr__", [](const Stack& s) {
-        return "pinhole.Stack(" + s.info.path.string() + ", " + std::string(acquisition::to_string(s.info.kind)) +
-               ", " + std::to_string(s.info.size_c) + "x" + std::to_string(s.info.size_z) + "x" +
+        return "pinhole.Stack(" + s.info.path.string() + ", " +
+               std::string(acquisition::to_string(s.info.kind)) + ", " +
+               std::to_string(s.info.size_c) + "x" + std::to_string(s.info.size_z) + "x" +
                std::to_string(s.info.size_y) + "x" + std::to_string(s.info.size_x) + ")";
       });
 
-  module.def("read_stack", &read_stack, "path"_a,
-             "Read a z-stack (OME-TIFF, ImageJ TIFF or plain multi-page TIFF) with pinhole's own reader.\n"
-             "Raises pinhole.StackError (an OSError) with the message `pinhole measure` prints.");
+  module.def(
+      "read_stack", &read_stack, "path"_a,
+      "Read a z-stack (OME-TIFF, ImageJ TIFF or plain multi-page TIFF) with pinhole's own reader.\n"
+      "Raises pinhole.StackError (an OSError) with the message `pinhole measure` prints.");
 }
 
 }  // namespace pinhole::python
