@@ -75,15 +75,17 @@ def test_refusals(stack):
 
 def test_measuring_lets_other_python_threads_run():
     """While measure() runs in one thread, another keeps running Python: with
-    the GIL held it could not run at all between the call's start and end."""
+    the GIL held it could not run at all inside a call."""
     big = blurred_ellipsoids((60, 256, 256), [(12.8, 12.8, 6.0)], [(8.0, 8.0, 4.0)], (0.1, 0.1, 0.2),
                              contrast=180, background=15, noise=5.0, seed=5, dtype=np.uint8)
-    span = {}
+    calls = []
 
     def work():
-        span["start"] = time.perf_counter()
-        pinhole.measure(big, (0.1, 0.1, 0.2), prefilter="gaussian-3d", blur_sigma_um=None)
-        span["end"] = time.perf_counter()
+        began = time.perf_counter()
+        while time.perf_counter() - began < 0.5 or len(calls) < 2:
+            start = time.perf_counter()
+            pinhole.measure(big, (0.1, 0.1, 0.2), prefilter="gaussian-3d", blur_sigma_um=None)
+            calls.append((start, time.perf_counter()))
 
     ticks = []
     worker = threading.Thread(target=work)
@@ -92,6 +94,7 @@ def test_measuring_lets_other_python_threads_run():
         ticks.append(time.perf_counter())
         time.sleep(0.001)
     worker.join()
-    inside = [t for t in ticks if span["start"] + 0.02 < t < span["end"] - 0.02]
-    assert span["end"] - span["start"] > 0.1, "the measurement is too short to tell"
-    assert len(inside) > 10
+    margin = 0.005
+    inside = [t for t in ticks if any(a + margin < t < b - margin for a, b in calls)]
+    assert sum(b - a - 2 * margin for a, b in calls) > 0.2, "the measurements are too short to tell"
+    assert len(inside) > 20
