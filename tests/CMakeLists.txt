@@ -25,6 +25,11 @@ endforeach()
 # The hand-run diagnosis programs, on the processing tests' phantoms.
 add_subdirectory(${PINHOLE_SOURCE_DIR}/tools/diagnosis ${CMAKE_BINARY_DIR}/tools/diagnosis)
 
+if(PINHOLE_PYTHON)
+  add_subdirectory(python)
+  add_subdirectory(install)  # installs the module too
+endif()
+
 # Benchmarks are built on request (make bench), never run by make test.
 option(PINHOLE_BENCHMARKS "Build the Google Benchmarks in tests/bench" OFF)
 if(PINHOLE_BENCHMARKS)
