@@ -22,6 +22,7 @@ add_library(pinhole_acquisition
   plan/plan_series.cpp
   plan/schedule.cpp
   plan/scan_plan.cpp
+  plan/useq_sequence.cpp
   report/channel_psf.cpp
   report/chondron_report.cpp
   report/instrument_report.cpp

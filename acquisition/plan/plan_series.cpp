@@ -1,5 +1,7 @@
 #include "pinhole/acquisition/plan/plan_series.hpp"
 
+#include "useq_sequence.hpp"
+
 #include <map>
 #include <set>
 
@@ -110,6 +112,7 @@ void inherit_map(const ConfigNode& entry, const YAML::Node& shared, Scope scope)
 bool is_plan_list(const ConfigNode& root) { return root.has("scans"); }
 
 PlanSeries parse_plan_series(const ConfigNode& root) {
+  if (is_useq_sequence(root)) return parse_plan_series(plan_of_useq_sequence(root));
   PlanSeries series;
   series.source = root.source();
   series.name = std::filesystem::path(root.source()).stem().string();

@@ -294,4 +294,8 @@ ConfigNode ConfigNode::relative_to(const std::filesystem::path& dir) const {
   return copy;
 }
 
+ConfigNode ConfigNode::with_document(YAML::Node document) const {
+  return ConfigNode(std::move(document), source_, "", dir_, node_.Mark());
+}
+
 }  // namespace pinhole::drivers

@@ -100,6 +100,11 @@ class ConfigNode {
   // The same document, with paths in it resolved against `dir`: for text that
   // came from no file (a plan POSTed to the daemon resolves against its plan dir).
   ConfigNode relative_to(const std::filesystem::path& dir) const;
+  // Another document read as if it were this file: its paths resolve against
+  // this file's folder, its errors name this file, and the nodes it took from
+  // this document keep their line and column (a useq-schema sequence read as
+  // a plan, acquisition/plan/useq_sequence.cpp).
+  ConfigNode with_document(YAML::Node document) const;
 
   [[noreturn]] void fail(const std::string& message) const;
 
