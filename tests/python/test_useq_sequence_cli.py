@@ -11,9 +11,9 @@ import tifffile
 
 from conftest import SOURCE_DIR
 
-EXAMPLE = SOURCE_DIR / "config/scans/bead-two-channel.useq.yaml"
+EXAMPLE = SOURCE_DIR / "config/scans/bead-two-channel-useq.yaml"
 
-# The plan bead-two-channel.useq.yaml describes, written as a pinhole plan.
+# The plan bead-two-channel-useq.yaml describes, written as a pinhole plan.
 EQUIVALENT_PLAN = f"""
 name: bead-two-channel-useq
 description: the same scan as a pinhole plan
