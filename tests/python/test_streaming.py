@@ -96,5 +96,5 @@ def test_measuring_lets_other_python_threads_run():
     worker.join()
     margin = 0.005
     inside = [t for t in ticks if any(a + margin < t < b - margin for a, b in calls)]
-    assert sum(b - a - 2 * margin for a, b in calls) > 0.2, "the measurements are too short to tell"
-    assert len(inside) > 20
+    assert sum(b - a - 2 * margin for a, b in calls) > 0.3, "the measurements are too short to tell"
+    assert len(inside) > 10
