@@ -29,7 +29,8 @@ Grid evenly_spaced(const ConfigNode& list, bool relative) {
   if (z.size() < 2) list.fail("must list at least 2 positions");
   const double step = z[1] - z[0];
   for (std::size_t i = 1; i < z.size(); ++i) {
-    if (!(step > 0) || std::abs(z[i] - (z[0] + step * double(i))) > 1e-6 * std::max(1.0, std::abs(z[i]))) {
+    if (!(step > 0) ||
+        std::abs(z[i] - (z[0] + step * double(i))) > 1e-6 * std::max(1.0, std::abs(z[i]))) {
       list.fail("must be evenly spaced and rising: pinhole scans a uniform z grid from below");
     }
   }
@@ -37,9 +38,11 @@ Grid evenly_spaced(const ConfigNode& list, bool relative) {
 }
 
 Grid read_z_plan(const ConfigNode& z) {
-  z.allow_only({"range", "step", "top", "bottom", "above", "below", "relative", "absolute", "go_up"});
+  z.allow_only(
+      {"range", "step", "top", "bottom", "above", "below", "relative", "absolute", "go_up"});
   if (z.has("go_up") && !z.child("go_up").as_bool()) {
-    z.child("go_up").fail("must be true: pinhole scans from below, so that backlash is taken up one way");
+    z.child("go_up").fail(
+        "must be true: pinhole scans from below, so that backlash is taken up one way");
   }
   if (z.has("relative")) return evenly_spaced(z.child("relative"), true);
   if (z.has("absolute")) return evenly_spaced(z.child("absolute"), false);
@@ -86,7 +89,8 @@ bool stack_sequential(const ConfigNode& root) {
 
 void refuse_present(const ConfigNode& root, const char* key, const char* why) {
   if (auto n = root.optional_child(key); n && !n->is_null()) {
-    const bool empty = (n->is_sequence() && n->elements().empty()) || (n->is_map() && n->keys().empty());
+    const bool empty =
+        (n->is_sequence() && n->elements().empty()) || (n->is_map() && n->keys().empty());
     if (!empty) n->fail(why);
   }
 }
@@ -97,10 +101,12 @@ YAML::Node channel_node(const ConfigNode& c, const std::optional<ConfigNode>& de
   if (c.is_scalar()) {
     config = c.as_string();
   } else {
-    c.allow_only({"config", "group", "exposure", "do_stack", "z_offset", "acquire_every", "camera"});
+    c.allow_only(
+        {"config", "group", "exposure", "do_stack", "z_offset", "acquire_every", "camera"});
     config = c.string("config");
     if (c.has("group") && c.string("group") != "Channel") {
-      c.child("group").fail("must be Channel: pinhole maps the configs of the Channel group to its channels");
+      c.child("group").fail(
+          "must be Channel: pinhole maps the configs of the Channel group to its channels");
     }
     if (c.has("do_stack") && !c.child("do_stack").as_bool()) {
       c.child("do_stack").fail("must be true: every pinhole channel is imaged at every z");
@@ -116,11 +122,14 @@ YAML::Node channel_node(const ConfigNode& c, const std::optional<ConfigNode>& de
     }
   }
   if (!definitions || !definitions->has(config)) {
-    c.fail(fmt::format("names config '{}', which metadata.pinhole.channels does not define (its dye, "
-                       "laser_power_pct, gain, pixel_dwell_us, ...)", config));
+    c.fail(
+        fmt::format("names config '{}', which metadata.pinhole.channels does not define (its dye, "
+                    "laser_power_pct, gain, pixel_dwell_us, ...)",
+                    config));
   }
   const ConfigNode d = definitions->child(config);
-  if (!d.is_map()) d.fail("must be a mapping of the channel's pinhole keys (dye, laser_power_pct, gain, ...)");
+  if (!d.is_map())
+    d.fail("must be a mapping of the channel's pinhole keys (dye, laser_power_pct, gain, ...)");
   if (d.has("name")) d.child("name").fail("is the config name; leave it out");
   // The definition itself becomes the channel, so that the plan's errors point into it.
   YAML::Node node = d.yaml();
@@ -129,7 +138,9 @@ YAML::Node channel_node(const ConfigNode& c, const std::optional<ConfigNode>& de
   if (!c.is_scalar()) {
     if (auto e = c.optional_child("exposure"); e && !e->is_null()) {
       if (node["pixel_dwell_us"] || node["exposure_us"]) {
-        e->fail("is given twice: here and as the channel's pixel_dwell_us / exposure_us in metadata.pinhole");
+        e->fail(
+            "is given twice: here and as the channel's pixel_dwell_us / exposure_us in "
+            "metadata.pinhole");
       }
       node["exposure_us"] = e->as_number() * 1000.0;  // useq's exposure is in ms
     }
@@ -143,26 +154,29 @@ YAML::Node channel_node(const ConfigNode& c, const std::optional<ConfigNode>& de
 bool is_useq_sequence(const ConfigNode& root) {
   if (!root.is_map() || root.has("stack") || root.has("scans")) return false;
   return root.has("z_plan") || root.has("axis_order") ||
-         (root.has("metadata") && root.child("metadata").is_map() && root.child("metadata").has("pinhole"));
+         (root.has("metadata") && root.child("metadata").is_map() &&
+          root.child("metadata").has("pinhole"));
 }
 
 ConfigNode plan_of_useq_sequence(const ConfigNode& root) {
-  root.allow_only({"metadata", "axis_order", "stage_positions", "grid_plan", "channels", "time_plan", "z_plan",
-                   "autofocus_plan", "setup", "keep_shutter_open_across"});
+  root.allow_only({"metadata", "axis_order", "stage_positions", "grid_plan", "channels",
+                   "time_plan", "z_plan", "autofocus_plan", "setup", "keep_shutter_open_across"});
   refuse_present(root, "stage_positions", "must be empty: pinhole images one field of view");
   refuse_present(root, "grid_plan", "must be null: pinhole images one field of view");
   refuse_present(root, "time_plan", "must be null: pinhole has no time-lapse yet");
   refuse_present(root, "autofocus_plan", "must be null: pinhole has no autofocus");
   refuse_present(root, "setup", "must be null: pinhole's plan sets the hardware up");
-  refuse_present(root, "keep_shutter_open_across", "must be empty: pinhole's light path opens per frame");
+  refuse_present(root, "keep_shutter_open_across",
+                 "must be empty: pinhole's light path opens per frame");
   const ConfigNode metadata = root.child("metadata");
   const ConfigNode pinhole = metadata.child("pinhole");
-  pinhole.allow_only({"name", "description", "hardware", "dyes", "simulation", "detector", "stack", "measure",
-                      "channels"});
+  pinhole.allow_only({"name", "description", "hardware", "dyes", "simulation", "detector", "stack",
+                      "measure", "channels"});
 
   YAML::Node plan;
   const std::string stem = std::filesystem::path(root.source()).stem().stem().string();
-  plan["name"] = pinhole.has("name") ? pinhole.yaml()["name"] : YAML::Node(stem.empty() ? "useq-sequence" : stem);
+  plan["name"] = pinhole.has("name") ? pinhole.yaml()["name"]
+                                     : YAML::Node(stem.empty() ? "useq-sequence" : stem);
   for (const char* k : {"description", "hardware", "dyes", "simulation", "detector"}) {
     if (pinhole.has(k)) plan[k] = pinhole.yaml()[k];
   }
@@ -181,10 +195,12 @@ ConfigNode plan_of_useq_sequence(const ConfigNode& root) {
 
   const ConfigNode channels = root.child("channels");
   const auto definitions = pinhole.optional_child("channels");
-  if (definitions && !definitions->is_map()) definitions->fail("must map config names to channel keys");
+  if (definitions && !definitions->is_map())
+    definitions->fail("must map config names to channel keys");
   const auto default_measure = pinhole.optional_child("measure");
   YAML::Node list(YAML::NodeType::Sequence);
-  for (const ConfigNode& c : channels.elements()) list.push_back(channel_node(c, definitions, default_measure));
+  for (const ConfigNode& c : channels.elements())
+    list.push_back(channel_node(c, definitions, default_measure));
   plan["channels"] = list;
   if (definitions) {
     for (const std::string& config : definitions->keys()) {
