@@ -7,6 +7,7 @@ add_library(pinhole_drivers
   src/dye.cpp
   src/frame.cpp
   src/registry.cpp
+  src/utf8_text.cpp
   src/value_printing.cpp
 )
 target_include_directories(pinhole_drivers PUBLIC include)

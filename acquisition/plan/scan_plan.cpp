@@ -31,6 +31,9 @@ ZGrid ZGrid::anchored_at(double focus_um) const {
 
 namespace {
 
+// However a plan gives its grid, it has at most this many slices.
+constexpr long long kMaxSlices = 100000;
+
 // The z grid, given as start/stop/step, start/step/slices or centre/range/slices,
 // in stage positions or (relative_to: focus) as offsets from the focus.
 ZGrid read_grid(const ConfigNode& stack) {
@@ -44,7 +47,9 @@ ZGrid read_grid(const ConfigNode& stack) {
     const double centre = grid.relative_to_focus && !stack.has("centre_um") ? 0.0 : stack.number("centre_um");
     const double range = stack.positive("range_um");
     const long long slices = stack.integer("slices");
-    if (slices < 2) stack.child("slices").fail(fmt::format("must be >= 2 with a range (got {})", slices));
+    if (slices < 2 || slices > kMaxSlices) {
+      stack.child("slices").fail(fmt::format("must be between 2 and {} with a range (got {})", kMaxSlices, slices));
+    }
     grid.slices = static_cast<int>(slices);
     grid.step_um = range / (slices - 1);
     grid.start_um = centre - range / 2;
@@ -57,13 +62,18 @@ ZGrid read_grid(const ConfigNode& stack) {
     if (stack.has("slices")) {
       const ConfigNode n = stack.child("slices");
       const long long slices = n.as_integer();
-      if (slices < 1 || slices > 100000) n.fail(fmt::format("must be between 1 and 100000 (got {})", slices));
+      if (slices < 1 || slices > kMaxSlices) n.fail(fmt::format("must be between 1 and {} (got {})", kMaxSlices, slices));
       grid.slices = static_cast<int>(slices);
     } else {
       const ConfigNode stop = stack.child("stop_um");
       const double span = stop.as_number() - grid.start_um;
       if (span < 0) stop.fail(fmt::format("must be >= start_um ({})", grid.start_um));
       const double steps = span / grid.step_um;
+      // Bounded like an explicit count before anything is rounded or converted (a tiny step gives infinity).
+      if (!(steps <= kMaxSlices - 1 + 1e-6 * kMaxSlices)) {
+        stop.fail(fmt::format("gives {:.0f} slices at a step of {} um; at most {} are allowed", std::floor(steps) + 1,
+                              grid.step_um, kMaxSlices));
+      }
       // Accept stop values that are a whole number of steps up to rounding in the file.
       if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps)) {
         stop.fail(fmt::format("must lie a whole number of steps ({} um) above start_um ({} um)",
@@ -343,7 +353,9 @@ ScanPlan parse_plan(const ConfigNode& root) {
     try {
       return drivers::DyeLibrary::load(plan.dye_library);
     } catch (const drivers::ConfigError& e) {
-      if (e.line() == 0) root.child("dyes").fail(fmt::format("cannot read dye library {}", plan.dye_library.string()));
+      if (e.line() == 0) {
+        root.child("dyes").fail(fmt::format("cannot read dye library {}: {}", plan.dye_library.string(), e.message()));
+      }
       throw;
     }
   }();

@@ -1,23 +1,87 @@
 #include "pinhole/drivers/config_node.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
+#include <cstring>
 #include <set>
-#include <sstream>
 
 #include <fmt/format.h>
+
+#include "pinhole/drivers/utf8_text.hpp"
 
 namespace pinhole::drivers {
 
 namespace {
 
-std::string describe(const YAML::Node& node) {
+// What a value is, quoting a scalar only when `quote` (and then cut short):
+// a file that is not config at all must not have its contents in a message.
+std::string describe(const YAML::Node& node, bool quote = true) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";
   if (node.IsMap()) return "a mapping";
   if (node.IsSequence()) return "a list";
-  return fmt::format("'{}'", node.Scalar());
+  if (!quote) return "a text value";
+  return fmt::format("'{}'", printable_text(node.Scalar(), 60));
+}
+
+// What a mistyped key looks like, as opposed to a line of some other file.
+bool looks_like_key_name(const std::string& key) {
+  if (key.empty() || key.size() > 64) return false;
+  for (const char c : key) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '-' || c == '.' || c == ' ';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::string file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// A config file's bytes: only a regular file (a FIFO would block, /dev/zero
+// never end) of at most kMaxConfigFileBytes. Opened without blocking, then
+// checked through the descriptor, so what is checked is what is read.
+std::string read_config_file(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  const int fd = ::open(name.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) throw ConfigError(name, 0, 0, "", fmt::format("cannot open file ({})", std::strerror(errno)));
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw ConfigError(name, 0, 0, "", fmt::format("cannot read file ({})", std::strerror(errno)));
+  if (!S_ISREG(st.st_mode)) {
+    throw ConfigError(name, 0, 0, "", fmt::format("is {}; config files must be regular files", file_kind(st.st_mode)));
+  }
+  if (static_cast<std::uint64_t>(st.st_size) > kMaxConfigFileBytes) {
+    throw ConfigError(name, 0, 0, "", fmt::format("is {} bytes; config files are at most {} bytes", st.st_size,
+                                                  kMaxConfigFileBytes));
+  }
+  std::string text(static_cast<std::size_t>(st.st_size), '\0');
+  std::size_t got = 0;
+  // One byte more than the size said: a file that grew meanwhile is refused, not cut.
+  text.resize(text.size() + 1);
+  for (;;) {
+    const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw ConfigError(name, 0, 0, "", fmt::format("cannot read file ({})", std::strerror(errno)));
+    if (n == 0) break;
+    got += static_cast<std::size_t>(n);
+    if (got == text.size()) throw ConfigError(name, 0, 0, "", "grew while it was read");
+  }
+  text.resize(got);
+  return text;
 }
 
 // Plain (unquoted) scalars have tag "?"; quoted ones "!". A quoted "5" is text, not a number.
@@ -55,11 +119,7 @@ ConfigNode::ConfigNode(YAML::Node node, std::string source, std::string path,
       fallback_mark_(fallback_mark) {}
 
 ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string(), 0, 0, "", "cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  ConfigNode node = parse(text.str(), path.string());
+  ConfigNode node = parse(read_config_file(path), path.string());
   node.dir_ = path.parent_path();
   return node;
 }
@@ -76,7 +136,7 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& source)
   start.line = 0;
   start.column = 0;
   ConfigNode node(root, source, "", std::filesystem::path("."), start);
-  if (!root.IsMap()) node.fail(fmt::format("top level must be a mapping (got {})", describe(root)));
+  if (!root.IsMap()) node.fail(fmt::format("top level must be a mapping (got {})", describe(root, false)));
   return node;
 }
 
@@ -146,6 +206,14 @@ void ConfigNode::allow_only(std::initializer_list<const char*> allowed) const {
     const YAML::Node key_node = it->first;  // a copy: it-> yields a temporary
     if (!key_node.IsScalar()) fail_at(key_node.Mark(), path_, "has a key that is not a name");
     const std::string key = key_node.Scalar();
+    if (const auto fault = find_text_fault(key)) {
+      fail_at(key_node.Mark(), path_, fmt::format("has a key that is not UTF-8 text ({})", fault->what));
+    }
+    if (!allowed_set.count(key) && !looks_like_key_name(key)) {
+      // Not quoted: a file that is no config at all (named by mistake) must not have its lines in a message.
+      fail_at(key_node.Mark(), path_, fmt::format("has a key that is not a known key name (expected one of: {})",
+                                                  join(allowed)));
+    }
     if (!allowed_set.count(key)) {
       fail_at(key_node.Mark(), member_path(key),
               fmt::format("is not a known key (expected one of: {})", join(allowed)));
@@ -185,7 +253,7 @@ double ConfigNode::as_number() const {
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) {
-    fail(fmt::format("must be a number (got '{}')", text));
+    fail(fmt::format("must be a number (got '{}')", printable_text(text, 60)));
   }
   if (!std::isfinite(value)) fail(fmt::format("must be a finite number (got '{}')", text));
   return value;
@@ -200,7 +268,7 @@ long long ConfigNode::as_integer() const {
   char* end = nullptr;
   const long long value = std::strtoll(text.c_str(), &end, 10);
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) {
-    fail(fmt::format("must be an integer (got '{}')", text));
+    fail(fmt::format("must be an integer (got '{}')", printable_text(text, 60)));
   }
   return value;
 }
@@ -215,6 +283,10 @@ bool ConfigNode::as_bool() const {
 
 std::string ConfigNode::as_string() const {
   if (!node_.IsScalar()) fail(fmt::format("must be a text value (got {})", describe(node_)));
+  // Text goes on into JSON reports and OME-XML, which can hold only this.
+  if (const auto fault = find_text_fault(node_.Scalar())) {
+    fail(fmt::format("must be UTF-8 text without control characters ({} at byte {})", fault->what, fault->offset));
+  }
   return node_.Scalar();
 }
 

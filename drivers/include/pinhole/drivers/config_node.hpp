@@ -6,6 +6,7 @@
 //   config/scans/bead.yaml:12:5: stack.step_um must be > 0 (got -0.2)
 // Unknown keys, wrong types and missing keys are errors, never silently ignored.
 
+#include <cstdint>
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
@@ -35,9 +36,13 @@ class ConfigError : public std::runtime_error {
   std::string message_;
 };
 
+// Larger files are refused unread: every config file pinhole ships is a few KiB.
+inline constexpr std::uint64_t kMaxConfigFileBytes = 4 * 1024 * 1024;
+
 class ConfigNode {
  public:
-  // Throws ConfigError for unreadable files and YAML syntax errors (with their position).
+  // Throws ConfigError for unreadable files, anything but a regular file of at
+  // most kMaxConfigFileBytes, and YAML syntax errors (with their position).
   static ConfigNode load_file(const std::filesystem::path& path);
   // `source` names the text in messages (a file name, or e.g. "request body").
   static ConfigNode parse(const std::string& text, const std::string& source);
