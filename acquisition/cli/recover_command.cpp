@@ -1,7 +1,9 @@
 // `pinhole recover FILE.ome.tif.partial`: finishes the stack of a scan whose
 // process died (kill -9, crash, power loss) into FILE.ome.tif, marked
-// interrupted, and writes the report beside it.
+// interrupted, and writes the report beside it; also when the process died
+// after FILE.ome.tif was finished (no partial left) or before its first plane.
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.hpp"
 #include "pinhole/acquisition/engine/scan_recovery.hpp"
@@ -16,6 +18,7 @@ CLI::App* add_recover_command(CLI::App& app, Action& action) {
   cmd->callback([&action, file] {
     action = [file] {
       acquisition::RecoveredScan r;
+      const bool had_partial = std::filesystem::exists(*file);
       try {
         r = acquisition::recover_scan(*file);
       } catch (const acquisition::TiffError& e) {
@@ -26,7 +29,14 @@ CLI::App* add_recover_command(CLI::App& app, Action& action) {
         return kExitBadInput;
       }
       const auto& s = r.stack;
-      if (s.was_finished) {
+      if (s.stack.path.empty()) {
+        std::printf("no plane of %s had been completely written: the scan died before its first one, so there is "
+                    "no stack%s\n", s.partial.c_str(),
+                    r.report.value("recovery", nlohmann::json::object()).value("partial_kept", false)
+                        ? "" : " (the empty file was removed)");
+      } else if (s.was_finished && !had_partial) {
+        std::printf("%s was finished before the scan died; its report was written afresh\n", s.stack.path.c_str());
+      } else if (s.was_finished) {
         std::printf("%s was already finished; removed the leftover %s\n", s.stack.path.c_str(), s.partial.c_str());
       } else {
         std::printf("recovered %d planes into %s (%s; %zu planned planes missing)\n", s.planes_recovered,

@@ -78,7 +78,14 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   std::printf("scan %s: %s, %d of %d frames", plan.name.c_str(), entry.state.c_str(),
               result.outcome.frames_published, result.outcome.frames_planned);
   if (!result.outcome.reason.empty()) std::printf(" (%s)", result.outcome.reason.c_str());
-  std::printf("\nstack  %s\nreport %s\n", result.stack_path.c_str(), result.report_path.c_str());
+  // The file the planes are in: the stack, or the partial file when finishing it failed (recover finishes it).
+  const std::filesystem::path stack_file = result.stack_path.parent_path() / scan.value("stack_file", "");
+  const bool has_stack = std::filesystem::exists(stack_file) && !scan.value("stack_file", "").empty();
+  std::printf("\nstack  %s\nreport %s\n", has_stack ? stack_file.c_str() : "(none: no plane was written)",
+              result.report_path.c_str());
+  if (has_stack && stack_file.extension() == ".partial") {
+    std::printf("the stack was not finished; when there is room: pinhole recover %s\n", stack_file.c_str());
+  }
   print_result_table(stdout, result.report);
   return result.outcome.state == acquisition::ScanState::Completed ? kExitOk : kExitFailed;
 }

@@ -75,24 +75,50 @@ StackWriterSink::~StackWriterSink() = default;
 
 const std::filesystem::path& StackWriterSink::partial_path() const { return writer_->partial_path(); }
 
+namespace {
+// Whether a failed write was for want of space: errno from the write(2) that
+// failed, or (libtiff may have made other calls since) a file system that has
+// no room left for one more plane.
+// The error to report then, or 0 when the failure was something else.
+int out_of_space(int error, const std::filesystem::path& file, std::uint64_t plane_bytes) {
+  if (error == ENOSPC || error == EDQUOT || error == EFBIG) return error;
+  std::error_code ec;
+  const auto space = std::filesystem::space(file.parent_path(), ec);
+  return !ec && space.available < plane_bytes ? ENOSPC : 0;
+}
+}  // namespace
+
 void StackWriterSink::consume(const FramePtr& frame) {
   try {
     writer_->write(*frame);
   } catch (const TiffError& e) {
-    const int error = errno;  // set by the write(2) libtiff's failure came from
-    if (error == ENOSPC || error == EDQUOT || error == EFBIG) {
+    // errno is set by the write(2) libtiff's failure came from.
+    if (const int error = out_of_space(errno, writer_->partial_path(), frame->pixels.size())) {
       throw std::runtime_error(fmt::format("disk full ({}): {}; the {} planes before it are kept in {}",
                                            std::strerror(error), e.what(), planes_written_,
                                            writer_->partial_path().string()));
     }
     throw;
   }
+  last_plane_bytes_ = frame->pixels.size();
   ++planes_written_;
 }
 
 void StackWriterSink::finish(ScanState state) {
   // Whatever the outcome, the planes taken are finalised into a readable stack.
-  const ClosedStack closed = writer_->close();
+  ClosedStack closed;
+  try {
+    closed = writer_->close();
+  } catch (const TiffError& e) {
+    if (const int error = out_of_space(errno, writer_->partial_path(), last_plane_bytes_)) {
+      throw std::runtime_error(fmt::format(
+          "disk full ({}) while the stack was put in z order: {}; all {} planes are kept in {} (pinhole recover "
+          "finishes it when there is room)",
+          std::strerror(error), e.what(), planes_written_,
+          writer_->partial_path().string()));
+    }
+    throw;
+  }
   if (!closed.complete) {
     spdlog::warn("scan {}: stack {} holds {} of the planned planes ({} missing)", to_string(state),
                  closed.path.string(), closed.in_stack.size() + closed.set_aside.size(),

@@ -5,6 +5,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 
 add_library(pinhole_storage STATIC
+  crash_point.cpp
   durable_file.cpp
   free_space.cpp
   ifd_chain.cpp

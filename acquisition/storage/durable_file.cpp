@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "pinhole/acquisition/storage/crash_point.hpp"
+
 namespace pinhole::acquisition {
 
 namespace fs = std::filesystem;
@@ -61,7 +63,8 @@ void sync_path(const fs::path& path) {
   fd.sync();
 }
 
-void write_file_durably(const fs::path& path, const std::string& text) {
+namespace {
+void write_file_durably(const fs::path& path, const std::string& text, const char* crash_point_before_rename) {
   fs::path temp = path;
   temp += ".tmp";
   try {
@@ -74,11 +77,15 @@ void write_file_durably(const fs::path& path, const std::string& text) {
     fs::remove(temp, ignored);
     throw;
   }
+  if (crash_point_before_rename) crash_point(crash_point_before_rename);
   std::error_code ec;
   fs::rename(temp, path, ec);
   if (ec) fail(path, "cannot rename the new version into place", ec.value());
   sync_path(path.parent_path().empty() ? fs::path(".") : path.parent_path());
 }
+}  // namespace
+
+void write_file_durably(const fs::path& path, const std::string& text) { write_file_durably(path, text, nullptr); }
 
 ReservedFile::ReservedFile(fs::path path, const std::string& initial_text, std::size_t bytes)
     : path_(std::move(path)), bytes_(std::max(bytes, initial_text.size())) {
@@ -93,7 +100,7 @@ ReservedFile::ReservedFile(fs::path path, const std::string& initial_text, std::
 
 void ReservedFile::write(const std::string& text) const {
   try {
-    write_file_durably(path_, text);
+    write_file_durably(path_, text, "report-before-rename");
     return;
   } catch (const std::system_error& e) {
     if (!is_out_of_space(e.code().value()) || text.size() > bytes_) throw;

@@ -15,6 +15,7 @@
 #include "ome_instrument.hpp"
 #include "ome_xml.hpp"
 #include "partial_journal.hpp"
+#include "pinhole/acquisition/storage/crash_point.hpp"
 #include "pinhole/acquisition/storage/durable_file.hpp"
 #include "stack_finalize.hpp"
 #include "pinhole/acquisition/storage/tiff_error.hpp"
@@ -260,8 +261,10 @@ ClosedStack finalize_stack(const fs::path& partial, const fs::path& final_path, 
   if (ec) throw TiffError(final_path, fmt::format("cannot rename {} to it: {}", ordered.string(), ec.message()));
   const fs::path dir = final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
   sync_path(dir);
+  crash_point("stack-renamed");
   fs::remove(partial, ec);  // the final file now holds every plane it held
   sync_path(dir);
+  crash_point("partial-removed");
 
   result.path = final_path;
   result.complete = part.complete;
@@ -343,6 +346,7 @@ OmeTiffWriter::OmeTiffWriter(fs::path path, StackLayout layout, OmeTiffWriterOpt
   s.slot.assign(static_cast<std::size_t>(s.layout.plane_count()), -1);
   // "m": no memory mapping, so a full disk shows up as a write error, not SIGBUS.
   s.tiff = std::make_unique<detail::TiffHandle>(s.partial, s.bigtiff ? "w8m" : "wm");
+  crash_point("partial-opened");
 }
 
 OmeTiffWriter::~OmeTiffWriter() = default;  // TiffHandle closes without throwing; the partial file stays

@@ -94,7 +94,7 @@ Walk walk_partial(const fs::path& partial) {
     }
     std::optional<detail::JournalEntry> entry;
     if (std::string why = check_plane(tif, ifd, size, walk.planes.empty() ? nullptr : &walk.layout, entry); !why.empty()) {
-      if (walk.planes.empty()) throw TiffError(partial, "not a partial stack pinhole can recover: " + why);
+      if (walk.planes.empty()) throw NoCompletePlane(partial, "not a partial stack pinhole can recover: " + why, false);
       walk.stopped_because = why;
       break;
     }
@@ -115,7 +115,7 @@ Walk walk_partial(const fs::path& partial) {
     }
     ifd = next > size ? 0 : next;
   }
-  if (walk.planes.empty()) throw TiffError(partial, "no plane was completely written: " + walk.stopped_because);
+  if (walk.planes.empty()) throw NoCompletePlane(partial, "no plane was completely written: " + walk.stopped_because, false);
   return walk;
 }
 
@@ -126,7 +126,10 @@ RecoveredStack recover_partial_stack(const fs::path& partial) {
   out.partial = partial;
   const fs::path final_path = final_stack_path(partial);
   if (!fs::exists(partial)) throw TiffError(partial, "no such file");
-  if (fs::file_size(partial) < 8) throw TiffError(partial, "empty: the scan died before its first plane");
+  // A classic TIFF header is 8 bytes, a BigTIFF one 16: the writer puts it down before the first plane.
+  if (fs::file_size(partial) <= 16) {
+    throw NoCompletePlane(partial, "empty: the scan died before its first plane", true);
+  }
   const Walk walk = walk_partial(partial);
   if (fs::exists(final_path)) {
     // The crash came after the z-ordered copy was renamed into place: that file is whole.

@@ -141,5 +141,43 @@ TEST(DiskSpace, DiskFillingUpMidScanAbortsWithTheDataSoFarIntactAndRecoverable) 
   for (std::size_t z = 0; z < planes.size(); ++z) EXPECT_EQ(planes[z], reference[z]) << z;
 }
 
+
+TEST(DiskSpace, NoRoomForTheZOrderedCopyIsDiskFullAndTheCliSaysHowToRecover) {
+  if (!namespaces_permitted()) GTEST_SKIP() << "unshare -rm not permitted here";
+  TempDir dir;
+  const auto profile = write_sim_profile_with_faults(dir.path() / "hw", "[]");
+  std::string text = read_text(profile);
+  text.replace(text.find("realtime: false"), 15, "realtime: true");
+  std::ofstream(profile) << text;
+  const auto plan = write_quick_plan(dir.path(), "copy", profile.string(), 38);
+  const auto reference = reference_planes(dir, plan);
+  const fs::path keep = dir.path() / "kept";
+  fs::create_directories(keep);
+  // Once 30 of the 38 planes are in, the disk is filled to 200 kB short: room
+  // for the last planes of the partial file, none for its z-ordered copy.
+  const CommandResult r = in_small_tmpfs(
+      dir, kPinhole + " scan " + plan.string() + " --out $T/out > " + (keep / "scan.out").string() + " 2>&1 &\n" +
+               "pid=$!\n"
+               "while [ \"$(stat -c %s $T/out/copy.ome.tif.partial 2>/dev/null || echo 0)\" -lt 491520 ]; do sleep 0.001; done\n"
+               "fallocate -l $(( $(stat -f -c '%a * %S' $T) - 200000 )) $T/filler\n"
+               "set +e; wait $pid; echo rc=$?; set -e\n"
+               "cp $T/out/* " + keep.string() + "/\n"
+               "rm $T/filler\n" + kPinhole + " recover $T/out/copy.ome.tif.partial > " + (keep / "recover.out").string() +
+               " 2>&1 || true\n"
+               "cp $T/out/copy.ome.tif " + (keep / "recovered.ome.tif").string() + "\n");
+  const std::string said = read_text(keep / "scan.out");
+  ASSERT_THAT(r.out, HasSubstr("rc=1")) << r.err << said;
+  const json report = json::parse(read_text(keep / "copy.report.json"));
+  EXPECT_EQ(report["scan"]["fault"]["kind"], "disk_full") << report["scan"].dump(1);
+  EXPECT_THAT(report["scan"]["reason"].get<std::string>(), HasSubstr("No space left on device"));
+  EXPECT_THAT(report["scan"]["reason"].get<std::string>(), HasSubstr("while the stack was put in z order"));
+  EXPECT_EQ(report["scan"]["stack_file"], "copy.ome.tif.partial");
+  EXPECT_EQ(report["scan"]["planes_written"], 38);
+  // The CLI names the file the planes are in, and how to finish it.
+  EXPECT_THAT(said, HasSubstr("copy.ome.tif.partial\n"));
+  EXPECT_THAT(said, HasSubstr("pinhole recover "));
+  EXPECT_EQ(stack_planes(keep / "recovered.ome.tif"), reference) << read_text(keep / "recover.out");
+}
+
 }  // namespace
 }  // namespace pinhole::test

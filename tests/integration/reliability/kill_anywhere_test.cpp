@@ -3,6 +3,7 @@
 // same grid position of the same scan run to completion (the simulator is
 // deterministic), and no plane is reported that was not completely written.
 #include <chrono>
+#include <cstdio>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -28,7 +29,7 @@ TEST(KillAnywhere, RecoveredPlanesEqualTheCompletedScanAndNoneIsMadeUp) {
   ASSERT_EQ(reference.size(), 38u);
   const std::uintmax_t plane_bytes = 128 * 128;
 
-  int mid_scan = 0;
+  int mid_scan = 0, before_first_plane = 0;
   constexpr int kKills = 24;
   for (int k = 0; k < kKills; ++k) {
     SCOPED_TRACE("kill " + std::to_string(k));
@@ -49,33 +50,39 @@ TEST(KillAnywhere, RecoveredPlanesEqualTheCompletedScanAndNoneIsMadeUp) {
     ::kill(pid, SIGKILL);
     ::waitpid(pid, nullptr, 0);
 
-    if (!fs::exists(partial)) {
-      // Killed before the first plane, or after the scan finished: then its stack is whole.
-      if (fs::exists(out / "kill.ome.tif")) {
-        EXPECT_EQ(stack_planes(out / "kill.ome.tif"), reference);
-      }
+    if (!fs::exists(out / "kill.report.json")) {
+      EXPECT_FALSE(fs::exists(partial)) << "a partial file without the report's placeholder";  // killed at the start
       continue;
     }
+    const json before = json::parse(read_text(out / "kill.report.json"), nullptr, false);
+    if (!before.is_discarded() && before["scan"]["state"] == "completed") {
+      // Killed after the scan finished: its stack is whole.
+      EXPECT_EQ(stack_planes(out / "kill.ome.tif"), reference);
+      continue;
+    }
+    const std::uintmax_t partial_bytes = fs::exists(partial) ? fs::file_size(partial) : 0;
     const CommandResult r = run_command(std::string(PINHOLE_BIN) + " recover " + partial.string());
-    if (r.exit_code == 2) {
-      // Only a file without one complete plane is refused.
-      EXPECT_LT(fs::file_size(partial), plane_bytes + 4096) << r.err;
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json report = json::parse(read_text(out / "kill.report.json"));
+    EXPECT_EQ(report["scan"]["state"], "interrupted");
+    const int planes = report["recovery"]["planes_recovered"];
+    if (!fs::exists(out / "kill.ome.tif")) {
+      // Killed before its first plane was whole: the report says so, and nothing was made up.
+      EXPECT_EQ(planes, 0);
+      EXPECT_LT(partial_bytes, plane_bytes + 4096);
+      ++before_first_plane;
       continue;
     }
-    ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_FALSE(fs::exists(partial));
     const auto recovered = stack_planes(out / "kill.ome.tif");
     ASSERT_GE(recovered.size(), 1u);
     ASSERT_LE(recovered.size(), reference.size());
     for (std::size_t z = 0; z < recovered.size(); ++z) EXPECT_EQ(recovered[z], reference[z]) << "plane " << z;
-    const json report = json::parse(read_text(out / "kill.report.json"));
-    const int planes = report["recovery"]["planes_recovered"];
     EXPECT_EQ(planes, static_cast<int>(recovered.size()));  // one pass in order: all recovered are in the stack
-    if (report["recovery"]["was_finished"] == false) {
-      EXPECT_EQ(report["scan"]["state"], "interrupted");
-      ++mid_scan;
-    }
+    if (report["recovery"]["was_finished"] == false) ++mid_scan;
   }
+  std::printf("pinhole scan killed %d times: %d mid-scan, %d before the first plane\n", kKills, mid_scan,
+              before_first_plane);
   EXPECT_GE(mid_scan, kKills / 2) << "too few kills landed in the middle of the scan to mean anything";
 }
 

@@ -45,6 +45,7 @@ class StackWriterSink final : public FrameSink {
  private:
   std::unique_ptr<OmeTiffWriter> writer_;
   int planes_written_ = 0;
+  std::uint64_t last_plane_bytes_ = 0;
 };
 
 }  // namespace pinhole::acquisition

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
+#include "pinhole/acquisition/storage/tiff_error.hpp"
 
 namespace pinhole::acquisition {
 
@@ -22,8 +23,22 @@ struct RecoveredStack {
   bool was_finished = false;       // NAME existed already (crash after the final rename): partial dropped
 };
 
-// TiffError when `partial` is not a partial stack pinhole wrote (no journal in
-// its first plane) or cannot be read at all; the file is left untouched then.
+// No plane of `partial` was completely written: the scan died before its first
+// plane reached the disk, or the file is no partial stack at all (the file
+// alone cannot tell the two apart; the scan's report can).
+class NoCompletePlane : public TiffError {
+ public:
+  NoCompletePlane(const std::filesystem::path& path, const std::string& problem, bool header_only)
+      : TiffError(path, problem), header_only_(header_only) {}
+  // Nothing past a TIFF header (or not even that): nothing is lost by removing it.
+  bool header_only() const noexcept { return header_only_; }
+
+ private:
+  bool header_only_;
+};
+
+// NoCompletePlane as above; TiffError when `partial` cannot be read at all.
+// The file is left untouched then.
 RecoveredStack recover_partial_stack(const std::filesystem::path& partial);
 
 // NAME for NAME.partial; std::invalid_argument for any other name.
