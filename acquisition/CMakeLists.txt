@@ -84,7 +84,10 @@ target_link_libraries(pinhole PRIVATE PkgConfig::PLPLOT yaml-cpp)
 target_compile_definitions(pinhole PRIVATE PINHOLE_CONFIG_DIR="${PINHOLE_SOURCE_DIR}/config")
 
 # pinholed: the daemon library (HTTP API, scan queue, state dir) and executable.
+# The server is Boost.Beast (header-only): every connection asynchronous, so idle
+# clients and event followers hold no thread. cpp-httplib is the clients' only.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Boost 1.74 REQUIRED)
 find_package(PNG REQUIRED)
 add_library(pinhole_daemon
   daemon/api_routes.cpp
@@ -93,17 +96,23 @@ add_library(pinhole_daemon
   daemon/event_follower.cpp
   daemon/event_stream.cpp
   daemon/frame_png.cpp
+  daemon/http_connection.cpp
+  daemon/http_exchange.cpp
+  daemon/http_router.cpp
   daemon/http_server.cpp
   daemon/listen_address.cpp
   daemon/metrics_text.cpp
   daemon/plan_intake.cpp
+  daemon/request_target.cpp
   daemon/scan_id.cpp
   daemon/scan_list.cpp
   daemon/scan_service.cpp
+  daemon/scan_service_recovery.cpp
   daemon/scan_status.cpp
   daemon/state_store.cpp
 )
-target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE PNG::PNG)
+target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE PNG::PNG Boost::headers)
+target_compile_definitions(pinhole_daemon PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED)
 
 add_executable(pinholed daemon/main.cpp)
 target_link_libraries(pinholed PRIVATE pinhole_daemon CLI11::CLI11)

@@ -17,9 +17,11 @@ packages=(
   libplplot-dev plplot-driver-cairo
   # OME-XML parsing in acquisition/storage (a real XML parser, not string search)
   libpugixml-dev
-  # the daemon: HTTP API (header-only); its PNG previews (libpng: OpenCV's imgcodecs
-  # would load GDAL into the daemon); curl drives its integration tests
-  libcpp-httplib-dev libpng-dev zlib1g-dev curl
+  # the daemon: its HTTP server (Boost.Beast and Asio, header-only: every connection
+  # asynchronous); the HTTP client of the CLI and the tests (cpp-httplib, header-only);
+  # its PNG previews (libpng: OpenCV's imgcodecs would load GDAL into the daemon);
+  # curl drives its integration tests
+  libboost-dev libcpp-httplib-dev libpng-dev zlib1g-dev curl
   # make fuzz: clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
   # tests

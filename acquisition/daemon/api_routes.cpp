@@ -15,21 +15,23 @@
 #include "pinhole/acquisition/daemon/scan_id.hpp"
 #include "pinhole/acquisition/daemon/scan_list.hpp"
 #include "pinhole/acquisition/version.hpp"
+#include "pinhole/drivers/utf8_text.hpp"
 
 namespace pinhole::acquisition::daemon {
 
 namespace fs = std::filesystem;
-using httplib::Request;
-using httplib::Response;
+using Request = HttpRequest;
+using Response = HttpResponse;
 
 namespace {
 
 constexpr const char* kScan = R"(/api/v1/scans/([^/]+))";
 
-using Handler = std::function<void(const Request&, Response&)>;
+using Handler = HttpHandler;
 
 // Every handler answers errors the same way: ApiError with its status, a bad
-// plan with 400 and its position, anything else with 500.
+// plan with 400 and its position, anything else with 500 (its text goes to the
+// log, not to the client: it may name the daemon's files).
 Handler guarded(Handler handler) {
   return [handler = std::move(handler)](const Request& req, Response& res) {
     try {
@@ -39,36 +41,56 @@ Handler guarded(Handler handler) {
     } catch (const drivers::ConfigError& e) {
       reply_config_error(res, e);
     } catch (const std::exception& e) {
-      spdlog::error("{} {}: {}", req.method, req.path, e.what());
-      reply_error(res, 500, e.what());
+      spdlog::error("{} {}: {}", req.method, drivers::printable_text(req.path), e.what());
+      reply_error(res, 500, "internal error in pinholed (its log says what)");
     }
   };
+}
+
+std::string not_a_scan_id(const std::string& id) {
+  return fmt::format("'{}' is not a scan id (ids look like 000001-bead-single-pass)", drivers::printable_text(id));
 }
 
 // The id in the path, refused before it is used for anything.
 std::string scan_id_of(const Request& req) {
   const std::string id = req.matches[1];
-  if (!is_valid_scan_id(id)) {
-    throw ApiError(400, fmt::format("'{}' is not a scan id (ids look like 000001-bead-single-pass)", id));
-  }
+  if (!is_valid_scan_id(id)) throw ApiError(400, not_a_scan_id(id));
   return id;
 }
 
-// Sends a file from the scan's folder in chunks, so a large stack never sits in memory.
+// Serves a file from the scan's folder piece by piece, so a large stack never sits in memory.
+class FileSource : public BodySource {
+ public:
+  FileSource(const fs::path& path, std::uint64_t size) : in_(path, std::ios::binary), left_(size), size_(size) {}
+  bool is_open() const { return static_cast<bool>(in_); }
+  Piece next() override {
+    std::string data(static_cast<std::size_t>(std::min<std::uint64_t>(left_, 256 * 1024)), '\0');
+    in_.read(data.data(), static_cast<std::streamsize>(data.size()));
+    if (static_cast<std::size_t>(in_.gcount()) != data.size()) {
+      throw std::runtime_error("the file shrank while it was sent");  // the server closes the connection
+    }
+    left_ -= data.size();
+    return {std::move(data), left_ == 0};
+  }
+  void wait_for_more(std::function<void()> wake) override { wake(); }
+  std::optional<std::uint64_t> length() const override { return size_; }
+
+ private:
+  std::ifstream in_;
+  std::uint64_t left_;
+  std::uint64_t size_;
+};
+
 void reply_file(Response& res, const fs::path& path, const std::string& content_type) {
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
-  auto in = std::make_shared<std::ifstream>(path, std::ios::binary);
-  if (ec || !*in) throw ApiError(404, fmt::format("{} is gone from the state dir", path.filename().string()));
+  auto source = ec ? nullptr : std::make_shared<FileSource>(path, size);
+  if (!source || !source->is_open()) {
+    throw ApiError(404, fmt::format("{} is gone from the state dir", path.filename().string()));
+  }
   res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"", path.filename().string()));
-  res.set_content_provider(static_cast<std::size_t>(size), content_type,
-                           [in](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-                             std::vector<char> buffer(std::min<std::size_t>(length, 1 << 20));
-                             in->seekg(static_cast<std::streamoff>(offset));
-                             in->read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-                             const auto got = static_cast<std::size_t>(in->gcount());
-                             return got > 0 && sink.write(buffer.data(), got);
-                           });
+  res.content_type = content_type;
+  res.source = std::move(source);
 }
 
 [[noreturn]] void not_finished(const ScanStatus& s, const char* what) {
@@ -81,11 +103,11 @@ void reply_file(Response& res, const fs::path& path, const std::string& content_
 
 int positive_int_param(const Request& req, const char* name) {
   if (!req.has_param(name)) throw ApiError(400, fmt::format("needs ?{}=N", name));
-  const std::string text = req.get_param_value(name);
+  const std::string text = req.param(name);
   int value = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (ec != std::errc{} || end != text.data() + text.size() || value < 1) {
-    throw ApiError(400, fmt::format("{} must be a positive integer (got '{}')", name, text));
+    throw ApiError(400, fmt::format("{} must be a positive integer (got '{}')", name, drivers::printable_text(text)));
   }
   return value;
 }
@@ -117,52 +139,37 @@ class PngCache {
   std::vector<std::pair<FramePtr, std::string>> entries_;
 };
 
-// Records which methods each path pattern answers, so the others get 405.
+// The routes, each guarded.
 class RouteTable {
  public:
-  explicit RouteTable(httplib::Server& server) : server_(server) {}
+  explicit RouteTable(HttpRouter& router) : router_(router) {}
   void add(const std::string& method, const std::string& pattern, Handler handler) {
-    methods_[pattern].insert(method);
-    const Handler h = guarded(std::move(handler));
-    if (method == "GET") server_.Get(pattern, h);
-    else if (method == "POST") server_.Post(pattern, h);
+    router_.add(method, pattern, guarded(std::move(handler)));
   }
-  void refuse_other_methods() {
-    for (const auto& [pattern, allowed] : methods_) {
-      std::string allow;
-      for (const auto& m : allowed) allow += (allow.empty() ? "" : ", ") + m;
-      const Handler refuse = [allow](const Request& req, Response& res) {
-        res.set_header("Allow", allow);
-        reply_error(res, 405, fmt::format("{} is not allowed on {} (allowed: {})", req.method, req.path, allow));
-      };
-      if (!allowed.count("GET")) server_.Get(pattern, refuse);
-      if (!allowed.count("POST")) server_.Post(pattern, refuse);
-      server_.Put(pattern, refuse);
-      server_.Patch(pattern, refuse);
-      server_.Delete(pattern, refuse);
-    }
+  // Health, status and control: answered at once, never queued behind a plan being parsed.
+  void add_quick(const std::string& method, const std::string& pattern, Handler handler) {
+    router_.add(method, pattern, guarded(std::move(handler)), true);
   }
 
  private:
-  httplib::Server& server_;
-  std::map<std::string, std::set<std::string>> methods_;
+  HttpRouter& router_;
 };
 
 }  // namespace
 
-void install_api_routes(httplib::Server& server, ApiContext& ctx) {
+void install_api_routes(HttpRouter& router, ApiContext& ctx) {
   ScanService& service = ctx.service;
   auto png_cache = std::make_shared<PngCache>();
-  RouteTable routes(server);
+  RouteTable routes(router);
 
-  routes.add("GET", "/api/v1/health", [&ctx, &service](const Request&, Response& res) {
-    auto c = service.counters();
+  routes.add_quick("GET", "/api/v1/health", [&ctx, &service](const Request&, Response& res) {
+    auto c = service.counters(false);
     reply_json(res, 200, {{"status", "ok"}, {"version", kVersion}, {"instrument", service.instrument_name()},
                           {"queue_depth", c.queue_depth},
                           {"running", c.scans_by_state[JobState::Running]},
                           {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count()}});
   });
-  routes.add("GET", "/api/v1/devices", [&service](const Request&, Response& res) {
+  routes.add_quick("GET", "/api/v1/devices", [&service](const Request&, Response& res) {
     reply_json(res, 200, service.devices());
   });
   routes.add("GET", "/api/v1/metrics", [&ctx, &service](const Request&, Response& res) {
@@ -181,9 +188,9 @@ void install_api_routes(httplib::Server& server, ApiContext& ctx) {
                           {"evicted", page.evicted}});
   });
   routes.add("POST", "/api/v1/scans", [&service](const Request& req, Response& res) {
-    if (!is_plan_content_type(req.get_header_value("Content-Type"))) {
+    if (!is_plan_content_type(req.header("Content-Type"))) {
       throw ApiError(415, fmt::format("Content-Type {} is not a plan; send YAML or JSON",
-                                      req.get_header_value("Content-Type")));
+                                      drivers::printable_text(req.header("Content-Type"))));
     }
     const Submission sub = service.submit(req.body);
     res.set_header("Location", "/api/v1/scans/" + sub.scans.front().id);
@@ -199,24 +206,24 @@ void install_api_routes(httplib::Server& server, ApiContext& ctx) {
                           {"scans", scans}});
   });
 
-  routes.add("GET", kScan, [&service](const Request& req, Response& res) {
+  routes.add_quick("GET", kScan, [&service](const Request& req, Response& res) {
     reply_json(res, 200, to_json(service.status(scan_id_of(req))));
   });
-  routes.add("POST", std::string(kScan) + "/cancel", [&service](const Request& req, Response& res) {
+  routes.add_quick("POST", std::string(kScan) + "/cancel", [&service](const Request& req, Response& res) {
     const ScanStatus s = service.cancel(scan_id_of(req));
     reply_json(res, s.state == JobState::Running ? 202 : 200, to_json(s));  // 202: stops at the next slice
   });
-  routes.add("POST", std::string(kScan) + "/pause", [&service](const Request& req, Response& res) {
+  routes.add_quick("POST", std::string(kScan) + "/pause", [&service](const Request& req, Response& res) {
     reply_json(res, 200, to_json(service.pause(scan_id_of(req))));
   });
-  routes.add("POST", std::string(kScan) + "/resume", [&service](const Request& req, Response& res) {
+  routes.add_quick("POST", std::string(kScan) + "/resume", [&service](const Request& req, Response& res) {
     reply_json(res, 200, to_json(service.resume(scan_id_of(req))));
   });
-  routes.add("GET", std::string(kScan) + "/events", [&ctx, &service](const Request& req, Response& res) {
+  routes.add_quick("GET", std::string(kScan) + "/events", [&ctx, &service](const Request& req, Response& res) {
     follow_events(res, service, scan_id_of(req), ctx.stopping);
   });
   routes.add("GET", std::string(kScan) + "/frames/latest", [&service, png_cache](const Request& req, Response& res) {
-    const std::string channel = req.has_param("channel") ? req.get_param_value("channel") : "";
+    const std::string channel = req.param("channel");
     const FramePtr frame = service.latest_frame(scan_id_of(req), channel);
     res.set_header("X-Pinhole-Channel", frame->meta.channel);
     res.set_header("X-Pinhole-Z-Um", fmt::format("{}", frame->meta.z_readback_um));
@@ -258,19 +265,13 @@ void install_api_routes(httplib::Server& server, ApiContext& ctx) {
                                     id, object));
   });
 
-  routes.refuse_other_methods();
   // Anything else under scans/: a bad id (e.g. "../x", decoded from %2F) is 400, a bad sub-path 404.
-  const Handler unknown_scan_path = guarded([](const Request& req, Response& res) {
+  router.add_fallback({"GET", "POST"}, R"(/api/v1/scans/(.+))", guarded([](const Request& req, Response& res) {
     const std::string rest = req.matches[1];
     const std::string first = rest.substr(0, rest.find('/'));
-    if (!is_valid_scan_id(first)) {
-      throw ApiError(400, fmt::format("'{}' is not a scan id (ids look like 000001-bead-single-pass)", first));
-    }
-    reply_error(res, 404, fmt::format("no such endpoint: {} {}", req.method, req.path));
-  });
-  for (const auto& add : {&httplib::Server::Get, &httplib::Server::Post}) {
-    (server.*add)(R"(/api/v1/scans/(.+))", unknown_scan_path);
-  }
+    if (!is_valid_scan_id(first)) throw ApiError(400, not_a_scan_id(first));
+    reply_error(res, 404, fmt::format("no such endpoint: {} {}", req.method, drivers::printable_text(req.path)));
+  }));
 }
 
 }  // namespace pinhole::acquisition::daemon

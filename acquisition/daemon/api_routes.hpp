@@ -1,11 +1,11 @@
 #pragma once
-// The /api/v1 routes on an httplib::Server.
+// The /api/v1 routes.
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 
-#include <httplib.h>
-
+#include "http_router.hpp"
 #include "pinhole/acquisition/daemon/metrics_text.hpp"
 #include "pinhole/acquisition/daemon/scan_service.hpp"
 
@@ -19,6 +19,6 @@ struct ApiContext {
 };
 
 // Registers every route; a path that exists answers other methods with 405.
-void install_api_routes(httplib::Server& server, ApiContext& context);
+void install_api_routes(HttpRouter& router, ApiContext& context);
 
 }  // namespace pinhole::acquisition::daemon

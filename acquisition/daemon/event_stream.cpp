@@ -5,27 +5,50 @@
 namespace pinhole::acquisition::daemon {
 
 std::string to_sse(const ScanEvent& event) {
-  return fmt::format("id: {}\nevent: {}\ndata: {}\n\n", event.sequence, event.type, event.data.dump());
+  return fmt::format("id: {}\nevent: {}\ndata: {}\n\n", event.sequence, event.type, event.data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 EventStream::EventStream(std::size_t keep) : keep_(keep) {}
 
+namespace {
+void call_all(std::vector<std::function<void()>>& wakers) {
+  for (auto& wake : wakers) wake();
+}
+}  // namespace
+
 void EventStream::publish(std::string type, nlohmann::json data) {
+  std::vector<std::function<void()>> wakers;
   {
     std::lock_guard lock(mutex_);
     if (closed_) return;
     recent_.push_back({next_++, std::move(type), std::move(data)});
     if (recent_.size() > keep_) recent_.pop_front();
+    wakers.swap(wakers_);
   }
   changed_.notify_all();
+  call_all(wakers);
 }
 
 void EventStream::close() {
+  std::vector<std::function<void()>> wakers;
   {
     std::lock_guard lock(mutex_);
     closed_ = true;
+    wakers.swap(wakers_);
   }
   changed_.notify_all();
+  call_all(wakers);
+}
+
+void EventStream::wake_when_past(std::uint64_t from, std::function<void()> wake) const {
+  {
+    std::lock_guard lock(mutex_);
+    if (next_ <= from && !closed_) {
+      wakers_.push_back(std::move(wake));
+      return;
+    }
+  }
+  wake();
 }
 
 std::uint64_t EventStream::next_sequence() const {

@@ -4,6 +4,7 @@
 #include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <atomic>
 #include <cstdio>
@@ -28,18 +29,6 @@
 #include "pinhole/processing/heap_policy.hpp"
 #include "pinhole/sim/sim.hpp"
 
-#if defined(__SANITIZE_THREAD__)
-// ThreadSanitizer builds only. cpp-httplib is the system's shared library,
-// built without TSan: a function-local static it sends (the chunked encoding's
-// "0\r\n" end marker) is initialised under __cxa_guard_acquire, which TSan
-// sees, and read by later threads on the guard's inline fast path, which it
-// does not see. So the first two event streams to end on different threads
-// were reported as a race on that string (a false positive; the guard orders
-// them). Suppressed for reads made by httplib's send_socket only, so races on
-// pinholed's own data stay reported (docs/reliability.md, Sanitisers).
-extern "C" const char* __tsan_default_suppressions() { return "race:httplib::detail::send_socket\n"; }
-#endif
-
 namespace pd = pinhole::acquisition::daemon;
 namespace fs = std::filesystem;
 
@@ -57,6 +46,7 @@ struct Options {
   std::string plan_dir;
   std::string port_file;
   std::size_t max_body_bytes = 1024 * 1024;
+  pd::HttpOptions http;
   std::size_t history = 1000;
   bool finish_on_term = false;
   std::string log_level = "info";
@@ -93,7 +83,18 @@ int main(int argc, char** argv) {
   app.add_option("--plan-dir", o.plan_dir, "where relative paths in submitted plans resolve (default: the "
                                            "scans folder beside the hardware profile's folder)");
   app.add_option("--port-file", o.port_file, "write the bound TCP port here once listening");
-  app.add_option("--max-body-bytes", o.max_body_bytes, "largest request body accepted")->capture_default_str();
+  app.add_option("--max-body-bytes", o.max_body_bytes, "largest request body accepted, in any transfer encoding")
+      ->capture_default_str();
+  app.add_option("--max-connections", o.http.max_connections, "connections open at once, all clients together")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--max-connections-per-client", o.http.max_connections_per_client,
+                 "connections open at once from one address")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--header-timeout-s", o.http.header_timeout_s,
+                 "a new connection's request headers must all arrive within this")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--idle-timeout-s", o.http.idle_timeout_s,
+                 "a kept-alive connection with no next request is closed after this")->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--history", o.history, "ended scans kept in memory and listed by GET /scans; older ones are "
                                          "answered by id from the state dir")->capture_default_str();
   app.add_flag("--finish-on-term", o.finish_on_term, "on SIGTERM let the running scan finish instead of stopping it "
@@ -117,9 +118,9 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  // Two malloc arenas, not glibc's default of up to eight per core: pinholed has
-  // ~70 threads (64 HTTP workers), each arena keeps its own high-water mark, and
-  // the soak's resident memory crept up with them (docs/reliability.md, Soak).
+  // Two malloc arenas, not glibc's default of up to eight per core: each arena
+  // keeps its own high-water mark, and the soak's resident memory crept up with
+  // them (docs/reliability.md, Soak).
   // The hot allocations are a frame per slice, so two arenas do not contend.
   // MALLOC_ARENA_MAX in the environment still wins.
   if (!std::getenv("MALLOC_ARENA_MAX")) mallopt(M_ARENA_MAX, 2);
@@ -130,6 +131,16 @@ int main(int argc, char** argv) {
   // SIGTERM and SIGINT are taken by one thread with sigwait, so no handler runs inside a scan.
   // A file-size limit must fail the write (reported as a full disk), not kill the daemon.
   signal(SIGXFSZ, SIG_IGN);
+  // Every connection is a descriptor: as many as the hard limit allows, and no
+  // more connections than fit below it beside the scans' files.
+  rlimit files{};
+  if (::getrlimit(RLIMIT_NOFILE, &files) == 0 && files.rlim_cur < files.rlim_max) {
+    files.rlim_cur = files.rlim_max;
+    ::setrlimit(RLIMIT_NOFILE, &files);
+  }
+  if (::getrlimit(RLIMIT_NOFILE, &files) == 0 && files.rlim_cur != RLIM_INFINITY && files.rlim_cur > 128) {
+    o.http.max_connections = std::min<std::size_t>(o.http.max_connections, files.rlim_cur - 64);
+  }
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
@@ -162,7 +173,7 @@ int main(int argc, char** argv) {
     }
     pd::ScanService service(instrument, store, service_options);
 
-    pd::HttpOptions http_options;
+    pd::HttpOptions http_options = o.http;
     http_options.token = token;
     http_options.max_body_bytes = o.max_body_bytes;
     pd::HttpServer http(service, http_options);

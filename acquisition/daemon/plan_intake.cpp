@@ -67,6 +67,13 @@ ScanPlan parse_submitted_plan(const std::string& text, const std::string& source
   return parse_single(root, policy);
 }
 
+std::size_t submitted_scan_count(const std::string& text, const std::string& source) {
+  const drivers::ConfigNode root = drivers::ConfigNode::parse(text, source);
+  if (!root.is_map() || !is_plan_list(root)) return 1;
+  const drivers::ConfigNode scans = root.child("scans");
+  return scans.is_sequence() ? scans.yaml().size() : 1;
+}
+
 PlanSeries parse_submitted_series(const std::string& text, const std::string& source,
                                   const PlanIntakePolicy& policy) {
   const drivers::ConfigNode root = parse_root(text, source, policy);

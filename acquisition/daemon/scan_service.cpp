@@ -19,36 +19,14 @@
 #include "pinhole/acquisition/report/report.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/drivers/config_node.hpp"
+#include "scan_files.hpp"
+#include "scan_job.hpp"
 
 namespace pinhole::acquisition::daemon {
 
 namespace fs = std::filesystem;
 
-// A queued or running scan in full; once ended (retire()), only its summary:
-// no plan, no events, no control.
-struct ScanService::Job {
-  ScanStatus status;
-  std::optional<ScanPlan> plan;  // absent for scans that will not run again
-  std::shared_ptr<EventStream> events = std::make_shared<EventStream>();
-  std::shared_ptr<ScanControl> control = std::make_shared<ScanControl>();
-  bool cancel_requested = false;  // by a client, as opposed to the daemon stopping
-};
-
 namespace {
-
-// A queued scan's plan again, from the text it was submitted with: for a
-// member of a series, the series' entry at its index.
-ScanPlan stored_plan(const std::string& text, const fs::path& file, const ScanStatus& status,
-                     const PlanIntakePolicy& intake) {
-  PlanSeries series = parse_submitted_series(text, file.string(), intake);
-  const std::size_t index = status.series ? static_cast<std::size_t>(status.series->index) : 0;
-  if (series.is_list != status.series.has_value() || index >= series.scans.size() ||
-      series.scans[index].name != status.plan_name) {
-    throw std::runtime_error(fmt::format("{} does not hold the plan '{}' this scan was queued with", file.string(),
-                                         status.plan_name));
-  }
-  return std::move(series.scans[index]);
-}
 
 // Resident memory, heap in use, fds and threads of this process, for the metrics.
 void process_figures(ServiceCounters& c) {
@@ -93,24 +71,6 @@ nlohmann::json measurement_summary(const std::string& channel, const processing:
   nlohmann::json objects = nlohmann::json::array();
   for (const auto& o : r.objects) objects.push_back(object_json(channel, o));
   return {{"iso", r.iso}, {"slabs_measured", r.slabs_measured}, {"objects", objects}};
-}
-
-std::string first_file_ending(const fs::path& dir, const std::string& suffix) {
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
-      return name;
-    }
-  }
-  return "";
-}
-
-// Names of the stack, report and partial stack the scan left in its folder.
-void list_files(ScanStatus& status, const fs::path& dir) {
-  status.stack_file = first_file_ending(dir, ".ome.tif");
-  status.report_file = first_file_ending(dir, ".report.json");
-  status.partial_stack_file = first_file_ending(dir, ".ome.tif.partial");
 }
 
 nlohmann::json device_snapshot(Instrument& instrument) {
@@ -218,59 +178,6 @@ void ScanService::start() {
   worker_ = std::thread([this] { work(); });
 }
 
-void ScanService::recover() {
-  std::lock_guard lock(mutex_);
-  store_.for_each_scan([&](StoredScan&& stored) {
-    auto job = std::make_unique<Job>();
-    job->status = std::move(stored.status);
-    ScanStatus& status = job->status;
-    const fs::path dir = store_.scan_dir(status.id);
-    next_sequence_ = std::max(next_sequence_, scan_id_sequence(status.id) + 1);
-    if (!stored.problem.empty()) {
-      status.state = JobState::Failed;
-      status.reason = stored.problem;
-      list_files(status, dir);
-    } else if (status.state == JobState::Running) {
-      status.state = JobState::Failed;
-      status.paused = false;
-      status.reason = "pinholed stopped while this scan was running (crash or kill); its partial data is kept";
-      status.finished_at = utc_timestamp_now();
-      // What `pinhole recover` does: the planes completely written become the scan's stack.
-      for (const fs::path& partial : partial_stacks_in(dir)) {
-        try {
-          const RecoveredScan r = recover_scan(partial);
-          status.partial_planes += r.stack.planes_recovered;
-          status.notes.push_back(fmt::format("recovered {} planes from {} into {}", r.stack.planes_recovered,
-                                             partial.filename().string(), r.stack.stack.path.filename().string()));
-        } catch (const std::exception& e) {
-          status.notes.push_back(fmt::format("partial stack not recoverable, kept as it is: {}", e.what()));
-        }
-      }
-      list_files(status, dir);
-      if (status.partial_planes > 0) status.reason += fmt::format("; {} planes recovered", status.partial_planes);
-      spdlog::warn("scan {} was running when pinholed stopped; marked failed ({} planes recovered into {})",
-                   status.id, status.partial_planes, status.stack_file);
-    } else if (status.state == JobState::Queued) {
-      try {
-        job->plan = stored_plan(stored.plan_text, dir / "plan.yaml", status, options_.intake);
-        job->plan->source = dir / "plan.yaml";
-        queue_.push_back(status.id);
-      } catch (const std::exception& e) {
-        status.state = JobState::Failed;
-        status.reason = fmt::format("queued plan no longer valid: {}", e.what());
-      }
-    }
-    save_status(*job);
-    Job& j = *(jobs_[job->status.id] = std::move(job));
-    if (is_terminal(j.status.state)) retire(j);
-  });
-  if (!jobs_.empty() || evicted_ > 0) {
-    spdlog::info("state dir: {} scans, {} queued, {} ended ones past the history of {} (on disk only)",
-                 jobs_.size() + static_cast<std::size_t>(evicted_), queue_.size(), evicted_,
-                 options_.history_limit);
-  }
-}
-
 void ScanService::stop(bool finish_running) {
   {
     std::lock_guard lock(mutex_);
@@ -286,17 +193,27 @@ void ScanService::stop(bool finish_running) {
   latest_frames_.clear();
 }
 
-Submission ScanService::submit(const std::string& plan_text) {
-  PlanSeries series = parse_submitted_series(plan_text, "request body", options_.intake);
-  std::lock_guard lock(mutex_);
+void ScanService::require_queue_room(std::size_t n) const {
   if (stopping_) throw ApiError(503, "pinholed is stopping; submit again after it restarts");
-  const std::size_t n = series.scans.size();
   if (queue_.size() + n > options_.max_queued) {
     throw ApiError(503, n == 1 ? fmt::format("the queue already holds {} scans; try again later", queue_.size())
                                : fmt::format("the series has {} scans and the queue already holds {} of at most {}; "
                                              "nothing was queued, try again later", n, queue_.size(),
                                              options_.max_queued));
   }
+}
+
+Submission ScanService::submit(const std::string& plan_text) {
+  {
+    // Before any entry is validated: a series the queue cannot take costs one parse, not a validation per entry.
+    const std::size_t count = submitted_scan_count(plan_text, "request body");
+    std::lock_guard lock(mutex_);
+    require_queue_room(count);
+  }
+  PlanSeries series = parse_submitted_series(plan_text, "request body", options_.intake);
+  std::lock_guard lock(mutex_);
+  const std::size_t n = series.scans.size();
+  require_queue_room(n);
   std::uint64_t bytes = 0;  // a series must fit as a whole: its scans run one after another
   for (const ScanPlan& plan : series.scans) bytes += planned_scan_bytes(plan, pixel_um_);
   try {
@@ -308,6 +225,7 @@ Submission ScanService::submit(const std::string& plan_text) {
   for (std::size_t i = 0; i < n; ++i) ids.push_back(make_scan_id(next_sequence_ + static_cast<int>(i), series.scans[i].name));
 
   std::vector<std::unique_ptr<Job>> jobs;
+  std::vector<std::string> created;
   try {
     for (std::size_t i = 0; i < n; ++i) {
       ScanPlan& plan = series.scans[i];
@@ -328,14 +246,14 @@ Submission ScanService::submit(const std::string& plan_text) {
       plan.source = store_.scan_dir(status.id) / "plan.yaml";
       job->plan = std::move(plan);
       store_.create_scan(status, plan_text);  // a series member keeps the whole file; series.index picks its entry
+      created.push_back(status.id);
       jobs.push_back(std::move(job));
     }
-  } catch (...) {
-    for (const auto& job : jobs) {  // all or nothing: no half-queued series
-      std::error_code ec;
-      fs::remove_all(store_.scan_dir(job->status.id), ec);
-    }
-    throw;
+  } catch (const std::exception& e) {
+    for (const std::string& id : created) store_.remove_scan(id);  // all or nothing: no half-queued series
+    spdlog::error("submission of {} scan(s) refused, nothing kept: {}", n, e.what());
+    throw ApiError(500, "pinholed could not store the submission in its state dir (its log says why); nothing was "
+                        "queued");
   }
   next_sequence_ += static_cast<int>(n);
   Submission out{series.name, series.is_list, {}};
@@ -538,7 +456,7 @@ nlohmann::json ScanService::devices() const {
           {"profile", instrument_profile_}, {"devices", out}};
 }
 
-ServiceCounters ScanService::counters() const {
+ServiceCounters ScanService::counters(bool with_process_figures) const {
   std::lock_guard lock(mutex_);
   ServiceCounters c = totals_;
   for (JobState s : {JobState::Queued, JobState::Running, JobState::Done, JobState::Failed, JobState::Cancelled}) {
@@ -549,7 +467,7 @@ ServiceCounters ScanService::counters() const {
   c.queue_depth = static_cast<int>(queue_.size());
   c.scans_in_memory = static_cast<int>(jobs_.size());
   c.scans_evicted = evicted_;
-  process_figures(c);
+  if (with_process_figures) process_figures(c);
   return c;
 }
 
@@ -663,6 +581,8 @@ void ScanService::finish(Job& j, ScanState state, const std::string& reason, con
       totals_.sink_waits += c.value("waits", 0ULL);
     }
     totals_.grab_retries += scan.value("grab_retries", 0ULL);
+    // Not finished into a stack (no room for the z-ordered copy): the planes are in the partial file.
+    if (!s.partial_stack_file.empty()) s.partial_planes = scan.value("planes_written", 0);
   }
   if (state == ScanState::Failed && reason.rfind("sink ", 0) != 0) ++totals_.device_errors;
   save_status(j);

@@ -43,11 +43,42 @@ fs::path StateStore::scan_dir(const std::string& id) const {
   return root_ / "scans" / id;
 }
 
+namespace {
+constexpr const char* kIncoming = ".incoming-";
+}  // namespace
+
 void StateStore::create_scan(const ScanStatus& status, const std::string& plan_text) const {
   const fs::path dir = scan_dir(status.id);
-  fs::create_directories(dir);
-  write_atomically(dir / "plan.yaml", plan_text);
-  save_status(status);
+  const fs::path incoming = root_ / "scans" / (kIncoming + status.id);
+  std::error_code ec;
+  try {
+    if (fs::exists(dir)) throw std::runtime_error(fmt::format("{} exists already", dir.string()));
+    fs::remove_all(incoming);
+    fs::create_directories(incoming);
+    const std::string status_text = to_json(status).dump(2) + "\n";  // throws for text JSON cannot hold
+    write_atomically(incoming / "plan.yaml", plan_text);
+    write_atomically(incoming / "status.json", status_text);
+    fs::rename(incoming, dir);
+  } catch (...) {
+    fs::remove_all(incoming, ec);
+    throw;
+  }
+}
+
+void StateStore::remove_scan(const std::string& id) const {
+  std::error_code ec;
+  fs::remove_all(scan_dir(id), ec);
+}
+
+int StateStore::remove_unfinished_submissions() const {
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(root_ / "scans", ec)) {
+    if (entry.path().filename().string().rfind(kIncoming, 0) != 0) continue;
+    fs::remove_all(entry.path(), ec);
+    ++removed;
+  }
+  return removed;
 }
 
 void StateStore::save_status(const ScanStatus& status) const {

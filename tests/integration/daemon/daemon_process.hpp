@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
@@ -41,6 +42,12 @@ inline std::string small_plan(const std::string& name, int slices = 20, int pass
          "     measure: {iso: auto, min_object_um3: 10}}\n";
 }
 
+// The daemon under test; PINHOLE_TEST_PINHOLED names another build of it, to measure one against the other.
+inline std::string pinholed_binary() {
+  const char* other = std::getenv("PINHOLE_TEST_PINHOLED");
+  return other && *other ? other : PINHOLED_BIN;
+}
+
 class DaemonProcess {
  public:
   explicit DaemonProcess(std::filesystem::path state_dir, std::vector<std::string> extra = {},
@@ -50,7 +57,7 @@ class DaemonProcess {
     port_file_ = state_dir_.string() + ".port";
     log_ = state_dir_.string() + ".out";
     std::filesystem::remove(port_file_);
-    std::vector<std::string> args{PINHOLED_BIN, "--hardware", profile, "--state-dir", state_dir_.string(),
+    std::vector<std::string> args{pinholed_binary(), "--hardware", profile, "--state-dir", state_dir_.string(),
                                   "--port-file", port_file_};
     // An ephemeral loopback port unless `extra` says where to listen (the port file then says 0 for unix:PATH).
     if (std::find(extra.begin(), extra.end(), "--listen") == extra.end()) {
@@ -98,6 +105,7 @@ class DaemonProcess {
   }
 
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
   std::string log() const { return read_text(log_); }
   httplib::Client client() const {
@@ -106,8 +114,17 @@ class DaemonProcess {
     return c;
   }
 
-  // Sends `signal` and waits for the exit; returns the exit code (128 + signal if killed).
+  // Whether the process has ended by itself; reaps it then.
+  bool exited() {
+    if (pid_ <= 0) return true;
+    if (::waitpid(pid_, nullptr, WNOHANG) != pid_) return false;
+    pid_ = -1;
+    return true;
+  }
+
+  // Sends `signal` and waits for the exit; returns the exit code (128 + signal if killed), -1 if it had ended.
   int stop(int signal = SIGTERM) {
+    if (pid_ <= 0) return -1;
     ::kill(pid_, signal);
     int status = 0;
     ::waitpid(pid_, &status, 0);

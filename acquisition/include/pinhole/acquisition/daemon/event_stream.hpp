@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -43,11 +44,16 @@ class EventStream {
   };
   // Events numbered `from` and later; waits up to `timeout` when there are none yet.
   Batch wait_from(std::uint64_t from, std::chrono::milliseconds timeout) const;
+  // Calls `wake` once, without the stream's lock held, as soon as there is an
+  // event numbered `from` or later or the stream is closed (at once if so
+  // already): for followers that must not hold a thread while they wait.
+  void wake_when_past(std::uint64_t from, std::function<void()> wake) const;
 
  private:
   std::size_t keep_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
+  mutable std::vector<std::function<void()>> wakers_;
   std::deque<ScanEvent> recent_;
   std::uint64_t next_ = 0;
   bool closed_ = false;

@@ -10,6 +10,7 @@
 //   dyes:     must resolve to a file inside the config root (the plan dir's
 //             parent), so a request cannot make the daemon open arbitrary files.
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -30,6 +31,12 @@ struct PlanIntakePolicy {
 // A plan file with a `scans:` list is refused here (it is a series).
 ScanPlan parse_submitted_plan(const std::string& text, const std::string& source,
                               const PlanIntakePolicy& policy);
+
+// How many scans the text would queue (1, or the length of its `scans:` list),
+// read before any entry is validated so a series too long for the queue is
+// refused at the cost of parsing it once. Throws drivers::ConfigError for text
+// that is not YAML.
+std::size_t submitted_scan_count(const std::string& text, const std::string& source);
 
 // A single plan (is_list false, one scan) or a plan file with a `scans:` list,
 // each entry checked as above (its own `hardware` and `dyes`, or the shared

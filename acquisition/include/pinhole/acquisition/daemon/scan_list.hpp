@@ -33,7 +33,7 @@ struct ListQuery {
   std::string next_path(const std::string& next_after) const;
 };
 
-// The request's query parameters (httplib::Params is this multimap).
+// The request's query parameters, decoded, a name as often as it was given.
 ListQuery parse_list_query(const std::multimap<std::string, std::string>& params);
 
 // A scan as a list shows it: the status without `measurements`, `counters` and

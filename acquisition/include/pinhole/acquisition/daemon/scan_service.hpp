@@ -134,7 +134,9 @@ class ScanService {
   std::filesystem::path scan_dir(const std::string& id) const;
 
   nlohmann::json devices() const;
-  ServiceCounters counters() const;
+  // With `process_figures` false, the scans' counts only: none of the /proc
+  // reads and heap walk the metrics need, for health checks.
+  ServiceCounters counters(bool process_figures = true) const;
   std::string instrument_name() const { return instrument_name_; }
 
  private:
@@ -145,6 +147,10 @@ class ScanService {
   // holds of it (nullptr once evicted). Called without the lock.
   ScanStatus stored_status(const std::string& id, const std::optional<ScanStatus>& summary) const;
   void recover();
+  // Under the lock: ApiError(503) when stopping or when `n` more scans do not fit the queue.
+  void require_queue_room(std::size_t n) const;
+  // Under the lock, at start: queued members of a series a crash cut short are removed.
+  void remove_incomplete_series();
   void work();
   void run(Job& job);
   void finish(Job& job, ScanState state, const std::string& reason, const nlohmann::json& report);

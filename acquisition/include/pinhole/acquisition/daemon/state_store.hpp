@@ -6,6 +6,10 @@
 //   STATE/scans/ID/NAME.ome.tif  NAME.report.json  (or NAME.ome.tif.partial)
 //   STATE/pinholed.log
 //
+// A scan's folder is made whole under a name no scan can have
+// (scans/.incoming-ID) and renamed into place, so a crash while a plan is
+// taken in leaves no scan behind; the next start clears such leftovers.
+//
 // Folder names are ids checked by is_valid_scan_id; nothing else from a
 // request is ever joined to a path here.
 
@@ -34,7 +38,13 @@ class StateStore {
   // Throws std::invalid_argument for an id that is_valid_scan_id refuses.
   std::filesystem::path scan_dir(const std::string& id) const;
 
+  // The folder with plan.yaml and status.json, or (on any failure, which is
+  // rethrown) nothing.
   void create_scan(const ScanStatus& status, const std::string& plan_text) const;
+  // Takes back a scan that was never acknowledged (a series refused or cut by a crash).
+  void remove_scan(const std::string& id) const;
+  // Folders of submissions a crash interrupted; returns how many were removed.
+  int remove_unfinished_submissions() const;
   void save_status(const ScanStatus& status) const;
 
   // Every scan folder with a valid name, in id (= submission) order. A folder
