@@ -2,8 +2,9 @@
 # Each folder below owns its CMakeLists.txt.
 
 # pinhole_add_test(NAME SOURCES... LIBS... LABELS...)
+# SERIAL: ctest runs these tests alone (a latency bound must not share the cores with another test).
 function(pinhole_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE PINHOLE_SOURCE_DIR="${PINHOLE_SOURCE_DIR}")
@@ -11,8 +12,12 @@ function(pinhole_add_test name)
   # first label stuck (ctest -L acquisition|daemon selected nothing): the labels are set
   # on the discovered tests by an include file that ctest reads after the discovery's.
   gtest_discover_tests(${name} TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60)
+  set(serial "")
+  if(T_SERIAL)
+    set(serial " RUN_SERIAL TRUE")
+  endif()
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake
-       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\"${serial})\nendif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
 endfunction()
 
