@@ -59,10 +59,13 @@ struct HttpServer::Impl {
   ApiContext context;
   HttpRouter router;
   asio::io_context io;
-  asio::ip::tcp::acceptor tcp{io};
-  asio::local::stream_protocol::acceptor local{io};
-  asio::steady_timer backoff{io};
-  asio::steady_timer stop_timer{io};
+  // The listeners, their timers and stop() on one strand: an accept completing
+  // on one I/O thread never meets the close of its acceptor on the other.
+  asio::strand<asio::io_context::executor_type> listening = asio::make_strand(io);
+  asio::ip::tcp::acceptor tcp{listening};
+  asio::local::stream_protocol::acceptor local{listening};
+  asio::steady_timer backoff{listening};
+  asio::steady_timer stop_timer{listening};
   std::chrono::steady_clock::time_point stop_deadline;
   int port = 0;
   // Last: joined (its handlers finished) before the io_context and the core go.
@@ -167,8 +170,10 @@ int HttpServer::port() const {
 void HttpServer::serve() {
   Impl& s = *impl_;
   if (s.core.stopping) return;
-  if (s.tcp.is_open()) accept_loop(s.tcp, s.io, s.core, s.backoff);
-  if (s.local.is_open()) accept_loop(s.local, s.io, s.core, s.backoff);
+  asio::post(s.listening, [&s] {
+    if (s.tcp.is_open()) accept_loop(s.tcp, s.io, s.core, s.backoff);
+    if (s.local.is_open()) accept_loop(s.local, s.io, s.core, s.backoff);
+  });
   std::vector<std::thread> more;
   for (int i = 1; i < s.core.options.io_threads; ++i) more.emplace_back([&s] { s.io.run(); });
   s.io.run();
@@ -177,7 +182,7 @@ void HttpServer::serve() {
 
 void HttpServer::stop() {
   if (impl_->core.stopping.exchange(true)) return;
-  asio::post(impl_->io, [impl = impl_.get()] { impl->begin_stop(); });
+  asio::post(impl_->listening, [impl = impl_.get()] { impl->begin_stop(); });
 }
 
 }  // namespace pinhole::acquisition::daemon
