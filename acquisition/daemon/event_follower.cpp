@@ -47,16 +47,13 @@ class EventFollower : public BodySource {
       return {state_event(subscription_.snapshot), false};
     }
     if (stopping_) return {"", true};
-    const EventStream::Batch batch =
-        subscription_.events->wait_from(cursor_, std::chrono::milliseconds(0));
+    const EventStream::Text text = subscription_.events->text_from(cursor_);
     Piece piece;
-    if (batch.missed)
+    if (text.missed)
       piece.data += state_event(to_json(service_.status(id_)));  // in place of what was dropped
-    for (const ScanEvent& e : batch.events) {
-      piece.data += to_sse(e);
-      cursor_ = e.sequence + 1;
-    }
-    piece.last = batch.closed;
+    piece.data += text.sse;
+    cursor_ = text.next;
+    piece.last = text.closed;
     if (piece.data.empty() && !piece.last && Clock::now() - last_sent_ >= kHeartbeat)
       piece.data = ": keep-alive\n\n";
     if (!piece.data.empty()) last_sent_ = Clock::now();

@@ -1,5 +1,7 @@
 #include "pinhole/acquisition/daemon/event_stream.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 namespace pinhole::acquisition::daemon {
@@ -22,7 +24,11 @@ void EventStream::publish(std::string type, nlohmann::json data) {
     std::lock_guard lock(mutex_);
     if (closed_) return;
     recent_.push_back({next_++, std::move(type), std::move(data)});
-    if (recent_.size() > keep_) recent_.pop_front();
+    recent_sse_.push_back(to_sse(recent_.back()));
+    if (recent_.size() > keep_) {
+      recent_.pop_front();
+      recent_sse_.pop_front();
+    }
     wakers.swap(wakers_);
   }
   changed_.notify_all();
@@ -38,6 +44,22 @@ void EventStream::close() {
   }
   changed_.notify_all();
   call_all(wakers);
+}
+
+EventStream::Text EventStream::text_from(std::uint64_t from) const {
+  std::lock_guard lock(mutex_);
+  Text text;
+  text.closed = closed_;
+  text.next = std::max(from, next_);
+  if (recent_.empty() || from >= next_) return text;
+  if (from < recent_.front().sequence) {
+    text.missed = true;
+    from = recent_.front().sequence;
+  }
+  for (std::size_t i = static_cast<std::size_t>(from - recent_.front().sequence); i < recent_sse_.size(); ++i) {
+    text.sse += recent_sse_[i];
+  }
+  return text;
 }
 
 void EventStream::wake_when_past(std::uint64_t from, std::function<void()> wake) const {

@@ -44,6 +44,16 @@ class EventStream {
   };
   // Events numbered `from` and later; waits up to `timeout` when there are none yet.
   Batch wait_from(std::uint64_t from, std::chrono::milliseconds timeout) const;
+  // The same events as server-sent-event text, made once when each was
+  // published (so a hundred followers do not each serialise every event), and
+  // the sequence number to ask from next. Never waits.
+  struct Text {
+    std::string sse;
+    std::uint64_t next = 0;
+    bool missed = false;
+    bool closed = false;
+  };
+  Text text_from(std::uint64_t from) const;
   // Calls `wake` once, without the stream's lock held, as soon as there is an
   // event numbered `from` or later or the stream is closed (at once if so
   // already): for followers that must not hold a thread while they wait.
@@ -55,6 +65,7 @@ class EventStream {
   mutable std::condition_variable changed_;
   mutable std::vector<std::function<void()>> wakers_;
   std::deque<ScanEvent> recent_;
+  std::deque<std::string> recent_sse_;  // to_sse of recent_, element for element
   std::uint64_t next_ = 0;
   bool closed_ = false;
 };
