@@ -54,7 +54,7 @@ std::string file_kind(mode_t mode) {
 std::string read_config_file(const std::filesystem::path& path) {
   const std::string name = path.string();
   const int fd = ::open(name.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) throw ConfigError(name, 0, 0, "", fmt::format("cannot open file ({})", std::strerror(errno)));
+  if (fd < 0) throw ConfigError(name, 0, 0, "", "cannot open file");
   struct FdCloser {
     int fd;
     ~FdCloser() { ::close(fd); }
