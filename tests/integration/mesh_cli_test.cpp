@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run_command.hpp"
+#include "scanned_plan.hpp"
 #include "temp_file.hpp"
 
 using nlohmann::json;
@@ -33,51 +34,30 @@ bool have_vtk() { return run_command("/usr/bin/python3 -c 'import vtk'").exit_co
 class MeshScan : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new pinhole::test::TempDir();
-    std::ifstream in(kSource + "/config/scans/bead-quick.yaml");
-    std::string plan((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::string hardware = "hardware: ../hardware/sim.yaml";
-    plan.replace(plan.find(hardware), hardware.size(), "hardware: " + kSource + "/config/hardware/sim.yaml\ndyes: " + kSource + "/config/dyes.yaml");
-    const std::string measure = "blur_correction: psf}";
-    plan.replace(plan.find(measure), measure.size(), "blur_correction: psf, mesh: true}");
-    const auto plan_path = dir_->path() / "bead-quick-mesh.yaml";
-    std::ofstream(plan_path) << plan;
-    scan_ = new pinhole::test::CommandResult(
-        run_command(kPinhole + " scan " + plan_path.string() + " -q --out " + dir_->path().string()));
-    const auto report = dir_->path() / "bead-quick.report.json";
-    if (std::filesystem::exists(report)) report_ = new json(json::parse(pinhole::test::read_text(report)));
+    scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-quick", "mesh: true");
   }
-  static void TearDownTestSuite() {
-    delete report_;
-    delete scan_;
-    delete dir_;
-  }
-  void SetUp() override {
-    ASSERT_EQ(scan_->exit_code, 0) << scan_->out << scan_->err;
-    ASSERT_NE(report_, nullptr);
-  }
-  static pinhole::test::TempDir* dir_;
-  static pinhole::test::CommandResult* scan_;
-  static json* report_;
+  static void TearDownTestSuite() { scanned_.reset(); }
+  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
+  static std::filesystem::path dir() { return scanned_->dir.path(); }
+  static const json& report() { return *scanned_->report; }
+  static std::string stack() { return scanned_->stack().string(); }
+  static inline std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
 };
-pinhole::test::TempDir* MeshScan::dir_ = nullptr;
-pinhole::test::CommandResult* MeshScan::scan_ = nullptr;
-json* MeshScan::report_ = nullptr;
 
 TEST_F(MeshScan, ReportListsTheChannelAndObjectMeshes) {
-  const json& meshes = (*report_)["meshes"]["red"];
+  const json& meshes = report()["meshes"]["red"];
   ASSERT_EQ(meshes.size(), 2u) << meshes.dump();
   EXPECT_EQ(meshes[0]["object"], 0);
   EXPECT_EQ(meshes[0]["file"], "bead-quick.red.ply");
   EXPECT_EQ(meshes[1]["object"], 1);
   EXPECT_EQ(meshes[1]["file"], "bead-quick.red.object-1.ply");
-  for (const auto& m : meshes) EXPECT_TRUE(std::filesystem::exists(dir_->path() / m["file"].get<std::string>()));
+  for (const auto& m : meshes) EXPECT_TRUE(std::filesystem::exists(dir() / m["file"].get<std::string>()));
 }
 
 TEST_F(MeshScan, VtkOpensTheObjectMeshWatertightWithTheReportsNumbers) {
   if (!have_vtk()) GTEST_SKIP() << "/usr/bin/python3 has no vtk (tools/install-deps.sh installs python3-vtk9)";
-  const json v = vtk_view(dir_->path() / "bead-quick.red.object-1.ply");
-  const json& o = (*report_)["objects"][0];
+  const json v = vtk_view(dir() / "bead-quick.red.object-1.ply");
+  const json& o = report()["objects"][0];
   EXPECT_GT(v["triangles"].get<int>(), 1000);
   EXPECT_EQ(v["open_or_nonmanifold_edges"], 0);
   // The mesh is the iso-surface before the blur-bias correction.
@@ -89,8 +69,8 @@ TEST_F(MeshScan, VtkOpensTheObjectMeshWatertightWithTheReportsNumbers) {
 
 TEST_F(MeshScan, MeasureWritesPlyAndStlOfTheSameSurface) {
   if (!have_vtk()) GTEST_SKIP() << "/usr/bin/python3 has no vtk";
-  const std::string stack = (dir_->path() / "bead-quick.ome.tif").string();
-  const auto ply = dir_->path() / "m.ply", stl = dir_->path() / "m.stl";
+  const std::string stack = MeshScan::stack();
+  const auto ply = dir() / "m.ply", stl = dir() / "m.stl";
   for (const auto& file : {ply, stl}) {
     const auto r = run_command(kPinhole + " measure --iso 140 --mesh " + file.string() + " " + stack);
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -102,7 +82,7 @@ TEST_F(MeshScan, MeasureWritesPlyAndStlOfTheSameSurface) {
 }
 
 TEST_F(MeshScan, ThresholdSeriesFromOnePassMatchesSingleRuns) {
-  const std::string stack = (dir_->path() / "bead-quick.ome.tif").string();
+  const std::string stack = MeshScan::stack();
   const auto series = run_command(kPinhole + " measure --json --iso 110,140 " + stack);
   ASSERT_EQ(series.exit_code, 0) << series.err;
   const json s = json::parse(series.out)["iso_series"];
@@ -117,11 +97,11 @@ TEST_F(MeshScan, ThresholdSeriesFromOnePassMatchesSingleRuns) {
 }
 
 TEST_F(MeshScan, BadMeshOptionsGiveOneMessageAndExitCode2) {
-  const std::string stack = (dir_->path() / "bead-quick.ome.tif").string();
+  const std::string stack = MeshScan::stack();
   const auto obj = run_command(kPinhole + " measure --mesh x.obj " + stack);
   EXPECT_EQ(obj.exit_code, 2);
   EXPECT_THAT(obj.err, HasSubstr("must end in .ply or .stl"));
-  const auto missing = run_command(kPinhole + " measure --iso 140 --mesh " + (dir_->path() / "o.ply").string() +
+  const auto missing = run_command(kPinhole + " measure --iso 140 --mesh " + (dir() / "o.ply").string() +
                                    " --mesh-object 7 " + stack);
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_THAT(missing.err, HasSubstr("--mesh-object 7: no such object"));

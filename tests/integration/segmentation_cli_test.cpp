@@ -12,6 +12,7 @@
 
 #include "measure_options.hpp"
 #include "run_command.hpp"
+#include "scanned_plan.hpp"
 #include "temp_file.hpp"
 
 using nlohmann::json;
@@ -28,45 +29,16 @@ constexpr double kBeadVolumeUm3 = 1767.15, kBeadAreaUm2 = 706.86;
 class LocalOperatorScan : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new pinhole::test::TempDir();
-    std::ifstream in(kSource + "/config/scans/bead-quick.yaml");
-    std::string plan((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::string hardware = "hardware: ../hardware/sim.yaml";
-    plan.replace(plan.find(hardware), hardware.size(),
-                 "hardware: " + kSource + "/config/hardware/sim.yaml\ndyes: " + kSource +
-                     "/config/dyes.yaml");
-    const std::string measure = "blur_correction: psf}";
-    plan.replace(plan.find(measure), measure.size(),
-                 "blur_correction: psf, local_operator: median:3}");
-    plan_ = new std::string(plan);
-    const auto plan_path = dir_->path() / "bead-quick-median.yaml";
-    std::ofstream(plan_path) << plan;
-    scan_ = new pinhole::test::CommandResult(run_command(kPinhole + " scan " + plan_path.string() +
-                                                         " -q --out " + dir_->path().string()));
-    const auto report = dir_->path() / "bead-quick.report.json";
-    if (std::filesystem::exists(report))
-      report_ = new json(json::parse(pinhole::test::read_text(report)));
+    scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-quick",
+                                                "local_operator: median:3");
   }
-  static void TearDownTestSuite() {
-    delete report_;
-    delete scan_;
-    delete plan_;
-    delete dir_;
-  }
-  void SetUp() override {
-    ASSERT_EQ(scan_->exit_code, 0) << scan_->out << scan_->err;
-    ASSERT_NE(report_, nullptr);
-  }
-  static std::string stack() { return (dir_->path() / "bead-quick.ome.tif").string(); }
-  static pinhole::test::TempDir* dir_;
-  static pinhole::test::CommandResult* scan_;
-  static json* report_;
-  static std::string* plan_;
+  static void TearDownTestSuite() { scanned_.reset(); }
+  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
+  static std::filesystem::path dir() { return scanned_->dir.path(); }
+  static const json& report() { return *scanned_->report; }
+  static std::string stack() { return scanned_->stack().string(); }
+  static inline std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
 };
-pinhole::test::TempDir* LocalOperatorScan::dir_ = nullptr;
-pinhole::test::CommandResult* LocalOperatorScan::scan_ = nullptr;
-json* LocalOperatorScan::report_ = nullptr;
-std::string* LocalOperatorScan::plan_ = nullptr;
 
 json measure_json(const std::string& options) {
   const auto r = run_command(kPinhole + " measure --json " + options);
@@ -75,12 +47,12 @@ json measure_json(const std::string& options) {
 }
 
 TEST_F(LocalOperatorScan, ReportNamesTheOperator) {
-  EXPECT_EQ((*report_)["settings"]["local_operator"], "median:3");
-  ASSERT_EQ((*report_)["objects"].size(), 1u);
+  EXPECT_EQ(report()["settings"]["local_operator"], "median:3");
+  ASSERT_EQ(report()["objects"].size(), 1u);
 }
 
 TEST_F(LocalOperatorScan, MeasuringTheStackWithTheSameOperatorGivesTheLiveNumbers) {
-  const json& live = *report_;
+  const json& live = report();
   const std::string options = pinhole::test::prefilter_and_blur_options(live["settings"]) +
                               " --min-object-um3 10 --local-operator median:3 " + stack();
   const json measured = measure_json(options);
@@ -98,7 +70,7 @@ TEST_F(LocalOperatorScan, MeasuringTheStackWithTheSameOperatorGivesTheLiveNumber
 }
 
 TEST_F(LocalOperatorScan, EllipseFitMeasuresTheBead) {
-  const double iso = (*report_)["settings"]["iso"].get<double>();
+  const double iso = report()["settings"]["iso"].get<double>();
   for (const char* combine : {"union", "intersection"}) {
     for (const char* spline : {"", " --spline"}) {
       const json r =
@@ -148,9 +120,9 @@ TEST_F(LocalOperatorScan, BadInputIsRefusedWithOneMessage) {
 }
 
 TEST_F(LocalOperatorScan, PlanWithABadOperatorIsRefusedAtItsLine) {
-  std::string plan = *plan_;
+  std::string plan = scanned_->plan_text;
   plan.replace(plan.find("median:3"), 8, "median:8");
-  const auto path = dir_->path() / "bad.yaml";
+  const auto path = dir() / "bad.yaml";
   std::ofstream(path) << plan;
   const auto r = run_command(kPinhole + " validate " + path.string());
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
