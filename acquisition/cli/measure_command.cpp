@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "binary_measure.hpp"
 #include "commands.hpp"
 #include "ellipse_fit_measure.hpp"
@@ -67,7 +69,8 @@ MeasureOptions options_of(const MeasureArgs& a) {
   return m;
 }
 
-void write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& measurer) {
+// Writes the --mesh file; returns what the report says of it (where, how many triangles).
+nlohmann::json write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& measurer) {
   processing::SurfaceMesh mesh = measurer.mesh();
   if (args.mesh_object >= 0) {
     const auto result = measurer.result();
@@ -85,6 +88,9 @@ void write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& me
   } catch (const std::exception& e) {
     throw BadInput(std::string("--mesh ") + e.what());
   }
+  return {{"file", std::filesystem::absolute(args.mesh).string()},
+          {"object", args.mesh_object >= 0 ? nlohmann::json(args.mesh_object) : nlohmann::json()},
+          {"triangles", mesh.triangles.size()}};
 }
 
 // --method binary-*: the options that apply, the others refused rather than ignored.
@@ -182,7 +188,8 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
     measurer.push(z, z_um, view, plane);
     if (others) others->push(z, z_um, view);
   }
-  if (!args.mesh.empty()) write_mesh(args, measurer);
+  nlohmann::json mesh_file;
+  if (!args.mesh.empty()) mesh_file = write_mesh(args, measurer);
   const std::string name = info.channel_names[c].empty() ? std::to_string(c) : info.channel_names[c];
   acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
                                       info.size_z, voxel, info.channel_names};
@@ -192,6 +199,7 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
   if (corrected) report["corrections"] = corrected->record();
   for (const std::string& w : chosen.warnings) report["warnings"].push_back(w);
   if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
+  if (!mesh_file.is_null()) report["mesh"] = mesh_file;
   std::vector<std::string> notes;
   // What the stack changed; the record's other settings are the defaults.
   if (!chosen.from_stack.empty()) {
@@ -203,6 +211,11 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
     notes.push_back("settings from the stack: " + line);
   }
   notes.push_back(describe_psf(chosen));
+  if (!mesh_file.is_null()) {
+    notes.push_back(fmt::format("mesh   {} ({} triangles{})", mesh_file["file"].get<std::string>(),
+                                mesh_file["triangles"].get<std::size_t>(),
+                                args.mesh_object >= 0 ? fmt::format(", object {}", args.mesh_object) : ""));
+  }
   for (const std::string& w : chosen.warnings) notes.push_back("warning: " + w);
   return {info, voxel, name, std::move(report), std::move(notes), {}};
 }

@@ -3,8 +3,9 @@
 // A plan file with a `scans:` list runs each scan in turn, then prints a summary.
 #include <unistd.h>
 
-#include <cstdio>
 #include <csignal>
+#include <cstdio>
+#include <filesystem>
 
 #include "commands.hpp"
 #include "dry_run.hpp"
@@ -79,6 +80,12 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
               result.outcome.frames_published, result.outcome.frames_planned);
   if (!result.outcome.reason.empty()) std::printf(" (%s)", result.outcome.reason.c_str());
   std::printf("\nstack  %s\nreport %s\n", result.stack_path.c_str(), result.report_path.c_str());
+  if (result.report.contains("meshes")) {
+    for (const auto& [channel, files] : result.report["meshes"].items()) {
+      for (const auto& f : files)
+        std::printf("mesh   %s\n", (std::filesystem::path(args.out) / f.at("file").get<std::string>()).string().c_str());
+    }
+  }
   print_result_table(stdout, result.report);
   return result.outcome.state == acquisition::ScanState::Completed ? kExitOk : kExitFailed;
 }

@@ -75,6 +75,16 @@ ZGrid read_grid(const ConfigNode& stack) {
   return grid;
 }
 
+// A negative step reads as "scan downward"; the grid is written bottom-up instead.
+void refuse_downward_step(const ConfigNode& stack) {
+  const auto step = stack.optional_child("step_um");
+  if (!step || !step->is_scalar() || step->as_number() >= 0) return;
+  step->fail(fmt::format(
+      "must be > 0 (got {}): the grid runs upward from start_um, so give the lowest z as start_um (and "
+      "stop_um above it); every pass moves upward, or every other pass downward with direction: alternating",
+      step->as_string()));
+}
+
 SettlePlan read_settle(const ConfigNode& node) {
   node.allow_only({"time_ms", "tolerance_um", "timeout_ms"});
   SettlePlan settle;
@@ -152,8 +162,19 @@ processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from
     if (iso->is_scalar() && iso->as_string() == "auto") {
       m.iso.reset();
     } else {
-      const double v = iso->as_number();
-      if (v < 0 || v > 65535) iso->fail(fmt::format("must be 'auto' or between 0 and 65535 (got {})", v));
+      // A word that is not `auto` gets the same sentence as a number out of range.
+      const std::string expected =
+          "must be 'auto' (estimated from the stack) or a number between 0 and 65535";
+      double v = 0;
+      try {
+        v = iso->as_number();
+      } catch (const drivers::ConfigError&) {
+        const std::string got = iso->is_scalar()     ? "'" + iso->as_string() + "'"
+                                : iso->is_sequence() ? "a list"
+                                                     : "a mapping";
+        iso->fail(fmt::format("{} (got {})", expected, got));
+      }
+      if (v < 0 || v > 65535) iso->fail(fmt::format("{} (got {})", expected, v));
       m.iso = v;
     }
   }
@@ -308,6 +329,7 @@ ScanPlan parse_plan(const ConfigNode& root) {
   const ConfigNode stack = root.child("stack");
   stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "relative_to",
                     "passes", "direction", "settle", "backlash"});
+  refuse_downward_step(stack);
   plan.grid = read_grid(stack);
   if (stack.has("passes")) {
     const ConfigNode n = stack.child("passes");

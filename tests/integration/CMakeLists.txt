@@ -18,6 +18,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt)
   add_subdirectory(reliability)
 endif()
 
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/usability/CMakeLists.txt)
+  add_subdirectory(usability)
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/drivers/CMakeLists.txt)
   add_subdirectory(drivers)
 endif()

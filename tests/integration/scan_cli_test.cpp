@@ -1,6 +1,7 @@
 // The pinhole binary end to end on the simulator: the demo scan, its stack as
 // tifffile and ImageJ see it, and `pinhole measure` of the same data written by
 // pinhole and by tifffile giving the live numbers.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -205,7 +206,9 @@ TEST(PinholeCli, BadInputGivesOneMessageAndExitCode2) {
   for (const char* cmd : {"validate", "scan"}) {
     const auto r = run_command(kPinhole + " " + cmd + " " + plan.string());
     EXPECT_EQ(r.exit_code, 2) << cmd;
-    EXPECT_EQ(r.err, plan.string() + ":5:12: stack.step_um must be > 0 (got -0.2)\n") << cmd;
+    // One line: the place, what was expected, and how to cover z below the start.
+    EXPECT_THAT(r.err, ::testing::StartsWith(plan.string() + ":5:12: stack.step_um must be > 0 (got -0.2): ")) << cmd;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
   const auto garbage = dir.write("garbage.tif", "this is not a TIFF file at all");
   const auto m = run_command(kPinhole + " measure " + garbage.string());

@@ -112,7 +112,7 @@ TEST(ScanPlan, MissingRequiredField) {
 TEST(ScanPlan, OutOfRange) {
   std::string text = plan_text();
   text.replace(text.find("step_um: 0.1311"), 15, "step_um: -0.2");
-  EXPECT_EQ(error_of(text), ":6:12: stack.step_um must be > 0 (got -0.2)");
+  EXPECT_THAT(error_of(text), ::testing::StartsWith(":6:12: stack.step_um must be > 0 (got -0.2): "));
   EXPECT_THAT(error_of(plan_text("", "    offset: 1e6\n")),
               HasSubstr("channels[0].offset must be between -65535 and 65535 (got 1e6)"));
   std::string power = plan_text();
@@ -142,7 +142,8 @@ TEST(ScanPlan, UnknownDyeListsTheLibrary) {
 
 TEST(ScanPlan, MeasureSettingsAreChecked) {
   EXPECT_THAT(error_of(plan_text("", "    measure: {iso: high}\n")),
-              HasSubstr("channels[0].measure.iso must be a number (got 'high')"));
+              HasSubstr("channels[0].measure.iso must be 'auto' (estimated from the stack) or a number between 0 "
+                        "and 65535 (got 'high')"));
   EXPECT_THAT(error_of(plan_text("", "    measure: {vertices: cubic}\n")),
               HasSubstr("channels[0].measure.vertices must be one of exact, midpoint (got 'cubic')"));
   EXPECT_THAT(error_of(plan_text("", "    measure: {threads: 0}\n")),

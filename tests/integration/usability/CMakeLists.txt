@@ -1,0 +1,11 @@
+# What a new user meets at the terminal, through the pinhole and pinholed binaries:
+# warnings, progress, plans checked against the instrument, defaults, the daemon's
+# clients, ImageJ, metadata and the messages themselves.
+pinhole_add_test(cli_usability_tests
+  SOURCES teaching_messages_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(cli_usability_tests pinhole pinholed)
+target_include_directories(cli_usability_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(cli_usability_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
+  PINHOLED_BIN="$<TARGET_FILE:pinholed>")
