@@ -11,6 +11,8 @@ add_library(pinhole_acquisition
   engine/fault_report.cpp
   engine/frame_bus.cpp
   engine/instrument.cpp
+  engine/instrument_check.cpp
+  engine/instrument_traits.cpp
   engine/measure_sink.cpp
   engine/mesh_output.cpp
   engine/scan_recovery.cpp
@@ -57,6 +59,7 @@ add_executable(pinhole
   cli/series_summary.cpp
   cli/simulate_command.cpp
   cli/validate_command.cpp
+  cli/warning_lines.cpp
 )
 target_link_libraries(pinhole PRIVATE pinhole_acquisition CLI11::CLI11)
 set_target_properties(pinhole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -12,7 +12,9 @@
 #include "progress_printer.hpp"
 #include "result_table.hpp"
 #include "series_summary.hpp"
+#include "warning_lines.hpp"
 #include "pinhole/acquisition/config_kind.hpp"
+#include "pinhole/acquisition/engine/instrument_check.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 #include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/acquisition/storage/free_space.hpp"
@@ -34,17 +36,32 @@ struct Args {
   bool dry_run = false;
 };
 
+// The stack the scan left: the finished file, the partial one a failed finish
+// left (pinhole recover completes it), or none.
+void print_stack_line(const acquisition::ScanResult& result) {
+  const std::filesystem::path partial = result.stack_path.string() + ".partial";
+  if (std::filesystem::exists(result.stack_path)) {
+    std::printf("stack  %s\n", result.stack_path.c_str());
+  } else if (std::filesystem::exists(partial)) {
+    std::printf("stack  %s (unfinished: pinhole recover completes it)\n", partial.c_str());
+  } else {
+    std::printf("stack  none: no stack written\n");
+  }
+}
+
 // One scan, start to summary; kExitBadInput when it was refused before anything moved.
 int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& entry) {
   acquisition::Instrument instrument;
+  acquisition::ScanOptions options;
   try {
     instrument = acquisition::open_instrument_for(plan, acquisition::default_registry());
+    // What `pinhole validate` checked, now against the devices opened.
+    options.plan_warnings = acquisition::check_plan_on_instrument(plan, acquisition::traits_of(instrument));
   } catch (const drivers::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
   }
   ProgressPrinter printer(isatty(STDERR_FILENO));
-  acquisition::ScanOptions options;
   options.out_dir = args.out;
   if (!args.quiet) options.on_progress = [&](const acquisition::ScanProgress& p) { printer.update(p); };
   options.on_measurement = [&](const std::string& channel, bool coarse, const processing::MeasurementResult& r) {
@@ -79,7 +96,9 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   std::printf("scan %s: %s, %d of %d frames", plan.name.c_str(), entry.state.c_str(),
               result.outcome.frames_published, result.outcome.frames_planned);
   if (!result.outcome.reason.empty()) std::printf(" (%s)", result.outcome.reason.c_str());
-  std::printf("\nstack  %s\nreport %s\n", result.stack_path.c_str(), result.report_path.c_str());
+  std::printf("\n");
+  print_stack_line(result);
+  std::printf("report %s\n", result.report_path.c_str());
   if (result.report.contains("meshes")) {
     for (const auto& [channel, files] : result.report["meshes"].items()) {
       for (const auto& f : files)
@@ -126,13 +145,16 @@ CLI::App* add_scan_command(CLI::App& app, Action& action) {
       acquisition::PlanSeries series;
       try {
         series = acquisition::load_plan_series(args->plan);
+        // Every entry checked as `pinhole validate` checks it (hardware profiles, an
+        // unreadable one named at the entry's `hardware`, and the instrument each
+        // runs on) before the dry run prints or the first scan moves anything.
+        std::vector<std::string> warnings;
+        acquisition::validate_config_file(args->plan, &warnings);
         if (args->dry_run) {
           print_dry_run(stdout, series);
+          print_warnings(stdout, warnings);
           return kExitOk;
         }
-        // Every entry's hardware profile is checked (as `pinhole validate` does, an unreadable
-        // one named at the entry's `hardware`) before the first scan moves anything.
-        if (series.is_list) acquisition::validate_config_file(args->plan);
       } catch (const drivers::ConfigError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return kExitBadInput;

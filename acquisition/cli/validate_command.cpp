@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "warning_lines.hpp"
 #include "pinhole/acquisition/config_kind.hpp"
 #include "pinhole/drivers/config_node.hpp"
 
@@ -16,8 +17,10 @@ CLI::App* add_validate_command(CLI::App& app, Action& action) {
   cmd->callback([&action, file] {
     action = [file] {
       try {
-        const acquisition::ConfigKind kind = acquisition::validate_config_file(*file);
+        std::vector<std::string> warnings;
+        const acquisition::ConfigKind kind = acquisition::validate_config_file(*file, &warnings);
         std::printf("%s: valid %s\n", file->c_str(), std::string(acquisition::to_string(kind)).c_str());
+        print_warnings(stdout, warnings);
         return kExitOk;
       } catch (const drivers::ConfigError& e) {
         std::fprintf(stderr, "%s\n", e.what());

@@ -12,6 +12,7 @@
 #include "pinhole/acquisition/daemon/api_error.hpp"
 #include "pinhole/acquisition/daemon/frame_tap_sink.hpp"
 #include "pinhole/acquisition/daemon/scan_id.hpp"
+#include "pinhole/acquisition/engine/instrument_check.hpp"
 #include "pinhole/acquisition/engine/scan_recovery.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
@@ -143,7 +144,7 @@ ScanService::ScanService(Instrument& instrument, const StateStore& store, Servic
     : instrument_(instrument), store_(store), options_(std::move(options)),
       device_snapshot_(device_snapshot(instrument)), instrument_name_(instrument.name),
       instrument_description_(instrument.description), instrument_profile_(instrument.profile.string()),
-      pixel_um_(instrument.pixel_um) {}
+      pixel_um_(instrument.pixel_um), traits_(traits_of(instrument)) {}
 
 ScanService::~ScanService() { stop(false); }
 
@@ -288,6 +289,8 @@ void ScanService::stop(bool finish_running) {
 
 Submission ScanService::submit(const std::string& plan_text) {
   PlanSeries series = parse_submitted_series(plan_text, "request body", options_.intake);
+  std::vector<std::vector<std::string>> warnings;  // as `pinhole validate` checks and says it
+  for (const ScanPlan& plan : series.scans) warnings.push_back(check_plan_on_instrument(plan, traits_));
   std::lock_guard lock(mutex_);
   if (stopping_) throw ApiError(503, "pinholed is stopping; submit again after it restarts");
   const std::size_t n = series.scans.size();
@@ -321,6 +324,7 @@ Submission ScanService::submit(const std::string& plan_text) {
       status.submitted_at = utc_timestamp_now();
       status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon", instrument_name_,
                                          options_.intake.hardware_profile.string()));
+      for (const std::string& w : warnings[i]) status.notes.push_back("warning: " + w);
       if (series.is_list) {
         status.series = SeriesMembership{series.name, static_cast<int>(i), ids};
         status.notes.push_back(fmt::format("scan {} of {} of series {}", i + 1, n, series.name));

@@ -226,6 +226,11 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   const drivers::Roi& roi = plan.channels.front().detector.roi;
   in_frame.origin_um = {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0};
   result.report = measurement_report(in_frame, measured, truth);
+  if (!options.plan_warnings.empty()) {
+    nlohmann::json warnings = options.plan_warnings;
+    for (const auto& w : result.report["warnings"]) warnings.push_back(w);
+    result.report["warnings"] = warnings;
+  }
   if (plan.chondron) result.report["chondron"] = chondron_report(*plan.chondron, measured, truth, in_frame.origin_um);
   if (correction) result.report["chondron"]["corrections"] = correction->record();
   result.report["scan"] = {

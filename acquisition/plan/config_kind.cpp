@@ -1,10 +1,12 @@
 #include "pinhole/acquisition/config_kind.hpp"
 
+#include <map>
 #include <set>
 
 #include <fmt/format.h>
 
 #include "pinhole/acquisition/engine/instrument.hpp"
+#include "pinhole/acquisition/engine/instrument_check.hpp"
 #include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/acquisition/plan/scan_plan.hpp"
 #include "pinhole/drivers/dye.hpp"
@@ -62,22 +64,29 @@ void validate_hardware_profile(const std::filesystem::path& path) {
   }
 }
 
-ConfigKind validate_config_file(const std::filesystem::path& path) {
+ConfigKind validate_config_file(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   const drivers::ConfigNode root = drivers::ConfigNode::load_file(path);
   if (root.has("channels") || root.has("stack") || is_plan_list(root)) {
     const PlanSeries series = parse_plan_series(root);
-    std::set<std::filesystem::path> checked;
+    std::map<std::filesystem::path, InstrumentTraits> instruments;
+    std::set<std::string> said;  // an entry that inherits a weak channel warns once, at the shared key
     for (std::size_t i = 0; i < series.scans.size(); ++i) {
       const ScanPlan& plan = series.scans[i];
-      if (!checked.insert(plan.hardware_profile).second) continue;
-      try {
-        validate_hardware_profile(plan.hardware_profile);
-      } catch (const drivers::ConfigError& e) {
-        if (e.line() != 0) throw;  // the profile's own error, with its own position
-        // An entry's `hardware` is its own or the shared one, each at the place it was written.
-        const drivers::ConfigNode where =
-            series.is_list ? root.child("scans").elements()[i].child("hardware") : root.child("hardware");
-        where.fail(fmt::format("cannot read hardware profile {}", plan.hardware_profile.string()));
+      auto it = instruments.find(plan.hardware_profile);
+      if (it == instruments.end()) {
+        try {
+          validate_hardware_profile(plan.hardware_profile);
+          it = instruments.emplace(plan.hardware_profile, traits_of_profile(plan.hardware_profile)).first;
+        } catch (const drivers::ConfigError& e) {
+          if (e.line() != 0) throw;  // the profile's own error, with its own position
+          // An entry's `hardware` is its own or the shared one, each at the place it was written.
+          const drivers::ConfigNode where =
+              series.is_list ? root.child("scans").elements()[i].child("hardware") : root.child("hardware");
+          where.fail(fmt::format("cannot read hardware profile {}", plan.hardware_profile.string()));
+        }
+      }
+      for (std::string& w : check_plan_on_instrument(plan, it->second)) {
+        if (warnings && said.insert(w).second) warnings->push_back(std::move(w));
       }
     }
     return series.is_list ? ConfigKind::ScanPlanList : ConfigKind::ScanPlan;

@@ -206,6 +206,11 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
     dye_node.fail(fmt::format("names an unknown dye '{}' (known: {})", dye_node.as_string(), known));
   }
   ch.dye = *dye;
+  ch.dye_at = ConfigPlace::of(dye_node);
+  ch.laser_line_from_dye = !node.has("laser_line_nm");
+  ch.laser_line_at = ch.laser_line_from_dye ? ch.dye_at : ConfigPlace::of(node.child("laser_line_nm"));
+  ch.emission_from_dye = !node.has("emission_nm");
+  ch.emission_at = ch.emission_from_dye ? ch.dye_at : ConfigPlace::of(node.child("emission_nm"));
 
   ch.light.laser_line_nm = node.has("laser_line_nm") ? node.number_in("laser_line_nm", 200, 1500)
                                                      : dye->laser_line_nm;
@@ -229,6 +234,7 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
 
   ch.detector = shared_detector;
   ch.detector.gain = node.number_in("gain", 0, 10000);
+  ch.gain_at = ConfigPlace::of(node.child("gain"));
   ch.detector.offset = node.has("offset") ? node.number_in("offset", -65535, 65535) : 0.0;
   if (node.has("exposure_us") && node.has("pixel_dwell_us")) {
     node.child("pixel_dwell_us").fail("cannot be combined with exposure_us (one sets the other)");
@@ -324,6 +330,7 @@ ScanPlan parse_plan(const ConfigNode& root) {
   if (auto sim = root.optional_child("simulation")) {
     sim->allow_only({"specimen"});
     plan.simulated_specimen = sim->resolve_path(sim->string("specimen"));
+    plan.simulation_at = ConfigPlace::of(sim->child("specimen"));
   }
 
   const ConfigNode stack = root.child("stack");
@@ -331,6 +338,13 @@ ScanPlan parse_plan(const ConfigNode& root) {
                     "passes", "direction", "settle", "backlash"});
   refuse_downward_step(stack);
   plan.grid = read_grid(stack);
+  plan.grid_at = ConfigPlace::of(stack);
+  for (const char* first : {"start_um", "centre_um", "range_um"}) {
+    if (stack.has(first)) {
+      plan.grid_at = ConfigPlace::of(stack.child(first));
+      break;
+    }
+  }
   if (stack.has("passes")) {
     const ConfigNode n = stack.child("passes");
     const long long passes = n.as_integer();
@@ -350,7 +364,9 @@ ScanPlan parse_plan(const ConfigNode& root) {
   }
 
   drivers::DetectorSettings detector;
+  plan.roi_at = ConfigPlace::of(root);
   if (auto d = root.optional_child("detector")) {
+    plan.roi_at = ConfigPlace::of(d->has("roi") ? d->child("roi") : *d);
     d->allow_only({"format", "roi", "frame_timeout_ms"});
     detector.format = d->choice_or("format", {"mono8", "mono16"}, "mono8") == "mono16"
                           ? drivers::PixelFormat::Mono16
@@ -391,7 +407,10 @@ ScanPlan parse_plan(const ConfigNode& root) {
                       plan.passes.count));
     }
   }
-  if (auto chondron = root.optional_child("chondron")) plan.chondron = read_chondron(*chondron, plan.channels, plan.passes);
+  if (auto chondron = root.optional_child("chondron")) {
+    plan.chondron = read_chondron(*chondron, plan.channels, plan.passes);
+    plan.chondron_at = ConfigPlace::of(*chondron);
+  }
   return plan;
 }
 

@@ -12,6 +12,7 @@
 
 #include "measure_options.hpp"
 #include "run_command.hpp"
+#include "sim_fault_profile.hpp"
 #include "temp_file.hpp"
 
 using nlohmann::json;
@@ -277,15 +278,19 @@ TEST(PinholeCli, DryRunSaysWhetherTheStackIsClassicTiffOrBigTiff) {
   ASSERT_EQ(demo.exit_code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("stack: bead-dual-pass.ome.tif, 140 plane(s) of 512x512 Mono8, file about 37.0 MB: "
                                   "classic TIFF"));
-  // 2 channels x 300 slices of 2048 x 2048 x 16 bit: 5 GiB, so BigTIFF. Only planned, never written.
+  // 2 channels x 300 slices of 2048 x 2048 x 16 bit: 5 GiB, so BigTIFF. Only planned, never written,
+  // on a simulated confocal whose field holds that ROI.
   pinhole::test::TempDir dir;
-  const auto big = dir.write("big.yaml", "name: big\nhardware: " + kSource + "/config/hardware/sim.yaml\ndyes: " +
+  std::string profile = pinhole::test::sim_profile_with_faults("[]");
+  profile.replace(profile.find("field_px: [512, 512]"), 20, "field_px: [2048, 2048]");
+  const auto wide = dir.write("wide-field.yaml", profile);
+  const auto big = dir.write("big.yaml", "name: big\nhardware: " + wide.string() + "\ndyes: " +
                                              kSource + "/config/dyes.yaml\n"
                                              "stack: {start_um: 0, step_um: 0.1, slices: 300}\n"
                                              "detector: {format: mono16, roi: {width: 2048, height: 2048}}\n"
                                              "channels:\n"
-                                             "  - {name: green, dye: CMFDA, laser_power_pct: 10, gain: 600, exposure_us: 100}\n"
-                                             "  - {name: red, dye: Texas Red, laser_power_pct: 10, gain: 600, exposure_us: 100}\n");
+                                             "  - {name: green, dye: CMFDA, laser_power_pct: 10, gain: 600, pixel_dwell_us: 1}\n"
+                                             "  - {name: red, dye: Texas Red, laser_power_pct: 10, gain: 600, pixel_dwell_us: 1}\n");
   const auto r = run_command(kPinhole + " scan --dry-run " + big.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("stack: big.ome.tif, 600 plane(s) of 2048x2048 Mono16, file about 5034.4 MB: BigTIFF "

@@ -155,10 +155,12 @@ TEST(DaemonSeries, AFailedScanDoesNotStopItsSeries) {
   TempDir dir;
   DaemonProcess daemon(dir.path() / "state");
   auto client = daemon.client();
-  // The middle entry's stack lies outside the stage's travel: the engine's plan check fails it when its turn comes.
+  // The middle entry's stack, 90 um above the focus, leaves the stage's travel from where the stage
+  // stands (its home, 0 um): submission cannot know that, the engine's plan check fails it when its
+  // turn comes.
   std::string text = series_plan("fail", {450, 500, 550});
   const std::string middle = "  - name: fail-500\n";
-  text.insert(text.find(middle) + middle.size(), "    stack: {start_um: -100000.0}\n");
+  text.insert(text.find(middle) + middle.size(), "    stack: {relative_to: focus, start_um: 90.0}\n");
   const auto r = client.Post("/api/v1/scans", text, "application/yaml");
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 201) << r->body;

@@ -2,10 +2,11 @@
 # warnings, progress, plans checked against the instrument, defaults, the daemon's
 # clients, ImageJ, metadata and the messages themselves.
 pinhole_add_test(cli_usability_tests
-  SOURCES teaching_messages_cli_test.cpp
-  LIBS nlohmann_json::nlohmann_json
+  SOURCES teaching_messages_cli_test.cpp instrument_validation_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json pinhole_daemon
   LABELS integration)
 add_dependencies(cli_usability_tests pinhole pinholed)
-target_include_directories(cli_usability_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_include_directories(cli_usability_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support
+  ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
 target_compile_definitions(cli_usability_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
   PINHOLED_BIN="$<TARGET_FILE:pinholed>")

@@ -33,6 +33,7 @@
 #include "pinhole/acquisition/daemon/state_store.hpp"
 #include "pinhole/acquisition/engine/engine.hpp"
 #include "pinhole/acquisition/engine/instrument.hpp"
+#include "pinhole/acquisition/engine/instrument_traits.hpp"
 
 namespace pinhole::acquisition::daemon {
 
@@ -168,6 +169,7 @@ class ScanService {
   const std::string instrument_description_;
   const std::string instrument_profile_;
   const double pixel_um_;
+  const InstrumentTraits traits_;  // what submitted plans are checked against
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -46,6 +46,9 @@ struct ScanOptions {
   // A multi-pass scan's pass 1 larger than this waits for pass 2 in a spill
   // file in out_dir, not in memory (engine/measure_sink.hpp; tests lower it).
   std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes;
+  // What the instrument check warned of (engine/instrument_check.hpp): the
+  // report's `warnings` lists them first.
+  std::vector<std::string> plan_warnings;
   std::function<void(const ScanProgress&)> on_progress;
   std::function<void(const std::string& channel, bool coarse,
                      const processing::MeasurementResult& result)>

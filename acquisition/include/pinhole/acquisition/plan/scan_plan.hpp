@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pinhole/acquisition/plan/config_place.hpp"
 #include "pinhole/acquisition/plan/mixing_matrix_file.hpp"
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/detector.hpp"
@@ -85,6 +86,11 @@ struct ChannelPlan {
   // numeric iso) instead of marching cubes; measure_settings then holds the
   // level, min_object_um3 and axial_scale it shares.
   std::optional<processing::DividingCubesSettings> dividing_cubes{};
+  // Where the plan wrote what the instrument check reads (instrument_check.hpp);
+  // a laser line or band the plan leaves to the dye is placed at `dye`.
+  ConfigPlace dye_at, laser_line_at, emission_at, gain_at;
+  bool laser_line_from_dye = false;
+  bool emission_from_dye = false;
 };
 
 // `chondron: {cell: CHANNEL, capsule: CHANNEL}`: the plan images chondrons, the
@@ -121,6 +127,9 @@ struct ScanPlan {
   ChannelOrder order = ChannelOrder::FrameSequential;
   std::optional<ChondronChannels> chondron;
   int frame_timeout_ms = 10000;  // a point scanner's 512 x 512 frame at 8 us dwell takes 2 s
+  // Where the grid's first z key, the detector's ROI, `chondron` and
+  // `simulation` were written, for the instrument check.
+  ConfigPlace grid_at, roi_at, chondron_at, simulation_at;
 };
 std::ostream& operator<<(std::ostream& os, const ScanPlan& plan);
 
