@@ -38,6 +38,7 @@ target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_segm
 
 add_executable(pinhole
   cli/calibrate_command.cpp
+  cli/chondron_table.cpp
   cli/corrected_planes.cpp
   cli/dry_run.cpp
   cli/devices_command.cpp

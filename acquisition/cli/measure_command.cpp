@@ -216,7 +216,6 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
                                 mesh_file["triangles"].get<std::size_t>(),
                                 args.mesh_object >= 0 ? fmt::format(", object {}", args.mesh_object) : ""));
   }
-  for (const std::string& w : chosen.warnings) notes.push_back("warning: " + w);
   return {info, voxel, name, std::move(report), std::move(notes), {}};
 }
 

@@ -2,6 +2,7 @@
 #include "measure_args.hpp"
 #include "pinhole/acquisition/report/report.hpp"
 #include "result_table.hpp"
+#include "warning_lines.hpp"
 
 namespace pinhole::cli {
 
@@ -54,6 +55,7 @@ void print_report(const MeasureArgs& args, const MeasuredStack& m) {
   for (const std::string& line : m.notes) std::printf("%s\n", line.c_str());
   print_result_table(stdout, m.report);
   if (m.report.contains("iso_series")) print_iso_series(stdout, m.report["iso_series"]);
+  print_report_warnings(stdout, m.report);
 }
 
 }  // namespace pinhole::cli

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include <fmt/format.h>
+
 namespace pinhole::cli {
 
 void print_result_table(std::FILE* out, const nlohmann::json& report) {
@@ -13,7 +15,9 @@ void print_result_table(std::FILE* out, const nlohmann::json& report) {
       std::fprintf(out, "no channel measured\n");
       return;
     }
-    std::fprintf(out, "no objects found (iso %s)\n", settings.value("iso", nlohmann::json()).dump().c_str());
+    const nlohmann::json iso = settings.value("iso", nlohmann::json());
+    std::fprintf(out, "no objects found (iso %s)\n",
+                 iso.is_number() ? fmt::format("{:g}", iso.get<double>()).c_str() : iso.dump().c_str());
     return;
   }
   const bool has_truth = report.contains("truth");

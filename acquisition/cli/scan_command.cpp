@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "chondron_table.hpp"
 #include "commands.hpp"
 #include "dry_run.hpp"
 #include "progress_printer.hpp"
@@ -106,6 +107,8 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
     }
   }
   print_result_table(stdout, result.report);
+  print_chondron_table(stdout, result.report);
+  print_report_warnings(stdout, result.report);
   return result.outcome.state == acquisition::ScanState::Completed ? kExitOk : kExitFailed;
 }
 

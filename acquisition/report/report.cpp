@@ -1,6 +1,10 @@
 #include "pinhole/acquisition/report/report.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
+
+#include <fmt/format.h>
 
 #include "pinhole/acquisition/report/truth_matching.hpp"
 
@@ -9,6 +13,37 @@ namespace pinhole::acquisition {
 using nlohmann::json;
 
 double error_pct(double measured, double truth) { return 100.0 * (measured - truth) / truth; }
+
+namespace {
+
+// A channel without signal still measures something: its noise, as many specks
+// none bigger than a few voxels or thicker than the blur resolves (or, with a
+// min_object_um3 floor, only specks under it). Named here, because the level's
+// own notes describe a histogram, not the cause.
+constexpr int kNoiseObjectCount = 20;
+constexpr double kNoiseObjectVoxels = 8;  // a 2 x 2 x 2 cube
+
+std::optional<std::string> noise_warning(const ChannelMeasurement& c, const StackDescription& stack) {
+  const auto& objects = c.result.objects;
+  const int count = static_cast<int>(objects.size()) + c.result.small_objects;
+  if (count < kNoiseObjectCount) return std::nullopt;
+  const double voxel_um3 = stack.voxel_um[0] * stack.voxel_um[1] * stack.voxel_um[2];
+  const std::string advice =
+      ": this is what a channel without signal measures (its noise); check its laser line, power, gain and "
+      "emission band";
+  if (objects.empty()) {
+    return fmt::format("{}: no object of {:g} um3 or more, {} smaller ones{}", c.channel, c.settings.min_object_um3,
+                       c.result.small_objects, advice);
+  }
+  const bool specks = std::all_of(objects.begin(), objects.end(), [&](const processing::ObjectMeasurement& o) {
+    return o.below_resolution || o.volume_um3 < kNoiseObjectVoxels * voxel_um3;
+  });
+  if (!specks) return std::nullopt;
+  return fmt::format("{}: {} objects, none bigger than {:g} voxels or thicker than the blur resolves{}", c.channel,
+                     objects.size(), kNoiseObjectVoxels, advice);
+}
+
+}  // namespace
 
 json object_json(const std::string& channel, const processing::ObjectMeasurement& o) {
   return json{{"id", o.id},
@@ -84,6 +119,7 @@ json measurement_report(const StackDescription& stack,
   const std::vector<TruthShape> shapes = truth_shapes(in_stack_frame(truth, stack.origin_um));
   for (const auto& c : channels) {
     small[c.channel] = c.result.small_objects;
+    if (const auto noise = noise_warning(c, stack)) warnings.push_back(*noise);
     for (const auto& w : c.result.warnings) warnings.push_back(c.channel + ": " + w);
     const std::vector<TruthMatch> matches = match_channel(c.dye, c.result.objects, shapes);
     for (std::size_t i = 0; i < c.result.objects.size(); ++i) {

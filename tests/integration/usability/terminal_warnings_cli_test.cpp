@@ -2,10 +2,10 @@
 // table of `pinhole scan` and `pinhole measure` (with --json, only in the JSON);
 // a chondron plan's cell, total and pericellular volumes and its pairing
 // failures are printed, not only written; a channel without signal says so.
-#include <filesystem>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "quick_plan.hpp"
@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 namespace pinhole::test {
 namespace {
 
-const std::string kSaturated = "red: auto iso: more than half of the plateau is saturated: the iso-level reads low";
+const std::string kSaturated =
+    "red: auto iso: more than half of the plateau is saturated: the iso-level reads low";
 
 // Where `needle` starts in `text`, npos-safe for EXPECT_LT.
 std::size_t at(const std::string& text, const std::string& needle) {
@@ -31,9 +32,12 @@ class SaturatedScan : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     QuickPlan p;  // at 550 V the bead's plateau clips at 255 in 8 bits
-    p.channel = "{name: red, dye: Texas Red, laser_power_pct: 100, gain: 550, offset: 8, pixel_dwell_us: 4.0,\n"
-                "     measure: {iso: auto, min_object_um3: 10, blur_correction: psf}}";
-    scan_ = new CommandResult(pinhole("scan -q " + quote(p.write(*dir_)) + " --out " + quote(dir_->path())));
+    p.channel =
+        "{name: red, dye: Texas Red, laser_power_pct: 100, gain: 550, offset: 8, pixel_dwell_us: "
+        "4.0,\n"
+        "     measure: {iso: auto, min_object_um3: 10, blur_correction: psf}}";
+    scan_ = new CommandResult(
+        pinhole("scan -q " + quote(p.write(*dir_)) + " --out " + quote(dir_->path())));
   }
   static void TearDownTestSuite() {
     delete scan_;
@@ -67,19 +71,26 @@ TEST_F(SaturatedScan, MeasureWarnsAfterItsTableAndJsonKeepsItInTheReport) {
 
 QuickPlan chondron_plan(const std::string& capsule_measure) {
   QuickPlan p;
-  p.top = "simulation: {specimen: " + kSource + "/config/specimens/chondron.yaml}\n"
+  p.top = "simulation: {specimen: " + kSource +
+          "/config/specimens/chondron.yaml}\n"
           "chondron: {cell: green, capsule: red}\n";
-  p.channel = "{name: green, dye: CMFDA, laser_line_nm: 488, laser_power_pct: 100, emission_nm: [500, 550], "
-              "gain: 500, offset: 8, pixel_dwell_us: 4.0, measure: {iso: auto, min_object_um3: 10}}";
-  p.more_channels = "  - {name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8, pixel_dwell_us: 4.0, "
-                    "measure: " + capsule_measure + "}\n";
+  p.channel =
+      "{name: green, dye: CMFDA, laser_line_nm: 488, laser_power_pct: 100, emission_nm: [500, "
+      "550], "
+      "gain: 500, offset: 8, pixel_dwell_us: 4.0, measure: {iso: auto, min_object_um3: 10}}";
+  p.more_channels =
+      "  - {name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8, pixel_dwell_us: "
+      "4.0, "
+      "measure: " +
+      capsule_measure + "}\n";
   return p;
 }
 
 TEST(TerminalWarningsCli, ChondronVolumesArePrintedBesideTheirTruth) {
   TempDir dir;
-  const auto r = pinhole("scan -q " + quote(chondron_plan("{iso: auto, min_object_um3: 10}").write(dir)) +
-                         " --out " + quote(dir.path()));
+  const auto r =
+      pinhole("scan -q " + quote(chondron_plan("{iso: auto, min_object_um3: 10}").write(dir)) +
+              " --out " + quote(dir.path()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json chondron = json::parse(read_text(dir.path() / "quick.report.json"))["chondron"];
   ASSERT_EQ(chondron["chondrons"].size(), 1u) << chondron.dump(2);
@@ -100,22 +111,26 @@ TEST(TerminalWarningsCli, ChondronVolumesArePrintedBesideTheirTruth) {
 
 TEST(TerminalWarningsCli, AChondronPairingFailureIsPrinted) {
   TempDir dir;  // no capsule object is listed, so the cell has none around it
-  const auto r = pinhole("scan -q " + quote(chondron_plan("{iso: auto, min_object_um3: 1e9}").write(dir)) +
-                         " --out " + quote(dir.path()));
+  const auto r =
+      pinhole("scan -q " + quote(chondron_plan("{iso: auto, min_object_um3: 1e9}").write(dir)) +
+              " --out " + quote(dir.path()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("unpaired green object 1: no capsule object of channel red encloses it"));
+  EXPECT_THAT(r.out,
+              HasSubstr("unpaired green object 1: no capsule object of channel red encloses it"));
 }
 
 TEST(TerminalWarningsCli, AChannelWithoutSignalIsCalledNoise) {
   TempDir dir;
   QuickPlan p;  // the laser off: the channel holds the detector's noise alone
-  p.channel = "{name: red, dye: Texas Red, laser_power_pct: 0, gain: 500, offset: 8, pixel_dwell_us: 4.0,\n"
-              "     measure: {iso: auto, min_object_um3: 0}}";
+  p.channel =
+      "{name: red, dye: Texas Red, laser_power_pct: 0, gain: 500, offset: 8, pixel_dwell_us: 4.0,\n"
+      "     measure: {iso: auto, min_object_um3: 0}}";
   const auto r = pinhole("scan -q " + quote(p.write(dir)) + " --out " + quote(dir.path()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json report = json::parse(read_text(dir.path() / "quick.report.json"));
   ASSERT_GE(report["objects"].size(), 20u);
-  EXPECT_THAT(r.out, HasSubstr("warning: red: " + std::to_string(report["objects"].size()) + " objects"));
+  EXPECT_THAT(r.out,
+              HasSubstr("warning: red: " + std::to_string(report["objects"].size()) + " objects"));
   EXPECT_THAT(r.out, HasSubstr("what a channel without signal measures"));
   EXPECT_THAT(report["warnings"].dump(), HasSubstr("without signal"));
 }
