@@ -44,6 +44,7 @@ add_executable(pinhole
   cli/devices_command.cpp
   cli/dividing_measure.cpp
   cli/ellipse_fit_measure.cpp
+  cli/existing_outputs.cpp
   cli/filtered_planes.cpp
   cli/main.cpp
   cli/binary_measure.cpp

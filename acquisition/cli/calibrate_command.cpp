@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "existing_outputs.hpp"
 #include "measure_args.hpp"
 #include "pinhole/acquisition/engine/channel_pair_correction.hpp"
 #include "pinhole/acquisition/plan/mixing_matrix_file.hpp"
@@ -27,6 +28,7 @@ struct CalibrateArgs {
   std::vector<std::string> stacks;
   std::string out;
   bool json = false;
+  bool force = false;
 };
 
 std::array<std::string, 2> split_pair(const std::string& text, const char* option) {
@@ -91,6 +93,7 @@ int calibrate(const CalibrateArgs& args) {
       !problem.empty()) {
     throw BadInput(args.stacks[0] + ", " + args.stacks[1] + ": " + problem);
   }
+  refuse_existing_outputs({args.out}, args.force, "--out");
   acquisition::write_mixing_matrix(file, args.out);
   const auto& m = file.matrix.m;
   const auto& se = file.standard_error;
@@ -140,6 +143,7 @@ CLI::App* add_calibrate_command(CLI::App& app, Action& action) {
       "--dyes", args->dyes,
       "the dyes of A and B, recorded and checked against plans, e.g. \"CMFDA,Texas Red\"");
   bleed->add_flag("--json", args->json, "print the matrix as JSON");
+  add_force_flag(*bleed, args->force, "a matrix file");
   bleed->callback([&action, args] {
     action = [args] {
       try {

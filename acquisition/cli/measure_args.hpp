@@ -27,6 +27,10 @@ struct EllipseFitOptions {
   int supersample = 2;
 };
 
+// What `pinhole measure` lists when neither the command line nor the stack says:
+// the example plans' floor, so noise specks are counted, not listed.
+inline constexpr double kDefaultMinObjectUm3 = 10.0;
+
 struct MeasureArgs {
   std::string stack;
   std::string channel;  // name or index; empty = the first
@@ -44,7 +48,7 @@ struct MeasureArgs {
   EllipseFitOptions ellipse_fit;
   std::string min_cube;  // dividing cubes: the smallest cube in voxel edges, "0.0625" or "1/16"
   int levels = -1;       // dividing cubes: or as 1 / 2^levels; -1 = neither given
-  double min_object_um3 = 0.0;
+  double min_object_um3 = kDefaultMinObjectUm3;
   double axial_scale = 1.0;
   int auto_iso_stride = 1;
   int threads = 1;
@@ -52,6 +56,7 @@ struct MeasureArgs {
   std::string mesh;             // output .ply / .stl; empty = none
   int mesh_object = -1;         // only this object's surface; -1 = all
   bool no_stack_settings = false;  // marching cubes: ignore the settings the stack recorded
+  bool force = false;              // --mesh may write over an existing file
   std::set<std::string> given;  // the options on the command line, e.g. "--vertices"
 };
 

@@ -15,6 +15,7 @@
 
 #include "binary_measure.hpp"
 #include "commands.hpp"
+#include "existing_outputs.hpp"
 #include "ellipse_fit_measure.hpp"
 #include "filtered_planes.hpp"
 #include "measure_args.hpp"
@@ -133,6 +134,7 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
   if (!args.mesh.empty()) {
     const std::string ext = std::filesystem::path(args.mesh).extension().string();
     if (ext != ".ply" && ext != ".stl") throw BadInput("--mesh " + args.mesh + ": the file must end in .ply or .stl");
+    refuse_existing_outputs({args.mesh}, args.force, "--mesh file");
   } else if (args.mesh_object >= 0) {
     throw BadInput("--mesh-object needs --mesh FILE");
   }
@@ -255,7 +257,9 @@ void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
                  "the stack's own boundaries): corrects the blur bias "
                  "(default: the stack's, else from its optics metadata, else estimated from the data, else none)");
   cmd.add_option("--voxel-um", args.voxel_um, "voxel size X,Y,Z in um when the file lacks it");
-  cmd.add_option("--min-object-um3", args.min_object_um3, "list only objects at least this big (default: the stack's, else 0)")
+  cmd.add_option("--min-object-um3", args.min_object_um3,
+                 "list only objects at least this big; smaller ones are counted (default: the stack's, else 10, "
+                 "as the example plans)")
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--axial-scale", args.axial_scale, "z scale for refractive-index mismatch")
       ->check(CLI::PositiveNumber);
@@ -284,6 +288,7 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("measure", "measure the objects of a saved stack (OME-TIFF or TIFF)");
   auto args = std::make_shared<MeasureArgs>();
   add_measure_options(*cmd, *args);
+  add_force_flag(*cmd, args->force, "the --mesh file");
   cmd->callback([&action, args, cmd] {
     note_given_options(*cmd, *args);
     action = [args] {

@@ -84,7 +84,7 @@ bool same_as_default(const std::string& key, const processing::MeasureSettings& 
   if (key == "gaussian_sigma_um") return s.gaussian_sigma_um == d.gaussian_sigma_um;
   if (key == "blur_sigma_um") return s.blur_sigma_um == d.blur_sigma_um;
   if (key == "axial_scale") return s.axial_scale == d.axial_scale;
-  if (key == "min_object_um3") return s.min_object_um3 == d.min_object_um3;
+  if (key == "min_object_um3") return s.min_object_um3 == kDefaultMinObjectUm3;
   if (key == "auto_iso_stride") return s.auto_iso_stride == d.auto_iso_stride;
   return false;  // the corrections (unmix_matrix, bleach_passes) are none by default
 }
@@ -164,6 +164,7 @@ ChosenSettings choose_measure_settings(const MeasureOptions& opt,
   take(
       "axial_scale", opt.axial_scale.has_value(), [&] { s.axial_scale = *opt.axial_scale; },
       [&](const Recorded& r) { s.axial_scale = r.axial_scale; });
+  s.min_object_um3 = kDefaultMinObjectUm3;  // the CLI's default, not the library's 0
   take(
       "min_object_um3", opt.min_object_um3.has_value(),
       [&] { s.min_object_um3 = *opt.min_object_um3; },

@@ -6,7 +6,9 @@
 
 namespace pinhole::cli {
 
-void print_result_table(std::FILE* out, const nlohmann::json& report) {
+namespace {
+
+void print_objects(std::FILE* out, const nlohmann::json& report) {
   const auto& objects = report.at("objects");
   if (objects.empty()) {
     // A plan that measures no channel has no settings at all: say so rather than fail.
@@ -54,6 +56,25 @@ void print_result_table(std::FILE* out, const nlohmann::json& report) {
     if (o.at("touches_border").get<bool>()) std::fprintf(out, "  (touches border)");
     std::fprintf(out, "\n");
   }
+}
+
+// The objects min_object_um3 left out, per channel: counted, so say how many.
+void print_small_objects(std::FILE* out, const nlohmann::json& report) {
+  if (!report.contains("small_objects") || !report["small_objects"].is_object()) return;
+  if (!report.contains("settings") || !report["settings"].is_object()) return;
+  const double floor = report["settings"].value("min_object_um3", 0.0);
+  for (const auto& [channel, n] : report["small_objects"].items()) {
+    if (!n.is_number_integer() || n.get<int>() == 0) continue;
+    std::fprintf(out, "%s: %d objects under min_object_um3 %g um3 not listed (--min-object-um3 0 lists them)\n",
+                 channel.c_str(), n.get<int>(), floor);
+  }
+}
+
+}  // namespace
+
+void print_result_table(std::FILE* out, const nlohmann::json& report) {
+  print_objects(out, report);
+  print_small_objects(out, report);
 }
 
 }  // namespace pinhole::cli

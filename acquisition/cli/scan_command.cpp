@@ -8,8 +8,10 @@
 #include <filesystem>
 
 #include "chondron_table.hpp"
+#include "bad_input.hpp"
 #include "commands.hpp"
 #include "dry_run.hpp"
+#include "existing_outputs.hpp"
 #include "progress_printer.hpp"
 #include "result_table.hpp"
 #include "series_summary.hpp"
@@ -35,7 +37,18 @@ struct Args {
   std::string out = "out";
   bool quiet = false;
   bool dry_run = false;
+  bool force = false;
 };
+
+// Every file the scans of `series` write (stack, its partial file, report), for --force.
+std::vector<std::filesystem::path> outputs_of(const acquisition::PlanSeries& series, const std::string& out) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& plan : series.scans) {
+    for (const char* suffix : {".ome.tif", ".ome.tif.partial", ".report.json"})
+      files.push_back(std::filesystem::path(out) / (plan.name + suffix));
+  }
+  return files;
+}
 
 // The stack the scan left: the finished file, the partial one a failed finish
 // left (pinhole recover completes it), or none.
@@ -141,6 +154,7 @@ CLI::App* add_scan_command(CLI::App& app, Action& action) {
   cmd->add_option("PLAN", args->plan, "scan plan (config/scans/*.yaml)")->required();
   cmd->add_option("--out", args->out, "output folder for the stack and report")->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "no progress output");
+  add_force_flag(*cmd, args->force, "the stacks and reports");
   cmd->add_flag("--dry-run", args->dry_run,
                 "print the schedule (every move and exposure), duration and data size; touch no hardware");
   cmd->callback([&action, args] {
@@ -158,8 +172,12 @@ CLI::App* add_scan_command(CLI::App& app, Action& action) {
           print_warnings(stdout, warnings);
           return kExitOk;
         }
+        refuse_existing_outputs(outputs_of(series, args->out), args->force, "--out folder");
       } catch (const drivers::ConfigError& e) {
         std::fprintf(stderr, "%s\n", e.what());
+        return kExitBadInput;
+      } catch (const BadInput& e) {
+        std::fprintf(stderr, "pinhole scan: %s\n", e.what());
         return kExitBadInput;
       }
       if (series.is_list) return run_series(series, *args);

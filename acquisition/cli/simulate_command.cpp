@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <fstream>
 
+#include "bad_input.hpp"
 #include "commands.hpp"
+#include "existing_outputs.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 #include "pinhole/drivers/config_node.hpp"
 
@@ -16,6 +18,7 @@ struct SimulateArgs {
   std::string specimen;
   std::string plan;
   std::string out;
+  bool force = false;
 };
 
 // "dir/name.ome.tif" -> name (the plan name the runner gives its files).
@@ -41,6 +44,14 @@ int simulate(const SimulateArgs& args) {
   plan.simulated_specimen = std::filesystem::absolute(args.specimen);
   if (!std::filesystem::exists(*plan.simulated_specimen)) {
     std::fprintf(stderr, "pinhole simulate: %s: no such specimen file\n", args.specimen.c_str());
+    return kExitBadInput;
+  }
+  try {
+    const std::filesystem::path dir = out.parent_path();
+    refuse_existing_outputs({out, dir / (plan.name + ".report.json"), dir / (plan.name + ".truth.json")}, args.force,
+                            "--out");
+  } catch (const BadInput& e) {
+    std::fprintf(stderr, "pinhole simulate: %s\n", e.what());
     return kExitBadInput;
   }
   acquisition::Instrument instrument = acquisition::open_instrument_for(plan, acquisition::default_registry());
@@ -70,6 +81,7 @@ CLI::App* add_simulate_command(CLI::App& app, Action& action) {
   cmd->add_option("SPECIMEN", args->specimen, "specimen file (config/specimens/*.yaml)")->required();
   cmd->add_option("--plan", args->plan, "scan plan on a simulated hardware profile (z range, channels)")->required();
   cmd->add_option("--out", args->out, "output stack, e.g. out/bead.ome.tif (report and truth beside it)")->required();
+  add_force_flag(*cmd, args->force, "the stack, report and truth");
   cmd->callback([&action, args] {
     action = [args] {
       try {

@@ -381,8 +381,14 @@ ScanPlan parse_plan(const ConfigNode& root) {
     try {
       return drivers::DyeLibrary::load(plan.dye_library);
     } catch (const drivers::ConfigError& e) {
-      if (e.line() == 0) root.child("dyes").fail(fmt::format("cannot read dye library {}", plan.dye_library.string()));
-      throw;
+      if (e.line() != 0) throw;  // the library's own error, at its own place
+      if (!root.has("dyes")) {
+        // The default is a path relative to the plan: name it, and where it led.
+        root.fail(fmt::format("no dyes: given, so the dye library is ../dyes.yaml from the plan's folder, {}, which "
+                              "cannot be read; give dyes: PATH (pinhole's is config/dyes.yaml)",
+                              plan.dye_library.lexically_normal().string()));
+      }
+      root.child("dyes").fail(fmt::format("cannot read dye library {}", plan.dye_library.string()));
     }
   }();
   const ConfigNode channels = root.child("channels");

@@ -104,7 +104,7 @@ TEST_F(QuickScan, WithoutTheRecordThePsfComesFromTheStacksOptics) {
   const json& s = m["settings"];
   for (const auto& [key, source] : s["settings_source"].items())
     EXPECT_EQ(source, key == "blur_sigma_um" ? "ome-optics" : "default") << key;
-  EXPECT_EQ(s["min_object_um3"], 0.0);
+  EXPECT_EQ(s["min_object_um3"], 10.0);  // pinhole measure's own default, the example plans' floor
   const json& psf = s["psf"];
   EXPECT_EQ(psf["source"], "ome-optics");
   EXPECT_THAT(psf["model"].get<std::string>(), HasSubstr("confocal, paraxial"));

@@ -63,7 +63,7 @@ inline CameraScanOutput run_camera_scan(const TempDir& dir, const CameraPlan& pl
   CameraScanOutput r;
   const auto plan_file = dir.write(plan.name + ".yaml", plan.text());
   const auto out = dir.path() / "out";
-  r.run = run_command(env + (env.empty() ? "" : " ") + kPinholeBin + " scan " + plan_file.string() + " -q --out " +
+  r.run = run_command(env + (env.empty() ? "" : " ") + kPinholeBin + " scan " + plan_file.string() + " -q --force --out " +
                       out.string());
   const auto report = out / (plan.name + ".report.json");
   if (std::filesystem::exists(report)) r.report = nlohmann::json::parse(read_text(report));
