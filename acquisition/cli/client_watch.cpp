@@ -30,6 +30,7 @@ int watch_scan(acquisition::daemon::DaemonClient& client, const std::string& id,
       progress.pass = data.value("pass", 0);
       progress.scan_time_s = data.value("scan_time_s", 0.0);
       progress.live_volume_um3 = data.value("live_volume_um3", 0.0);
+      progress.waiting_for_level = data.value("waiting_for_level", false);
       if (progress.frames_done > 0) {
         progress.eta_s = progress.scan_time_s / progress.frames_done * (progress.frames_planned - progress.frames_done);
       }

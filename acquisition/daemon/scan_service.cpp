@@ -589,6 +589,7 @@ void ScanService::on_frame(Job& j, const FramePtr& frame) {
                               {"z_um", frame->meta.z_readback_um},
                               {"scan_time_s", frame->meta.scan_time_s},
                               {"live_volume_um3", j.status.live_volume_um3},
+                              {"waiting_for_level", j.status.waiting_for_level},
                               {"frames_done", j.status.frames_done},
                               {"frames_planned", j.status.frames_planned}});
 }
@@ -613,6 +614,7 @@ void ScanService::run(Job& j) {
     j.status.scan_time_s = p.scan_time_s;
     j.status.eta_s = p.eta_s;
     j.status.live_volume_um3 = p.live_volume_um3;
+    j.status.waiting_for_level = p.waiting_for_level;
   };
   std::string first_measured;  // the channel ScanProgress's live volume follows
   for (const auto& c : j.plan->channels) {
@@ -627,6 +629,7 @@ void ScanService::run(Job& j) {
       double largest = 0;  // the live number ends as the final one, not one frame behind it
       for (const auto& o : r.objects) largest = std::max(largest, o.enclosed_volume_um3);
       j.status.live_volume_um3 = largest;
+      j.status.waiting_for_level = false;
     }
     summary["channel"] = channel;
     summary["coarse"] = coarse;

@@ -55,7 +55,8 @@ nlohmann::json to_json(const ScanStatus& s) {
             {"passes", s.passes},
             {"scan_time_s", s.scan_time_s},
             {"eta_s", s.eta_s},
-            {"live_volume_um3", s.live_volume_um3}}},
+            {"live_volume_um3", s.live_volume_um3},
+            {"waiting_for_level", s.waiting_for_level}}},
           {"measurements", s.measurements},
           {"counters", s.counters},
           {"files",
@@ -92,6 +93,7 @@ ScanStatus status_from_json(const nlohmann::json& j) {
   s.scan_time_s = p.value("scan_time_s", 0.0);
   s.eta_s = p.value("eta_s", 0.0);
   s.live_volume_um3 = p.value("live_volume_um3", 0.0);
+  s.waiting_for_level = p.value("waiting_for_level", false);
   s.measurements = j.value("measurements", nlohmann::json::object());
   s.counters = j.value("counters", nlohmann::json::array());
   const nlohmann::json& f = j.at("files");

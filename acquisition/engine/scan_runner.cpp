@@ -40,9 +40,11 @@ class ProgressSink final : public FrameSink {
     const double per_frame = progress_.scan_time_s / progress_.frames_done;
     progress_.eta_s = per_frame * (progress_.frames_planned - progress_.frames_done);
     if (live_) {
+      const processing::MeasurementResult live = live_->snapshot();
       double largest = 0;
-      for (const auto& o : live_->snapshot().objects) largest = std::max(largest, o.enclosed_volume_um3);
+      for (const auto& o : live.objects) largest = std::max(largest, o.enclosed_volume_um3);
       progress_.live_volume_um3 = largest;
+      progress_.waiting_for_level = !live_->settings().iso && !live.iso_resolved;
     }
     if (callback_) callback_(progress_);
   }

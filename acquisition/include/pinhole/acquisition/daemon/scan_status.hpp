@@ -41,6 +41,7 @@ struct ScanStatus {
   double scan_time_s = 0.0;
   double eta_s = 0.0;
   double live_volume_um3 = 0.0;
+  bool waiting_for_level = false;  // the live volume's auto iso has no level yet
   // channel -> {"coarse": {...}, "final": {...}}, each {iso, slabs_measured, objects}.
   nlohmann::json measurements = nlohmann::json::object();
   nlohmann::json counters = nlohmann::json::array();  // per sink, from the report

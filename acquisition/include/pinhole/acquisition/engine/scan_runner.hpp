@@ -26,6 +26,9 @@ struct ScanProgress {
   double eta_s = 0.0;
   // Live enclosed volume of the largest object of the first measured channel, 0 if none yet.
   double live_volume_um3 = 0.0;
+  // That channel's auto iso still waits for its level (single pass: the last
+  // slice; several: the end of pass 1): live_volume_um3 is no measurement yet.
+  bool waiting_for_level = false;
 };
 
 // A sink the caller adds beside the built-in ones (e.g. the daemon's latest-frame preview).
