@@ -2,7 +2,10 @@
 // bar and the live measurements.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+
+#include <fmt/format.h>
 
 #include "client_connection.hpp"
 #include "commands.hpp"
@@ -11,9 +14,9 @@
 namespace pinhole::cli {
 
 int watch_scan(acquisition::daemon::DaemonClient& client, const std::string& id, bool quiet) {
-  const bool terminal = isatty(STDERR_FILENO);
-  ProgressPrinter printer(terminal);
+  ProgressPrinter printer(isatty(STDERR_FILENO));
   acquisition::ScanProgress progress;
+  int channels = 1;
   std::string state, reason;
   const auto reply = client.follow_events("/api/v1/scans/" + id + "/events", [&](const std::string& type,
                                                                                   const nlohmann::json& data) {
@@ -23,11 +26,18 @@ int watch_scan(acquisition::daemon::DaemonClient& client, const std::string& id,
       progress.frames_planned = data["progress"].value("frames_planned", 0);
       progress.frames_done = data["progress"].value("frames_done", 0);
       progress.passes = data["progress"].value("passes", 1);
-      if (!quiet && data.value("paused", false)) std::fprintf(stderr, "%s%s paused\n", terminal ? "\n" : "", id.c_str());
+      channels = std::max<int>(1, static_cast<int>(data.value("channels", nlohmann::json::array()).size()));
+      if (!quiet && data.value("paused", false)) printer.note(id + " paused");
+      // The scan's end carries the live volume's final number.
+      if (!quiet && state == "done") printer.final_volume(data["progress"].value("live_volume_um3", 0.0));
     } else if (type == "slice") {
       progress.frames_done = data.value("frames_done", 0);
       progress.frames_planned = data.value("frames_planned", 0);
       progress.pass = data.value("pass", 0);
+      progress.channel = data.value("channel", "");
+      progress.pass_slice = data.value("pass_slice", 0);
+      progress.slices_in_pass =
+          acquisition::slices_in_pass(progress.frames_planned / channels, progress.passes, progress.pass);
       progress.scan_time_s = data.value("scan_time_s", 0.0);
       progress.live_volume_um3 = data.value("live_volume_um3", 0.0);
       progress.waiting_for_level = data.value("waiting_for_level", false);
@@ -37,12 +47,12 @@ int watch_scan(acquisition::daemon::DaemonClient& client, const std::string& id,
       if (!quiet) printer.update(progress);
     } else if (type == "measurement" && !quiet) {
       for (const auto& o : data["objects"]) {
-        std::fprintf(stderr, "%s%s %s object %d: volume %.2f um3, area %.2f um2\n", terminal ? "\n" : "",
-                     data.value("coarse", false) ? "coarse (pass 1)" : "final", data.value("channel", "").c_str(),
-                     o.value("id", 0), o.value("volume_um3", 0.0), o.value("area_um2", 0.0));
+        printer.note(fmt::format("{} {} object {}: volume {:.2f} um3, area {:.2f} um2",
+                                 data.value("coarse", false) ? "coarse (pass 1)" : "final", data.value("channel", ""),
+                                 o.value("id", 0), o.value("volume_um3", 0.0), o.value("area_um2", 0.0)));
       }
     } else if (type == "error" && !quiet) {
-      std::fprintf(stderr, "%serror: %s\n", terminal ? "\n" : "", data.value("message", "").c_str());
+      printer.note("error: " + data.value("message", ""));
     }
     return true;
   });

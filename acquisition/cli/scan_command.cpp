@@ -3,6 +3,7 @@
 // A plan file with a `scans:` list runs each scan in turn, then prints a summary.
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "chondron_table.hpp"
 #include "bad_input.hpp"
 #include "commands.hpp"
+#include <fmt/format.h>
 #include "dry_run.hpp"
 #include "existing_outputs.hpp"
 #include "progress_printer.hpp"
@@ -78,11 +80,19 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   ProgressPrinter printer(isatty(STDERR_FILENO));
   options.out_dir = args.out;
   if (!args.quiet) options.on_progress = [&](const acquisition::ScanProgress& p) { printer.update(p); };
+  // The progress's live volume follows the first measured channel; its final result ends it.
+  const auto first_measured = std::find_if(plan.channels.begin(), plan.channels.end(),
+                                           [](const acquisition::ChannelPlan& c) { return c.measure; });
   options.on_measurement = [&](const std::string& channel, bool coarse, const processing::MeasurementResult& r) {
     if (args.quiet) return;
+    double largest = 0;
     for (const auto& o : r.objects) {
-      std::fprintf(stderr, "%s%s %s object %d: volume %.2f um3, area %.2f um2\n", isatty(STDERR_FILENO) ? "\n" : "",
-                   coarse ? "coarse (pass 1)" : "final", channel.c_str(), o.id, o.volume_um3, o.area_um2);
+      printer.note(fmt::format("{} {} object {}: volume {:.2f} um3, area {:.2f} um2",
+                               coarse ? "coarse (pass 1)" : "final", channel, o.id, o.volume_um3, o.area_um2));
+      largest = std::max(largest, o.enclosed_volume_um3);
+    }
+    if (!coarse && first_measured != plan.channels.end() && channel == first_measured->name) {
+      printer.final_volume(largest);
     }
   };
   acquisition::ScanControl control;

@@ -618,7 +618,12 @@ void ScanService::run(Job& j) {
   };
   std::string first_measured;  // the channel ScanProgress's live volume follows
   for (const auto& c : j.plan->channels) {
-    if (c.measure && first_measured.empty()) first_measured = c.name;
+    if (c.measure && first_measured.empty()) {
+      first_measured = c.name;
+      // Known before the first frame, which a slice event may report before any progress.
+      std::lock_guard lock(mutex_);
+      j.status.waiting_for_level = !c.measure_settings.iso;
+    }
   }
   options.on_measurement = [this, &j, first_measured](const std::string& channel, bool coarse,
                                       const processing::MeasurementResult& r) {

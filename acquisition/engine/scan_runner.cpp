@@ -31,11 +31,15 @@ class ProgressSink final : public FrameSink {
       : callback_(std::move(callback)), live_(live) {
     progress_.frames_planned = Engine::frames_planned(plan);
     progress_.passes = plan.passes.count;
+    slices_ = plan.grid.slices;
   }
   std::string name() const override { return "progress"; }
   void consume(const FramePtr& frame) override {
     ++progress_.frames_done;
     progress_.pass = frame->meta.pass;
+    progress_.channel = frame->meta.channel;
+    progress_.pass_slice = frame->meta.pass_slice;
+    progress_.slices_in_pass = slices_in_pass(slices_, progress_.passes, progress_.pass);
     progress_.scan_time_s = frame->meta.scan_time_s;
     const double per_frame = progress_.scan_time_s / progress_.frames_done;
     progress_.eta_s = per_frame * (progress_.frames_planned - progress_.frames_done);
@@ -51,6 +55,7 @@ class ProgressSink final : public FrameSink {
 
  private:
   ScanProgress progress_;
+  int slices_ = 0;
   std::function<void(const ScanProgress&)> callback_;
   const MeasureSink* live_;
 };

@@ -22,6 +22,10 @@ struct ScanProgress {
   int frames_planned = 0;
   int pass = 0;
   int passes = 1;
+  // The last frame's channel and its slice within its pass (0-based) of how many.
+  std::string channel;
+  int pass_slice = 0;
+  int slices_in_pass = 0;
   double scan_time_s = 0.0;  // instrument clock since the scan started
   double eta_s = 0.0;
   // Live enclosed volume of the largest object of the first measured channel, 0 if none yet.
@@ -30,6 +34,11 @@ struct ScanProgress {
   // slice; several: the end of pass 1): live_volume_um3 is no measurement yet.
   bool waiting_for_level = false;
 };
+
+// Grid indices p, p + passes, ... below `slices`: how many slices pass `pass` takes.
+inline int slices_in_pass(int slices, int passes, int pass) {
+  return passes > 0 && pass < slices ? (slices - pass + passes - 1) / passes : 0;
+}
 
 // A sink the caller adds beside the built-in ones (e.g. the daemon's latest-frame preview).
 struct ExtraSink {
