@@ -25,7 +25,7 @@ CLI::App* add_cancel_command(CLI::App& app, Action& action) {
       } else if (reply.status == 200) {
         std::printf("%s: cancelled\n", args->id.c_str());
       } else {
-        return report_failure(reply, "cancel " + args->id);
+        return report_failure(*client, reply, "cancel " + args->id);
       }
       return kExitOk;
     };

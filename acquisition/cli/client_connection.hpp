@@ -33,7 +33,13 @@ void add_connection_options(CLI::App& command, DaemonConnection& connection);
 // code: 0 when the scan is done, 1 when it failed or was cancelled.
 int watch_scan(acquisition::daemon::DaemonClient& client, const std::string& id, bool quiet);
 
-// Prints the API's error and returns the exit code for it (2 for a refused request).
-int report_failure(const acquisition::daemon::ClientReply& reply, const std::string& what);
+// Prints the API's error, or why `client`'s daemon did not answer and what to
+// do about it, and returns the exit code for it (2 for a refused request).
+int report_failure(const acquisition::daemon::DaemonClient& client, const acquisition::daemon::ClientReply& reply,
+                   const std::string& what);
+
+// After `submit --wait` or `watch` of a scan that is done: where its stack and
+// report are, and its results as `pinhole scan` prints them.
+int print_scan_results(acquisition::daemon::DaemonClient& client, const std::string& id);
 
 }  // namespace pinhole::cli

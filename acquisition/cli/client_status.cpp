@@ -1,5 +1,6 @@
 // `pinhole status [ID]`: the daemon's scans as a table, or one scan in detail.
 #include <cstdio>
+#include <utility>
 
 #include "client_connection.hpp"
 #include "commands.hpp"
@@ -30,8 +31,9 @@ void print_detail(const json& s) {
   if (!s.value("reason", "").empty()) std::printf("reason    %s\n", s.value("reason", "").c_str());
   std::printf("frames    %s, live volume %.2f um3\n", progress_text(s).c_str(),
               s["progress"].value("live_volume_um3", 0.0));
-  for (const char* t : {"submitted_at", "started_at", "finished_at"}) {
-    if (!s.value(t, "").empty()) std::printf("%-9.9s %s\n", t, s.value(t, "").c_str());
+  for (const auto& [key, label] : {std::pair{"submitted_at", "submitted"}, std::pair{"started_at", "started"},
+                                   std::pair{"finished_at", "finished"}}) {
+    if (!s.value(key, "").empty()) std::printf("%-9s %s\n", label, s.value(key, "").c_str());
   }
   for (const auto& [channel, m] : s["measurements"].items()) {
     for (const char* kind : {"coarse", "final"}) {
@@ -72,7 +74,7 @@ CLI::App* add_status_command(CLI::App& app, Action& action) {
       if (!client) return kExitBadInput;
       if (!args->id.empty()) {
         const auto reply = client->get("/api/v1/scans/" + args->id);
-        if (reply.status != 200) return report_failure(reply, "status");
+        if (reply.status != 200) return report_failure(*client, reply, "status");
         if (args->json_out) std::printf("%s\n", reply.json().dump(2).c_str());
         else print_detail(reply.json());
         return kExitOk;
@@ -81,7 +83,7 @@ CLI::App* add_status_command(CLI::App& app, Action& action) {
       json scans = json::array();
       for (std::string path = "/api/v1/scans?limit=" + std::to_string(args->page_size); !path.empty();) {
         const auto reply = client->get(path);
-        if (reply.status != 200) return report_failure(reply, "status");
+        if (reply.status != 200) return report_failure(*client, reply, "status");
         const json page = reply.json();
         for (const json& s : page["scans"]) scans.push_back(s);
         path = page["next"].is_string() ? page["next"].get<std::string>() : "";

@@ -34,7 +34,7 @@ CLI::App* add_submit_command(CLI::App& app, Action& action) {
       if (reply.status != 201) {
         // The daemon names the request body; say which file that was.
         if (reply.status == 400) std::fprintf(stderr, "pinhole: %s was refused:\n", args->plan.c_str());
-        return report_failure(reply, "submit");
+        return report_failure(client, reply, "submit");
       }
       // A series (a plan with a `scans:` list) is queued as one scan per entry.
       const nlohmann::json body = reply.json();
@@ -50,7 +50,9 @@ CLI::App* add_submit_command(CLI::App& app, Action& action) {
       if (!args->wait) return kExitOk;
       int worst = kExitOk;  // every scan followed, in order; the first failure's code
       for (const std::string& id : ids) {
-        const int code = watch_scan(client, id, args->quiet);
+        int code = watch_scan(client, id, args->quiet);
+        // Where it is and what it measured, as `pinhole scan` ends.
+        if (code == kExitOk) code = print_scan_results(client, id);
         if (worst == kExitOk) worst = code;
       }
       return worst;

@@ -57,7 +57,7 @@ int watch_scan(acquisition::daemon::DaemonClient& client, const std::string& id,
     return true;
   });
   if (!quiet) printer.done();
-  if (reply.status != 200) return report_failure(reply, "watch " + id);
+  if (reply.status != 200) return report_failure(client, reply, "watch " + id);
   if (state != "done" && state != "failed" && state != "cancelled") {
     std::fprintf(stderr, "pinhole: the event stream of %s ended while it was %s (daemon stopped?)\n", id.c_str(),
                  state.c_str());
@@ -82,7 +82,8 @@ CLI::App* add_watch_command(CLI::App& app, Action& action) {
     action = [args] {
       auto client = require_scan_id(args->connection, args->id);
       if (!client) return kExitBadInput;
-      return watch_scan(*client, args->id, args->quiet);
+      const int code = watch_scan(*client, args->id, args->quiet);
+      return code == kExitOk ? print_scan_results(*client, args->id) : code;
     };
   });
   return cmd;

@@ -26,7 +26,11 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("pinhole ") + pinhole::acquisition::kVersion);
   app.require_subcommand(1);
   bool verbose = false;
-  app.add_flag("-v,--verbose", verbose, "log progress details to stderr");
+  app.add_flag("-v,--verbose", verbose,
+               "log what is done to stderr (the instrument, each channel's settings, the sinks' counters); "
+               "before or after the command");
+  // Subcommands pass the options they do not know (-v) to the app, so -v may follow them.
+  app.fallthrough();
 
   pinhole::cli::Action action;
   pinhole::cli::add_scan_command(app, action);

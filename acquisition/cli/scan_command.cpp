@@ -25,6 +25,8 @@
 #include "pinhole/acquisition/storage/free_space.hpp"
 #include "pinhole/drivers/device_error.hpp"
 
+#include <spdlog/spdlog.h>
+
 namespace pinhole::cli {
 
 namespace {
@@ -52,6 +54,37 @@ std::vector<std::filesystem::path> outputs_of(const acquisition::PlanSeries& ser
   return files;
 }
 
+// -v: what the scan runs on and with, and what its sinks did.
+void log_instrument_and_channels(const acquisition::Instrument& instrument, const acquisition::ScanPlan& plan) {
+  spdlog::info("instrument {} ({}): stage {} ({}), detector {} ({}), light path {} ({})", instrument.name,
+               instrument.profile.string(), instrument.stage->name(), instrument.stage->driver(),
+               instrument.detector->name(), instrument.detector->driver(), instrument.light_path->name(),
+               instrument.light_path->driver());
+  spdlog::info("plan {}: {} slices from z {} um, step {} um, {} pass(es), {} frames", plan.name, plan.grid.slices,
+               plan.grid.start_um, plan.grid.step_um, plan.passes.count, acquisition::Engine::frames_planned(plan));
+  for (const auto& c : plan.channels) {
+    spdlog::info("channel {}: {}, laser {} nm at {} %, emission {}-{} nm, gain {}, offset {}, {}{}", c.name,
+                 c.dye.name, c.light.laser_line_nm, c.light.laser_power_pct, c.light.emission_min_nm,
+                 c.light.emission_max_nm, c.detector.gain, c.detector.offset,
+                 c.detector.pixel_dwell_us > 0 ? fmt::format("dwell {} us", c.detector.pixel_dwell_us)
+                                               : fmt::format("exposure {} us", c.detector.exposure_us),
+                 c.measure ? ", measured live" : "");
+  }
+}
+
+void log_counters(const nlohmann::json& report) {
+  const nlohmann::json scan = report.value("scan", nlohmann::json::object());
+  for (const auto& c : scan.value("counters", nlohmann::json::array())) {
+    spdlog::info("sink {}: received {}, processed {}, dropped {}, waits {}, queue high water {}{}",
+                 c.value("sink", ""), c.value("received", 0), c.value("processed", 0), c.value("dropped", 0),
+                 c.value("waits", 0), c.value("queue_high_water", 0),
+                 c.value("error", "").empty() ? "" : ", error: " + c.value("error", ""));
+  }
+  const nlohmann::json timings = scan.value("timings", nlohmann::json::object());
+  spdlog::info("wall time {:.2f} s, instrument time {:.2f} s", timings.value("wall_s", 0.0),
+               scan.value("duration_s", 0.0));
+}
+
 // The stack the scan left: the finished file, the partial one a failed finish
 // left (pinhole recover completes it), or none.
 void print_stack_line(const acquisition::ScanResult& result) {
@@ -77,6 +110,7 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
   }
+  log_instrument_and_channels(instrument, plan);
   ProgressPrinter printer(isatty(STDERR_FILENO));
   options.out_dir = args.out;
   if (!args.quiet) options.on_progress = [&](const acquisition::ScanProgress& p) { printer.update(p); };
@@ -114,6 +148,7 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   g_control = nullptr;
   printer.done();
 
+  log_counters(result.report);
   const auto& scan = result.report["scan"];
   entry.state = scan["state"].get<std::string>();
   entry.report = result.report;

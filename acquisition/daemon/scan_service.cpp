@@ -109,6 +109,9 @@ std::string first_file_ending(const fs::path& dir, const std::string& suffix) {
 
 // Names of the stack, report and partial stack the scan left in its folder.
 void list_files(ScanStatus& status, const fs::path& dir) {
+  std::error_code ec;
+  const fs::path folder = fs::weakly_canonical(fs::absolute(dir), ec);
+  status.folder = (ec ? fs::absolute(dir) : folder).string();
   status.stack_file = first_file_ending(dir, ".ome.tif");
   status.report_file = first_file_ending(dir, ".report.json");
   status.partial_stack_file = first_file_ending(dir, ".ome.tif.partial");

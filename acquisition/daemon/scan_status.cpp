@@ -60,7 +60,8 @@ nlohmann::json to_json(const ScanStatus& s) {
           {"measurements", s.measurements},
           {"counters", s.counters},
           {"files",
-           {{"stack", s.stack_file},
+           {{"folder", s.folder},
+            {"stack", s.stack_file},
             {"report", s.report_file},
             {"partial_stack", s.partial_stack_file},
             {"partial_planes", s.partial_planes}}},
@@ -97,6 +98,7 @@ ScanStatus status_from_json(const nlohmann::json& j) {
   s.measurements = j.value("measurements", nlohmann::json::object());
   s.counters = j.value("counters", nlohmann::json::array());
   const nlohmann::json& f = j.at("files");
+  s.folder = f.value("folder", "");
   s.stack_file = f.value("stack", "");
   s.report_file = f.value("report", "");
   s.partial_stack_file = f.value("partial_stack", "");

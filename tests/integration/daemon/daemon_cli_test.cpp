@@ -42,7 +42,7 @@ TEST(DaemonCli, SubmitWaitStatusWatchAndCancel) {
   EXPECT_EQ(run_command(pinhole + "status ../x" + at).exit_code, 2);
   const CommandResult nobody = run_command(pinhole + "status --daemon http://127.0.0.1:1");
   EXPECT_EQ(nobody.exit_code, 1);
-  EXPECT_THAT(nobody.err, HasSubstr("no answer from the daemon"));
+  EXPECT_THAT(nobody.err, HasSubstr("no answer from pinholed at http://127.0.0.1:1"));
 }
 
 }  // namespace

@@ -109,10 +109,12 @@ TEST(DaemonSeries, PinholeSubmitPrintsEveryIdAndStatusListsEveryPage) {
   const CommandResult submitted =
       run_command(std::string(PINHOLE_BIN) + " submit --wait -q" + at + " " + plan.string());
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
-  // Every id first, then each scan's end, in order.
-  EXPECT_EQ(submitted.out,
-            "000001-cli-450\n000002-cli-500\n000003-cli-550\n"
-            "scan 000001-cli-450: done\nscan 000002-cli-500: done\nscan 000003-cli-550: done\n");
+  // Every id first, then each scan's end with its results, in order.
+  EXPECT_EQ(submitted.out.rfind("000001-cli-450\n000002-cli-500\n000003-cli-550\nscan 000001-cli-450: done\n", 0), 0u)
+      << submitted.out;
+  const std::size_t second = submitted.out.find("scan 000002-cli-500: done\n");
+  EXPECT_LT(submitted.out.find("cli-450.ome.tif"), second);
+  EXPECT_LT(second, submitted.out.find("scan 000003-cli-550: done\n"));
   auto client = daemon.client();
   for (const char* id : {"000001-cli-450", "000002-cli-500", "000003-cli-550"}) {
     EXPECT_EQ(json_of(client.Get(std::string("/api/v1/scans/") + id))["state"], "done") << id;

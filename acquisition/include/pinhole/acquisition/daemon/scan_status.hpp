@@ -46,7 +46,9 @@ struct ScanStatus {
   nlohmann::json measurements = nlohmann::json::object();
   nlohmann::json counters = nlohmann::json::array();  // per sink, from the report
 
-  // File names inside the scan's folder, "" when there is none.
+  // File names inside the scan's folder (its absolute path once the scan has
+  // ended), "" when there is none.
+  std::string folder;
   std::string stack_file;
   std::string report_file;
   std::string partial_stack_file;     // left by a scan the daemon did not see end
