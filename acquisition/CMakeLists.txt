@@ -45,6 +45,7 @@ add_executable(pinhole
   cli/dividing_measure.cpp
   cli/ellipse_fit_measure.cpp
   cli/existing_outputs.cpp
+  cli/export_command.cpp
   cli/filtered_planes.cpp
   cli/main.cpp
   cli/binary_measure.cpp

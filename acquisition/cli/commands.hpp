@@ -29,5 +29,6 @@ CLI::App* add_recover_command(CLI::App& app, Action& action);
 CLI::App* add_psf_command(CLI::App& app, Action& action);
 CLI::App* add_calibrate_command(CLI::App& app, Action& action);
 CLI::App* add_reproduce_command(CLI::App& app, Action& action);
+CLI::App* add_export_command(CLI::App& app, Action& action);
 
 }  // namespace pinhole::cli

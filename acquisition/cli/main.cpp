@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   pinhole::cli::add_psf_command(app, action);
   pinhole::cli::add_calibrate_command(app, action);
   pinhole::cli::add_reproduce_command(app, action);
+  pinhole::cli::add_export_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -9,6 +9,7 @@ add_library(pinhole_storage STATIC
   free_space.cpp
   ifd_chain.cpp
   imagej_description.cpp
+  imagej_hyperstack.cpp
   length_units.cpp
   ome_channel_metadata.cpp
   ome_instrument.cpp
