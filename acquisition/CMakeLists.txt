@@ -12,6 +12,8 @@ add_library(pinhole_acquisition
   engine/frame_averaging.cpp
   engine/frame_bus.cpp
   engine/instrument.cpp
+  engine/instrument_check.cpp
+  engine/instrument_traits.cpp
   engine/measure_sink.cpp
   engine/mesh_output.cpp
   engine/scan_recovery.cpp
@@ -41,11 +43,14 @@ add_executable(pinhole
   cli/batch_measure.cpp
   cli/batch_table.cpp
   cli/calibrate_command.cpp
+  cli/chondron_table.cpp
   cli/corrected_planes.cpp
   cli/dry_run.cpp
   cli/devices_command.cpp
   cli/dividing_measure.cpp
   cli/ellipse_fit_measure.cpp
+  cli/existing_outputs.cpp
+  cli/export_command.cpp
   cli/filtered_planes.cpp
   cli/main.cpp
   cli/binary_measure.cpp
@@ -62,6 +67,7 @@ add_executable(pinhole
   cli/series_summary.cpp
   cli/simulate_command.cpp
   cli/validate_command.cpp
+  cli/warning_lines.cpp
 )
 target_link_libraries(pinhole PRIVATE pinhole_acquisition CLI11::CLI11)
 set_target_properties(pinhole PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -26,7 +26,11 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("pinhole ") + pinhole::acquisition::kVersion);
   app.require_subcommand(1);
   bool verbose = false;
-  app.add_flag("-v,--verbose", verbose, "log progress details to stderr");
+  app.add_flag("-v,--verbose", verbose,
+               "log what is done to stderr (the instrument, each channel's settings, the sinks' counters); "
+               "before or after the command");
+  // Subcommands pass the options they do not know (-v) to the app, so -v may follow them.
+  app.fallthrough();
 
   pinhole::cli::Action action;
   pinhole::cli::add_scan_command(app, action);
@@ -42,6 +46,7 @@ int main(int argc, char** argv) {
   pinhole::cli::add_psf_command(app, action);
   pinhole::cli::add_calibrate_command(app, action);
   pinhole::cli::add_reproduce_command(app, action);
+  pinhole::cli::add_export_command(app, action);
 
   try {
     app.parse(argc, argv);

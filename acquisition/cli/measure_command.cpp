@@ -12,8 +12,11 @@
 #include <sstream>
 
 #include "batch_measure.hpp"
+#include <fmt/format.h>
+
 #include "binary_measure.hpp"
 #include "commands.hpp"
+#include "existing_outputs.hpp"
 #include "ellipse_fit_measure.hpp"
 #include "filtered_planes.hpp"
 #include "measure_args.hpp"
@@ -68,7 +71,8 @@ MeasureOptions options_of(const MeasureArgs& a) {
   return m;
 }
 
-void write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& measurer) {
+// Writes the --mesh file; returns what the report says of it (where, how many triangles).
+nlohmann::json write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& measurer) {
   processing::SurfaceMesh mesh = measurer.mesh();
   if (args.mesh_object >= 0) {
     const auto result = measurer.result();
@@ -86,6 +90,9 @@ void write_mesh(const MeasureArgs& args, const processing::StreamingMeasurer& me
   } catch (const std::exception& e) {
     throw BadInput(std::string("--mesh ") + e.what());
   }
+  return {{"file", std::filesystem::absolute(args.mesh).string()},
+          {"object", args.mesh_object >= 0 ? nlohmann::json(args.mesh_object) : nlohmann::json()},
+          {"triangles", mesh.triangles.size()}};
 }
 
 // --method binary-*: the options that apply, the others refused rather than ignored.
@@ -128,6 +135,7 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
   if (!args.mesh.empty()) {
     const std::string ext = std::filesystem::path(args.mesh).extension().string();
     if (ext != ".ply" && ext != ".stl") throw BadInput("--mesh " + args.mesh + ": the file must end in .ply or .stl");
+    refuse_existing_outputs({args.mesh}, args.force, "--mesh file");
   } else if (args.mesh_object >= 0) {
     throw BadInput("--mesh-object needs --mesh FILE");
   }
@@ -183,7 +191,8 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
     measurer.push(z, z_um, view, plane);
     if (others) others->push(z, z_um, view);
   }
-  if (!args.mesh.empty()) write_mesh(args, measurer);
+  nlohmann::json mesh_file;
+  if (!args.mesh.empty()) mesh_file = write_mesh(args, measurer);
   const std::string name = info.channel_names[c].empty() ? std::to_string(c) : info.channel_names[c];
   acquisition::StackDescription stack{info.path, static_cast<int>(info.size_x), static_cast<int>(info.size_y),
                                       info.size_z, voxel, info.channel_names};
@@ -193,6 +202,7 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
   if (corrected) report["corrections"] = corrected->record();
   for (const std::string& w : chosen.warnings) report["warnings"].push_back(w);
   if (others) report["iso_series"] = iso_series_json(name, measurer.result(), others->result());
+  if (!mesh_file.is_null()) report["mesh"] = mesh_file;
   std::vector<std::string> notes;
   // What the stack changed; the record's other settings are the defaults.
   if (!chosen.from_stack.empty()) {
@@ -204,7 +214,11 @@ MeasuredStack measure_stack(const MeasureArgs& args) {
     notes.push_back("settings from the stack: " + line);
   }
   notes.push_back(describe_psf(chosen));
-  for (const std::string& w : chosen.warnings) notes.push_back("warning: " + w);
+  if (!mesh_file.is_null()) {
+    notes.push_back(fmt::format("mesh   {} ({} triangles{})", mesh_file["file"].get<std::string>(),
+                                mesh_file["triangles"].get<std::size_t>(),
+                                args.mesh_object >= 0 ? fmt::format(", object {}", args.mesh_object) : ""));
+  }
   return {info, voxel, name, std::move(report), std::move(notes), {}};
 }
 
@@ -246,7 +260,9 @@ void add_measure_options(CLI::App& cmd, MeasureArgs& args) {
                  "the stack's own boundaries): corrects the blur bias "
                  "(default: the stack's, else from its optics metadata, else estimated from the data, else none)");
   cmd.add_option("--voxel-um", args.voxel_um, "voxel size X,Y,Z in um when the file lacks it");
-  cmd.add_option("--min-object-um3", args.min_object_um3, "list only objects at least this big (default: the stack's, else 0)")
+  cmd.add_option("--min-object-um3", args.min_object_um3,
+                 "list only objects at least this big; smaller ones are counted (default: the stack's, else 10, "
+                 "as the example plans)")
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--axial-scale", args.axial_scale, "z scale for refractive-index mismatch")
       ->check(CLI::PositiveNumber);
@@ -278,6 +294,7 @@ CLI::App* add_measure_command(CLI::App& app, Action& action) {
   auto batch = std::make_shared<BatchOptions>();
   add_measure_options(*cmd, *args);
   add_batch_options(*cmd, *batch);
+  add_force_flag(*cmd, args->force, "the --mesh file");
   cmd->callback([&action, args, batch, cmd] {
     note_given_options(*cmd, *args);
     const bool several = is_batch(*args, *batch, *cmd);

@@ -20,8 +20,12 @@ inline std::string first_file_ending(const std::filesystem::path& dir, const std
   return "";
 }
 
-// Names of the stack, report and partial stack the scan left in its folder.
+// The scan's folder (absolute), and the names of the stack, report and
+// partial stack it left there.
 inline void list_files(ScanStatus& status, const std::filesystem::path& dir) {
+  std::error_code ec;
+  const std::filesystem::path folder = std::filesystem::weakly_canonical(std::filesystem::absolute(dir), ec);
+  status.folder = (ec ? std::filesystem::absolute(dir) : folder).string();
   status.stack_file = first_file_ending(dir, ".ome.tif");
   status.report_file = first_file_ending(dir, ".report.json");
   status.partial_stack_file = first_file_ending(dir, ".ome.tif.partial");

@@ -12,6 +12,7 @@
 #include "pinhole/acquisition/daemon/api_error.hpp"
 #include "pinhole/acquisition/daemon/frame_tap_sink.hpp"
 #include "pinhole/acquisition/daemon/scan_id.hpp"
+#include "pinhole/acquisition/engine/instrument_check.hpp"
 #include "pinhole/acquisition/engine/scan_recovery.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
@@ -103,7 +104,7 @@ ScanService::ScanService(Instrument& instrument, const StateStore& store, Servic
     : instrument_(instrument), store_(store), options_(std::move(options)),
       device_snapshot_(device_snapshot(instrument)), instrument_name_(instrument.name),
       instrument_description_(instrument.description), instrument_profile_(instrument.profile.string()),
-      pixel_um_(instrument.pixel_um) {}
+      pixel_um_(instrument.pixel_um), traits_(traits_of(instrument)) {}
 
 ScanService::~ScanService() { stop(false); }
 
@@ -211,6 +212,8 @@ Submission ScanService::submit(const std::string& plan_text) {
     require_queue_room(count);
   }
   PlanSeries series = parse_submitted_series(plan_text, "request body", options_.intake);
+  std::vector<std::vector<std::string>> warnings;  // as `pinhole validate` checks and says it
+  for (const ScanPlan& plan : series.scans) warnings.push_back(check_plan_on_instrument(plan, traits_));
   std::lock_guard lock(mutex_);
   const std::size_t n = series.scans.size();
   require_queue_room(n);
@@ -239,6 +242,7 @@ Submission ScanService::submit(const std::string& plan_text) {
       status.submitted_at = utc_timestamp_now();
       status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon", instrument_name_,
                                          options_.intake.hardware_profile.string()));
+      for (const std::string& w : warnings[i]) status.notes.push_back("warning: " + w);
       if (series.is_list) {
         status.series = SeriesMembership{series.name, static_cast<int>(i), ids};
         status.notes.push_back(fmt::format("scan {} of {} of series {}", i + 1, n, series.name));
@@ -503,6 +507,7 @@ void ScanService::on_frame(Job& j, const FramePtr& frame) {
                               {"z_um", frame->meta.z_readback_um},
                               {"scan_time_s", frame->meta.scan_time_s},
                               {"live_volume_um3", j.status.live_volume_um3},
+                              {"waiting_for_level", j.status.waiting_for_level},
                               {"frames_done", j.status.frames_done},
                               {"frames_planned", j.status.frames_planned}});
 }
@@ -527,10 +532,16 @@ void ScanService::run(Job& j) {
     j.status.scan_time_s = p.scan_time_s;
     j.status.eta_s = p.eta_s;
     j.status.live_volume_um3 = p.live_volume_um3;
+    j.status.waiting_for_level = p.waiting_for_level;
   };
   std::string first_measured;  // the channel ScanProgress's live volume follows
   for (const auto& c : j.plan->channels) {
-    if (c.measure && first_measured.empty()) first_measured = c.name;
+    if (c.measure && first_measured.empty()) {
+      first_measured = c.name;
+      // Known before the first frame, which a slice event may report before any progress.
+      std::lock_guard lock(mutex_);
+      j.status.waiting_for_level = !c.measure_settings.iso;
+    }
   }
   options.on_measurement = [this, &j, first_measured](const std::string& channel, bool coarse,
                                       const processing::MeasurementResult& r) {
@@ -541,6 +552,7 @@ void ScanService::run(Job& j) {
       double largest = 0;  // the live number ends as the final one, not one frame behind it
       for (const auto& o : r.objects) largest = std::max(largest, o.enclosed_volume_um3);
       j.status.live_volume_um3 = largest;
+      j.status.waiting_for_level = false;
     }
     summary["channel"] = channel;
     summary["coarse"] = coarse;

@@ -55,11 +55,13 @@ nlohmann::json to_json(const ScanStatus& s) {
             {"passes", s.passes},
             {"scan_time_s", s.scan_time_s},
             {"eta_s", s.eta_s},
-            {"live_volume_um3", s.live_volume_um3}}},
+            {"live_volume_um3", s.live_volume_um3},
+            {"waiting_for_level", s.waiting_for_level}}},
           {"measurements", s.measurements},
           {"counters", s.counters},
           {"files",
-           {{"stack", s.stack_file},
+           {{"folder", s.folder},
+            {"stack", s.stack_file},
             {"report", s.report_file},
             {"partial_stack", s.partial_stack_file},
             {"partial_planes", s.partial_planes}}},
@@ -92,9 +94,11 @@ ScanStatus status_from_json(const nlohmann::json& j) {
   s.scan_time_s = p.value("scan_time_s", 0.0);
   s.eta_s = p.value("eta_s", 0.0);
   s.live_volume_um3 = p.value("live_volume_um3", 0.0);
+  s.waiting_for_level = p.value("waiting_for_level", false);
   s.measurements = j.value("measurements", nlohmann::json::object());
   s.counters = j.value("counters", nlohmann::json::array());
   const nlohmann::json& f = j.at("files");
+  s.folder = f.value("folder", "");
   s.stack_file = f.value("stack", "");
   s.report_file = f.value("report", "");
   s.partial_stack_file = f.value("partial_stack", "");

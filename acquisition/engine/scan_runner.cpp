@@ -30,24 +30,31 @@ class ProgressSink final : public FrameSink {
       : callback_(std::move(callback)), live_(live) {
     progress_.frames_planned = Engine::frames_planned(plan);
     progress_.passes = plan.passes.count;
+    slices_ = plan.grid.slices;
   }
   std::string name() const override { return "progress"; }
   void consume(const FramePtr& frame) override {
     ++progress_.frames_done;
     progress_.pass = frame->meta.pass;
+    progress_.channel = frame->meta.channel;
+    progress_.pass_slice = frame->meta.pass_slice;
+    progress_.slices_in_pass = slices_in_pass(slices_, progress_.passes, progress_.pass);
     progress_.scan_time_s = frame->meta.scan_time_s;
     const double per_frame = progress_.scan_time_s / progress_.frames_done;
     progress_.eta_s = per_frame * (progress_.frames_planned - progress_.frames_done);
     if (live_) {
+      const processing::MeasurementResult live = live_->snapshot();
       double largest = 0;
-      for (const auto& o : live_->snapshot().objects) largest = std::max(largest, o.enclosed_volume_um3);
+      for (const auto& o : live.objects) largest = std::max(largest, o.enclosed_volume_um3);
       progress_.live_volume_um3 = largest;
+      progress_.waiting_for_level = !live_->settings().iso && !live.iso_resolved;
     }
     if (callback_) callback_(progress_);
   }
 
  private:
   ScanProgress progress_;
+  int slices_ = 0;
   std::function<void(const ScanProgress&)> callback_;
   const MeasureSink* live_;
 };
@@ -224,6 +231,11 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   const drivers::Roi& roi = plan.channels.front().detector.roi;
   in_frame.origin_um = {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0};
   result.report = measurement_report(in_frame, measured, truth);
+  if (!options.plan_warnings.empty()) {
+    nlohmann::json warnings = options.plan_warnings;
+    for (const auto& w : result.report["warnings"]) warnings.push_back(w);
+    result.report["warnings"] = warnings;
+  }
   if (plan.chondron) result.report["chondron"] = chondron_report(*plan.chondron, measured, truth, in_frame.origin_um);
   if (correction) result.report["chondron"]["corrections"] = correction->record();
   result.report["scan"] = {

@@ -85,6 +85,16 @@ ZGrid read_grid(const ConfigNode& stack) {
   return grid;
 }
 
+// A negative step reads as "scan downward"; the grid is written bottom-up instead.
+void refuse_downward_step(const ConfigNode& stack) {
+  const auto step = stack.optional_child("step_um");
+  if (!step || !step->is_scalar() || step->as_number() >= 0) return;
+  step->fail(fmt::format(
+      "must be > 0 (got {}): the grid runs upward from start_um, so give the lowest z as start_um (and "
+      "stop_um above it); every pass moves upward, or every other pass downward with direction: alternating",
+      step->as_string()));
+}
+
 SettlePlan read_settle(const ConfigNode& node) {
   node.allow_only({"time_ms", "tolerance_um", "timeout_ms"});
   SettlePlan settle;
@@ -162,8 +172,19 @@ processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from
     if (iso->is_scalar() && iso->as_string() == "auto") {
       m.iso.reset();
     } else {
-      const double v = iso->as_number();
-      if (v < 0 || v > 65535) iso->fail(fmt::format("must be 'auto' or between 0 and 65535 (got {})", v));
+      // A word that is not `auto` gets the same sentence as a number out of range.
+      const std::string expected =
+          "must be 'auto' (estimated from the stack) or a number between 0 and 65535";
+      double v = 0;
+      try {
+        v = iso->as_number();
+      } catch (const drivers::ConfigError&) {
+        const std::string got = iso->is_scalar()     ? "'" + iso->as_string() + "'"
+                                : iso->is_sequence() ? "a list"
+                                                     : "a mapping";
+        iso->fail(fmt::format("{} (got {})", expected, got));
+      }
+      if (v < 0 || v > 65535) iso->fail(fmt::format("{} (got {})", expected, v));
       m.iso = v;
     }
   }
@@ -195,6 +216,11 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
     dye_node.fail(fmt::format("names an unknown dye '{}' (known: {})", dye_node.as_string(), known));
   }
   ch.dye = *dye;
+  ch.dye_at = ConfigPlace::of(dye_node);
+  ch.laser_line_from_dye = !node.has("laser_line_nm");
+  ch.laser_line_at = ch.laser_line_from_dye ? ch.dye_at : ConfigPlace::of(node.child("laser_line_nm"));
+  ch.emission_from_dye = !node.has("emission_nm");
+  ch.emission_at = ch.emission_from_dye ? ch.dye_at : ConfigPlace::of(node.child("emission_nm"));
 
   ch.light.laser_line_nm = node.has("laser_line_nm") ? node.number_in("laser_line_nm", 200, 1500)
                                                      : dye->laser_line_nm;
@@ -218,6 +244,7 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
 
   ch.detector = shared_detector;
   ch.detector.gain = node.number_in("gain", 0, 10000);
+  ch.gain_at = ConfigPlace::of(node.child("gain"));
   ch.detector.offset = node.has("offset") ? node.number_in("offset", -65535, 65535) : 0.0;
   if (node.has("exposure_us") && node.has("pixel_dwell_us")) {
     node.child("pixel_dwell_us").fail("cannot be combined with exposure_us (one sets the other)");
@@ -313,12 +340,21 @@ ScanPlan parse_plan(const ConfigNode& root) {
   if (auto sim = root.optional_child("simulation")) {
     sim->allow_only({"specimen"});
     plan.simulated_specimen = sim->resolve_path(sim->string("specimen"));
+    plan.simulation_at = ConfigPlace::of(sim->child("specimen"));
   }
 
   const ConfigNode stack = root.child("stack");
   stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "relative_to",
                     "passes", "direction", "settle", "backlash"});
+  refuse_downward_step(stack);
   plan.grid = read_grid(stack);
+  plan.grid_at = ConfigPlace::of(stack);
+  for (const char* first : {"start_um", "centre_um", "range_um"}) {
+    if (stack.has(first)) {
+      plan.grid_at = ConfigPlace::of(stack.child(first));
+      break;
+    }
+  }
   if (stack.has("passes")) {
     const ConfigNode n = stack.child("passes");
     const long long passes = n.as_integer();
@@ -338,7 +374,9 @@ ScanPlan parse_plan(const ConfigNode& root) {
   }
 
   drivers::DetectorSettings detector;
+  plan.roi_at = ConfigPlace::of(root);
   if (auto d = root.optional_child("detector")) {
+    plan.roi_at = ConfigPlace::of(d->has("roi") ? d->child("roi") : *d);
     d->allow_only({"format", "roi", "frame_timeout_ms"});
     detector.format = d->choice_or("format", {"mono8", "mono16"}, "mono8") == "mono16"
                           ? drivers::PixelFormat::Mono16
@@ -353,10 +391,14 @@ ScanPlan parse_plan(const ConfigNode& root) {
     try {
       return drivers::DyeLibrary::load(plan.dye_library);
     } catch (const drivers::ConfigError& e) {
-      if (e.line() == 0) {
-        root.child("dyes").fail(fmt::format("cannot read dye library {}: {}", plan.dye_library.string(), e.message()));
+      if (e.line() != 0) throw;  // the library's own error, at its own place
+      if (!root.has("dyes")) {
+        // The default is a path relative to the plan: name it, and where it led.
+        root.fail(fmt::format("no dyes: given, so the dye library is ../dyes.yaml from the plan's folder, {}, which "
+                              "cannot be read ({}); give dyes: PATH (pinhole's is config/dyes.yaml)",
+                              plan.dye_library.lexically_normal().string(), e.message()));
       }
-      throw;
+      root.child("dyes").fail(fmt::format("cannot read dye library {}: {}", plan.dye_library.string(), e.message()));
     }
   }();
   const ConfigNode channels = root.child("channels");
@@ -381,7 +423,10 @@ ScanPlan parse_plan(const ConfigNode& root) {
                       plan.passes.count));
     }
   }
-  if (auto chondron = root.optional_child("chondron")) plan.chondron = read_chondron(*chondron, plan.channels, plan.passes);
+  if (auto chondron = root.optional_child("chondron")) {
+    plan.chondron = read_chondron(*chondron, plan.channels, plan.passes);
+    plan.chondron_at = ConfigPlace::of(*chondron);
+  }
   return plan;
 }
 

@@ -41,11 +41,14 @@ struct ScanStatus {
   double scan_time_s = 0.0;
   double eta_s = 0.0;
   double live_volume_um3 = 0.0;
+  bool waiting_for_level = false;  // the live volume's auto iso has no level yet
   // channel -> {"coarse": {...}, "final": {...}}, each {iso, slabs_measured, objects}.
   nlohmann::json measurements = nlohmann::json::object();
   nlohmann::json counters = nlohmann::json::array();  // per sink, from the report
 
-  // File names inside the scan's folder, "" when there is none.
+  // File names inside the scan's folder (its absolute path once the scan has
+  // ended), "" when there is none.
+  std::string folder;
   std::string stack_file;
   std::string report_file;
   std::string partial_stack_file;     // left by a scan the daemon did not see end

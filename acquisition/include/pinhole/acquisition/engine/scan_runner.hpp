@@ -22,11 +22,23 @@ struct ScanProgress {
   int frames_planned = 0;
   int pass = 0;
   int passes = 1;
+  // The last frame's channel and its slice within its pass (0-based) of how many.
+  std::string channel;
+  int pass_slice = 0;
+  int slices_in_pass = 0;
   double scan_time_s = 0.0;  // instrument clock since the scan started
   double eta_s = 0.0;
   // Live enclosed volume of the largest object of the first measured channel, 0 if none yet.
   double live_volume_um3 = 0.0;
+  // That channel's auto iso still waits for its level (single pass: the last
+  // slice; several: the end of pass 1): live_volume_um3 is no measurement yet.
+  bool waiting_for_level = false;
 };
+
+// Grid indices p, p + passes, ... below `slices`: how many slices pass `pass` takes.
+inline int slices_in_pass(int slices, int passes, int pass) {
+  return passes > 0 && pass < slices ? (slices - pass + passes - 1) / passes : 0;
+}
 
 // A sink the caller adds beside the built-in ones (e.g. the daemon's latest-frame preview).
 struct ExtraSink {
@@ -46,6 +58,9 @@ struct ScanOptions {
   // A multi-pass scan's pass 1 larger than this waits for pass 2 in a spill
   // file in out_dir, not in memory (engine/measure_sink.hpp; tests lower it).
   std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes;
+  // What the instrument check warned of (engine/instrument_check.hpp): the
+  // report's `warnings` lists them first.
+  std::vector<std::string> plan_warnings;
   std::function<void(const ScanProgress&)> on_progress;
   std::function<void(const std::string& channel, bool coarse,
                      const processing::MeasurementResult& result)>
