@@ -13,7 +13,8 @@ inline std::string first_file_ending(const std::filesystem::path& dir, const std
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    if (name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
       return name;
     }
   }
@@ -24,7 +25,8 @@ inline std::string first_file_ending(const std::filesystem::path& dir, const std
 // partial stack it left there.
 inline void list_files(ScanStatus& status, const std::filesystem::path& dir) {
   std::error_code ec;
-  const std::filesystem::path folder = std::filesystem::weakly_canonical(std::filesystem::absolute(dir), ec);
+  const std::filesystem::path folder =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(dir), ec);
   status.folder = (ec ? std::filesystem::absolute(dir) : folder).string();
   status.stack_file = first_file_ending(dir, ".ome.tif");
   status.report_file = first_file_ending(dir, ".report.json");

@@ -1,10 +1,10 @@
 // What the scan service does with its state dir at start: scans found running
 // are recovered as `pinhole recover` would and marked failed, queued ones queue
 // again, and what a crash left of a submission is removed.
-#include <algorithm>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
 
 #include "pinhole/acquisition/daemon/scan_id.hpp"
 #include "pinhole/acquisition/daemon/scan_service.hpp"
@@ -26,8 +26,8 @@ ScanPlan stored_plan(const std::string& text, const fs::path& file, const ScanSt
   const std::size_t index = status.series ? static_cast<std::size_t>(status.series->index) : 0;
   if (series.is_list != status.series.has_value() || index >= series.scans.size() ||
       series.scans[index].name != status.plan_name) {
-    throw std::runtime_error(fmt::format("{} does not hold the plan '{}' this scan was queued with", file.string(),
-                                         status.plan_name));
+    throw std::runtime_error(fmt::format("{} does not hold the plan '{}' this scan was queued with",
+                                         file.string(), status.plan_name));
   }
   return std::move(series.scans[index]);
 }
@@ -37,7 +37,8 @@ ScanPlan stored_plan(const std::string& text, const fs::path& file, const ScanSt
 void ScanService::recover() {
   std::lock_guard lock(mutex_);
   if (const int removed = store_.remove_unfinished_submissions()) {
-    spdlog::warn("state dir: removed {} submission(s) a crash interrupted before they were queued", removed);
+    spdlog::warn("state dir: removed {} submission(s) a crash interrupted before they were queued",
+                 removed);
   }
   store_.for_each_scan([&](StoredScan&& stored) {
     auto job = std::make_unique<Job>();
@@ -52,7 +53,8 @@ void ScanService::recover() {
     } else if (status.state == JobState::Running) {
       status.state = JobState::Failed;
       status.paused = false;
-      status.reason = "pinholed stopped while this scan was running (crash or kill); its partial data is kept";
+      status.reason =
+          "pinholed stopped while this scan was running (crash or kill); its partial data is kept";
       status.finished_at = utc_timestamp_now();
       // What `pinhole recover` does: the planes completely written become the scan's stack.
       for (const fs::path& partial : unfinished_scans_in(dir)) {
@@ -60,21 +62,26 @@ void ScanService::recover() {
           const RecoveredScan r = recover_scan(partial);
           status.partial_planes += r.stack.planes_recovered;
           status.notes.push_back(
-              r.stack.stack.path.empty()
-                  ? fmt::format("no plane of {} was completely written", partial.filename().string())
+              r.stack.stack.path.empty() ? fmt::format("no plane of {} was completely written",
+                                                       partial.filename().string())
               : r.stack.was_finished
-                  ? fmt::format("{} was finished before pinholed stopped; its report was written afresh",
-                                r.stack.stack.path.filename().string())
+                  ? fmt::format(
+                        "{} was finished before pinholed stopped; its report was written afresh",
+                        r.stack.stack.path.filename().string())
                   : fmt::format("recovered {} planes from {} into {}", r.stack.planes_recovered,
-                                partial.filename().string(), r.stack.stack.path.filename().string()));
+                                partial.filename().string(),
+                                r.stack.stack.path.filename().string()));
         } catch (const std::exception& e) {
-          status.notes.push_back(fmt::format("partial stack not recoverable, kept as it is: {}", e.what()));
+          status.notes.push_back(
+              fmt::format("partial stack not recoverable, kept as it is: {}", e.what()));
         }
       }
       list_files(status, dir);
-      if (status.partial_planes > 0) status.reason += fmt::format("; {} planes recovered", status.partial_planes);
-      spdlog::warn("scan {} was running when pinholed stopped; marked failed ({} planes recovered into {})",
-                   status.id, status.partial_planes, status.stack_file);
+      if (status.partial_planes > 0)
+        status.reason += fmt::format("; {} planes recovered", status.partial_planes);
+      spdlog::warn(
+          "scan {} was running when pinholed stopped; marked failed ({} planes recovered into {})",
+          status.id, status.partial_planes, status.stack_file);
     } else if (status.state == JobState::Queued) {
       try {
         job->plan = stored_plan(stored.plan_text, dir / "plan.yaml", status, options_.intake);
@@ -91,9 +98,10 @@ void ScanService::recover() {
   });
   remove_incomplete_series();
   if (!jobs_.empty() || evicted_ > 0) {
-    spdlog::info("state dir: {} scans, {} queued, {} ended ones past the history of {} (on disk only)",
-                 jobs_.size() + static_cast<std::size_t>(evicted_), queue_.size(), evicted_,
-                 options_.history_limit);
+    spdlog::info(
+        "state dir: {} scans, {} queued, {} ended ones past the history of {} (on disk only)",
+        jobs_.size() + static_cast<std::size_t>(evicted_), queue_.size(), evicted_,
+        options_.history_limit);
   }
 }
 
@@ -112,7 +120,8 @@ void ScanService::remove_incomplete_series() {
     }
   }
   for (const std::string& id : dropped) {
-    spdlog::warn("scan {}: its series was cut short by a crash while it was submitted; removed", id);
+    spdlog::warn("scan {}: its series was cut short by a crash while it was submitted; removed",
+                 id);
     queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
     jobs_.erase(id);
     store_.remove_scan(id);

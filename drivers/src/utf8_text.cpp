@@ -35,7 +35,8 @@ std::size_t sequence_length(std::string_view s, std::size_t at, char32_t& code) 
 }
 
 bool is_forbidden_character(char32_t c) {
-  return (c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F || c == 0xFFFE || c == 0xFFFF;
+  return (c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F || c == 0xFFFE ||
+         c == 0xFFFF;
 }
 
 }  // namespace
@@ -45,10 +46,12 @@ std::optional<TextFault> find_text_fault(std::string_view text) {
     char32_t code = 0;
     const std::size_t n = sequence_length(text, at, code);
     if (n == 0) {
-      return TextFault{at, fmt::format("byte 0x{:02X} is not UTF-8", static_cast<unsigned char>(text[at]))};
+      return TextFault{
+          at, fmt::format("byte 0x{:02X} is not UTF-8", static_cast<unsigned char>(text[at]))};
     }
     if (is_forbidden_character(code)) {
-      return TextFault{at, fmt::format("control character U+{:04X} is not allowed", static_cast<unsigned>(code))};
+      return TextFault{at, fmt::format("control character U+{:04X} is not allowed",
+                                       static_cast<unsigned>(code))};
     }
     at += n;
   }

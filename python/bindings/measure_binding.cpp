@@ -103,7 +103,7 @@ void bind_measure(py::module_& module) {
   module.def(
       "measure", &measure, "array"_a, "voxel_um"_a, py::kw_only(), "iso"_a = "auto",
       "prefilter"_a = "gaussian-3d", "blur_sigma_um"_a = "auto", "gaussian_sigma_um"_a = py::none(),
-      "vertices"_a = "exact", "ambiguity"_a = "asymptotic", "min_object_um3"_a = 0.0,
+      "vertices"_a = "exact", "ambiguity"_a = "asymptotic", "min_object_um3"_a = 10.0,
       "axial_scale"_a = 1.0, "auto_iso_stride"_a = 1, "threads"_a = 1, "z_um"_a = py::none(),
       "mesh"_a = false,
       R"doc(Measure every object of a z-stack: volume, area, centroid, bounding box, sphericity.
@@ -120,7 +120,7 @@ blur_sigma_um: the blur of the data (PSF) as Gaussian sigmas (x, y, z) in um,
     'estimate' refuses such data, None or 'none' corrects nothing.
 gaussian_sigma_um: the gaussian-3d prefilter's sigmas (x, y, z), default 0.25 each.
 vertices: 'exact' or 'midpoint'; ambiguity: 'asymptotic', 'larger-volume', 'smaller-volume'.
-min_object_um3: smaller objects are counted (small_objects), not listed.
+min_object_um3: smaller objects are counted (small_objects), not listed (10 um3, as pinhole measure).
 axial_scale: multiplies z distances (refractive-index mismatch).
 auto_iso_stride: the auto iso from every n-th plane.
 threads: threads measuring in parallel (1..64; the numbers do not depend on it).

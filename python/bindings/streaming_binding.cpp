@@ -142,7 +142,7 @@ whatever the arrival order; the numbers are the same bits for every order.)doc")
            }),
            "shape"_a, "pixel_um"_a, py::kw_only(), "iso"_a = "auto", "prefilter"_a = "gaussian-3d",
            "blur_sigma_um"_a = py::none(), "gaussian_sigma_um"_a = py::none(),
-           "vertices"_a = "exact", "ambiguity"_a = "asymptotic", "min_object_um3"_a = 0.0,
+           "vertices"_a = "exact", "ambiguity"_a = "asymptotic", "min_object_um3"_a = 10.0,
            "axial_scale"_a = 1.0, "auto_iso_stride"_a = 1, "threads"_a = 1, "mesh"_a = false)
       .def("push", &PyStreamingMeasurer::push, "z_index"_a, "z_um"_a, "slice"_a,
            "Add slice z_index (0..depth-1) at z_um (stage read-back, strictly increasing with the\n"

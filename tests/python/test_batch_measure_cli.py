@@ -36,7 +36,8 @@ def hundred_stacks(tmp_path_factory):
 
 
 def run(cli, *args):
-    return subprocess.run([cli, "measure", *args], capture_output=True, text=True)
+    # Every object listed, whatever pinhole measure's default size cut is.
+    return subprocess.run([cli, "measure", "--min-object-um3", "0", *args], capture_output=True, text=True)
 
 
 def test_hundred_stacks_one_corrupt(cli, hundred_stacks):
@@ -59,7 +60,7 @@ def test_rows_are_the_single_stack_numbers_to_the_bit(cli, hundred_stacks):
     assert done.returncode == 0, done.stderr
     lines = [json.loads(line) for line in done.stdout.splitlines()]
     for path in picked:
-        report = run_measure(cli, path, "--voxel-um", VOXEL)
+        report = run_measure(cli, path, "--voxel-um", VOXEL, "--min-object-um3", "0")
         mine = [line for line in lines if line["file"] == str(path)]
         assert len(mine) == len(report["objects"]) > 0
         for line, obj in zip(mine, report["objects"]):
@@ -70,7 +71,7 @@ def test_rows_are_the_single_stack_numbers_to_the_bit(cli, hundred_stacks):
     # The CSV's cells read back to the same doubles.
     done = run(cli, str(picked[0]), str(picked[1]), "--voxel-um", VOXEL)
     rows = list(csv.DictReader(io.StringIO(done.stdout)))
-    report = run_measure(cli, picked[1], "--voxel-um", VOXEL)
+    report = run_measure(cli, picked[1], "--voxel-um", VOXEL, "--min-object-um3", "0")
     second = [r for r in rows if r["file"] == str(picked[1])]
     assert [float(r["volume_um3"]) for r in second] == [o["volume_um3"] for o in report["objects"]]
     assert [float(r["area_um2"]) for r in second] == [o["area_um2"] for o in report["objects"]]

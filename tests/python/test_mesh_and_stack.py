@@ -16,7 +16,7 @@ VOXEL = (0.1, 0.1, 0.2)
 def test_mesh_is_closed_and_holds_the_measured_area_and_volume(radii):
     stack = blurred_ellipsoids((34, 50, 54), [(2.7, 2.5, 3.4)], [radii], VOXEL, contrast=1800, background=100,
                                noise=30.0, seed=2, dtype=np.uint16)
-    m = pinhole.measure(stack, VOXEL, iso=1000.0, prefilter="none", blur_sigma_um=None, mesh=True)
+    m = pinhole.measure(stack, VOXEL, iso=1000.0, prefilter="none", blur_sigma_um=None, min_object_um3=0, mesh=True)
     (o,) = m.objects
     v, f = m.mesh.vertices.astype(np.float64), m.mesh.faces.astype(np.int64)
     assert m.mesh.vertices.dtype == np.float32 and m.mesh.faces.dtype == np.uint32

@@ -141,8 +141,9 @@ TEST(DaemonUnderLoad,
   bool all_following = false;
   for (int tries = 0; tries < 500 && !all_following; ++tries) {
     const auto metrics = client.Get("/api/v1/metrics");
-    all_following = metrics && metrics->body.find("pinhole_event_followers " +
-                                                  std::to_string(kFollowers) + "\n") != std::string::npos;
+    all_following =
+        metrics && metrics->body.find("pinhole_event_followers " + std::to_string(kFollowers) +
+                                      "\n") != std::string::npos;
     if (!all_following) std::this_thread::sleep_for(20ms);
   }
   EXPECT_TRUE(all_following) << "not every follower got its stream";

@@ -71,7 +71,7 @@ TEST(DiskSpace, ScanLargerThanTheFreeSpaceIsRefusedBeforeItStarts) {
   if (!namespaces_permitted()) GTEST_SKIP() << "unshare -rm not permitted here";
   TempDir dir;
   // 4 MiB free; 300 planes of 16 KiB need 4.7 MiB, twice that with the z-ordered copy.
-  const auto plan = write_quick_plan(dir.path(), "big", kConfigDir + "/hardware/sim.yaml", 300);
+  const auto plan = write_quick_plan(dir.path(), "big", kConfigDir + "/hardware/sim.yaml", 300, 0.25);
   const CommandResult r =
       in_small_tmpfs(dir, "rc=0; " + kPinhole + " scan " + plan.string() + " -q --out $T/out || rc=$?; echo rc=$rc; ls $T/out");
   EXPECT_THAT(r.out, HasSubstr("rc=2"));

@@ -18,14 +18,16 @@ namespace pinhole::test {
 
 inline const std::string kConfigDir = std::string(PINHOLE_SOURCE_DIR) + "/config";
 
-// config/scans/bead-quick.yaml on `hardware` (absolute), unmeasured so it is quick.
+// config/scans/bead-quick.yaml on `hardware` (absolute), unmeasured so it is quick;
+// `slices` steps of `step_um` from z 0 (within the simulated stage's travel of +-100 um).
 inline std::filesystem::path write_quick_plan(const std::filesystem::path& dir, const std::string& name,
                                               const std::string& hardware = kConfigDir + "/hardware/sim.yaml",
-                                              int slices = 38) {
+                                              int slices = 38, double step_um = 0.5) {
   std::filesystem::create_directories(dir);
   const auto path = dir / (name + ".yaml");
   std::ofstream(path) << "name: " << name << "\nhardware: " << hardware << "\ndyes: " << kConfigDir << "/dyes.yaml\n"
-                      << "stack: {start_um: 0.0, step_um: 0.5, slices: " << slices << ", settle: {time_ms: 2}}\n"
+                      << "stack: {start_um: 0.0, step_um: " << step_um << ", slices: " << slices
+                      << ", settle: {time_ms: 2}}\n"
                       << "detector: {format: mono8, roi: {x: 192, y: 192, width: 128, height: 128}}\n"
                       << "channels:\n  - {name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8,"
                       << " pixel_dwell_us: 4.0}\n";

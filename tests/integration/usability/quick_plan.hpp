@@ -16,22 +16,31 @@ inline const std::string kPinhole = PINHOLE_BIN;
 struct QuickPlan {
   std::string name = "quick";
   std::string hardware = kSource + "/config/hardware/sim.yaml";
-  std::string top;      // extra top-level lines
+  std::string top;  // extra top-level lines
   std::string stack = "{start_um: 0.0, step_um: 1.0, slices: 20, settle: {time_ms: 2}}";
-  std::string channel = "{name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8, pixel_dwell_us: 4.0,\n"
-                        "     measure: {iso: auto, min_object_um3: 10, blur_correction: psf}}";
+  std::string channel =
+      "{name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8, pixel_dwell_us: "
+      "4.0,\n"
+      "     measure: {iso: auto, min_object_um3: 10, blur_correction: psf}}";
   std::string more_channels;  // further "  - {...}" lines
 
   std::string text() const {
-    return "name: " + name + "\nhardware: " + hardware + "\ndyes: " + kSource + "/config/dyes.yaml\n" + top +
-           "stack: " + stack + "\ndetector: {format: mono8, roi: {x: 192, y: 192, width: 128, height: 128}}\n" +
+    return "name: " + name + "\nhardware: " + hardware + "\ndyes: " + kSource +
+           "/config/dyes.yaml\n" + top + "stack: " + stack +
+           "\ndetector: {format: mono8, roi: {x: 192, y: 192, width: 128, height: 128}}\n" +
            "channels:\n  - " + channel + "\n" + more_channels;
   }
-  std::filesystem::path write(const TempDir& dir) const { return dir.write(name + ".yaml", text()); }
+  std::filesystem::path write(const TempDir& dir) const {
+    return dir.write(name + ".yaml", text());
+  }
 };
 
-inline std::string quote(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+inline std::string quote(const std::filesystem::path& p) {
+  return "'" + p.string() + "'";
+}
 
-inline CommandResult pinhole(const std::string& arguments) { return run_command(kPinhole + " " + arguments); }
+inline CommandResult pinhole(const std::string& arguments) {
+  return run_command(kPinhole + " " + arguments);
+}
 
 }  // namespace pinhole::test

@@ -1,9 +1,9 @@
 // Messages that teach, on the command line: a mesh file is named where it was
 // written, by `pinhole measure --mesh` and by a scan whose plan keeps meshes.
-#include <filesystem>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "quick_plan.hpp"
@@ -30,7 +30,8 @@ TEST(TeachingMessagesCli, MeshOptionSaysWhereItWroteTheFile) {
   EXPECT_THAT(text.out, HasSubstr(" triangles"));
 
   const fs::path stl = dir.path() / "bead.stl";
-  const auto j = pinhole("measure --json " + quote(stack) + " --mesh " + quote(stl) + " --mesh-object 1");
+  const auto j =
+      pinhole("measure --json " + quote(stack) + " --mesh " + quote(stl) + " --mesh-object 1");
   ASSERT_EQ(j.exit_code, 0) << j.err;
   const json report = json::parse(j.out);
   EXPECT_EQ(report["mesh"]["file"], fs::absolute(stl).string());
@@ -41,8 +42,10 @@ TEST(TeachingMessagesCli, MeshOptionSaysWhereItWroteTheFile) {
 TEST(TeachingMessagesCli, ScanKeepingMeshesListsTheirFiles) {
   TempDir dir;
   QuickPlan p;
-  p.channel = "{name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8, pixel_dwell_us: 4.0,\n"
-              "     measure: {iso: auto, min_object_um3: 10, mesh: true}}";
+  p.channel =
+      "{name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8, pixel_dwell_us: "
+      "4.0,\n"
+      "     measure: {iso: auto, min_object_um3: 10, mesh: true}}";
   const auto scan = pinhole("scan -q " + quote(p.write(dir)) + " --out " + quote(dir.path()));
   ASSERT_EQ(scan.exit_code, 0) << scan.err;
   EXPECT_THAT(scan.out, HasSubstr("mesh   " + (dir.path() / "quick.red.ply").string()));

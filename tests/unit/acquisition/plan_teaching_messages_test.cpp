@@ -16,12 +16,19 @@ const std::string kConfig = std::string(PINHOLE_SOURCE_DIR) + "/config";
 
 std::string plan_text(const std::string& step, const std::string& measure) {
   return "name: t\n"
-         "hardware: " + kConfig + "/hardware/sim.yaml\n"
-         "dyes: " + kConfig + "/dyes.yaml\n"
-         "stack: {start_um: 0, step_um: " + step + ", slices: 20}\n"
+         "hardware: " +
+         kConfig +
+         "/hardware/sim.yaml\n"
+         "dyes: " +
+         kConfig +
+         "/dyes.yaml\n"
+         "stack: {start_um: 0, step_um: " +
+         step +
+         ", slices: 20}\n"
          "channels:\n"
          "  - {name: red, dye: Texas Red, laser_power_pct: 20, gain: 700, pixel_dwell_us: 2,\n"
-         "     measure: " + measure + "}\n";
+         "     measure: " +
+         measure + "}\n";
 }
 
 std::string error_of(const std::string& text) {

@@ -17,7 +17,8 @@ std::string_view to_string(ConfigKind kind);
 // warnings go to `warnings` when given; a hardware profile has its drivers
 // looked up, and simulated devices built (they touch nothing). Throws
 // drivers::ConfigError naming file:line:column.
-ConfigKind validate_config_file(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
+ConfigKind validate_config_file(const std::filesystem::path& path,
+                                std::vector<std::string>* warnings = nullptr);
 
 // A hardware profile's structure and driver names, building only simulated devices.
 void validate_hardware_profile(const std::filesystem::path& path);

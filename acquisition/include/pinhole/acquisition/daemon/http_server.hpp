@@ -28,8 +28,9 @@ struct HttpOptions {
   std::size_t max_body_bytes = 1024 * 1024;  // larger requests get 413
   int handler_threads = 8;                   // run the routes; event followers hold none
   int io_threads = 2;                        // read and write every connection
-  std::size_t max_connections = 1024;            // open at once, all clients together
-  std::size_t max_connections_per_client = 512;  // from one peer address (unix sockets: the total only)
+  std::size_t max_connections = 1024;        // open at once, all clients together
+  std::size_t max_connections_per_client =
+      512;  // from one peer address (unix sockets: the total only)
   double header_timeout_s = 10;
   double idle_timeout_s = 5;
   double body_timeout_s = 30;
