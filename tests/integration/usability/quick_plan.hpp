@@ -3,6 +3,7 @@
 // field around the bead, 20 slices), written with absolute paths so they run
 // from any folder, and the pinhole binary run on them.
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "run_command.hpp"
@@ -42,5 +43,19 @@ inline std::string quote(const std::filesystem::path& p) {
 inline CommandResult pinhole(const std::string& arguments) {
   return run_command(kPinhole + " " + arguments);
 }
+
+// A quick plan scanned once for a test suite (a fixture's SetUpTestSuite
+// makes one): the folder it wrote into and what `pinhole scan -q` said.
+struct ScannedQuickPlan {
+  explicit ScannedQuickPlan(const QuickPlan& plan)
+      : name(plan.name),
+        scan(pinhole("scan -q " + quote(plan.write(dir)) + " --out " + quote(dir.path()))) {}
+  std::filesystem::path stack() const { return dir.path() / (name + ".ome.tif"); }
+  std::filesystem::path report() const { return dir.path() / (name + ".report.json"); }
+
+  TempDir dir;
+  std::string name;
+  CommandResult scan;
+};
 
 }  // namespace pinhole::test

@@ -55,27 +55,21 @@ TEST(SilentDefaultsCli, AChondronPlanWithoutASpecimenIsRefusedOnTheSimulator) {
 class DarkStack : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new TempDir;
     QuickPlan p;  // the laser off: nothing but noise specks, which the plan lists from 0 um3
     p.channel =
         "{name: red, dye: Texas Red, laser_power_pct: 0, gain: 500, offset: 8, pixel_dwell_us: "
         "4.0,\n"
         "     measure: {iso: auto, min_object_um3: 0}}";
-    scan_ = new CommandResult(
-        pinhole("scan -q " + quote(p.write(*dir_)) + " --out " + quote(dir_->path())));
+    scanned_ = std::make_unique<ScannedQuickPlan>(p);
   }
-  static void TearDownTestSuite() {
-    delete scan_;
-    delete dir_;
-  }
-  void SetUp() override { ASSERT_EQ(scan_->exit_code, 0) << scan_->err; }
-  static fs::path stack() { return dir_->path() / "quick.ome.tif"; }
-  static inline TempDir* dir_ = nullptr;
-  static inline CommandResult* scan_ = nullptr;
+  static void TearDownTestSuite() { scanned_.reset(); }
+  void SetUp() override { ASSERT_EQ(scanned_->scan.exit_code, 0) << scanned_->scan.err; }
+  static fs::path stack() { return scanned_->stack(); }
+  static inline std::unique_ptr<ScannedQuickPlan> scanned_;
 };
 
 TEST_F(DarkStack, MeasureListsFrom10Um3LikeThePlansAndSaysWhatItLeftOut) {
-  const json scanned = json::parse(read_text(dir_->path() / "quick.report.json"));
+  const json scanned = json::parse(read_text(scanned_->report()));
   ASSERT_GE(scanned["objects"].size(), 20u);
   // Without the record (a plain TIFF has none), the default applies.
   const auto j = pinhole("measure --json --no-stack-settings " + quote(stack()));

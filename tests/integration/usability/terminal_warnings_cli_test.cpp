@@ -30,30 +30,24 @@ std::size_t at(const std::string& text, const std::string& needle) {
 class SaturatedScan : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new TempDir;
     QuickPlan p;  // at 550 V the bead's plateau clips at 255 in 8 bits
     p.channel =
         "{name: red, dye: Texas Red, laser_power_pct: 100, gain: 550, offset: 8, pixel_dwell_us: "
         "4.0,\n"
         "     measure: {iso: auto, min_object_um3: 10, blur_correction: psf}}";
-    scan_ = new CommandResult(
-        pinhole("scan -q " + quote(p.write(*dir_)) + " --out " + quote(dir_->path())));
+    scanned_ = std::make_unique<ScannedQuickPlan>(p);
   }
-  static void TearDownTestSuite() {
-    delete scan_;
-    delete dir_;
-  }
-  void SetUp() override { ASSERT_EQ(scan_->exit_code, 0) << scan_->err; }
-  static fs::path stack() { return dir_->path() / "quick.ome.tif"; }
-  static inline TempDir* dir_ = nullptr;
-  static inline CommandResult* scan_ = nullptr;
+  static void TearDownTestSuite() { scanned_.reset(); }
+  void SetUp() override { ASSERT_EQ(scanned_->scan.exit_code, 0) << scanned_->scan.err; }
+  static fs::path stack() { return scanned_->stack(); }
+  static inline std::unique_ptr<ScannedQuickPlan> scanned_;
 };
 
 TEST_F(SaturatedScan, TheScanWarnsAfterItsTable) {
-  const json report = json::parse(read_text(dir_->path() / "quick.report.json"));
+  const json report = json::parse(read_text(scanned_->report()));
   ASSERT_THAT(report["warnings"].dump(), HasSubstr("saturated"));
-  EXPECT_THAT(scan_->out, HasSubstr("warning: " + kSaturated + "\n"));
-  EXPECT_LT(at(scan_->out, "red      1 "), at(scan_->out, "warning: "));
+  EXPECT_THAT(scanned_->scan.out, HasSubstr("warning: " + kSaturated + "\n"));
+  EXPECT_LT(at(scanned_->scan.out, "red      1 "), at(scanned_->scan.out, "warning: "));
 }
 
 TEST_F(SaturatedScan, MeasureWarnsAfterItsTableAndJsonKeepsItInTheReport) {
