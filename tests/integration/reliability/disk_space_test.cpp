@@ -103,32 +103,50 @@ TEST(DiskSpace, DaemonRefusesAScanItsStateDirCannotHoldWith409) {
   EXPECT_THAT(body.dump(), HasSubstr("not enough free space for this scan"));
 }
 
-TEST(DiskSpace, DiskFillingUpMidScanAbortsWithTheDataSoFarIntactAndRecoverable) {
-  if (!namespaces_permitted()) GTEST_SKIP() << "unshare -rm not permitted here";
-  TempDir dir;
-  // Paced like the instrument (~70 ms a frame), so the disk fills while the scan runs.
+// The quick plan as `name`, on a simulator paced like the instrument (~70 ms
+// a frame), so that the disk can be filled while the scan runs.
+fs::path write_paced_quick_plan(const TempDir& dir, const std::string& name) {
   const auto profile = write_sim_profile_with_faults(dir.path() / "hw", "[]");
   std::string text = read_text(profile);
   text.replace(text.find("realtime: false"), 15, "realtime: true");
   std::ofstream(profile) << text;
-  const auto plan = write_quick_plan(dir.path(), "full", profile.string(), 38);
-  const auto reference = reference_planes(dir, plan);
-  const fs::path keep = dir.path() / "kept";
+  return write_quick_plan(dir.path(), name, profile.string(), 38);
+}
+
+// `pinhole scan SCAN_OPTIONS plan` into $T/out of the small tmpfs, its output
+// in keep/scan.out; once its partial file holds `bytes`, `fill` (a shell line)
+// takes the disk's room. Then its files are copied to keep, the filler removed,
+// `pinhole recover` run on the partial file (keep/recover.out) and the
+// recovered stack copied to keep/recovered.ome.tif. The script prints rc=N,
+// the scan's exit code.
+CommandResult scan_while_the_disk_fills(const TempDir& dir, const fs::path& plan, const std::string& name,
+                                        const std::string& scan_options, long bytes, const std::string& fill,
+                                        const fs::path& keep) {
   fs::create_directories(keep);
-  // Another process fills the disk once the scan has written 10 planes (160 KiB).
-  const CommandResult r = in_small_tmpfs(
-      dir, kPinhole + " scan " + plan.string() + " -q --out $T/out > " + (keep / "scan.out").string() + " 2>&1 &\n" +
-               "pid=$!\n"
-               "while [ \"$(stat -c %s $T/out/full.ome.tif.partial 2>/dev/null || echo 0)\" -lt 163840 ]; do sleep 0.001; done\n"
-               // Written until the disk is full: a fallocate of the free space
-               // read a moment before fails outright when the scan writes in
-               // between (under load), and the scan then completes.
-               "dd if=/dev/zero of=$T/filler bs=64k 2>/dev/null || true\n"
+  const std::string partial = "$T/out/" + name + ".ome.tif.partial";
+  return in_small_tmpfs(
+      dir, kPinhole + " scan " + plan.string() + scan_options + " --out $T/out > " + (keep / "scan.out").string() +
+               " 2>&1 &\n" + "pid=$!\n" + "while [ \"$(stat -c %s " + partial + " 2>/dev/null || echo 0)\" -lt " +
+               std::to_string(bytes) + " ]; do sleep 0.001; done\n" + fill + "\n" +
                "set +e; wait $pid; echo rc=$?; set -e\n"
                "cp $T/out/* " + keep.string() + "/\n"
-               "rm $T/filler\n" + kPinhole + " recover $T/out/full.ome.tif.partial > " + (keep / "recover.out").string() +
+               "rm $T/filler\n" + kPinhole + " recover " + partial + " > " + (keep / "recover.out").string() +
                " 2>&1 || true\n"
-               "cp $T/out/full.ome.tif " + (keep / "recovered.ome.tif").string() + "\n");
+               "cp $T/out/" + name + ".ome.tif " + (keep / "recovered.ome.tif").string() + "\n");
+}
+
+TEST(DiskSpace, DiskFillingUpMidScanAbortsWithTheDataSoFarIntactAndRecoverable) {
+  if (!namespaces_permitted()) GTEST_SKIP() << "unshare -rm not permitted here";
+  TempDir dir;
+  const auto plan = write_paced_quick_plan(dir, "full");
+  const auto reference = reference_planes(dir, plan);
+  const fs::path keep = dir.path() / "kept";
+  // Another process fills the disk once the scan has written 10 planes (160 KiB):
+  // written until the disk is full, since a fallocate of the free space read a
+  // moment before fails outright when the scan writes in between (under load),
+  // and the scan then completes.
+  const CommandResult r = scan_while_the_disk_fills(dir, plan, "full", " -q", 163840,
+                                                    "dd if=/dev/zero of=$T/filler bs=64k 2>/dev/null || true", keep);
   ASSERT_THAT(r.out, HasSubstr("rc=1")) << r.err << read_text(keep / "scan.out");
   EXPECT_THAT(read_text(keep / "scan.out"), HasSubstr("No space left on device"));
   const json report = json::parse(read_text(keep / "full.report.json"));  // written into its reserved blocks
@@ -141,30 +159,16 @@ TEST(DiskSpace, DiskFillingUpMidScanAbortsWithTheDataSoFarIntactAndRecoverable) 
   for (std::size_t z = 0; z < planes.size(); ++z) EXPECT_EQ(planes[z], reference[z]) << z;
 }
 
-
 TEST(DiskSpace, NoRoomForTheZOrderedCopyIsDiskFullAndTheCliSaysHowToRecover) {
   if (!namespaces_permitted()) GTEST_SKIP() << "unshare -rm not permitted here";
   TempDir dir;
-  const auto profile = write_sim_profile_with_faults(dir.path() / "hw", "[]");
-  std::string text = read_text(profile);
-  text.replace(text.find("realtime: false"), 15, "realtime: true");
-  std::ofstream(profile) << text;
-  const auto plan = write_quick_plan(dir.path(), "copy", profile.string(), 38);
+  const auto plan = write_paced_quick_plan(dir, "copy");
   const auto reference = reference_planes(dir, plan);
   const fs::path keep = dir.path() / "kept";
-  fs::create_directories(keep);
   // Once 30 of the 38 planes are in, the disk is filled to 200 kB short: room
   // for the last planes of the partial file, none for its z-ordered copy.
-  const CommandResult r = in_small_tmpfs(
-      dir, kPinhole + " scan " + plan.string() + " --out $T/out > " + (keep / "scan.out").string() + " 2>&1 &\n" +
-               "pid=$!\n"
-               "while [ \"$(stat -c %s $T/out/copy.ome.tif.partial 2>/dev/null || echo 0)\" -lt 491520 ]; do sleep 0.001; done\n"
-               "fallocate -l $(( $(stat -f -c '%a * %S' $T) - 200000 )) $T/filler\n"
-               "set +e; wait $pid; echo rc=$?; set -e\n"
-               "cp $T/out/* " + keep.string() + "/\n"
-               "rm $T/filler\n" + kPinhole + " recover $T/out/copy.ome.tif.partial > " + (keep / "recover.out").string() +
-               " 2>&1 || true\n"
-               "cp $T/out/copy.ome.tif " + (keep / "recovered.ome.tif").string() + "\n");
+  const CommandResult r = scan_while_the_disk_fills(
+      dir, plan, "copy", "", 491520, "fallocate -l $(( $(stat -f -c '%a * %S' $T) - 200000 )) $T/filler", keep);
   const std::string said = read_text(keep / "scan.out");
   ASSERT_THAT(r.out, HasSubstr("rc=1")) << r.err << said;
   const json report = json::parse(read_text(keep / "copy.report.json"));
