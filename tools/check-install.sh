@@ -53,7 +53,8 @@ import pinhole
 assert pinhole.__file__.startswith(sys.argv[1]), pinhole.__file__
 z, y, x = np.mgrid[0:20, 0:32, 0:32]
 ball = ((x - 16) ** 2 + (y - 16) ** 2 + (2 * (z - 10)) ** 2 < 64).astype(np.uint8) * 200
-(o,) = pinhole.measure(ball, (0.1, 0.1, 0.2), iso=100, prefilter="none", blur_sigma_um=None).objects
+(o,) = pinhole.measure(ball, (0.1, 0.1, 0.2), iso=100, prefilter="none", blur_sigma_um=None,
+                      min_object_um3=0).objects
 assert 1.9 < o.volume_um3 < 2.4, o  # a ball of radius 0.8 um: 2.14 um3
 PY
 
