@@ -259,7 +259,8 @@ FramePtr Engine::acquire(const ChannelPlan& channel, int channel_index, int pass
   m.grid_index = grid_index;
   m.z_commanded_um = z_commanded_um;
   m.z_readback_um = z_readback_um;
-  m.exposure_us = channel.detector.exposure_us;
+  // A point scanner exposes each pixel for its dwell, never the frame as a camera does.
+  m.exposure_us = channel.detector.pixel_dwell_us > 0 ? channel.detector.pixel_dwell_us : channel.detector.exposure_us;
   m.gain = channel.detector.gain;
   m.offset = channel.detector.offset;
   m.laser_line_nm = channel.light.laser_line_nm;

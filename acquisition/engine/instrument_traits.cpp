@@ -26,6 +26,7 @@ void add_detector_traits(const drivers::Detector& detector, drivers::DeviceConte
   if (!pmt) return;
   const auto& p = pmt->model().params();
   traits.gain_range = std::array<double, 2>{p.min_voltage, p.max_voltage};
+  traits.point_scanner_default_dwell_us = p.default_pixel_dwell_us;
   if (const auto world = sim::find_world(context)) {
     traits.field_px = std::array<std::uint32_t, 2>{world->params().field_width_px,
                                                    world->params().field_height_px};

@@ -241,6 +241,7 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
   }
   if (node.has("pixel_dwell_us")) ch.detector.pixel_dwell_us = node.number_in("pixel_dwell_us", 0.01, 1e6);
   else ch.detector.exposure_us = node.number_in("exposure_us", 1, 6e7);
+  if (node.has("exposure_us")) ch.exposure_at = ConfigPlace::of(node.child("exposure_us"));
 
   if (auto avg = node.optional_child("averaging")) {
     avg->allow_only({"frames", "mode"});

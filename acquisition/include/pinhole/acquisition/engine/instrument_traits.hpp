@@ -24,6 +24,9 @@ struct InstrumentTraits {
   std::optional<std::array<double, 2>> emission_range_nm;  // what the emission filters can pass
   std::optional<std::array<double, 2>> gain_range;         // the detector's (PMT voltage)
   std::optional<std::array<std::uint32_t, 2>> field_px;    // width, height the ROI must fit in
+  // A point-scanning detector (a PMT) dwells on each pixel and has no exposure
+  // time: its dwell when the plan gives none.
+  std::optional<double> point_scanner_default_dwell_us;
   // The detector images the simulator's specimen: the profile's `simulation.specimen`
   // unless the plan names its own.
   bool images_simulated_specimen = false;

@@ -89,6 +89,7 @@ struct ChannelPlan {
   // Where the plan wrote what the instrument check reads (instrument_check.hpp);
   // a laser line or band the plan leaves to the dye is placed at `dye`.
   ConfigPlace dye_at, laser_line_at, emission_at, gain_at;
+  std::optional<ConfigPlace> exposure_at;  // set when the plan gives exposure_us (a camera's)
   bool laser_line_from_dye = false;
   bool emission_from_dye = false;
 };
