@@ -649,7 +649,9 @@ void ScanService::run(Job& j) {
       instrument_.stage.reset();
       instrument_.detector.reset();
       instrument_.light_path.reset();
-      instrument_ = options_.reopen_instrument();
+      // A plan that names its simulated specimen images that one, as `pinhole scan` does.
+      instrument_ = j.plan->simulated_specimen ? open_instrument_for(*j.plan, default_registry())
+                                               : options_.reopen_instrument();
     }
     const ScanResult result = run_scan(*j.plan, instrument_, options, *j.control);
     finish(j, result.outcome.state, result.outcome.reason, result.report);

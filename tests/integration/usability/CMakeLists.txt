@@ -12,3 +12,14 @@ target_include_directories(cli_usability_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests
   ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
 target_compile_definitions(cli_usability_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
   PINHOLED_BIN="$<TARGET_FILE:pinholed>")
+
+# Every example plan through validate, scan --dry-run, scan and pinholed (about a minute of scanning).
+pinhole_add_test(example_plans_tests
+  SOURCES example_plans_everywhere_test.cpp
+  LIBS nlohmann_json::nlohmann_json pinhole_daemon yaml-cpp
+  LABELS integration slow)
+add_dependencies(example_plans_tests pinhole pinholed)
+target_include_directories(example_plans_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support
+  ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
+target_compile_definitions(example_plans_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
+  PINHOLED_BIN="$<TARGET_FILE:pinholed>")
