@@ -2,6 +2,7 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -51,8 +52,25 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : pinhole::cli::kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // Named after the command it is about, with where its usage is.
+    std::string command = "pinhole";
+    const CLI::App* last = &app;
+    for (const CLI::App* sub = &app; sub;) {
+      const auto parsed = sub->get_subcommands();
+      sub = parsed.empty() ? nullptr : parsed.front();
+      if (sub) {
+        command += " " + sub->get_name();
+        last = sub;
+      }
+    }
+    std::string what = e.what();
+    if (what == "A subcommand is required") {
+      what = "needs one of its commands:";
+      for (const CLI::App* sub : last->get_subcommands({})) what += " " + sub->get_name();
+    }
+    std::fprintf(stderr, "%s: %s\nRun `%s --help` for its usage.\n", command.c_str(), what.c_str(), command.c_str());
+    return pinhole::cli::kExitBadInput;
   }
   if (verbose) spdlog::set_level(spdlog::level::info);
   try {

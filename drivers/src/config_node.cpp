@@ -34,12 +34,19 @@ std::string join(std::initializer_list<const char*> items) {
 
 }  // namespace
 
+namespace {
+// "file:line:column: key message"; without a position (a file that cannot be
+// read, a key with no place of its own) no ":0:0".
+std::string config_error_text(const std::string& source, int line, int column, const std::string& key_path,
+                              const std::string& message) {
+  const std::string where = line > 0 ? fmt::format("{}:{}:{}", source, line, column) : source;
+  return key_path.empty() ? fmt::format("{}: {}", where, message) : fmt::format("{}: {} {}", where, key_path, message);
+}
+}  // namespace
+
 ConfigError::ConfigError(std::string source, int line, int column, std::string key_path,
                          std::string message)
-    : std::runtime_error(key_path.empty()
-                             ? fmt::format("{}:{}:{}: {}", source, line, column, message)
-                             : fmt::format("{}:{}:{}: {} {}", source, line, column, key_path,
-                                           message)),
+    : std::runtime_error(config_error_text(source, line, column, key_path, message)),
       source_(std::move(source)),
       line_(line),
       column_(column),
@@ -56,7 +63,11 @@ ConfigNode::ConfigNode(YAML::Node node, std::string source, std::string path,
 
 ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string(), 0, 0, "", "cannot open file");
+  if (!in) {
+    std::error_code ec;
+    throw ConfigError(path.string(), 0, 0, "",
+                      std::filesystem::exists(path, ec) ? "cannot open the file (is it readable?)" : "no such file");
+  }
   std::ostringstream text;
   text << in.rdbuf();
   ConfigNode node = parse(text.str(), path.string());

@@ -5,6 +5,7 @@ pinhole_add_test(cli_usability_tests
   SOURCES teaching_messages_cli_test.cpp instrument_validation_cli_test.cpp
           terminal_warnings_cli_test.cpp silent_defaults_cli_test.cpp progress_cli_test.cpp
           daemon_clients_cli_test.cpp imagej_export_cli_test.cpp ome_metadata_cli_test.cpp
+          every_subcommand_cli_test.cpp
   LIBS nlohmann_json::nlohmann_json pinhole_daemon util
   LABELS integration)
 add_dependencies(cli_usability_tests pinhole pinholed)

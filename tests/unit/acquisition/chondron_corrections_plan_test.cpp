@@ -104,7 +104,7 @@ TEST(ChondronCorrectionsPlan, RefusesBadMatricesNamingTheFile) {
   EXPECT_THAT(error_of(dir, "kind: psf\n", kUnmix),
               HasSubstr("kind must be 'bleedthrough-matrix'"));
   EXPECT_THAT(error_of(dir, kGood, "{cell: green, capsule: red, unmixing: {matrix: absent.yaml}}"),
-              HasSubstr("absent.yaml:0:0: no such bleed-through matrix file"));
+              HasSubstr("absent.yaml: no such bleed-through matrix file"));
 }
 
 TEST(ChondronCorrectionsPlan, BleachNormalisationNeedsTwoPasses) {

@@ -115,7 +115,7 @@ TEST(ConfigNode, ListElementsCarryTheirIndex) {
 
 TEST(ConfigNode, MissingFileIsAClearError) {
   EXPECT_EQ(error_of([] { ConfigNode::load_file("/nonexistent/plan.yaml"); }),
-            "/nonexistent/plan.yaml:0:0: cannot open file");
+            "/nonexistent/plan.yaml: no such file");
 }
 
 TEST(ConfigNode, PathsResolveAgainstTheFilesFolder) {
