@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -25,7 +26,9 @@ inline std::filesystem::path write_quick_plan(const std::filesystem::path& dir, 
   std::filesystem::create_directories(dir);
   const auto path = dir / (name + ".yaml");
   std::ofstream(path) << "name: " << name << "\nhardware: " << hardware << "\ndyes: " << kConfigDir << "/dyes.yaml\n"
-                      << "stack: {start_um: 0.0, step_um: 0.5, slices: " << slices << ", settle: {time_ms: 2}}\n"
+                      // 0.5 um steps, closer for a long stack so that it stays inside the stage's 100 um
+                      << "stack: {start_um: 0.0, step_um: " << std::min(0.5, 90.0 / slices) << ", slices: " << slices
+                      << ", settle: {time_ms: 2}}\n"
                       << "detector: {format: mono8, roi: {x: 192, y: 192, width: 128, height: 128}}\n"
                       << "channels:\n  - {name: red, dye: Texas Red, laser_power_pct: 100, gain: 500, offset: 8,"
                       << " pixel_dwell_us: 4.0}\n";
