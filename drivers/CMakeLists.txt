@@ -7,10 +7,13 @@ add_library(pinhole_drivers
   src/dye.cpp
   src/frame.cpp
   src/registry.cpp
+  src/utf8_text.cpp
   src/value_printing.cpp
 )
 target_include_directories(pinhole_drivers PUBLIC include)
 target_link_libraries(pinhole_drivers PUBLIC yaml-cpp fmt::fmt)
+# Position-independent: the stack reader links it into the Python module (python/).
+set_target_properties(pinhole_drivers PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Real drivers; tools/install-deps.sh installs what they need.
 add_subdirectory(usb)

@@ -17,15 +17,23 @@ packages=(
   libplplot-dev plplot-driver-cairo
   # OME-XML parsing in acquisition/storage (a real XML parser, not string search)
   libpugixml-dev
-  # the daemon: HTTP API (header-only); its PNG previews (libpng: OpenCV's imgcodecs
-  # would load GDAL into the daemon); curl drives its integration tests
-  libcpp-httplib-dev libpng-dev zlib1g-dev curl
+  # the daemon: its HTTP server (Boost.Beast and Asio, header-only: every connection
+  # asynchronous); the HTTP client of the CLI and the tests (cpp-httplib, header-only);
+  # its PNG previews (libpng: OpenCV's imgcodecs would load GDAL into the daemon);
+  # curl drives its integration tests
+  libboost-dev libcpp-httplib-dev libpng-dev zlib1g-dev curl
   # make fuzz: clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
+  # .ci/run's format and tidy checks (tools/check-format.sh, tools/check-tidy.sh)
+  clang-format clang-tidy
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
   # real readers the integration tests open our stacks with
   python3-tifffile python3-numpy imagej openjdk-17-jdk-headless
+  # the Python module (python/) and its tests: pybind11, Debian's python3 headers, pytest
+  pybind11-dev python3-pybind11 python3-dev python3-pytest
+  # the install check (tools/check-install.sh): systemd-analyze verify of the installed unit
+  systemd
   # real drivers (drivers/aravis, drivers/usb, drivers/v4l2) and the fakes their tests run against
   libaravis-dev aravis-tools aravis-tools-cli
   libusb-1.0-0-dev umockdev libumockdev-dev libftdi1-dev

@@ -33,6 +33,7 @@ inline constexpr double kDefaultMinObjectUm3 = 10.0;
 
 struct MeasureArgs {
   std::string stack;
+  std::vector<std::string> stacks;  // every STACK given (several: batch_measure.hpp); stack = the first
   std::string channel;  // name or index; empty = the first
   std::string method = "marching-cubes";
   std::string iso = "auto";

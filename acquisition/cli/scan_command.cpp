@@ -88,11 +88,19 @@ void log_counters(const nlohmann::json& report) {
 // The stack the scan left: the finished file, the partial one a failed finish
 // left (pinhole recover completes it), or none.
 void print_stack_line(const acquisition::ScanResult& result) {
+  // The file the planes are in, as the report names it: the stack, or the
+  // partial file when finishing it failed (recover finishes it).
+  const std::string named = result.report.contains("scan") ? result.report["scan"].value("stack_file", "") : "";
+  const std::filesystem::path file = named.empty() ? result.stack_path : result.stack_path.parent_path() / named;
   const std::filesystem::path partial = result.stack_path.string() + ".partial";
-  if (std::filesystem::exists(result.stack_path)) {
-    std::printf("stack  %s\n", result.stack_path.c_str());
+  if (std::filesystem::exists(file) && file.extension() == ".partial") {
+    std::printf("stack  %s\nthe stack was not finished; when there is room: pinhole recover %s\n", file.c_str(),
+                file.c_str());
+  } else if (std::filesystem::exists(file)) {
+    std::printf("stack  %s\n", file.c_str());
   } else if (std::filesystem::exists(partial)) {
-    std::printf("stack  %s (unfinished: pinhole recover completes it)\n", partial.c_str());
+    std::printf("stack  %s\nthe stack was not finished: pinhole recover %s completes it\n", partial.c_str(),
+                partial.c_str());
   } else {
     std::printf("stack  none: no stack written\n");
   }

@@ -6,6 +6,7 @@
 //   config/scans/bead.yaml:12:5: stack.step_um must be > 0 (got -0.2)
 // Unknown keys, wrong types and missing keys are errors, never silently ignored.
 
+#include <cstdint>
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
@@ -35,9 +36,13 @@ class ConfigError : public std::runtime_error {
   std::string message_;
 };
 
+// Larger files are refused unread: every config file pinhole ships is a few KiB.
+inline constexpr std::uint64_t kMaxConfigFileBytes = 4 * 1024 * 1024;
+
 class ConfigNode {
  public:
-  // Throws ConfigError for unreadable files and YAML syntax errors (with their position).
+  // Throws ConfigError for unreadable files, anything but a regular file of at
+  // most kMaxConfigFileBytes, and YAML syntax errors (with their position).
   static ConfigNode load_file(const std::filesystem::path& path);
   // `source` names the text in messages (a file name, or e.g. "request body").
   static ConfigNode parse(const std::string& text, const std::string& source);
@@ -100,6 +105,11 @@ class ConfigNode {
   // The same document, with paths in it resolved against `dir`: for text that
   // came from no file (a plan POSTed to the daemon resolves against its plan dir).
   ConfigNode relative_to(const std::filesystem::path& dir) const;
+  // Another document read as if it were this file: its paths resolve against
+  // this file's folder, its errors name this file, and the nodes it took from
+  // this document keep their line and column (a useq-schema sequence read as
+  // a plan, acquisition/plan/useq_sequence.cpp).
+  ConfigNode with_document(YAML::Node document) const;
 
   [[noreturn]] void fail(const std::string& message) const;
 

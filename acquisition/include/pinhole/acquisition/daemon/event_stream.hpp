@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -43,12 +44,28 @@ class EventStream {
   };
   // Events numbered `from` and later; waits up to `timeout` when there are none yet.
   Batch wait_from(std::uint64_t from, std::chrono::milliseconds timeout) const;
+  // The same events as server-sent-event text, made once when each was
+  // published (so a hundred followers do not each serialise every event), and
+  // the sequence number to ask from next. Never waits.
+  struct Text {
+    std::string sse;
+    std::uint64_t next = 0;
+    bool missed = false;
+    bool closed = false;
+  };
+  Text text_from(std::uint64_t from) const;
+  // Calls `wake` once, without the stream's lock held, as soon as there is an
+  // event numbered `from` or later or the stream is closed (at once if so
+  // already): for followers that must not hold a thread while they wait.
+  void wake_when_past(std::uint64_t from, std::function<void()> wake) const;
 
  private:
   std::size_t keep_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
+  mutable std::vector<std::function<void()>> wakers_;
   std::deque<ScanEvent> recent_;
+  std::deque<std::string> recent_sse_;  // to_sse of recent_, element for element
   std::uint64_t next_ = 0;
   bool closed_ = false;
 };

@@ -1,7 +1,7 @@
 #pragma once
 // Writes every frame of a scan into one OME-TIFF as it arrives. A write that
-// fails for want of space (ENOSPC, EDQUOT, EFBIG) is reported as "disk full",
-// so the engine and the report can name the fault.
+// fails for want of space (ENOSPC, EDQUOT, EFBIG) throws processing::DiskFull
+// ("disk full ..."), so the engine and the report can name the fault.
 
 #include <filesystem>
 #include <memory>
@@ -45,6 +45,7 @@ class StackWriterSink final : public FrameSink {
  private:
   std::unique_ptr<OmeTiffWriter> writer_;
   int planes_written_ = 0;
+  std::uint64_t last_plane_bytes_ = 0;
 };
 
 }  // namespace pinhole::acquisition
