@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "../plan/useq_sequence.hpp"
 #include "pinhole/drivers/config_node.hpp"
 
 namespace pinhole::acquisition::daemon {
@@ -47,7 +48,9 @@ void check_file_keys(const drivers::ConfigNode& node, const PlanIntakePolicy& po
 }
 
 drivers::ConfigNode parse_root(const std::string& text, const std::string& source, const PlanIntakePolicy& policy) {
-  return drivers::ConfigNode::parse(text, source).relative_to(policy.plan_dir);
+  const drivers::ConfigNode root = drivers::ConfigNode::parse(text, source).relative_to(policy.plan_dir);
+  // A useq-schema sequence is the plan it describes, whose file keys are checked as any plan's.
+  return is_useq_sequence(root) ? plan_of_useq_sequence(root) : root;
 }
 
 ScanPlan parse_single(const drivers::ConfigNode& root, const PlanIntakePolicy& policy) {

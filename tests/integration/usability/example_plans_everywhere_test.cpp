@@ -39,9 +39,18 @@ std::vector<fs::path> example_plans() {
   return plans;
 }
 
+// A useq-schema sequence keeps pinhole's own keys under metadata.pinhole.
+bool is_useq(const YAML::Node& root) {
+  return !root["stack"] && root["metadata"] && root["metadata"]["pinhole"];
+}
+YAML::Node pinhole_keys(YAML::Node root) {
+  return is_useq(root) ? root["metadata"]["pinhole"] : root;
+}
+
 std::string hardware_of(const fs::path& plan) {
-  return fs::canonical(kScans / YAML::LoadFile(plan.string())["hardware"].as<std::string>())
-      .string();
+  const fs::path written =
+      pinhole_keys(YAML::LoadFile(plan.string()))["hardware"].as<std::string>();
+  return fs::canonical(written.is_absolute() ? written : kScans / written).string();
 }
 
 int lines_in(const std::string& s) {
@@ -151,17 +160,18 @@ TEST(ExamplePlansEverywhere, AcceptedPlansRunInTheCliAndTheDaemonWithTheSameNumb
 fs::path mutated_copy(const TempDir& dir, const fs::path& plan,
                       const std::function<void(YAML::Node&)>& change) {
   YAML::Node root = YAML::LoadFile(plan.string());
+  YAML::Node keys = pinhole_keys(root);
   const auto absolute = [&](YAML::Node node) {
     if (node && node.IsScalar() && fs::path(node.as<std::string>()).is_relative())
       node = fs::weakly_canonical(kScans / node.as<std::string>()).string();
   };
-  absolute(root["hardware"]);
-  if (!root["dyes"])
-    root["dyes"] = "../dyes.yaml";  // the default, which holds beside config/scans only
-  absolute(root["dyes"]);
-  if (root["simulation"]) absolute(root["simulation"]["specimen"]);
-  if (root["chondron"] && root["chondron"]["unmixing"])
-    absolute(root["chondron"]["unmixing"]["matrix"]);
+  absolute(keys["hardware"]);
+  if (!keys["dyes"])
+    keys["dyes"] = "../dyes.yaml";  // the default, which holds beside config/scans only
+  absolute(keys["dyes"]);
+  if (keys["simulation"]) absolute(keys["simulation"]["specimen"]);
+  if (keys["chondron"] && keys["chondron"]["unmixing"])
+    absolute(keys["chondron"]["unmixing"]["matrix"]);
   change(root);
   YAML::Emitter out;
   out << root;
@@ -204,13 +214,21 @@ TEST(ExamplePlansEverywhere, EveryExampleWithAMistakeIsRefusedAlikeAtOnePlace) {
   for (const fs::path& plan : example_plans()) {
     SCOPED_TRACE(plan.string());
     const fs::path no_such_line = mutated_copy(dir, plan, [](YAML::Node& root) {
-      root["channels"][0]["laser_line_nm"] = 445;  // on no example instrument, below every band
+      // On no example instrument, below every band; a useq sequence's channels are its configs'.
+      if (is_useq(root)) {
+        const std::string config = root["channels"][0]["config"].as<std::string>();
+        root["metadata"]["pinhole"]["channels"][config]["laser_line_nm"] = 445;
+      } else {
+        root["channels"][0]["laser_line_nm"] = 445;
+      }
     });
     expect_refused_alike(dir, no_such_line, R"(channels\[0\]\.laser_line_nm)",
                          "445 nm is not a laser of", daemons);
 
+    // A useq sequence's grid is made from its z_plan: the plan has no key of its own for it.
     const YAML::Node stack = YAML::LoadFile(plan.string())["stack"];
-    if (stack["relative_to"] && stack["relative_to"].as<std::string>() == "focus") continue;
+    if (!stack || (stack["relative_to"] && stack["relative_to"].as<std::string>() == "focus"))
+      continue;
     const fs::path off_travel =
         mutated_copy(dir, plan, [](YAML::Node& root) { root["stack"]["start_um"] = 150.0; });
     expect_refused_alike(dir, off_travel, R"(stack\.start_um)", "outside the stage's travel",
