@@ -54,7 +54,10 @@ std::string file_kind(mode_t mode) {
 std::string read_config_file(const std::filesystem::path& path) {
   const std::string name = path.string();
   const int fd = ::open(name.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) throw ConfigError(name, 0, 0, "", "cannot open file");
+  if (fd < 0) {
+    throw ConfigError(name, 0, 0, "",
+                      errno == ENOENT ? "no such file" : fmt::format("cannot open file ({})", std::strerror(errno)));
+  }
   struct FdCloser {
     int fd;
     ~FdCloser() { ::close(fd); }
@@ -98,12 +101,19 @@ std::string join(std::initializer_list<const char*> items) {
 
 }  // namespace
 
+namespace {
+// "file:line:column: key message"; without a position (a file that cannot be
+// read, a key with no place of its own) no ":0:0".
+std::string config_error_text(const std::string& source, int line, int column, const std::string& key_path,
+                              const std::string& message) {
+  const std::string where = line > 0 ? fmt::format("{}:{}:{}", source, line, column) : source;
+  return key_path.empty() ? fmt::format("{}: {}", where, message) : fmt::format("{}: {} {}", where, key_path, message);
+}
+}  // namespace
+
 ConfigError::ConfigError(std::string source, int line, int column, std::string key_path,
                          std::string message)
-    : std::runtime_error(key_path.empty()
-                             ? fmt::format("{}:{}:{}: {}", source, line, column, message)
-                             : fmt::format("{}:{}:{}: {} {}", source, line, column, key_path,
-                                           message)),
+    : std::runtime_error(config_error_text(source, line, column, key_path, message)),
       source_(std::move(source)),
       line_(line),
       column_(column),
