@@ -115,9 +115,10 @@ void check_light(const ChannelPlan& c, const InstrumentTraits& t,
 
 void check_detector(const ScanPlan& plan, const ChannelPlan& c, const InstrumentTraits& t) {
   if (t.point_scanner_default_dwell_us && c.exposure_at) {
-    c.exposure_at->fail(fmt::format("is a camera's: the detector of {} scans points and dwells on each pixel; give "
-                                    "pixel_dwell_us (without it {:g} us)",
-                                    instrument_label(t), *t.point_scanner_default_dwell_us));
+    c.exposure_at->fail(
+        fmt::format("is a camera's: the detector of {} scans points and dwells on each pixel; give "
+                    "pixel_dwell_us (without it {:g} us)",
+                    instrument_label(t), *t.point_scanner_default_dwell_us));
   }
   const double gain = c.detector.gain;
   if (t.gain_range && gain != 0 && (gain < (*t.gain_range)[0] || gain > (*t.gain_range)[1])) {
