@@ -46,6 +46,7 @@ add_library(pinhole_processing
   measure/measurer_input_check.cpp
   measure/object_assembly.cpp
   measure/object_levels.cpp
+  measure/measure_workers.cpp
   measure/parallel_scheduler.cpp
   measure/prefilter_3d.cpp
   measure/slab_measurement.cpp

@@ -103,13 +103,16 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
     dividing_.emplace(grid, *dividing_settings_);
     return;
   }
+  // The coarse and the full measurer of a parallel channel share their threads and buffers.
+  const auto workers = settings_.threads > 1 ? std::make_shared<processing::MeasureWorkers>() : nullptr;
   full_.emplace(grid, settings_,
-                spill_store_for(plan, channel_index, settings_, spill_directory, multi_pass_held_in_memory_bytes));
+                spill_store_for(plan, channel_index, settings_, spill_directory, multi_pass_held_in_memory_bytes),
+                workers);
   full_->on_slabs_measured([this](int) { slabs_moved_ = true; });
   live_ = full_->measured_so_far();
   if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
-                             coarse_settings(plan.channels[channel_index].measure_settings));
+                             coarse_settings(plan.channels[channel_index].measure_settings), nullptr, workers);
   }
 }
 

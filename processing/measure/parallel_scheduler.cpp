@@ -5,31 +5,24 @@
 
 namespace pinhole::processing::mc {
 
-namespace {
-
-runtime::BufferReserve<SlabWork>& work_reserve() {
-  static runtime::BufferReserve<SlabWork> reserve(kReserveBytesPerSlot);
-  return reserve;
-}
-
-}  // namespace
-
-ParallelScheduler::ParallelScheduler(int threads, int depth, SlabStages& stages, std::vector<SlabRecord>& slabs)
+ParallelScheduler::ParallelScheduler(int threads, int depth, SlabStages& stages, std::vector<SlabRecord>& slabs,
+                                     MeasureWorkerParts& workers)
     : threads_(threads),
       depth_(depth),
       stages_(stages),
       slabs_(slabs),
-      pool_(&runtime::shared_worker_pool(threads - 1)),
+      workers_(workers),
       first_of_chunk_(std::make_unique<std::atomic<const PreparedSlice*>[]>(std::size_t(depth))),
       measured_early_(std::size_t(depth) + 1) {
-  pool_->wake_all();
+  workers_.pool.grow_to(threads - 1);
+  workers_.pool.wake_all();
 }
 
-// The pool outlives the measurer: its tasks finish while everything they
-// read still exists (their exceptions no longer matter).
+// The pool may outlive the measurer (shared workers): its tasks finish while
+// everything they read still exists (their exceptions no longer matter).
 void ParallelScheduler::wait_all() {
   for (Task& task : in_flight_) {
-    while (!task.done->ready() && pool_->run_one()) {
+    while (!task.done->ready() && workers_.pool.run_one()) {
     }
     task.done->wait();
   }
@@ -38,7 +31,7 @@ void ParallelScheduler::wait_all() {
 void ParallelScheduler::give_back(std::unique_ptr<SlabWork> w) {
   const std::size_t bytes = w->storage_bytes();
   const int home = w->home;  // (read before w is moved into the call)
-  work_reserve().keep(home, std::move(w), bytes);
+  workers_.slabs.keep(home, std::move(w), bytes);
 }
 
 void ParallelScheduler::give_back_held() {
@@ -52,8 +45,8 @@ void ParallelScheduler::commit_finished() {
 }
 
 void ParallelScheduler::run_chunk(Chunk& c) const {
-  for (auto& p : c.prepared) p = PreparedSliceBuffers::take_for_this_thread();
-  for (auto& w : c.slabs) w = take_for_this_thread(work_reserve());
+  for (auto& p : c.prepared) p = take_for_this_thread(workers_.prepared);
+  for (auto& w : c.slabs) w = take_for_this_thread(workers_.slabs);
   if (c.count == 0) {
     stages_.measure(c.first, *c.lower, *c.upper, *c.slabs[0]);
     return;
@@ -78,7 +71,7 @@ void ParallelScheduler::run_chunk(Chunk& c) const {
   const int last = c.first + c.count - 1;
   if (last + 1 < depth_) {
     if (const PreparedSlice* above = first_of_chunk_[std::size_t(last + 1)].load(std::memory_order_acquire)) {
-      c.slab_above = take_for_this_thread(work_reserve());
+      c.slab_above = take_for_this_thread(workers_.slabs);
       stages_.measure(last, *c.prepared.back(), *above, *c.slab_above);
     }
   }
@@ -126,7 +119,7 @@ void ParallelScheduler::submit_chunk(int first, int count) {
 
 void ParallelScheduler::submit(std::unique_ptr<Chunk> c) {
   Chunk* target = c.get();
-  std::shared_ptr<const runtime::TaskDone> done = pool_->run([this, target] { run_chunk(*target); });
+  std::shared_ptr<const runtime::TaskDone> done = workers_.pool.run([this, target] { run_chunk(*target); });
   in_flight_.push_back(Task{std::move(c), std::move(done)});
 }
 
@@ -152,7 +145,7 @@ void ParallelScheduler::limit_in_flight() {
 
 void ParallelScheduler::commit_oldest() {
   // Rather than wait, this thread runs queued tasks itself.
-  while (!in_flight_.front().done->ready() && pool_->run_one()) {
+  while (!in_flight_.front().done->ready() && workers_.pool.run_one()) {
   }
   Task task = std::move(in_flight_.front());
   in_flight_.pop_front();

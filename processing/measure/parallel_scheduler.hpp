@@ -21,6 +21,7 @@
 #include <memory>
 #include <vector>
 
+#include "measure/measure_worker_parts.hpp"
 #include "measure/slab_measurement.hpp"
 #include "measure/slab_record.hpp"
 #include "measure/slice_preparation.hpp"
@@ -52,9 +53,11 @@ class ParallelScheduler {
   // the caches hold.
   static constexpr int kSlicesInFlightPerThread = kChunkSlices;
 
-  // The pool is the process's; it is woken now, so that its threads are
-  // spinning, not asleep, when the first chunk comes a few pushes later.
-  ParallelScheduler(int threads, int depth, SlabStages& stages, std::vector<SlabRecord>& slabs);
+  // The workers' pool gets threads - 1 threads of its own; it is woken now,
+  // so that they are spinning, not asleep, when the first chunk comes a few
+  // pushes later.
+  ParallelScheduler(int threads, int depth, SlabStages& stages, std::vector<SlabRecord>& slabs,
+                    MeasureWorkerParts& workers);
   ParallelScheduler(const ParallelScheduler&) = delete;
   ParallelScheduler& operator=(const ParallelScheduler&) = delete;
   ~ParallelScheduler() { wait_all(); }
@@ -77,7 +80,7 @@ class ParallelScheduler {
   void commit_finished();
   // Every awaiting slice chunked, and every task done and committed.
   void drain();
-  // The slab results a task measured early, given back for the next measurer.
+  // The slab results a task measured early, given back to the workers.
   void give_back_held();
 
   int threads() const { return threads_; }
@@ -112,7 +115,7 @@ class ParallelScheduler {
   int depth_;
   SlabStages& stages_;
   std::vector<SlabRecord>& slabs_;
-  runtime::WorkerPool* pool_;
+  MeasureWorkerParts& workers_;
   std::deque<Task> in_flight_;  // started on the pool, in start order
   std::vector<int> awaiting_;   // slices present and final, in no chunk yet
   int slices_in_flight_ = 0;

@@ -2,15 +2,6 @@
 
 namespace pinhole::processing::mc {
 
-namespace {
-
-runtime::BufferReserve<PreparedSlice>& prepared_reserve() {
-  static runtime::BufferReserve<PreparedSlice> reserve(kReserveBytesPerSlot);
-  return reserve;
-}
-
-}  // namespace
-
 void prepare_slice(const SliceSamples& samples, double iso, AmbiguityMode ambiguity, bool find_range,
                    PreparedSlice& p, SliceMask& mask) {
   p.samples = samples;
@@ -42,16 +33,12 @@ std::unique_ptr<PreparedSlice> PreparedSliceBuffers::take() {
   return p;
 }
 
-std::unique_ptr<PreparedSlice> PreparedSliceBuffers::take_for_this_thread() {
-  return mc::take_for_this_thread(prepared_reserve());
-}
-
 void PreparedSliceBuffers::give_back(std::unique_ptr<PreparedSlice> p, bool parallel) {
   if (!p) return;
-  if (parallel) {
+  if (parallel && reserve_) {
     const std::size_t bytes = p->storage_bytes();
     const int home = p->home;  // (read before p is moved into the call)
-    prepared_reserve().keep(home, std::move(p), bytes);
+    reserve_->keep(home, std::move(p), bytes);
   } else if (spare_.size() < kept_) {
     spare_.push_back(std::move(p));
   }

@@ -50,24 +50,28 @@ std::unique_ptr<PreparedSlice> prepare_virtual_slice(const SliceSamples& padding
 // Prepared slices are recycled once released: their masks and run lists keep
 // their capacity, so steady-state streaming allocates nothing there. One
 // thread keeps its few here. The parallel mode's, a few dozen in flight, are
-// taken by the thread that runs their task, from the process's reserve, and
-// go back there for that thread once released.
+// taken by the thread that runs their task, from the workers' reserve
+// (MeasureWorkers), and go back there for that thread once released.
 class PreparedSliceBuffers {
  public:
   explicit PreparedSliceBuffers(std::size_t kept) : kept_(kept) {}
-  void keep_up_to(std::size_t kept) { kept_ = kept; }
+  // The parallel mode: up to `kept` of one thread's, the rest to `reserve`.
+  void go_parallel(std::size_t kept, runtime::BufferReserve<PreparedSlice>& reserve) {
+    kept_ = kept;
+    reserve_ = &reserve;
+  }
   std::unique_ptr<PreparedSlice> take();
+  // One in flight in the parallel mode goes back to the reserve.
   void give_back(std::unique_ptr<PreparedSlice> p, bool parallel);
-  // For the calling thread (a task's), from the process's reserve.
-  static std::unique_ptr<PreparedSlice> take_for_this_thread();
 
  private:
   std::vector<std::unique_ptr<PreparedSlice>> spare_;
   std::size_t kept_;
+  runtime::BufferReserve<PreparedSlice>* reserve_ = nullptr;
 };
 
-// A buffer from a process-wide reserve for the thread that calls (a task's),
-// tagged with the thread's slot, for either kind of parallel work buffer.
+// A buffer from a reserve for the thread that calls (a task's), tagged with
+// the thread's slot, for either kind of parallel work buffer.
 template <class T>
 std::unique_ptr<T> take_for_this_thread(runtime::BufferReserve<T>& reserve) {
   const int slot = runtime::WorkerPool::thread_slot();
@@ -76,7 +80,5 @@ std::unique_ptr<T> take_for_this_thread(runtime::BufferReserve<T>& reserve) {
   buffer->home = slot;
   return buffer;
 }
-
-constexpr std::size_t kReserveBytesPerSlot = std::size_t(8) << 20;  // of each kind
 
 }  // namespace pinhole::processing::mc

@@ -57,6 +57,7 @@ struct StreamingMeasurer::Impl final : SlabStages {
   LabelForest forest;
   std::vector<ComponentInfo> components;  // by forest node
   std::unique_ptr<PreparedSlice> virtual_slice;
+  std::shared_ptr<MeasureWorkers> workers;  // threads > 1 (before what gives buffers back to it)
   PreparedSliceBuffers prepared_buffers{runtime::SpareBuffers<std::uint8_t>::kKept};
   std::vector<std::unique_ptr<SlabWork>> spare_work;  // one thread's
   std::unique_ptr<ParallelScheduler> scheduler;       // threads > 1
@@ -64,7 +65,7 @@ struct StreamingMeasurer::Impl final : SlabStages {
   std::vector<std::unique_ptr<SliceStore>> finished_stores;  // let go with the measurer
   std::vector<int> usable_scratch;
 
-  Impl(Grid g, MeasureSettings s, std::unique_ptr<SliceStore> store)
+  Impl(Grid g, MeasureSettings s, std::unique_ptr<SliceStore> store, std::shared_ptr<MeasureWorkers> given)
       : grid(g),
         settings(checked_measurer_input(g, s)),
         slices(g),
@@ -87,11 +88,12 @@ struct StreamingMeasurer::Impl final : SlabStages {
     }
     if (blur_variance) blur.emplace(*blur_variance);
     if (settings.threads > 1) {
-      scheduler = std::make_unique<ParallelScheduler>(settings.threads, grid.depth, *this, slabs);
+      workers = given ? std::move(given) : std::make_shared<MeasureWorkers>();
+      scheduler = std::make_unique<ParallelScheduler>(settings.threads, grid.depth, *this, slabs, workers->parts());
       parallel = scheduler.get();
       const std::size_t spares = scheduler->spare_buffers(runtime::SpareBuffers<std::uint8_t>::kKept);
       intake.keep_spares(spares);
-      prepared_buffers.keep_up_to(spares);
+      prepared_buffers.go_parallel(spares, workers->parts().prepared);
     }
     if (level.known()) level_known();
   }
@@ -100,7 +102,7 @@ struct StreamingMeasurer::Impl final : SlabStages {
     if (!scheduler) return;
     scheduler->wait_all();
     for (SliceRecord& rec : slices.slices) prepared_buffers.give_back(std::move(rec.prepared), true);
-    scheduler->give_back_held();  // for the next measurer
+    scheduler->give_back_held();  // for the workers' next measurer
   }
 
   double iso() const { return *level.iso(); }
@@ -437,8 +439,9 @@ struct StreamingMeasurer::Impl final : SlabStages {
   }
 };
 
-StreamingMeasurer::StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store)
-    : impl_(std::make_unique<Impl>(grid, settings, std::move(store))) {}
+StreamingMeasurer::StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store,
+                                     std::shared_ptr<MeasureWorkers> workers)
+    : impl_(std::make_unique<Impl>(grid, settings, std::move(store), std::move(workers))) {}
 StreamingMeasurer::~StreamingMeasurer() = default;
 StreamingMeasurer::StreamingMeasurer(StreamingMeasurer&&) noexcept = default;
 StreamingMeasurer& StreamingMeasurer::operator=(StreamingMeasurer&&) noexcept = default;

@@ -96,10 +96,4 @@ void WorkerPool::work(int slot) {
   }
 }
 
-WorkerPool& shared_worker_pool(int own_threads) {
-  static WorkerPool pool;
-  pool.grow_to(own_threads);
-  return pool;
-}
-
 }  // namespace pinhole::processing::runtime

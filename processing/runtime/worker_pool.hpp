@@ -91,9 +91,4 @@ class WorkerPool {
   std::vector<std::thread> threads_;
 };
 
-// The process's pool, shared by every measurer in parallel mode, grown to
-// own_threads on the way: a measurer costs no thread start (70-500 us each on
-// a VM) and its workers keep their warm caches and malloc arenas.
-WorkerPool& shared_worker_pool(int own_threads);
-
 }  // namespace pinhole::processing::runtime

@@ -78,7 +78,10 @@ processing::MeasurementResult measure(const BenchStack& stack,
                                       const processing::MeasureSettings& settings,
                                       const std::vector<int>& order, Intake intake,
                                       std::unique_ptr<processing::SliceStore> store) {
-  processing::StreamingMeasurer m(stack.grid, settings, std::move(store));
+  // One program's workers for all its measurements, as a program measuring
+  // stack after stack keeps them (measure_workers.hpp).
+  static const auto workers = std::make_shared<processing::MeasureWorkers>();
+  processing::StreamingMeasurer m(stack.grid, settings, std::move(store), workers);
   if (order.empty()) {
     for (int k = 0; k < stack.grid.depth; ++k) push_slice(m, stack, k, intake);
   } else {

@@ -16,6 +16,7 @@
 #include "pinhole/processing/iso_series.hpp"
 #include "pinhole/processing/mask_surface.hpp"
 #include "pinhole/processing/measure_settings.hpp"
+#include "pinhole/processing/measure_workers.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/processing/prefilter.hpp"
 #include "pinhole/processing/psf_estimate.hpp"

@@ -5,6 +5,7 @@
 
 #include "pinhole/processing/grid.hpp"
 #include "pinhole/processing/measure_settings.hpp"
+#include "pinhole/processing/measure_workers.hpp"
 #include "pinhole/processing/object_measurement.hpp"
 #include "pinhole/processing/slice.hpp"
 #include "pinhole/processing/slice_store.hpp"
@@ -25,7 +26,10 @@ class StreamingMeasurer {
   // non-positive pixel size, non-finite iso, ...). store: where slices that
   // wait go (slice_store.hpp: for an auto iso, or for a neighbour); without
   // one, they wait in memory. The numbers are the same bits either way.
-  StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store = nullptr);
+  // workers: the parallel mode's threads and buffers (measure_workers.hpp),
+  // to share with other measurers; without them it makes its own.
+  StreamingMeasurer(Grid grid, MeasureSettings settings, std::unique_ptr<SliceStore> store = nullptr,
+                    std::shared_ptr<MeasureWorkers> workers = nullptr);
   ~StreamingMeasurer();
   StreamingMeasurer(StreamingMeasurer&&) noexcept;
   StreamingMeasurer& operator=(StreamingMeasurer&&) noexcept;

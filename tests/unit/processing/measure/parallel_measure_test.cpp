@@ -2,7 +2,8 @@
 // one thread for every prefilter, iso mode, arrival order, thread count and
 // intake (slices copied or shared, or held for the auto iso in a SliceStore);
 // final when the last push returns; live snapshots; shared slices let go of;
-// bad thread counts; buffers kept from one measurer for the next.
+// bad thread counts; workers (threads and buffers) a measurer makes for
+// itself or shares with others, buffers kept from one measurer for the next.
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "measure/measure_worker_parts.hpp"
 #include "pinhole/processing/streaming_measurer.hpp"
 #include "support/measure_phantom.hpp"
 
@@ -102,9 +104,10 @@ void push(StreamingMeasurer& m, const Phantom& ph, int k, Intake intake) {
 }
 
 Measured measure_all(const Phantom& ph, MeasureSettings settings, const std::vector<int>& order,
-                     Intake intake = Intake::Copy, std::unique_ptr<SliceStore> store = nullptr) {
+                     Intake intake = Intake::Copy, std::unique_ptr<SliceStore> store = nullptr,
+                     std::shared_ptr<MeasureWorkers> workers = nullptr) {
   settings.keep_mesh = true;
-  StreamingMeasurer m(ph.grid, settings, std::move(store));
+  StreamingMeasurer m(ph.grid, settings, std::move(store), std::move(workers));
   for (int k : order) push(m, ph, k, intake);
   // Final the moment the last push returns: nothing left to wait for.
   EXPECT_TRUE(m.complete());
@@ -442,9 +445,9 @@ TEST(ParallelMeasure, SixteenBitStacksToo) {
 }
 
 TEST(ParallelMeasure, BuffersLeftByAnotherStackGiveTheSameBits) {
-  // The parallel mode's buffers outlive a measurer (the process keeps them
-  // for the next): one left by a stack of another size, depth or bit depth
-  // is reshaped, not read as it was.
+  // Shared workers keep the parallel mode's buffers from one measurer for
+  // the next: one left by a stack of another size, depth or bit depth is
+  // reshaped, not read as it was.
   const Phantom wide = field(8, 400);
   const Phantom narrow = sixteen_bit(31, 37, 19, {1.6, 1.9, 2.1}, {1.2, 1.0, 0.9});
   MeasureSettings settings;
@@ -452,45 +455,79 @@ TEST(ParallelMeasure, BuffersLeftByAnotherStackGiveTheSameBits) {
   const Measured wide_serial = measure_all(wide, settings, testing::in_order(wide.grid.depth));
   const Measured narrow_serial = measure_all(narrow, settings, testing::in_order(narrow.grid.depth));
   settings.threads = 2;
+  const auto workers = std::make_shared<MeasureWorkers>();
   for (int round = 0; round < 3; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
-    expect_same_bits(wide_serial, measure_all(wide, settings, testing::in_order(wide.grid.depth)));
-    expect_same_bits(narrow_serial, measure_all(narrow, settings, testing::in_order(narrow.grid.depth)));
+    expect_same_bits(wide_serial,
+                     measure_all(wide, settings, testing::in_order(wide.grid.depth), Intake::Copy, nullptr, workers));
+    expect_same_bits(narrow_serial, measure_all(narrow, settings, testing::in_order(narrow.grid.depth),
+                                                Intake::Copy, nullptr, workers));
   }
+}
+
+TEST(ParallelMeasure, SharedWorkersKeepTheBuffersAMeasurerLetGoOf) {
+  const Phantom ph = field();
+  MeasureSettings settings;
+  settings.iso = 130;
+  settings.threads = 2;
+  const auto workers = std::make_shared<MeasureWorkers>();
+  auto kept_bytes = [&] {
+    std::size_t bytes = 0;
+    for (int slot = 0; slot < runtime::BufferReserve<mc::PreparedSlice>::kSlots; ++slot) {
+      bytes += workers->parts().prepared.bytes(slot) + workers->parts().slabs.bytes(slot);
+    }
+    return bytes;
+  };
+  EXPECT_EQ(kept_bytes(), 0u);
+  measure_all(ph, settings, testing::in_order(ph.grid.depth), Intake::Copy, nullptr, workers);
+  const std::size_t after_one = kept_bytes();
+  EXPECT_GT(after_one, 0u);  // for the next measurer
+  EXPECT_LE(after_one, 2 * runtime::BufferReserve<mc::PreparedSlice>::kSlots * mc::kReserveBytesPerSlot);
+  // The next one takes them and gives them back: the reserve stays bounded.
+  for (int i = 0; i < 3; ++i) measure_all(ph, settings, testing::in_order(ph.grid.depth), Intake::Copy, nullptr, workers);
+  EXPECT_LE(kept_bytes(), 2 * after_one);
 }
 
 TEST(ParallelMeasure, DestroyedWithWorkInFlight) {
   // The measurer waits for its queued tasks before the slices they read go
-  // away; the pool lives on (checked by the sanitizer builds).
+  // away; its own workers go with it, shared ones live on (checked by the
+  // sanitizer builds).
   const Phantom ph = field();
-  for (int stop : {1, 5, ph.grid.depth / 2, ph.grid.depth - 1}) {
-    MeasureSettings settings;
-    settings.iso = 130;
-    settings.threads = 3;
-    settings.blur_sigma_um = ph.blur_sigma_um;
-    StreamingMeasurer m(ph.grid, settings);
-    for (int k = 0; k < stop; ++k) m.push(k, ph.z_um[k], testing::view_of(ph, k));
-    EXPECT_FALSE(m.complete());
+  const auto shared = std::make_shared<MeasureWorkers>();
+  for (const auto& workers : {std::shared_ptr<MeasureWorkers>(), shared}) {
+    for (int stop : {1, 5, ph.grid.depth / 2, ph.grid.depth - 1}) {
+      MeasureSettings settings;
+      settings.iso = 130;
+      settings.threads = 3;
+      settings.blur_sigma_um = ph.blur_sigma_um;
+      StreamingMeasurer m(ph.grid, settings, nullptr, workers);
+      for (int k = 0; k < stop; ++k) m.push(k, ph.z_um[k], testing::view_of(ph, k));
+      EXPECT_FALSE(m.complete());
+    }
   }
+  EXPECT_EQ(shared.use_count(), 1);  // no measurer holds it any more
 }
 
-TEST(ParallelMeasure, MeasurersOnSeveralThreadsShareOnePool) {
-  // Every measurer in parallel mode queues on the process's one pool, and a
-  // measurer that would wait runs whatever task is oldest, another's too:
-  // four scans measured at once, with different thread counts and pipelines,
-  // still give one thread's bits each.
+TEST(ParallelMeasure, MeasurersOnSeveralThreadsShareOneWorkers) {
+  // Measurers given the same workers queue on one pool, and a measurer that
+  // would wait runs whatever task is oldest, another's too: four scans
+  // measured at once, with different thread counts and pipelines, still give
+  // one thread's bits each.
   const Phantom ph = field();
   const std::vector<MeasureSettings> pipelines = every_pipeline(ph);
   const std::vector<int> order = arrival_orders(ph.grid.depth)[2];
   std::vector<Measured> serial;
   for (int i = 0; i < 4; ++i) serial.push_back(measure_all(ph, pipelines[std::size_t(i) % pipelines.size()], order));
   std::vector<Measured> parallel(4);
+  const auto workers = std::make_shared<MeasureWorkers>();
   std::vector<std::thread> scans;
   for (int i = 0; i < 4; ++i) {
     scans.emplace_back([&, i] {
       MeasureSettings settings = pipelines[std::size_t(i) % pipelines.size()];
       settings.threads = 2 + i % 3;
-      for (int repeat = 0; repeat < 3; ++repeat) parallel[std::size_t(i)] = measure_all(ph, settings, order, Intake::Shared);
+      for (int repeat = 0; repeat < 3; ++repeat) {
+        parallel[std::size_t(i)] = measure_all(ph, settings, order, Intake::Shared, nullptr, workers);
+      }
     });
   }
   for (std::thread& t : scans) t.join();
