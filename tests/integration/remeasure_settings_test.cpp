@@ -7,12 +7,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "pinhole/acquisition/report/channel_psf.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "run_command.hpp"
+#include "scanned_plan.hpp"
 #include "temp_file.hpp"
 
 using nlohmann::json;
@@ -29,37 +31,21 @@ const std::string kPinhole = PINHOLE_BIN;
 class QuickScan : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new pinhole::test::TempDir();
-    scan_ = new pinhole::test::CommandResult(run_command(kPinhole + " scan -q " + kSource +
-                                                         "/config/scans/bead-quick.yaml --out " +
-                                                         dir_->path().string()));
-    const auto report = dir_->path() / "bead-quick.report.json";
-    if (std::filesystem::exists(report))
-      report_ = new json(json::parse(pinhole::test::read_text(report)));
+    scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-quick");
   }
-  static void TearDownTestSuite() {
-    delete report_;
-    delete scan_;
-    delete dir_;
-  }
-  void SetUp() override {
-    ASSERT_EQ(scan_->exit_code, 0) << scan_->out << scan_->err;
-    ASSERT_NE(report_, nullptr);
-  }
-  static std::string stack() { return (dir_->path() / "bead-quick.ome.tif").string(); }
+  static void TearDownTestSuite() { scanned_.reset(); }
+  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
+  static std::string stack() { return scanned_->stack().string(); }
+  static const json& report() { return *scanned_->report; }
   static json measure(const std::string& options) {
     const auto r = run_command(kPinhole + " measure --json " + options + " " + stack());
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return r.exit_code == 0 ? json::parse(r.out) : json();
   }
 
-  static pinhole::test::TempDir* dir_;
-  static pinhole::test::CommandResult* scan_;
-  static json* report_;
+  static std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
 };
-pinhole::test::TempDir* QuickScan::dir_ = nullptr;
-pinhole::test::CommandResult* QuickScan::scan_ = nullptr;
-json* QuickScan::report_ = nullptr;
+std::unique_ptr<pinhole::test::ScannedPlan> QuickScan::scanned_;
 
 TEST_F(QuickScan, AnOptionOverridesTheStacksValueAndTheReportSaysSo) {
   const json m = measure("--min-object-um3 5000");
@@ -67,7 +53,7 @@ TEST_F(QuickScan, AnOptionOverridesTheStacksValueAndTheReportSaysSo) {
   EXPECT_EQ(s["min_object_um3"], 5000.0);
   EXPECT_EQ(s["settings_source"]["min_object_um3"], "command-line");
   EXPECT_EQ(s["settings_source"]["blur_sigma_um"], "stack");
-  EXPECT_EQ(s["blur_sigma_um"], (*report_)["settings"]["blur_sigma_um"]);
+  EXPECT_EQ(s["blur_sigma_um"], report()["settings"]["blur_sigma_um"]);
   EXPECT_TRUE(
       m["objects"].empty());  // the bead (1763 um3) is now below the limit: counted, not listed
   EXPECT_EQ(m["small_objects"]["red"], 1);
@@ -90,8 +76,8 @@ TEST_F(QuickScan, TheBlurCorrectionCanBeSwitchedOffOrReplaced) {
   ASSERT_EQ(off["objects"].size(), 1u);
   // What is left of the correction is the prefilter's own blur, always corrected.
   EXPECT_LT(off["objects"][0]["volume_correction_um3"].get<double>(),
-            (*report_)["objects"][0]["volume_correction_um3"].get<double>());
-  EXPECT_NE(off["objects"][0]["volume_um3"], (*report_)["objects"][0]["volume_um3"]);
+            report()["objects"][0]["volume_correction_um3"].get<double>());
+  EXPECT_NE(off["objects"][0]["volume_um3"], report()["objects"][0]["volume_um3"]);
   const json other = measure("--blur-sigma-um 0.1,0.1,0.3");
   EXPECT_EQ(other["settings"]["blur_sigma_um"], json::parse("[0.1, 0.1, 0.3]"));
   EXPECT_EQ(other["settings"]["settings_source"]["blur_sigma_um"], "command-line");
@@ -119,7 +105,7 @@ TEST_F(QuickScan, WithoutTheRecordThePsfComesFromTheStacksOptics) {
   EXPECT_EQ(s["blur_sigma_um"], json(*pinhole::acquisition::psf_of_channel(optics).sigma_um));
   // Near the instrument's own: the same bead within 0.5 % of the scan's volume.
   ASSERT_EQ(m["objects"].size(), 1u);
-  const double live = (*report_)["objects"][0]["volume_um3"];
+  const double live = report()["objects"][0]["volume_um3"];
   EXPECT_NEAR(m["objects"][0]["volume_um3"].get<double>(), live, 0.005 * live);
 }
 

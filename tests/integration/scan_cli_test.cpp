@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <set>
 
 #include <gmock/gmock.h>
@@ -12,6 +13,7 @@
 
 #include "measure_options.hpp"
 #include "run_command.hpp"
+#include "scanned_plan.hpp"
 #include "sim_fault_profile.hpp"
 #include "temp_file.hpp"
 
@@ -31,34 +33,18 @@ bool have_tifffile() {
 
 class DemoScan : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new pinhole::test::TempDir();
-    scan_ = new pinhole::test::CommandResult(run_command(
-        kPinhole + " scan " + kSource + "/config/scans/bead-dual-pass.yaml -q --out " + dir_->path().string()));
-    const auto report = dir_->path() / "bead-dual-pass.report.json";
-    if (std::filesystem::exists(report)) report_ = new json(json::parse(pinhole::test::read_text(report)));
-  }
-  static void TearDownTestSuite() {
-    delete report_;
-    delete scan_;
-    delete dir_;
-  }
-  void SetUp() override {
-    ASSERT_EQ(scan_->exit_code, 0) << scan_->out << scan_->err;
-    ASSERT_NE(report_, nullptr);
-  }
-  static std::string stack() { return (dir_->path() / "bead-dual-pass.ome.tif").string(); }
+  static void SetUpTestSuite() { scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-dual-pass"); }
+  static void TearDownTestSuite() { scanned_.reset(); }
+  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
+  static std::string stack() { return scanned_->stack().string(); }
+  static const json& report() { return *scanned_->report; }
 
-  static pinhole::test::TempDir* dir_;
-  static pinhole::test::CommandResult* scan_;
-  static json* report_;
+  static std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
 };
-pinhole::test::TempDir* DemoScan::dir_ = nullptr;
-pinhole::test::CommandResult* DemoScan::scan_ = nullptr;
-json* DemoScan::report_ = nullptr;
+std::unique_ptr<pinhole::test::ScannedPlan> DemoScan::scanned_;
 
 TEST_F(DemoScan, MeasuresTheBeadWithin2PercentOfTruth) {
-  const json& r = *report_;
+  const json& r = report();
   EXPECT_EQ(r["scan"]["state"], "completed");
   EXPECT_EQ(r["scan"]["frames_acquired"], 140);
   ASSERT_EQ(r["objects"].size(), 1u) << r["objects"].dump(2);
@@ -68,13 +54,13 @@ TEST_F(DemoScan, MeasuresTheBeadWithin2PercentOfTruth) {
   EXPECT_LT(std::abs(a), 2.0);
   EXPECT_FALSE(r["objects"][0]["touches_border"]);
   // The table on stdout shows measured, truth and error side by side.
-  EXPECT_THAT(scan_->out, HasSubstr("truth_V_um3"));
-  EXPECT_THAT(scan_->out, HasSubstr("%"));
+  EXPECT_THAT(scanned_->command.out, HasSubstr("truth_V_um3"));
+  EXPECT_THAT(scanned_->command.out, HasSubstr("%"));
 }
 
 TEST_F(DemoScan, NoSinkDroppedOrWaitedOnAFrame) {
-  const json& counters = (*report_)["scan"]["counters"];
-  ASSERT_TRUE(counters.is_array() && !counters.empty()) << (*report_)["scan"].dump(2);
+  const json& counters = report()["scan"]["counters"];
+  ASSERT_TRUE(counters.is_array() && !counters.empty()) << report()["scan"].dump(2);
   for (const auto& c : counters) {
     EXPECT_EQ(c["dropped"], 0) << c.dump();
     EXPECT_EQ(c["received"], 140) << c.dump();
@@ -85,8 +71,8 @@ TEST_F(DemoScan, NoSinkDroppedOrWaitedOnAFrame) {
 
 // Wall-clock timings (the 50 ms figure itself is a benchmark matter, tests/bench).
 TEST_F(DemoScan, ReportCarriesWallClockTimings) {
-  const json& t = (*report_)["scan"]["timings"];
-  ASSERT_TRUE(t.is_object()) << (*report_)["scan"].dump(2);
+  const json& t = report()["scan"]["timings"];
+  ASSERT_TRUE(t.is_object()) << report()["scan"].dump(2);
   const double wall_s = t["wall_s"];
   EXPECT_GT(wall_s, 0.0);
   ASSERT_TRUE(t["final_after_last_frame_ms"].is_number()) << t.dump();
@@ -96,14 +82,14 @@ TEST_F(DemoScan, ReportCarriesWallClockTimings) {
   ASSERT_EQ(t["final_after_channel_last_frame_ms"].size(), 1u) << t.dump();
   // One channel: its last frame is the scan's last frame.
   EXPECT_DOUBLE_EQ(t["final_after_channel_last_frame_ms"]["red"].get<double>(), lag);
-  EXPECT_EQ((*report_)["scan"]["stack_bigtiff"], false);
+  EXPECT_EQ(report()["scan"]["stack_bigtiff"], false);
 }
 
 TEST_F(DemoScan, CoarseResultFromPassOneExists) {
-  const json& coarse = (*report_)["scan"]["coarse"]["red"];
+  const json& coarse = report()["scan"]["coarse"]["red"];
   ASSERT_EQ(coarse["objects"].size(), 1u);
   const double coarse_v = coarse["objects"][0]["volume_um3"];
-  const double final_v = (*report_)["objects"][0]["volume_um3"];
+  const double final_v = report()["objects"][0]["volume_um3"];
   EXPECT_NEAR(coarse_v, final_v, 0.03 * final_v);
 }
 
@@ -173,11 +159,11 @@ void expect_same_objects(const json& live, const json& measured) {
 }
 
 TEST_F(DemoScan, MeasuringTheWrittenStackGivesTheLiveNumbers) {
-  expect_same_objects(*report_, measure_json(stack(), *report_));
+  expect_same_objects(report(), measure_json(stack(), report()));
 }
 
 TEST_F(DemoScan, MeasuringWithSeveralThreadsGivesTheLiveNumbers) {
-  expect_same_objects(*report_, measure_json(stack(), *report_, " --threads 3"));
+  expect_same_objects(report(), measure_json(stack(), report(), " --threads 3"));
 }
 
 TEST_F(DemoScan, MeasuringTheStackRewrittenByTifffileGivesTheLiveNumbers) {
@@ -187,7 +173,7 @@ TEST_F(DemoScan, MeasuringTheStackRewrittenByTifffileGivesTheLiveNumbers) {
   const auto rewrite = run_command(kPython + " " + kSource + "/tests/integration/rewrite_with_tifffile.py " +
                                    stack() + " " + copy);
   ASSERT_EQ(rewrite.exit_code, 0) << rewrite.err;
-  expect_same_objects(*report_, measure_json(copy, *report_));
+  expect_same_objects(report(), measure_json(copy, report()));
 }
 
 TEST(PinholeCli, VersionAndHelp) {
