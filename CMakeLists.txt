@@ -8,9 +8,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
+# RelWithDebInfo with line tables only: backtraces, perf and the sanitizers'
+# reports keep their file:line, and a build takes three quarters of the time
+# (a Debug build has the full debug information).
+add_compile_options($<$<CONFIG:RelWithDebInfo>:-g1>)
 
-# ccache, when installed (tools/install-deps.sh does): the several builds of one
-# checkout (plain, sanitizers, fuzzers) and its worktrees reuse each other's objects.
+# ccache, when installed (tools/install-deps.sh does): a rebuild of a checkout,
+# and its worktrees, reuse the objects that did not change.
 find_program(PINHOLE_CCACHE ccache)
 if(PINHOLE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_C_COMPILER_LAUNCHER ${PINHOLE_CCACHE})
@@ -32,6 +36,11 @@ option(PINHOLE_PYTHON "Build the Python module pinhole (pybind11)" ${pinhole_pyt
 add_compile_options(-Wall -Wextra)
 if(PINHOLE_WERROR)
   add_compile_options(-Werror)
+endif()
+# The sanitizer builds at -O1, the level the sanitizers recommend: it compiles
+# in a third of the time of -O2 with full debug information.
+if(PINHOLE_SANITIZE OR PINHOLE_TSAN OR PINHOLE_FUZZ)
+  add_compile_options(-O1)
 endif()
 if(PINHOLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
