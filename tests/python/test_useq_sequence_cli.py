@@ -98,21 +98,36 @@ def test_a_relative_range_becomes_a_grid_around_the_focus(cli, tmp_path):
     assert "9 slices" in first and "stack-sequential" in first, first  # useq's default axis order tpgcz
 
 
-def test_a_json_sequence_with_an_exposure(cli, tmp_path):
-    """JSON, as useq's model_dump_json writes it; exposure in ms is the channel's exposure_us."""
+def json_sequence(tmp_path, channel, **pinhole_channel):
+    """JSON, as useq's model_dump_json writes it."""
     seq = {
         "z_plan": {"above": 1.0, "below": 1.5, "step": 0.25},
         "axis_order": ["t", "p", "g", "z", "c"],
-        "channels": [{"config": "Texas Red", "exposure": 20.0}],
+        "channels": [channel],
         "metadata": {"pinhole": {"hardware": str(SOURCE_DIR / "config/hardware/sim.yaml"),
                                  "dyes": str(SOURCE_DIR / "config/dyes.yaml"),
-                                 "channels": {"Texas Red": {"laser_power_pct": 50, "gain": 400}}}},
+                                 "channels": {"Texas Red": {"laser_power_pct": 50, "gain": 400,
+                                                           **pinhole_channel}}}},
     }
     path = tmp_path / "seq.json"
     path.write_text(json.dumps(seq))
+    return path
+
+
+def test_a_json_sequence(cli, tmp_path):
+    # The simulated confocal dwells on each pixel: its time comes from the pinhole section.
+    path = json_sequence(tmp_path, {"config": "Texas Red"}, pixel_dwell_us=2.0)
     dry = subprocess.run([cli, "scan", "--dry-run", str(path)], capture_output=True, text=True)
     assert dry.returncode == 0, dry.stderr
     # -1.5 .. +1.0 um around the focus in 0.25 um steps: 11 positions.
     first = dry.stdout.splitlines()[0]
     assert "11 slices" in first and "frame-sequential" in first, first  # 'z' before 'c'
-    assert "exposure 20000 us" in dry.stdout, dry.stdout
+
+
+def test_an_exposure_on_a_point_scanner_is_refused_at_its_channel(cli, tmp_path):
+    """useq's exposure (ms) is the channel's exposure_us, a camera's: the simulated confocal dwells per pixel."""
+    path = json_sequence(tmp_path, {"config": "Texas Red", "exposure": 20.0})
+    dry = subprocess.run([cli, "scan", "--dry-run", str(path)], capture_output=True, text=True)
+    assert dry.returncode == 2, dry.stdout
+    assert f"{path}:1:" in dry.stderr and "channels[0].exposure_us is a camera's" in dry.stderr, dry.stderr
+    assert "pixel_dwell_us" in dry.stderr, dry.stderr

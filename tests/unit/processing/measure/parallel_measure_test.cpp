@@ -482,10 +482,14 @@ TEST(ParallelMeasure, SharedWorkersKeepTheBuffersAMeasurerLetGoOf) {
   measure_all(ph, settings, testing::in_order(ph.grid.depth), Intake::Copy, nullptr, workers);
   const std::size_t after_one = kept_bytes();
   EXPECT_GT(after_one, 0u);  // for the next measurer
-  EXPECT_LE(after_one, 2 * runtime::BufferReserve<mc::PreparedSlice>::kSlots * mc::kReserveBytesPerSlot);
-  // The next one takes them and gives them back: the reserve stays bounded.
-  for (int i = 0; i < 3; ++i) measure_all(ph, settings, testing::in_order(ph.grid.depth), Intake::Copy, nullptr, workers);
-  EXPECT_LE(kept_bytes(), 2 * after_one);
+  // Bounded however many measurers follow: each kind at most kReserveBytesPerSlot
+  // for each thread slot that gave buffers back (the caller's and the pool's one).
+  const std::size_t bound = 2 * std::size_t(settings.threads) * mc::kReserveBytesPerSlot;
+  EXPECT_LE(after_one, bound);
+  for (int i = 0; i < 6; ++i) {
+    measure_all(ph, settings, testing::in_order(ph.grid.depth), Intake::Copy, nullptr, workers);
+    EXPECT_LE(kept_bytes(), bound) << "after " << i + 2 << " measurers";
+  }
 }
 
 TEST(ParallelMeasure, DestroyedWithWorkInFlight) {
