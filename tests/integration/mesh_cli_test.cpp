@@ -31,17 +31,10 @@ json vtk_view(const std::filesystem::path& mesh) {
 bool have_vtk() { return run_command("/usr/bin/python3 -c 'import vtk'").exit_code == 0; }
 
 // The quick bead plan with meshes switched on.
-class MeshScan : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-quick", "mesh: true");
-  }
-  static void TearDownTestSuite() { scanned_.reset(); }
-  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
-  static std::filesystem::path dir() { return scanned_->dir.path(); }
-  static const json& report() { return *scanned_->report; }
-  static std::string stack() { return scanned_->stack().string(); }
-  static inline std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
+class MeshScan : public pinhole::test::ScannedPlanTest<MeshScan> {
+ public:
+  static constexpr const char* kPlan = "bead-quick";
+  static constexpr const char* kMeasureKeys = "mesh: true";
 };
 
 TEST_F(MeshScan, ReportListsTheChannelAndObjectMeshes) {

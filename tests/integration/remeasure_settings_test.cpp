@@ -28,24 +28,18 @@ const std::string kSource = PINHOLE_SOURCE_DIR;
 const std::string kPinhole = PINHOLE_BIN;
 
 // The quick bead plan, scanned once for the suite.
-class QuickScan : public ::testing::Test {
+class QuickScan : public pinhole::test::ScannedPlanTest<QuickScan> {
+ public:
+  static constexpr const char* kPlan = "bead-quick";
+  static constexpr const char* kMeasureKeys = "";
+
  protected:
-  static void SetUpTestSuite() {
-    scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-quick");
-  }
-  static void TearDownTestSuite() { scanned_.reset(); }
-  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
-  static std::string stack() { return scanned_->stack().string(); }
-  static const json& report() { return *scanned_->report; }
   static json measure(const std::string& options) {
     const auto r = run_command(kPinhole + " measure --json " + options + " " + stack());
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return r.exit_code == 0 ? json::parse(r.out) : json();
   }
-
-  static std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
 };
-std::unique_ptr<pinhole::test::ScannedPlan> QuickScan::scanned_;
 
 TEST_F(QuickScan, AnOptionOverridesTheStacksValueAndTheReportSaysSo) {
   const json m = measure("--min-object-um3 5000");

@@ -31,17 +31,11 @@ bool have_tifffile() {
   return run_command(kPython + " -c 'import tifffile, numpy'").exit_code == 0;
 }
 
-class DemoScan : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-dual-pass"); }
-  static void TearDownTestSuite() { scanned_.reset(); }
-  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
-  static std::string stack() { return scanned_->stack().string(); }
-  static const json& report() { return *scanned_->report; }
-
-  static std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
+class DemoScan : public pinhole::test::ScannedPlanTest<DemoScan> {
+ public:
+  static constexpr const char* kPlan = "bead-dual-pass";
+  static constexpr const char* kMeasureKeys = "";
 };
-std::unique_ptr<pinhole::test::ScannedPlan> DemoScan::scanned_;
 
 TEST_F(DemoScan, MeasuresTheBeadWithin2PercentOfTruth) {
   const json& r = report();

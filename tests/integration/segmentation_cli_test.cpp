@@ -26,18 +26,10 @@ const std::string kPinhole = PINHOLE_BIN;
 constexpr double kBeadVolumeUm3 = 1767.15, kBeadAreaUm2 = 706.86;
 
 // The quick bead plan (128 x 128 x 38, 0.5 um steps) with `local_operator: median:3`.
-class LocalOperatorScan : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    scanned_ = pinhole::test::ScannedPlan::scan(kPinhole, kSource, "bead-quick",
-                                                "local_operator: median:3");
-  }
-  static void TearDownTestSuite() { scanned_.reset(); }
-  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
-  static std::filesystem::path dir() { return scanned_->dir.path(); }
-  static const json& report() { return *scanned_->report; }
-  static std::string stack() { return scanned_->stack().string(); }
-  static inline std::unique_ptr<pinhole::test::ScannedPlan> scanned_;
+class LocalOperatorScan : public pinhole::test::ScannedPlanTest<LocalOperatorScan> {
+ public:
+  static constexpr const char* kPlan = "bead-quick";
+  static constexpr const char* kMeasureKeys = "local_operator: median:3";
 };
 
 json measure_json(const std::string& options) {

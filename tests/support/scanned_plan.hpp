@@ -5,6 +5,8 @@
 // report. The plan may first get keys added to its channel's `measure:` map;
 // its relative paths then point into the source tree's config/.
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -65,6 +67,24 @@ class ScannedPlan {
   std::string plan_text;  // the plan as scanned
   CommandResult command;
   std::optional<nlohmann::json> report;
+};
+
+// A test suite's fixture over one scan, made before its first test:
+// config/scans/<Suite::kPlan>.yaml with Suite::kMeasureKeys added ("" for
+// none), by the binary PINHOLE_BIN of the source tree PINHOLE_SOURCE_DIR.
+template <class Suite>
+class ScannedPlanTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scanned_ =
+        ScannedPlan::scan(PINHOLE_BIN, PINHOLE_SOURCE_DIR, Suite::kPlan, Suite::kMeasureKeys);
+  }
+  static void TearDownTestSuite() { scanned_.reset(); }
+  void SetUp() override { ASSERT_TRUE(scanned_->ok()) << scanned_->failure(); }
+  static std::filesystem::path dir() { return scanned_->dir.path(); }
+  static const nlohmann::json& report() { return *scanned_->report; }
+  static std::string stack() { return scanned_->stack().string(); }
+  static inline std::unique_ptr<ScannedPlan> scanned_;
 };
 
 }  // namespace pinhole::test
