@@ -14,11 +14,15 @@ add_library(pinhole_acquisition
   engine/instrument.cpp
   engine/instrument_check.cpp
   engine/instrument_traits.cpp
+  engine/live_measurement_sink.cpp
   engine/measure_sink.cpp
   engine/mesh_output.cpp
+  engine/provisional_measurer.cpp
   engine/scan_recovery.cpp
   engine/scan_runner.cpp
   engine/stack_writer_sink.cpp
+  engine/time_lapse_runner.cpp
+  engine/time_lapse_recovery.cpp
   plan/config_kind.cpp
   plan/measure_method.cpp
   plan/mixing_matrix_file.cpp
@@ -33,6 +37,7 @@ add_library(pinhole_acquisition
   report/recorded_settings.cpp
   report/report.cpp
   report/truth_matching.cpp
+  report/time_lapse_report.cpp
 )
 target_include_directories(pinhole_acquisition PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(pinhole_acquisition PUBLIC pinhole_processing pinhole_segmentation pinhole_drivers pinhole_sim
@@ -64,6 +69,7 @@ add_executable(pinhole
   cli/recover_command.cpp
   cli/result_table.cpp
   cli/scan_command.cpp
+  cli/time_lapse_scan.cpp
   cli/series_summary.cpp
   cli/simulate_command.cpp
   cli/validate_command.cpp
@@ -107,21 +113,30 @@ add_library(pinhole_daemon
   daemon/event_follower.cpp
   daemon/event_stream.cpp
   daemon/frame_png.cpp
+  daemon/frame_previews.cpp
   daemon/http_connection.cpp
   daemon/http_exchange.cpp
   daemon/http_router.cpp
   daemon/http_server.cpp
   daemon/listen_address.cpp
+  daemon/live_event.cpp
   daemon/metrics_text.cpp
   daemon/plan_intake.cpp
   daemon/request_target.cpp
   daemon/scan_id.cpp
   daemon/scan_list.cpp
   daemon/scan_service.cpp
+  daemon/process_figures.cpp
+  daemon/instrument_snapshot.cpp
   daemon/scan_service_recovery.cpp
   daemon/scan_status.cpp
   daemon/state_store.cpp
+  daemon/web_assets.cpp
 )
+# Where pinholed looks for the live view (web/): installed, and in this build tree.
+include(GNUInstallDirs)
+set_source_files_properties(daemon/web_assets.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PINHOLE_WEB_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/pinhole/web\";PINHOLE_WEB_BUILD_DIR=\"${CMAKE_BINARY_DIR}/web/dist\"")
 target_link_libraries(pinhole_daemon PUBLIC pinhole_acquisition PkgConfig::HTTPLIB PRIVATE PNG::PNG Boost::headers)
 target_compile_definitions(pinhole_daemon PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED)
 

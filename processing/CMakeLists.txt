@@ -40,6 +40,8 @@ add_library(pinhole_processing
   measure/slice_labels.cpp
   measure/slice_mask.cpp
   measure/blur_correction.cpp
+  measure/clip_offset.cpp
+  measure/clipped_rims.cpp
   measure/correction_limits.cpp
   measure/level_resolution.cpp
   measure/live_smoothing.cpp
@@ -63,6 +65,7 @@ add_library(pinhole_processing
   psf/psf_estimate.cpp
   psf/smoothed_stack.cpp
   mesh/surface_mesh.cpp
+  threshold/censored_step_fit.cpp
   threshold/estimate_iso.cpp
   threshold/neighbourhood_counts.cpp
   threshold/step_contrast.cpp
@@ -70,6 +73,8 @@ add_library(pinhole_processing
   filters/prefilter_names.cpp
   filters/slice_median_3d.cpp
   filters/slice_smoother.cpp
+  tracking/min_cost_assignment.cpp
+  tracking/object_tracker.cpp
 )
 add_library(pinhole::processing ALIAS pinhole_processing)
 target_include_directories(pinhole_processing

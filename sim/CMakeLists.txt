@@ -13,6 +13,7 @@ add_library(pinhole_sim
   src/sim_world.cpp
   src/snapshot.cpp
   src/specimen.cpp
+  src/time_course.cpp
   src/spectra.cpp
   src/stage_model.cpp
   src/truth.cpp

@@ -42,7 +42,13 @@ packages=(
   iproute2 util-linux
   # make bench: the peers tests/bench/compare_peers.py times pinhole against, and a profiler
   python3-vtk9 python3-skimage valgrind
+  # the live view (web/): node and npm bundle it at build time; its end-to-end
+  # test drives it in headless Chromium (playwright-core from npm, the system browser)
+  nodejs chromium
 )
+# Debian's npm, unless the installed nodejs brings its own (NodeSource's does,
+# and conflicts with Debian's package).
+if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
 
 missing=()
 for p in "${packages[@]}"; do

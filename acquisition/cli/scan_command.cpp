@@ -1,6 +1,8 @@
 // `pinhole scan PLAN.yaml [--out DIR]`: runs a plan, writes NAME.ome.tif and
 // NAME.report.json, and prints the measurements (with ground truth on the simulator).
 // A plan file with a `scans:` list runs each scan in turn, then prints a summary.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,24 +10,22 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "chondron_table.hpp"
 #include "bad_input.hpp"
+#include "chondron_table.hpp"
 #include "commands.hpp"
-#include <fmt/format.h>
 #include "dry_run.hpp"
 #include "existing_outputs.hpp"
-#include "progress_printer.hpp"
-#include "result_table.hpp"
-#include "series_summary.hpp"
-#include "warning_lines.hpp"
 #include "pinhole/acquisition/config_kind.hpp"
 #include "pinhole/acquisition/engine/instrument_check.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 #include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/acquisition/storage/free_space.hpp"
 #include "pinhole/drivers/device_error.hpp"
-
-#include <spdlog/spdlog.h>
+#include "progress_printer.hpp"
+#include "result_table.hpp"
+#include "series_summary.hpp"
+#include "time_lapse_scan.hpp"
+#include "warning_lines.hpp"
 
 namespace pinhole::cli {
 
@@ -42,33 +42,39 @@ struct Args {
   bool quiet = false;
   bool dry_run = false;
   bool force = false;
+  bool keep_point_stacks = false;
 };
 
 // Every file the scans of `series` write (stack, its partial file, report), for --force.
-std::vector<std::filesystem::path> outputs_of(const acquisition::PlanSeries& series, const std::string& out) {
+std::vector<std::filesystem::path> outputs_of(const acquisition::PlanSeries& series,
+                                              const std::string& out) {
   std::vector<std::filesystem::path> files;
   for (const auto& plan : series.scans) {
-    for (const char* suffix : {".ome.tif", ".ome.tif.partial", ".report.json"})
+    for (const char* suffix : {".ome.tif", ".ome.tif.partial", ".report.json", ".tracks.csv"})
       files.push_back(std::filesystem::path(out) / (plan.name + suffix));
   }
   return files;
 }
 
 // -v: what the scan runs on and with, and what its sinks did.
-void log_instrument_and_channels(const acquisition::Instrument& instrument, const acquisition::ScanPlan& plan) {
-  spdlog::info("instrument {} ({}): stage {} ({}), detector {} ({}), light path {} ({})", instrument.name,
-               instrument.profile.string(), instrument.stage->name(), instrument.stage->driver(),
-               instrument.detector->name(), instrument.detector->driver(), instrument.light_path->name(),
+void log_instrument_and_channels(const acquisition::Instrument& instrument,
+                                 const acquisition::ScanPlan& plan) {
+  spdlog::info("instrument {} ({}): stage {} ({}), detector {} ({}), light path {} ({})",
+               instrument.name, instrument.profile.string(), instrument.stage->name(),
+               instrument.stage->driver(), instrument.detector->name(),
+               instrument.detector->driver(), instrument.light_path->name(),
                instrument.light_path->driver());
-  spdlog::info("plan {}: {} slices from z {} um, step {} um, {} pass(es), {} frames", plan.name, plan.grid.slices,
-               plan.grid.start_um, plan.grid.step_um, plan.passes.count, acquisition::Engine::frames_planned(plan));
+  spdlog::info("plan {}: {} slices from z {} um, step {} um, {} pass(es), {} frames", plan.name,
+               plan.grid.slices, plan.grid.start_um, plan.grid.step_um, plan.passes.count,
+               acquisition::Engine::frames_planned(plan));
   for (const auto& c : plan.channels) {
-    spdlog::info("channel {}: {}, laser {} nm at {} %, emission {}-{} nm, gain {}, offset {}, {}{}", c.name,
-                 c.dye.name, c.light.laser_line_nm, c.light.laser_power_pct, c.light.emission_min_nm,
-                 c.light.emission_max_nm, c.detector.gain, c.detector.offset,
-                 c.detector.pixel_dwell_us > 0 ? fmt::format("dwell {} us", c.detector.pixel_dwell_us)
-                                               : fmt::format("exposure {} us", c.detector.exposure_us),
-                 c.measure ? ", measured live" : "");
+    spdlog::info(
+        "channel {}: {}, laser {} nm at {} %, emission {}-{} nm, gain {}, offset {}, {}{}", c.name,
+        c.dye.name, c.light.laser_line_nm, c.light.laser_power_pct, c.light.emission_min_nm,
+        c.light.emission_max_nm, c.detector.gain, c.detector.offset,
+        c.detector.pixel_dwell_us > 0 ? fmt::format("dwell {} us", c.detector.pixel_dwell_us)
+                                      : fmt::format("exposure {} us", c.detector.exposure_us),
+        c.measure ? ", measured live" : "");
   }
 }
 
@@ -76,8 +82,8 @@ void log_counters(const nlohmann::json& report) {
   const nlohmann::json scan = report.value("scan", nlohmann::json::object());
   for (const auto& c : scan.value("counters", nlohmann::json::array())) {
     spdlog::info("sink {}: received {}, processed {}, dropped {}, waits {}, queue high water {}{}",
-                 c.value("sink", ""), c.value("received", 0), c.value("processed", 0), c.value("dropped", 0),
-                 c.value("waits", 0), c.value("queue_high_water", 0),
+                 c.value("sink", ""), c.value("received", 0), c.value("processed", 0),
+                 c.value("dropped", 0), c.value("waits", 0), c.value("queue_high_water", 0),
                  c.value("error", "").empty() ? "" : ", error: " + c.value("error", ""));
   }
   const nlohmann::json timings = scan.value("timings", nlohmann::json::object());
@@ -90,17 +96,19 @@ void log_counters(const nlohmann::json& report) {
 void print_stack_line(const acquisition::ScanResult& result) {
   // The file the planes are in, as the report names it: the stack, or the
   // partial file when finishing it failed (recover finishes it).
-  const std::string named = result.report.contains("scan") ? result.report["scan"].value("stack_file", "") : "";
-  const std::filesystem::path file = named.empty() ? result.stack_path : result.stack_path.parent_path() / named;
+  const std::string named =
+      result.report.contains("scan") ? result.report["scan"].value("stack_file", "") : "";
+  const std::filesystem::path file =
+      named.empty() ? result.stack_path : result.stack_path.parent_path() / named;
   const std::filesystem::path partial = result.stack_path.string() + ".partial";
   if (std::filesystem::exists(file) && file.extension() == ".partial") {
-    std::printf("stack  %s\nthe stack was not finished; when there is room: pinhole recover %s\n", file.c_str(),
-                file.c_str());
+    std::printf("stack  %s\nthe stack was not finished; when there is room: pinhole recover %s\n",
+                file.c_str(), file.c_str());
   } else if (std::filesystem::exists(file)) {
     std::printf("stack  %s\n", file.c_str());
   } else if (std::filesystem::exists(partial)) {
-    std::printf("stack  %s\nthe stack was not finished: pinhole recover %s completes it\n", partial.c_str(),
-                partial.c_str());
+    std::printf("stack  %s\nthe stack was not finished: pinhole recover %s completes it\n",
+                partial.c_str(), partial.c_str());
   } else {
     std::printf("stack  none: no stack written\n");
   }
@@ -113,7 +121,8 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   try {
     instrument = acquisition::open_instrument_for(plan, acquisition::default_registry());
     // What `pinhole validate` checked, now against the devices opened.
-    options.plan_warnings = acquisition::check_plan_on_instrument(plan, acquisition::traits_of(instrument));
+    options.plan_warnings =
+        acquisition::check_plan_on_instrument(plan, acquisition::traits_of(instrument));
   } catch (const drivers::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
@@ -121,16 +130,20 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   log_instrument_and_channels(instrument, plan);
   ProgressPrinter printer(isatty(STDERR_FILENO));
   options.out_dir = args.out;
-  if (!args.quiet) options.on_progress = [&](const acquisition::ScanProgress& p) { printer.update(p); };
+  if (!args.quiet)
+    options.on_progress = [&](const acquisition::ScanProgress& p) { printer.update(p); };
   // The progress's live volume follows the first measured channel; its final result ends it.
-  const auto first_measured = std::find_if(plan.channels.begin(), plan.channels.end(),
-                                           [](const acquisition::ChannelPlan& c) { return c.measure; });
-  options.on_measurement = [&](const std::string& channel, bool coarse, const processing::MeasurementResult& r) {
+  const auto first_measured =
+      std::find_if(plan.channels.begin(), plan.channels.end(),
+                   [](const acquisition::ChannelPlan& c) { return c.measure; });
+  options.on_measurement = [&](const std::string& channel, bool coarse,
+                               const processing::MeasurementResult& r) {
     if (args.quiet) return;
     double largest = 0;
     for (const auto& o : r.objects) {
       printer.note(fmt::format("{} {} object {}: volume {:.2f} um3, area {:.2f} um2",
-                               coarse ? "coarse (pass 1)" : "final", channel, o.id, o.volume_um3, o.area_um2));
+                               coarse ? "coarse (pass 1)" : "final", channel, o.id, o.volume_um3,
+                               o.area_um2));
       largest = std::max(largest, o.enclosed_volume_um3);
     }
     if (!coarse && first_measured != plan.channels.end() && channel == first_measured->name) {
@@ -143,6 +156,15 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   std::signal(SIGTERM, on_interrupt);
   acquisition::ScanResult result;
   try {
+    if (plan.time) {
+      const int code = run_time_lapse_scan(plan, instrument, options, control, args.quiet,
+                                           args.keep_point_stacks);
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
+      g_control = nullptr;
+      entry.state = code == kExitOk ? "completed" : "failed";
+      return code;
+    }
     result = acquisition::run_scan(plan, instrument, options, control);
   } catch (const acquisition::InsufficientSpace& e) {
     std::signal(SIGINT, SIG_DFL);
@@ -169,7 +191,9 @@ int run_one(const acquisition::ScanPlan& plan, const Args& args, SeriesEntry& en
   if (result.report.contains("meshes")) {
     for (const auto& [channel, files] : result.report["meshes"].items()) {
       for (const auto& f : files)
-        std::printf("mesh   %s\n", (std::filesystem::path(args.out) / f.at("file").get<std::string>()).string().c_str());
+        std::printf(
+            "mesh   %s\n",
+            (std::filesystem::path(args.out) / f.at("file").get<std::string>()).string().c_str());
     }
   }
   print_result_table(stdout, result.report);
@@ -202,14 +226,19 @@ int run_series(const acquisition::PlanSeries& series, const Args& args) {
 }  // namespace
 
 CLI::App* add_scan_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("scan", "run a scan plan (or a plan file's list of scans) and measure it live");
+  auto* cmd = app.add_subcommand(
+      "scan", "run a scan plan (or a plan file's list of scans) and measure it live");
   auto args = std::make_shared<Args>();
   cmd->add_option("PLAN", args->plan, "scan plan (config/scans/*.yaml)")->required();
-  cmd->add_option("--out", args->out, "output folder for the stack and report")->capture_default_str();
+  cmd->add_option("--out", args->out, "output folder for the stack and report")
+      ->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "no progress output");
   add_force_flag(*cmd, args->force, "the stacks and reports");
-  cmd->add_flag("--dry-run", args->dry_run,
-                "print the schedule (every move and exposure), duration and data size; touch no hardware");
+  cmd->add_flag("--keep-point-stacks", args->keep_point_stacks,
+                "a time-lapse keeps each point's stack beside the joined one (twice the pixels)");
+  cmd->add_flag(
+      "--dry-run", args->dry_run,
+      "print the schedule (every move and exposure), duration and data size; touch no hardware");
   cmd->callback([&action, args] {
     action = [args] {
       acquisition::PlanSeries series;

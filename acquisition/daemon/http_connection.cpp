@@ -13,6 +13,7 @@
 #include <chrono>
 
 #include "http_reply.hpp"
+#include "pinhole/acquisition/daemon/web_assets.hpp"
 #include "pinhole/drivers/utf8_text.hpp"
 #include "request_target.hpp"
 
@@ -107,7 +108,8 @@ class Connection : public LiveConnection,
     if (ec && (is_disconnect(ec) || core_.stopping)) return close();
     if (ec) return refuse(400, fmt::format("malformed HTTP request: {}", ec.message()));
     const auto& req = parser_->get();
-    if (!core_.authorized(std::string(req[http::field::authorization]))) {
+    if (!is_page_request(req.method_string(), req.target()) &&
+        !core_.authorized(std::string(req[http::field::authorization]))) {
       return refuse(401,
                     req.count(http::field::authorization) ? "wrong token"
                                                           : "needs Authorization: Bearer <token>",

@@ -19,6 +19,7 @@
 #include "http_reply.hpp"
 #include "http_router.hpp"
 #include "pinhole/acquisition/daemon/bearer_token.hpp"
+#include "web_routes.hpp"
 
 namespace pinhole::acquisition::daemon {
 
@@ -91,6 +92,7 @@ struct HttpServer::Impl {
       ++counts[status];
     };
     install_api_routes(router, context);
+    install_web_routes(router, core.options.web_dir);
   }
 
   ~Impl() {

@@ -1,25 +1,26 @@
 #include "pinhole/acquisition/daemon/scan_service.hpp"
 
-#include <malloc.h>
-#include <unistd.h>
-
-#include <algorithm>
-#include <fstream>
-
 #include <fmt/format.h>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
+#include "instrument_snapshot.hpp"
 #include "pinhole/acquisition/daemon/api_error.hpp"
 #include "pinhole/acquisition/daemon/frame_tap_sink.hpp"
+#include "pinhole/acquisition/daemon/live_event.hpp"
 #include "pinhole/acquisition/daemon/scan_id.hpp"
 #include "pinhole/acquisition/engine/instrument_check.hpp"
 #include "pinhole/acquisition/engine/scan_recovery.hpp"
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
-#include "pinhole/acquisition/storage/free_space.hpp"
+#include "pinhole/acquisition/engine/time_lapse_runner.hpp"
 #include "pinhole/acquisition/report/report.hpp"
+#include "pinhole/acquisition/storage/free_space.hpp"
 #include "pinhole/acquisition/storage/stack_reader.hpp"
 #include "pinhole/drivers/config_node.hpp"
+#include "process_figures.hpp"
 #include "scan_files.hpp"
 #include "scan_job.hpp"
 
@@ -28,25 +29,6 @@ namespace pinhole::acquisition::daemon {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Resident memory, heap in use, fds and threads of this process, for the metrics.
-void process_figures(ServiceCounters& c) {
-  {
-    std::ifstream statm("/proc/self/statm");
-    std::uint64_t pages = 0, resident = 0;
-    if (statm >> pages >> resident) c.resident_bytes = resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
-  }
-  const struct mallinfo2 m = ::mallinfo2();
-  c.heap_in_use_bytes = m.uordblks + m.hblkhd;
-  std::error_code ec;
-  for (auto it = fs::directory_iterator("/proc/self/fd", ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
-    ++c.open_fds;
-  }
-  if (c.open_fds > 0) --c.open_fds;  // the iterator's own
-  for (auto it = fs::directory_iterator("/proc/self/task", ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
-    ++c.threads;
-  }
-}
 
 // What an ended scan's followers get after its state: nothing, the stream is over.
 std::shared_ptr<EventStream> closed_stream() {
@@ -60,59 +42,47 @@ std::shared_ptr<EventStream> closed_stream() {
 
 JobState job_state_of(ScanState state) {
   switch (state) {
-    case ScanState::Completed: return JobState::Done;
-    case ScanState::Cancelled: return JobState::Cancelled;
+    case ScanState::Completed:
+      return JobState::Done;
+    case ScanState::Cancelled:
+      return JobState::Cancelled;
     case ScanState::Failed:
-    case ScanState::Running: break;
+    case ScanState::Running:
+      break;
   }
   return JobState::Failed;
 }
 
-nlohmann::json measurement_summary(const std::string& channel, const processing::MeasurementResult& r) {
+nlohmann::json measurement_summary(const std::string& channel,
+                                   const processing::MeasurementResult& r) {
   nlohmann::json objects = nlohmann::json::array();
   for (const auto& o : r.objects) objects.push_back(object_json(channel, o));
   return {{"iso", r.iso}, {"slabs_measured", r.slabs_measured}, {"objects", objects}};
 }
 
-nlohmann::json device_snapshot(Instrument& instrument) {
-  nlohmann::json devices = nlohmann::json::array();
-  if (instrument.stage) {
-    const auto limits = instrument.stage->limits();
-    devices.push_back({{"role", "stage"}, {"name", instrument.stage->name()},
-                       {"driver", instrument.stage->driver()},
-                       {"properties", {{"travel_um", {limits.min_um, limits.max_um}}}}});
-  }
-  if (instrument.detector) {
-    const auto s = instrument.detector->settings();
-    devices.push_back({{"role", "detector"}, {"name", instrument.detector->name()},
-                       {"driver", instrument.detector->driver()},
-                       {"properties", {{"roi", {{"x", s.roi.x}, {"y", s.roi.y}, {"width", s.roi.width}, {"height", s.roi.height}}},
-                                       {"format", std::string(drivers::to_string(s.format))},
-                                       {"pixel_um", instrument.pixel_um}}}});
-  }
-  if (instrument.light_path) {
-    devices.push_back({{"role", "light_path"}, {"name", instrument.light_path->name()},
-                       {"driver", instrument.light_path->driver()},
-                       {"properties", {{"laser_lines_nm", instrument.light_path->laser_lines_nm()}}}});
-  }
-  return devices;
-}
-
 }  // namespace
 
 ScanService::ScanService(Instrument& instrument, const StateStore& store, ServiceOptions options)
-    : instrument_(instrument), store_(store), options_(std::move(options)),
-      device_snapshot_(device_snapshot(instrument)), instrument_name_(instrument.name),
-      instrument_description_(instrument.description), instrument_profile_(instrument.profile.string()),
-      pixel_um_(instrument.pixel_um), traits_(traits_of(instrument)) {}
+    : instrument_(instrument),
+      store_(store),
+      options_(std::move(options)),
+      device_snapshot_(device_snapshot(instrument)),
+      instrument_name_(instrument.name),
+      instrument_description_(instrument.description),
+      instrument_profile_(instrument.profile.string()),
+      pixel_um_(instrument.pixel_um),
+      traits_(traits_of(instrument)) {}
 
-ScanService::~ScanService() { stop(false); }
+ScanService::~ScanService() {
+  stop(false);
+}
 
 ScanService::Job& ScanService::job(const std::string& id) {
   const auto it = jobs_.find(id);
   if (it != jobs_.end()) return *it->second;
   // Past the history: it ended long ago, which is what a control request needs to hear.
-  if (store_.has_scan(id)) throw ApiError(409, fmt::format("scan {} ended long ago (past pinholed's --history)", id));
+  if (store_.has_scan(id))
+    throw ApiError(409, fmt::format("scan {} ended long ago (past pinholed's --history)", id));
   throw ApiError(404, fmt::format("no scan with id '{}'", id));
 }
 
@@ -120,7 +90,9 @@ const ScanService::Job& ScanService::job(const std::string& id) const {
   return const_cast<ScanService*>(this)->job(id);
 }
 
-void ScanService::publish_state(Job& job) { job.events->publish("state", to_json(job.status)); }
+void ScanService::publish_state(Job& job) {
+  job.events->publish("state", to_json(job.status));
+}
 
 void ScanService::save_status(Job& j) {
   try {
@@ -154,8 +126,10 @@ void ScanService::trim_history() {
   }
 }
 
-ScanStatus ScanService::stored_status(const std::string& id, const std::optional<ScanStatus>& summary) const {
-  if (!summary && !store_.has_scan(id)) throw ApiError(404, fmt::format("no scan with id '{}'", id));
+ScanStatus ScanService::stored_status(const std::string& id,
+                                      const std::optional<ScanStatus>& summary) const {
+  if (!summary && !store_.has_scan(id))
+    throw ApiError(404, fmt::format("no scan with id '{}'", id));
   try {
     ScanStatus full = store_.read_status(id);
     // The summary in memory wins if the file lags behind it (a failed save).
@@ -165,12 +139,14 @@ ScanStatus ScanService::stored_status(const std::string& id, const std::optional
       ScanStatus damaged;
       damaged.id = id;
       damaged.state = JobState::Failed;
-      damaged.reason = fmt::format("{}/status.json cannot be read: {}", store_.scan_dir(id).string(), e.what());
+      damaged.reason =
+          fmt::format("{}/status.json cannot be read: {}", store_.scan_dir(id).string(), e.what());
       return damaged;
     }
   }
   ScanStatus s = *summary;
-  s.notes.push_back("status.json is missing or out of date; this is the summary pinholed keeps in memory");
+  s.notes.push_back(
+      "status.json is missing or out of date; this is the summary pinholed keeps in memory");
   return s;
 }
 
@@ -197,35 +173,41 @@ void ScanService::stop(bool finish_running) {
 void ScanService::require_queue_room(std::size_t n) const {
   if (stopping_) throw ApiError(503, "pinholed is stopping; submit again after it restarts");
   if (queue_.size() + n > options_.max_queued) {
-    throw ApiError(503, n == 1 ? fmt::format("the queue already holds {} scans; try again later", queue_.size())
-                               : fmt::format("the series has {} scans and the queue already holds {} of at most {}; "
-                                             "nothing was queued, try again later", n, queue_.size(),
-                                             options_.max_queued));
+    throw ApiError(
+        503,
+        n == 1
+            ? fmt::format("the queue already holds {} scans; try again later", queue_.size())
+            : fmt::format("the series has {} scans and the queue already holds {} of at most {}; "
+                          "nothing was queued, try again later",
+                          n, queue_.size(), options_.max_queued));
   }
 }
 
 Submission ScanService::submit(const std::string& plan_text) {
   {
-    // Before any entry is validated: a series the queue cannot take costs one parse, not a validation per entry.
+    // Before any entry is validated: a series the queue cannot take costs one parse, not a
+    // validation per entry.
     const std::size_t count = submitted_scan_count(plan_text, "request body");
     std::lock_guard lock(mutex_);
     require_queue_room(count);
   }
   PlanSeries series = parse_submitted_series(plan_text, "request body", options_.intake);
   std::vector<std::vector<std::string>> warnings;  // as `pinhole validate` checks and says it
-  for (const ScanPlan& plan : series.scans) warnings.push_back(check_plan_on_instrument(plan, traits_));
+  for (const ScanPlan& plan : series.scans)
+    warnings.push_back(check_plan_on_instrument(plan, traits_));
   std::lock_guard lock(mutex_);
   const std::size_t n = series.scans.size();
   require_queue_room(n);
   std::uint64_t bytes = 0;  // a series must fit as a whole: its scans run one after another
-  for (const ScanPlan& plan : series.scans) bytes += planned_scan_bytes(plan, pixel_um_);
+  for (const ScanPlan& plan : series.scans) bytes += planned_time_lapse_bytes(plan, pixel_um_);
   try {
     require_free_space(store_.root() / "scans", bytes);
   } catch (const InsufficientSpace& e) {
     throw ApiError(409, e.what());  // the request is fine; the state dir's disk is not
   }
   std::vector<std::string> ids;
-  for (std::size_t i = 0; i < n; ++i) ids.push_back(make_scan_id(next_sequence_ + static_cast<int>(i), series.scans[i].name));
+  for (std::size_t i = 0; i < n; ++i)
+    ids.push_back(make_scan_id(next_sequence_ + static_cast<int>(i), series.scans[i].name));
 
   std::vector<std::unique_ptr<Job>> jobs;
   std::vector<std::string> created;
@@ -236,11 +218,15 @@ Submission ScanService::submit(const std::string& plan_text) {
       ScanStatus& status = job->status;
       status.id = ids[i];
       status.plan_name = plan.name;
-      for (const auto& c : plan.channels) status.channels.push_back(c.name);
+      for (const auto& c : plan.channels) {
+        status.channels.push_back(c.name);
+        status.dyes[c.name] = {{"dye", c.dye.name}, {"emission_nm", c.dye.emission.peak_nm}};
+      }
       status.frames_planned = Engine::frames_planned(plan);
       status.passes = plan.passes.count;
       status.submitted_at = utc_timestamp_now();
-      status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon", instrument_name_,
+      status.notes.push_back(fmt::format("runs on {} ({}), the instrument of this daemon",
+                                         instrument_name_,
                                          options_.intake.hardware_profile.string()));
       for (const std::string& w : warnings[i]) status.notes.push_back("warning: " + w);
       if (series.is_list) {
@@ -249,22 +235,28 @@ Submission ScanService::submit(const std::string& plan_text) {
       }
       plan.source = store_.scan_dir(status.id) / "plan.yaml";
       job->plan = std::move(plan);
-      store_.create_scan(status, plan_text);  // a series member keeps the whole file; series.index picks its entry
+      store_.create_scan(
+          status, plan_text);  // a series member keeps the whole file; series.index picks its entry
       created.push_back(status.id);
       jobs.push_back(std::move(job));
     }
   } catch (const std::exception& e) {
-    for (const std::string& id : created) store_.remove_scan(id);  // all or nothing: no half-queued series
+    for (const std::string& id : created)
+      store_.remove_scan(id);  // all or nothing: no half-queued series
     spdlog::error("submission of {} scan(s) refused, nothing kept: {}", n, e.what());
-    throw ApiError(500, "pinholed could not store the submission in its state dir (its log says why); nothing was "
-                        "queued");
+    throw ApiError(
+        500,
+        "pinholed could not store the submission in its state dir (its log says why); nothing was "
+        "queued");
   }
   next_sequence_ += static_cast<int>(n);
   Submission out{series.name, series.is_list, {}};
   for (auto& job : jobs) {
     publish_state(*job);
     spdlog::info("scan {} queued ({} frames){}", job->status.id, job->status.frames_planned,
-                 series.is_list ? fmt::format(", {} of series {}", job->status.series->index + 1, series.name) : "");
+                 series.is_list
+                     ? fmt::format(", {} of series {}", job->status.series->index + 1, series.name)
+                     : "");
     out.scans.push_back(job->status);
     queue_.push_back(job->status.id);
     const std::string id = job->status.id;
@@ -307,7 +299,8 @@ ScanStatus ScanService::status(const std::string& id) const {
     std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
     if (it != jobs_.end()) {
-      if (!is_terminal(it->second->status.state)) return it->second->status;  // live: memory has it all
+      if (!is_terminal(it->second->status.state))
+        return it->second->status;  // live: memory has it all
       summary = it->second->status;
     }
   }
@@ -327,7 +320,8 @@ ScanStatus ScanService::cancel(const std::string& id) {
     return ended;
   }
   j.cancel_requested = true;
-  j.control->cancel = true;  // the engine stops at the next slice boundary; finish() stops the series
+  j.control->cancel =
+      true;  // the engine stops at the next slice boundary; finish() stops the series
   return j.status;
 }
 
@@ -350,8 +344,9 @@ void ScanService::stop_rest_of_series(const ScanStatus& cancelled) {
   for (std::size_t i = static_cast<std::size_t>(cancelled.series->index) + 1; i < ids.size(); ++i) {
     const auto it = jobs_.find(ids[i]);
     if (it == jobs_.end() || it->second->status.state != JobState::Queued) continue;
-    cancel_queued(*it->second, fmt::format("cancelled with the rest of series {}: scan {} was cancelled", cancelled.series->name,
-                                           cancelled.id));
+    cancel_queued(*it->second,
+                  fmt::format("cancelled with the rest of series {}: scan {} was cancelled",
+                              cancelled.series->name, cancelled.id));
     spdlog::info("scan {}: cancelled with its series", ids[i]);
   }
 }
@@ -360,7 +355,8 @@ ScanStatus ScanService::pause(const std::string& id) {
   std::lock_guard lock(mutex_);
   Job& j = job(id);
   if (j.status.state != JobState::Running) {
-    throw ApiError(409, fmt::format("scan {} is {}; only a running scan can be paused", id, to_string(j.status.state)));
+    throw ApiError(409, fmt::format("scan {} is {}; only a running scan can be paused", id,
+                                    to_string(j.status.state)));
   }
   j.control->pause = true;
   if (!j.status.paused) {
@@ -420,14 +416,18 @@ FramePtr ScanService::latest_frame(const std::string& id, const std::string& cha
   }
   const std::string name = channel.empty() && !channels.empty() ? channels.front() : channel;
   if (std::find(channels.begin(), channels.end(), name) == channels.end()) {
-    throw ApiError(404, fmt::format("scan {} has no channel '{}' (channels: {})", id, name, fmt::join(channels, ", ")));
+    throw ApiError(404, fmt::format("scan {} has no channel '{}' (channels: {})", id, name,
+                                    fmt::join(channels, ", ")));
   }
   const auto it = latest_frames_.find(name);
   if (frames_scan_ != id || it == latest_frames_.end()) {
-    throw ApiError(404, state == JobState::Queued
-                            ? fmt::format("scan {} has not started yet", id)
-                            : fmt::format("no frame of channel '{}' in memory (frames are kept for the latest scan "
-                                          "only; the stack holds them all)", name));
+    throw ApiError(
+        404,
+        state == JobState::Queued
+            ? fmt::format("scan {} has not started yet", id)
+            : fmt::format("no frame of channel '{}' in memory (frames are kept for the latest scan "
+                          "only; the stack holds them all)",
+                          name));
   }
   return it->second;
 }
@@ -456,14 +456,17 @@ nlohmann::json ScanService::devices() const {
       break;
     }
   }
-  return {{"instrument", instrument_name_}, {"description", instrument_description_},
-          {"profile", instrument_profile_}, {"devices", out}};
+  return {{"instrument", instrument_name_},
+          {"description", instrument_description_},
+          {"profile", instrument_profile_},
+          {"devices", out}};
 }
 
 ServiceCounters ScanService::counters(bool with_process_figures) const {
   std::lock_guard lock(mutex_);
   ServiceCounters c = totals_;
-  for (JobState s : {JobState::Queued, JobState::Running, JobState::Done, JobState::Failed, JobState::Cancelled}) {
+  for (JobState s : {JobState::Queued, JobState::Running, JobState::Done, JobState::Failed,
+                     JobState::Cancelled}) {
     c.scans_by_state[s] = 0;
   }
   for (const auto& [id, job] : jobs_) ++c.scans_by_state[job->status.state];
@@ -526,7 +529,8 @@ void ScanService::run(Job& j) {
   ScanOptions options;
   options.out_dir = store_.scan_dir(j.status.id);
   options.extra_sinks.push_back(
-      {std::make_shared<FrameTapSink>([this, &j](const FramePtr& f) { on_frame(j, f); }), DeliveryPolicy::Lossless, 64});
+      {std::make_shared<FrameTapSink>([this, &j](const FramePtr& f) { on_frame(j, f); }),
+       DeliveryPolicy::Lossless, 64});
   options.on_progress = [this, &j](const ScanProgress& p) {
     std::lock_guard lock(mutex_);
     j.status.scan_time_s = p.scan_time_s;
@@ -544,7 +548,7 @@ void ScanService::run(Job& j) {
     }
   }
   options.on_measurement = [this, &j, first_measured](const std::string& channel, bool coarse,
-                                      const processing::MeasurementResult& r) {
+                                                      const processing::MeasurementResult& r) {
     nlohmann::json summary = measurement_summary(channel, r);
     std::lock_guard lock(mutex_);
     j.status.measurements[channel][coarse ? "coarse" : "final"] = summary;
@@ -557,6 +561,21 @@ void ScanService::run(Job& j) {
     summary["channel"] = channel;
     summary["coarse"] = coarse;
     j.events->publish("measurement", summary);
+    if (!coarse) {
+      // The live numbers end as the final ones, whatever the live thread sent last.
+      nlohmann::json live = live_event_json(channel, r, j.plan->grid.slices);
+      j.status.live[channel] = live;
+      j.events->publish("live", std::move(live));
+    }
+  };
+  options.on_live = [this, &j](const LiveMeasurement& live) {
+    nlohmann::json data = live_event_json(live);
+    std::lock_guard lock(mutex_);
+    const auto it = j.status.live.find(live.channel);
+    if (it != j.status.live.end() && it->value("final", false))
+      return;  // it came after the final result
+    j.status.live[live.channel] = data;
+    j.events->publish("live", std::move(data));
   };
   try {
     if (options_.reopen_instrument) {
@@ -568,15 +587,33 @@ void ScanService::run(Job& j) {
       instrument_ = j.plan->simulated_specimen ? open_instrument_for(*j.plan, default_registry())
                                                : options_.reopen_instrument();
     }
-    const ScanResult result = run_scan(*j.plan, instrument_, options, *j.control);
-    finish(j, result.outcome.state, result.outcome.reason, result.report);
+    {
+      std::lock_guard lock(mutex_);
+      j.status.truth = truth_json(instrument_);
+      publish_state(j);
+    }
+    if (j.plan->time) {
+      // A time-lapse: an event per point with every track's numbers.
+      TimeLapseOptions series;
+      series.scan = options;
+      series.on_time_point = [this, &j](const nlohmann::json& point) {
+        std::lock_guard lock(mutex_);
+        j.events->publish("time_point", point);
+      };
+      const TimeLapseResult result = run_time_lapse(*j.plan, instrument_, series, *j.control);
+      finish(j, result.state, result.reason, result.report);
+    } else {
+      const ScanResult result = run_scan(*j.plan, instrument_, options, *j.control);
+      finish(j, result.outcome.state, result.outcome.reason, result.report);
+    }
   } catch (const std::exception& e) {
     spdlog::error("scan {} failed: {}", j.status.id, e.what());
     finish(j, ScanState::Failed, e.what(), nlohmann::json::object());
   }
 }
 
-void ScanService::finish(Job& j, ScanState state, const std::string& reason, const nlohmann::json& report) {
+void ScanService::finish(Job& j, ScanState state, const std::string& reason,
+                         const nlohmann::json& report) {
   std::lock_guard lock(mutex_);
   ScanStatus& s = j.status;
   s.state = job_state_of(state);
@@ -595,7 +632,8 @@ void ScanService::finish(Job& j, ScanState state, const std::string& reason, con
       totals_.sink_waits += c.value("waits", 0ULL);
     }
     totals_.grab_retries += scan.value("grab_retries", 0ULL);
-    // Not finished into a stack (no room for the z-ordered copy): the planes are in the partial file.
+    // Not finished into a stack (no room for the z-ordered copy): the planes are in the partial
+    // file.
     if (!s.partial_stack_file.empty()) s.partial_planes = scan.value("planes_written", 0);
   }
   if (state == ScanState::Failed && reason.rfind("sink ", 0) != 0) ++totals_.device_errors;

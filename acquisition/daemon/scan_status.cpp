@@ -1,11 +1,11 @@
 #include "pinhole/acquisition/daemon/scan_status.hpp"
 
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
 #include <array>
 #include <chrono>
 #include <stdexcept>
-
-#include <fmt/chrono.h>
-#include <fmt/format.h>
 
 namespace pinhole::acquisition::daemon {
 
@@ -58,6 +58,9 @@ nlohmann::json to_json(const ScanStatus& s) {
             {"live_volume_um3", s.live_volume_um3},
             {"waiting_for_level", s.waiting_for_level}}},
           {"measurements", s.measurements},
+          {"live", s.live},
+          {"dyes", s.dyes},
+          {"truth", s.truth},
           {"counters", s.counters},
           {"files",
            {{"folder", s.folder},
@@ -78,7 +81,9 @@ ScanStatus status_from_json(const nlohmann::json& j) {
   s.plan_name = j.at("plan").get<std::string>();
   s.channels = j.at("channels").get<std::vector<std::string>>();
   const auto state = parse_job_state(j.at("state").get<std::string>());
-  if (!state) throw std::invalid_argument(fmt::format("unknown state '{}'", j.at("state").get<std::string>()));
+  if (!state)
+    throw std::invalid_argument(
+        fmt::format("unknown state '{}'", j.at("state").get<std::string>()));
   s.state = *state;
   s.paused = j.value("paused", false);
   s.reason = j.value("reason", "");
@@ -96,6 +101,9 @@ ScanStatus status_from_json(const nlohmann::json& j) {
   s.live_volume_um3 = p.value("live_volume_um3", 0.0);
   s.waiting_for_level = p.value("waiting_for_level", false);
   s.measurements = j.value("measurements", nlohmann::json::object());
+  s.live = j.value("live", nlohmann::json::object());
+  s.dyes = j.value("dyes", nlohmann::json::object());
+  s.truth = j.value("truth", nlohmann::json::array());
   s.counters = j.value("counters", nlohmann::json::array());
   const nlohmann::json& f = j.at("files");
   s.folder = f.value("folder", "");
@@ -118,8 +126,10 @@ ScanStatus status_from_json(const nlohmann::json& j) {
 
 std::string utc_timestamp_now() {
   const auto now = std::chrono::system_clock::now();
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  return fmt::format("{:%Y-%m-%dT%H:%M:%S}.{:03d}Z", fmt::gmtime(std::chrono::system_clock::to_time_t(now)), ms);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  return fmt::format("{:%Y-%m-%dT%H:%M:%S}.{:03d}Z",
+                     fmt::gmtime(std::chrono::system_clock::to_time_t(now)), ms);
 }
 
 }  // namespace pinhole::acquisition::daemon

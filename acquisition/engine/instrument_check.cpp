@@ -117,7 +117,7 @@ void check_detector(const ScanPlan& plan, const ChannelPlan& c, const Instrument
   if (t.point_scanner_default_dwell_us && c.exposure_at) {
     c.exposure_at->fail(
         fmt::format("is a camera's: the detector of {} scans points and dwells on each pixel; give "
-                    "pixel_dwell_us (without it {:g} us)",
+                    "pixel_dwell_us instead (its usual dwell: {:g} us)",
                     instrument_label(t), *t.point_scanner_default_dwell_us));
   }
   const double gain = c.detector.gain;

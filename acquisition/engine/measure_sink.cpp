@@ -2,18 +2,11 @@
 
 #include <utility>
 
+#include "pinhole/acquisition/engine/frame_slice.hpp"
+
 namespace pinhole::acquisition {
 
 namespace {
-processing::SliceView view_of(const drivers::Frame& frame) {
-  processing::SliceView view;
-  view.width = static_cast<int>(frame.width);
-  view.height = static_cast<int>(frame.height);
-  view.bits = frame.format == drivers::PixelFormat::Mono16 ? 16 : 8;
-  view.data = frame.pixels.data();
-  return view;
-}
-
 // Slices of pass 0: grid indices 0, n, 2n, ... for n passes.
 int coarse_slices(const ScanPlan& plan) {
   return (plan.grid.slices + plan.passes.count - 1) / plan.passes.count;
@@ -23,7 +16,8 @@ int coarse_slices(const ScanPlan& plan) {
 // (0: it has none): the frames that wait, and, with gaussian-3d and an auto
 // iso in a single pass, the smoothed slices as floats and each of their
 // rows' smallest and largest value (live smoothing, processing/slice_store.hpp).
-std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, const processing::MeasureSettings& settings,
+std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index,
+                              const processing::MeasureSettings& settings,
                               std::uint64_t multi_pass_budget) {
   const auto& detector = plan.channels.at(channel_index).detector;
   const std::uint64_t pixels = std::uint64_t(detector.roi.width) * detector.roi.height;
@@ -32,7 +26,8 @@ std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, const pro
     if (settings.iso) return 0;
     const bool smoothed = settings.prefilter == processing::Prefilter::Gaussian3D;
     const std::uint64_t row_ranges = std::uint64_t(detector.roi.height) * 2 * sizeof(float);
-    return std::uint64_t(plan.grid.slices) * (frame + (smoothed ? pixels * sizeof(float) + row_ranges : 0));
+    return std::uint64_t(plan.grid.slices) *
+           (frame + (smoothed ? pixels * sizeof(float) + row_ranges : 0));
   }
   const std::uint64_t pass_one = frame * std::uint64_t(coarse_slices(plan));
   return pass_one > multi_pass_budget ? pass_one : 0;
@@ -45,10 +40,11 @@ std::uint64_t spill_bytes_for(const ScanPlan& plan, int channel_index, const pro
 // scan each pass-2 frame then brings a pass-1 frame back and prepares it, so
 // only a pass 1 over the budget goes there (spill_bytes_for() says which).
 std::unique_ptr<processing::SliceStore> spill_store_for(const ScanPlan& plan, int channel_index,
-                                                         const processing::MeasureSettings& settings,
-                                                         const std::filesystem::path& directory,
-                                                         std::uint64_t multi_pass_budget) {
-  if (directory.empty() || spill_bytes_for(plan, channel_index, settings, multi_pass_budget) == 0) return nullptr;
+                                                        const processing::MeasureSettings& settings,
+                                                        const std::filesystem::path& directory,
+                                                        std::uint64_t multi_pass_budget) {
+  if (directory.empty() || spill_bytes_for(plan, channel_index, settings, multi_pass_budget) == 0)
+    return nullptr;
   return processing::make_spill_store(directory);
 }
 
@@ -65,15 +61,18 @@ processing::MeasureSettings coarse_settings(processing::MeasureSettings settings
 // make the coarse grid's level, so both results use one iso.
 processing::MeasureSettings live_measure_settings(const ScanPlan& plan, int channel_index) {
   processing::MeasureSettings settings = plan.channels.at(channel_index).measure_settings;
-  if (!settings.iso && plan.passes.count > 1 && coarse_slices(plan) >= 2) settings.auto_iso_stride = plan.passes.count;
+  if (!settings.iso && plan.passes.count > 1 && coarse_slices(plan) >= 2)
+    settings.auto_iso_stride = plan.passes.count;
   return settings;
 }
 
-std::uint64_t measure_spill_bytes(const ScanPlan& plan, std::uint64_t multi_pass_held_in_memory_bytes) {
+std::uint64_t measure_spill_bytes(const ScanPlan& plan,
+                                  std::uint64_t multi_pass_held_in_memory_bytes) {
   std::uint64_t bytes = 0;
   for (int c = 0; c < int(plan.channels.size()); ++c) {
     if (plan.channels[std::size_t(c)].measure) {
-      bytes += spill_bytes_for(plan, c, live_measure_settings(plan, c), multi_pass_held_in_memory_bytes);
+      bytes +=
+          spill_bytes_for(plan, c, live_measure_settings(plan, c), multi_pass_held_in_memory_bytes);
     }
   }
   return bytes;
@@ -89,7 +88,7 @@ processing::Grid MeasureSink::grid_of(const ScanPlan& plan, double pixel_x_um, d
 MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um,
                          double pixel_y_um, ResultCallback on_result,
                          const std::filesystem::path& spill_directory,
-                         std::uint64_t multi_pass_held_in_memory_bytes)
+                         std::uint64_t multi_pass_held_in_memory_bytes, bool coarse_result)
     : channel_(plan.channels.at(channel_index).name),
       channel_index_(channel_index),
       pass_count_(plan.passes.count),
@@ -104,21 +103,24 @@ MeasureSink::MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x
     return;
   }
   // The coarse and the full measurer of a parallel channel share their threads and buffers.
-  const auto workers = settings_.threads > 1 ? std::make_shared<processing::MeasureWorkers>() : nullptr;
+  const auto workers =
+      settings_.threads > 1 ? std::make_shared<processing::MeasureWorkers>() : nullptr;
   full_.emplace(grid, settings_,
-                spill_store_for(plan, channel_index, settings_, spill_directory, multi_pass_held_in_memory_bytes),
+                spill_store_for(plan, channel_index, settings_, spill_directory,
+                                multi_pass_held_in_memory_bytes),
                 workers);
   full_->on_slabs_measured([this](int) { slabs_moved_ = true; });
   live_ = full_->measured_so_far();
-  if (pass_count_ > 1 && coarse_slices(plan) >= 2) {
+  if (coarse_result && pass_count_ > 1 && coarse_slices(plan) >= 2) {
     coarse_measurer_.emplace(grid_of(plan, pixel_x_um, pixel_y_um, coarse_slices(plan)),
-                             coarse_settings(plan.channels[channel_index].measure_settings), nullptr, workers);
+                             coarse_settings(plan.channels[channel_index].measure_settings),
+                             nullptr, workers);
   }
 }
 
 void MeasureSink::consume(const FramePtr& frame) {
   if (frame->meta.channel_index != channel_index_) return;
-  processing::SliceView view = view_of(*frame);
+  processing::SliceView view = slice_view_of(*frame);
   // What the measurers keep alive while they read the pixels: the frame, or
   // the filtered copy (outside the lock: it is the caller's own work).
   std::shared_ptr<const void> pixels = frame;

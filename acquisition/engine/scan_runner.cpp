@@ -1,13 +1,14 @@
 #include "pinhole/acquisition/engine/scan_runner.hpp"
 
-#include <chrono>
-#include <fstream>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+#include <fstream>
+
 #include "pinhole/acquisition/engine/channel_pair_correction_sink.hpp"
 #include "pinhole/acquisition/engine/fault_report.hpp"
+#include "pinhole/acquisition/engine/live_measurement_sink.hpp"
 #include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/engine/mesh_output.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
@@ -83,12 +84,13 @@ nlohmann::json result_summary(const processing::MeasurementResult& r) {
 ScanPlan resolve_for_instrument(ScanPlan plan, Instrument& instrument) {
   for (ChannelPlan& channel : plan.channels) {
     if (!channel.blur_from_instrument_psf) continue;
-    channel.measure_settings.blur_sigma_um =
-        instrument.context->knowledge().psf_sigma_um(channel.light.laser_line_nm, channel.dye.emission.peak_nm);
+    channel.measure_settings.blur_sigma_um = instrument.context->knowledge().psf_sigma_um(
+        channel.light.laser_line_nm, channel.dye.emission.peak_nm);
     if (!channel.measure_settings.blur_sigma_um) {
       throw std::runtime_error(fmt::format(
           "channel {}: blur_correction: psf needs an instrument that knows its PSF; give "
-          "[sigma_x_um, sigma_y_um, sigma_z_um] instead", channel.name));
+          "[sigma_x_um, sigma_y_um, sigma_z_um] instead",
+          channel.name));
     }
   }
   return plan;
@@ -100,16 +102,33 @@ ScanPlan resolve_for_instrument(ScanPlan plan, Instrument& instrument) {
 nlohmann::json live_settings_source(const ScanPlan& plan, int channel_index) {
   const ChannelPlan& channel = plan.channels[static_cast<std::size_t>(channel_index)];
   nlohmann::json source = nlohmann::json::object();
-  for (const char* key : {"iso", "vertices", "ambiguity", "prefilter", "gaussian_sigma_um", "blur_sigma_um",
-                          "axial_scale", "min_object_um3", "auto_iso_stride", "threads"})
+  for (const char* key :
+       {"iso", "vertices", "ambiguity", "prefilter", "gaussian_sigma_um", "blur_sigma_um",
+        "axial_scale", "min_object_um3", "auto_iso_stride", "threads"})
     source[key] = "plan";
-  source["blur_sigma_um"] = blur_sigma_source(channel) == "none" ? "plan" : blur_sigma_source(channel);
-  if (live_measure_settings(plan, channel_index).auto_iso_stride != channel.measure_settings.auto_iso_stride)
+  source["blur_sigma_um"] =
+      blur_sigma_source(channel) == "none" ? "plan" : blur_sigma_source(channel);
+  if (live_measure_settings(plan, channel_index).auto_iso_stride !=
+      channel.measure_settings.auto_iso_stride)
     source["auto_iso_stride"] = "passes";
   return source;
 }
 
-double ms_between(std::chrono::steady_clock::time_point from, std::chrono::steady_clock::time_point to) {
+// A measured channel's queue holds all of its frames up to this, so the
+// engine never waits while the measurer takes a burst (the level found at the
+// end of pass 1 releases that pass's held slices at once): on a fast instrument
+// the measurer catches up during pass 2 instead.
+constexpr std::uint64_t kMeasureQueueBytes = std::uint64_t(16) << 20;
+
+std::size_t measure_queue_frames(const ScanPlan& plan, double pixel_um) {
+  const std::uint64_t frame =
+      std::max<std::uint64_t>(1, stack_layout_of(plan, pixel_um).bytes_per_plane());
+  const std::uint64_t all = std::min<std::uint64_t>(kMeasureQueueBytes / frame, plan.grid.slices);
+  return static_cast<std::size_t>(std::max<std::uint64_t>(16, all));
+}
+
+double ms_between(std::chrono::steady_clock::time_point from,
+                  std::chrono::steady_clock::time_point to) {
   return std::chrono::duration<double, std::milli>(to - from).count();
 }
 
@@ -141,30 +160,37 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
   // marks it interrupted), and its blocks are kept for the final report on a full disk.
   const ReservedFile report_file(
       result.report_path,
-      nlohmann::json({{"scan", {{"plan", plan.source.string()}, {"name", plan.name}, {"state", "running"}}}}).dump(2) + "\n",
+      nlohmann::json(
+          {{"scan", {{"plan", plan.source.string()}, {"name", plan.name}, {"state", "running"}}}})
+              .dump(2) +
+          "\n",
       kReportReserveBytes);
 
   FrameBus bus;
   bus.set_stall_timeout_s(options.sink_stall_timeout_s);
   OmeTiffWriterOptions writer_options;
   writer_options.classic_limit_bytes = options.classic_tiff_limit_bytes;
-  auto writer = std::make_shared<StackWriterSink>(result.stack_path, plan, instrument.pixel_um, writer_options);
+  auto writer = std::make_shared<StackWriterSink>(result.stack_path, plan, instrument.pixel_um,
+                                                  writer_options);
   bus.add_sink(writer, DeliveryPolicy::Lossless, 16);
   std::vector<std::shared_ptr<MeasureSink>> measurers;
   // A chondron plan that corrects its channels feeds their measurers through the correction.
   const bool corrected = plan.chondron && plan.chondron->corrected();
   std::array<int, 2> corrected_channels{-1, -1};
   std::array<std::shared_ptr<MeasureSink>, 2> corrected_measurers;
+  const std::size_t measure_queue = measure_queue_frames(plan, instrument.pixel_um);
   for (int c = 0; c < static_cast<int>(plan.channels.size()); ++c) {
     if (!plan.channels[c].measure) continue;
-    auto sink = std::make_shared<MeasureSink>(plan, c, instrument.pixel_um, instrument.pixel_um,
-                                              options.on_measurement, options.out_dir,
-                                              options.multi_pass_held_in_memory_bytes);
+    auto sink = std::make_shared<MeasureSink>(
+        plan, c, instrument.pixel_um, instrument.pixel_um, options.on_measurement, options.out_dir,
+        options.multi_pass_held_in_memory_bytes, options.coarse_results);
     measurers.push_back(sink);
-    const int role = !corrected ? -1 : plan.channels[c].name == plan.chondron->cell ? 0
-                                   : plan.channels[c].name == plan.chondron->capsule ? 1 : -1;
+    const int role = !corrected                                        ? -1
+                     : plan.channels[c].name == plan.chondron->cell    ? 0
+                     : plan.channels[c].name == plan.chondron->capsule ? 1
+                                                                       : -1;
     if (role < 0) {
-      bus.add_sink(sink, DeliveryPolicy::Lossless, 16);
+      bus.add_sink(sink, DeliveryPolicy::Lossless, measure_queue);
     } else {
       corrected_channels[static_cast<std::size_t>(role)] = c;
       corrected_measurers[static_cast<std::size_t>(role)] = sink;
@@ -177,11 +203,28 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
         ChannelPairCorrection{plan.chondron->unmixing, plan.chondron->bleach_normalisation});
     bus.add_sink(correction, DeliveryPolicy::Lossless, 16);
   }
-  bus.add_sink(std::make_shared<ProgressSink>(plan, options.on_progress,
-                                              measurers.empty() ? nullptr : measurers.front().get()),
-               DeliveryPolicy::Lossless, 64);
+  if (options.on_live) {
+    // Room for every frame: the live sink never makes the engine wait.
+    const auto room = static_cast<std::size_t>(Engine::frames_planned(plan)) + 1;
+    for (const auto& sink : measurers) {
+      const auto it = std::find_if(plan.channels.begin(), plan.channels.end(),
+                                   [&](const ChannelPlan& c) { return c.name == sink->channel(); });
+      bus.add_sink(std::make_shared<LiveMeasurementSink>(
+                       plan, static_cast<int>(it - plan.channels.begin()), instrument.pixel_um,
+                       instrument.pixel_um, *sink, options.on_live, options.live),
+                   DeliveryPolicy::Lossless, room);
+    }
+  }
+  // Only for a caller that listens: each sink is a thread woken for every frame.
+  if (options.on_progress) {
+    bus.add_sink(
+        std::make_shared<ProgressSink>(plan, options.on_progress,
+                                       measurers.empty() ? nullptr : measurers.front().get()),
+        DeliveryPolicy::Lossless, 64);
+  }
 
-  for (const ExtraSink& extra : options.extra_sinks) bus.add_sink(extra.sink, extra.policy, extra.capacity);
+  for (const ExtraSink& extra : options.extra_sinks)
+    bus.add_sink(extra.sink, extra.policy, extra.capacity);
 
   Engine engine(instrument, plan);
   bus.start();
@@ -212,21 +255,27 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
                                  [&](const ChannelPlan& c) { return c.name == sink->channel(); });
     const ChannelPlan& channel = *it;
     const auto at = sink->final_at();
-    const auto& last = result.outcome.last_frame_at[static_cast<std::size_t>(it - plan.channels.begin())];
+    const auto& last =
+        result.outcome.last_frame_at[static_cast<std::size_t>(it - plan.channels.begin())];
     if (at && last) final_lag[channel.name] = ms_between(*last, *at);
     if (at && (!last_final || *at > *last_final)) last_final = at;
-    measured.push_back({channel.name, channel.dye.name, sink->settings(), sink->snapshot(), sink->dividing_cubes(),
+    measured.push_back({channel.name, channel.dye.name, sink->settings(), sink->snapshot(),
+                        sink->dividing_cubes(),
                         live_settings_source(plan, static_cast<int>(it - plan.channels.begin())),
                         channel.local_operator});
     if (auto c = sink->coarse()) coarse[channel.name] = result_summary(*c);
     if (auto mesh = sink->final_mesh()) {
-      for (const MeshFile& file : write_channel_meshes(options.out_dir, plan.name, channel.name, *mesh,
-                                                       measured.back().result)) {
-        meshes[channel.name].push_back({{"object", file.object}, {"file", file.path.filename().string()}});
+      for (const MeshFile& file : write_channel_meshes(options.out_dir, plan.name, channel.name,
+                                                       *mesh, measured.back().result)) {
+        meshes[channel.name].push_back(
+            {{"object", file.object}, {"file", file.path.filename().string()}});
       }
     }
   }
-  const std::vector<drivers::GroundTruth> truth = image_truth(instrument);
+  // At the stack's middle: a specimen that changes (a time-lapse's) is measured
+  // as it was on average while the stack was taken.
+  const std::vector<drivers::GroundTruth> truth =
+      image_truth(instrument, 0.5 * (result.outcome.started_s + result.outcome.finished_s));
   StackDescription in_frame = stack;  // the ROI's corner, to bring the truth into the stack's frame
   const drivers::Roi& roi = plan.channels.front().detector.roi;
   in_frame.origin_um = {roi.x * instrument.pixel_um, roi.y * instrument.pixel_um, 0.0};
@@ -236,7 +285,9 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
     for (const auto& w : result.report["warnings"]) warnings.push_back(w);
     result.report["warnings"] = warnings;
   }
-  if (plan.chondron) result.report["chondron"] = chondron_report(*plan.chondron, measured, truth, in_frame.origin_um);
+  if (plan.chondron)
+    result.report["chondron"] =
+        chondron_report(*plan.chondron, measured, truth, in_frame.origin_um);
   if (correction) result.report["chondron"]["corrections"] = correction->record();
   result.report["scan"] = {
       {"plan", plan.source.string()},
@@ -252,14 +303,19 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       {"faults", faults_json(result.outcome.faults)},
       {"fault", fatal_fault_json(result.outcome.faults)},
       {"duration_s", result.outcome.finished_s - result.outcome.started_s},
-      {"grid", {{"start_um", plan.grid.anchored_at(result.outcome.focus_um.value_or(0.0)).start_um},
-                {"step_um", plan.grid.step_um}, {"slices", plan.grid.slices}, {"passes", plan.passes.count},
-                {"relative_to", plan.grid.relative_to_focus ? "focus" : "absolute"},
-                {"focus_um", result.outcome.focus_um ? nlohmann::json(*result.outcome.focus_um) : nlohmann::json()}}},
+      {"grid",
+       {{"start_um", plan.grid.anchored_at(result.outcome.focus_um.value_or(0.0)).start_um},
+        {"step_um", plan.grid.step_um},
+        {"slices", plan.grid.slices},
+        {"passes", plan.passes.count},
+        {"relative_to", plan.grid.relative_to_focus ? "focus" : "absolute"},
+        {"focus_um",
+         result.outcome.focus_um ? nlohmann::json(*result.outcome.focus_um) : nlohmann::json()}}},
       {"planes_written", writer->planes_written()},
       {"stack_bigtiff", writer->bigtiff()},
       // The z-ordered stack, or the acquisition-order partial file when finishing it failed.
-      {"stack_file", std::filesystem::exists(result.stack_path) || !std::filesystem::exists(writer->partial_path())
+      {"stack_file", std::filesystem::exists(result.stack_path) ||
+                             !std::filesystem::exists(writer->partial_path())
                          ? result.stack_path.filename().string()
                          : writer->partial_path().filename().string()},
       {"counters", counters_json(counters)},
@@ -268,11 +324,13 @@ ScanResult run_scan(const ScanPlan& planned, Instrument& instrument, const ScanO
       // unless every measured channel got its final result.
       {"timings",
        {{"final_after_last_frame_ms",
-         last_final && result.outcome.scan_last_frame_at && final_lag.size() == measurers.size() && !measurers.empty()
+         last_final && result.outcome.scan_last_frame_at && final_lag.size() == measurers.size() &&
+                 !measurers.empty()
              ? nlohmann::json(ms_between(*result.outcome.scan_last_frame_at, *last_final))
              : nlohmann::json()},
         {"final_after_channel_last_frame_ms", final_lag},
-        {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()}}}};
+        {"wall_s",
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()}}}};
   result.report["devices"] = devices_json(instrument);
   if (!meshes.empty()) result.report["meshes"] = meshes;
 

@@ -1,11 +1,11 @@
 #include "pinhole/acquisition/plan/plan_series.hpp"
 
-#include "useq_sequence.hpp"
+#include <fmt/format.h>
 
 #include <map>
 #include <set>
 
-#include <fmt/format.h>
+#include "useq_sequence.hpp"
 
 namespace pinhole::acquisition {
 
@@ -35,13 +35,16 @@ bool excluded(const YAML::Node& entry, const std::string& key, Scope scope) {
     case Scope::Top:
       return key == "name" || key == "scans";  // the file's own name; the list itself
     case Scope::Stack:
-      if ((key == "start_um" || key == "stop_um" || key == "step_um") && has_any(entry, {"centre_um", "range_um"})) {
+      if ((key == "start_um" || key == "stop_um" || key == "step_um") &&
+          has_any(entry, {"centre_um", "range_um"})) {
         return true;
       }
-      if ((key == "centre_um" || key == "range_um") && has_any(entry, {"start_um", "stop_um", "step_um"})) {
+      if ((key == "centre_um" || key == "range_um") &&
+          has_any(entry, {"start_um", "stop_um", "step_um"})) {
         return true;
       }
-      return (key == "slices" && has_any(entry, {"stop_um"})) || (key == "stop_um" && has_any(entry, {"slices"}));
+      return (key == "slices" && has_any(entry, {"stop_um"})) ||
+             (key == "stop_um" && has_any(entry, {"slices"}));
     case Scope::Channel:
       return (key == "exposure_us" && has_any(entry, {"pixel_dwell_us"})) ||
              (key == "pixel_dwell_us" && has_any(entry, {"exposure_us"}));
@@ -56,12 +59,14 @@ bool excluded(const YAML::Node& entry, const std::string& key, Scope scope) {
 void inherit_map(const ConfigNode& entry, const YAML::Node& shared, Scope scope);
 
 // The entry's channels merged by name into the shared ones, in the shared order.
-void inherit_channels(const ConfigNode& entry, const ConfigNode& entry_channels, const YAML::Node& shared) {
+void inherit_channels(const ConfigNode& entry, const ConfigNode& entry_channels,
+                      const YAML::Node& shared) {
   std::map<std::string, YAML::Node> shared_by_name;
   std::vector<std::string> order;
   for (std::size_t i = 0; i < shared.size(); ++i) {
     const YAML::Node c = shared[i];
-    if (!c.IsMap() || !c["name"].IsDefined() || !c["name"].IsScalar()) continue;  // parse_plan complains
+    if (!c.IsMap() || !c["name"].IsDefined() || !c["name"].IsScalar())
+      continue;  // parse_plan complains
     shared_by_name.emplace(c["name"].Scalar(), c);
     order.push_back(c["name"].Scalar());
   }
@@ -71,14 +76,18 @@ void inherit_channels(const ConfigNode& entry, const ConfigNode& entry_channels,
     if (!shared_by_name.count(name)) {
       std::string known;
       for (const auto& n : order) known += (known.empty() ? "" : ", ") + n;
-      c.child("name").fail(fmt::format(
-          "names no shared channel (shared: {}); an entry's channels adjust the file's channels by name", known));
+      c.child("name").fail(
+          fmt::format("names no shared channel (shared: {}); an entry's channels adjust the file's "
+                      "channels by name",
+                      known));
     }
-    if (!own.emplace(name, c.yaml()).second) c.child("name").fail(fmt::format("repeats channel name '{}'", name));
+    if (!own.emplace(name, c.yaml()).second)
+      c.child("name").fail(fmt::format("repeats channel name '{}'", name));
     inherit_map(c, shared_by_name.at(name), Scope::Channel);
   }
   YAML::Node merged(YAML::NodeType::Sequence);
-  for (const auto& name : order) merged.push_back(own.count(name) ? own.at(name) : shared_by_name.at(name));
+  for (const auto& name : order)
+    merged.push_back(own.count(name) ? own.at(name) : shared_by_name.at(name));
   YAML::Node map = entry.yaml();  // a handle: assigning through it edits the entry in place
   map["channels"] = merged;
 }
@@ -109,7 +118,9 @@ void inherit_map(const ConfigNode& entry, const YAML::Node& shared, Scope scope)
 
 }  // namespace
 
-bool is_plan_list(const ConfigNode& root) { return root.has("scans"); }
+bool is_plan_list(const ConfigNode& root) {
+  return root.has("scans");
+}
 
 PlanSeries parse_plan_series(const ConfigNode& root) {
   if (is_useq_sequence(root)) return parse_plan_series(plan_of_useq_sequence(root));
@@ -123,8 +134,8 @@ PlanSeries parse_plan_series(const ConfigNode& root) {
   }
   series.is_list = true;
   // The keys of a plan, each a default for every entry, and the list.
-  root.allow_only({"name", "description", "hardware", "dyes", "simulation", "stack", "detector", "channels",
-                   "channel_order", "chondron", "scans"});
+  root.allow_only({"name", "description", "hardware", "dyes", "simulation", "stack", "detector",
+                   "channels", "channel_order", "chondron", "time", "scans"});
   if (root.has("name")) series.name = root.string("name");
   const ConfigNode scans = root.child("scans");
   const std::vector<ConfigNode> entries = scans.elements();
@@ -132,11 +143,13 @@ PlanSeries parse_plan_series(const ConfigNode& root) {
   std::set<std::string> names;
   for (const ConfigNode& entry : entries) {
     if (!entry.is_map()) entry.fail("must be a mapping (a scan: name and the keys it changes)");
-    if (!entry.has("name")) entry.fail("needs a name (each scan writes NAME.ome.tif and NAME.report.json)");
+    if (!entry.has("name"))
+      entry.fail("needs a name (each scan writes NAME.ome.tif and NAME.report.json)");
     inherit_map(entry, root.yaml(), Scope::Top);
     ScanPlan plan = parse_plan(entry);
     if (!names.insert(plan.name).second) {
-      entry.child("name").fail(fmt::format("repeats scan name '{}' (each scan needs its own output files)", plan.name));
+      entry.child("name").fail(
+          fmt::format("repeats scan name '{}' (each scan needs its own output files)", plan.name));
     }
     series.scans.push_back(std::move(plan));
   }

@@ -1,12 +1,13 @@
 #include "pinhole/acquisition/plan/scan_plan.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
 
-#include <fmt/format.h>
-
 #include "measure_method.hpp"
+#include "pinhole/acquisition/plan/schedule.hpp"
 
 namespace pinhole::acquisition {
 
@@ -38,17 +39,22 @@ constexpr long long kMaxSlices = 100000;
 // in stage positions or (relative_to: focus) as offsets from the focus.
 ZGrid read_grid(const ConfigNode& stack) {
   ZGrid grid;
-  grid.relative_to_focus = stack.choice_or("relative_to", {"absolute", "focus"}, "absolute") == "focus";
+  grid.relative_to_focus =
+      stack.choice_or("relative_to", {"absolute", "focus"}, "absolute") == "focus";
   if (stack.has("centre_um") || (grid.relative_to_focus && stack.has("range_um"))) {
     for (const char* k : {"start_um", "stop_um", "step_um"}) {
-      if (stack.has(k)) stack.child(k).fail("cannot be combined with centre_um or range_um (give centre_um, range_um, slices)");
+      if (stack.has(k))
+        stack.child(k).fail(
+            "cannot be combined with centre_um or range_um (give centre_um, range_um, slices)");
     }
     // Relative to the focus the natural centre is the focus itself.
-    const double centre = grid.relative_to_focus && !stack.has("centre_um") ? 0.0 : stack.number("centre_um");
+    const double centre =
+        grid.relative_to_focus && !stack.has("centre_um") ? 0.0 : stack.number("centre_um");
     const double range = stack.positive("range_um");
     const long long slices = stack.integer("slices");
     if (slices < 2 || slices > kMaxSlices) {
-      stack.child("slices").fail(fmt::format("must be between 2 and {} with a range (got {})", kMaxSlices, slices));
+      stack.child("slices").fail(
+          fmt::format("must be between 2 and {} with a range (got {})", kMaxSlices, slices));
     }
     grid.slices = static_cast<int>(slices);
     grid.step_um = range / (slices - 1);
@@ -62,17 +68,19 @@ ZGrid read_grid(const ConfigNode& stack) {
     if (stack.has("slices")) {
       const ConfigNode n = stack.child("slices");
       const long long slices = n.as_integer();
-      if (slices < 1 || slices > kMaxSlices) n.fail(fmt::format("must be between 1 and {} (got {})", kMaxSlices, slices));
+      if (slices < 1 || slices > kMaxSlices)
+        n.fail(fmt::format("must be between 1 and {} (got {})", kMaxSlices, slices));
       grid.slices = static_cast<int>(slices);
     } else {
       const ConfigNode stop = stack.child("stop_um");
       const double span = stop.as_number() - grid.start_um;
       if (span < 0) stop.fail(fmt::format("must be >= start_um ({})", grid.start_um));
       const double steps = span / grid.step_um;
-      // Bounded like an explicit count before anything is rounded or converted (a tiny step gives infinity).
+      // Bounded like an explicit count before anything is rounded or converted (a tiny step gives
+      // infinity).
       if (!(steps <= kMaxSlices - 1 + 1e-6 * kMaxSlices)) {
-        stop.fail(fmt::format("gives {:.0f} slices at a step of {} um; at most {} are allowed", std::floor(steps) + 1,
-                              grid.step_um, kMaxSlices));
+        stop.fail(fmt::format("gives {:.0f} slices at a step of {} um; at most {} are allowed",
+                              std::floor(steps) + 1, grid.step_um, kMaxSlices));
       }
       // Accept stop values that are a whole number of steps up to rounding in the file.
       if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps)) {
@@ -89,10 +97,12 @@ ZGrid read_grid(const ConfigNode& stack) {
 void refuse_downward_step(const ConfigNode& stack) {
   const auto step = stack.optional_child("step_um");
   if (!step || !step->is_scalar() || step->as_number() >= 0) return;
-  step->fail(fmt::format(
-      "must be > 0 (got {}): the grid runs upward from start_um, so give the lowest z as start_um (and "
-      "stop_um above it); every pass moves upward, or every other pass downward with direction: alternating",
-      step->as_string()));
+  step->fail(
+      fmt::format("must be > 0 (got {}): the grid runs upward from start_um, so give the lowest z "
+                  "as start_um (and "
+                  "stop_um above it); every pass moves upward, or every other pass downward with "
+                  "direction: alternating",
+                  step->as_string()));
 }
 
 SettlePlan read_settle(const ConfigNode& node) {
@@ -139,16 +149,18 @@ std::optional<processing::LocalOperator> read_local_operator(const ConfigNode& n
 processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from_psf,
                                          std::optional<processing::LocalOperator>& local_operator) {
   node.allow_only({"iso", "vertices", "ambiguity", "min_object_um3", "axial_scale", "prefilter",
-                   "gaussian_sigma_um", "blur_correction", "mesh", "threads", "method", "min_cube", "levels",
-                   "local_operator"});
+                   "gaussian_sigma_um", "blur_correction", "mesh", "threads", "method", "min_cube",
+                   "levels", "local_operator"});
   local_operator = read_local_operator(node);
   processing::MeasureSettings m;
-  m.prefilter = *processing::parse_prefilter(
-      node.choice_or("prefilter", {"none", "median-2d", "median-3d", "gaussian-3d"}, "gaussian-3d"));
+  m.prefilter = *processing::parse_prefilter(node.choice_or(
+      "prefilter", {"none", "median-2d", "median-3d", "gaussian-3d"}, "gaussian-3d"));
   if (auto sigma = node.optional_child("gaussian_sigma_um")) {
-    if (m.prefilter != processing::Prefilter::Gaussian3D) sigma->fail("only applies with prefilter: gaussian-3d");
+    if (m.prefilter != processing::Prefilter::Gaussian3D)
+      sigma->fail("only applies with prefilter: gaussian-3d");
     const auto v = sigma->as_numbers();
-    if (v.size() != 3 || !(v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < 10 && v[1] < 10 && v[2] < 10)) {
+    if (v.size() != 3 ||
+        !(v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < 10 && v[1] < 10 && v[2] < 10)) {
       sigma->fail("must be [sigma_x_um, sigma_y_um, sigma_z_um], each > 0 and < 10");
     }
     m.gaussian_sigma_um = {v[0], v[1], v[2]};
@@ -160,7 +172,8 @@ processing::MeasureSettings read_measure(const ConfigNode& node, bool& blur_from
     } else if (blur->is_scalar() && blur->as_string() == "none") {
     } else if (blur->is_sequence()) {
       const auto sigma = blur->as_numbers();
-      if (sigma.size() != 3 || !(sigma[0] >= 0 && sigma[1] >= 0 && sigma[2] >= 0 && sigma[0] + sigma[1] + sigma[2] > 0)) {
+      if (sigma.size() != 3 || !(sigma[0] >= 0 && sigma[1] >= 0 && sigma[2] >= 0 &&
+                                 sigma[0] + sigma[1] + sigma[2] > 0)) {
         blur->fail("must be [sigma_x_um, sigma_y_um, sigma_z_um], each >= 0 and not all 0");
       }
       m.blur_sigma_um = std::array<double, 3>{sigma[0], sigma[1], sigma[2]};
@@ -213,27 +226,32 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
   if (!dye) {
     std::string known;
     for (const auto& [name, d] : dyes.dyes()) known += (known.empty() ? "" : ", ") + name;
-    dye_node.fail(fmt::format("names an unknown dye '{}' (known: {})", dye_node.as_string(), known));
+    dye_node.fail(
+        fmt::format("names an unknown dye '{}' (known: {})", dye_node.as_string(), known));
   }
   ch.dye = *dye;
   ch.dye_at = ConfigPlace::of(dye_node);
   ch.laser_line_from_dye = !node.has("laser_line_nm");
-  ch.laser_line_at = ch.laser_line_from_dye ? ch.dye_at : ConfigPlace::of(node.child("laser_line_nm"));
+  ch.laser_line_at =
+      ch.laser_line_from_dye ? ch.dye_at : ConfigPlace::of(node.child("laser_line_nm"));
   ch.emission_from_dye = !node.has("emission_nm");
   ch.emission_at = ch.emission_from_dye ? ch.dye_at : ConfigPlace::of(node.child("emission_nm"));
 
-  ch.light.laser_line_nm = node.has("laser_line_nm") ? node.number_in("laser_line_nm", 200, 1500)
-                                                     : dye->laser_line_nm;
-  if (ch.light.laser_line_nm <= 0) node.fail(fmt::format("needs laser_line_nm (dye '{}' has no usual line)", dye->name));
+  ch.light.laser_line_nm =
+      node.has("laser_line_nm") ? node.number_in("laser_line_nm", 200, 1500) : dye->laser_line_nm;
+  if (ch.light.laser_line_nm <= 0)
+    node.fail(fmt::format("needs laser_line_nm (dye '{}' has no usual line)", dye->name));
   ch.light.laser_power_pct = node.number_in("laser_power_pct", 0, 100);
   if (auto band = node.optional_child("emission_nm")) {
     const auto range = band->as_numbers();
-    if (range.size() != 2 || !(range[0] < range[1])) band->fail("must be [min_nm, max_nm] with min < max");
+    if (range.size() != 2 || !(range[0] < range[1]))
+      band->fail("must be [min_nm, max_nm] with min < max");
     ch.light.emission_min_nm = range[0];
     ch.light.emission_max_nm = range[1];
     if (range[0] <= ch.light.laser_line_nm) {
-      band->fail(fmt::format("must lie above the laser line ({} nm), or the detector sees the laser",
-                             ch.light.laser_line_nm));
+      band->fail(
+          fmt::format("must lie above the laser line ({} nm), or the detector sees the laser",
+                      ch.light.laser_line_nm));
     }
   } else if (dye->emission_max_nm > 0) {
     ch.light.emission_min_nm = dye->emission_min_nm;
@@ -249,8 +267,15 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
   if (node.has("exposure_us") && node.has("pixel_dwell_us")) {
     node.child("pixel_dwell_us").fail("cannot be combined with exposure_us (one sets the other)");
   }
-  if (node.has("pixel_dwell_us")) ch.detector.pixel_dwell_us = node.number_in("pixel_dwell_us", 0.01, 1e6);
-  else ch.detector.exposure_us = node.number_in("exposure_us", 1, 6e7);
+  if (!node.has("exposure_us") && !node.has("pixel_dwell_us")) {
+    node.fail(
+        "needs exposure_us (a camera's time per frame) or pixel_dwell_us (a point scanner's "
+        "time on each pixel)");
+  }
+  if (node.has("pixel_dwell_us"))
+    ch.detector.pixel_dwell_us = node.number_in("pixel_dwell_us", 0.01, 1e6);
+  else
+    ch.detector.exposure_us = node.number_in("exposure_us", 1, 6e7);
   if (node.has("exposure_us")) ch.exposure_at = ConfigPlace::of(node.child("exposure_us"));
 
   if (auto avg = node.optional_child("averaging")) {
@@ -272,21 +297,24 @@ ChannelPlan read_channel(const ConfigNode& node, const drivers::DyeLibrary& dyes
 // Which measured channel shows the cell and which the capsule.
 // The matrix must unmix exactly the cell and capsule channels, and be
 // calibrated for the dyes they image.
-void check_matrix_channels(const ConfigNode& at, const MixingMatrixFile& matrix, const ChondronChannels& roles,
+void check_matrix_channels(const ConfigNode& at, const MixingMatrixFile& matrix,
+                           const ChondronChannels& roles,
                            const std::vector<ChannelPlan>& channels) {
   const std::string file = matrix.source.string();
   for (const std::string& name : {roles.cell, roles.capsule}) {
     const int k = matrix.channel_index(name);
     if (k < 0) {
-      at.fail(fmt::format("{}: the matrix is for channels {} and {}, not for this plan's {} and {}", file,
-                          matrix.channels[0], matrix.channels[1], roles.cell, roles.capsule));
+      at.fail(fmt::format("{}: the matrix is for channels {} and {}, not for this plan's {} and {}",
+                          file, matrix.channels[0], matrix.channels[1], roles.cell, roles.capsule));
     }
     const std::string& dye = matrix.dyes[static_cast<std::size_t>(k)];
-    const auto it = std::find_if(channels.begin(), channels.end(), [&](const ChannelPlan& c) { return c.name == name; });
+    const auto it = std::find_if(channels.begin(), channels.end(),
+                                 [&](const ChannelPlan& c) { return c.name == name; });
     if (!dye.empty() && it->dye.name != dye &&
         std::find(it->dye.aliases.begin(), it->dye.aliases.end(), dye) == it->dye.aliases.end()) {
-      at.fail(fmt::format("{}: the matrix was calibrated with {} in channel {}, which this plan images with {}",
-                          file, dye, name, it->dye.name));
+      at.fail(fmt::format(
+          "{}: the matrix was calibrated with {} in channel {}, which this plan images with {}",
+          file, dye, name, it->dye.name));
     }
   }
 }
@@ -298,13 +326,15 @@ ChondronChannels read_chondron(const ConfigNode& node, const std::vector<Channel
   for (const char* role : {"cell", "capsule"}) {
     const ConfigNode n = node.child(role);
     const std::string name = n.as_string();
-    const auto it = std::find_if(channels.begin(), channels.end(), [&](const ChannelPlan& c) { return c.name == name; });
+    const auto it = std::find_if(channels.begin(), channels.end(),
+                                 [&](const ChannelPlan& c) { return c.name == name; });
     if (it == channels.end()) {
       std::string known;
       for (const auto& c : channels) known += (known.empty() ? "" : ", ") + c.name;
       n.fail(fmt::format("names no channel of this plan (channels: {})", known));
     }
-    if (!it->measure) n.fail(fmt::format("names channel '{}', which is not measured (give it measure:)", name));
+    if (!it->measure)
+      n.fail(fmt::format("names channel '{}', which is not measured (give it measure:)", name));
     (std::string(role) == "cell" ? roles.cell : roles.capsule) = name;
   }
   if (roles.cell == roles.capsule) node.child("capsule").fail("must be another channel than cell");
@@ -317,8 +347,8 @@ ChondronChannels read_chondron(const ConfigNode& node, const std::vector<Channel
   if (node.has("bleach_normalisation")) {
     roles.bleach_normalisation = node.child("bleach_normalisation").as_bool();
     if (roles.bleach_normalisation && passes.count < 2) {
-      node.child("bleach_normalisation").fail(
-          "needs stack.passes >= 2: the bleaching rate comes from the interleaved passes");
+      node.child("bleach_normalisation")
+          .fail("needs stack.passes >= 2: the bleaching rate comes from the interleaved passes");
     }
   }
   return roles;
@@ -326,13 +356,57 @@ ChondronChannels read_chondron(const ConfigNode& node, const std::vector<Channel
 
 }  // namespace
 
+TimeLapsePlan read_time_lapse(const ConfigNode& node, const ScanPlan& plan) {
+  if (!node.is_map())
+    node.fail("must be a map: {interval_s: S, points: N} or {interval_s: S, duration_s: D}");
+  node.allow_only({"interval_s", "points", "duration_s"});
+  TimeLapsePlan t;
+  t.interval_s = node.number_in("interval_s", 0.001, 86400.0);
+  t.interval_at = ConfigPlace::of(node.child("interval_s"));
+  if (node.has("points") == node.has("duration_s")) {
+    node.fail(
+        "needs exactly one of points (how many stacks) or duration_s (first to last stack's "
+        "start)");
+  }
+  if (node.has("points")) {
+    const ConfigNode n = node.child("points");
+    const long long points = n.as_integer();
+    if (points < 2 || points > 100000)
+      n.fail(fmt::format("must be between 2 and 100000 (got {})", points));
+    t.points = static_cast<int>(points);
+  } else {
+    const ConfigNode n = node.child("duration_s");
+    const double duration = node.number_in("duration_s", 0.001, 1e7);
+    const double intervals = duration / t.interval_s;
+    if (std::abs(intervals - std::round(intervals)) > 1e-6 * std::max(1.0, intervals) ||
+        std::round(intervals) < 1) {
+      n.fail(fmt::format("must be a whole number of intervals of {} s (got {} s, {:.3f} intervals)",
+                         t.interval_s, duration, intervals));
+    }
+    if (std::round(intervals) + 1 > 100000) n.fail("gives more than 100000 points");
+    t.points = static_cast<int>(std::round(intervals)) + 1;
+  }
+  // Each stack must be over before the next is due; the estimate is the dry run's.
+  const double stack_s = estimate(plan, build_schedule(plan)).duration_s;
+  if (t.interval_s < stack_s) {
+    t.interval_at.fail(fmt::format(
+        "is shorter than one stack: the stack takes {:.2f} s (as pinhole scan --dry-run estimates "
+        "it), {:.2f} s "
+        "more than the interval of {} s; give interval_s of at least {:.1f}, or fewer slices or "
+        "channels",
+        stack_s, stack_s - t.interval_s, t.interval_s, std::ceil(stack_s * 10.0) / 10.0));
+  }
+  return t;
+}
+
 ScanPlan parse_plan(const ConfigNode& root) {
   root.allow_only({"name", "description", "hardware", "dyes", "simulation", "stack", "detector",
-                   "channels", "channel_order", "chondron"});
+                   "channels", "channel_order", "chondron", "time"});
   ScanPlan plan;
   plan.source = root.source();
   plan.name = root.string("name");
-  if (plan.name.empty() || plan.name.find_first_of("/\\") != std::string::npos || plan.name[0] == '.') {
+  if (plan.name.empty() || plan.name.find_first_of("/\\") != std::string::npos ||
+      plan.name[0] == '.') {
     root.child("name").fail("must be a plain file-name-safe name (no '/', not starting with '.')");
   }
   plan.description = root.string_or("description", "");
@@ -345,8 +419,8 @@ ScanPlan parse_plan(const ConfigNode& root) {
   }
 
   const ConfigNode stack = root.child("stack");
-  stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um", "relative_to",
-                    "passes", "direction", "settle", "backlash"});
+  stack.allow_only({"start_um", "stop_um", "step_um", "slices", "centre_um", "range_um",
+                    "relative_to", "passes", "direction", "settle", "backlash"});
   refuse_downward_step(stack);
   plan.grid = read_grid(stack);
   plan.grid_at = ConfigPlace::of(stack);
@@ -360,13 +434,14 @@ ScanPlan parse_plan(const ConfigNode& root) {
     const ConfigNode n = stack.child("passes");
     const long long passes = n.as_integer();
     if (passes < 1 || passes > plan.grid.slices) {
-      n.fail(fmt::format("must be between 1 and the number of slices ({}) (got {})", plan.grid.slices, passes));
+      n.fail(fmt::format("must be between 1 and the number of slices ({}) (got {})",
+                         plan.grid.slices, passes));
     }
     plan.passes.count = static_cast<int>(passes);
   }
-  plan.passes.direction =
-      stack.choice_or("direction", {"up", "alternating"}, "up") == "up" ? PassDirection::Up
-                                                                        : PassDirection::Alternating;
+  plan.passes.direction = stack.choice_or("direction", {"up", "alternating"}, "up") == "up"
+                              ? PassDirection::Up
+                              : PassDirection::Alternating;
   if (auto settle = stack.optional_child("settle")) plan.settle = read_settle(*settle);
   if (auto backlash = stack.optional_child("backlash")) {
     backlash->allow_only({"overshoot_um"});
@@ -395,18 +470,21 @@ ScanPlan parse_plan(const ConfigNode& root) {
       if (e.line() != 0) throw;  // the library's own error, at its own place
       if (!root.has("dyes")) {
         // The default is a path relative to the plan: name it, and where it led.
-        root.fail(fmt::format("no dyes: given, so the dye library is ../dyes.yaml from the plan's folder, {}, which "
-                              "cannot be read ({}); give dyes: PATH (pinhole's is config/dyes.yaml)",
-                              plan.dye_library.lexically_normal().string(), e.message()));
+        root.fail(fmt::format(
+            "no dyes: given, so the dye library is ../dyes.yaml from the plan's folder, {}, which "
+            "cannot be read ({}); give dyes: PATH (pinhole's is config/dyes.yaml)",
+            plan.dye_library.lexically_normal().string(), e.message()));
       }
-      root.child("dyes").fail(fmt::format("cannot read dye library {}: {}", plan.dye_library.string(), e.message()));
+      root.child("dyes").fail(
+          fmt::format("cannot read dye library {}: {}", plan.dye_library.string(), e.message()));
     }
   }();
   const ConfigNode channels = root.child("channels");
   std::set<std::string> names;
   for (const ConfigNode& c : channels.elements()) {
     ChannelPlan ch = read_channel(c, dyes, detector);
-    if (!names.insert(ch.name).second) c.child("name").fail(fmt::format("repeats channel name '{}'", ch.name));
+    if (!names.insert(ch.name).second)
+      c.child("name").fail(fmt::format("repeats channel name '{}'", ch.name));
     plan.channels.push_back(std::move(ch));
   }
   if (plan.channels.empty()) channels.fail("must list at least one channel");
@@ -419,15 +497,16 @@ ScanPlan parse_plan(const ConfigNode& root) {
       channels.elements()[i].child("measure").fail("needs at least 2 slices in the stack");
     }
     if (plan.channels[i].dividing_cubes && plan.passes.count > 1) {
-      channels.elements()[i].child("measure").child("method").fail(
-          fmt::format("dividing-cubes takes the slices in z order: it needs a single pass (the plan has {})",
-                      plan.passes.count));
+      channels.elements()[i].child("measure").child("method").fail(fmt::format(
+          "dividing-cubes takes the slices in z order: it needs a single pass (the plan has {})",
+          plan.passes.count));
     }
   }
   if (auto chondron = root.optional_child("chondron")) {
     plan.chondron = read_chondron(*chondron, plan.channels, plan.passes);
     plan.chondron_at = ConfigPlace::of(*chondron);
   }
+  if (auto time = root.optional_child("time")) plan.time = read_time_lapse(*time, plan);
   return plan;
 }
 

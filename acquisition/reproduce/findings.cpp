@@ -9,7 +9,8 @@ namespace pinhole::reproduce {
 
 namespace {
 
-// Above this share of the bead's voxels at 255 the auto iso's plateau is itself clipped.
+// Above this share of the bead's voxels at 255 the auto iso's plateau is itself clipped
+// (the measurer then reads the contrast from the rims).
 constexpr double kMostlyClippedPct = 50.0;
 
 const Reading& cell(const MeasuredReportTable& t, Configuration c, Vertices v) {
@@ -104,32 +105,27 @@ std::vector<Finding> check_findings(const std::vector<MeasuredReportTable>& tabl
              least, spread, lo, hi)});
   }
   {
-    // The auto iso reads the plateau from its median: where most of the bead clips at 255 it reads
-    // it low.
+    // Every data set, those whose bead mostly clips at 255 included (there
+    // the measurer reads the contrast from the rims below the clip).
     double worst_volume = 0, worst_area = 0;
-    int within = 0;
-    std::string saturated;
+    std::string clipped;
     for (const MethodRow& r : default_rows) {
-      const double clipped = r.clipped_pct.value_or(0.0);
-      if (clipped > kMostlyClippedPct) {
-        saturated += fmt::format(
-            "{}{} ({:.0f} % of its voxels >= iso at 255): {:+.2f} % volume, {:+.2f} % area",
-            saturated.empty() ? "" : "; ", r.data->spec.name, clipped, r.reading.volume_error_pct,
-            r.reading.area_error_pct);
-        continue;
-      }
-      ++within;
       worst_volume = std::max(worst_volume, std::abs(r.reading.volume_error_pct));
       worst_area = std::max(worst_area, std::abs(r.reading.area_error_pct));
+      const double share = r.clipped_pct.value_or(0.0);
+      if (share > kMostlyClippedPct) {
+        clipped += fmt::format(
+            "{}{} ({:.0f} % of its voxels >= iso at 255: {:+.2f} % volume, {:+.2f} % area)",
+            clipped.empty() ? "" : ", ", r.data->spec.name, share, r.reading.volume_error_pct,
+            r.reading.area_error_pct);
+      }
     }
     out.push_back(
-        {"pinhole's default pipeline measures the same data within 0.5 % volume and 1 % area, "
-         "where at most half of the bead clips.",
-         within > 0 && worst_volume <= 0.5 && worst_area <= 1.0,
-         fmt::format(
-             "worst volume error {:.3f} %, worst area error {:.3f} % over {} data sets{}",
-             worst_volume, worst_area, within,
-             saturated.empty() ? "" : "; not within them where most of the bead clips: " + saturated)});
+        {"pinhole's default pipeline measures the same data within 0.5 % volume and 1 % area.",
+         !default_rows.empty() && worst_volume <= 0.5 && worst_area <= 1.0,
+         fmt::format("worst volume error {:.3f} %, worst area error {:.3f} % over {} data sets{}",
+                     worst_volume, worst_area, default_rows.size(),
+                     clipped.empty() ? "" : "; where most of the bead clips: " + clipped)});
   }
   return out;
 }

@@ -22,6 +22,7 @@ add_library(pinhole_storage STATIC
   stack_partition.cpp
   stack_reader.cpp
   stack_recovery.cpp
+  time_series_stack.cpp
   tiff_error.cpp
   tiff_handle.cpp
   tifffile_shaped.cpp

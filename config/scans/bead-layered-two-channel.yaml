@@ -20,9 +20,9 @@ channels:
   - name: green
     dye: CMFDA
     laser_line_nm: 488
-    laser_power_pct: 100
+    laser_power_pct: 10
     emission_nm: [500, 550]
-    gain: 500
+    gain: 610
     offset: 8
     pixel_dwell_us: 4.0
     measure: {iso: auto, min_object_um3: 10, prefilter: gaussian-3d, blur_correction: psf}

@@ -124,6 +124,10 @@ std::pair<double, double> BlurCorrection::correction(const PatchSums& patch) con
   double area = c.mean_curvature / patch.area * c.shift;
   if (roughness_) area -= roughness_->excess(patch);
   const double chord_gap = contract(c.shape, c.chords) / patch.area;
+  if (clip_) {
+    const ClipOffset::Move m = clip_->move(patch.area, patch.nn[2], c.mean_curvature);
+    return {c.shift * m.blur_scale + chord_gap + m.volume, area + m.area};
+  }
   return {c.shift + chord_gap, area};
 }
 

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "measure/clip_offset.hpp"
 #include "measure/mesh_edges.hpp"
 #include "measure/slab_record.hpp"
 #include "measure/slice_record.hpp"
@@ -80,6 +81,8 @@ class BlurCorrection {
     return v;
   }
   void set_roughness(const Roughness& r) { roughness_ = r; }
+  // Objects clip: each tile also moves to where the true edge lies.
+  void set_clip(const ClipOffset& c) { clip_ = c; }
 
   // Slab s is measured: its edges to its slices or paired, and the slabs
   // whose edges are then all paired folded.
@@ -97,6 +100,7 @@ class BlurCorrection {
 
   std::array<double, 3> variance_;
   std::optional<Roughness> roughness_;
+  std::optional<ClipOffset> clip_;
   std::size_t unpaired_ = 0;
 };
 

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <string>
 
+#include "measure/clipped_rims.hpp"
+
 namespace pinhole::processing::mc {
 
 int LevelResolution::samples_total() const {
@@ -60,6 +62,17 @@ LevelResolution::Outcome LevelResolution::resolve(SliceIntake& intake, LiveSmoot
   // (docs/measurement.md, "The step contrast").
   double contrast = estimate_->plateau_mean - estimate_->background_mean;
   contrast_interior_ = contrast;
+  // Objects that clip: the interior says nothing of the contrast, the rims
+  // below the clip do (clipped_rims.hpp).
+  if (estimate_->plateau_saturated && settings_.blur_sigma_um && blur_variance) {
+    out.clip = clipped_level(intake, *blur_variance);
+    if (out.clip) {
+      iso_ = out.clip->level();
+      const auto& sg = settings_.gaussian_sigma_um;
+      if (sg[0] > 0 && sg[1] > 0 && sg[2] > 0) out.roughness = roughness(out.clip->slope_contrast(), *blur_variance);
+      return out;
+    }
+  }
   std::vector<threshold::ComponentSteps> components;
   if (blur_variance) step_contrast_ = rim_contrast(contrast, &components, intake, live, prefilter, *blur_variance);
   if (step_contrast_) {
@@ -177,6 +190,29 @@ void LevelResolution::step_pass_over_samples(filters::SliceSmoother& sm, thresho
   }
 }
 
+// The sample slices, all at once (a clipped channel only), and the PSF's
+// and the prefilter's variances apart: the clip acts between the two.
+std::optional<ClipOffset> LevelResolution::clipped_level(SliceIntake& intake,
+                                                         const std::array<double, 3>& blur_variance) {
+  const int n = samples_total(), stride = settings_.auto_iso_stride;
+  std::vector<ReadSlice> held;
+  std::vector<SliceView> views;
+  std::vector<double> z;
+  for (int j = 0; j < n; ++j) {
+    held.push_back(intake.held_samples(j * stride));
+    views.push_back(held.back().view);
+    z.push_back(slices_[j * stride].z_um);
+  }
+  const auto& s = *settings_.blur_sigma_um;
+  const std::array<double, 3> psf{s[0] * s[0], s[1] * s[1],
+                                  s[2] * s[2] * settings_.axial_scale * settings_.axial_scale};
+  const auto& sg = settings_.gaussian_sigma_um;
+  const std::array<double, 3> prefilter{blur_variance[0] - psf[0], blur_variance[1] - psf[1], sg[2] * sg[2]};
+  ClippedRims rims = read_clipped_rims(slices_.grid, views, z, *estimate_, psf, prefilter);
+  clip_note_ = rims.note;
+  if (rims.offset) contrast_interior_ = rims.contrast;
+  return std::move(rims.offset);
+}
 
 void LevelResolution::report(MeasurementResult& res, int received, double data_min, double data_max) const {
   res.iso_resolved = iso_.has_value();
@@ -192,6 +228,8 @@ void LevelResolution::report(MeasurementResult& res, int received, double data_m
   }
   if (estimate_ && !estimate_->valid) {
     res.warnings.push_back("auto iso failed: " + estimate_->note);
+  } else if (!clip_note_.empty()) {
+    res.warnings.push_back("auto iso: " + clip_note_);
   } else if (estimate_ && !estimate_->note.empty()) {
     res.warnings.push_back("auto iso: " + estimate_->note);
   }

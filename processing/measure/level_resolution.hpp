@@ -11,9 +11,11 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "measure/blur_correction.hpp"
+#include "measure/clip_offset.hpp"
 #include "measure/live_smoothing.hpp"
 #include "measure/object_levels.hpp"
 #include "measure/prefilter_3d.hpp"
@@ -49,6 +51,7 @@ class LevelResolution {
   struct Outcome {
     std::optional<Roughness> roughness;        // the noise's area term (blur correction)
     std::optional<ObjectLevels> object_levels; // per-object levels
+    std::optional<ClipOffset> clip;            // objects clip: where their surfaces lie
   };
   // Resolves the auto iso, every sample slice present. An invalid estimate
   // (no contrast) still gives a level: above the data, so the result is an
@@ -66,6 +69,7 @@ class LevelResolution {
   void step_pass_over_samples(filters::SliceSmoother& sm, threshold::StepAccumulator& acc, SliceIntake& intake,
                               const Prefilter3D& prefilter) const;
   Roughness roughness(double contrast, const std::array<double, 3>& blur_variance) const;
+  std::optional<ClipOffset> clipped_level(SliceIntake& intake, const std::array<double, 3>& blur_variance);
 
   const SliceTable& slices_;
   const MeasureSettings& settings_;
@@ -75,6 +79,7 @@ class LevelResolution {
   std::vector<std::uint64_t> sample_histogram_;  // of the sample slices so far
   std::optional<double> step_contrast_;  // the rim's contrast, when it was used
   double contrast_interior_ = 0;         // the interior's (gaussian-3d only)
+  std::string clip_note_;                // objects clip: what the level did about it
 };
 
 }  // namespace pinhole::processing::mc

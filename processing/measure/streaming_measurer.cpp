@@ -204,6 +204,7 @@ struct StreamingMeasurer::Impl final : SlabStages {
     LevelResolution::Outcome out = level.resolve(intake, live, prefilter, slices, blur_variance);
     object_levels = out.object_levels;
     if (out.roughness && blur) blur->set_roughness(*out.roughness);
+    if (out.clip && blur) blur->set_clip(*out.clip);
     level_known();
   }
 

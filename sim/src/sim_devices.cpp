@@ -1,9 +1,9 @@
 #include "pinhole/sim/sim_devices.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "pinhole/drivers/device_error.hpp"
 #include "pinhole/sim/rng.hpp"
@@ -48,12 +48,14 @@ std::unique_ptr<SimStage> SimStage::from_config(const ConfigNode& section,
 SimStage::SimStage(std::string name, const StageParams& params, std::shared_ptr<SimWorld> world)
     : name_(std::move(name)),
       world_(std::move(world)),
-      model_(std::make_shared<StageModel>(params, combine(world_->params().seed, hash_text("stage:" + name_)))) {
+      model_(std::make_shared<StageModel>(
+          params, combine(world_->params().seed, hash_text("stage:" + name_)))) {
   world_->attach_stage(model_);
 }
 
 void SimStage::check_connected(const std::string& command) const {
-  if (disconnected_) throw DeviceError(name_, command, "device not connected (simulated disconnect)");
+  if (disconnected_)
+    throw DeviceError(name_, command, "device not connected (simulated disconnect)");
 }
 
 void SimStage::home() {
@@ -67,8 +69,9 @@ void SimStage::move_to(double z_um) {
   check_connected(command);
   const auto limits = model_->params().limits;
   if (!std::isfinite(z_um) || !limits.contains(z_um)) {
-    throw DeviceError(name_, command,
-                      fmt::format("target outside travel [{}, {}] µm", limits.min_um, limits.max_um));
+    throw DeviceError(
+        name_, command,
+        fmt::format("target outside travel [{}, {}] µm", limits.min_um, limits.max_um));
   }
   const long long index = moves_++;
   const FaultPlan& faults = world_->faults();
@@ -109,12 +112,14 @@ std::unique_ptr<SimLightPath> SimLightPath::from_config(const ConfigNode& sectio
     lines.clear();
     for (const ConfigNode& e : node->elements()) {
       const double line = e.as_number();
-      if (line < 200 || line > 1500) e.fail(fmt::format("must be between 200 and 1500 nm (got {})", line));
+      if (line < 200 || line > 1500)
+        e.fail(fmt::format("must be between 200 and 1500 nm (got {})", line));
       lines.push_back(line);
     }
     if (lines.empty()) node->fail("must list at least one laser line");
   }
-  return std::make_unique<SimLightPath>(section.string_or("name", "lasers"), lines, std::move(world));
+  return std::make_unique<SimLightPath>(section.string_or("name", "lasers"), lines,
+                                        std::move(world));
 }
 
 SimLightPath::SimLightPath(std::string name, std::vector<double> lines_nm,
@@ -122,22 +127,26 @@ SimLightPath::SimLightPath(std::string name, std::vector<double> lines_nm,
     : name_(std::move(name)), lines_nm_(std::move(lines_nm)), world_(std::move(world)) {}
 
 void SimLightPath::configure(const drivers::LightPathSettings& s) {
-  const std::string command = fmt::format("configure line {} nm, power {} %, band {}-{} nm",
-                                          s.laser_line_nm, s.laser_power_pct, s.emission_min_nm,
-                                          s.emission_max_nm);
-  if (!disconnected_ && world_->faults().disconnected("light_path", configures_)) disconnected_ = true;
-  if (disconnected_) throw DeviceError(name_, command, "device not connected (simulated disconnect)");
+  const std::string command =
+      fmt::format("configure line {} nm, power {} %, band {}-{} nm", s.laser_line_nm,
+                  s.laser_power_pct, s.emission_min_nm, s.emission_max_nm);
+  if (!disconnected_ && world_->faults().disconnected("light_path", configures_))
+    disconnected_ = true;
+  if (disconnected_)
+    throw DeviceError(name_, command, "device not connected (simulated disconnect)");
   ++configures_;
   const bool known = std::any_of(lines_nm_.begin(), lines_nm_.end(),
                                  [&](double l) { return std::abs(l - s.laser_line_nm) < 0.5; });
   if (!known) {
-    throw DeviceError(name_, command, fmt::format("no {} nm laser (lines: {})", s.laser_line_nm,
-                                                  fmt::join(lines_nm_, ", ")));
+    throw DeviceError(
+        name_, command,
+        fmt::format("no {} nm laser (lines: {})", s.laser_line_nm, fmt::join(lines_nm_, ", ")));
   }
   if (!(s.laser_power_pct >= 0 && s.laser_power_pct <= 100)) {
     throw DeviceError(name_, command, "power must be 0..100 %");
   }
-  if (!(s.emission_min_nm >= 300 && s.emission_max_nm <= 1200 && s.emission_min_nm < s.emission_max_nm)) {
+  if (!(s.emission_min_nm >= 300 && s.emission_max_nm <= 1200 &&
+        s.emission_min_nm < s.emission_max_nm)) {
     throw DeviceError(name_, command, "emission band must be min < max within 300..1200 nm");
   }
   world_->set_light(s);
@@ -162,7 +171,8 @@ SimDetector::SimDetector(std::string name, const DetectorModelParams& params,
 }
 
 void SimDetector::check_connected(const std::string& command) const {
-  if (disconnected_) throw DeviceError(name_, command, "device not connected (simulated disconnect)");
+  if (disconnected_)
+    throw DeviceError(name_, command, "device not connected (simulated disconnect)");
 }
 
 void SimDetector::configure(const drivers::DetectorSettings& s) {
@@ -172,8 +182,9 @@ void SimDetector::configure(const drivers::DetectorSettings& s) {
   const auto& r = s.roi;
   if (r.width < 1 || r.height < 1 || std::uint64_t{r.x} + r.width > p.field_width_px ||
       std::uint64_t{r.y} + r.height > p.field_height_px) {
-    throw DeviceError(name_, fmt::format("configure roi {}x{}+{}+{}", r.width, r.height, r.x, r.y),
-                      fmt::format("ROI outside the {} x {} field", p.field_width_px, p.field_height_px));
+    throw DeviceError(
+        name_, fmt::format("configure roi {}x{}+{}+{}", r.width, r.height, r.x, r.y),
+        fmt::format("ROI outside the {} x {} field", p.field_width_px, p.field_height_px));
   }
   if (!(s.pixel_dwell_us == 0.0 || (s.pixel_dwell_us >= 0.1 && s.pixel_dwell_us <= 1000.0))) {
     throw DeviceError(name_, fmt::format("configure pixel_dwell_us {}", s.pixel_dwell_us),
@@ -186,7 +197,8 @@ void SimDetector::configure(const drivers::DetectorSettings& s) {
                                   mp.default_voltage, mp.min_voltage, mp.max_voltage));
   }
   if (!(std::abs(s.offset) <= 65535.0) || !(s.exposure_us >= 0.0)) {
-    throw DeviceError(name_, fmt::format("configure offset {} exposure_us {}", s.offset, s.exposure_us),
+    throw DeviceError(name_,
+                      fmt::format("configure offset {} exposure_us {}", s.offset, s.exposure_us),
                       "offset must be within +-65535 ADU and exposure_us >= 0");
   }
   settings_ = s;
@@ -201,18 +213,21 @@ void SimDetector::start() {
   busy_until_s_ = now;
   free_run_origin_s_ = now;
   free_run_base_ = next_sequence_;
-  free_run_frame_s_ = model_.frame_time_s(settings_) * world_->faults().slow_factor(static_cast<long long>(next_sequence_));
+  free_run_frame_s_ = model_.frame_time_s(settings_) *
+                      world_->faults().slow_factor(static_cast<long long>(next_sequence_));
 }
 
 SimDetector::Exposure SimDetector::make_exposure(std::uint64_t sequence, double start_s) const {
-  const double duration =
-      model_.frame_time_s(settings_) * world_->faults().slow_factor(static_cast<long long>(sequence));
-  const Fault* late = world_->faults().at(FaultKind::FrameTimeout, static_cast<long long>(sequence));
+  const double duration = model_.frame_time_s(settings_) *
+                          world_->faults().slow_factor(static_cast<long long>(sequence));
+  const Fault* late =
+      world_->faults().at(FaultKind::FrameTimeout, static_cast<long long>(sequence));
   return {sequence, start_s, start_s + duration, world_->light(), late ? late->count : 0};
 }
 
 void SimDetector::trigger() {
-  if (!disconnected_ && world_->faults().disconnected("detector", static_cast<long long>(next_sequence_))) {
+  if (!disconnected_ &&
+      world_->faults().disconnected("detector", static_cast<long long>(next_sequence_))) {
     disconnected_ = true;
   }
   check_connected("trigger");
@@ -263,7 +278,8 @@ drivers::Frame SimDetector::grab(std::chrono::milliseconds timeout) {
   const double period = free_run_frame_s_;
   for (;;) {
     const double now = world_->clock()->now_s();
-    const auto latest_done = static_cast<long long>(std::floor((now - free_run_origin_s_) / period)) - 1;
+    const auto latest_done =
+        static_cast<long long>(std::floor((now - free_run_origin_s_) / period)) - 1;
     long long k = static_cast<long long>(next_sequence_ - free_run_base_);
     for (; k < latest_done; ++k) world_->expose(world_->light(), model_.dwell_us(settings_));
     next_sequence_ = free_run_base_ + static_cast<std::uint64_t>(k);
@@ -273,7 +289,8 @@ drivers::Frame SimDetector::grab(std::chrono::milliseconds timeout) {
     }
     const double start = free_run_origin_s_ + static_cast<double>(k) * period;
     Exposure exposure{next_sequence_, start, start + period, world_->light(), 0};
-    if (exposure.end_s > now + timeout_s) time_out(timeout, fmt::format("frame {} not complete", exposure.sequence));
+    if (exposure.end_s > now + timeout_s)
+      time_out(timeout, fmt::format("frame {} not complete", exposure.sequence));
     world_->clock()->sleep_until_s(exposure.end_s);
     ++next_sequence_;
     if (faults.at(FaultKind::DroppedFrame, static_cast<long long>(exposure.sequence))) {
@@ -290,7 +307,8 @@ void SimDetector::stop() {
   pending_.clear();
 }
 
-drivers::Frame SimDetector::snap_at(double stage_true_z_um, const drivers::LightPathSettings& light) {
+drivers::Frame SimDetector::snap_at(double stage_true_z_um,
+                                    const drivers::LightPathSettings& light) {
   const double now = world_->clock()->now_s();
   Exposure exposure{next_sequence_++, now, now + model_.frame_time_s(settings_), light, 0};
   return develop(exposure, stage_true_z_um);
@@ -300,16 +318,18 @@ drivers::Frame SimDetector::develop(const Exposure& exposure, double stage_true_
   const auto& s = settings_;
   const double z_true = world_->focus_true_z_um(stage_true_z_um);
   const double dwell = model_.dwell_us(s);
-  const std::vector<float> expected = world_->renderer().render(
-      z_true, exposure.light, s.roi, dwell, model_.params().photons_per_us, world_->remaining());
+  const std::vector<float> expected =
+      world_->renderer_at(exposure.start_s)
+          ->render(z_true, exposure.light, s.roi, dwell, model_.params().photons_per_us,
+                   world_->remaining());
   world_->expose(exposure.light, dwell);
 
   // The noise of an exposure is keyed by what identifies it, not by when it was taken.
   std::uint64_t key = combine(world_->params().seed, hash_text("detector:" + name_));
   key = combine(key, static_cast<std::uint64_t>(std::llround(z_true * 1e4)));  // 0.1 nm
-  for (double v : {exposure.light.laser_line_nm, exposure.light.laser_power_pct,
-                   exposure.light.emission_min_nm, exposure.light.emission_max_nm, s.gain, s.offset,
-                   dwell}) {
+  for (double v :
+       {exposure.light.laser_line_nm, exposure.light.laser_power_pct,
+        exposure.light.emission_min_nm, exposure.light.emission_max_nm, s.gain, s.offset, dwell}) {
     key = combine(key, static_cast<std::uint64_t>(std::llround(v * 1e3)));
   }
   key = combine(key, (std::uint64_t{s.roi.x} << 48) ^ (std::uint64_t{s.roi.y} << 32) ^

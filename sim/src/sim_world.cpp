@@ -1,8 +1,8 @@
 #include "pinhole/sim/sim_world.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace pinhole::sim {
 
@@ -21,15 +21,16 @@ std::shared_ptr<SimWorld> SimWorld::from_config(const ConfigNode& sim) {
   p.seed = static_cast<std::uint64_t>(seed);
   p.realtime = sim.boolean_or("realtime", false);
   const ConfigNode objective = sim.child("objective");
-  objective.allow_only({"na", "immersion_index", "sample_index", "coverslip_z_um", "attenuation_per_um"});
+  objective.allow_only(
+      {"na", "immersion_index", "sample_index", "coverslip_z_um", "attenuation_per_um"});
   Objective& o = p.optics.objective;
   o.na = objective.number_in("na", 0.05, 1.7);
   o.immersion_index = objective.number_in("immersion_index", 1.0, 2.0);
   o.sample_index = objective.has("sample_index") ? objective.number_in("sample_index", 1.0, 2.0)
                                                  : o.immersion_index;
   if (!(o.na < o.immersion_index)) {
-    objective.child("na").fail(fmt::format("must be below the immersion index {} (got {})",
-                                           o.immersion_index, o.na));
+    objective.child("na").fail(
+        fmt::format("must be below the immersion index {} (got {})", o.immersion_index, o.na));
   }
   o.coverslip_z_um = objective.number_or("coverslip_z_um", 0.0);
   o.attenuation_per_um = objective.has("attenuation_per_um")
@@ -47,7 +48,8 @@ std::shared_ptr<SimWorld> SimWorld::from_config(const ConfigNode& sim) {
     p.field_height_px = static_cast<std::uint32_t>(v[1]);
   }
   const ConfigNode dyes_node = sim.child("dyes");
-  drivers::DyeLibrary dyes = drivers::DyeLibrary::load(dyes_node.resolve_path(dyes_node.as_string()));
+  drivers::DyeLibrary dyes =
+      drivers::DyeLibrary::load(dyes_node.resolve_path(dyes_node.as_string()));
   const ConfigNode specimen_node = sim.child("specimen");
   Specimen specimen = load_specimen(
       ConfigNode::load_file(specimen_node.resolve_path(specimen_node.as_string())), dyes, p.seed);
@@ -64,7 +66,8 @@ SimWorld::SimWorld(const SimulationParams& params, drivers::DyeLibrary dyes, Spe
       specimen_(std::move(specimen)),
       faults_(std::move(faults)),
       renderer_(specimen_, dyes_, params_.optics),
-      truth_(specimen_truth(specimen_)) {
+      surface_truths_(surface_truths(specimen_)),
+      truth_(specimen_truth(specimen_, specimen_, surface_truths_)) {
   for (const std::string& dye : specimen_.dyes()) remaining_[dye] = 1.0;
 }
 
@@ -99,6 +102,27 @@ void SimWorld::expose(const drivers::LightPathSettings& light, double dwell_us) 
     if (rate == specimen_.bleach_rate_per_dose.end() || rate->second == 0.0) continue;
     fraction *= std::exp(-rate->second * excitation_dose(*dyes_.find(dye_name), light, dwell_us));
   }
+}
+
+std::shared_ptr<const PlaneRenderer> SimWorld::renderer_at(double t_s) const {
+  const TimeCourse& course = specimen_.time_course;
+  if (!course.changes())
+    return {std::shared_ptr<const PlaneRenderer>{}, &renderer_};  // aliasing: not owned
+  const auto step = static_cast<long long>(std::floor(t_s / course.time_step_s));
+  std::lock_guard lock(posed_mutex_);
+  if (!posed_ || posed_->step != step) {
+    auto posed = std::make_shared<PosedStep>();
+    posed->step = step;
+    posed->specimen = posed_at(specimen_, (static_cast<double>(step) + 0.5) * course.time_step_s);
+    posed->renderer = std::make_unique<PlaneRenderer>(posed->specimen, dyes_, params_.optics);
+    posed_ = posed;
+  }
+  return {posed_, posed_->renderer.get()};
+}
+
+std::vector<TruthRecord> SimWorld::truth_at(double t_s) const {
+  if (!specimen_.time_course.changes()) return truth_;
+  return specimen_truth(posed_at(specimen_, t_s), specimen_, surface_truths_);
 }
 
 std::map<std::string, double> SimWorld::remaining() const {

@@ -1,10 +1,10 @@
 #include "pinhole/sim/specimen.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "pinhole/sim/rng.hpp"
 
@@ -141,7 +141,8 @@ SpecimenObject build_object(const ConfigNode& entry, const std::string& type,
       s.semi_axes_um = {radius, radius, radius};
       object.surfaces.push_back(s);
       Compartment c{"whole", 0, -1, {}};
-      for (const ConfigNode& d : dyes->elements()) c.dyes.push_back({read_dye(d, library), concentration});
+      for (const ConfigNode& d : dyes->elements())
+        c.dyes.push_back({read_dye(d, library), concentration});
       if (c.dyes.empty()) dyes->fail("must name at least one dye");
       object.compartments.push_back(c);
     } else {
@@ -150,14 +151,16 @@ SpecimenObject build_object(const ConfigNode& entry, const std::string& type,
       const long long count = layers.integer("count");
       if (count < 1 || count > 100) layers.child("count").fail("must be between 1 and 100");
       std::vector<std::string> layer_dyes;
-      for (const ConfigNode& d : layers.child("dyes").elements()) layer_dyes.push_back(read_dye(d, library));
+      for (const ConfigNode& d : layers.child("dyes").elements())
+        layer_dyes.push_back(read_dye(d, library));
       if (layer_dyes.empty()) layers.child("dyes").fail("must name at least one dye");
       // Radii from the outside in; all layers but the core have thickness_um.
       const double thickness = layers.has("thickness_um") ? layers.positive("thickness_um")
                                                           : radius / static_cast<double>(count);
       if (thickness * static_cast<double>(count - 1) >= radius) {
-        layers.child("thickness_um").fail(fmt::format(
-            "leaves no core: {} layers of {} µm exceed the radius {} µm", count, thickness, radius));
+        layers.child("thickness_um")
+            .fail(fmt::format("leaves no core: {} layers of {} µm exceed the radius {} µm", count,
+                              thickness, radius));
       }
       for (long long k = 0; k < count; ++k) {
         Surface s;
@@ -170,7 +173,9 @@ SpecimenObject build_object(const ConfigNode& entry, const std::string& type,
       for (long long k = 0; k < count; ++k) {
         const int outer = static_cast<int>(count - 1 - k);
         const int inner = k == 0 ? -1 : outer + 1;
-        object.compartments.push_back({fmt::format("layer-{}", k + 1), outer, inner,
+        object.compartments.push_back({fmt::format("layer-{}", k + 1),
+                                       outer,
+                                       inner,
                                        {{layer_dyes[k % layer_dyes.size()], concentration}}});
       }
     }
@@ -186,7 +191,8 @@ SpecimenObject build_object(const ConfigNode& entry, const std::string& type,
     object.surfaces.push_back(s);
     Compartment c{"whole", 0, -1, {}};
     const double concentration = read_concentration(entry);
-    for (const ConfigNode& d : entry.child("dyes").elements()) c.dyes.push_back({read_dye(d, library), concentration});
+    for (const ConfigNode& d : entry.child("dyes").elements())
+      c.dyes.push_back({read_dye(d, library), concentration});
     if (c.dyes.empty()) entry.child("dyes").fail("must name at least one dye");
     object.compartments.push_back(c);
   } else {  // chondron
@@ -198,25 +204,34 @@ SpecimenObject build_object(const ConfigNode& entry, const std::string& type,
     capsule.allow_only({"thickness_um", "dye", "concentration", "irregularity"});
     const Vec3 cell_axes = spread * read_vec3(cell.child("semi_axes_um"), true);
     const double thickness = capsule.positive("thickness_um");
-    const double irregularity = capsule.has("irregularity") ? capsule.number_in("irregularity", 0.0, 0.3) : 0.0;
+    const double irregularity =
+        capsule.has("irregularity") ? capsule.number_in("irregularity", 0.0, 0.3) : 0.0;
     Surface outer;
     outer.rotation = rotation;
-    outer.semi_axes_um = {cell_axes[0] + thickness, cell_axes[1] + thickness, cell_axes[2] + thickness};
+    outer.semi_axes_um = {cell_axes[0] + thickness, cell_axes[1] + thickness,
+                          cell_axes[2] + thickness};
     // The capsule must stay outside the cell everywhere: (1 - amplitude)(a + t) > a.
     const double min_axis = *std::min_element(cell_axes.begin(), cell_axes.end());
-    if (irregularity > 0 && (1.0 - irregularity) * (min_axis + thickness) <= min_axis + 0.1 * thickness) {
-      capsule.child("irregularity").fail(fmt::format(
-          "is too large for a {} µm capsule around a {} µm semi-axis (the capsule would cut the cell)",
-          thickness, min_axis));
+    if (irregularity > 0 &&
+        (1.0 - irregularity) * (min_axis + thickness) <= min_axis + 0.1 * thickness) {
+      capsule.child("irregularity")
+          .fail(fmt::format("is too large for a {} µm capsule around a {} µm semi-axis (the "
+                            "capsule would cut the cell)",
+                            thickness, min_axis));
     }
-    if (irregularity > 0) outer.perturbation = RadialPerturbation::random(irregularity, combine(object_key, 2));
+    if (irregularity > 0)
+      outer.perturbation = RadialPerturbation::random(irregularity, combine(object_key, 2));
     Surface inner;
     inner.rotation = rotation;
     inner.semi_axes_um = cell_axes;
     object.surfaces = {outer, inner};
-    object.compartments.push_back({"cell", 1, -1, {{read_dye(cell.child("dye"), library), read_concentration(cell)}}});
     object.compartments.push_back(
-        {"capsule", 0, 1, {{read_dye(capsule.child("dye"), library), read_concentration(capsule)}}});
+        {"cell", 1, -1, {{read_dye(cell.child("dye"), library), read_concentration(cell)}}});
+    object.compartments.push_back(
+        {"capsule",
+         0,
+         1,
+         {{read_dye(capsule.child("dye"), library), read_concentration(capsule)}}});
   }
   return object;
 }
@@ -225,11 +240,45 @@ void set_centre(SpecimenObject& object, const Vec3& centre) {
   for (Surface& s : object.surfaces) s.centre_um = centre;
 }
 
+// Each object's drift direction, drawn in the focal plane from its name; and
+// a capsule that would cut its swollen cell refused.
+void check_time_course(const ConfigNode& root, Specimen& specimen) {
+  const TimeCourse& course = specimen.time_course;
+  for (SpecimenObject& object : specimen.objects) {
+    if (course.drift_um_per_s > 0.0) {
+      CounterRng rng(combine(hash_text(object.name), hash_text("drift")));
+      const double angle = 2.0 * M_PI * rng.uniform();
+      object.drift_um_per_s = {course.drift_um_per_s * std::cos(angle),
+                               course.drift_um_per_s * std::sin(angle), 0.0};
+    }
+    if (!course.challenge || object.kind != "chondron") continue;
+    const OsmoticChallenge& c = *course.challenge;
+    for (const double factor :
+         {c.peak_volume_factor(), 1.0 + std::min(0.0, std::min(c.swell, c.regulated))}) {
+      const double cell = std::cbrt(factor),
+                   capsule = std::cbrt(1.0 + c.capsule_coupling * (factor - 1.0));
+      const Surface& outer = object.surfaces[0];
+      const Surface& inner = object.surfaces[1];
+      for (int i = 0; i < 3; ++i) {
+        if ((1.0 - outer.perturbation.amplitude) * outer.semi_axes_um[i] * capsule <=
+            inner.semi_axes_um[i] * cell) {
+          root.child("osmotic_challenge")
+              .fail(fmt::format("swells the cell of {} through its capsule (volume x{:.3f}, "
+                                "capsule coupling {}); thicken the capsule "
+                                "or lower swell_pct",
+                                object.name, factor, c.capsule_coupling));
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Specimen load_specimen(const ConfigNode& root, const drivers::DyeLibrary& library,
                        std::uint64_t seed) {
-  root.allow_only({"name", "description", "bleaching", "background_photons_per_us", "objects"});
+  root.allow_only({"name", "description", "bleaching", "background_photons_per_us", "objects",
+                   "osmotic_challenge", "drift_um_per_s", "time_step_s"});
   Specimen specimen;
   specimen.name = root.string("name");
   specimen.description = root.string_or("description", "");
@@ -237,7 +286,8 @@ Specimen load_specimen(const ConfigNode& root, const drivers::DyeLibrary& librar
     specimen.background_photons_per_us = root.number_in("background_photons_per_us", 0.0, 1e6);
   }
   if (auto bleaching = root.optional_child("bleaching")) {
-    if (!bleaching->is_map()) bleaching->fail("must map dye names to bleaching rates per unit dose");
+    if (!bleaching->is_map())
+      bleaching->fail("must map dye names to bleaching rates per unit dose");
     for (const std::string& key : bleaching->keys()) {
       const ConfigNode name_node = bleaching->child(key);
       const drivers::Dye* dye = library.find(key);
@@ -245,6 +295,7 @@ Specimen load_specimen(const ConfigNode& root, const drivers::DyeLibrary& librar
       specimen.bleach_rate_per_dose[dye->name] = bleaching->number_in(key, 0.0, 100.0);
     }
   }
+  specimen.time_course = read_time_course(root);
   const ConfigNode objects = root.child("objects");
   const std::vector<ConfigNode> entries = objects.elements();
   if (entries.empty()) objects.fail("must list at least one object");
@@ -262,18 +313,21 @@ Specimen load_specimen(const ConfigNode& root, const drivers::DyeLibrary& librar
     const ConfigNode& entry = entries[e];
     const std::string type = entry.choice("type", {"bead", "ellipsoid", "chondron"});
     if (type == "bead") {
-      entry.allow_only({"type", "name", "count", "centre_um", "region_um", "margin_um", "orientation_deg",
-                        "diameter_um", "diameter_sd_pct", "dyes", "layers", "concentration"});
+      entry.allow_only({"type", "name", "count", "centre_um", "region_um", "margin_um",
+                        "orientation_deg", "diameter_um", "diameter_sd_pct", "dyes", "layers",
+                        "concentration"});
     } else if (type == "ellipsoid") {
-      entry.allow_only({"type", "name", "count", "centre_um", "region_um", "margin_um", "orientation_deg",
-                        "semi_axes_um", "semi_axes_sd_pct", "irregularity", "dyes", "concentration"});
+      entry.allow_only({"type", "name", "count", "centre_um", "region_um", "margin_um",
+                        "orientation_deg", "semi_axes_um", "semi_axes_sd_pct", "irregularity",
+                        "dyes", "concentration"});
     } else {
-      entry.allow_only({"type", "name", "count", "centre_um", "region_um", "margin_um", "orientation_deg",
-                        "semi_axes_sd_pct", "cell", "capsule"});
+      entry.allow_only({"type", "name", "count", "centre_um", "region_um", "margin_um",
+                        "orientation_deg", "semi_axes_sd_pct", "cell", "capsule"});
     }
     const std::string base = entry.string_or("name", type);
     if (!names.insert(base).second) {
-      const std::string message = fmt::format("'{}' is used by two entries; give each a distinct name", base);
+      const std::string message =
+          fmt::format("'{}' is used by two entries; give each a distinct name", base);
       if (entry.has("name")) entry.child("name").fail(message);
       entry.fail(message);
     }
@@ -282,9 +336,11 @@ Specimen load_specimen(const ConfigNode& root, const drivers::DyeLibrary& librar
     if (entry.has("centre_um") == entry.has("region_um")) {
       entry.fail("needs exactly one of centre_um (one object) or region_um (seeded placement)");
     }
-    if (entry.has("centre_um") && count != 1) entry.child("count").fail("must be 1 with centre_um; use region_um to place several");
+    if (entry.has("centre_um") && count != 1)
+      entry.child("count").fail("must be 1 with centre_um; use region_um to place several");
     for (long long k = 0; k < count; ++k) {
-      const std::uint64_t key = combine(combine(seed, hash_text(base)), static_cast<std::uint64_t>(k));
+      const std::uint64_t key =
+          combine(combine(seed, hash_text(base)), static_cast<std::uint64_t>(k));
       CounterRng rng(key);
       Pending p{build_object(entry, type, library, rng, key), entry, {}, {}, 0.0, key};
       p.object.name = fmt::format("{}-{}", base, k + 1);
@@ -298,7 +354,8 @@ Specimen load_specimen(const ConfigNode& root, const drivers::DyeLibrary& librar
       p.region_min = read_vec3(region.child("min"), false);
       p.region_max = read_vec3(region.child("max"), false);
       for (int i = 0; i < 3; ++i) {
-        if (!(p.region_min[i] <= p.region_max[i])) region.child("max").fail("must be >= min in every axis");
+        if (!(p.region_min[i] <= p.region_max[i]))
+          region.child("max").fail("must be >= min in every axis");
       }
       p.margin_um = entry.has("margin_um") ? entry.number_in("margin_um", 0.0, 1000.0) : 1.0;
       to_place.push_back(std::move(p));
@@ -311,19 +368,24 @@ Specimen load_specimen(const ConfigNode& root, const drivers::DyeLibrary& librar
     bool placed = false;
     for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
       Vec3 c;
-      for (int i = 0; i < 3; ++i) c[i] = p.region_min[i] + rng.uniform() * (p.region_max[i] - p.region_min[i]);
-      placed = std::all_of(specimen.objects.begin(), specimen.objects.end(), [&](const SpecimenObject& o) {
-        return norm(o.surfaces[0].centre_um - c) >= radius + o.surfaces[0].max_extent_um() + p.margin_um;
-      });
+      for (int i = 0; i < 3; ++i)
+        c[i] = p.region_min[i] + rng.uniform() * (p.region_max[i] - p.region_min[i]);
+      placed = std::all_of(specimen.objects.begin(), specimen.objects.end(),
+                           [&](const SpecimenObject& o) {
+                             return norm(o.surfaces[0].centre_um - c) >=
+                                    radius + o.surfaces[0].max_extent_um() + p.margin_um;
+                           });
       if (placed) set_centre(p.object, c);
     }
     if (!placed) {
-      p.entry.child("region_um").fail(fmt::format(
-          "has no room for {} without overlap (margin {} µm); enlarge the region or lower count",
-          p.object.name, p.margin_um));
+      p.entry.child("region_um")
+          .fail(fmt::format("has no room for {} without overlap (margin {} µm); enlarge the region "
+                            "or lower count",
+                            p.object.name, p.margin_um));
     }
     specimen.objects.push_back(std::move(p.object));
   }
+  check_time_course(root, specimen);
   return specimen;
 }
 

@@ -1,6 +1,7 @@
 #include "pinhole/sim/truth.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "pinhole/sim/quadrature.hpp"
 
@@ -16,7 +17,8 @@ Vec3 unit(double theta, double phi) {
 Vec3 surface_point(const Surface& s, double theta, double phi) {
   const Vec3 u = unit(theta, phi);
   const double k = s.perturbation.factor(u);
-  const Vec3 local{s.semi_axes_um[0] * k * u[0], s.semi_axes_um[1] * k * u[1], s.semi_axes_um[2] * k * u[2]};
+  const Vec3 local{s.semi_axes_um[0] * k * u[0], s.semi_axes_um[1] * k * u[1],
+                   s.semi_axes_um[2] * k * u[2]};
   return s.centre_um + s.rotation * local;
 }
 
@@ -48,14 +50,18 @@ SurfaceTruth surface_truth(const Surface& s) {
       const double k = s.perturbation.factor(u);
       // Star-shaped in the unit-ball frame: V = det * int k^3/3 dOmega, dOmega = sin(theta).
       volume += w * std::sin(theta) * det * k * k * k / 3.0;
-      const Vec3 local{s.semi_axes_um[0] * u[0], s.semi_axes_um[1] * u[1], s.semi_axes_um[2] * u[2]};
+      const Vec3 local{s.semi_axes_um[0] * u[0], s.semi_axes_um[1] * u[1],
+                       s.semi_axes_um[2] * u[2]};
       moment = moment + (w * std::sin(theta) * det * k * k * k * k / 4.0) * (s.rotation * local);
       Vec3 dt, dp;
       if (s.perturbation.amplitude == 0.0) {
-        const Vec3 ut{std::cos(theta) * std::cos(phi), std::cos(theta) * std::sin(phi), -std::sin(theta)};
+        const Vec3 ut{std::cos(theta) * std::cos(phi), std::cos(theta) * std::sin(phi),
+                      -std::sin(theta)};
         const Vec3 up{-std::sin(theta) * std::sin(phi), std::sin(theta) * std::cos(phi), 0.0};
-        dt = s.rotation * Vec3{s.semi_axes_um[0] * ut[0], s.semi_axes_um[1] * ut[1], s.semi_axes_um[2] * ut[2]};
-        dp = s.rotation * Vec3{s.semi_axes_um[0] * up[0], s.semi_axes_um[1] * up[1], s.semi_axes_um[2] * up[2]};
+        dt = s.rotation *
+             Vec3{s.semi_axes_um[0] * ut[0], s.semi_axes_um[1] * ut[1], s.semi_axes_um[2] * ut[2]};
+        dp = s.rotation *
+             Vec3{s.semi_axes_um[0] * up[0], s.semi_axes_um[1] * up[1], s.semi_axes_um[2] * up[2]};
       } else {
         dt = (0.5 / h) * (surface_point(s, theta + h, phi) - surface_point(s, theta - h, phi));
         dp = (0.5 / h) * (surface_point(s, theta, phi + h) - surface_point(s, theta, phi - h));
@@ -69,11 +75,36 @@ SurfaceTruth surface_truth(const Surface& s) {
   return truth;
 }
 
-std::vector<TruthRecord> specimen_truth(const Specimen& specimen) {
+namespace {
+
+bool same_shape(const RadialPerturbation& a, const RadialPerturbation& b) {
+  if (a.amplitude != b.amplitude || a.waves.size() != b.waves.size()) return false;
+  for (std::size_t i = 0; i < a.waves.size(); ++i) {
+    if (a.waves[i].direction != b.waves[i].direction || a.waves[i].phase != b.waves[i].phase ||
+        a.waves[i].weight != b.waves[i].weight)
+      return false;
+  }
+  return true;
+}
+
+// The scale s with posed = base scaled by s about its centre and moved, if it is one.
+std::optional<double> similarity_scale(const Surface& base, const Surface& posed) {
+  if (base.rotation != posed.rotation || !same_shape(base.perturbation, posed.perturbation))
+    return std::nullopt;
+  const double s = posed.semi_axes_um[0] / base.semi_axes_um[0];
+  for (int k = 1; k < 3; ++k) {
+    if (std::abs(posed.semi_axes_um[k] - s * base.semi_axes_um[k]) >
+        1e-12 * std::abs(posed.semi_axes_um[k]))
+      return std::nullopt;
+  }
+  return s;
+}
+
+std::vector<TruthRecord> records(const Specimen& specimen, const SpecimenSurfaceTruths& truths) {
   std::vector<TruthRecord> records;
-  for (const SpecimenObject& object : specimen.objects) {
-    std::vector<SurfaceTruth> surfaces;
-    for (const Surface& s : object.surfaces) surfaces.push_back(surface_truth(s));
+  for (std::size_t o = 0; o < specimen.objects.size(); ++o) {
+    const SpecimenObject& object = specimen.objects[o];
+    const std::vector<SurfaceTruth>& surfaces = truths[o];
     for (const Compartment& c : object.compartments) {
       const SurfaceTruth& outer = surfaces[c.outer];
       double volume = outer.volume_um3, area = outer.area_um2;
@@ -86,14 +117,58 @@ std::vector<TruthRecord> specimen_truth(const Specimen& specimen) {
       }
       const Vec3 centroid = (1.0 / volume) * moment;
       for (const DyeAmount& d : c.dyes) {
-        records.push_back({object.name, c.name, d.dye, volume, area, {centroid[0], centroid[1], centroid[2]}});
+        records.push_back(
+            {object.name, c.name, d.dye, volume, area, {centroid[0], centroid[1], centroid[2]}});
       }
     }
     const SurfaceTruth& whole = surfaces[0];
-    records.push_back({object.name, object.union_name, "", whole.volume_um3, whole.area_um2,
+    records.push_back({object.name,
+                       object.union_name,
+                       "",
+                       whole.volume_um3,
+                       whole.area_um2,
                        {whole.centroid_um[0], whole.centroid_um[1], whole.centroid_um[2]}});
   }
   return records;
+}
+
+}  // namespace
+
+SpecimenSurfaceTruths surface_truths(const Specimen& specimen) {
+  SpecimenSurfaceTruths truths;
+  for (const SpecimenObject& object : specimen.objects) {
+    std::vector<SurfaceTruth>& surfaces = truths.emplace_back();
+    for (const Surface& s : object.surfaces) surfaces.push_back(surface_truth(s));
+  }
+  return truths;
+}
+
+std::vector<TruthRecord> specimen_truth(const Specimen& specimen) {
+  return records(specimen, surface_truths(specimen));
+}
+
+std::vector<TruthRecord> specimen_truth(const Specimen& posed, const Specimen& base,
+                                        const SpecimenSurfaceTruths& base_truths) {
+  SpecimenSurfaceTruths truths;
+  for (std::size_t o = 0; o < posed.objects.size(); ++o) {
+    const std::vector<Surface>& now = posed.objects[o].surfaces;
+    const bool same_object =
+        o < base.objects.size() && base.objects[o].surfaces.size() == now.size();
+    std::vector<SurfaceTruth>& surfaces = truths.emplace_back();
+    for (std::size_t k = 0; k < now.size(); ++k) {
+      const std::optional<double> s =
+          same_object ? similarity_scale(base.objects[o].surfaces[k], now[k]) : std::nullopt;
+      if (!s) {
+        surfaces.push_back(surface_truth(now[k]));
+        continue;
+      }
+      const SurfaceTruth& b = base_truths[o][k];
+      const Vec3& c0 = base.objects[o].surfaces[k].centre_um;
+      surfaces.push_back({*s * *s * *s * b.volume_um3, *s * *s * b.area_um2,
+                          now[k].centre_um + *s * (b.centroid_um - c0)});
+    }
+  }
+  return records(posed, truths);
 }
 
 }  // namespace pinhole::sim

@@ -44,13 +44,15 @@ add_executable(slice_latency_bench slice_latency_bench.cpp)
 # Its own global operator new/delete: only this binary counts allocations.
 add_executable(measurer_memory_bench measurer_memory_bench.cpp counting_allocator.cpp)
 add_executable(engine_overhead_bench engine_overhead_bench.cpp)
+# A time-lapse's overhead and heap per point (its own counting operator new/delete).
+add_executable(time_lapse_bench time_lapse_bench.cpp counting_allocator.cpp)
 # The binary measurer on the bead's mask, against marching cubes on it.
 add_executable(binary_measure_bench binary_measure_bench.cpp)
 # Google Benchmark's main, after the heap policy pinhole and pinholed start with.
 add_library(pinhole_bench_main STATIC bench_main.cpp)
 target_link_libraries(pinhole_bench_main PUBLIC pinhole_processing benchmark::benchmark)
 foreach(b measurer_throughput_bench dividing_cubes_bench slice_latency_bench measurer_memory_bench
-          engine_overhead_bench binary_measure_bench)
+          engine_overhead_bench time_lapse_bench binary_measure_bench)
   target_link_libraries(${b} PRIVATE pinhole_bench_stack pinhole_bench_main)
 endforeach()
 
@@ -75,7 +77,7 @@ endforeach()
 
 add_custom_target(pinhole_benchmarks DEPENDS bench_data)
 add_dependencies(pinhole_benchmarks sim_render_bench measurer_throughput_bench dividing_cubes_bench
-                 slice_latency_bench measurer_memory_bench engine_overhead_bench measure_timer
+                 slice_latency_bench measurer_memory_bench engine_overhead_bench time_lapse_bench measure_timer
                  binary_measure_bench
                  local_operator_bench median_3x3_bench frame_png_bench)
 # The Python module, for compare_python.py (docs/python.md).

@@ -15,7 +15,10 @@
 //                measurement of the channel, seen from outside;
 //   report_lag_ms the report's own figure, scan.timings.final_after_last_frame_ms
 //                (last frame out of the engine's acquire() to the last final result).
-// /0: the plan as written (auto iso); /1: a fixed iso (the stack's half-maximum).
+//   live_events  LiveMeasurement callbacks (the daemon's `live` events), when live;
+// fixed_iso/0: the plan as written (auto iso); /1: a fixed iso (the stack's half-maximum).
+// live/1: live numbers on, as pinholed asks for them (its defaults: 4 a second,
+// a provisional level before the auto iso resolves); /0: off, as `pinhole scan`.
 
 #include <benchmark/benchmark.h>
 
@@ -40,6 +43,7 @@ void BM_SimulatedScan(benchmark::State& state) {
         pinhole::bench::half_max_iso(pinhole::bench::cached_stack("bead-140"));
   }
   double device_s = 0, in_devices_s = 0, wall_s = 0, lag_ms = 0, report_lag_ms = -1;
+  std::atomic<int> live_events{0};
   for (auto _ : state) {
     state.PauseTiming();
     acq::Instrument instrument = acq::open_instrument_for(plan, acq::default_registry());
@@ -56,6 +60,7 @@ void BM_SimulatedScan(benchmark::State& state) {
                                  const pinhole::processing::MeasurementResult&) {
       if (!coarse) final_ns = BenchClock::now().time_since_epoch().count();
     };
+    if (state.range(1) == 1) options.on_live = [&](const acq::LiveMeasurement&) { ++live_events; };
     acq::ScanControl control;
     state.ResumeTiming();
 
@@ -76,19 +81,18 @@ void BM_SimulatedScan(benchmark::State& state) {
     report_lag_ms = report_lag.is_number() ? report_lag.get<double>() : -1.0;
     state.ResumeTiming();
   }
-  state.counters["device_s"] = device_s;
-  state.counters["wall_s"] = wall_s;
-  state.counters["in_devices_s"] = in_devices_s;
-  state.counters["overhead_s"] = wall_s - in_devices_s;
-  state.counters["overhead_pct"] = 100.0 * (wall_s - in_devices_s) / device_s;
+  pinhole::bench::report_engine_overhead(state, device_s, wall_s, in_devices_s);
   state.counters["final_lag_ms"] = lag_ms;
   state.counters["report_lag_ms"] = report_lag_ms;
+  state.counters["live_events"] = live_events.load();
 }
 
 BENCHMARK(BM_SimulatedScan)
-    ->ArgName("fixed_iso")
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"fixed_iso", "live"})
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({1, 1})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

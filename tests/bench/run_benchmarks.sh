@@ -40,6 +40,7 @@ run measurer_throughput_2048 "$bench/measurer_throughput_bench" --benchmark_coun
 run slice_latency "$bench/slice_latency_bench" --benchmark_repetitions=1 --benchmark_counters_tabular=true
 run measurer_memory "$bench/measurer_memory_bench" --benchmark_counters_tabular=true
 run engine_overhead "$bench/engine_overhead_bench" "${gb[@]}"
+run time_lapse "$bench/time_lapse_bench" --benchmark_counters_tabular=true
 run binary_measure "$bench/binary_measure_bench" "${gb[@]}"
 # The report's segmentation methods on OpenCV (docs/measurement.md, "Segmentation").
 run local_operator "$bench/local_operator_bench" "${gb[@]}"

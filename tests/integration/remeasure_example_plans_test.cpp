@@ -8,13 +8,14 @@
 #include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
 #include <vector>
 
+#include "documented_figures.hpp"
 #include "pinhole/acquisition/engine/stack_writer_sink.hpp"
 #include "pinhole/acquisition/plan/plan_series.hpp"
 #include "pinhole/drivers/config_node.hpp"
-#include "documented_figures.hpp"
 #include "run_command.hpp"
 #include "temp_file.hpp"
 
@@ -55,6 +56,26 @@ json iso_of(const json& report, const std::string& channel) {
   return iso.is_object() ? iso[channel] : iso;
 }
 
+// A time-lapse example shortened to its first two points, its paths made
+// absolute (the copy lives elsewhere); other plans as they are.
+std::string as_run(const std::string& plan_file, const pinhole::test::TempDir& dir) {
+  std::string text = pinhole::test::read_text(plan_file);
+  if (text.find("\ntime:") == std::string::npos) return plan_file;
+  text =
+      std::regex_replace(text, std::regex("\ntime: [^\n]*"), "\ntime: {interval_s: 30, points: 2}");
+  text = std::regex_replace(text, std::regex(": \\.\\./"), ": " + kSource + "/config/");
+  text += "dyes: " + kSource + "/config/dyes.yaml\n";
+  return dir.write("first-points.yaml", text).string();
+}
+
+// Where a scan of `plan` left a stack and its report: a time-lapse's first point.
+std::filesystem::path scan_file(const std::filesystem::path& out,
+                                const pinhole::acquisition::ScanPlan& plan,
+                                const std::string& suffix) {
+  if (!plan.time) return out / (plan.name + suffix);
+  return out / (plan.name + ".points") / (plan.name + "-t001" + suffix);
+}
+
 class ExamplePlan : public testing::TestWithParam<std::string> {};
 
 TEST_P(ExamplePlan, RemeasuringGivesTheScansNumbersToTheBitAndTheDocsQuoteThem) {
@@ -63,15 +84,18 @@ TEST_P(ExamplePlan, RemeasuringGivesTheScansNumbersToTheBitAndTheDocsQuoteThem) 
   if (!std::all_of(series.scans.begin(), series.scans.end(), simulator_runs))
     GTEST_SKIP() << GetParam() << " needs hardware the simulator does not stand in for";
   pinhole::test::TempDir dir;
-  const auto scan =
-      run_command(kPinhole + " scan -q " + plan_file + " --out " + dir.path().string());
+  pinhole::test::TempDir copies;
+  // A time-lapse keeps its point stacks, which are measured again here.
+  const std::string keep = series.scans.front().time ? " --keep-point-stacks" : "";
+  const auto scan = run_command(kPinhole + " scan -q" + keep + " " + as_run(plan_file, copies) +
+                                " --out " + dir.path().string());
   ASSERT_EQ(scan.exit_code, 0) << scan.out << scan.err;
 
   int channels_compared = 0;
   for (const auto& plan : series.scans) {
     const json report =
-        json::parse(pinhole::test::read_text(dir.path() / (plan.name + ".report.json")));
-    const std::string stack = (dir.path() / (plan.name + ".ome.tif")).string();
+        json::parse(pinhole::test::read_text(scan_file(dir.path(), plan, ".report.json")));
+    const std::string stack = scan_file(dir.path(), plan, ".ome.tif").string();
     bool first = true;
     for (const auto& channel : plan.channels) {
       if (!channel.measure) continue;

@@ -198,23 +198,21 @@ TEST_F(ReproduceCli, DividingCubesAreaDoesNotConvergeAndDependsOnOrientation) {
 }
 
 TEST_F(ReproduceCli, DefaultPipelineWithinHalfAPercentVolumeAndOnePercentArea) {
-  // Where at most half the bead clips at 255; the bright set (the report's
-  // thresholds near half its unclipped signal) clips most of it, and its row says so.
+  // Every data set: the bright one (the report's thresholds near half its
+  // unclipped signal) clips most of the bead, and the measurer reads its
+  // contrast from the rims below the clip.
   const Csv d = csv("default-pipeline");
   ASSERT_EQ(d.rows.size(), 3u);
-  int measured = 0;
   for (std::size_t i = 0; i < d.rows.size(); ++i) {
     const std::string name = d.rows[i].at("data_set");
     if (name == "bright-70") {
       EXPECT_GT(d.number(i, "clipped_pct"), 50.0);
-      continue;
+    } else {
+      EXPECT_LE(d.number(i, "clipped_pct"), 50.0) << name;
     }
-    EXPECT_LE(d.number(i, "clipped_pct"), 50.0) << name;
     EXPECT_LE(std::abs(d.number(i, "volume_error_pct")), 0.5) << name;
     EXPECT_LE(std::abs(d.number(i, "area_error_pct")), 1.0) << name;
-    ++measured;
   }
-  EXPECT_EQ(measured, 2);
   const Csv findings = csv("findings");
   for (std::size_t i = 0; i < findings.rows.size(); ++i)
     EXPECT_EQ(findings.rows[i].at("holds"), "1");

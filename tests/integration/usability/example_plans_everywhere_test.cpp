@@ -57,8 +57,18 @@ int lines_in(const std::string& s) {
   return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
 }
 
-// The numbers a report gives: every object's, and a chondron plan's volumes.
+// The numbers a report gives: every object's, and a chondron plan's volumes;
+// a time-lapse's, every track's at every point.
 json numbers_of(const json& report) {
+  if (report.contains("tracks")) {
+    json out = json::array();
+    for (const json& track : report["tracks"]) {
+      for (const json& p : track["points"])
+        out.push_back({track["id"], p["point"], p["state"], p.value("volume_um3", json()),
+                       p.value("area_um2", json()), p.value("centroid_um", json())});
+    }
+    return out;
+  }
   json out = {{"iso", report["settings"]["iso"]}, {"objects", json::array()}};
   for (const json& o : report["objects"]) {
     out["objects"].push_back({o["channel"], o["id"], o["volume_um3"], o["enclosed_volume_um3"],
@@ -70,6 +80,43 @@ json numbers_of(const json& report) {
           {c["cell_volume_um3"], c["total_volume_um3"], c["pericellular_volume_um3"]});
   }
   return out;
+}
+
+// A copy of an example with its paths made absolute (it lives elsewhere) and `change` applied.
+fs::path mutated_copy(const TempDir& dir, const fs::path& plan,
+                      const std::function<void(YAML::Node&)>& change,
+                      const std::string& suffix = "-mistaken") {
+  YAML::Node root = YAML::LoadFile(plan.string());
+  YAML::Node keys = pinhole_keys(root);
+  const auto absolute = [&](YAML::Node node) {
+    if (node && node.IsScalar() && fs::path(node.as<std::string>()).is_relative())
+      node = fs::weakly_canonical(kScans / node.as<std::string>()).string();
+  };
+  absolute(keys["hardware"]);
+  if (!keys["dyes"])
+    keys["dyes"] = "../dyes.yaml";  // the default, which holds beside config/scans only
+  absolute(keys["dyes"]);
+  if (keys["simulation"]) absolute(keys["simulation"]["specimen"]);
+  if (keys["chondron"] && keys["chondron"]["unmixing"])
+    absolute(keys["chondron"]["unmixing"]["matrix"]);
+  change(root);
+  YAML::Emitter out;
+  out << root;
+  return dir.write(plan.stem().string() + suffix + ".yaml", std::string(out.c_str()) + "\n");
+}
+
+// The plan as this test runs it: a time-lapse shortened to its first two
+// points, the fewest that follow a track from one point to the next (the
+// whole series is time_lapse_example_tests', label slow).
+fs::path as_run(const TempDir& dir, const fs::path& plan) {
+  if (!YAML::LoadFile(plan.string())["time"]) return plan;
+  return mutated_copy(
+      dir, plan,
+      [](YAML::Node& root) {
+        const double interval = root["time"]["interval_s"].as<double>();
+        root["time"] = YAML::Load("{interval_s: " + std::to_string(interval) + ", points: 2}");
+      },
+      "-first-points");
 }
 
 // One daemon per hardware profile the examples name, each scanning from config/scans.
@@ -100,8 +147,9 @@ TEST(ExamplePlansEverywhere, AcceptedPlansRunInTheCliAndTheDaemonWithTheSameNumb
   // Queued first, so the daemons scan while the CLI does.
   std::map<std::string, std::pair<std::string, std::string>>
       daemon_scans;  // scan name -> profile, id
-  for (const fs::path& plan : example_plans()) {
-    SCOPED_TRACE(plan.string());
+  for (const fs::path& example : example_plans()) {
+    SCOPED_TRACE(example.string());
+    const fs::path plan = as_run(dir, example);
     const auto valid = pinhole("validate " + quote(plan));
     ASSERT_EQ(valid.exit_code, 0) << valid.err;
     EXPECT_THAT(valid.out, HasSubstr(plan.string() + ": valid "));
@@ -125,8 +173,9 @@ TEST(ExamplePlansEverywhere, AcceptedPlansRunInTheCliAndTheDaemonWithTheSameNumb
     }
   }
   std::set<std::string> cli_scans;
-  for (const fs::path& plan : example_plans()) {
-    SCOPED_TRACE(plan.string());
+  for (const fs::path& example : example_plans()) {
+    SCOPED_TRACE(example.string());
+    const fs::path plan = as_run(dir, example);
     const auto scan = pinhole("scan -q " + quote(plan) + " --out " + quote(cli_out));
     EXPECT_EQ(scan.exit_code, 0) << scan.err;
     EXPECT_THAT(scan.out, Not(HasSubstr(": failed")));
@@ -151,31 +200,9 @@ TEST(ExamplePlansEverywhere, AcceptedPlansRunInTheCliAndTheDaemonWithTheSameNumb
     const json daemon_report = json_of(client.Get("/api/v1/scans/" + where.second + "/report"));
     const json cli_report = json::parse(read_text(cli_out / (name + ".report.json")));
     EXPECT_EQ(cli_report["scan"]["state"], "completed");
-    EXPECT_FALSE(cli_report["objects"].empty());
+    EXPECT_FALSE(cli_report[cli_report.contains("tracks") ? "tracks" : "objects"].empty());
     EXPECT_EQ(numbers_of(daemon_report), numbers_of(cli_report));
   }
-}
-
-// A copy of an example with its paths made absolute (it lives elsewhere) and `change` applied.
-fs::path mutated_copy(const TempDir& dir, const fs::path& plan,
-                      const std::function<void(YAML::Node&)>& change) {
-  YAML::Node root = YAML::LoadFile(plan.string());
-  YAML::Node keys = pinhole_keys(root);
-  const auto absolute = [&](YAML::Node node) {
-    if (node && node.IsScalar() && fs::path(node.as<std::string>()).is_relative())
-      node = fs::weakly_canonical(kScans / node.as<std::string>()).string();
-  };
-  absolute(keys["hardware"]);
-  if (!keys["dyes"])
-    keys["dyes"] = "../dyes.yaml";  // the default, which holds beside config/scans only
-  absolute(keys["dyes"]);
-  if (keys["simulation"]) absolute(keys["simulation"]["specimen"]);
-  if (keys["chondron"] && keys["chondron"]["unmixing"])
-    absolute(keys["chondron"]["unmixing"]["matrix"]);
-  change(root);
-  YAML::Emitter out;
-  out << root;
-  return dir.write(plan.stem().string() + "-mistaken.yaml", std::string(out.c_str()) + "\n");
 }
 
 // `key` as a regular expression; an entry of a list names it under scans[N].

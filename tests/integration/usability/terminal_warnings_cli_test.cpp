@@ -18,8 +18,11 @@ namespace fs = std::filesystem;
 namespace pinhole::test {
 namespace {
 
+// The plateau clips; the PSF is known, but the quick plan's 1 um z steps
+// leave no rim along z to read the contrast from (the note goes on to say so).
 const std::string kSaturated =
-    "red: auto iso: more than half of the plateau is saturated: the iso-level reads low";
+    "red: auto iso: more than half of the plateau is saturated: the iso-level reads low (the rims "
+    "below the clip could not be read";
 
 // Where `needle` starts in `text`, npos-safe for EXPECT_LT.
 std::size_t at(const std::string& text, const std::string& needle) {
@@ -46,14 +49,14 @@ class SaturatedScan : public ::testing::Test {
 TEST_F(SaturatedScan, TheScanWarnsAfterItsTable) {
   const json report = json::parse(read_text(scanned_->report()));
   ASSERT_THAT(report["warnings"].dump(), HasSubstr("saturated"));
-  EXPECT_THAT(scanned_->scan.out, HasSubstr("warning: " + kSaturated + "\n"));
+  EXPECT_THAT(scanned_->scan.out, HasSubstr("warning: " + kSaturated));
   EXPECT_LT(at(scanned_->scan.out, "red      1 "), at(scanned_->scan.out, "warning: "));
 }
 
 TEST_F(SaturatedScan, MeasureWarnsAfterItsTableAndJsonKeepsItInTheReport) {
   const auto text = pinhole("measure " + quote(stack()));
   ASSERT_EQ(text.exit_code, 0) << text.err;
-  EXPECT_THAT(text.out, HasSubstr("warning: " + kSaturated + "\n"));
+  EXPECT_THAT(text.out, HasSubstr("warning: " + kSaturated));
   EXPECT_LT(at(text.out, "red      1 "), at(text.out, "warning: "));
 
   const auto j = pinhole("measure --json " + quote(stack()));

@@ -6,11 +6,18 @@ pinhole_add_test(acquisition_unit_tests
   LABELS unit acquisition)
 target_include_directories(acquisition_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 
+# Live numbers of whole simulated scans: provisional levels, final numbers to the bit.
+pinhole_add_test(acquisition_live_tests
+  SOURCES live_measurement_test.cpp
+  LIBS pinhole_acquisition
+  LABELS unit acquisition)
+target_include_directories(acquisition_live_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+
 # Plans (relative grids, lists of scans) and truth matching, parsed and run on the simulator.
 pinhole_add_test(acquisition_plan_tests
   SOURCES plan_series_test.cpp relative_focus_test.cpp truth_matching_test.cpp scan_series_test.cpp
           compartment_scan_test.cpp chondron_plan_test.cpp dividing_plan_test.cpp
-          chondron_corrections_plan_test.cpp
+          chondron_corrections_plan_test.cpp time_lapse_plan_test.cpp
   LIBS pinhole_acquisition
   LABELS unit acquisition)
 add_dependencies(acquisition_plan_tests pinhole)

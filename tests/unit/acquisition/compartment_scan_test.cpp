@@ -52,8 +52,8 @@ TEST(CompartmentScan, LayeredBeadShellsEachMatchTheirOwnLayer) {
   for (const char* want : {"green:bead-1/layer-5", "green:bead-1/layer-3", "red:bead-1/layer-4", "red:bead-1/layer-2"}) {
     EXPECT_TRUE(layers.count(want)) << want << "\n" << r["error_pct"].dump(1) << "\n" << r["unmatched"].dump(1);
   }
-  // Seeded simulator, so these are the figures of this scan (shells within 4 %, the
-  // 1.5 um core, smallest and most curved, +5.1 % in volume), with a little room.
+  // Seeded simulator, so these are the figures of this scan (shells within 2.6 %, the
+  // 1.5 um core, smallest and most curved, -1.6 % in volume), with room.
   ASSERT_TRUE(r["error_pct"].is_array() && !r["error_pct"].empty()) << r.dump();
   for (const auto& e : r["error_pct"]) {
     const bool core = e["truth"] == "bead-1/layer-1";
@@ -83,7 +83,7 @@ TEST(CompartmentScan, ChondronCellCapsuleAndDerivedVolumes) {
               one["total_volume_um3"].get<double>() - one["cell_volume_um3"].get<double>(), 1e-9);
   ASSERT_TRUE(one.contains("truth"));
   EXPECT_EQ(one["truth"]["object"], "chondron-1");
-  // This scan: cell +2.1 %, total +0.3 %, pericellular -1.0 %.
+  // This scan: cell -0.7 %, total -1.0 %, pericellular -1.2 %.
   for (const char* q : {"cell", "total", "pericellular"}) {
     EXPECT_LT(std::abs(one["error_pct"][q].get<double>()), 3.0) << q << " " << one.dump(1);
   }

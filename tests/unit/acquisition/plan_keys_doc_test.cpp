@@ -76,6 +76,7 @@ TEST(PlanKeysDoc, EveryKeyTheParserAcceptsHasItsRow) {
       {"channels", "measure"},
       {"chondron"},
       {"chondron", "unmixing"},
+      {"time"},
   };
   int checked = 0;
   for (const auto& section : sections) {

@@ -129,7 +129,7 @@ TEST(PlanSeries, AnErrorInAnEntryNamesItsPositionAndPath) {
   EXPECT_EQ(error_of(series_text("  - name: a\n"
                                  "    stak: {slices: 3}\n")),
             ":21:5: scans[0].stak is not a known key (expected one of: name, description, hardware, dyes, "
-            "simulation, stack, detector, channels, channel_order, chondron)");
+            "simulation, stack, detector, channels, channel_order, chondron, time)");
   EXPECT_EQ(error_of(series_text("  - name: a\n"
                                  "    stack: {slices: lots}\n")),
             ":21:21: scans[0].stack.slices must be an integer (got 'lots')");
@@ -141,7 +141,7 @@ TEST(PlanSeries, AnErrorInTheSharedPartPointsAtItWithTheEntryThatUsesIt) {
   EXPECT_EQ(error_of(text), ":17:11: scans[0].channels[1].gain must be a number (got 'loud')");
   EXPECT_EQ(error_of(series_text("  - name: a\n") + "stack2: {}\n"),
             ":21:1: stack2 is not a known key (expected one of: name, description, hardware, dyes, simulation, "
-            "stack, detector, channels, channel_order, chondron, scans)");
+            "stack, detector, channels, channel_order, chondron, time, scans)");
 }
 
 TEST(PlanSeries, ListMistakesAreRefusedWithPositions) {

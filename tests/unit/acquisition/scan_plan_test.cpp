@@ -107,6 +107,11 @@ TEST(ScanPlan, MissingRequiredField) {
   std::string text = plan_text();
   text.erase(text.find("    gain: 700\n"), 14);
   EXPECT_THAT(error_of(text), HasSubstr("channels[0].gain is required"));
+  std::string timing = plan_text();
+  const std::size_t dwell = timing.find("    pixel_dwell_us:");
+  timing.erase(dwell, timing.find('\n', dwell) + 1 - dwell);
+  EXPECT_THAT(error_of(timing),
+              HasSubstr("channels[0] needs exposure_us (a camera's time per frame) or pixel_dwell_us"));
 }
 
 TEST(ScanPlan, OutOfRange) {

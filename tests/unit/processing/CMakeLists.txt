@@ -14,7 +14,8 @@ foreach(test measure/case_table measure/slab_polygonizer measure/slice_labels
              measure/streaming_measurer measure/measure_settings measure/measure_accuracy
              measure/edge_curvature measure/iso_series measure/streaming_memory measure/slice_mask
              measure/parallel_measure measure/object_level measure/correction_limits
-             threshold/estimate_iso threshold/step_contrast
+             threshold/estimate_iso threshold/step_contrast threshold/censored_step_fit
+             measure/clip_offset measure/clipped_rims
              filters/prefilter filters/slice_smoother filters/slice_median_3d
              mesh/surface_mesh
              runtime/flat_map runtime/slice_store runtime/buffer_reserve runtime/worker_pool
@@ -22,6 +23,7 @@ foreach(test measure/case_table measure/slab_polygonizer measure/slice_labels
              dividing/dividing_cubes dividing/dividing_cubes_octree dividing/dividing_cubes_accuracy
              psf/psf_estimate
              channels/channel_corrections
+             tracking/min_cost_assignment tracking/object_tracker
              support/shapes)
   get_filename_component(name ${test} NAME)
   pinhole_add_test(processing_${name}_test

@@ -10,6 +10,7 @@ pinhole_add_test(pinhole_sim_tests
     noise_test.cpp
     physics_test.cpp
     specimen_test.cpp
+    time_course_test.cpp
     truth_test.cpp
     test_profile.cpp
   LIBS pinhole_sim

@@ -38,6 +38,9 @@ class InstrumentKnowledge {
 
   // The ground truth of what the instrument images; empty when it has none.
   virtual std::vector<GroundTruth> ground_truth() const { return {}; }
+  // The same at time t of the instrument's clock, for a specimen that changes
+  // (a simulated osmotic challenge); the above for one that does not.
+  virtual std::vector<GroundTruth> ground_truth_at(double /*t_s*/) const { return ground_truth(); }
 
   // Whether opening the instrument again gives back its specimen as it was
   // before any exposure (a rendered one: no bleaching carried over), so that

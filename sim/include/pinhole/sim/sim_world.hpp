@@ -44,8 +44,14 @@ class SimWorld {
   const Specimen& specimen() const { return specimen_; }
   const drivers::DyeLibrary& dyes() const { return dyes_; }
   const FaultPlan& faults() const { return faults_; }
+  // The renderer and truth of the specimen as it is at the clock's start.
   const PlaneRenderer& renderer() const { return renderer_; }
   const std::vector<TruthRecord>& truth() const { return truth_; }
+  // Those of the specimen as it is at time t (time_course.hpp): the renderer
+  // of the time step t falls in, the truth at t itself. A specimen that does
+  // not change gives the ones above.
+  std::shared_ptr<const PlaneRenderer> renderer_at(double t_s) const;
+  std::vector<TruthRecord> truth_at(double t_s) const;
 
   void set_light(const drivers::LightPathSettings& light);
   drivers::LightPathSettings light() const;
@@ -73,6 +79,8 @@ class SimWorld {
   Specimen specimen_;
   FaultPlan faults_;
   PlaneRenderer renderer_;
+  // truth_at's starting point: it only scales and moves them.
+  SpecimenSurfaceTruths surface_truths_;
   std::vector<TruthRecord> truth_;
 
   mutable std::mutex mutex_;
@@ -80,6 +88,15 @@ class SimWorld {
   std::shared_ptr<StageModel> stage_;
   std::map<std::string, double> remaining_;
   std::map<std::uint64_t, std::uint64_t> occurrences_;
+
+  // The specimen posed for one time step and its renderer (which refers to it).
+  struct PosedStep {
+    long long step = 0;
+    Specimen specimen;
+    std::unique_ptr<PlaneRenderer> renderer;
+  };
+  mutable std::mutex posed_mutex_;
+  mutable std::shared_ptr<const PosedStep> posed_;
 };
 
 }  // namespace pinhole::sim

@@ -15,6 +15,7 @@
 #include "pinhole/drivers/config_node.hpp"
 #include "pinhole/drivers/dye.hpp"
 #include "pinhole/sim/geometry.hpp"
+#include "pinhole/sim/time_course.hpp"
 
 namespace pinhole::sim {
 
@@ -25,7 +26,7 @@ struct RadialPerturbation {
   struct Wave {
     Vec3 direction;  // wave vector (frequency in radians per unit-sphere length)
     double phase;
-    double weight;   // weights sum to 1
+    double weight;  // weights sum to 1
   };
   std::vector<Wave> waves;
   double factor(const Vec3& unit_direction) const;
@@ -57,11 +58,12 @@ struct Compartment {
 };
 
 struct SpecimenObject {
-  std::string name;         // e.g. "bead-1"
-  std::string kind;         // bead, ellipsoid, chondron
-  std::string union_name;   // compartment name of the whole object: "whole", "chondron"
+  std::string name;               // e.g. "bead-1"
+  std::string kind;               // bead, ellipsoid, chondron
+  std::string union_name;         // compartment name of the whole object: "whole", "chondron"
   std::vector<Surface> surfaces;  // surfaces[0] bounds the whole object
   std::vector<Compartment> compartments;
+  Vec3 drift_um_per_s{};  // its centre moves by this each second (TimeCourse::drift_um_per_s)
 };
 
 struct Specimen {
@@ -73,6 +75,8 @@ struct Specimen {
   std::map<std::string, double> bleach_rate_per_dose;
   // Uniform autofluorescence / stray light, photons per µs of dwell at full power.
   double background_photons_per_us = 0.0;
+  // How it changes with the simulator's clock (time_course.hpp); nothing by default.
+  TimeCourse time_course;
 
   // Dyes used anywhere, canonical names.
   std::vector<std::string> dyes() const;
@@ -82,5 +86,9 @@ struct Specimen {
 // placement, orientation, irregularity); dyes are checked against `dyes`.
 Specimen load_specimen(const drivers::ConfigNode& root, const drivers::DyeLibrary& dyes,
                        std::uint64_t seed);
+
+// The specimen at time t (time_course.hpp): cells scaled about their centres,
+// every object moved by its drift.
+Specimen posed_at(const Specimen& specimen, double t_s);
 
 }  // namespace pinhole::sim

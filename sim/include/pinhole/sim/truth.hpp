@@ -27,4 +27,16 @@ SurfaceTruth surface_truth(const Surface& surface);
 // One record per (compartment, dye), plus one union record (dye "") per object.
 std::vector<TruthRecord> specimen_truth(const Specimen& specimen);
 
+// Every object's surface truths, in the order of its surfaces.
+using SpecimenSurfaceTruths = std::vector<std::vector<SurfaceTruth>>;
+SpecimenSurfaceTruths surface_truths(const Specimen& specimen);
+
+// The truth of `posed`, a copy of `base` whose surfaces may each be moved and
+// scaled alike along their axes about their centres (as posed_at does): such a
+// surface's truth follows from base's exactly (volume s^3, area s^2, centroid
+// s times as far from the centre), so a time course need not integrate it again;
+// a surface changed in any other way is integrated anew.
+std::vector<TruthRecord> specimen_truth(const Specimen& posed, const Specimen& base,
+                                        const SpecimenSurfaceTruths& base_truths);
+
 }  // namespace pinhole::sim

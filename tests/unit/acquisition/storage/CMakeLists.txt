@@ -1,4 +1,5 @@
 # Unit tests of acquisition/storage: writer -> reader round trips, bad frames, bad files.
+find_package(pugixml REQUIRED)  # time_series_stack_test reads the joined OME-XML
 pinhole_add_test(storage_unit_tests
   SOURCES
     channel_metadata_round_trip_test.cpp
@@ -15,7 +16,8 @@ pinhole_add_test(storage_unit_tests
     stack_reader_formats_test.cpp
     stack_recovery_test.cpp
     tifffile_shaped_test.cpp
-  LIBS pinhole_storage
+    time_series_stack_test.cpp
+  LIBS pinhole_storage pugixml::pugixml
   LABELS unit acquisition storage)
 target_include_directories(storage_unit_tests PRIVATE
   ${PINHOLE_STORAGE_INTERNAL_DIR} ${PINHOLE_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})

@@ -24,3 +24,9 @@ pinhole_add_test(processing_accuracy_families_sweep_test
   SOURCES accuracy_families_sweep_test.cpp
   LIBS pinhole_processing_test_support
   LABELS accuracy)
+# The default pipeline on objects whose interiors clip (docs/measurement.md,
+# "Clipped objects").
+pinhole_add_test(processing_clipped_accuracy_sweep_test
+  SOURCES clipped_accuracy_sweep_test.cpp
+  LIBS pinhole_processing_test_support
+  LABELS accuracy)

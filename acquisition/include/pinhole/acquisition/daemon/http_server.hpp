@@ -14,6 +14,7 @@
 // write_timeout_s.
 
 #include <cstddef>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,6 +36,8 @@ struct HttpOptions {
   double idle_timeout_s = 5;
   double body_timeout_s = 30;
   double write_timeout_s = 30;
+  // The live view's files (web_assets.hpp); empty: / answers 404 saying so.
+  std::filesystem::path web_dir;
 };
 
 class HttpServer {

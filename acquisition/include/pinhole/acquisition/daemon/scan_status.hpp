@@ -2,12 +2,11 @@
 // What the daemon knows about one scan: the answer to GET /api/v1/scans/{id},
 // and (without the live parts) status.json in the scan's folder.
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace pinhole::acquisition::daemon {
 
@@ -30,8 +29,8 @@ struct ScanStatus {
   std::vector<std::string> channels;
   JobState state = JobState::Queued;
   bool paused = false;
-  std::string reason;                 // why it failed or was cancelled
-  std::vector<std::string> notes;     // e.g. how the plan's hardware key was taken
+  std::string reason;                                 // why it failed or was cancelled
+  std::vector<std::string> notes;                     // e.g. how the plan's hardware key was taken
   std::string submitted_at, started_at, finished_at;  // ISO 8601 UTC, "" until then
 
   int frames_done = 0;
@@ -44,6 +43,14 @@ struct ScanStatus {
   bool waiting_for_level = false;  // the live volume's auto iso has no level yet
   // channel -> {"coarse": {...}, "final": {...}}, each {iso, slabs_measured, objects}.
   nlohmann::json measurements = nlohmann::json::object();
+  // channel -> the newest `live` event's data (live_event.hpp), so a client
+  // that connects mid-scan has every object's numbers at once.
+  nlohmann::json live = nlohmann::json::object();
+  // channel -> {dye, emission_nm}: what a display colours the channel's frames by.
+  nlohmann::json dyes = nlohmann::json::object();
+  // What a simulated instrument images ({object, compartment, dye, volume_um3,
+  // area_um2}), known when the scan starts; empty for a real one.
+  nlohmann::json truth = nlohmann::json::array();
   nlohmann::json counters = nlohmann::json::array();  // per sink, from the report
 
   // File names inside the scan's folder (its absolute path once the scan has
@@ -51,8 +58,8 @@ struct ScanStatus {
   std::string folder;
   std::string stack_file;
   std::string report_file;
-  std::string partial_stack_file;     // left by a scan the daemon did not see end
-  int partial_planes = 0;             // planes a reader found in it
+  std::string partial_stack_file;  // left by a scan the daemon did not see end
+  int partial_planes = 0;          // planes a reader found in it
 
   std::optional<SeriesMembership> series;  // absent for a scan submitted on its own
 };

@@ -28,8 +28,9 @@ inline constexpr std::uint64_t kMultiPassHeldInMemoryBytes = std::uint64_t(256) 
 // The disk the measurers' spill files of a scan may take (at most; with the
 // out directory given): frames that wait for the level or for pass 2, and a
 // single pass's smoothed slices.
-std::uint64_t measure_spill_bytes(const ScanPlan& plan,
-                                  std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes);
+std::uint64_t measure_spill_bytes(
+    const ScanPlan& plan,
+    std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes);
 
 // The settings a channel's full-grid result is measured with: the plan's, and
 // for an auto iso in a multi-pass scan the pass count as auto_iso_stride (the
@@ -47,9 +48,11 @@ class MeasureSink final : public FrameSink {
   // waits for the level; in a multi-pass scan pass 1 waits for pass 2, which
   // goes there once it passes multi_pass_held_in_memory_bytes (below, memory
   // keeps pass 2 fast). Empty: always in memory.
+  // coarse_result: false skips the multi-pass coarse measurer (nobody waits for it).
   MeasureSink(const ScanPlan& plan, int channel_index, double pixel_x_um, double pixel_y_um,
               ResultCallback on_result = {}, const std::filesystem::path& spill_directory = {},
-              std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes);
+              std::uint64_t multi_pass_held_in_memory_bytes = kMultiPassHeldInMemoryBytes,
+              bool coarse_result = true);
 
   std::string name() const override { return "measure:" + channel_; }
   void consume(const FramePtr& frame) override;
@@ -58,7 +61,9 @@ class MeasureSink final : public FrameSink {
   // What the full-grid measurer runs with (the plan's, plus the pass-1 auto iso).
   const processing::MeasureSettings& settings() const { return settings_; }
   // Set when the channel is measured with dividing cubes.
-  const std::optional<processing::DividingCubesSettings>& dividing_cubes() const { return dividing_settings_; }
+  const std::optional<processing::DividingCubesSettings>& dividing_cubes() const {
+    return dividing_settings_;
+  }
   // Thread-safe views for progress and reports.
   processing::MeasurementResult snapshot() const;
   std::optional<processing::MeasurementResult> coarse() const;

@@ -5,12 +5,12 @@
 
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "pinhole/acquisition/engine/engine.hpp"
+#include "pinhole/acquisition/engine/live_measurement.hpp"
 #include "pinhole/acquisition/engine/measure_sink.hpp"
 #include "pinhole/acquisition/storage/ome_tiff_writer.hpp"
 #include "pinhole/processing/object_measurement.hpp"
@@ -61,10 +61,18 @@ struct ScanOptions {
   // What the instrument check warned of (engine/instrument_check.hpp): the
   // report's `warnings` lists them first.
   std::vector<std::string> plan_warnings;
+  // A multi-pass scan's early result on the coarse grid, the moment pass 0 ends
+  // (the report's `coarse`, on_measurement with coarse = true); off, the
+  // measurers skip that work.
+  bool coarse_results = true;
   std::function<void(const ScanProgress&)> on_progress;
   std::function<void(const std::string& channel, bool coarse,
                      const processing::MeasurementResult& result)>
       on_measurement;
+  // Every measured channel's objects while the scan runs (live_measurement.hpp),
+  // from a thread of their own; none are measured for it when this is empty.
+  std::function<void(const LiveMeasurement&)> on_live;
+  LiveOptions live;
 };
 
 struct ScanResult {

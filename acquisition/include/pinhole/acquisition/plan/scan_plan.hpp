@@ -111,10 +111,20 @@ struct ChondronChannels {
   bool corrected() const { return unmixing || bleach_normalisation; }
 };
 
+// `time: {interval_s: 30, points: 40}` (or `duration_s` instead of `points`):
+// the plan's whole stack, every pass and channel, repeated at fixed intervals
+// measured from each stack's start (docs/time-lapse.md).
+struct TimeLapsePlan {
+  double interval_s = 0.0;
+  int points = 1;
+  double duration_s() const { return interval_s * (points - 1); }
+  ConfigPlace interval_at;
+};
+
 struct ScanPlan {
   std::string name;
   std::string description;
-  std::filesystem::path source;          // the plan file
+  std::filesystem::path source;  // the plan file
   std::filesystem::path hardware_profile;
   std::filesystem::path dye_library;
   // `simulation: {specimen: ...}`: what a simulated instrument looks at for this
@@ -127,6 +137,7 @@ struct ScanPlan {
   std::vector<ChannelPlan> channels;
   ChannelOrder order = ChannelOrder::FrameSequential;
   std::optional<ChondronChannels> chondron;
+  std::optional<TimeLapsePlan> time;
   int frame_timeout_ms = 10000;  // a point scanner's 512 x 512 frame at 8 us dwell takes 2 s
   // Where the grid's first z key, the detector's ROI, `chondron` and
   // `simulation` were written, for the instrument check.

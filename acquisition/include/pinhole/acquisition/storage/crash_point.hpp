@@ -10,6 +10,9 @@
 //   stack-renamed           NAME.ome.tif is in place, NAME.ome.tif.partial still there
 //   partial-removed         the stack finished, the report still the "running" placeholder
 //   report-before-rename    the final report written beside, not yet renamed into place
+//   series-join-written     a time-lapse's joined stack synced as NAME.ome.tif.partial, not renamed
+//   series-joined           a time-lapse's NAME.ome.tif in place, every point stack still there
+//   point-stack-removed     the first point stack gone once the joined one was checked
 
 namespace pinhole::acquisition {
 
