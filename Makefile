@@ -25,12 +25,15 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS) --timeout 900 --output-junit ctest-junit.xml
 
-# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer. The
+# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer, built with
+# clang so that the same build holds the libFuzzer targets (make fuzz). The
 # accuracy sweeps run their first cases only (PINHOLE_SWEEP_QUICK): every
 # row's code path, while the bounds, which need every case, are checked by
 # `make test`.
+ASAN_CONFIGURE = CC=clang CXX=clang++ cmake -S . -B $(ASAN_BUILD) -DPINHOLE_WERROR=ON -DPINHOLE_SANITIZE=ON \
+  -DPINHOLE_FUZZ=ON $(CMAKE_ARGS)
 test-asan: deps
-	cmake -S . -B $(ASAN_BUILD) -DPINHOLE_WERROR=ON -DPINHOLE_SANITIZE=ON $(CMAKE_ARGS)
+	$(ASAN_CONFIGURE)
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	PINHOLE_SWEEP_QUICK=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tools/lsan-suppressions.txt:print_suppressions=0 \
@@ -56,12 +59,14 @@ test-tsan: tsan-build
 
 # libFuzzer (clang, ASan + UBSan): every target for FUZZ_SECONDS from its seed
 # corpus (tests/fuzz/corpus/NAME) and regression inputs (tests/fuzz/regressions/NAME).
-# New inputs collect in $(FUZZ_BUILD)/corpus/NAME, crashes in $(FUZZ_BUILD)/crashes/.
-FUZZ_BUILD   ?= build-fuzz
+# The targets are built in the sanitizer build (after make test-asan, nothing is
+# left to build). New inputs collect in $(ASAN_BUILD)/corpus/NAME, crashes in
+# $(ASAN_BUILD)/crashes/.
+FUZZ_BUILD   = $(ASAN_BUILD)
 FUZZ_SECONDS ?= 60
 FUZZERS      ?= fuzz_plan_yaml fuzz_hardware_yaml fuzz_stack_reader fuzz_api_request fuzz_apt_reply fuzz_measurer
 fuzz-build: deps
-	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DPINHOLE_FUZZ=ON -DPINHOLE_WERROR=OFF $(CMAKE_ARGS)
+	$(ASAN_CONFIGURE)
 	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzzers
 fuzz: fuzz-build
 	@set -e; mkdir -p $(FUZZ_BUILD)/crashes; for f in $(FUZZERS); do \
@@ -101,4 +106,4 @@ deb: deps
 	cd $(DEB_BUILD) && cpack -G DEB
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD) $(DEB_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD) $(TSAN_BUILD) $(DEB_BUILD) out

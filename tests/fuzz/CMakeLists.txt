@@ -1,8 +1,9 @@
 # Fuzz targets (docs/reliability.md). Each target's seed corpus is corpus/NAME/,
 # the inputs that once broke it regressions/NAME/.
-#  - PINHOLE_FUZZ=ON (clang): libFuzzer binaries NAME, run by `make fuzz`.
-#  - otherwise: NAME_replay runs the corpus and regressions once as a ctest, so
-#    they stay in the ordinary and sanitizer test runs.
+#  - NAME_replay runs the corpus and regressions once as a ctest, so they stay
+#    in the ordinary and sanitizer test runs;
+#  - with PINHOLE_FUZZ (the clang sanitizer build of make test-asan) also the
+#    libFuzzer binary NAME, which make fuzz runs.
 set(PINHOLE_FUZZ_TARGETS
   fuzz_plan_yaml:pinhole_acquisition
   fuzz_hardware_yaml:pinhole_acquisition
@@ -16,25 +17,23 @@ foreach(entry ${PINHOLE_FUZZ_TARGETS})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)
   list(GET parts 1 lib)
+  add_executable(${name}_replay ${name}.cpp replay_main.cpp)
+  set(exes ${name}_replay)
   if(PINHOLE_FUZZ)
     add_executable(${name} ${name}.cpp)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  else()
-    set(name_exe ${name}_replay)
-    add_executable(${name_exe} ${name}.cpp replay_main.cpp)
-    set(name ${name_exe})
+    list(APPEND exes ${name})
+    list(APPEND all_fuzzers ${name})
   endif()
-  target_link_libraries(${name} PRIVATE ${lib})
-  target_compile_definitions(${name} PRIVATE PINHOLE_SOURCE_DIR="${PINHOLE_SOURCE_DIR}")
-  list(APPEND all_fuzzers ${name})
-  if(NOT PINHOLE_FUZZ)
-    list(GET parts 0 base)
-    set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${base})
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${base})
-      list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${base})
-    endif()
-    add_test(NAME ${base}.replay COMMAND ${name} ${inputs})
-    set_tests_properties(${base}.replay PROPERTIES LABELS "unit;fuzz")
+  foreach(exe ${exes})
+    target_link_libraries(${exe} PRIVATE ${lib})
+    target_compile_definitions(${exe} PRIVATE PINHOLE_SOURCE_DIR="${PINHOLE_SOURCE_DIR}")
+  endforeach()
+  set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+    list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
   endif()
+  add_test(NAME ${name}.replay COMMAND ${name}_replay ${inputs})
+  set_tests_properties(${name}.replay PROPERTIES LABELS "unit;fuzz")
 endforeach()
 add_custom_target(fuzzers DEPENDS ${all_fuzzers})

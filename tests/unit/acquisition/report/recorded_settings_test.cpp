@@ -155,13 +155,11 @@ TEST(RecordedSettings, AValueThatCannotBeReadIsRefusedByKeyAndValue) {
                                                      {"min_object_um3", "ten"},
                                                      {"threads", "65"},
                                                      {"threads", "x"}};
-  for (const auto& [key, value] : bad) {
-    EXPECT_THAT(
-        [&] {
-          parse_recorded_settings({{key, value}});
-        },
-        testing::ThrowsMessage<std::invalid_argument>(
-            HasSubstr("measurement setting " + key + "=\"" + value + "\": expected")))
+  for (const auto& entry : bad) {
+    const auto& [key, value] = entry;
+    EXPECT_THAT([&entry] { parse_recorded_settings({entry}); },
+                testing::ThrowsMessage<std::invalid_argument>(
+                    HasSubstr("measurement setting " + key + "=\"" + value + "\": expected")))
         << key << "=" << value;
   }
 }

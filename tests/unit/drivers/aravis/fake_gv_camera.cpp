@@ -21,41 +21,46 @@ namespace pinhole::test {
 
 namespace {
 
+// Constant-initialized only: the constructor below runs before the dynamic
+// initialization of this file's globals (in clang's order, not in g++'s).
 bool g_netns = false;
-std::string g_problem = "not attempted";
+const char* g_failed_step = "not attempted";
+int g_failed_errno = 0;
+
+void failed(const char* step) {
+  g_failed_step = step;
+  g_failed_errno = errno;
+}
 
 // `unshare -n` + `ip link set lo up`, done with the same two system calls so the
 // whole test process (and the camera it starts) lives in the new namespace.
 // Runs before main(), while the process has one thread.
 __attribute__((constructor)) void enter_private_netns() {
-  if (unshare(CLONE_NEWNET) != 0) {
-    g_problem = std::string("unshare(CLONE_NEWNET): ") + std::strerror(errno);
-    return;
-  }
+  if (unshare(CLONE_NEWNET) != 0) return failed("unshare(CLONE_NEWNET)");
   const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) {
-    g_problem = std::string("socket: ") + std::strerror(errno);
-    return;
-  }
+  if (fd < 0) return failed("socket");
   ifreq ifr{};
   std::snprintf(ifr.ifr_name, IFNAMSIZ, "lo");
   if (ioctl(fd, SIOCGIFFLAGS, &ifr) != 0 || (ifr.ifr_flags |= IFF_UP, ioctl(fd, SIOCSIFFLAGS, &ifr) != 0)) {
-    g_problem = std::string("bringing lo up: ") + std::strerror(errno);
+    failed("bringing lo up");
     close(fd);
     return;
   }
   close(fd);
   g_netns = true;
-  g_problem.clear();
 }
 
 }  // namespace
 
 bool in_private_netns() { return g_netns; }
-const std::string& netns_problem() { return g_problem; }
+std::string netns_problem() {
+  if (g_netns) return "";
+  if (g_failed_errno == 0) return g_failed_step;
+  return std::string(g_failed_step) + ": " + std::strerror(g_failed_errno);
+}
 
 FakeGvCamera::FakeGvCamera(std::string serial, int lost_per_thousand) : serial_(std::move(serial)) {
-  if (!g_netns) throw std::runtime_error("FakeGvCamera needs a private network namespace: " + g_problem);
+  if (!g_netns) throw std::runtime_error("FakeGvCamera needs a private network namespace: " + netns_problem());
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   if (pid_ == 0) {

@@ -16,7 +16,7 @@ namespace pinhole::test {
 // before main() by the binary that links fake_gv_camera.cpp.
 bool in_private_netns();
 // Why not, when it is not (for the test output).
-const std::string& netns_problem();
+std::string netns_problem();
 
 class FakeGvCamera {
  public:

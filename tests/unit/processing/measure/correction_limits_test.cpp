@@ -193,7 +193,7 @@ TEST(CorrectionLimits, PureNoiseGivesNothingLarge) {
       spec.excess_noise_factor = 1.2;
       spec.noise_seed = seed;
       spec.bits = c.bits;
-      const Phantom ph = testing::render(spec, {});
+      const Phantom ph = testing::render(spec, std::vector<testing::Ellipsoid>{});
       for (const Pipeline& p : pipelines(c.smoothed_level, ph.blur_sigma_um)) {
         MeasureSettings s = p.settings;
         if (s.prefilter == Prefilter::None) s.iso = c.raw_level;

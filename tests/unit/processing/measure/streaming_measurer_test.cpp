@@ -301,7 +301,7 @@ TEST(StreamingMeasurer, IsoOutsideTheDataRangeGivesAFlaggedEmptyResult) {
 
 TEST(StreamingMeasurer, ConstantDataWithAutoIsoIsFlaggedEmpty) {
   PhantomSpec spec = small_spec();
-  const Phantom ph = render(spec, {});
+  const Phantom ph = render(spec, std::vector<Ellipsoid>{});
   const auto r = measure(ph, MeasureSettings{});
   EXPECT_TRUE(r.objects.empty());
   EXPECT_FALSE(r.warnings.empty());

@@ -127,7 +127,7 @@ TEST(EstimateIso, ConstantDataIsInvalid) {
   testing::PhantomSpec spec;
   spec.width = spec.height = 8;
   spec.depth = 3;
-  const auto ph = testing::render(spec, {});
+  const auto ph = testing::render(spec, std::vector<testing::Ellipsoid>{});
   const IsoEstimate e = estimate_iso(views(ph));
   EXPECT_FALSE(e.valid);
   EXPECT_FALSE(e.note.empty());
