@@ -1,17 +1,34 @@
 # Tests mirror the code folders. ctest labels: unit, integration, drivers, slow, accuracy.
 # Each folder below owns its CMakeLists.txt.
 
-# pinhole_add_test(NAME SOURCES... LIBS... LABELS...)
+# pinhole_add_test(NAME SOURCES... LIBS... LABELS... [SERIAL] [ONCE_PER_SUITE SUITE...])
 # SERIAL: ctest runs these tests alone (a latency bound must not share the cores with another test).
+# ONCE_PER_SUITE: these suites set up once (a scan, a reproduction) in SetUpTestSuite and their
+# tests only read what it made; ctest runs each as one test, in one process, so the set-up runs
+# once rather than once per test. A test that skips there fails the check for skips all the same.
 function(pinhole_add_test name)
-  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS;LABELS;ONCE_PER_SUITE" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE PINHOLE_SOURCE_DIR="${PINHOLE_SOURCE_DIR}")
+  set(whole_suites "")
+  foreach(suite ${T_ONCE_PER_SUITE})
+    add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
+    set_tests_properties(${suite} PROPERTIES LABELS "${T_LABELS}" SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    if(T_SERIAL)
+      set_tests_properties(${suite} PROPERTIES RUN_SERIAL TRUE)
+    endif()
+    string(APPEND whole_suites ":${suite}.*")
+  endforeach()
+  set(filter "")
+  if(whole_suites)
+    string(SUBSTRING "${whole_suites}" 1 -1 whole_suites)
+    set(filter TEST_FILTER "-${whole_suites}")
+  endif()
   # gtest_discover_tests (CMake 3.25) flattens a list given in PROPERTIES, so only the
   # first label stuck (ctest -L acquisition|daemon selected nothing): the labels are set
   # on the discovered tests by an include file that ctest reads after the discovery's.
-  gtest_discover_tests(${name} TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60 ${filter})
   set(serial "")
   if(T_SERIAL)
     set(serial " RUN_SERIAL TRUE")
@@ -27,8 +44,11 @@ foreach(dir unit/processing unit/drivers unit/sim unit/acquisition integration f
   endif()
 endforeach()
 
-# The hand-run diagnosis programs, on the processing tests' phantoms.
-add_subdirectory(${PINHOLE_SOURCE_DIR}/tools/diagnosis ${CMAKE_BINARY_DIR}/tools/diagnosis)
+# The hand-run diagnosis programs, on the processing tests' phantoms (the plain
+# build keeps them compiling; the sanitizer builds run no program of theirs).
+if(NOT PINHOLE_SANITIZE AND NOT PINHOLE_TSAN)
+  add_subdirectory(${PINHOLE_SOURCE_DIR}/tools/diagnosis ${CMAKE_BINARY_DIR}/tools/diagnosis)
+endif()
 
 if(PINHOLE_PYTHON)
   add_subdirectory(python)

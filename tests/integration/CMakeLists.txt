@@ -2,7 +2,8 @@
 pinhole_add_test(scan_cli_tests
   SOURCES scan_cli_test.cpp
   LIBS nlohmann_json::nlohmann_json
-  LABELS integration)
+  LABELS integration
+  ONCE_PER_SUITE DemoScan)
 add_dependencies(scan_cli_tests pinhole)
 target_include_directories(scan_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(scan_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>"
@@ -37,7 +38,8 @@ endif()
 pinhole_add_test(mesh_cli_tests
   SOURCES mesh_cli_test.cpp
   LIBS nlohmann_json::nlohmann_json
-  LABELS integration)
+  LABELS integration
+  ONCE_PER_SUITE MeshScan)
 add_dependencies(mesh_cli_tests pinhole)
 target_include_directories(mesh_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(mesh_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
@@ -46,7 +48,8 @@ target_compile_definitions(mesh_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pin
 pinhole_add_test(segmentation_cli_tests
   SOURCES segmentation_cli_test.cpp
   LIBS nlohmann_json::nlohmann_json
-  LABELS integration)
+  LABELS integration
+  ONCE_PER_SUITE LocalOperatorScan)
 add_dependencies(segmentation_cli_tests pinhole)
 target_include_directories(segmentation_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(segmentation_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
@@ -64,7 +67,8 @@ target_compile_definitions(binary_measure_cli_tests PRIVATE PINHOLE_BIN="$<TARGE
 pinhole_add_test(dividing_cli_tests
   SOURCES dividing_cli_test.cpp
   LIBS nlohmann_json::nlohmann_json
-  LABELS integration)
+  LABELS integration
+  ONCE_PER_SUITE DividingCli)
 add_dependencies(dividing_cli_tests pinhole)
 target_include_directories(dividing_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(dividing_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
@@ -74,7 +78,8 @@ target_compile_definitions(dividing_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE
 pinhole_add_test(remeasure_cli_tests
   SOURCES remeasure_example_plans_test.cpp remeasure_settings_test.cpp documented_figures.cpp
   LIBS pinhole_acquisition nlohmann_json::nlohmann_json
-  LABELS integration)
+  LABELS integration
+  ONCE_PER_SUITE QuickScan)
 add_dependencies(remeasure_cli_tests pinhole)
 target_include_directories(remeasure_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(remeasure_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
@@ -100,7 +105,8 @@ target_compile_definitions(calibrate_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FIL
 # `pinhole reproduce --quick`: the 1998 report's findings checked from the CSVs it writes.
 pinhole_add_test(reproduce_cli_tests
   SOURCES reproduce_cli_test.cpp
-  LABELS integration)
+  LABELS integration
+  ONCE_PER_SUITE ReproduceCli)
 add_dependencies(reproduce_cli_tests pinhole)
 target_include_directories(reproduce_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(reproduce_cli_tests PRIVATE PINHOLE_BIN="$<TARGET_FILE:pinhole>")
