@@ -23,6 +23,15 @@ void run_only_when_idle() {
   ::pthread_setschedparam(::pthread_self(), SCHED_IDLE, &none);
 }
 
+// The shortest interval between numbers: shorter ones would leave the
+// provisional work no time between sends, and its thread would spin.
+constexpr double kMinInterval_s = 0.01;
+
+LiveOptions with_min_interval(LiveOptions options) {
+  options.interval_s = std::max(options.interval_s, kMinInterval_s);
+  return options;
+}
+
 bool same_numbers(const LiveMeasurement& a, const LiveMeasurement& b) {
   return a.provisional == b.provisional && a.iso == b.iso && a.slices_seen == b.slices_seen &&
          a.slabs_measured == b.slabs_measured && a.objects.size() == b.objects.size();
@@ -47,7 +56,7 @@ LiveMeasurementSink::LiveMeasurementSink(const ScanPlan& plan, int channel_index
       slices_(plan.grid.slices),
       measurer_(measurer),
       callback_(std::move(callback)),
-      options_(options),
+      options_(with_min_interval(options)),
       provisional_(provisional_for(plan, channel_index, pixel_x_um, pixel_y_um)) {
   worker_ = std::thread([this] { run(); });
 }
@@ -122,8 +131,13 @@ void LiveMeasurementSink::run() {
       held_too_much = provisional_->held_bytes() > options_.held_bytes_limit;
     }
     frames.clear();
-    // Work in steps (a level estimate, a slice) until the next numbers are due
-    // or the budget is spent; each step is short, so a stop waits for one at most.
+    if (std::chrono::steady_clock::now() >= next_send) {
+      next_send = std::chrono::steady_clock::now() + interval;
+      send_if_changed(final_level, last_sent);
+    }
+    // Then work in steps (a level estimate, a slice) until the next numbers are
+    // due or the budget is spent, also when no frame comes (a paused scan); each
+    // step is short, so a stop waits for one at most.
     work_left = false;
     while (provisional_ && !final_level && !held_too_much &&
            std::chrono::steady_clock::now() < next_send) {
@@ -141,23 +155,28 @@ void LiveMeasurementSink::run() {
       const bool did = provisional_->step();
       cpu_s += thread_cpu_s() - before;
       provisional_cpu_s_ = cpu_s;
-      if (!did) break;
+      if (!did) {
+        work_left = false;
+        break;
+      }
       work_left = true;
     }
-    if (std::chrono::steady_clock::now() < next_send) continue;
-    next_send = std::chrono::steady_clock::now() + interval;
-    std::optional<LiveMeasurement> live;
-    if (final_level) {
-      const processing::MeasurementResult r = measurer_.snapshot();
-      live = LiveMeasurement{channel_,         false,         r.iso,    r.slices_received, slices_,
-                             r.slabs_measured, r.slabs_total, r.objects};
-    } else {
-      live = provisional_numbers();
-    }
-    if (!live || (last_sent && same_numbers(*live, *last_sent))) continue;
-    send(*live);
-    last_sent = std::move(live);
   }
+}
+
+void LiveMeasurementSink::send_if_changed(bool final_level,
+                                          std::optional<LiveMeasurement>& last_sent) {
+  std::optional<LiveMeasurement> live;
+  if (final_level) {
+    const processing::MeasurementResult r = measurer_.snapshot();
+    live = LiveMeasurement{channel_,         false,         r.iso,    r.slices_received, slices_,
+                           r.slabs_measured, r.slabs_total, r.objects};
+  } else {
+    live = provisional_numbers();
+  }
+  if (!live || (last_sent && same_numbers(*live, *last_sent))) return;
+  send(*live);
+  last_sent = std::move(live);
 }
 
 }  // namespace pinhole::acquisition

@@ -63,7 +63,8 @@ class PauseUntilLive final : public FrameSink {
   std::thread watchdog_;
 };
 
-Scanned scan(const ScanPlan& plan, const std::filesystem::path& out, bool live) {
+Scanned scan(const ScanPlan& plan, const std::filesystem::path& out, bool live,
+             double interval_s = 0.05) {
   Instrument instrument = open_instrument_for(plan, default_registry());
   auto frames = std::make_shared<pinhole::test::CollectingSink>();
   auto mutex = std::make_shared<std::mutex>();
@@ -75,8 +76,7 @@ Scanned scan(const ScanPlan& plan, const std::filesystem::path& out, bool live) 
   options.out_dir = out;
   options.extra_sinks.push_back({frames, DeliveryPolicy::Lossless, 256});
   if (live) {
-    // Not 0: the provisional measurement works between one send and the next.
-    options.live.interval_s = 0.05;
+    options.live.interval_s = interval_s;
     options.live.cpu_fraction = 1.0;
     options.live.idle_priority = false;
     options.on_live = [&s, &live_seen, mutex](const LiveMeasurement& m) {
@@ -124,6 +124,56 @@ TEST(LiveMeasurement, FinalNumbersAreTheSameBitsWithLiveNumbersOn) {
       final_level = final_level || !m.provisional;
     }
   }
+}
+
+// No interval asks for numbers as often as they change: the provisional
+// measurement still gets its steps between them.
+TEST(LiveMeasurement, ProvisionalNumbersComeWithNoIntervalAsked) {
+  pinhole::test::TempDir dir;
+  const Scanned on = scan(quick_plan(2), dir.path(), true, 0.0);
+  ASSERT_EQ(on.result.outcome.state, ScanState::Completed) << on.result.outcome.reason;
+  ASSERT_FALSE(on.live.empty());
+  EXPECT_TRUE(on.live.front().provisional);
+}
+
+// Every frame of pass 1 at once, then none (a scan paused there): the
+// provisional measurement goes on between one send and the next, within its
+// budget, until every slice seen is measured, though no frame wakes it.
+TEST(LiveMeasurement, ProvisionalMeasurementCatchesUpWhenNoMoreFramesCome) {
+  pinhole::test::TempDir dir;
+  const ScanPlan plan = load_plan(kConfig + "/scans/bead-dual-pass.yaml");
+  const Scanned s = scan(plan, dir.path(), false);
+  ASSERT_EQ(s.result.outcome.state, ScanState::Completed) << s.result.outcome.reason;
+  const double final_volume = s.result.report["objects"][0]["enclosed_volume_um3"].get<double>();
+  const MeasureSink never_fed(plan, 0, s.pixel_um, s.pixel_um);  // its level stays unknown
+  std::mutex mutex;
+  std::vector<LiveMeasurement> live;
+  LiveOptions options;  // the default budget, which work without a pause spends
+  options.interval_s = 0.05;
+  options.idle_priority = false;
+  LiveMeasurementSink sink(plan, 0, s.pixel_um, s.pixel_um, never_fed,
+                           [&](const LiveMeasurement& m) {
+                             std::lock_guard lock(mutex);
+                             live.push_back(m);
+                           },
+                           options);
+  int pass_one = 0;
+  for (const FramePtr& f : s.frames) {
+    if (f->meta.pass != 0) continue;
+    sink.consume(f);
+    ++pass_one;
+  }
+  const auto caught_up = [&] {
+    std::lock_guard lock(mutex);
+    return !live.empty() && live.back().slices_seen == pass_one &&
+           live.back().slabs_measured == live.back().slabs_total;
+  };
+  for (int i = 0; i < 1200 && !caught_up(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  sink.finish(ScanState::Cancelled);
+  ASSERT_TRUE(caught_up()) << "provisional numbers stopped at "
+                           << (live.empty() ? 0 : live.back().slabs_measured) << " slabs";
+  EXPECT_TRUE(live.back().provisional);
+  EXPECT_NEAR(largest_volume(live.back().objects), final_volume, 0.03 * final_volume);
 }
 
 TEST(LiveMeasurement, ProvisionalLevelMeasuresTheBeadFromPartOfTheSlices) {

@@ -25,7 +25,7 @@ struct LiveMeasurement {
 
 // How often live numbers go out, and what the provisional measurement may cost.
 struct LiveOptions {
-  // At most one LiveMeasurement per channel this often (wall time).
+  // At most one LiveMeasurement per channel this often (wall time; at least 10 ms).
   double interval_s = 0.25;
   // CPU time the provisional measurement may take, as a fraction of the
   // scan's wall time so far, on a thread that runs only when a core is idle.

@@ -39,6 +39,9 @@ class LiveMeasurementSink final : public FrameSink {
   void run();
   bool level_is_final() const;
   void send(const LiveMeasurement& live);
+  // The numbers due now (the scan's measurer's at a final level, else the
+  // provisional ones), sent unless they are the last sent.
+  void send_if_changed(bool final_level, std::optional<LiveMeasurement>& last_sent);
   std::optional<LiveMeasurement> provisional_numbers() const;
 
   std::string channel_;
