@@ -3,13 +3,16 @@
 // the ratio of each pair's wall time (the daemon's started_at to finished_at).
 //   node live_view_clients.mjs --pinholed BIN --source DIR [--rounds 6] [--clients 20]
 //        [--plan config/scans/bead-quick.yaml] [--unpaced] [--requests events,frames,polling]
-//        [--out FILE.json]
+//        [--out FILE.json] [--pages --node-modules DIR [--chromium BIN]]
 // A client asks what a page asks (web/src/): the scan's event stream; after a
 // slice event, the channel's latest frame, at most every 500 ms; the scan list
 // and health every 3 s. The clients run at nice 19, standing in for browsers on
 // other computers, so what the scan loses is the daemon's work for them. The
 // simulator is paced like the instrument (realtime: true) unless --unpaced.
+// With --pages the N followers are the live page itself, open in headless
+// Chromium (playwright-core from DIR, the system browser), at nice 19 too.
 import { spawn } from 'node:child_process';
+import { createRequire } from 'node:module';
 import { cpSync, existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -26,8 +29,10 @@ const clientCount = Number(arg('clients', '20'));
 const planFile = path.resolve(source, arg('plan', 'config/scans/bead-quick.yaml'));
 // Which of a page's requests the clients make (all by default): to see what each costs.
 const asks = new Set(arg('requests', 'events,frames,polling').split(','));
-if (!pinholed || !source) {
-  console.error('usage: node live_view_clients.mjs --pinholed BIN --source DIR [--rounds N] [--clients N]');
+const realPages = flag('pages');
+if (!pinholed || !source || (realPages && !arg('node-modules'))) {
+  console.error('usage: node live_view_clients.mjs --pinholed BIN --source DIR [--rounds N] [--clients N]' +
+                ' [--pages --node-modules DIR]');
   process.exit(2);
 }
 
@@ -98,13 +103,35 @@ function client(id, channels, abort) {
   return Promise.all([events, frames, polling]);
 }
 
+// Headless Chromium, started once; each watched scan opens its pages in a fresh context.
+let browser = null;
+if (realPages) {
+  const { chromium } = createRequire(path.join(path.resolve(arg('node-modules')), 'noop.js'))('playwright-core');
+  browser = await chromium.launch({
+    executablePath: arg('chromium', '/usr/bin/chromium'),
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking'],
+  });
+}
+// `n` live pages, loaded and showing the daemon's state before the scan starts (they then
+// follow the scan that runs); the returned function closes them.
+async function openPages(n) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  await Promise.all(Array.from({ length: n }, async () => {
+    const page = await context.newPage();
+    await page.goto(base + '/');
+    await page.waitForFunction(() => !document.getElementById('daemon').textContent.startsWith('connecting'));
+  }));
+  return () => context.close();
+}
+
 // One scan of the plan with `n` clients following it.
 async function scan(n) {
+  const closePages = realPages && n ? await openPages(n) : null;
   const cpu0 = daemonCpuS();
   const s = await api('/api/v1/scans', { method: 'POST', body: plan, headers: { 'Content-Type': 'application/yaml' } });
   if (!s.id) throw new Error(`the plan was refused: ${JSON.stringify(s)}`);
   const abort = new AbortController();
-  const clients = Array.from({ length: n }, () => client(s.id, s.channels, abort));
+  const clients = realPages ? [] : Array.from({ length: n }, () => client(s.id, s.channels, abort));
   let done;
   for (;;) {
     done = await api(`/api/v1/scans/${s.id}`);
@@ -113,6 +140,7 @@ async function scan(n) {
   }
   abort.abort();
   await Promise.all(clients);
+  await closePages?.();
   if (done.state !== 'done') throw new Error(`scan ${s.id} ${done.state}: ${done.reason}`);
   return { ms: Date.parse(done.finished_at) - Date.parse(done.started_at), cpu_s: daemonCpuS() - cpu0,
            numbers: JSON.stringify(done.measurements) };
@@ -137,6 +165,7 @@ try {
   const ratios = alone.map((a, i) => watched[i].ms / a.ms);
   const figures = {
     plan: path.relative(source, planFile), paced: !flag('unpaced'), clients: clientCount, rounds,
+    followers: realPages ? 'chromium pages' : 'page-like clients',
     load_average: os.loadavg(),
     ms_alone: alone.map((r) => r.ms), ms_with_clients: watched.map((r) => r.ms),
     daemon_cpu_s_alone: alone.map((r) => r.cpu_s), daemon_cpu_s_with_clients: watched.map((r) => r.cpu_s),
@@ -153,6 +182,7 @@ try {
   if (arg('out')) writeFileSync(arg('out'), JSON.stringify(figures, null, 2) + '\n');
   if (!figures.same_numbers) process.exitCode = 1;
 } finally {
+  await browser?.close();
   const exited = new Promise((r) => (daemon.exitCode !== null ? r() : daemon.once('exit', r)));
   daemon.kill('SIGTERM');
   await Promise.race([exited, sleep(10000)]);
