@@ -151,12 +151,13 @@ TEST(LiveMeasurement, ProvisionalMeasurementCatchesUpWhenNoMoreFramesCome) {
   LiveOptions options;  // the default budget, which work without a pause spends
   options.interval_s = 0.05;
   options.idle_priority = false;
-  LiveMeasurementSink sink(plan, 0, s.pixel_um, s.pixel_um, never_fed,
-                           [&](const LiveMeasurement& m) {
-                             std::lock_guard lock(mutex);
-                             live.push_back(m);
-                           },
-                           options);
+  LiveMeasurementSink sink(
+      plan, 0, s.pixel_um, s.pixel_um, never_fed,
+      [&](const LiveMeasurement& m) {
+        std::lock_guard lock(mutex);
+        live.push_back(m);
+      },
+      options);
   int pass_one = 0;
   for (const FramePtr& f : s.frames) {
     if (f->meta.pass != 0) continue;
@@ -168,7 +169,8 @@ TEST(LiveMeasurement, ProvisionalMeasurementCatchesUpWhenNoMoreFramesCome) {
     return !live.empty() && live.back().slices_seen == pass_one &&
            live.back().slabs_measured == live.back().slabs_total;
   };
-  for (int i = 0; i < 1200 && !caught_up(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (int i = 0; i < 1200 && !caught_up(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   sink.finish(ScanState::Cancelled);
   ASSERT_TRUE(caught_up()) << "provisional numbers stopped at "
                            << (live.empty() ? 0 : live.back().slabs_measured) << " slabs";
