@@ -14,7 +14,9 @@ function(pinhole_add_test name)
   set(whole_suites "")
   foreach(suite ${T_ONCE_PER_SUITE})
     add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
-    set_tests_properties(${suite} PROPERTIES LABELS "${T_LABELS}" SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    # A suite renamed away from its filter would run nothing and pass: that fails too.
+    set_tests_properties(${suite} PROPERTIES LABELS "${T_LABELS}" SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
+                         FAIL_REGULAR_EXPRESSION "\\] 0 tests from 0 test suites ran")
     if(T_SERIAL)
       set_tests_properties(${suite} PROPERTIES RUN_SERIAL TRUE)
     endif()
